@@ -1,0 +1,26 @@
+use anyhow::Context;
+use cspace::cspace::CSpace;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The C-space file (.npz).
+    file: PathBuf,
+    /// Write the occupancy grid as .npy here.
+    #[arg(long)]
+    npy: PathBuf,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let cspace = CSpace::read_npz(&args.file)?;
+    cspace
+        .write_npy(&args.npy)
+        .with_context(|| format!("writing {}", args.npy.display()))?;
+    println!(
+        "wrote {}: uint8 array of shape {:?}",
+        args.npy.display(),
+        cspace.shape()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,150 @@
+use super::SceneArgs;
+use cspace::cspace::CSpace;
+use cspace::scene::{LoadOptions, Scene, SkipReason};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A C-space file (.npz) or a task file (.toml).
+    file: PathBuf,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let is_npz = args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npz"));
+    if is_npz {
+        print_cspace(&CSpace::read_npz(&args.file)?);
+    } else {
+        let options = LoadOptions {
+            package_paths: args.scene.package_paths,
+            steps: None,
+        };
+        print_task(&Scene::load(&args.file, &options)?);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_axes<'a>(axes: impl Iterator<Item = &'a cspace::scene::GridAxis>) {
+    println!("axes:");
+    for (k, a) in axes.enumerate() {
+        let unit = match a.unit {
+            cspace::scene::Unit::Degree => "deg",
+            cspace::scene::Unit::Metre => "m",
+        };
+        println!(
+            "  {}: {:<14} {}:{}:{} {unit}, {} values{}",
+            k + 1,
+            a.joint,
+            a.start,
+            a.step,
+            a.value(a.count - 1),
+            a.count,
+            if a.wraps { ", wraps around" } else { "" }
+        );
+    }
+}
+
+fn print_cspace(c: &CSpace) {
+    let m = &c.meta;
+    let cells = c.occupancy.len();
+    let occupied = c.occupancy.iter().filter(|&&v| v == 1).count();
+    println!("C-space of `{}` from {}", m.robot, m.task);
+    print_axes(m.axes.iter());
+    println!(
+        "cells: {cells} ({}), occupied {occupied} ({:.2}%)",
+        c.shape()
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(" x "),
+        100.0 * occupied as f64 / cells.max(1) as f64
+    );
+    println!(
+        "method: {} ({} sampling), engine {}, CheckLap {}",
+        m.method, m.sampling, m.engine, m.variant
+    );
+    println!(
+        "safe distance {} m, point spacing {} m",
+        m.safe_distance, m.point_spacing
+    );
+    println!("bodies:");
+    for b in &m.bodies {
+        println!(
+            "  {:<10} {:>7} points  {}",
+            b.name,
+            b.points,
+            if b.moving { "moving" } else { "fixed" }
+        );
+    }
+    println!(
+        "pairs checked ({}): {}",
+        m.pairs.len(),
+        m.pairs
+            .iter()
+            .map(|[a, b]| format!("{a}-{b}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    println!(
+        "computed in {:.1} s by cspace {}, input hash {}",
+        m.compute_seconds, m.cspace_version, m.input_hash
+    );
+}
+
+fn print_task(s: &Scene) {
+    println!("task {} (robot `{}`)", s.task_path.display(), s.robot_name);
+    print_axes(s.axes.iter());
+    println!(
+        "cells: {} ({}), occupancy array {} bytes",
+        s.cell_count(),
+        s.shape()
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(" x "),
+        s.cell_count()
+    );
+    println!(
+        "safe distance {} m, point spacing {} m ({} sampling)",
+        s.safe_distance,
+        s.point_spacing,
+        s.sampling.name()
+    );
+    println!("bodies:");
+    for b in &s.bodies {
+        let axes: Vec<String> = b.axes.iter().map(|&a| (a + 1).to_string()).collect();
+        println!(
+            "  {:<10} {:>7} points  {:<6} {}",
+            b.name,
+            b.points.len(),
+            if b.is_moving() { "moving" } else { "fixed" },
+            if axes.is_empty() {
+                String::new()
+            } else {
+                format!("by axes {}", axes.join(","))
+            }
+        );
+    }
+    println!("pairs checked ({}):", s.pairs.len());
+    for p in &s.pairs {
+        let axes: Vec<String> = p.axes.iter().map(|&a| (a + 1).to_string()).collect();
+        println!(
+            "  {:<10} {:<10} depends on axes {}",
+            s.bodies[p.a].name,
+            s.bodies[p.b].name,
+            axes.join(",")
+        );
+    }
+    let count = |r: SkipReason| s.skipped.iter().filter(|(_, _, x)| *x == r).count();
+    println!(
+        "pairs skipped: {} adjacent, {} disabled, {} that no axis moves apart",
+        count(SkipReason::Adjacent),
+        count(SkipReason::Disabled),
+        count(SkipReason::Static)
+    );
+}

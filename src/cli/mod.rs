@@ -1,0 +1,55 @@
+//! Command-line parsing and one file per subcommand. Glue only: every decision a library user
+//! would need lives in the library.
+
+mod compute;
+mod example;
+mod export;
+mod info;
+mod query;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "cspace",
+    version,
+    about = "Configuration spaces of robots that share a workspace"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write a built-in example scene (URDF, STL meshes, task.toml).
+    Example(example::Args),
+    /// Compute the C-space of a task into an .npz file.
+    Compute(compute::Args),
+    /// Describe a C-space file (.npz) or a task (.toml): axes, bodies, point counts, pairs.
+    Info(info::Args),
+    /// Per-pair minimum distances and collision flags at configurations.
+    Query(query::Args),
+    /// Export the occupancy grid of an .npz file.
+    Export(export::Args),
+}
+
+/// Options shared by the commands that load a task.
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Directory searched for `package://` URIs (repeatable); ROS_PACKAGE_PATH is searched after.
+    #[arg(long = "package-path", value_name = "DIR")]
+    package_paths: Vec<PathBuf>,
+}
+
+pub fn run() -> anyhow::Result<ExitCode> {
+    match Cli::parse().command {
+        Command::Example(a) => example::run(a),
+        Command::Compute(a) => compute::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Query(a) => query::run(a),
+        Command::Export(a) => export::run(a),
+    }
+}

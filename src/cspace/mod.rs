@@ -1,0 +1,187 @@
+//! The C-space value: the occupancy grid over the task's axes and the metadata that says how
+//! it was made, with its file formats (`.npz` that NumPy opens, `.npy` for the grid alone).
+//!
+//! In the `.npz`: `occupancy` is `uint8`, 1 = collision, shape = the axes' lengths in task
+//! order, C order; `meta` is the UTF-8 bytes of a JSON document ([`Meta`]). Files are written
+//! to a temporary name and renamed, so a crash never leaves half a file.
+
+use crate::scene::GridAxis;
+use crate::{Error, Result};
+use ndarray::{ArrayD, IxDyn};
+use ndarray_npy::{NpzReader, NpzWriter, WriteNpyExt};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The version of the `meta` document written by this crate.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A body as recorded in the metadata.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodyMeta {
+    /// Link name.
+    pub name: String,
+    /// Number of points in its cloud.
+    pub points: usize,
+    /// Whether an axis moves it.
+    pub moving: bool,
+}
+
+/// How a C-space was made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Meta {
+    /// Version of this document's layout.
+    pub format: u32,
+    /// Version of cspace that wrote it.
+    pub cspace_version: String,
+    /// The task file, as given.
+    pub task: String,
+    /// The robot's name.
+    pub robot: String,
+    /// The axes, in array order.
+    pub axes: Vec<GridAxis>,
+    /// delta (m).
+    pub safe_distance: f64,
+    /// d_m (m).
+    pub point_spacing: f64,
+    /// `surface` or `volume`.
+    pub sampling: String,
+    /// `point-cloud`.
+    pub method: String,
+    /// The engine that computed it.
+    pub engine: String,
+    /// `corrected` or `paper-literal` CheckLap.
+    pub variant: String,
+    /// SHA-256 of everything that determines the grid.
+    pub input_hash: String,
+    /// The bodies and their point counts.
+    pub bodies: Vec<BodyMeta>,
+    /// The checked pairs, moving body first.
+    pub pairs: Vec<[String; 2]>,
+    /// Number of occupied cells.
+    pub occupied_cells: u64,
+    /// Wall time of the sweep (s); the one field that differs between identical runs.
+    pub compute_seconds: f64,
+}
+
+/// An occupancy grid with its metadata.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CSpace {
+    /// How it was made.
+    pub meta: Meta,
+    /// One byte per cell, C order over `meta.axes`, 1 = collision.
+    pub occupancy: Vec<u8>,
+}
+
+impl CSpace {
+    /// The axes' lengths.
+    pub fn shape(&self) -> Vec<usize> {
+        self.meta.axes.iter().map(|a| a.count).collect()
+    }
+
+    /// The occupancy as an n-dimensional array.
+    pub fn array(&self) -> ArrayD<u8> {
+        ArrayD::from_shape_vec(IxDyn(&self.shape()), self.occupancy.clone())
+            .expect("occupancy length matches the axes")
+    }
+
+    /// The flat C-order index of a cell given per-axis indices.
+    pub fn flat_index(&self, index: &[usize]) -> usize {
+        self.meta
+            .axes
+            .iter()
+            .zip(index)
+            .fold(0, |flat, (axis, &i)| flat * axis.count + i)
+    }
+
+    /// Writes the `.npz` (deflate-compressed) atomically.
+    pub fn write_npz(&self, path: &Path) -> Result<()> {
+        let meta = serde_json::to_vec_pretty(&self.meta).expect("metadata serialises");
+        let occupancy = self.array();
+        write_atomically(path, |file| {
+            // A fixed timestamp keeps the archive's bytes a function of its contents.
+            let options = zip::write::SimpleFileOptions::default()
+                .compression_method(zip::CompressionMethod::Deflated)
+                .last_modified_time(zip::DateTime::default());
+            let mut npz = NpzWriter::new_with_options(file, options);
+            npz.add_array("occupancy", &occupancy)
+                .and_then(|_| npz.add_array("meta", &ndarray::Array1::from(meta)))
+                .map_err(std::io::Error::other)?;
+            npz.finish().map_err(std::io::Error::other)?;
+            Ok(())
+        })
+    }
+
+    /// Writes the occupancy alone as `.npy`, atomically.
+    pub fn write_npy(&self, path: &Path) -> Result<()> {
+        let occupancy = self.array();
+        write_atomically(path, |file| {
+            occupancy
+                .write_npy(std::io::BufWriter::new(file))
+                .map_err(std::io::Error::other)
+        })
+    }
+
+    /// Reads a `.npz` written by [`CSpace::write_npz`].
+    pub fn read_npz(path: &Path) -> Result<CSpace> {
+        let bad = |message: String| Error::CSpaceFile {
+            path: path.into(),
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let mut npz = NpzReader::new(file).map_err(|e| bad(format!("not an .npz archive: {e}")))?;
+        let meta: ndarray::Array1<u8> = npz
+            .by_name("meta")
+            .map_err(|e| bad(format!("no readable `meta` array: {e}")))?;
+        let meta: Meta = serde_json::from_slice(meta.as_slice().unwrap_or_default())
+            .map_err(|e| bad(format!("`meta` is not cspace metadata: {e}")))?;
+        if meta.format > FORMAT_VERSION {
+            return Err(bad(format!(
+                "written in format {} by cspace {}; this version reads format {FORMAT_VERSION}",
+                meta.format, meta.cspace_version
+            )));
+        }
+        let occupancy: ArrayD<u8> = npz
+            .by_name("occupancy")
+            .map_err(|e| bad(format!("no readable `occupancy` array: {e}")))?;
+        let expected: Vec<usize> = meta.axes.iter().map(|a| a.count).collect();
+        if occupancy.shape() != expected.as_slice() {
+            return Err(bad(format!(
+                "occupancy has shape {:?}, the axes say {expected:?}",
+                occupancy.shape()
+            )));
+        }
+        let occupancy = occupancy.as_standard_layout().iter().copied().collect();
+        Ok(CSpace { meta, occupancy })
+    }
+}
+
+/// Runs `write` on a temporary file beside `path`, then renames it into place.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::io(path, std::io::Error::other("not a file name")))?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        write(&mut file)?;
+        file.flush()?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
+}

@@ -1,0 +1,146 @@
+//! The built-in example, the paper's case study: two turrets (hull on a traverse joint about
+//! z, gun barrel on an elevation trunnion) among five fixed obstacles, written as a URDF with
+//! STL meshes and a task file, all generated here.
+//!
+//! Sizes are chosen so that at `d_m` = 5 mm the clouds have close to the paper's Table II
+//! point counts, and placed so that the guns hit the obstacles, the other hull and each other
+//! at low elevations, while the paper's start (40, -10, 160, 16) and goal (264, 0, 10, -10)
+//! are free and joined by free motions (raise both guns, turn, lower).
+
+use crate::geometry::TriangleMesh;
+use crate::scene::write_stl;
+use crate::{Error, Result};
+use glam::DVec3;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Distance between the two traverse axes (m).
+pub const TURRET_SPACING: f64 = 0.6;
+/// Hull box: length, width, height (m).
+pub const HULL: [f64; 3] = [0.17, 0.145, 0.068];
+/// Height of the elevation trunnion above the hull's base (m).
+pub const TRUNNION_HEIGHT: f64 = 0.10;
+/// Gun barrel radius (m).
+pub const GUN_RADIUS: f64 = 0.0175;
+/// The barrel runs from this far behind the trunnion...
+pub const GUN_REAR: f64 = 0.03;
+/// ...to this far in front of it (m).
+pub const GUN_REACH: f64 = 0.52;
+/// Obstacles: name, centre of the base (x, y), size (x, y, z), all in metres.
+pub const OBSTACLES: [(&str, [f64; 2], [f64; 3]); 5] = [
+    ("o1", [-0.175, 0.303], [0.095, 0.095, 0.124]),
+    ("o2", [-0.329, -0.12], [0.095, 0.095, 0.124]),
+    ("o3", [0.775, -0.303], [0.095, 0.095, 0.124]),
+    ("o4", [0.30, 0.45], [0.373, 0.08, 0.285]),
+    ("o5", [0.775, 0.303], [0.095, 0.095, 0.124]),
+];
+
+/// The paper's start configuration (deg): traverse 1, elevation 1, traverse 2, elevation 2.
+pub const START: [f64; 4] = [40.0, -10.0, 160.0, 16.0];
+/// The paper's goal configuration (deg).
+pub const GOAL: [f64; 4] = [264.0, 0.0, 10.0, -10.0];
+
+/// Segments of the barrel's prism: the facets stay within 0.35 mm of the cylinder.
+const GUN_SEGMENTS: u32 = 16;
+
+/// The files [`write_double_turret`] wrote.
+#[derive(Debug, Clone)]
+pub struct ExampleFiles {
+    /// The task file.
+    pub task: PathBuf,
+    /// The URDF.
+    pub urdf: PathBuf,
+    /// The meshes.
+    pub meshes: Vec<PathBuf>,
+}
+
+/// Writes the double-turret example into `dir` (created if missing): `task.toml`,
+/// `double_turret.urdf` and `meshes/*.stl`.
+pub fn write_double_turret(dir: &Path) -> Result<ExampleFiles> {
+    let meshes_dir = dir.join("meshes");
+    std::fs::create_dir_all(&meshes_dir).map_err(|e| Error::io(&meshes_dir, e))?;
+    let [hl, hw, hh] = HULL;
+    let hull = TriangleMesh::cuboid(DVec3::new(hl, hw, hh) / 2.0)
+        .transformed(|v| v + DVec3::new(0.0, 0.0, hh / 2.0));
+    let half_length = (GUN_REAR + GUN_REACH) / 2.0;
+    let centre = (GUN_REACH - GUN_REAR) / 2.0;
+    // The prism is built along z; the barrel points along +x from the trunnion.
+    let gun = TriangleMesh::cylinder(GUN_RADIUS, half_length, GUN_SEGMENTS)
+        .transformed(|v| DVec3::new(v.z + centre, v.y, -v.x));
+
+    let mut meshes = Vec::new();
+    let mut write = |name: &str, mesh: &TriangleMesh| -> Result<()> {
+        let path = meshes_dir.join(format!("{name}.stl"));
+        write_stl(&path, mesh)?;
+        meshes.push(path);
+        Ok(())
+    };
+    for name in ["h1", "h2"] {
+        write(name, &hull)?;
+    }
+    for name in ["g1", "g2"] {
+        write(name, &gun)?;
+    }
+    for (name, _, size) in OBSTACLES {
+        write(name, &TriangleMesh::cuboid(DVec3::from(size) / 2.0))?;
+    }
+
+    let mut urdf = String::from(
+        "<?xml version=\"1.0\"?>\n<!-- Written by `cspace example double-turret`: the case study of \
+         Yerlikaya & Balkan. -->\n<robot name=\"double_turret\">\n  <link name=\"world\"/>\n",
+    );
+    let link = |urdf: &mut String, name: &str| {
+        let geometry = format!("<geometry><mesh filename=\"meshes/{name}.stl\"/></geometry>");
+        let _ = writeln!(
+            urdf,
+            "  <link name=\"{name}\">\n    <visual>{geometry}</visual>\n    \
+             <collision>{geometry}</collision>\n  </link>"
+        );
+    };
+    let (lower, upper) = ((-10f64).to_radians(), 60f64.to_radians());
+    for (k, x) in [(1, 0.0), (2, TURRET_SPACING)] {
+        link(&mut urdf, &format!("h{k}"));
+        link(&mut urdf, &format!("g{k}"));
+        let _ = writeln!(
+            urdf,
+            "  <joint name=\"traverse{k}\" type=\"continuous\">\n    <parent link=\"world\"/>\n    \
+             <child link=\"h{k}\"/>\n    <origin xyz=\"{x} 0 0\" rpy=\"0 0 0\"/>\n    \
+             <axis xyz=\"0 0 1\"/>\n  </joint>\n  \
+             <joint name=\"elevation{k}\" type=\"revolute\">\n    <parent link=\"h{k}\"/>\n    \
+             <child link=\"g{k}\"/>\n    <origin xyz=\"0 0 {TRUNNION_HEIGHT}\" rpy=\"0 0 0\"/>\n    \
+             <!-- About -y, so that positive angles raise the muzzle. -->\n    \
+             <axis xyz=\"0 -1 0\"/>\n    \
+             <limit lower=\"{lower:?}\" upper=\"{upper:?}\" effort=\"100\" velocity=\"1\"/>\n  </joint>"
+        );
+    }
+    for (name, [x, y], size) in OBSTACLES {
+        link(&mut urdf, name);
+        let _ = writeln!(
+            urdf,
+            "  <joint name=\"{name}_mount\" type=\"fixed\">\n    <parent link=\"world\"/>\n    \
+             <child link=\"{name}\"/>\n    <origin xyz=\"{x} {y} {}\" rpy=\"0 0 0\"/>\n  </joint>",
+            size[2] / 2.0
+        );
+    }
+    urdf.push_str("</robot>\n");
+    let urdf_path = dir.join("double_turret.urdf");
+    std::fs::write(&urdf_path, urdf).map_err(|e| Error::io(&urdf_path, e))?;
+
+    let task =
+        "# The paper's case study: 180 x 36 x 180 x 36 = 42 million cells at full density.\n\
+        robot = \"double_turret.urdf\"\n\
+        safe_distance = 0.005   # delta (m)\n\
+        point_spacing = 0.005   # d_m (m): delta >= sqrt(3)/2 * d_m\n\
+        sampling = \"surface\"\n\n\
+        [[axis]]\njoint = \"traverse1\"\nstart = 0\nend = 358\nstep = 2\n\n\
+        [[axis]]\njoint = \"elevation1\"\nstart = -10\nend = 60\nstep = 2\n\n\
+        [[axis]]\njoint = \"traverse2\"\nstart = 0\nend = 358\nstep = 2\n\n\
+        [[axis]]\njoint = \"elevation2\"\nstart = -10\nend = 60\nstep = 2\n";
+    let task_path = dir.join("task.toml");
+    std::fs::write(&task_path, task).map_err(|e| Error::io(&task_path, e))?;
+    Ok(ExampleFiles {
+        task: task_path,
+        urdf: urdf_path,
+        meshes,
+    })
+}

@@ -1,0 +1,667 @@
+//! Scene: everything read from the user's files and checked — the robot (URDF, meshes), the
+//! task (axes, joint values, delta, d_m), the disabled pairs (task file, SRDF) — turned into
+//! bodies with point clouds and the list of body pairs to check.
+//!
+//! [`Scene::load`] is the one entry point; every later stage takes a [`Scene`].
+
+mod configs;
+pub mod example;
+mod mesh;
+mod srdf;
+pub mod task;
+mod urdf;
+
+pub use configs::{parse_config, read_configs};
+pub use mesh::{load_mesh, write_stl};
+pub use urdf::{load_urdf, PlacedShape, RobotModel};
+
+use crate::geometry::{covering_radius_bound, sample, Sampling};
+use crate::kinematics::KinematicTree;
+use crate::{Error, Result};
+use glam::{DAffine3, DVec3};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+use task::TaskFile;
+
+/// Unit of an axis's values in task files, metadata and queries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Unit {
+    /// Degrees (revolute and continuous joints); radians inside.
+    #[serde(rename = "deg")]
+    Degree,
+    /// Metres (prismatic joints).
+    #[serde(rename = "m")]
+    Metre,
+}
+
+/// One C-space axis: a joint and its grid `start:step:end`, inclusive of both ends.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GridAxis {
+    /// The joint's URDF name.
+    pub joint: String,
+    /// Unit of `start`, `end`, `step`.
+    pub unit: Unit,
+    /// First value.
+    pub start: f64,
+    /// Last value asked for; the last grid value is `start + (count - 1) * step`.
+    pub end: f64,
+    /// Step between values.
+    pub step: f64,
+    /// Number of values.
+    pub count: usize,
+    /// Whether the axis is a full circle, so that the last value neighbours the first.
+    pub wraps: bool,
+}
+
+impl GridAxis {
+    /// Builds an axis, counting the values from `start` up to `end`.
+    pub fn new(joint: &str, unit: Unit, start: f64, end: f64, step: f64) -> Self {
+        // The tolerance keeps 0:0.1:1 at 11 values despite 1/0.1 rounding to 9.999...
+        let count = ((end - start) / step + 1e-9).floor() as usize + 1;
+        let wraps = unit == Unit::Degree && ((count as f64) * step - 360.0).abs() < 1e-9;
+        GridAxis {
+            joint: joint.to_string(),
+            unit,
+            start,
+            end,
+            step,
+            count,
+            wraps,
+        }
+    }
+
+    /// The `i`-th value in task units.
+    pub fn value(&self, i: usize) -> f64 {
+        self.start + i as f64 * self.step
+    }
+
+    /// A task-unit value in internal units (rad or m).
+    pub fn to_internal(&self, v: f64) -> f64 {
+        match self.unit {
+            Unit::Degree => v.to_radians(),
+            Unit::Metre => v,
+        }
+    }
+
+    /// The index of the grid value equal to `v` (to a millionth of a step), if there is one.
+    pub fn index_of(&self, v: f64) -> Option<usize> {
+        let mut k = (v - self.start) / self.step;
+        if self.wraps {
+            k = k.rem_euclid(self.count as f64);
+            if (k - self.count as f64).abs() < 1e-6 {
+                k = 0.0;
+            }
+        }
+        let i = k.round();
+        ((k - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < self.count).then_some(i as usize)
+    }
+}
+
+/// A link with collision geometry, sampled into a point cloud in the link's frame.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The link's name.
+    pub name: String,
+    /// The link's index in the kinematic tree.
+    pub link: usize,
+    /// Samples of every collision shape, in the link's frame.
+    pub points: Vec<DVec3>,
+    /// The collision shapes, in the link's frame.
+    pub shapes: Vec<PlacedShape>,
+    /// The C-space axes that move the body in the world (empty for fixed bodies).
+    pub axes: Vec<usize>,
+}
+
+impl Body {
+    /// Whether some axis moves the body (the paper's MPC as opposed to FPC).
+    pub fn is_moving(&self) -> bool {
+        !self.axes.is_empty()
+    }
+}
+
+/// Two bodies that are checked against each other.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pair {
+    /// First body (index into [`Scene::bodies`]).
+    pub a: usize,
+    /// Second body.
+    pub b: usize,
+    /// The axes that change the two bodies' relative pose: the pair's occupancy depends on
+    /// these alone.
+    pub axes: Vec<usize>,
+}
+
+/// Why a pair of bodies is not checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SkipReason {
+    /// Parent and child of one joint, as in MoveIt.
+    Adjacent,
+    /// Disabled by the task file or the SRDF.
+    Disabled,
+    /// No axis changes their relative pose (two fixed bodies, say).
+    Static,
+}
+
+/// Options for [`Scene::load`] that do not come from the task file.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// Directories searched for `package://` URIs before `ROS_PACKAGE_PATH`.
+    pub package_paths: Vec<PathBuf>,
+    /// Replaces the axes' steps: one value for every axis, or one per axis.
+    pub steps: Option<Vec<f64>>,
+}
+
+/// A checked task: bodies with point clouds, the grid, and the pairs to check.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The task file.
+    pub task_path: PathBuf,
+    /// The robot's name in the URDF.
+    pub robot_name: String,
+    /// Links and joints.
+    pub tree: KinematicTree,
+    /// Links with collision geometry, in URDF order.
+    pub bodies: Vec<Body>,
+    /// The C-space axes, in task order.
+    pub axes: Vec<GridAxis>,
+    /// For each axis, the index of its joint.
+    pub axis_joints: Vec<usize>,
+    /// Every joint's value when no axis moves it (internal units, mimics not yet applied).
+    pub base_joint_values: Vec<f64>,
+    /// delta (m).
+    pub safe_distance: f64,
+    /// d_m (m).
+    pub point_spacing: f64,
+    /// How bodies were sampled.
+    pub sampling: Sampling,
+    /// Pairs to check: moving against fixed first, then moving against moving (the order of
+    /// the paper's Algorithm 1).
+    pub pairs: Vec<Pair>,
+    /// Pairs not checked, and why.
+    pub skipped: Vec<(usize, usize, SkipReason)>,
+    /// SHA-256 of everything that determines the C-space.
+    pub input_hash: String,
+}
+
+impl Scene {
+    /// Reads and checks a task file and everything it refers to.
+    pub fn load(task_path: &Path, options: &LoadOptions) -> Result<Scene> {
+        let text = std::fs::read_to_string(task_path).map_err(|e| Error::io(task_path, e))?;
+        let task = TaskFile::parse(&text).map_err(|message| Error::TaskSyntax {
+            path: task_path.into(),
+            message,
+        })?;
+        let field_error = |field: &str, message: String| Error::TaskField {
+            path: task_path.into(),
+            field: field.into(),
+            message,
+        };
+        let dir = task_path.parent().unwrap_or(Path::new("."));
+        let robot_path = dir.join(&task.robot);
+        if !robot_path.is_file() {
+            return Err(field_error(
+                "robot",
+                format!("no such file `{}`", robot_path.display()),
+            ));
+        }
+        let robot = load_urdf(&robot_path, &options.package_paths)?;
+        let tree = robot.tree;
+
+        for (field, v) in [
+            ("safe_distance", task.safe_distance),
+            ("point_spacing", task.point_spacing),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(field_error(
+                    field,
+                    format!("{v} is not a positive length (m)"),
+                ));
+            }
+        }
+        let needed = covering_radius_bound(task.point_spacing);
+        if task.safe_distance < needed && !task.allow_unsafe_spacing {
+            return Err(field_error(
+                "safe_distance",
+                format!(
+                    "{} m is below sqrt(3)/2 * point_spacing = {needed:.6} m. Two point clouds \
+                     can then pass within safe_distance of each other with no pair of samples \
+                     that close, so collisions would be missed (the paper's condition \
+                     delta >= sqrt(3)/2 * d_m is necessary and sufficient). Lower \
+                     point_spacing, raise safe_distance, or set allow_unsafe_spacing = true.",
+                    task.safe_distance
+                ),
+            ));
+        }
+
+        let joint_named = |field: &str, name: &str| {
+            tree.joint_index(name).ok_or_else(|| {
+                let movable: Vec<&str> = tree
+                    .joints
+                    .iter()
+                    .filter(|j| j.kind != crate::kinematics::JointKind::Fixed)
+                    .map(|j| j.name.as_str())
+                    .collect();
+                field_error(
+                    field,
+                    format!(
+                        "no joint named `{name}` in `{}` (movable joints: {})",
+                        robot_path.display(),
+                        movable.join(", ")
+                    ),
+                )
+            })
+        };
+        let in_task_units = |j: usize, v: f64| {
+            if tree.joints[j].kind.is_rotation() {
+                v.to_degrees()
+            } else {
+                v
+            }
+        };
+        let check_limits = |field: &str, j: usize, v: f64| {
+            if let Some((lo, hi)) = tree.joints[j].kind.limits() {
+                let (lo, hi) = (in_task_units(j, lo), in_task_units(j, hi));
+                let slack = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
+                if v < lo - slack || v > hi + slack {
+                    return Err(field_error(
+                        field,
+                        format!(
+                            "{v} is outside the limits [{lo}, {hi}] of joint `{}`",
+                            tree.joints[j].name
+                        ),
+                    ));
+                }
+            }
+            Ok(())
+        };
+        let movable = |field: &str, j: usize| {
+            let joint = &tree.joints[j];
+            if joint.kind == crate::kinematics::JointKind::Fixed {
+                return Err(field_error(
+                    field,
+                    format!("joint `{}` is fixed", joint.name),
+                ));
+            }
+            if let Some(m) = joint.mimic {
+                return Err(field_error(
+                    field,
+                    format!(
+                        "joint `{}` mimics `{}`: set the leader instead",
+                        joint.name, tree.joints[m.leader].name
+                    ),
+                ));
+            }
+            Ok(())
+        };
+
+        if task.axis.is_empty() {
+            return Err(field_error("axis", "the task has no [[axis]] entry".into()));
+        }
+        if let Some(steps) = &options.steps {
+            if steps.len() != 1 && steps.len() != task.axis.len() {
+                return Err(Error::Config {
+                    location: "--step".into(),
+                    message: format!(
+                        "give one step or {} (one per axis), not {}",
+                        task.axis.len(),
+                        steps.len()
+                    ),
+                });
+            }
+        }
+        let mut axes = Vec::new();
+        let mut axis_joints = Vec::new();
+        for (i, spec) in task.axis.iter().enumerate() {
+            let field = |name: &str| format!("axis[{i}].{name}");
+            let j = joint_named(&field("joint"), &spec.joint)?;
+            movable(&field("joint"), j)?;
+            if axis_joints.contains(&j) {
+                return Err(field_error(
+                    &field("joint"),
+                    format!("joint `{}` is already axis {}", spec.joint, axes.len()),
+                ));
+            }
+            let step = match &options.steps {
+                Some(s) if s.len() == 1 => s[0],
+                Some(s) => s[i],
+                None => spec.step,
+            };
+            for (name, v) in [("start", spec.start), ("end", spec.end), ("step", step)] {
+                if !v.is_finite() {
+                    return Err(field_error(&field(name), format!("{v} is not a number")));
+                }
+            }
+            if step <= 0.0 {
+                return Err(field_error(
+                    &field("step"),
+                    format!("{step} must be positive"),
+                ));
+            }
+            if spec.end < spec.start {
+                return Err(field_error(
+                    &field("end"),
+                    format!("{} is below start {}", spec.end, spec.start),
+                ));
+            }
+            check_limits(&field("start"), j, spec.start)?;
+            check_limits(&field("end"), j, spec.end)?;
+            let unit = if tree.joints[j].kind.is_rotation() {
+                Unit::Degree
+            } else {
+                Unit::Metre
+            };
+            axes.push(GridAxis::new(&spec.joint, unit, spec.start, spec.end, step));
+            axis_joints.push(j);
+        }
+
+        let mut base_joint_values = vec![0.0; tree.joints.len()];
+        for (name, &v) in &task.joints {
+            let field = format!("joints.{name}");
+            let j = joint_named(&field, name)?;
+            movable(&field, j)?;
+            if axis_joints.contains(&j) {
+                return Err(field_error(
+                    &field,
+                    format!("joint `{name}` is a C-space axis; its value comes from the grid"),
+                ));
+            }
+            if !v.is_finite() {
+                return Err(field_error(&field, format!("{v} is not a number")));
+            }
+            check_limits(&field, j, v)?;
+            base_joint_values[j] = if tree.joints[j].kind.is_rotation() {
+                v.to_radians()
+            } else {
+                v
+            };
+        }
+        for (j, joint) in tree.joints.iter().enumerate() {
+            if joint.mimic.is_none()
+                && !axis_joints.contains(&j)
+                && !task.joints.contains_key(&joint.name)
+            {
+                check_limits(&format!("joints.{}", joint.name), j, 0.0).map_err(|_| {
+                    field_error(
+                        &format!("joints.{}", joint.name),
+                        format!(
+                            "joint `{}` defaults to 0, which is outside its limits: give it a \
+                             value in [joints]",
+                            joint.name
+                        ),
+                    )
+                })?;
+            }
+        }
+
+        let axis_of_joint = |j: usize| axis_joints.iter().position(|&a| a == tree.driver(j));
+        let axes_of = |joints: &[usize]| {
+            let mut a: Vec<usize> = joints.iter().filter_map(|&j| axis_of_joint(j)).collect();
+            a.sort_unstable();
+            a.dedup();
+            a
+        };
+
+        let mut bodies = Vec::new();
+        for (link, shapes) in robot.collision.iter().enumerate() {
+            if shapes.is_empty() {
+                continue;
+            }
+            let mut points = Vec::new();
+            for shape in shapes {
+                let local =
+                    sample(&shape.shape, task.point_spacing, task.sampling).map_err(|message| {
+                        Error::Mesh {
+                            path: PathBuf::from(&shape.source),
+                            message: format!("link `{}`: {message}", tree.links[link]),
+                        }
+                    })?;
+                points.extend(local.into_iter().map(|p| shape.origin.transform_point3(p)));
+            }
+            bodies.push(Body {
+                name: tree.links[link].clone(),
+                link,
+                points,
+                shapes: shapes.clone(),
+                axes: axes_of(&tree.path_from_root(link)),
+            });
+        }
+
+        let mut disabled = Vec::new();
+        for (k, [a, b]) in task.collision.disable.iter().enumerate() {
+            for name in [a, b] {
+                if tree.link_index(name).is_none() {
+                    return Err(field_error(
+                        &format!("collision.disable[{k}]"),
+                        format!("no link named `{name}` in `{}`", robot_path.display()),
+                    ));
+                }
+            }
+            disabled.push([a.clone(), b.clone()]);
+        }
+        let mut srdf_bytes = Vec::new();
+        if let Some(srdf) = &task.collision.srdf {
+            let srdf_path = dir.join(srdf);
+            if !srdf_path.is_file() {
+                return Err(field_error(
+                    "collision.srdf",
+                    format!("no such file `{}`", srdf_path.display()),
+                ));
+            }
+            for pair in srdf::disabled_pairs(&srdf_path)? {
+                for name in &pair {
+                    if tree.link_index(name).is_none() {
+                        return Err(Error::Srdf {
+                            path: srdf_path.clone(),
+                            message: format!("<disable_collisions> names unknown link `{name}`"),
+                        });
+                    }
+                }
+                srdf_bytes.extend(format!("{}\0{}\0", pair[0], pair[1]).bytes());
+                disabled.push(pair);
+            }
+        }
+        let is_disabled = |a: &str, b: &str| {
+            disabled
+                .iter()
+                .any(|[x, y]| (x == a && y == b) || (x == b && y == a))
+        };
+
+        let mut moving_fixed = Vec::new();
+        let mut moving_moving = Vec::new();
+        let mut skipped = Vec::new();
+        for a in 0..bodies.len() {
+            for b in a + 1..bodies.len() {
+                let (ba, bb) = (&bodies[a], &bodies[b]);
+                let pair_axes = axes_of(&tree.joints_between(ba.link, bb.link));
+                let reason = if tree.adjacent(ba.link, bb.link) {
+                    Some(SkipReason::Adjacent)
+                } else if is_disabled(&ba.name, &bb.name) {
+                    Some(SkipReason::Disabled)
+                } else if pair_axes.is_empty() {
+                    Some(SkipReason::Static)
+                } else {
+                    None
+                };
+                if let Some(r) = reason {
+                    skipped.push((a, b, r));
+                    continue;
+                }
+                // Moving body first, as the paper's MPC_i against FPC_k.
+                let (a, b) = if ba.is_moving() { (a, b) } else { (b, a) };
+                let pair = Pair {
+                    a,
+                    b,
+                    axes: pair_axes,
+                };
+                if bodies[a].is_moving() && bodies[b].is_moving() {
+                    moving_moving.push(pair);
+                } else {
+                    moving_fixed.push(pair);
+                }
+            }
+        }
+        moving_fixed.sort_by_key(|p| (p.a, p.b));
+        let mut pairs = moving_fixed;
+        pairs.extend(moving_moving);
+
+        let mut scene = Scene {
+            task_path: task_path.into(),
+            robot_name: robot.name,
+            tree,
+            bodies,
+            axes,
+            axis_joints,
+            base_joint_values,
+            safe_distance: task.safe_distance,
+            point_spacing: task.point_spacing,
+            sampling: task.sampling,
+            pairs,
+            skipped,
+            input_hash: String::new(),
+        };
+        scene.input_hash = scene.hash(&srdf_bytes);
+        Ok(scene)
+    }
+
+    /// Hash of what determines the C-space: the grid, delta, the pairs, the kinematics and the
+    /// point clouds themselves (so that a changed mesh changes it, a reformatted file not).
+    fn hash(&self, extra: &[u8]) -> String {
+        let mut h = Sha256::new();
+        let f = |h: &mut Sha256, v: f64| h.update(v.to_le_bytes());
+        for a in &self.axes {
+            h.update(a.joint.as_bytes());
+            for v in [a.start, a.step, a.count as f64] {
+                f(&mut h, v);
+            }
+        }
+        f(&mut h, self.safe_distance);
+        for v in &self.base_joint_values {
+            f(&mut h, *v);
+        }
+        for j in &self.tree.joints {
+            h.update(j.name.as_bytes());
+            for v in j
+                .origin
+                .to_cols_array()
+                .into_iter()
+                .chain(j.axis.to_array())
+            {
+                f(&mut h, v);
+            }
+        }
+        for b in &self.bodies {
+            h.update(b.name.as_bytes());
+            for p in &b.points {
+                for v in p.to_array() {
+                    f(&mut h, v);
+                }
+            }
+        }
+        for p in &self.pairs {
+            h.update((p.a as u64).to_le_bytes());
+            h.update((p.b as u64).to_le_bytes());
+        }
+        h.update(extra);
+        let digest = h.finalize();
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The axes' lengths, in task order.
+    pub fn shape(&self) -> Vec<usize> {
+        self.axes.iter().map(|a| a.count).collect()
+    }
+
+    /// The number of cells, saturating at `u64::MAX`.
+    pub fn cell_count(&self) -> u64 {
+        self.axes
+            .iter()
+            .fold(1u64, |n, a| n.saturating_mul(a.count as u64))
+    }
+
+    /// The configuration (task units) of the cell with C-order flat index `index`.
+    pub fn cell_config(&self, mut index: usize, config: &mut [f64]) {
+        for (k, axis) in self.axes.iter().enumerate().rev() {
+            config[k] = axis.value(index % axis.count);
+            index /= axis.count;
+        }
+    }
+
+    /// Every joint's value (internal units, mimics applied) at a configuration in task units.
+    pub fn joint_values(&self, config: &[f64], q: &mut Vec<f64>) {
+        q.clear();
+        q.extend_from_slice(&self.base_joint_values);
+        for ((axis, &j), &v) in self.axes.iter().zip(&self.axis_joints).zip(config) {
+            q[j] = axis.to_internal(v);
+        }
+        self.tree.apply_mimics(q);
+    }
+
+    /// World pose of every link at a configuration in task units.
+    pub fn link_poses(&self, config: &[f64]) -> Vec<DAffine3> {
+        let mut q = Vec::new();
+        self.joint_values(config, &mut q);
+        let mut poses = vec![DAffine3::IDENTITY; self.tree.links.len()];
+        self.tree.link_poses(&q, &mut poses);
+        poses
+    }
+
+    /// Checks a configuration given by a user: one finite value per axis, within the joint's
+    /// limits. `location` names where it came from.
+    pub fn check_config(&self, config: &[f64], location: &str) -> Result<()> {
+        let err = |message: String| Error::Config {
+            location: location.into(),
+            message,
+        };
+        if config.len() != self.axes.len() {
+            return Err(err(format!(
+                "{} values given, the task has {} axes ({})",
+                config.len(),
+                self.axes.len(),
+                self.axes
+                    .iter()
+                    .map(|a| a.joint.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        for ((axis, &j), &v) in self.axes.iter().zip(&self.axis_joints).zip(config) {
+            if !v.is_finite() {
+                return Err(err(format!("{}: {v} is not a number", axis.joint)));
+            }
+            if let Some((lo, hi)) = self.tree.joints[j].kind.limits() {
+                let x = axis.to_internal(v);
+                if x < lo - 1e-9 || x > hi + 1e-9 {
+                    let (lo, hi) = match axis.unit {
+                        Unit::Degree => (lo.to_degrees(), hi.to_degrees()),
+                        Unit::Metre => (lo, hi),
+                    };
+                    return Err(err(format!(
+                        "{}: {v} is outside the joint's limits [{lo}, {hi}]",
+                        axis.joint
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids_are_inclusive_and_full_circles_wrap() {
+        let t = GridAxis::new("t", Unit::Degree, 0.0, 358.0, 2.0);
+        assert_eq!((t.count, t.wraps), (180, true));
+        let e = GridAxis::new("e", Unit::Degree, -10.0, 60.0, 2.0);
+        assert_eq!((e.count, e.wraps), (36, false));
+        let coarse = GridAxis::new("t", Unit::Degree, 0.0, 358.0, 10.0);
+        assert_eq!((coarse.count, coarse.wraps), (36, true));
+        assert_eq!(GridAxis::new("x", Unit::Metre, 0.0, 1.0, 0.1).count, 11);
+        assert_eq!(t.index_of(40.0), Some(20));
+        assert_eq!(t.index_of(360.0), Some(0));
+        assert_eq!(t.index_of(41.0), None);
+        assert_eq!(e.index_of(62.0), None);
+    }
+}

@@ -1,0 +1,89 @@
+//! The task file (TOML): which robot, which joints span the C-space and how finely, the safe
+//! distance and point spacing, and which pairs are not checked.
+//!
+//! ```toml
+//! robot = "double_turret.urdf"      # relative to the task file
+//! safe_distance = 0.005             # delta (m)
+//! point_spacing = 0.005             # d_m (m)
+//! sampling = "surface"              # or "volume"
+//!
+//! [[axis]]                          # C-space axes, in order
+//! joint = "traverse1"
+//! start = 0                         # degrees for revolute/continuous, metres for prismatic
+//! end = 358
+//! step = 2
+//!
+//! [joints]                          # other movable joints (default 0)
+//! elevation3 = 10
+//!
+//! [collision]
+//! disable = [["h1", "o4"]]
+//! srdf = "double_turret.srdf"       # its <disable_collisions> apply too
+//! ```
+
+use crate::geometry::Sampling;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// The task file as written, before it is checked against the robot.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskFile {
+    /// The URDF, relative to the task file.
+    pub robot: String,
+    /// The C-space axes in order.
+    #[serde(default)]
+    pub axis: Vec<AxisSpec>,
+    /// Values of the other movable joints, in task units.
+    #[serde(default)]
+    pub joints: BTreeMap<String, f64>,
+    /// delta (m): a pair closer than this collides.
+    pub safe_distance: f64,
+    /// d_m (m): the sampling spacing of the point clouds.
+    pub point_spacing: f64,
+    /// Surface or volume sampling (default surface).
+    #[serde(default = "default_sampling")]
+    pub sampling: Sampling,
+    /// Accept `safe_distance < sqrt(3)/2 * point_spacing`.
+    #[serde(default)]
+    pub allow_unsafe_spacing: bool,
+    /// Pairs that are not checked.
+    #[serde(default)]
+    pub collision: CollisionSpec,
+}
+
+fn default_sampling() -> Sampling {
+    Sampling::Surface
+}
+
+/// One `[[axis]]` entry: a grid `start:step:end`, inclusive of both ends.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    /// The URDF joint this axis drives.
+    pub joint: String,
+    /// First value (deg or m).
+    pub start: f64,
+    /// Last value (deg or m); the grid stops at the last step not beyond it.
+    pub end: f64,
+    /// Step (deg or m), positive.
+    pub step: f64,
+}
+
+/// The `[collision]` table.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionSpec {
+    /// Link pairs not checked.
+    #[serde(default)]
+    pub disable: Vec<[String; 2]>,
+    /// An SRDF whose `<disable_collisions>` apply, relative to the task file.
+    pub srdf: Option<String>,
+}
+
+impl TaskFile {
+    /// Parses task-file text; the error message carries the line and column.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,71 @@
+//! A scene whose C-space is known in closed form: a sphere moved in x and y against a cube.
+
+use crate::fixture::{run_ok, s, Fixture};
+use cspace::cspace::CSpace;
+
+const RADIUS: f64 = 0.05;
+const HALF: f64 = 0.1;
+const CENTRE_X: f64 = 0.3;
+const DELTA: f64 = 0.02;
+const SPACING: f64 = 0.01;
+
+/// Distance from a point to the cube's boundary, and whether the point is inside.
+fn to_cube(x: f64, y: f64) -> (f64, bool) {
+    let (dx, dy) = ((x - CENTRE_X).abs() - HALF, y.abs() - HALF);
+    let outside = (dx.max(0.0).powi(2) + dy.max(0.0).powi(2)).sqrt();
+    if outside > 0.0 {
+        (outside, false)
+    } else {
+        (-(dx.max(dy)), true)
+    }
+}
+
+/// Checks every cell against the closed form: where the true distance is above delta the
+/// cell is free, where it is below delta by more than both clouds' sampling radius it is
+/// occupied; cells in between are within the sampling tolerance of the boundary.
+fn check(sampling: &str, truth: impl Fn(f64, f64) -> f64) {
+    let f = Fixture::new();
+    let task = f.ball_and_box(&format!("sampling = \"{sampling}\"\n"));
+    let out = f.path("c.npz");
+    run_ok(&["compute", s(&task), "--out", s(&out), "--quiet"]);
+    let c = CSpace::read_npz(&out).unwrap();
+    let (ax, ay) = (&c.meta.axes[0], &c.meta.axes[1]);
+    assert_eq!((ax.count, ay.count), (61, 51));
+    let tolerance = 3f64.sqrt() * SPACING;
+    let (mut free, mut occupied, mut undecided) = (0, 0, 0);
+    for i in 0..ax.count {
+        for j in 0..ay.count {
+            let (x, y) = (ax.value(i), ay.value(j));
+            let d = truth(x, y);
+            let cell = c.occupancy[c.flat_index(&[i, j])];
+            if d > DELTA {
+                assert_eq!(cell, 0, "({x}, {y}) is {d} m away but marked occupied");
+                free += 1;
+            } else if d + tolerance <= DELTA {
+                assert_eq!(cell, 1, "({x}, {y}) is {d} m away but marked free");
+                occupied += 1;
+            } else {
+                undecided += 1;
+            }
+        }
+    }
+    assert!(
+        free > 1000 && occupied > 200,
+        "{free} free, {occupied} occupied"
+    );
+    assert!(undecided < (free + occupied) / 5, "{undecided} undecided");
+}
+
+#[test]
+fn hollow_bodies_match_the_surface_distance() {
+    // Hollow, as the paper's clearance: a ball deep inside the cube touches nothing.
+    check("surface", |x, y| (to_cube(x, y).0 - RADIUS).max(0.0));
+}
+
+#[test]
+fn solid_bodies_match_the_solid_distance() {
+    check("volume", |x, y| match to_cube(x, y) {
+        (_, true) => 0.0,
+        (d, false) => (d - RADIUS).max(0.0),
+    });
+}

@@ -1,0 +1,187 @@
+//! `cspace compute` and `cspace query` on small scenes: determinism, agreement between the
+//! two, the paper-literal CheckLap, and what a user sees.
+
+use crate::fixture::{cspace, run_err, run_ok, s, Fixture};
+use cspace::cspace::CSpace;
+
+#[test]
+fn same_bytes_for_one_and_two_threads() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let (one, two) = (f.path("one.npz"), f.path("two.npz"));
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&one),
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&two),
+        "--threads",
+        "2",
+        "--quiet",
+    ]);
+    let (a, b) = (
+        CSpace::read_npz(&one).unwrap(),
+        CSpace::read_npz(&two).unwrap(),
+    );
+    assert_eq!(a.occupancy, b.occupancy);
+    let mut b_meta = b.meta.clone();
+    b_meta.compute_seconds = a.meta.compute_seconds;
+    assert_eq!(a.meta, b_meta);
+    let leftovers: Vec<_> = std::fs::read_dir(f.dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn query_flags_agree_with_the_computed_cells() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let npz = f.path("c.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&npz),
+        "--step",
+        "0.03",
+        "--quiet",
+    ]);
+    let c = CSpace::read_npz(&npz).unwrap();
+    let (ax, ay) = (&c.meta.axes[0], &c.meta.axes[1]);
+    let mut csv = String::from("x,y\n");
+    for i in 0..ax.count {
+        for j in 0..ay.count {
+            csv += &format!("{},{}\n", ax.value(i), ay.value(j));
+        }
+    }
+    let configs = f.write("configs.csv", &csv);
+    let out = run_ok(&[
+        "query",
+        s(&task),
+        "--configs",
+        s(&configs),
+        "--format",
+        "csv",
+    ]);
+    let mut lines = out.lines();
+    assert_eq!(lines.next().unwrap(), "x,y,distance:ball:block,collision");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), c.occupancy.len());
+    let mut hits = 0;
+    for (row, &cell) in rows.iter().zip(&c.occupancy) {
+        assert_eq!(row[3] as u8, cell, "{row:?}");
+        assert_eq!(row[2] <= 0.02, cell == 1, "{row:?}");
+        hits += usize::from(cell);
+    }
+    assert!(hits > 10 && hits < rows.len() - 10);
+}
+
+const PLATES_URDF: &str = r#"<robot name="plates">
+  <link name="world"/>
+  <link name="moving"><collision><geometry><box size="0.001 0.2 0.2"/></geometry></collision></link>
+  <link name="fixed"><collision><geometry><box size="0.001 0.2 0.2"/></geometry></collision></link>
+  <joint name="slide" type="prismatic"><parent link="world"/><child link="moving"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="mount" type="fixed"><parent link="world"/><child link="fixed"/>
+    <origin xyz="0.1 0 0" rpy="0 0 0"/></joint>
+</robot>"#;
+
+#[test]
+fn paper_literal_check_lap_misses_plates_closer_than_delta() {
+    let f = Fixture::new();
+    f.write("plates.urdf", PLATES_URDF);
+    let task = f.write(
+        "task.toml",
+        "robot = \"plates.urdf\"\nsafe_distance = 0.005\npoint_spacing = 0.005\n\
+         [[axis]]\njoint = \"slide\"\nstart = 0.0005\nend = 0.1005\nstep = 0.001\n",
+    );
+    let (fixed, literal) = (f.path("fixed.npz"), f.path("literal.npz"));
+    run_ok(&["compute", s(&task), "--out", s(&fixed), "--quiet"]);
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&literal),
+        "--paper-literal",
+        "--quiet",
+    ]);
+    let (a, b) = (
+        CSpace::read_npz(&fixed).unwrap(),
+        CSpace::read_npz(&literal).unwrap(),
+    );
+    assert_eq!(b.meta.variant, "paper-literal");
+    // Cell i puts the faces 0.0985 - 0.001 i apart: within delta from i = 94, overlapping
+    // (so that the literal boxes meet) from i = 99.
+    let first = |c: &CSpace| c.occupancy.iter().position(|&v| v == 1).unwrap();
+    assert_eq!(first(&a), 94);
+    assert_eq!(first(&b), 99);
+    assert!(a.occupancy[94..].iter().all(|&v| v == 1));
+}
+
+#[test]
+fn progress_is_hidden_without_a_terminal_and_the_summary_is_printed() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let out = cspace()
+        .args(["compute", s(&task), "--out", s(&f.path("c.npz"))])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(stdout.contains("3111 cells (61 x 51)"), "{stdout}");
+}
+
+#[test]
+fn a_grid_larger_than_memory_is_refused_before_allocating() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let err = run_err(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&f.path("c.npz")),
+        "--step",
+        "1e-7",
+    ]);
+    assert!(
+        err.contains("cells and needs") && err.contains("bytes"),
+        "{err}"
+    );
+    assert!(!f.path("c.npz").exists());
+}
+
+#[test]
+fn export_and_info_refuse_files_that_are_not_cspaces() {
+    let f = Fixture::new();
+    let junk = f.write("junk.npz", "not a zip");
+    let err = run_err(&["info", s(&junk)]);
+    assert!(
+        err.contains("junk.npz") && err.contains("not an .npz"),
+        "{err}"
+    );
+    let err = run_err(&[
+        "export",
+        s(&f.path("missing.npz")),
+        "--npy",
+        s(&f.path("x.npy")),
+    ]);
+    assert!(err.contains("missing.npz"), "{err}");
+}

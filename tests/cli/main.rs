@@ -1,0 +1,8 @@
+//! Integration tests: the `cspace` binary run as a user runs it, on scenes written by code.
+
+mod closed_form;
+mod compute;
+mod errors;
+mod example;
+mod fixture;
+mod scene_input;
