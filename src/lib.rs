@@ -33,5 +33,7 @@ pub mod geometry;
 pub mod kinematics;
 pub mod scene;
 pub mod sweep;
+#[cfg(test)]
+mod testutil;
 
 pub use error::{Error, Result};

@@ -2,7 +2,7 @@
 //! distance, and how far apart is each pair?
 //!
 //! Engines sit behind [`CollisionEngine`] so that the sweep runs any of them. The
-//! [reference](self::reference) engine is the paper's Algorithm 2; later engines must give its answers.
+//! `reference` engine is the paper's Algorithm 2; later engines must give its answers.
 
 pub mod reference;
 

@@ -357,6 +357,7 @@ impl CollisionEngine for ReferenceEngine<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testutil::Rng;
     use proptest::prelude::*;
 
     proptest! {
@@ -383,25 +384,13 @@ mod tests {
         }
     }
 
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn cloud(&mut self, n: usize, centre: DVec3, size: f64) -> Cloud {
-            let points: Vec<DVec3> = (0..n)
-                .map(|_| {
-                    centre + DVec3::new(self.next(), self.next(), self.next()) * size
-                        - DVec3::splat(size / 2.0)
-                })
-                .collect();
-            Cloud {
-                aabb: Aabb::from_points(&points),
-                points,
-            }
+    fn random_cloud(rng: &mut Rng, n: usize, centre: DVec3, size: f64) -> Cloud {
+        let points: Vec<DVec3> = (0..n)
+            .map(|_| centre + (rng.point() - DVec3::splat(0.5)) * size)
+            .collect();
+        Cloud {
+            aabb: Aabb::from_points(&points),
+            points,
         }
     }
 
@@ -419,9 +408,9 @@ mod tests {
     fn check_lap_and_remove_points_match_brute_force() {
         let mut rng = Rng(0x1234_5678_9ABC_DEF1);
         for _ in 0..200 {
-            let a = rng.cloud(40, DVec3::ZERO, 1.0);
-            let offset = DVec3::new(rng.next(), rng.next(), rng.next()) * 2.0 - 1.0;
-            let b = rng.cloud(40, offset, 1.0);
+            let a = random_cloud(&mut rng, 40, DVec3::ZERO, 1.0);
+            let offset = rng.point() * 2.0 - 1.0;
+            let b = random_cloud(&mut rng, 40, offset, 1.0);
             let (ba, bb) = (a.aabb.unwrap(), b.aabb.unwrap());
             let lap = check_lap(&ba, &bb);
             let separated = (0..3).any(|k| ba.max[k] < bb.min[k] || bb.max[k] < ba.min[k]);
@@ -445,9 +434,9 @@ mod tests {
         let mut rng = Rng(0x0F0F_1234_5555_AAAA);
         let mut collided = 0;
         for _ in 0..300 {
-            let a = rng.cloud(30, DVec3::ZERO, 0.5);
-            let offset = DVec3::new(rng.next(), rng.next(), rng.next()) * 1.4 - 0.7;
-            let b = rng.cloud(30, offset, 0.5);
+            let a = random_cloud(&mut rng, 30, DVec3::ZERO, 0.5);
+            let offset = rng.point() * 1.4 - 0.7;
+            let b = random_cloud(&mut rng, 30, offset, 0.5);
             let truth = brute_force_min(&a.points, &b.points);
             assert!((min_squared_distance(&a.points, &b.points).sqrt() - truth).abs() < 1e-15);
             assert_eq!(min_distance(&a, &b), truth);

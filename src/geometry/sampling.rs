@@ -321,21 +321,13 @@ mod tests {
     use super::*;
     use std::sync::Arc;
 
-    /// Seeded xorshift, enough to spread probe points.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn unit(&mut self) -> DVec3 {
-            loop {
-                let v = DVec3::new(self.next(), self.next(), self.next()) * 2.0 - 1.0;
-                if v.length() > 1e-3 && v.length() <= 1.0 {
-                    return v.normalize();
-                }
+    use crate::testutil::Rng;
+
+    fn unit(rng: &mut Rng) -> DVec3 {
+        loop {
+            let v = rng.point() * 2.0 - 1.0;
+            if v.length() > 1e-3 && v.length() <= 1.0 {
+                return v.normalize();
             }
         }
     }
@@ -352,11 +344,11 @@ mod tests {
         match shape {
             Shape::Cuboid { half_extents: h } => {
                 let axis = (rng.next() * 3.0) as usize % 3;
-                let mut p = DVec3::new(rng.next(), rng.next(), rng.next()) * 2.0 - 1.0;
+                let mut p = rng.point() * 2.0 - 1.0;
                 p[axis] = if rng.next() < 0.5 { -1.0 } else { 1.0 };
                 p * *h
             }
-            Shape::Sphere { radius } => rng.unit() * *radius,
+            Shape::Sphere { radius } => unit(rng) * *radius,
             Shape::Cylinder {
                 radius,
                 half_length,
@@ -437,7 +429,7 @@ mod tests {
             let mut probes = 0;
             let mut worst: f64 = 0.0;
             while probes < 2000 {
-                let p = b.min + (b.max - b.min) * DVec3::new(rng.next(), rng.next(), rng.next());
+                let p = b.min + (b.max - b.min) * rng.point();
                 if solid.locate(p).0 {
                     probes += 1;
                     worst = worst.max(nearest(&samples, p));

@@ -185,3 +185,88 @@ fn export_and_info_refuse_files_that_are_not_cspaces() {
     ]);
     assert!(err.contains("missing.npz"), "{err}");
 }
+
+/// Six axes, revolute and prismatic, chained: the sweep's C-order cells are the configurations
+/// an odometer over the axes gives, each decided as the engine decides it alone.
+#[test]
+fn a_six_axis_sweep_fills_cells_in_task_order() {
+    use cspace::collision::{CollisionEngine, ReferenceEngine, Variant};
+    use cspace::scene::{LoadOptions, Scene};
+    let f = Fixture::new();
+    let mut urdf = String::from("<robot name=\"chain\"><link name=\"l0\"/>\n");
+    let kinds = [
+        "revolute",
+        "prismatic",
+        "revolute",
+        "prismatic",
+        "revolute",
+        "continuous",
+    ];
+    for (k, kind) in kinds.iter().enumerate() {
+        let axis = ["0 0 1", "1 0 0", "0 1 0", "0 0 1", "1 0 0", "0 0 1"][k];
+        urdf += &format!(
+            "<link name=\"l{}\"/><joint name=\"j{k}\" type=\"{kind}\"><parent link=\"l{k}\"/>\
+             <child link=\"l{}\"/><origin xyz=\"0.05 0 0\" rpy=\"0 0 0\"/><axis xyz=\"{axis}\"/>\
+             <limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/></joint>\n",
+            k + 1,
+            k + 1
+        );
+    }
+    urdf = urdf.replace(
+        "<link name=\"l6\"/>",
+        "<link name=\"l6\"><collision><geometry><box size=\"0.1 0.05 0.05\"/></geometry></collision></link>",
+    );
+    urdf += "<link name=\"wall\"><collision><geometry><box size=\"0.05 0.4 0.4\"/></geometry></collision></link>\
+             <joint name=\"m\" type=\"fixed\"><parent link=\"l0\"/><child link=\"wall\"/>\
+             <origin xyz=\"0.42 0 0\" rpy=\"0 0 0\"/></joint></robot>";
+    f.write("chain.urdf", &urdf);
+    let mut task =
+        String::from("robot = \"chain.urdf\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n");
+    let ranges = [
+        "-30, 30, 30",
+        "0, 0.1, 0.05",
+        "-20, 20, 20",
+        "0, 0.04, 0.04",
+        "0, 90, 45",
+        "0, 180, 90",
+    ];
+    for (k, r) in ranges.iter().enumerate() {
+        let v: Vec<&str> = r.split(", ").collect();
+        task += &format!(
+            "[[axis]]\njoint = \"j{k}\"\nstart = {}\nend = {}\nstep = {}\n",
+            v[0], v[1], v[2]
+        );
+    }
+    let task = f.write("task.toml", &task);
+    let scene = Scene::load(&task, &LoadOptions::default()).unwrap();
+    assert_eq!(scene.shape(), vec![3, 3, 3, 2, 3, 3]);
+    let engine = ReferenceEngine::new(&scene, Variant::Corrected);
+    let occupancy = cspace::sweep::sweep(&scene, &engine, Some(2), &|_| {}).unwrap();
+    let mut index = [0usize; 6];
+    let mut scratch = engine.scratch();
+    for &cell in &occupancy {
+        let config: Vec<f64> = index
+            .iter()
+            .zip(&scene.axes)
+            .map(|(&i, a)| a.start + i as f64 * a.step)
+            .collect();
+        assert_eq!(
+            cell,
+            u8::from(engine.collides(&config, &mut scratch)),
+            "{config:?}"
+        );
+        for k in (0..6).rev() {
+            index[k] += 1;
+            if index[k] < scene.axes[k].count {
+                break;
+            }
+            index[k] = 0;
+        }
+    }
+    let hits = occupancy.iter().filter(|&&c| c == 1).count();
+    assert!(
+        hits > 0 && hits < occupancy.len(),
+        "{hits} of {}",
+        occupancy.len()
+    );
+}
