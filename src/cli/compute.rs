@@ -72,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     bar.set_style(
         ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} cells, {per_sec}, ETA {eta}",
+            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} cells, {per_sec:0}, ETA {eta}",
         )
         .expect("valid template")
         .progress_chars("=> "),
