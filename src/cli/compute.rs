@@ -1,13 +1,10 @@
 use super::SceneArgs;
 use anyhow::Context;
-use cspace::collision::{CollisionEngine, ReferenceEngine, Variant};
-use cspace::cspace::{BodyMeta, CSpace, Meta, FORMAT_VERSION};
+use cspace::collision::Variant;
 use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::sweep::{check_grid_fits, sweep};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -55,14 +52,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps,
     };
     let scene = Scene::load(&args.task, &options)?;
-    check_grid_fits(&scene)?;
     let variant = if args.paper_literal {
         Variant::PaperLiteral
     } else {
         Variant::Corrected
     };
     let Engine::Reference = args.engine;
-    let engine = ReferenceEngine::new(&scene, variant);
 
     let cells = scene.cell_count();
     let bar = if args.quiet {
@@ -77,50 +72,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .expect("valid template")
         .progress_chars("=> "),
     );
-    let started = Instant::now();
-    let occupancy = sweep(&scene, &engine, args.threads, &|n| bar.inc(n))?;
-    let seconds = started.elapsed().as_secs_f64();
+    let cspace = cspace::compute(&scene, variant, args.threads, &|n| bar.inc(n))?;
     bar.finish_and_clear();
-
-    let occupied = occupancy.iter().filter(|&&c| c == 1).count() as u64;
-    let body_name = |i: usize| scene.bodies[i].name.clone();
-    let cspace = CSpace {
-        meta: Meta {
-            format: FORMAT_VERSION,
-            cspace_version: env!("CARGO_PKG_VERSION").into(),
-            task: args.task.display().to_string(),
-            robot: scene.robot_name.clone(),
-            axes: scene.axes.clone(),
-            safe_distance: scene.safe_distance,
-            point_spacing: scene.point_spacing,
-            sampling: scene.sampling.name().into(),
-            method: "point-cloud".into(),
-            engine: engine.name().into(),
-            variant: variant.name().into(),
-            input_hash: scene.input_hash.clone(),
-            bodies: scene
-                .bodies
-                .iter()
-                .map(|b| BodyMeta {
-                    name: b.name.clone(),
-                    points: b.points.len(),
-                    moving: b.is_moving(),
-                })
-                .collect(),
-            pairs: scene
-                .pairs
-                .iter()
-                .map(|p| [body_name(p.a), body_name(p.b)])
-                .collect(),
-            occupied_cells: occupied,
-            compute_seconds: seconds,
-        },
-        occupancy,
-    };
     cspace
         .write_npz(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    let seconds = cspace.meta.compute_seconds;
     println!(
         "wrote {}: {} cells ({}), {} occupied ({:.2}%), {} engine, {:.1} s on {} threads \
          ({:.0} cells/s, {:.3} ms per cell per thread)",
@@ -132,9 +90,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .map(|n| n.to_string())
             .collect::<Vec<_>>()
             .join(" x "),
-        occupied,
-        100.0 * occupied as f64 / cells as f64,
-        engine.name(),
+        cspace.meta.occupied_cells,
+        100.0 * cspace.meta.occupied_cells as f64 / cells as f64,
+        cspace.meta.engine,
         seconds,
         threads,
         cells as f64 / seconds,
