@@ -235,6 +235,33 @@ impl KinematicTree {
         path
     }
 
+    /// The nearest link that is an ancestor of both (or either link itself).
+    pub fn common_ancestor(&self, a: usize, b: usize) -> usize {
+        let (pa, pb) = (self.path_from_root(a), self.path_from_root(b));
+        let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
+        match common {
+            0 => self.root,
+            n => self.joints[pa[n - 1]].child,
+        }
+    }
+
+    /// The joints from `ancestor` down to `link`, in order (`ancestor` must be an ancestor of
+    /// `link` or the link itself).
+    pub fn path_between(&self, ancestor: usize, link: usize) -> Vec<usize> {
+        let full = self.path_from_root(link);
+        let skip = self.path_from_root(ancestor).len();
+        full[skip..].to_vec()
+    }
+
+    /// The pose, in its ancestor's frame, of the link at the end of `path` (from
+    /// [`KinematicTree::path_between`]), composed joint by joint from the ancestor. From the
+    /// root this is exactly [`KinematicTree::link_poses`]'s product.
+    pub fn pose_along(&self, path: &[usize], q: &[f64]) -> DAffine3 {
+        path.iter().fold(DAffine3::IDENTITY, |pose, &j| {
+            pose * self.joints[j].transform(q[j])
+        })
+    }
+
     /// The joints between two links: those on the path from each up to their common ancestor.
     /// Only these can change the pose of one link relative to the other.
     pub fn joints_between(&self, a: usize, b: usize) -> Vec<usize> {
@@ -360,6 +387,10 @@ mod tests {
         let expected = DVec3::new(2.0 + e.cos() * t.cos(), e.cos() * t.sin(), 0.2 + e.sin());
         assert!(close(muzzle, expected), "{muzzle} vs {expected}");
         assert_eq!(tree.joints_between(2, 0), vec![0, 1]);
+        assert_eq!(tree.common_ancestor(2, 1), 1);
+        assert_eq!(tree.common_ancestor(2, 0), 0);
+        assert_eq!(tree.path_between(0, 2), vec![0, 1]);
+        assert_eq!(tree.pose_along(&[0, 1], &[t, e]), poses[2]);
         assert_eq!(tree.joints_between(2, 1), vec![1]);
         assert!(tree.adjacent(1, 2) && !tree.adjacent(0, 2));
     }

@@ -40,23 +40,107 @@ mod testutil;
 
 pub use error::{Error, Result};
 
-use collision::{CollisionEngine, ReferenceEngine, Variant};
-use cspace::{BodyMeta, CSpace, Meta, FORMAT_VERSION};
+use collision::{CollisionEngine, FastEngine, PairFactor, ReferenceEngine, Stats, Variant};
+use cspace::{BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
 use scene::Scene;
+use std::sync::atomic::Ordering;
 
-/// Computes the C-space of `scene` with the reference engine and records how it was made.
-///
-/// `threads` limits the worker threads (all cores when `None`); `progress` is told how many
-/// cells were finished, chunk by chunk.
+/// Which engine computes a C-space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// The paper's Algorithm 2 on every cell, with the given CheckLap.
+    Reference(Variant),
+    /// Factors and certified boxes: the reference's corrected answer, bit for bit.
+    Fast,
+}
+
+/// Options for [`compute`].
+#[derive(Debug, Clone, Copy)]
+pub struct ComputeOptions<'a> {
+    /// The engine.
+    pub engine: Engine,
+    /// Worker threads (all cores when `None`).
+    pub threads: Option<usize>,
+    /// An earlier C-space of the fast engine whose factors are taken where nothing they
+    /// depend on changed (the paper's on-line case: an obstacle moved, added or removed).
+    pub reuse: Option<&'a CSpace>,
+}
+
+/// The units of work [`compute`] reports progress in: cells for the reference engine, cells
+/// of all pair factors for the fast engine.
+pub fn work(scene: &Scene, engine: Engine) -> u64 {
+    match engine {
+        Engine::Reference(_) => scene.cell_count(),
+        Engine::Fast => FastEngine::new(scene).factor_cells(),
+    }
+}
+
+/// Computes the C-space of `scene` and records how it was made. `progress` is told how
+/// much work ([`work`]) was finished, piece by piece.
 pub fn compute(
     scene: &Scene,
-    variant: Variant,
-    threads: Option<usize>,
+    options: &ComputeOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
-    let engine = ReferenceEngine::new(scene, variant);
+    match options.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Error::Config {
+                location: "threads".into(),
+                message: e.to_string(),
+            })?
+            .install(|| compute_here(scene, options, progress)),
+        None => compute_here(scene, options, progress),
+    }
+}
+
+fn compute_here(
+    scene: &Scene,
+    options: &ComputeOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<CSpace> {
+    sweep::check_grid_fits(scene)?;
     let started = std::time::Instant::now();
-    let occupancy = sweep::sweep(scene, &engine, threads, progress)?;
+    let (occupancy, factors, stats, engine_name, variant) = match options.engine {
+        Engine::Reference(variant) => {
+            let engine = ReferenceEngine::new(scene, variant);
+            let occupancy = sweep::sweep(scene, &engine, progress)?;
+            (occupancy, Vec::new(), None, engine.name(), variant)
+        }
+        Engine::Fast => {
+            let engine = FastEngine::new(scene);
+            let stats = Stats::default();
+            let mut reused = Vec::new();
+            let factors: Vec<PairFactor> = (0..scene.pairs.len())
+                .map(|p| match reusable(scene, p, options.reuse) {
+                    Some(cells) => {
+                        progress(cells.len() as u64);
+                        reused.push(pair_name(scene, p));
+                        PairFactor {
+                            pair: p,
+                            axes: scene.pairs[p].axes.clone(),
+                            shape: scene.pairs[p]
+                                .axes
+                                .iter()
+                                .map(|&k| scene.axes[k].count)
+                                .collect(),
+                            cells,
+                        }
+                    }
+                    None => engine.pair_factor(p, &stats, progress),
+                })
+                .collect();
+            let occupancy = sweep::combine(scene, &factors)?;
+            let stats = EngineStats {
+                factor_cells: engine.factor_cells(),
+                exact_checks: stats.exact_checks.load(Ordering::Relaxed),
+                certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
+                reused_factors: reused,
+            };
+            (occupancy, factors, Some(stats), "fast", Variant::Corrected)
+        }
+    };
     let compute_seconds = started.elapsed().as_secs_f64();
     let name = |i: usize| scene.bodies[i].name.clone();
     let meta = Meta {
@@ -69,7 +153,7 @@ pub fn compute(
         point_spacing: scene.point_spacing,
         sampling: scene.sampling.name().into(),
         method: "point-cloud".into(),
-        engine: engine.name().into(),
+        engine: engine_name.into(),
         variant: variant.name().into(),
         input_hash: scene.input_hash.clone(),
         bodies: scene
@@ -84,6 +168,41 @@ pub fn compute(
         pairs: scene.pairs.iter().map(|p| [name(p.a), name(p.b)]).collect(),
         occupied_cells: occupancy.iter().filter(|&&c| c == 1).count() as u64,
         compute_seconds,
+        factors: factors
+            .iter()
+            .map(|f| {
+                let p = &scene.pairs[f.pair];
+                FactorMeta {
+                    a: name(p.a),
+                    b: name(p.b),
+                    axes: f.axes.clone(),
+                    occupied_cells: f.cells.iter().filter(|&&c| c == 1).count() as u64,
+                    hash: p.hash.clone(),
+                }
+            })
+            .collect(),
+        stats,
     };
-    Ok(CSpace { meta, occupancy })
+    Ok(CSpace {
+        meta,
+        occupancy,
+        factors: factors.into_iter().map(|f| f.cells).collect(),
+    })
+}
+
+fn pair_name(scene: &Scene, p: usize) -> String {
+    let pair = &scene.pairs[p];
+    format!(
+        "{}--{}",
+        scene.bodies[pair.a].name, scene.bodies[pair.b].name
+    )
+}
+
+/// The cells of pair `p`'s factor in `old`, if it has one for the same inputs.
+fn reusable(scene: &Scene, p: usize, old: Option<&CSpace>) -> Option<Vec<u8>> {
+    let old = old?;
+    let k = old.meta.factors.iter().position(|f| {
+        f.hash == scene.pairs[p].hash && f.array_name() == format!("factor/{}", pair_name(scene, p))
+    })?;
+    Some(old.factors[k].clone())
 }

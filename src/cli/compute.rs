@@ -1,7 +1,9 @@
 use super::SceneArgs;
 use anyhow::Context;
 use cspace::collision::Variant;
+use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, LoadOptions, Scene};
+use cspace::{compute, work, ComputeOptions, Engine};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,14 +16,19 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// Collision engine.
-    #[arg(long, value_enum, default_value = "reference")]
-    engine: Engine,
+    #[arg(long, value_enum, default_value = "fast")]
+    engine: EngineArg,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Use the paper's CheckLap as printed, without growing the boxes by delta.
+    /// Use the paper's CheckLap as printed, without growing the boxes by delta (reference
+    /// engine only).
     #[arg(long)]
     paper_literal: bool,
+    /// Take the pair factors of an earlier fast-engine result wherever nothing they depend on
+    /// changed.
+    #[arg(long, value_name = "OLD.npz")]
+    reuse: Option<PathBuf>,
     /// Replace the task's steps: one value for all axes or one per axis, in task units.
     #[arg(long, value_name = "S[,S...]")]
     step: Option<String>,
@@ -32,9 +39,11 @@ pub struct Args {
     scene: SceneArgs,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum Engine {
-    /// The paper's Algorithm 2, brute force within intersection boxes.
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum EngineArg {
+    /// Pair factors and certified boxes; the reference's answer, bit for bit.
+    Fast,
+    /// The paper's Algorithm 2 on every cell, brute force within intersection boxes.
     Reference,
 }
 
@@ -52,27 +61,46 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps,
     };
     let scene = Scene::load(&args.task, &options)?;
-    let variant = if args.paper_literal {
-        Variant::PaperLiteral
-    } else {
-        Variant::Corrected
+    let engine = match (args.engine, args.paper_literal) {
+        (EngineArg::Reference, literal) => Engine::Reference(if literal {
+            Variant::PaperLiteral
+        } else {
+            Variant::Corrected
+        }),
+        (EngineArg::Fast, false) => Engine::Fast,
+        (EngineArg::Fast, true) => anyhow::bail!(
+            "--paper-literal needs --engine reference: the fast engine reproduces the corrected \
+             CheckLap"
+        ),
     };
-    let Engine::Reference = args.engine;
-
+    let old = match &args.reuse {
+        Some(_) if engine != Engine::Fast => anyhow::bail!("--reuse needs the fast engine"),
+        Some(path) => Some(CSpace::read_npz(path)?),
+        None => None,
+    };
     let cells = scene.cell_count();
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::with_draw_target(Some(cells), ProgressDrawTarget::stderr())
+        ProgressBar::with_draw_target(Some(work(&scene, engine)), ProgressDrawTarget::stderr())
     };
     bar.set_style(
         ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} cells, {per_sec:0}, ETA {eta}",
+            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} {msg}, {per_sec:0}, ETA {eta}",
         )
         .expect("valid template")
         .progress_chars("=> "),
     );
-    let cspace = cspace::compute(&scene, variant, args.threads, &|n| bar.inc(n))?;
+    bar.set_message(match engine {
+        Engine::Fast => "factor cells",
+        Engine::Reference(_) => "cells",
+    });
+    let options = ComputeOptions {
+        engine,
+        threads: args.threads,
+        reuse: old.as_ref(),
+    };
+    let cspace = compute(&scene, &options, &|n| bar.inc(n))?;
     bar.finish_and_clear();
     cspace
         .write_npz(&args.out)
@@ -98,5 +126,35 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cells as f64 / seconds,
         1e3 * seconds * threads as f64 / cells as f64,
     );
+    if let Some(stats) = &cspace.meta.stats {
+        println!(
+            "fast engine: {} factors over {} cells, {} exact checks ({:.3}% of the grid's cells), \
+             {} boxes certified",
+            cspace.meta.factors.len(),
+            stats.factor_cells,
+            stats.exact_checks,
+            100.0 * stats.exact_checks as f64 / cells as f64,
+            stats.certified_boxes
+        );
+        if args.reuse.is_some() {
+            let fresh: Vec<String> = cspace
+                .meta
+                .factors
+                .iter()
+                .map(|f| format!("{}--{}", f.a, f.b))
+                .filter(|n| !stats.reused_factors.contains(n))
+                .collect();
+            println!(
+                "reused {} factors; recomputed {}: {}",
+                stats.reused_factors.len(),
+                fresh.len(),
+                if fresh.is_empty() {
+                    "none".to_string()
+                } else {
+                    fresh.join(" ")
+                }
+            );
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -90,6 +90,34 @@ fn print_cspace(c: &CSpace) {
             .collect::<Vec<_>>()
             .join(" ")
     );
+    if !m.factors.is_empty() {
+        println!("pair factors (which pair blocks which cells):");
+        for f in &m.factors {
+            let axes: Vec<String> = f.axes.iter().map(|&k| (k + 1).to_string()).collect();
+            let cells: usize = f.axes.iter().map(|&k| m.axes[k].count).product();
+            println!(
+                "  {:<10} {:<10} axes {:<8} {:>9} of {:>9} cells occupied",
+                f.a,
+                f.b,
+                axes.join(","),
+                f.occupied_cells,
+                cells
+            );
+        }
+    }
+    if let Some(s) = &m.stats {
+        println!(
+            "fast engine: {} exact checks over {} factor cells, {} boxes certified{}",
+            s.exact_checks,
+            s.factor_cells,
+            s.certified_boxes,
+            if s.reused_factors.is_empty() {
+                String::new()
+            } else {
+                format!(", {} factors reused", s.reused_factors.len())
+            }
+        );
+    }
     println!(
         "computed in {:.1} s by cspace {}, input hash {}",
         m.compute_seconds, m.cspace_version, m.input_hash

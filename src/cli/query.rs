@@ -1,5 +1,6 @@
 use super::SceneArgs;
 use cspace::collision::{QueryReport, ReferenceEngine, Variant};
+use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, read_configs, LoadOptions, Scene};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -8,8 +9,8 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["config", "configs"])))]
 pub struct Args {
-    /// The task file.
-    task: PathBuf,
+    /// The task file, or a C-space file (.npz) whose stored cells and factors are read.
+    file: PathBuf,
     /// One configuration: axis values in task order and task units, e.g. 40,-10,160,16.
     #[arg(long, allow_hyphen_values = true)]
     config: Option<String>,
@@ -22,6 +23,9 @@ pub struct Args {
     /// Flag collisions with the paper's CheckLap as printed.
     #[arg(long)]
     paper_literal: bool,
+    /// List only the pairs that collide (with an .npz: from its factors).
+    #[arg(long)]
+    blocking: bool,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -33,16 +37,23 @@ enum Format {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let options = LoadOptions {
-        package_paths: args.scene.package_paths,
-        steps: None,
-    };
-    let scene = Scene::load(&args.task, &options)?;
     let (configs, single) = match (&args.config, &args.configs) {
         (Some(c), _) => (vec![parse_config(c, "--config")?], true),
         (None, Some(path)) => (read_configs(path)?, false),
         (None, None) => unreachable!("clap requires one of them"),
     };
+    if args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npz"))
+    {
+        return stored(&args, &configs, single);
+    }
+    let options = LoadOptions {
+        package_paths: args.scene.package_paths.clone(),
+        steps: None,
+    };
+    let scene = Scene::load(&args.file, &options)?;
     for (k, c) in configs.iter().enumerate() {
         let location = match &args.configs {
             Some(p) => format!("{} configuration {}", p.display(), k + 1),
@@ -56,7 +67,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Variant::Corrected
     };
     let engine = ReferenceEngine::new(&scene, variant);
-    let reports: Vec<QueryReport> = configs.par_iter().map(|c| engine.query(c)).collect();
+    let mut reports: Vec<QueryReport> = configs.par_iter().map(|c| engine.query(c)).collect();
+    if args.blocking {
+        if args.format == Format::Csv {
+            anyhow::bail!("--blocking lists pairs, which the CSV's fixed columns cannot: use JSON");
+        }
+        for r in &mut reports {
+            r.pairs.retain(|p| p.collision);
+        }
+    }
     match args.format {
         Format::Json if single => println!("{}", serde_json::to_string_pretty(&reports[0])?),
         Format::Json => println!("{}", serde_json::to_string_pretty(&reports)?),
@@ -65,6 +84,68 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             println!("{}", QueryReport::csv_header(&names, &reports[0].pairs));
             for r in &reports {
                 println!("{}", r.csv_row());
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Reads cells of a stored C-space: whether each configuration's cell is occupied and which
+/// pairs' factors block it.
+fn stored(args: &Args, configs: &[Vec<f64>], single: bool) -> anyhow::Result<ExitCode> {
+    let cspace = CSpace::read_npz(&args.file)?;
+    if args.blocking && cspace.meta.factors.is_empty() {
+        anyhow::bail!(
+            "{} holds no pair factors (engine `{}`): compute it with the fast engine, or query \
+             the task file",
+            args.file.display(),
+            cspace.meta.engine
+        );
+    }
+    let mut rows = Vec::new();
+    for (k, c) in configs.iter().enumerate() {
+        let location = match &args.configs {
+            Some(p) => format!("{} configuration {}", p.display(), k + 1),
+            None => "--config".into(),
+        };
+        let index = cspace.cell_of(c, &location)?;
+        let blocking: Vec<serde_json::Value> = cspace
+            .blocking(&index)
+            .iter()
+            .map(|f| serde_json::json!({"a": f.a, "b": f.b}))
+            .collect();
+        rows.push(serde_json::json!({
+            "config": c,
+            "collision": cspace.occupancy[cspace.flat_index(&index)] == 1,
+            "blocking": blocking,
+        }));
+    }
+    match args.format {
+        Format::Json if single => println!("{}", serde_json::to_string_pretty(&rows[0])?),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&rows)?),
+        Format::Csv => {
+            let names: Vec<&str> = cspace.meta.axes.iter().map(|a| a.joint.as_str()).collect();
+            println!("{},collision,blocking", names.join(","));
+            for (row, c) in rows.iter().zip(configs) {
+                let values: Vec<String> = c.iter().map(|v| v.to_string()).collect();
+                let blocking: Vec<String> = row["blocking"]
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .map(|p| {
+                        format!(
+                            "{}--{}",
+                            p["a"].as_str().unwrap_or(""),
+                            p["b"].as_str().unwrap_or("")
+                        )
+                    })
+                    .collect();
+                println!(
+                    "{},{},{}",
+                    values.join(","),
+                    u8::from(row["collision"] == true),
+                    blocking.join(" ")
+                );
             }
         }
     }

@@ -4,8 +4,10 @@
 //! Engines sit behind [`CollisionEngine`] so that the sweep runs any of them. The
 //! `reference` engine is the paper's Algorithm 2; later engines must give its answers.
 
+pub mod fast;
 pub mod reference;
 
+pub use fast::{FastEngine, PairFactor, Stats};
 pub use reference::{ReferenceEngine, Variant};
 
 /// Decides whether a configuration collides.

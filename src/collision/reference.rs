@@ -8,6 +8,7 @@
 //! literal version stays available as [`Variant::PaperLiteral`].
 
 use super::{CollisionEngine, PairReport, QueryReport};
+pub use crate::geometry::squared_distance;
 use crate::geometry::Aabb;
 use crate::scene::Scene;
 use glam::{DAffine3, DVec3};
@@ -59,14 +60,6 @@ pub fn check_lap(a: &Aabb, b: &Aabb) -> Option<Aabb> {
 pub fn remove_points(points: &[DVec3], ib: &Aabb, out: &mut Vec<DVec3>) {
     out.clear();
     out.extend(points.iter().filter(|p| ib.contains(**p)));
-}
-
-/// Squared distance between two points, the one formula every engine uses so that all make
-/// the same decision at the boundary.
-#[inline]
-pub fn squared_distance(p: DVec3, q: DVec3) -> f64 {
-    let d = p - q;
-    d.x * d.x + d.y * d.y + d.z * d.z
 }
 
 /// FindDistance followed by `min`: the smallest squared distance over all pairs of points
@@ -221,22 +214,34 @@ pub fn min_distance(a: &Cloud, b: &Cloud) -> f64 {
 }
 
 /// The paper's Algorithm 2 over every checked pair of a scene.
+///
+/// Each pair is checked in the frame of the two bodies' nearest common ancestor (the world,
+/// for bodies on separate branches), with poses composed from that frame down, so that the
+/// decision depends on the pair's own axes alone, to the last bit.
 pub struct ReferenceEngine<'s> {
     scene: &'s Scene,
     variant: Variant,
-    /// World clouds of the fixed bodies, placed once (`None` for moving bodies).
-    fixed: Vec<Option<Cloud>>,
+    /// Every distinct (body, path from a pair's frame) the pairs need.
+    placements: Vec<Placement>,
+    /// For each pair, its two placements.
+    pair_placements: Vec<(usize, usize)>,
     /// Per body, its points in chunks. Queries report every pair's distance, not just
     /// whether it is below delta, and brute force over whole clouds took 100 ms per
     /// configuration on the example.
     chunks: Vec<Chunks>,
 }
 
+/// A body placed along a joint path; clouds that no axis moves are placed once.
+struct Placement {
+    body: usize,
+    path: Vec<usize>,
+    fixed: Option<Cloud>,
+}
+
 /// Working memory of [`ReferenceEngine`].
 pub struct Scratch {
-    config_q: Vec<f64>,
-    poses: Vec<DAffine3>,
-    moving: Vec<Cloud>,
+    joint_values: Vec<f64>,
+    clouds: Vec<Cloud>,
     kept_a: Vec<DVec3>,
     kept_b: Vec<DVec3>,
 }
@@ -244,17 +249,35 @@ pub struct Scratch {
 impl<'s> ReferenceEngine<'s> {
     /// An engine for `scene`.
     pub fn new(scene: &'s Scene, variant: Variant) -> Self {
-        let poses = scene.link_poses(&vec![0.0; scene.axes.len()]);
-        let fixed = scene
-            .bodies
+        let mut q = Vec::new();
+        scene.joint_values(&vec![0.0; scene.axes.len()], &mut q);
+        let mut placements: Vec<Placement> = Vec::new();
+        let mut place = |body: usize, path: &[usize]| {
+            if let Some(k) = placements
+                .iter()
+                .position(|p| p.body == body && p.path == path)
+            {
+                return k;
+            }
+            let moving = path
+                .iter()
+                .any(|&j| scene.axis_joints.contains(&scene.tree.driver(j)));
+            let fixed = (!moving).then(|| {
+                let mut cloud = Cloud::default();
+                cloud.place(&scene.tree.pose_along(path, &q), &scene.bodies[body].points);
+                cloud
+            });
+            placements.push(Placement {
+                body,
+                path: path.to_vec(),
+                fixed,
+            });
+            placements.len() - 1
+        };
+        let pair_placements = scene
+            .pairs
             .iter()
-            .map(|b| {
-                (!b.is_moving()).then(|| {
-                    let mut c = Cloud::default();
-                    c.place(&poses[b.link], &b.points);
-                    c
-                })
-            })
+            .map(|p| (place(p.a, &p.path_a), place(p.b, &p.path_b)))
             .collect();
         let chunks = scene
             .bodies
@@ -264,24 +287,28 @@ impl<'s> ReferenceEngine<'s> {
         ReferenceEngine {
             scene,
             variant,
-            fixed,
+            placements,
+            pair_placements,
             chunks,
         }
     }
 
     /// Places every moving body at `config`.
     fn place(&self, config: &[f64], s: &mut Scratch) {
-        self.scene.joint_values(config, &mut s.config_q);
-        self.scene.tree.link_poses(&s.config_q, &mut s.poses);
-        for (k, body) in self.scene.bodies.iter().enumerate() {
-            if body.is_moving() {
-                s.moving[k].place(&s.poses[body.link], &body.points);
+        self.scene.joint_values(config, &mut s.joint_values);
+        for (placement, cloud) in self.placements.iter().zip(&mut s.clouds) {
+            if placement.fixed.is_none() {
+                let pose = self.scene.tree.pose_along(&placement.path, &s.joint_values);
+                cloud.place(&pose, &self.scene.bodies[placement.body].points);
             }
         }
     }
 
-    fn cloud<'a>(&'a self, s: &'a Scratch, body: usize) -> &'a Cloud {
-        self.fixed[body].as_ref().unwrap_or(&s.moving[body])
+    fn cloud<'a>(&'a self, clouds: &'a [Cloud], placement: usize) -> &'a Cloud {
+        self.placements[placement]
+            .fixed
+            .as_ref()
+            .unwrap_or(&clouds[placement])
     }
 
     /// Every checked pair's minimum distance and collision flag at `config` (task units).
@@ -292,8 +319,9 @@ impl<'s> ReferenceEngine<'s> {
             .scene
             .pairs
             .iter()
-            .map(|pair| {
-                let (a, b) = (self.cloud(&s, pair.a), self.cloud(&s, pair.b));
+            .zip(&self.pair_placements)
+            .map(|(pair, &(pa, pb))| {
+                let (a, b) = (self.cloud(&s.clouds, pa), self.cloud(&s.clouds, pb));
                 let (mut ka, mut kb) = (Vec::new(), Vec::new());
                 PairReport {
                     a: self.scene.bodies[pair.a].name.clone(),
@@ -321,6 +349,21 @@ impl<'s> ReferenceEngine<'s> {
             pairs,
         }
     }
+
+    /// Whether pair `pair` (an index into the scene's pairs) collides at `config`.
+    pub fn pair_collides_at(&self, pair: usize, config: &[f64], s: &mut Scratch) -> bool {
+        self.place(config, s);
+        let (pa, pb) = self.pair_placements[pair];
+        let (a, b) = (self.cloud(&s.clouds, pa), self.cloud(&s.clouds, pb));
+        pair_collides(
+            a,
+            b,
+            self.scene.safe_distance,
+            self.variant,
+            &mut Vec::new(),
+            &mut Vec::new(),
+        )
+    }
 }
 
 impl CollisionEngine for ReferenceEngine<'_> {
@@ -328,9 +371,8 @@ impl CollisionEngine for ReferenceEngine<'_> {
 
     fn scratch(&self) -> Scratch {
         Scratch {
-            config_q: Vec::new(),
-            poses: vec![DAffine3::IDENTITY; self.scene.tree.links.len()],
-            moving: vec![Cloud::default(); self.scene.bodies.len()],
+            joint_values: Vec::new(),
+            clouds: vec![Cloud::default(); self.placements.len()],
             kept_a: Vec::new(),
             kept_b: Vec::new(),
         }
@@ -339,9 +381,9 @@ impl CollisionEngine for ReferenceEngine<'_> {
     fn collides(&self, config: &[f64], s: &mut Scratch) -> bool {
         self.place(config, s);
         let delta = self.scene.safe_distance;
-        for pair in &self.scene.pairs {
-            let a = self.fixed[pair.a].as_ref().unwrap_or(&s.moving[pair.a]);
-            let b = self.fixed[pair.b].as_ref().unwrap_or(&s.moving[pair.b]);
+        for &(pa, pb) in &self.pair_placements {
+            let a = self.placements[pa].fixed.as_ref().unwrap_or(&s.clouds[pa]);
+            let b = self.placements[pb].fixed.as_ref().unwrap_or(&s.clouds[pb]);
             if pair_collides(a, b, delta, self.variant, &mut s.kept_a, &mut s.kept_b) {
                 return true;
             }

@@ -2,8 +2,10 @@
 //! it was made, with its file formats (`.npz` that NumPy opens, `.npy` for the grid alone).
 //!
 //! In the `.npz`: `occupancy` is `uint8`, 1 = collision, shape = the axes' lengths in task
-//! order, C order; `meta` is the UTF-8 bytes of a JSON document ([`Meta`]). Files are written
-//! to a temporary name and renamed, so a crash never leaves half a file.
+//! order, C order; `meta` is the UTF-8 bytes of a JSON document ([`Meta`]); with the fast
+//! engine, `factor/<a>--<b>` holds each pair's occupancy over its own axes (listed in
+//! `meta.factors`), which says which pair blocks which cell. Files are written to a temporary
+//! name and renamed, so a crash never leaves half a file.
 
 use crate::scene::GridAxis;
 use crate::{Error, Result};
@@ -25,6 +27,41 @@ pub struct BodyMeta {
     pub points: usize,
     /// Whether an axis moves it.
     pub moving: bool,
+}
+
+/// One pair's factor as recorded in the metadata.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FactorMeta {
+    /// First body.
+    pub a: String,
+    /// Second body.
+    pub b: String,
+    /// The axes (indices into `axes`) the factor spans, ascending.
+    pub axes: Vec<usize>,
+    /// Occupied cells of the factor.
+    pub occupied_cells: u64,
+    /// Hash of everything the pair's decision depends on: equal hashes, equal factors.
+    pub hash: String,
+}
+
+impl FactorMeta {
+    /// The array's name in the `.npz`.
+    pub fn array_name(&self) -> String {
+        format!("factor/{}--{}", self.a, self.b)
+    }
+}
+
+/// Work counts of the fast engine.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EngineStats {
+    /// Cells over all factors.
+    pub factor_cells: u64,
+    /// Factor cells decided by the exact check.
+    pub exact_checks: u64,
+    /// Boxes of cells decided whole by a certificate.
+    pub certified_boxes: u64,
+    /// Factors taken from an earlier file (`--reuse`).
+    pub reused_factors: Vec<String>,
 }
 
 /// How a C-space was made.
@@ -62,6 +99,12 @@ pub struct Meta {
     pub occupied_cells: u64,
     /// Wall time of the sweep (s); the one field that differs between identical runs.
     pub compute_seconds: f64,
+    /// The pair factors stored beside the occupancy (fast engine).
+    #[serde(default)]
+    pub factors: Vec<FactorMeta>,
+    /// What the fast engine did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stats: Option<EngineStats>,
 }
 
 /// An occupancy grid with its metadata.
@@ -71,6 +114,8 @@ pub struct CSpace {
     pub meta: Meta,
     /// One byte per cell, C order over `meta.axes`, 1 = collision.
     pub occupancy: Vec<u8>,
+    /// Per entry of `meta.factors`, its cells in C order over its axes.
+    pub factors: Vec<Vec<u8>>,
 }
 
 impl CSpace {
@@ -83,6 +128,55 @@ impl CSpace {
     pub fn array(&self) -> ArrayD<u8> {
         ArrayD::from_shape_vec(IxDyn(&self.shape()), self.occupancy.clone())
             .expect("occupancy length matches the axes")
+    }
+
+    /// The per-axis indices of the grid cell at `config` (task units), or an error naming the
+    /// value that is off the grid.
+    pub fn cell_of(&self, config: &[f64], location: &str) -> Result<Vec<usize>> {
+        let err = |message: String| Error::Config {
+            location: location.into(),
+            message,
+        };
+        if config.len() != self.meta.axes.len() {
+            return Err(err(format!(
+                "{} values given, the C-space has {} axes",
+                config.len(),
+                self.meta.axes.len()
+            )));
+        }
+        self.meta
+            .axes
+            .iter()
+            .zip(config)
+            .map(|(a, &v)| {
+                a.index_of(v).ok_or_else(|| {
+                    err(format!(
+                        "{}: {v} is not on the grid {}:{}:{}",
+                        a.joint,
+                        a.start,
+                        a.step,
+                        a.value(a.count - 1)
+                    ))
+                })
+            })
+            .collect()
+    }
+
+    /// The pairs whose factor marks the cell with per-axis indices `index` (all axes).
+    pub fn blocking(&self, index: &[usize]) -> Vec<&FactorMeta> {
+        self.meta
+            .factors
+            .iter()
+            .zip(&self.factors)
+            .filter(|(f, cells)| {
+                let flat = f
+                    .axes
+                    .iter()
+                    .fold(0, |flat, &k| flat * self.meta.axes[k].count + index[k]);
+                cells[flat] == 1
+            })
+            .map(|(f, _)| f)
+            .collect()
     }
 
     /// The flat C-order index of a cell given per-axis indices.
@@ -107,6 +201,13 @@ impl CSpace {
             npz.add_array("occupancy", &occupancy)
                 .and_then(|_| npz.add_array("meta", &ndarray::Array1::from(meta)))
                 .map_err(std::io::Error::other)?;
+            for (f, cells) in self.meta.factors.iter().zip(&self.factors) {
+                let shape: Vec<usize> = f.axes.iter().map(|&k| self.meta.axes[k].count).collect();
+                let array = ArrayD::from_shape_vec(IxDyn(&shape), cells.clone())
+                    .expect("factor length matches its axes");
+                npz.add_array(f.array_name(), &array)
+                    .map_err(std::io::Error::other)?;
+            }
             npz.finish().map_err(std::io::Error::other)?;
             Ok(())
         })
@@ -152,7 +253,26 @@ impl CSpace {
             )));
         }
         let occupancy = occupancy.as_standard_layout().iter().copied().collect();
-        Ok(CSpace { meta, occupancy })
+        let mut factors = Vec::with_capacity(meta.factors.len());
+        for f in &meta.factors {
+            let array: ArrayD<u8> = npz
+                .by_name(&f.array_name())
+                .map_err(|e| bad(format!("no readable `{}` array: {e}", f.array_name())))?;
+            let expected: Vec<usize> = f.axes.iter().map(|&k| meta.axes[k].count).collect();
+            if array.shape() != expected.as_slice() {
+                return Err(bad(format!(
+                    "`{}` has shape {:?}, its axes say {expected:?}",
+                    f.array_name(),
+                    array.shape()
+                )));
+            }
+            factors.push(array.as_standard_layout().iter().copied().collect());
+        }
+        Ok(CSpace {
+            meta,
+            occupancy,
+            factors,
+        })
     }
 }
 

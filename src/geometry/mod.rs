@@ -4,13 +4,23 @@
 mod aabb;
 mod mesh;
 mod sampling;
+mod tree;
 
 pub use aabb::Aabb;
 pub use mesh::TriangleMesh;
 pub use sampling::{covering_radius_bound, sample, Sampling};
+pub use tree::{PointTree, Proximity};
 
 use glam::DVec3;
 use std::sync::Arc;
+
+/// Squared distance between two points: the one formula every engine decides with, so that
+/// all make the same decision at the boundary.
+#[inline]
+pub fn squared_distance(p: DVec3, q: DVec3) -> f64 {
+    let d = p - q;
+    d.x * d.x + d.y * d.y + d.z * d.z
+}
 
 /// A collision shape in its own frame, as URDF describes it.
 #[derive(Debug, Clone)]

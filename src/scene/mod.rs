@@ -129,6 +129,16 @@ pub struct Pair {
     /// The axes that change the two bodies' relative pose: the pair's occupancy depends on
     /// these alone.
     pub axes: Vec<usize>,
+    /// The two bodies' nearest common ancestor link: the pair is checked in its frame, so
+    /// that the decision depends, to the last bit, on the pair's own axes alone.
+    pub frame: usize,
+    /// Joints from `frame` down to body `a`'s link.
+    pub path_a: Vec<usize>,
+    /// Joints from `frame` down to body `b`'s link.
+    pub path_b: Vec<usize>,
+    /// SHA-256 of everything the pair's decision depends on: the two clouds, the joints on
+    /// the paths, the pair's axes and delta. A factor computed for an equal hash is reusable.
+    pub hash: String,
 }
 
 /// Why a pair of bodies is not checked.
@@ -488,10 +498,16 @@ impl Scene {
                 }
                 // Moving body first, as the paper's MPC_i against FPC_k.
                 let (a, b) = if ba.is_moving() { (a, b) } else { (b, a) };
+                let (la, lb) = (bodies[a].link, bodies[b].link);
+                let frame = tree.common_ancestor(la, lb);
                 let pair = Pair {
                     a,
                     b,
                     axes: pair_axes,
+                    frame,
+                    path_a: tree.path_between(frame, la),
+                    path_b: tree.path_between(frame, lb),
+                    hash: String::new(),
                 };
                 if bodies[a].is_moving() && bodies[b].is_moving() {
                     moving_moving.push(pair);
@@ -520,7 +536,50 @@ impl Scene {
             input_hash: String::new(),
         };
         scene.input_hash = scene.hash(&srdf_bytes);
+        for k in 0..scene.pairs.len() {
+            scene.pairs[k].hash = scene.pair_hash(&scene.pairs[k]);
+        }
         Ok(scene)
+    }
+
+    fn pair_hash(&self, pair: &Pair) -> String {
+        let mut h = Sha256::new();
+        let f = |h: &mut Sha256, v: f64| h.update(v.to_le_bytes());
+        f(&mut h, self.safe_distance);
+        for &k in &pair.axes {
+            let a = &self.axes[k];
+            h.update(a.joint.as_bytes());
+            for v in [a.start, a.step, a.count as f64] {
+                f(&mut h, v);
+            }
+        }
+        for (body, path) in [(pair.a, &pair.path_a), (pair.b, &pair.path_b)] {
+            h.update(b"body");
+            for p in &self.bodies[body].points {
+                for v in p.to_array() {
+                    f(&mut h, v);
+                }
+            }
+            for &j in path.iter() {
+                let joint = &self.tree.joints[j];
+                h.update(joint.name.as_bytes());
+                h.update(format!("{:?}{:?}", joint.kind, joint.mimic).as_bytes());
+                for v in joint
+                    .origin
+                    .to_cols_array()
+                    .into_iter()
+                    .chain(joint.axis.to_array())
+                {
+                    f(&mut h, v);
+                }
+                f(&mut h, self.base_joint_values[j]);
+                let driver = self.tree.driver(j);
+                f(&mut h, self.base_joint_values[driver]);
+                let axis = self.axis_joints.iter().position(|&a| a == driver);
+                h.update(format!("{axis:?}").as_bytes());
+            }
+        }
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 
     /// Hash of what determines the C-space: the grid, delta, the pairs, the kinematics and the

@@ -4,5 +4,6 @@ mod closed_form;
 mod compute;
 mod errors;
 mod example;
+mod fast;
 mod fixture;
 mod scene_input;

@@ -1,0 +1,360 @@
+//! The fast engine: the reference engine's answer, cell for cell, without visiting every
+//! cell with every pair.
+//!
+//! 1. **Factors.** A pair's decision depends only on the axes between the two bodies
+//!    ([`Pair::axes`]), and the reference decides it in the pair's own frame, so it is
+//!    computed once per cell of that smaller grid (1-D for a hull and an obstacle, 4-D only
+//!    for the two guns). The C-space is the OR of the factors, broadcast.
+//! 2. **Certified boxes.** Over a box of joint intervals no point of a body moves farther
+//!    from its place at the box's centre than `sum_k h_k * gain_k` (`h_k` the half-width,
+//!    `gain_k` the largest distance of the body from the joint's axis, or 1 for a prismatic
+//!    joint). If the clouds at the centre are farther apart than delta plus that bound, every
+//!    cell of the box is free; if closer than delta minus it, every cell collides. Other
+//!    boxes are halved, down to single cells, which get the exact check. Work grows with the
+//!    C-obstacle's boundary, not with the number of cells.
+//! 3. **Exact checks** walk two sphere trees ([`PointTree`]) to find candidate point pairs and
+//!    decide each with the reference's formula on the reference's placed points, so a single
+//!    cell's answer is the reference's to the last bit. Bounds carry a slack of a nanometre,
+//!    far above rounding, so certified boxes are rigorous in floating point.
+
+use crate::geometry::{PointTree, Proximity};
+use crate::kinematics::JointKind;
+use crate::scene::{Pair, Scene};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
+
+/// Added to every bound (m): rounding in poses and distances is below 1e-14 m for scenes of
+/// metres, so a nanometre keeps certificates and candidate searches on the safe side.
+const SLACK: f64 = 1e-9;
+
+/// Boxes with at least this many cells are split across threads.
+const PARALLEL_CELLS: usize = 4096;
+
+/// Counts of the work done, for benchmarks.
+#[derive(Debug, Default)]
+pub struct Stats {
+    /// Single cells decided by the exact check.
+    pub exact_checks: AtomicU64,
+    /// Boxes decided whole by a certificate.
+    pub certified_boxes: AtomicU64,
+    /// Cells inside those boxes.
+    pub certified_cells: AtomicU64,
+}
+
+/// One pair's occupancy over its own axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairFactor {
+    /// Index of the pair in [`Scene::pairs`].
+    pub pair: usize,
+    /// The pair's axes (indices into the task's axes), ascending.
+    pub axes: Vec<usize>,
+    /// The axes' lengths.
+    pub shape: Vec<usize>,
+    /// One byte per cell, C order over `axes`, 1 = collision.
+    pub cells: Vec<u8>,
+}
+
+/// The fast engine for one scene.
+pub struct FastEngine<'s> {
+    scene: &'s Scene,
+    trees: Vec<PointTree>,
+    /// Per pair, per pair axis: metres a point may move per radian (or metre) of that axis.
+    gains: Vec<Vec<f64>>,
+}
+
+impl<'s> FastEngine<'s> {
+    /// Builds the point trees and motion bounds of `scene`.
+    pub fn new(scene: &'s Scene) -> Self {
+        let trees = scene
+            .bodies
+            .par_iter()
+            .map(|b| PointTree::new(&b.points))
+            .collect();
+        let extremes = prismatic_extremes(scene);
+        let gains = scene
+            .pairs
+            .iter()
+            .map(|pair| {
+                let body_gain = |body: usize, path: &[usize]| {
+                    motion_gains(scene, pair, path, &scene.bodies[body].points, &extremes)
+                };
+                let (ga, gb) = (
+                    body_gain(pair.a, &pair.path_a),
+                    body_gain(pair.b, &pair.path_b),
+                );
+                ga.iter().zip(&gb).map(|(x, y)| x + y).collect()
+            })
+            .collect();
+        FastEngine {
+            scene,
+            trees,
+            gains,
+        }
+    }
+
+    /// The occupancy of pair `pair` over its own axes. `progress` is told how many of the
+    /// factor's cells were decided, box by box.
+    pub fn pair_factor(
+        &self,
+        pair: usize,
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
+        let p = &self.scene.pairs[pair];
+        let shape: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
+        let cells: usize = shape.iter().product();
+        let out: Vec<AtomicU8> = (0..cells).map(|_| AtomicU8::new(0)).collect();
+        let mut strides = vec![1; shape.len()];
+        for k in (0..shape.len().saturating_sub(1)).rev() {
+            strides[k] = strides[k + 1] * shape[k + 1];
+        }
+        let job = Job {
+            engine: self,
+            pair,
+            strides,
+            out: &out,
+            stats,
+            progress,
+        };
+        let lo = vec![0; shape.len()];
+        let hi: Vec<usize> = shape.iter().map(|n| n - 1).collect();
+        job.solve(&lo, &hi);
+        PairFactor {
+            pair,
+            axes: p.axes.clone(),
+            shape,
+            cells: out.into_iter().map(AtomicU8::into_inner).collect(),
+        }
+    }
+
+    /// Every pair's factor, pairs one after another (each split across threads).
+    pub fn factors(&self, stats: &Stats, progress: &(dyn Fn(u64) + Sync)) -> Vec<PairFactor> {
+        (0..self.scene.pairs.len())
+            .map(|p| self.pair_factor(p, stats, progress))
+            .collect()
+    }
+
+    /// Cells over all factors: the work [`FastEngine::factors`] reports progress against.
+    pub fn factor_cells(&self) -> u64 {
+        self.scene
+            .pairs
+            .iter()
+            .map(|p| {
+                p.axes
+                    .iter()
+                    .map(|&k| self.scene.axes[k].count as u64)
+                    .product::<u64>()
+            })
+            .sum()
+    }
+
+    /// The exact decision for one pair at `config` (task units), as the reference makes it.
+    pub fn pair_collides(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> bool {
+        let p = &self.scene.pairs[pair];
+        self.scene.joint_values(config, q);
+        let tree = &self.scene.tree;
+        let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
+        self.trees[p.a].any_within(
+            &pose_a,
+            &self.trees[p.b],
+            &pose_b,
+            self.scene.safe_distance,
+            SLACK,
+        )
+    }
+}
+
+/// For each prismatic joint, the largest |value| it takes on the grid (0 for others): values
+/// are linear in one axis, so the grid's ends bound them.
+fn prismatic_extremes(scene: &Scene) -> Vec<f64> {
+    let ends = |first: bool| -> Vec<f64> {
+        let config: Vec<f64> = scene
+            .axes
+            .iter()
+            .map(|a| if first { a.start } else { a.value(a.count - 1) })
+            .collect();
+        let mut q = Vec::new();
+        scene.joint_values(&config, &mut q);
+        q
+    };
+    let (lo, hi) = (ends(true), ends(false));
+    scene
+        .tree
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| match joint.kind {
+            JointKind::Prismatic { .. } => lo[j].abs().max(hi[j].abs()),
+            _ => 0.0,
+        })
+        .collect()
+}
+
+/// How far, per unit of each of the pair's axes, a point of `points` (placed along `path`)
+/// can move. A rotation by `t` about a joint's axis moves a point `r` from the axis by at
+/// most `r t`; `r` is bounded by the lengths of the links below the joint plus the body's
+/// radius. Motions of the joints along the path add up.
+fn motion_gains(
+    scene: &Scene,
+    pair: &Pair,
+    path: &[usize],
+    points: &[glam::DVec3],
+    prismatic: &[f64],
+) -> Vec<f64> {
+    let tree = &scene.tree;
+    let radius = points.iter().map(|p| p.length()).fold(0.0, f64::max);
+    let mut gains = vec![0.0; pair.axes.len()];
+    for (i, &j) in path.iter().enumerate() {
+        let (driver, multiplier) = drive(scene, j);
+        let Some(axis) = scene.axis_joints.iter().position(|&a| a == driver) else {
+            continue;
+        };
+        let slot = pair
+            .axes
+            .iter()
+            .position(|&k| k == axis)
+            .expect("the pair's axes hold every axis on its paths");
+        gains[slot] += multiplier.abs()
+            * if tree.joints[j].kind.is_rotation() {
+                let below: f64 = path[i + 1..]
+                    .iter()
+                    .map(|&l| tree.joints[l].origin.translation.length() + prismatic[l])
+                    .sum();
+                (below + radius) * (1.0 + 1e-12)
+            } else {
+                1.0
+            };
+    }
+    gains
+}
+
+/// The joint whose value drives joint `j`, and the factor on it through mimic chains.
+fn drive(scene: &Scene, mut j: usize) -> (usize, f64) {
+    let mut factor = 1.0;
+    while let Some(m) = scene.tree.joints[j].mimic {
+        factor *= m.multiplier;
+        j = m.leader;
+    }
+    (j, factor)
+}
+
+/// One pair's factor being filled.
+struct Job<'e, 's> {
+    engine: &'e FastEngine<'s>,
+    pair: usize,
+    strides: Vec<usize>,
+    out: &'e [AtomicU8],
+    stats: &'e Stats,
+    progress: &'e (dyn Fn(u64) + Sync),
+}
+
+impl Job<'_, '_> {
+    fn scene(&self) -> &Scene {
+        self.engine.scene
+    }
+
+    /// A full configuration (task units) with the pair's axes at `values`; other axes stay at
+    /// their start, which the pair's decision does not depend on.
+    fn config(&self, values: impl Iterator<Item = f64>) -> Vec<f64> {
+        let scene = self.scene();
+        let mut config: Vec<f64> = scene.axes.iter().map(|a| a.start).collect();
+        for (&k, v) in scene.pairs[self.pair].axes.iter().zip(values) {
+            config[k] = v;
+        }
+        config
+    }
+
+    /// Decides every cell of the box `lo..=hi` (indices per pair axis).
+    fn solve(&self, lo: &[usize], hi: &[usize]) {
+        let scene = self.scene();
+        let pair = &scene.pairs[self.pair];
+        let cells: usize = lo.iter().zip(hi).map(|(l, h)| h - l + 1).product();
+        let mut q = Vec::new();
+        if cells == 1 {
+            let config = self.config(
+                pair.axes
+                    .iter()
+                    .zip(lo)
+                    .map(|(&k, &i)| scene.axes[k].value(i)),
+            );
+            let hit = self.engine.pair_collides(self.pair, &config, &mut q);
+            if hit {
+                self.out[self.flat(lo)].store(1, Ordering::Relaxed);
+            }
+            self.stats.exact_checks.fetch_add(1, Ordering::Relaxed);
+            (self.progress)(1);
+            return;
+        }
+        let axes: Vec<_> = pair.axes.iter().map(|&k| &scene.axes[k]).collect();
+        let centre = self.config(
+            axes.iter()
+                .zip(lo.iter().zip(hi))
+                .map(|(a, (&l, &h))| (a.value(l) + a.value(h)) / 2.0),
+        );
+        let reach: Vec<f64> = axes
+            .iter()
+            .zip(lo.iter().zip(hi))
+            .zip(&self.engine.gains[self.pair])
+            .map(|((a, (&l, &h)), gain)| a.to_internal((a.value(h) - a.value(l)) / 2.0) * gain)
+            .collect();
+        let bound: f64 = reach.iter().sum();
+        scene.joint_values(&centre, &mut q);
+        let tree = &scene.tree;
+        let (pose_a, pose_b) = (
+            tree.pose_along(&pair.path_a, &q),
+            tree.pose_along(&pair.path_b, &q),
+        );
+        let delta = scene.safe_distance;
+        let verdict = self.engine.trees[pair.a].proximity(
+            &self.engine.trees[pair.b],
+            &(pose_b.inverse() * pose_a),
+            delta - bound - 2.0 * SLACK,
+            delta + bound + 2.0 * SLACK,
+        );
+        match verdict {
+            Proximity::Apart => self.certify(lo, hi, cells, None),
+            Proximity::Within => self.certify(lo, hi, cells, Some(1)),
+            Proximity::Between => {
+                // Halve the axis that contributes most to the bound.
+                let split = (0..lo.len())
+                    .filter(|&k| hi[k] > lo[k])
+                    .max_by(|&x, &y| reach[x].total_cmp(&reach[y]).then(y.cmp(&x)))
+                    .expect("a box of several cells has a long axis");
+                let mid = (lo[split] + hi[split]) / 2;
+                let (mut left_hi, mut right_lo) = (hi.to_vec(), lo.to_vec());
+                left_hi[split] = mid;
+                right_lo[split] = mid + 1;
+                if cells >= PARALLEL_CELLS {
+                    rayon::join(|| self.solve(lo, &left_hi), || self.solve(&right_lo, hi));
+                } else {
+                    self.solve(lo, &left_hi);
+                    self.solve(&right_lo, hi);
+                }
+            }
+        }
+    }
+
+    fn flat(&self, index: &[usize]) -> usize {
+        index.iter().zip(&self.strides).map(|(i, s)| i * s).sum()
+    }
+
+    /// Records a box decided whole; `value` is written to every cell (zeros are already there).
+    fn certify(&self, lo: &[usize], hi: &[usize], cells: usize, value: Option<u8>) {
+        if let Some(v) = value {
+            let mut index = lo.to_vec();
+            loop {
+                self.out[self.flat(&index)].store(v, Ordering::Relaxed);
+                let Some(k) = (0..index.len()).rev().find(|&k| index[k] < hi[k]) else {
+                    break;
+                };
+                index[k] += 1;
+                index[k + 1..].copy_from_slice(&lo[k + 1..]);
+            }
+        }
+        self.stats.certified_boxes.fetch_add(1, Ordering::Relaxed);
+        self.stats
+            .certified_cells
+            .fetch_add(cells as u64, Ordering::Relaxed);
+        (self.progress)(cells as u64);
+    }
+}

@@ -1,0 +1,274 @@
+//! A bounding-sphere tree over a point cloud, and the two queries the fast engine asks of two
+//! such trees placed relative to each other: "how do the clouds' distance and two thresholds
+//! compare?" and "is some pair within delta, decided exactly as the reference decides?".
+//!
+//! Written here rather than taken from parry's `Bvh` or kiddo: both hold boxes or split
+//! planes in one frame, and these queries walk two trees at once with one of them moved by a
+//! rigid transform, where spheres stay exact (a moved sphere is a sphere).
+
+use crate::geometry::Aabb;
+use glam::{DAffine3, DVec3};
+
+/// Points per leaf: small enough to prune well, large enough to amortise a node.
+const LEAF: usize = 8;
+
+/// A node's sphere and either its two children or its range of points.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    centre: DVec3,
+    radius: f64,
+    /// Children (`left`, `right`) for inner nodes; point range (`start`, `end`) for leaves.
+    first: u32,
+    second: u32,
+    leaf: bool,
+}
+
+/// A cloud's points, reordered so that each node's points are contiguous, under a tree of
+/// bounding spheres.
+#[derive(Debug, Clone)]
+pub struct PointTree {
+    points: Vec<DVec3>,
+    nodes: Vec<Node>,
+}
+
+/// How two clouds' minimum distance compares with a pair of thresholds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Proximity {
+    /// Every pair of points is farther apart than the upper threshold.
+    Apart,
+    /// Some pair of points is closer than the lower threshold.
+    Within,
+    /// Neither could be shown.
+    Between,
+}
+
+impl PointTree {
+    /// Builds the tree (deterministically: median splits along the longest box side).
+    pub fn new(points: &[DVec3]) -> Self {
+        let mut tree = PointTree {
+            points: points.to_vec(),
+            nodes: Vec::with_capacity(2 * points.len() / LEAF + 1),
+        };
+        if !points.is_empty() {
+            tree.build(0, points.len());
+        }
+        tree
+    }
+
+    /// The points, in tree order.
+    pub fn points(&self) -> &[DVec3] {
+        &self.points
+    }
+
+    fn build(&mut self, start: usize, end: usize) -> u32 {
+        let slice = &mut self.points[start..end];
+        let bounds = Aabb::from_points(slice).expect("nodes hold points");
+        let centre = (bounds.min + bounds.max) / 2.0;
+        let radius = slice
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(0.0, f64::max);
+        let index = self.nodes.len();
+        self.nodes.push(Node {
+            centre,
+            radius,
+            first: start as u32,
+            second: end as u32,
+            leaf: true,
+        });
+        if end - start > LEAF {
+            let extent = bounds.max - bounds.min;
+            let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                0
+            } else if extent.y >= extent.z {
+                1
+            } else {
+                2
+            };
+            let mid = (end - start) / 2;
+            slice.select_nth_unstable_by(mid, |p, q| p[axis].total_cmp(&q[axis]));
+            let left = self.build(start, start + mid);
+            let right = self.build(start + mid, end);
+            self.nodes[index] = Node {
+                centre,
+                radius,
+                first: left,
+                second: right,
+                leaf: false,
+            };
+        }
+        index as u32
+    }
+
+    fn leaf_points(&self, node: &Node) -> &[DVec3] {
+        &self.points[node.first as usize..node.second as usize]
+    }
+
+    /// Compares the minimum distance between `self` placed by `self_to_other` (in `other`'s
+    /// frame) and `other` with `lower <= upper`.
+    pub fn proximity(
+        &self,
+        other: &PointTree,
+        self_to_other: &DAffine3,
+        lower: f64,
+        mut upper: f64,
+    ) -> Proximity {
+        if self.nodes.is_empty() || other.nodes.is_empty() {
+            return Proximity::Apart;
+        }
+        let mut between = false;
+        let mut stack = vec![(0u32, 0u32)];
+        while let Some((i, j)) = stack.pop() {
+            let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+            let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
+            if gap - a.radius - b.radius > upper {
+                continue;
+            }
+            if gap + a.radius + b.radius < lower {
+                return Proximity::Within;
+            }
+            match (a.leaf, b.leaf) {
+                (true, true) => {
+                    for p in self.leaf_points(a) {
+                        let p = self_to_other.transform_point3(*p);
+                        for q in other.leaf_points(b) {
+                            let d = (p - *q).length();
+                            if d < lower {
+                                return Proximity::Within;
+                            }
+                            if d <= upper {
+                                // Apart is ruled out; only a pair below `lower` still
+                                // changes the answer.
+                                between = true;
+                                upper = lower;
+                            }
+                        }
+                    }
+                }
+                (false, true) => stack.extend([(a.first, j), (a.second, j)]),
+                (true, false) => stack.extend([(i, b.first), (i, b.second)]),
+                (false, false) if a.radius >= b.radius => {
+                    stack.extend([(a.first, j), (a.second, j)])
+                }
+                (false, false) => stack.extend([(i, b.first), (i, b.second)]),
+            }
+        }
+        if between {
+            Proximity::Between
+        } else {
+            Proximity::Apart
+        }
+    }
+
+    /// Whether some point of `self` placed by `self_pose` and some point of `other` placed by
+    /// `other_pose` are within `delta`, decided with the reference's formula on the placed
+    /// points (`squared_distance <= delta^2`), so that the answer is the reference's to the
+    /// last bit. The trees only propose candidates: in `other`'s frame, with `slack` (far
+    /// above rounding) added to delta so that no candidate is lost.
+    pub fn any_within(
+        &self,
+        self_pose: &DAffine3,
+        other: &PointTree,
+        other_pose: &DAffine3,
+        delta: f64,
+        slack: f64,
+    ) -> bool {
+        if self.nodes.is_empty() || other.nodes.is_empty() {
+            return false;
+        }
+        let self_to_other = other_pose.inverse() * *self_pose;
+        let reach = delta + slack;
+        let (reach2, delta2) = (reach * reach, delta * delta);
+        let mut stack = vec![(0u32, 0u32)];
+        while let Some((i, j)) = stack.pop() {
+            let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+            let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
+            if gap - a.radius - b.radius > reach {
+                continue;
+            }
+            match (a.leaf, b.leaf) {
+                (true, true) => {
+                    for p in self.leaf_points(a) {
+                        let moved = self_to_other.transform_point3(*p);
+                        for q in other.leaf_points(b) {
+                            if (moved - *q).length_squared() <= reach2 {
+                                let (pw, qw) = (
+                                    self_pose.transform_point3(*p),
+                                    other_pose.transform_point3(*q),
+                                );
+                                if super::squared_distance(pw, qw) <= delta2 {
+                                    return true;
+                                }
+                            }
+                        }
+                    }
+                }
+                (false, true) => stack.extend([(a.first, j), (a.second, j)]),
+                (true, false) => stack.extend([(i, b.first), (i, b.second)]),
+                (false, false) if a.radius >= b.radius => {
+                    stack.extend([(a.first, j), (a.second, j)])
+                }
+                (false, false) => stack.extend([(i, b.first), (i, b.second)]),
+            }
+        }
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::Rng;
+
+    fn brute_min(a: &[DVec3], pose_a: &DAffine3, b: &[DVec3], pose_b: &DAffine3) -> f64 {
+        let mut best = f64::INFINITY;
+        for p in a {
+            for q in b {
+                best =
+                    best.min((pose_a.transform_point3(*p) - pose_b.transform_point3(*q)).length());
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn queries_agree_with_brute_force() {
+        let mut rng = Rng(0xC0FF_EE00_1234_5678);
+        let cloud = |rng: &mut Rng, n: usize| -> Vec<DVec3> {
+            (0..n)
+                .map(|_| (rng.point() - DVec3::splat(0.5)) * 0.3)
+                .collect()
+        };
+        let (mut within, mut apart) = (0, 0);
+        for _ in 0..300 {
+            let (a, b) = (cloud(&mut rng, 150), cloud(&mut rng, 120));
+            let (ta, tb) = (PointTree::new(&a), PointTree::new(&b));
+            let pose_a = DAffine3::from_translation((rng.point() - DVec3::splat(0.5)) * 0.8)
+                * DAffine3::from_axis_angle(
+                    DVec3::new(0.3, -1.0, 0.5).normalize(),
+                    rng.next() * 6.0,
+                );
+            let pose_b = DAffine3::from_axis_angle(DVec3::Z, rng.next() * 6.0);
+            let truth = brute_min(&a, &pose_a, &b, &pose_b);
+            let delta = 0.01 + 0.05 * rng.next();
+            assert_eq!(
+                ta.any_within(&pose_a, &tb, &pose_b, delta, 1e-9),
+                truth <= delta
+            );
+            let a_to_b = pose_b.inverse() * pose_a;
+            let (lo, hi) = (truth - 0.01, truth + 0.01);
+            assert_eq!(ta.proximity(&tb, &a_to_b, lo, hi), Proximity::Between);
+            assert_eq!(
+                ta.proximity(&tb, &a_to_b, truth + 0.01, truth + 0.02),
+                Proximity::Within
+            );
+            assert_eq!(
+                ta.proximity(&tb, &a_to_b, truth - 0.02, truth - 0.01),
+                Proximity::Apart
+            );
+            within += usize::from(truth <= delta);
+            apart += usize::from(truth > delta);
+        }
+        assert!(within > 20 && apart > 20, "{within} within, {apart} apart");
+    }
+}

@@ -1,0 +1,363 @@
+//! The fast engine against the reference, cell for cell: random scenes with random joint
+//! layouts, and the double turret at a coarse step.
+
+use crate::fixture::{run_ok, s, Fixture};
+use cspace::collision::Variant;
+use cspace::cspace::CSpace;
+use cspace::scene::{LoadOptions, Scene};
+use cspace::{compute, ComputeOptions, Engine};
+use proptest::prelude::*;
+
+#[derive(Debug, Clone)]
+struct JointSpec {
+    revolute: bool,
+    axis: [f64; 3],
+    origin: [f64; 3],
+}
+
+#[derive(Debug, Clone)]
+struct ArmSpec {
+    joints: Vec<JointSpec>,
+    /// 0 box, 1 sphere, 2 cylinder.
+    shape: u8,
+    size: f64,
+    /// Whether the first link carries a body too.
+    first_link_body: bool,
+}
+
+fn joint() -> impl Strategy<Value = JointSpec> {
+    (
+        any::<bool>(),
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-0.15f64..0.15),
+    )
+        .prop_filter("axis needs a direction", |(_, a, _)| {
+            a.iter().map(|v| v * v).sum::<f64>() > 0.05
+        })
+        .prop_map(|(revolute, axis, origin)| JointSpec {
+            revolute,
+            axis,
+            origin,
+        })
+}
+
+fn arm() -> impl Strategy<Value = ArmSpec> {
+    (
+        prop::collection::vec(joint(), 1..=2),
+        0u8..3,
+        0.04f64..0.12,
+        any::<bool>(),
+    )
+        .prop_map(|(joints, shape, size, first_link_body)| ArmSpec {
+            joints,
+            shape,
+            size,
+            first_link_body,
+        })
+}
+
+fn geometry(shape: u8, size: f64) -> String {
+    match shape {
+        0 => format!("<box size=\"{size} {} {}\"/>", size * 0.6, size * 1.3),
+        1 => format!("<sphere radius=\"{}\"/>", size / 2.0),
+        _ => format!("<cylinder radius=\"{}\" length=\"{size}\"/>", size / 3.0),
+    }
+}
+
+/// A URDF and task with two arms (1 or 2 joints each) and fixed boxes around a centre;
+/// `obstacle` scales the boxes, from free-heavy to collision-heavy scenes.
+fn write_scene(f: &Fixture, arms: &[ArmSpec], obstacle: f64) -> std::path::PathBuf {
+    let mut urdf = String::from("<robot name=\"random\"><link name=\"world\"/>\n");
+    let mut axes = String::new();
+    for (i, arm) in arms.iter().enumerate() {
+        let base = [0.3 * i as f64 - 0.15, 0.0, 0.0];
+        let mut parent = "world".to_string();
+        for (k, j) in arm.joints.iter().enumerate() {
+            let link = format!("a{i}l{k}");
+            let last = k + 1 == arm.joints.len();
+            let body = if last {
+                geometry(arm.shape, arm.size)
+            } else if arm.first_link_body {
+                geometry(0, arm.size * 0.7)
+            } else {
+                String::new()
+            };
+            let collision = if body.is_empty() {
+                String::new()
+            } else {
+                let offset = if last { arm.size * 0.8 } else { 0.0 };
+                format!(
+                    "<collision><origin xyz=\"{offset} 0 0\" rpy=\"0 0 0\"/><geometry>{body}</geometry></collision>"
+                )
+            };
+            let o = if k == 0 {
+                [base[0] + j.origin[0], j.origin[1], j.origin[2]]
+            } else {
+                j.origin
+            };
+            let (kind, limit, range) = if j.revolute {
+                (
+                    "revolute",
+                    "lower=\"-3.2\" upper=\"3.2\"",
+                    "start = -90\nend = 90\nstep = 30",
+                )
+            } else {
+                (
+                    "prismatic",
+                    "lower=\"-1\" upper=\"1\"",
+                    "start = -0.15\nend = 0.15\nstep = 0.05",
+                )
+            };
+            urdf += &format!(
+                "<link name=\"{link}\">{collision}</link>\n<joint name=\"j{i}{k}\" type=\"{kind}\">\
+                 <parent link=\"{parent}\"/><child link=\"{link}\"/>\
+                 <origin xyz=\"{} {} {}\" rpy=\"0.1 0.2 0.3\"/><axis xyz=\"{} {} {}\"/>\
+                 <limit {limit} effort=\"1\" velocity=\"1\"/></joint>\n",
+                o[0], o[1], o[2], j.axis[0], j.axis[1], j.axis[2]
+            );
+            axes += &format!("[[axis]]\njoint = \"j{i}{k}\"\n{range}\n");
+            parent = link;
+        }
+        if arm.first_link_body && arm.joints.len() == 2 {
+            // A tool fixed to the last link: checked against the first link's body in the
+            // frame of their common ancestor, not the world's.
+            urdf += &format!(
+                "<link name=\"a{i}tool\"><collision><geometry><sphere radius=\"{}\"/></geometry></collision></link>\
+                 <joint name=\"a{i}tool_mount\" type=\"fixed\"><parent link=\"{parent}\"/>\
+                 <child link=\"a{i}tool\"/><origin xyz=\"{} 0 0.02\" rpy=\"0 0 0\"/></joint>\n",
+                arm.size / 3.0,
+                -arm.size
+            );
+        }
+    }
+    for (k, x) in [-0.25f64, 0.05, 0.3].iter().enumerate() {
+        urdf += &format!(
+            "<link name=\"o{k}\"><collision><geometry><box size=\"{s} {s} {s}\"/></geometry></collision></link>\
+             <joint name=\"m{k}\" type=\"fixed\"><parent link=\"world\"/><child link=\"o{k}\"/>\
+             <origin xyz=\"{x} 0.12 0.05\" rpy=\"0 0 0.4\"/></joint>\n",
+            s = obstacle
+        );
+    }
+    urdf += "</robot>\n";
+    f.write("random.urdf", &urdf);
+    f.write(
+        "task.toml",
+        &format!("robot = \"random.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n{axes}"),
+    )
+}
+
+fn both(task: &std::path::Path) -> (CSpace, CSpace) {
+    let scene = Scene::load(task, &LoadOptions::default()).unwrap();
+    let run = |engine| {
+        let options = ComputeOptions {
+            engine,
+            threads: None,
+            reuse: None,
+        };
+        compute(&scene, &options, &|_| {}).unwrap()
+    };
+    (
+        run(Engine::Fast),
+        run(Engine::Reference(Variant::Corrected)),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn fast_equals_reference_on_random_scenes(
+        arms in prop::collection::vec(arm(), 1..=2),
+        obstacle in prop_oneof![0.02f64..0.06, 0.15f64..0.3],
+    ) {
+        let f = Fixture::new();
+        let task = write_scene(&f, &arms, obstacle);
+        let (fast, reference) = both(&task);
+        prop_assert_eq!(&fast.occupancy, &reference.occupancy);
+        for (meta, cells) in fast.meta.factors.iter().zip(&fast.factors) {
+            prop_assert_eq!(meta.occupied_cells, cells.iter().filter(|&&c| c == 1).count() as u64);
+        }
+    }
+}
+
+/// The proptest above must see both kinds of scene and pairs checked in a frame other than
+/// the world's; this pins that its generator makes them.
+#[test]
+fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
+    let mut arm = ArmSpec {
+        joints: vec![
+            JointSpec {
+                revolute: true,
+                axis: [0.0, 0.0, 1.0],
+                origin: [0.0, 0.0, 0.05],
+            },
+            JointSpec {
+                revolute: false,
+                axis: [1.0, 0.0, 0.0],
+                origin: [0.1, 0.0, 0.0],
+            },
+        ],
+        shape: 0,
+        size: 0.1,
+        first_link_body: false,
+    };
+    let f = Fixture::new();
+    let share = |c: &CSpace| c.meta.occupied_cells as f64 / c.occupancy.len() as f64;
+    for (obstacle, free_heavy) in [(0.03, true), (0.28, false)] {
+        let (fast, reference) = both(&write_scene(&f, std::slice::from_ref(&arm), obstacle));
+        assert_eq!(fast.occupancy, reference.occupancy);
+        assert_eq!(share(&fast) < 0.3, free_heavy, "{}", share(&fast));
+        assert_eq!(share(&fast) > 0.6, !free_heavy, "{}", share(&fast));
+    }
+    arm.first_link_body = true;
+    let task = write_scene(&f, std::slice::from_ref(&arm), 0.03);
+    let scene = Scene::load(&task, &LoadOptions::default()).unwrap();
+    let frames: Vec<&str> = scene
+        .pairs
+        .iter()
+        .map(|p| scene.tree.links[p.frame].as_str())
+        .collect();
+    assert!(frames.contains(&"a0l0"), "{frames:?}");
+    let (fast, reference) = both(&task);
+    assert_eq!(fast.occupancy, reference.occupancy);
+}
+
+#[test]
+fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
+    let f = Fixture::new();
+    let dir = f.path("dt");
+    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let task = dir.join("task.toml");
+    let (fast, reference) = (f.path("fast.npz"), f.path("reference.npz"));
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&fast),
+        "--step",
+        "10",
+        "--quiet",
+    ]);
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&reference),
+        "--step",
+        "10",
+        "--engine",
+        "reference",
+        "--quiet",
+    ]);
+    let (a, b) = (
+        CSpace::read_npz(&fast).unwrap(),
+        CSpace::read_npz(&reference).unwrap(),
+    );
+    assert_eq!(a.meta.engine, "fast");
+    assert_eq!(a.occupancy, b.occupancy);
+    assert_eq!(a.meta.factors.len(), 24);
+    let stats = a.meta.stats.as_ref().unwrap();
+    assert!(
+        stats.exact_checks < a.occupancy.len() as u64 / 10,
+        "{stats:?}"
+    );
+}
+
+/// The paper's on-line case: one obstacle moves; only its four pairs are recomputed, and the
+/// result is what a full computation gives.
+#[test]
+fn reuse_recomputes_only_the_moved_obstacles_factors() {
+    let f = Fixture::new();
+    let dir = f.path("dt");
+    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let task = dir.join("task.toml");
+    let old = f.path("old.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&old),
+        "--step",
+        "10",
+        "--quiet",
+    ]);
+    let urdf = dir.join("double_turret.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let moved = text.replace("<origin xyz=\"0.775 -0.303", "<origin xyz=\"0.70 -0.25");
+    assert_ne!(text, moved);
+    std::fs::write(&urdf, moved).unwrap();
+    let (reused, full) = (f.path("reused.npz"), f.path("full.npz"));
+    let out = run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&reused),
+        "--step",
+        "10",
+        "--reuse",
+        s(&old),
+        "--quiet",
+    ]);
+    assert!(
+        out.contains("reused 20 factors; recomputed 4: h1--o3 g1--o3 h2--o3 g2--o3"),
+        "{out}"
+    );
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&full),
+        "--step",
+        "10",
+        "--quiet",
+    ]);
+    let (a, b) = (
+        CSpace::read_npz(&reused).unwrap(),
+        CSpace::read_npz(&full).unwrap(),
+    );
+    assert_eq!(a.occupancy, b.occupancy);
+    assert_eq!(a.factors, b.factors);
+    assert_ne!(a.occupancy, CSpace::read_npz(&old).unwrap().occupancy);
+}
+
+#[test]
+fn query_reads_blocking_pairs_from_a_stored_cspace() {
+    let f = Fixture::new();
+    let dir = f.path("dt");
+    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let npz = f.path("dt.npz");
+    run_ok(&[
+        "compute",
+        s(&dir.join("task.toml")),
+        "--out",
+        s(&npz),
+        "--step",
+        "10",
+        "--quiet",
+    ]);
+    let out = run_ok(&["query", s(&npz), "--config", "0,-10,180,-10", "--blocking"]);
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(json["collision"], true);
+    let pairs: Vec<String> = json["blocking"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| format!("{}--{}", p["a"].as_str().unwrap(), p["b"].as_str().unwrap()))
+        .collect();
+    assert!(pairs.contains(&"g1--g2".to_string()), "{pairs:?}");
+    let free = run_ok(&["query", s(&npz), "--config", "40,-10,160,20", "--blocking"]);
+    assert!(
+        free.contains("\"collision\": false") && free.contains("\"blocking\": []"),
+        "{free}"
+    );
+    let err = crate::fixture::run_err(&["query", s(&npz), "--config", "41,-10,160,20"]);
+    assert!(
+        err.contains("traverse1: 41 is not on the grid 0:10:350"),
+        "{err}"
+    );
+}
