@@ -1,6 +1,7 @@
 //! Command-line parsing and one file per subcommand. Glue only: every decision a library user
 //! would need lives in the library.
 
+mod bench;
 mod compute;
 mod example;
 mod export;
@@ -34,6 +35,8 @@ enum Command {
     Query(query::Args),
     /// Export the occupancy grid of an .npz file.
     Export(export::Args),
+    /// Time the engines side by side on a task, then the fast engine at full density.
+    Bench(bench::Args),
 }
 
 /// Options shared by the commands that load a task.
@@ -51,5 +54,6 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Info(a) => info::run(a),
         Command::Query(a) => query::run(a),
         Command::Export(a) => export::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
