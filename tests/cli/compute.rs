@@ -115,6 +115,8 @@ fn paper_literal_check_lap_misses_plates_closer_than_delta() {
         s(&task),
         "--out",
         s(&literal),
+        "--engine",
+        "reference",
         "--paper-literal",
         "--quiet",
     ]);

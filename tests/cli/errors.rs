@@ -208,3 +208,25 @@ fn volume_sampling_of_an_open_mesh() {
         &["tri.stl", "link `b`", "closed mesh"],
     );
 }
+
+#[test]
+fn engine_options_that_do_not_go_together() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let out = s(&f.path("c.npz")).to_string();
+    let err = run_err(&["compute", s(&task), "--out", &out, "--paper-literal"]);
+    expect(&err, &["--paper-literal needs --engine reference"]);
+    let err = run_err(&[
+        "compute",
+        s(&task),
+        "--out",
+        &out,
+        "--engine",
+        "reference",
+        "--reuse",
+        "x.npz",
+    ]);
+    expect(&err, &["--reuse needs the fast engine"]);
+    let err = run_err(&["compute", s(&task), "--out", &out, "--threads", "0"]);
+    expect(&err, &["--threads must be at least 1"]);
+}

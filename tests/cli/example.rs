@@ -127,7 +127,7 @@ fn readme_flow_example_compute_info_query_export_numpy() {
         let occupied = c.occupancy.iter().filter(|&&v| v == 1).count();
         assert_eq!(
             printed.trim(),
-            format!("(12, 3, 12, 3) {occupied} traverse1 reference True")
+            format!("(12, 3, 12, 3) {occupied} traverse1 fast True")
         );
     }
 }
