@@ -11,16 +11,19 @@
 //!    to check.
 //! 2. [`geometry`] holds shapes, sampling and bounding boxes; [`kinematics`] places links.
 //! 3. [`collision`] decides whether a configuration collides: the
-//!    [`collision::ReferenceEngine`] is the paper's Algorithm 2.
-//! 4. [`sweep`] runs an engine over every cell of the grid (Algorithm 1), in parallel.
+//!    [`collision::ReferenceEngine`] is the paper's Algorithm 2; the
+//!    [`collision::FastEngine`] gives its answers from per-pair factors and certified boxes.
+//! 4. [`sweep`] runs an engine over every cell of the grid (Algorithm 1), in parallel, or
+//!    combines pair factors into the grid.
 //! 5. [`cspace`] holds the result, a [`cspace::CSpace`], and writes `.npz` / `.npy`.
 //!
 //! [`compute`] runs stages 3 to 5 in one call:
 //!
 //! ```no_run
-//! use cspace::{collision::Variant, scene::{LoadOptions, Scene}};
+//! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Engine};
 //! let scene = Scene::load("task.toml".as_ref(), &LoadOptions::default())?;
-//! let cspace = cspace::compute(&scene, Variant::Corrected, None, &|_cells_done| {})?;
+//! let options = ComputeOptions { engine: Engine::Fast, threads: None, reuse: None };
+//! let cspace = cspace::compute(&scene, &options, &|_work_done| {})?;
 //! println!("{} of {} cells collide", cspace.meta.occupied_cells, cspace.occupancy.len());
 //! cspace.write_npz("dt.npz".as_ref())?;
 //! # Ok::<(), cspace::Error>(())
