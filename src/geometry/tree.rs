@@ -12,6 +12,34 @@ use glam::{DAffine3, DVec3};
 /// Points per leaf: small enough to prune well, large enough to amortise a node.
 const LEAF: usize = 8;
 
+/// Node pairs still to visit. Trees are balanced, so a depth-first walk of two of them holds
+/// at most one pending pair per level of each: a fixed array, no allocation per query.
+struct Stack {
+    items: [(u32, u32); 128],
+    len: usize,
+}
+
+impl Stack {
+    fn new() -> Self {
+        Stack {
+            items: [(0, 0); 128],
+            len: 1,
+        }
+    }
+
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.items[self.len])
+    }
+
+    /// Pushes both, `later` below `first`, so that `first` is visited next.
+    fn push_two(&mut self, first: (u32, u32), later: (u32, u32)) {
+        self.items[self.len] = later;
+        self.items[self.len + 1] = first;
+        self.len += 2;
+    }
+}
+
 /// A node's sphere and either its two children or its range of points.
 #[derive(Debug, Clone, Copy)]
 struct Node {
@@ -100,6 +128,34 @@ impl PointTree {
         index as u32
     }
 
+    /// Splits the larger of two nodes (a leaf cannot be split) and queues both halves, the
+    /// closer one to be visited first: close pairs found early answer sooner.
+    fn descend(
+        &self,
+        other: &PointTree,
+        self_to_other: &DAffine3,
+        i: u32,
+        j: u32,
+        stack: &mut Stack,
+    ) {
+        let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+        let split_self = !a.leaf && (b.leaf || a.radius >= b.radius);
+        let (x, y) = if split_self {
+            ((a.first, j), (a.second, j))
+        } else {
+            ((i, b.first), (i, b.second))
+        };
+        let gap = |(i, j): (u32, u32)| {
+            let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+            (self_to_other.transform_point3(a.centre) - b.centre).length() - a.radius - b.radius
+        };
+        if gap(x) <= gap(y) {
+            stack.push_two(x, y);
+        } else {
+            stack.push_two(y, x);
+        }
+    }
+
     fn leaf_points(&self, node: &Node) -> &[DVec3] {
         &self.points[node.first as usize..node.second as usize]
     }
@@ -117,7 +173,7 @@ impl PointTree {
             return Proximity::Apart;
         }
         let mut between = false;
-        let mut stack = vec![(0u32, 0u32)];
+        let mut stack = Stack::new();
         while let Some((i, j)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
             let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
@@ -127,30 +183,27 @@ impl PointTree {
             if gap + a.radius + b.radius < lower {
                 return Proximity::Within;
             }
-            match (a.leaf, b.leaf) {
-                (true, true) => {
-                    for p in self.leaf_points(a) {
-                        let p = self_to_other.transform_point3(*p);
-                        for q in other.leaf_points(b) {
-                            let d = (p - *q).length();
-                            if d < lower {
-                                return Proximity::Within;
+            if a.leaf && b.leaf {
+                for p in self.leaf_points(a) {
+                    let p = self_to_other.transform_point3(*p);
+                    for q in other.leaf_points(b) {
+                        let d = (p - *q).length();
+                        if d < lower {
+                            return Proximity::Within;
+                        }
+                        if d <= upper {
+                            if lower <= 0.0 {
+                                return Proximity::Between;
                             }
-                            if d <= upper {
-                                // Apart is ruled out; only a pair below `lower` still
-                                // changes the answer.
-                                between = true;
-                                upper = lower;
-                            }
+                            // Apart is ruled out; only a pair below `lower` still changes
+                            // the answer.
+                            between = true;
+                            upper = lower;
                         }
                     }
                 }
-                (false, true) => stack.extend([(a.first, j), (a.second, j)]),
-                (true, false) => stack.extend([(i, b.first), (i, b.second)]),
-                (false, false) if a.radius >= b.radius => {
-                    stack.extend([(a.first, j), (a.second, j)])
-                }
-                (false, false) => stack.extend([(i, b.first), (i, b.second)]),
+            } else {
+                self.descend(other, self_to_other, i, j, &mut stack);
             }
         }
         if between {
@@ -179,36 +232,30 @@ impl PointTree {
         let self_to_other = other_pose.inverse() * *self_pose;
         let reach = delta + slack;
         let (reach2, delta2) = (reach * reach, delta * delta);
-        let mut stack = vec![(0u32, 0u32)];
+        let mut stack = Stack::new();
         while let Some((i, j)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
             let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
             if gap - a.radius - b.radius > reach {
                 continue;
             }
-            match (a.leaf, b.leaf) {
-                (true, true) => {
-                    for p in self.leaf_points(a) {
-                        let moved = self_to_other.transform_point3(*p);
-                        for q in other.leaf_points(b) {
-                            if (moved - *q).length_squared() <= reach2 {
-                                let (pw, qw) = (
-                                    self_pose.transform_point3(*p),
-                                    other_pose.transform_point3(*q),
-                                );
-                                if super::squared_distance(pw, qw) <= delta2 {
-                                    return true;
-                                }
+            if a.leaf && b.leaf {
+                for p in self.leaf_points(a) {
+                    let moved = self_to_other.transform_point3(*p);
+                    for q in other.leaf_points(b) {
+                        if (moved - *q).length_squared() <= reach2 {
+                            let (pw, qw) = (
+                                self_pose.transform_point3(*p),
+                                other_pose.transform_point3(*q),
+                            );
+                            if super::squared_distance(pw, qw) <= delta2 {
+                                return true;
                             }
                         }
                     }
                 }
-                (false, true) => stack.extend([(a.first, j), (a.second, j)]),
-                (true, false) => stack.extend([(i, b.first), (i, b.second)]),
-                (false, false) if a.radius >= b.radius => {
-                    stack.extend([(a.first, j), (a.second, j)])
-                }
-                (false, false) => stack.extend([(i, b.first), (i, b.second)]),
+            } else {
+                self.descend(other, &self_to_other, i, j, &mut stack);
             }
         }
         false

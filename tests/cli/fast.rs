@@ -361,3 +361,32 @@ fn query_reads_blocking_pairs_from_a_stored_cspace() {
         "{err}"
     );
 }
+
+#[test]
+fn fast_engine_gives_the_same_bytes_for_one_and_two_threads() {
+    let f = Fixture::new();
+    let dir = f.path("dt");
+    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let task = dir.join("task.toml");
+    let (one, two) = (f.path("one.npz"), f.path("two.npz"));
+    for (out, threads) in [(&one, "1"), (&two, "2")] {
+        run_ok(&[
+            "compute",
+            s(&task),
+            "--out",
+            s(out),
+            "--step",
+            "6",
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+    }
+    let (a, b) = (
+        CSpace::read_npz(&one).unwrap(),
+        CSpace::read_npz(&two).unwrap(),
+    );
+    assert_eq!(a.occupancy, b.occupancy);
+    assert_eq!(a.factors, b.factors);
+    assert_eq!(a.meta.stats, b.meta.stats);
+}
