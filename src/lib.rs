@@ -20,9 +20,14 @@
 //! [`compute`] runs stages 3 to 5 in one call:
 //!
 //! ```no_run
-//! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Engine};
+//! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Engine, Method};
 //! let scene = Scene::load("task.toml".as_ref(), &LoadOptions::default())?;
-//! let options = ComputeOptions { engine: Engine::Fast, threads: None, reuse: None };
+//! let options = ComputeOptions {
+//!     engine: Engine::Fast,
+//!     method: Method::PointCloud,
+//!     threads: None,
+//!     reuse: None,
+//! };
 //! let cspace = cspace::compute(&scene, &options, &|_work_done| {})?;
 //! println!("{} of {} cells collide", cspace.meta.occupied_cells, cspace.occupancy.len());
 //! cspace.write_npz("dt.npz".as_ref())?;
@@ -43,8 +48,11 @@ mod testutil;
 
 pub use error::{Error, Result};
 
-use collision::{CollisionEngine, FastEngine, PairFactor, ReferenceEngine, Stats, Variant};
+use collision::{
+    CollisionEngine, FastEngine, PairFactor, ReferenceEngine, Stats, SurfaceReference, Variant,
+};
 use cspace::{BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
+use geometry::Primitive;
 use scene::Scene;
 use std::sync::atomic::Ordering;
 
@@ -57,11 +65,37 @@ pub enum Engine {
     Fast,
 }
 
+/// How a pair's distance is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's first way: minimum point-to-point distance of the clouds.
+    PointCloud,
+    /// The paper's second way: minimum distance between the collision surfaces; with
+    /// `solid`, a body inside another collides too.
+    Surface {
+        /// Count a body wholly inside a closed other as a collision.
+        solid: bool,
+    },
+}
+
+impl Method {
+    /// The name recorded in C-space files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::PointCloud => "point-cloud",
+            Method::Surface { solid: false } => "surface",
+            Method::Surface { solid: true } => "surface-solid",
+        }
+    }
+}
+
 /// Options for [`compute`].
 #[derive(Debug, Clone, Copy)]
 pub struct ComputeOptions<'a> {
     /// The engine.
     pub engine: Engine,
+    /// The distance measured.
+    pub method: Method,
     /// Worker threads (all cores when `None`).
     pub threads: Option<usize>,
     /// An earlier C-space of the fast engine whose factors are taken where nothing they
@@ -74,7 +108,16 @@ pub struct ComputeOptions<'a> {
 pub fn work(scene: &Scene, engine: Engine) -> u64 {
     match engine {
         Engine::Reference(_) => scene.cell_count(),
-        Engine::Fast => FastEngine::new(scene).factor_cells(),
+        Engine::Fast => scene
+            .pairs
+            .iter()
+            .map(|p| {
+                p.axes
+                    .iter()
+                    .map(|&k| scene.axes[k].count as u64)
+                    .product::<u64>()
+            })
+            .sum(),
     }
 }
 
@@ -105,43 +148,30 @@ fn compute_here(
 ) -> Result<CSpace> {
     sweep::check_grid_fits(scene)?;
     let started = std::time::Instant::now();
-    let (occupancy, factors, stats, engine_name, variant) = match options.engine {
-        Engine::Reference(variant) => {
+    let (occupancy, factors, stats, engine_name, variant) = match (options.engine, options.method) {
+        (Engine::Reference(variant), Method::PointCloud) => {
             let engine = ReferenceEngine::new(scene, variant);
             let occupancy = sweep::sweep(scene, &engine, progress)?;
             (occupancy, Vec::new(), None, engine.name(), variant)
         }
-        Engine::Fast => {
-            let engine = FastEngine::new(scene);
-            let stats = Stats::default();
-            let mut reused = Vec::new();
-            let factors: Vec<PairFactor> = (0..scene.pairs.len())
-                .map(|p| match reusable(scene, p, options.reuse) {
-                    Some(cells) => {
-                        progress(cells.len() as u64);
-                        reused.push(pair_name(scene, p));
-                        PairFactor {
-                            pair: p,
-                            axes: scene.pairs[p].axes.clone(),
-                            shape: scene.pairs[p]
-                                .axes
-                                .iter()
-                                .map(|&k| scene.axes[k].count)
-                                .collect(),
-                            cells,
-                        }
-                    }
-                    None => engine.pair_factor(p, &stats, progress),
-                })
-                .collect();
-            let occupancy = sweep::combine(scene, &factors)?;
-            let stats = EngineStats {
-                factor_cells: engine.factor_cells(),
-                exact_checks: stats.exact_checks.load(Ordering::Relaxed),
-                certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
-                reused_factors: reused,
-            };
-            (occupancy, factors, Some(stats), "fast", Variant::Corrected)
+        (Engine::Reference(_), Method::Surface { solid }) => {
+            let engine = SurfaceReference::new(scene, solid);
+            let occupancy = sweep::sweep(scene, &engine, progress)?;
+            (
+                occupancy,
+                Vec::new(),
+                None,
+                engine.name(),
+                Variant::Corrected,
+            )
+        }
+        (Engine::Fast, Method::PointCloud) => {
+            let (o, f, s) = fast(scene, &FastEngine::new(scene), options, progress)?;
+            (o, f, Some(s), "fast", Variant::Corrected)
+        }
+        (Engine::Fast, Method::Surface { solid }) => {
+            let (o, f, s) = fast(scene, &FastEngine::surface(scene, solid), options, progress)?;
+            (o, f, Some(s), "fast", Variant::Corrected)
         }
     };
     let compute_seconds = started.elapsed().as_secs_f64();
@@ -155,7 +185,7 @@ fn compute_here(
         safe_distance: scene.safe_distance,
         point_spacing: scene.point_spacing,
         sampling: scene.sampling.name().into(),
-        method: "point-cloud".into(),
+        method: options.method.name().into(),
         engine: engine_name.into(),
         variant: variant.name().into(),
         input_hash: scene.input_hash.clone(),
@@ -191,6 +221,45 @@ fn compute_here(
         occupancy,
         factors: factors.into_iter().map(|f| f.cells).collect(),
     })
+}
+
+/// The fast engine's factors (reusing those of `options.reuse` where possible), the grid
+/// they give, and the work done.
+fn fast<P: Primitive>(
+    scene: &Scene,
+    engine: &FastEngine<P>,
+    options: &ComputeOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<u8>, Vec<PairFactor>, EngineStats)> {
+    let stats = Stats::default();
+    let mut reused = Vec::new();
+    let old = options
+        .reuse
+        .filter(|old| old.meta.method == options.method.name());
+    let factors: Vec<PairFactor> = (0..scene.pairs.len())
+        .map(|p| match reusable(scene, p, old) {
+            Some(cells) => {
+                progress(cells.len() as u64);
+                reused.push(pair_name(scene, p));
+                let axes = scene.pairs[p].axes.clone();
+                PairFactor {
+                    pair: p,
+                    shape: axes.iter().map(|&k| scene.axes[k].count).collect(),
+                    axes,
+                    cells,
+                }
+            }
+            None => engine.pair_factor(p, &stats, progress),
+        })
+        .collect();
+    let occupancy = sweep::combine(scene, &factors)?;
+    let stats = EngineStats {
+        factor_cells: engine.factor_cells(),
+        exact_checks: stats.exact_checks.load(Ordering::Relaxed),
+        certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
+        reused_factors: reused,
+    };
+    Ok((occupancy, factors, stats))
 }
 
 fn pair_name(scene: &Scene, p: usize) -> String {

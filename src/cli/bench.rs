@@ -1,10 +1,10 @@
 //! `cspace bench`: the engines side by side on one scene, then the fast engine at the task's
 //! own density. Speed is measured here, not in tests: the machines are shared and noisy.
 
-use super::SceneArgs;
+use super::{MethodArgs, SceneArgs};
 use cspace::collision::Variant;
 use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::{compute, ComputeOptions, Engine};
+use cspace::{compute, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -22,6 +22,8 @@ pub struct Args {
     /// Skip the fast engine's run at the task's own steps.
     #[arg(long)]
     no_full: bool,
+    #[command(flatten)]
+    method: MethodArgs,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -48,10 +50,16 @@ struct Run {
     cspace: cspace::cspace::CSpace,
 }
 
-fn timed(scene: &Scene, engine: Engine, threads: Option<usize>) -> anyhow::Result<Run> {
+fn timed(
+    scene: &Scene,
+    engine: Engine,
+    method: Method,
+    threads: Option<usize>,
+) -> anyhow::Result<Run> {
     let (cpu0, t0) = (cpu_seconds(), Instant::now());
     let options = ComputeOptions {
         engine,
+        method,
         threads,
         reuse: None,
     };
@@ -68,9 +76,11 @@ fn cpu(r: &Run) -> String {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let method = args.method.method()?;
     let coarse = LoadOptions {
         package_paths: args.scene.package_paths.clone(),
         steps: Some(parse_config(&args.step, "--step")?),
+        point_spacing: None,
     };
     let scene = Scene::load(&args.task, &coarse)?;
     let cells = scene.cell_count();
@@ -80,8 +90,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cells,
         scene.pairs.len()
     );
-    let reference = timed(&scene, Engine::Reference(Variant::Corrected), args.threads)?;
-    let fast = timed(&scene, Engine::Fast, args.threads)?;
+    let reference = timed(
+        &scene,
+        Engine::Reference(Variant::Corrected),
+        method,
+        args.threads,
+    )?;
+    let fast = timed(&scene, Engine::Fast, method, args.threads)?;
     let same = reference.cspace.occupancy == fast.cspace.occupancy;
     println!(
         "  reference: {:>9.3} s wall, {:>9} CPU, {:.4} ms per cell per thread",
@@ -112,10 +127,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let full = LoadOptions {
         package_paths: args.scene.package_paths,
         steps: None,
+        point_spacing: None,
     };
     let scene = Scene::load(&args.task, &full)?;
     let cells = scene.cell_count();
-    let fast = timed(&scene, Engine::Fast, args.threads)?;
+    let fast = timed(&scene, Engine::Fast, method, args.threads)?;
     let stats = fast
         .cspace
         .meta

@@ -1,9 +1,9 @@
-use super::SceneArgs;
+use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
 use cspace::collision::Variant;
 use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::{compute, work, ComputeOptions, Engine};
+use cspace::{compute, work, ComputeOptions, Engine, Method};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -36,6 +36,8 @@ pub struct Args {
     #[arg(long, short)]
     quiet: bool,
     #[command(flatten)]
+    method: MethodArgs,
+    #[command(flatten)]
     scene: SceneArgs,
 }
 
@@ -59,6 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let options = LoadOptions {
         package_paths: args.scene.package_paths,
         steps,
+        point_spacing: None,
     };
     let scene = Scene::load(&args.task, &options)?;
     let engine = match (args.engine, args.paper_literal) {
@@ -95,8 +98,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Engine::Fast => "factor cells",
         Engine::Reference(_) => "cells",
     });
+    let method = args.method.method()?;
+    if args.paper_literal && method != Method::PointCloud {
+        anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");
+    }
     let options = ComputeOptions {
         engine,
+        method,
         threads: args.threads,
         reuse: old.as_ref(),
     };

@@ -23,6 +23,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let options = LoadOptions {
             package_paths: args.scene.package_paths,
             steps: None,
+            point_spacing: None,
         };
         print_task(&Scene::load(&args.file, &options)?);
     }

@@ -2,6 +2,8 @@
 //! would need lives in the library.
 
 mod bench;
+mod compare;
+mod compare_spacing;
 mod compute;
 mod example;
 mod export;
@@ -37,6 +39,10 @@ enum Command {
     Export(export::Args),
     /// Time the engines side by side on a task, then the fast engine at full density.
     Bench(bench::Args),
+    /// Where two C-space files over the same grid differ, and which pairs make the difference.
+    Compare(compare::Args),
+    /// Point-cloud C-spaces at several spacings, each against the surface C-space.
+    CompareSpacing(compare_spacing::Args),
 }
 
 /// Options shared by the commands that load a task.
@@ -47,6 +53,36 @@ struct SceneArgs {
     package_paths: Vec<PathBuf>,
 }
 
+/// How pair distances are measured, shared by `compute`, `query` and `bench`.
+#[derive(clap::Args)]
+struct MethodArgs {
+    /// The distance measured: between the point clouds (the paper's first way) or between
+    /// the collision surfaces (its second way).
+    #[arg(long, value_enum, default_value = "point-cloud")]
+    method: MethodArg,
+    /// With the surface method, a body wholly inside a closed other collides too.
+    #[arg(long)]
+    solid: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum MethodArg {
+    PointCloud,
+    Surface,
+}
+
+impl MethodArgs {
+    fn method(&self) -> anyhow::Result<cspace::Method> {
+        match (self.method, self.solid) {
+            (MethodArg::PointCloud, true) => {
+                anyhow::bail!("--solid goes with --method surface: point clouds are already solid or hollow by their sampling")
+            }
+            (MethodArg::PointCloud, false) => Ok(cspace::Method::PointCloud),
+            (MethodArg::Surface, solid) => Ok(cspace::Method::Surface { solid }),
+        }
+    }
+}
+
 pub fn run() -> anyhow::Result<ExitCode> {
     match Cli::parse().command {
         Command::Example(a) => example::run(a),
@@ -55,5 +91,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Query(a) => query::run(a),
         Command::Export(a) => export::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::CompareSpacing(a) => compare_spacing::run(a),
     }
 }

@@ -1,5 +1,5 @@
-use super::SceneArgs;
-use cspace::collision::{QueryReport, ReferenceEngine, Variant};
+use super::{MethodArgs, SceneArgs};
+use cspace::collision::{QueryReport, ReferenceEngine, SurfaceReference, Variant};
 use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, read_configs, LoadOptions, Scene};
 use rayon::prelude::*;
@@ -27,6 +27,8 @@ pub struct Args {
     #[arg(long)]
     blocking: bool,
     #[command(flatten)]
+    method: MethodArgs,
+    #[command(flatten)]
     scene: SceneArgs,
 }
 
@@ -52,6 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let options = LoadOptions {
         package_paths: args.scene.package_paths.clone(),
         steps: None,
+        point_spacing: None,
     };
     let scene = Scene::load(&args.file, &options)?;
     for (k, c) in configs.iter().enumerate() {
@@ -66,8 +69,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         Variant::Corrected
     };
-    let engine = ReferenceEngine::new(&scene, variant);
-    let mut reports: Vec<QueryReport> = configs.par_iter().map(|c| engine.query(c)).collect();
+    let mut reports: Vec<QueryReport> = match args.method.method()? {
+        cspace::Method::PointCloud => {
+            let engine = ReferenceEngine::new(&scene, variant);
+            configs.par_iter().map(|c| engine.query(c)).collect()
+        }
+        cspace::Method::Surface { solid } => {
+            let engine = SurfaceReference::new(&scene, solid);
+            configs.par_iter().map(|c| engine.query(c)).collect()
+        }
+    };
     if args.blocking {
         if args.format == Format::Csv {
             anyhow::bail!("--blocking lists pairs, which the CSV's fixed columns cannot: use JSON");

@@ -12,14 +12,21 @@
 //!    cell of the box is free; if closer than delta minus it, every cell collides. Other
 //!    boxes are halved, down to single cells, which get the exact check. Work grows with the
 //!    C-obstacle's boundary, not with the number of cells.
-//! 3. **Exact checks** walk two sphere trees ([`PointTree`]) to find candidate point pairs and
-//!    decide each with the reference's formula on the reference's placed points, so a single
-//!    cell's answer is the reference's to the last bit. Bounds carry a slack of a nanometre,
+//! 3. **Exact checks** walk two sphere trees ([`SphereTree`]) to find candidate point pairs
+//!    and decide each with the reference's formula on the reference's placed points, so a
+//!    single cell's answer is the reference's to the last bit.
+//!
+//! The same machinery serves the surface method ([`FastEngine::surface`]): trees of
+//! triangles instead of points, decisions as [`super::SurfaceReference`] makes them. The
+//! box bound holds for any distance. Bounds carry a slack of a nanometre,
 //!    far above rounding, so certified boxes are rigorous in floating point.
 
-use crate::geometry::{PointTree, Proximity};
+use super::surface::{body_triangles, Solids};
+use crate::geometry::{Primitive, Proximity, SphereTree};
 use crate::kinematics::JointKind;
 use crate::scene::{Pair, Scene};
+use glam::DAffine3;
+use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 
@@ -54,21 +61,52 @@ pub struct PairFactor {
     pub cells: Vec<u8>,
 }
 
-/// The fast engine for one scene.
-pub struct FastEngine<'s> {
+/// The fast engine for one scene, over points (`P = DVec3`, the point-cloud method) or
+/// triangles (`P = [DVec3; 3]`, the surface method).
+pub struct FastEngine<'s, P = DVec3> {
     scene: &'s Scene,
-    trees: Vec<PointTree>,
+    trees: Vec<SphereTree<P>>,
     /// Per pair, per pair axis: metres a point may move per radian (or metre) of that axis.
     gains: Vec<Vec<f64>>,
+    /// With the surface method's `solid`: inside tests, and each body's first corner.
+    solids: Option<(Solids, Vec<Option<DVec3>>)>,
 }
 
-impl<'s> FastEngine<'s> {
-    /// Builds the point trees and motion bounds of `scene`.
+impl<'s> FastEngine<'s, DVec3> {
+    /// The point-cloud method: trees over the bodies' point clouds.
     pub fn new(scene: &'s Scene) -> Self {
-        let trees = scene
-            .bodies
-            .par_iter()
-            .map(|b| PointTree::new(&b.points))
+        let clouds = scene.bodies.iter().map(|b| b.points.clone()).collect();
+        Self::build(scene, clouds, None)
+    }
+}
+
+impl<'s> FastEngine<'s, [DVec3; 3]> {
+    /// The surface method: trees over the bodies' collision surfaces; `solid` counts a body
+    /// inside another as a collision.
+    pub fn surface(scene: &'s Scene, solid: bool) -> Self {
+        let triangles: Vec<Vec<[DVec3; 3]>> = scene.bodies.iter().map(body_triangles).collect();
+        let solids = solid.then(|| {
+            let corners = triangles.iter().map(|t| t.first().map(|t| t[0])).collect();
+            (Solids::new(&triangles), corners)
+        });
+        Self::build(scene, triangles, solids)
+    }
+}
+
+impl<'s, P: Primitive> FastEngine<'s, P> {
+    fn build(
+        scene: &'s Scene,
+        items: Vec<Vec<P>>,
+        solids: Option<(Solids, Vec<Option<DVec3>>)>,
+    ) -> Self {
+        let trees: Vec<SphereTree<P>> = items.par_iter().map(|i| SphereTree::new(i)).collect();
+        let radii: Vec<f64> = items
+            .iter()
+            .map(|i| {
+                i.iter()
+                    .flat_map(|p| p.corners().iter().map(|c| c.length()))
+                    .fold(0.0, f64::max)
+            })
             .collect();
         let extremes = prismatic_extremes(scene);
         let gains = scene
@@ -76,7 +114,7 @@ impl<'s> FastEngine<'s> {
             .iter()
             .map(|pair| {
                 let body_gain = |body: usize, path: &[usize]| {
-                    motion_gains(scene, pair, path, &scene.bodies[body].points, &extremes)
+                    motion_gains(scene, pair, path, radii[body], &extremes)
                 };
                 let (ga, gb) = (
                     body_gain(pair.a, &pair.path_a),
@@ -89,7 +127,19 @@ impl<'s> FastEngine<'s> {
             scene,
             trees,
             gains,
+            solids,
         }
+    }
+
+    /// With `solid`: whether one body of pair `p` lies inside the other at these poses.
+    fn inside(&self, p: &Pair, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
+        let Some((solids, corners)) = &self.solids else {
+            return false;
+        };
+        let (Some(ca), Some(cb)) = (corners[p.a], corners[p.b]) else {
+            return false;
+        };
+        solids.either_inside((p.a, ca, pose_a), (p.b, cb, pose_b))
     }
 
     /// The occupancy of pair `pair` over its own axes. `progress` is told how many of the
@@ -160,7 +210,7 @@ impl<'s> FastEngine<'s> {
             &pose_b,
             self.scene.safe_distance,
             SLACK,
-        )
+        ) || self.inside(p, &pose_a, &pose_b)
     }
 }
 
@@ -198,11 +248,10 @@ fn motion_gains(
     scene: &Scene,
     pair: &Pair,
     path: &[usize],
-    points: &[glam::DVec3],
+    radius: f64,
     prismatic: &[f64],
 ) -> Vec<f64> {
     let tree = &scene.tree;
-    let radius = points.iter().map(|p| p.length()).fold(0.0, f64::max);
     let mut gains = vec![0.0; pair.axes.len()];
     for (i, &j) in path.iter().enumerate() {
         let (driver, multiplier) = drive(scene, j);
@@ -239,8 +288,8 @@ fn drive(scene: &Scene, mut j: usize) -> (usize, f64) {
 }
 
 /// One pair's factor being filled.
-struct Job<'e, 's> {
-    engine: &'e FastEngine<'s>,
+struct Job<'e, 's, P> {
+    engine: &'e FastEngine<'s, P>,
     pair: usize,
     strides: Vec<usize>,
     out: &'e [AtomicU8],
@@ -248,7 +297,7 @@ struct Job<'e, 's> {
     progress: &'e (dyn Fn(u64) + Sync),
 }
 
-impl Job<'_, '_> {
+impl<P: Primitive> Job<'_, '_, P> {
     fn scene(&self) -> &Scene {
         self.engine.scene
     }
@@ -312,6 +361,11 @@ impl Job<'_, '_> {
             delta + bound + 2.0 * SLACK,
         );
         match verdict {
+            // The surfaces stay apart over the whole box, so whether one body is inside the
+            // other cannot change within it: the centre tells.
+            Proximity::Apart if self.engine.inside(pair, &pose_a, &pose_b) => {
+                self.certify(lo, hi, cells, Some(1))
+            }
             Proximity::Apart => self.certify(lo, hi, cells, None),
             Proximity::Within => self.certify(lo, hi, cells, Some(1)),
             Proximity::Between => {

@@ -6,9 +6,11 @@
 
 pub mod fast;
 pub mod reference;
+pub mod surface;
 
 pub use fast::{FastEngine, PairFactor, Stats};
 pub use reference::{ReferenceEngine, Variant};
+pub use surface::SurfaceReference;
 
 /// Decides whether a configuration collides.
 pub trait CollisionEngine: Sync {

@@ -305,3 +305,120 @@ fn write_atomically(
         Error::io(path, e)
     })
 }
+
+/// One pair's share of the cells where two C-spaces differ.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairDifference {
+    /// First body.
+    pub a: String,
+    /// Second body.
+    pub b: String,
+    /// Differing cells occupied in the first file only where this pair's factors differ.
+    pub only_first: u64,
+    /// Differing cells occupied in the second file only where this pair's factors differ.
+    pub only_second: u64,
+}
+
+/// Where two C-spaces over the same grid differ.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// Cells in the grid.
+    pub cells: u64,
+    /// Cells occupied in either.
+    pub occupied_either: u64,
+    /// Cells occupied in the first only.
+    pub only_first: u64,
+    /// Cells occupied in the second only.
+    pub only_second: u64,
+    /// Per pair with factors in both files, the differing cells its factors account for (a
+    /// cell can be counted for several pairs).
+    pub pairs: Vec<PairDifference>,
+}
+
+impl Comparison {
+    /// Differing cells.
+    pub fn differing(&self) -> u64 {
+        self.only_first + self.only_second
+    }
+
+    /// Differing cells as a percentage of all cells.
+    pub fn percent_of_cells(&self) -> f64 {
+        100.0 * self.differing() as f64 / self.cells.max(1) as f64
+    }
+
+    /// Differing cells as a percentage of the cells occupied in either.
+    pub fn percent_of_occupied(&self) -> f64 {
+        100.0 * self.differing() as f64 / self.occupied_either.max(1) as f64
+    }
+}
+
+/// Compares two C-spaces cell by cell; their axes must be the same.
+pub fn compare(first: &CSpace, second: &CSpace) -> Result<Comparison> {
+    if first.meta.axes != second.meta.axes {
+        return Err(Error::Config {
+            location: "compare".into(),
+            message: "the two C-spaces have different axes or grids".into(),
+        });
+    }
+    let shape = first.shape();
+    let mut only_first = 0;
+    let mut only_second = 0;
+    let mut occupied_either = 0;
+    let common: Vec<(usize, usize)> = first
+        .meta
+        .factors
+        .iter()
+        .enumerate()
+        .filter_map(|(i, f)| {
+            second
+                .meta
+                .factors
+                .iter()
+                .position(|g| g.a == f.a && g.b == f.b && g.axes == f.axes)
+                .map(|j| (i, j))
+        })
+        .collect();
+    let mut pairs: Vec<PairDifference> = common
+        .iter()
+        .map(|&(i, _)| PairDifference {
+            a: first.meta.factors[i].a.clone(),
+            b: first.meta.factors[i].b.clone(),
+            only_first: 0,
+            only_second: 0,
+        })
+        .collect();
+    let mut index = vec![0usize; shape.len()];
+    for (flat, (&x, &y)) in first.occupancy.iter().zip(&second.occupancy).enumerate() {
+        occupied_either += u64::from(x == 1 || y == 1);
+        if x != y {
+            if x == 1 {
+                only_first += 1;
+            } else {
+                only_second += 1;
+            }
+            let mut rest = flat;
+            for k in (0..shape.len()).rev() {
+                index[k] = rest % shape[k];
+                rest /= shape[k];
+            }
+            for (d, &(i, j)) in pairs.iter_mut().zip(&common) {
+                let f = &first.meta.factors[i];
+                let at = f.axes.iter().fold(0, |acc, &k| acc * shape[k] + index[k]);
+                let (p, q) = (first.factors[i][at], second.factors[j][at]);
+                if p == 1 && q == 0 {
+                    d.only_first += 1;
+                } else if p == 0 && q == 1 {
+                    d.only_second += 1;
+                }
+            }
+        }
+    }
+    pairs.retain(|d| d.only_first + d.only_second > 0);
+    Ok(Comparison {
+        cells: first.occupancy.len() as u64,
+        occupied_either,
+        only_first,
+        only_second,
+        pairs,
+    })
+}

@@ -123,6 +123,39 @@ impl TriangleMesh {
         TriangleMesh::new(v, t)
     }
 
+    /// A closed UV sphere with `segments` meridians and `segments / 2` rings of facets, its
+    /// vertices on the sphere.
+    pub fn sphere(radius: f64, segments: u32) -> Self {
+        let rings = (segments / 2).max(2);
+        let mut v = vec![DVec3::new(0.0, 0.0, radius)];
+        for i in 1..rings {
+            let phi = std::f64::consts::PI * f64::from(i) / f64::from(rings);
+            for k in 0..segments {
+                let a = std::f64::consts::TAU * f64::from(k) / f64::from(segments);
+                v.push(radius * DVec3::new(phi.sin() * a.cos(), phi.sin() * a.sin(), phi.cos()));
+            }
+        }
+        v.push(DVec3::new(0.0, 0.0, -radius));
+        let south = v.len() as u32 - 1;
+        let at = |ring: u32, k: u32| 1 + (ring - 1) * segments + k % segments;
+        let mut t = Vec::new();
+        for k in 0..segments {
+            t.push([0, at(1, k), at(1, k + 1)]);
+            for ring in 1..rings - 1 {
+                let (a, b, c, d) = (
+                    at(ring, k),
+                    at(ring + 1, k),
+                    at(ring + 1, k + 1),
+                    at(ring, k + 1),
+                );
+                t.push([a, b, c]);
+                t.push([a, c, d]);
+            }
+            t.push([south, at(rings - 1, k + 1), at(rings - 1, k)]);
+        }
+        TriangleMesh::new(v, t)
+    }
+
     /// The mesh with every vertex moved by `f`.
     pub fn transformed(&self, f: impl Fn(DVec3) -> DVec3) -> Self {
         TriangleMesh {
@@ -146,6 +179,14 @@ mod tests {
         let prism_area = 0.5 * 64.0 * (std::f64::consts::TAU / 64.0).sin();
         assert!((c.signed_volume() - 2.0 * prism_area).abs() < 1e-9);
         assert!(b.flipped().signed_volume() < 0.0);
+    }
+
+    #[test]
+    fn uv_sphere_is_closed_outward_and_on_the_sphere() {
+        let s = TriangleMesh::sphere(0.5, 24);
+        assert!(s.is_closed());
+        assert!(s.signed_volume() > 0.0);
+        assert!(s.vertices.iter().all(|v| (v.length() - 0.5).abs() < 1e-12));
     }
 
     #[test]

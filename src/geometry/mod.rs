@@ -5,11 +5,13 @@ mod aabb;
 mod mesh;
 mod sampling;
 mod tree;
+mod triangle;
 
 pub use aabb::Aabb;
 pub use mesh::TriangleMesh;
 pub use sampling::{covering_radius_bound, sample, Sampling};
-pub use tree::{PointTree, Proximity};
+pub use tree::{PointTree, Primitive, Proximity, SphereTree, TriangleTree};
+pub use triangle::triangle_squared_distance;
 
 use glam::DVec3;
 use std::sync::Arc;
@@ -20,6 +22,15 @@ use std::sync::Arc;
 pub fn squared_distance(p: DVec3, q: DVec3) -> f64 {
     let d = p - q;
     d.x * d.x + d.y * d.y + d.z * d.z
+}
+
+/// Sides of a regular polygon inscribed in a circle of `radius` whose edges stay within
+/// [`PRIMITIVE_CHORD_ERROR`] of the circle: `r (1 - cos(pi / n)) <= e`.
+fn segments(radius: f64) -> u32 {
+    let half_angle = (1.0 - PRIMITIVE_CHORD_ERROR / radius)
+        .clamp(-1.0, 1.0)
+        .acos();
+    ((std::f64::consts::PI / half_angle).ceil() as u32).clamp(8, 4096)
 }
 
 /// A collision shape in its own frame, as URDF describes it.
@@ -46,7 +57,27 @@ pub enum Shape {
     Mesh(Arc<TriangleMesh>),
 }
 
+/// Chordal error (m) of the meshes the surface method uses for curved primitives: vertices
+/// lie on the true surface, cylinder facets at most this far inside it, sphere facets at most
+/// twice this.
+pub const PRIMITIVE_CHORD_ERROR: f64 = 5e-5;
+
 impl Shape {
+    /// The shape's surface as triangles: meshes as they are, boxes exactly, cylinders and
+    /// spheres with facets within [`PRIMITIVE_CHORD_ERROR`] of the true surface.
+    pub fn surface_triangles(&self) -> Vec<[DVec3; 3]> {
+        let mesh = match self {
+            Shape::Mesh(m) => return m.triangles.iter().map(|t| m.corners(*t)).collect(),
+            Shape::Cuboid { half_extents } => TriangleMesh::cuboid(*half_extents),
+            Shape::Cylinder {
+                radius,
+                half_length,
+            } => TriangleMesh::cylinder(*radius, *half_length, segments(*radius)),
+            Shape::Sphere { radius } => TriangleMesh::sphere(*radius, segments(*radius)),
+        };
+        mesh.triangles.iter().map(|t| mesh.corners(*t)).collect()
+    }
+
     /// The axis-aligned box that holds the shape.
     pub fn aabb(&self) -> Aabb {
         match self {

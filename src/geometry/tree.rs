@@ -1,6 +1,7 @@
-//! A bounding-sphere tree over a point cloud, and the two queries the fast engine asks of two
-//! such trees placed relative to each other: "how do the clouds' distance and two thresholds
-//! compare?" and "is some pair within delta, decided exactly as the reference decides?".
+//! A bounding-sphere tree over a point cloud or a triangle mesh, and the two queries the fast
+//! engine asks of two such trees placed relative to each other: "how do the bodies' distance
+//! and two thresholds compare?" and "is some pair within delta, decided exactly as the
+//! reference decides?".
 //!
 //! Written here rather than taken from parry's `Bvh` or kiddo: both hold boxes or split
 //! planes in one frame, and these queries walk two trees at once with one of them moved by a
@@ -51,13 +52,66 @@ struct Node {
     leaf: bool,
 }
 
-/// A cloud's points, reordered so that each node's points are contiguous, under a tree of
-/// bounding spheres.
+/// What a tree holds: points (the point-cloud method) or triangles (the surface method).
+pub trait Primitive: Copy + Send + Sync {
+    /// The corners whose convex hull is the primitive.
+    fn corners(&self) -> &[DVec3];
+    /// The primitive moved by `pose`, computed as the reference places it.
+    fn placed(&self, pose: &DAffine3) -> Self;
+    /// Squared distance to another primitive: the formula decisions are made with.
+    fn squared_distance(&self, other: &Self) -> f64;
+}
+
+impl Primitive for DVec3 {
+    fn corners(&self) -> &[DVec3] {
+        std::slice::from_ref(self)
+    }
+    fn placed(&self, pose: &DAffine3) -> Self {
+        pose.transform_point3(*self)
+    }
+    fn squared_distance(&self, other: &Self) -> f64 {
+        super::squared_distance(*self, *other)
+    }
+}
+
+impl Primitive for [DVec3; 3] {
+    fn corners(&self) -> &[DVec3] {
+        self
+    }
+    fn placed(&self, pose: &DAffine3) -> Self {
+        self.map(|v| pose.transform_point3(v))
+    }
+    fn squared_distance(&self, other: &Self) -> f64 {
+        super::triangle_squared_distance(self, other)
+    }
+}
+
+/// Primitives, reordered so that each node's are contiguous, under a tree of bounding
+/// spheres.
 #[derive(Debug, Clone)]
-pub struct PointTree {
-    points: Vec<DVec3>,
+pub struct SphereTree<P> {
+    items: Vec<P>,
+    /// Each item's own bounding sphere, in item order: a cheap test before the exact
+    /// distance, which for triangles costs a hundred times more.
+    spheres: Vec<(DVec3, f64)>,
     nodes: Vec<Node>,
 }
+
+/// The sphere around an item's corners, centred on their box.
+fn sphere_of(corners: &[DVec3]) -> (DVec3, f64) {
+    let b = Aabb::from_points(corners).expect("items have corners");
+    let centre = (b.min + b.max) / 2.0;
+    let radius = corners
+        .iter()
+        .map(|c| (*c - centre).length())
+        .fold(0.0, f64::max);
+    (centre, radius)
+}
+
+/// A tree over a point cloud.
+pub type PointTree = SphereTree<DVec3>;
+/// A tree over a triangle mesh's triangles.
+pub type TriangleTree = SphereTree<[DVec3; 3]>;
 
 /// How two clouds' minimum distance compares with a pair of thresholds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,29 +124,36 @@ pub enum Proximity {
     Between,
 }
 
-impl PointTree {
-    /// Builds the tree (deterministically: median splits along the longest box side).
-    pub fn new(points: &[DVec3]) -> Self {
-        let mut tree = PointTree {
-            points: points.to_vec(),
-            nodes: Vec::with_capacity(2 * points.len() / LEAF + 1),
+impl<P: Primitive> SphereTree<P> {
+    /// Builds the tree (deterministically: median splits of the primitives' first corners
+    /// along the longest box side).
+    pub fn new(items: &[P]) -> Self {
+        let mut tree = SphereTree {
+            items: items.to_vec(),
+            spheres: Vec::new(),
+            nodes: Vec::with_capacity(2 * items.len() / LEAF + 1),
         };
-        if !points.is_empty() {
-            tree.build(0, points.len());
+        if !items.is_empty() {
+            tree.build(0, items.len());
         }
+        tree.spheres = tree.items.iter().map(|p| sphere_of(p.corners())).collect();
         tree
     }
 
-    /// The points, in tree order.
-    pub fn points(&self) -> &[DVec3] {
-        &self.points
+    /// The primitives, in tree order.
+    pub fn items(&self) -> &[P] {
+        &self.items
     }
 
     fn build(&mut self, start: usize, end: usize) -> u32 {
-        let slice = &mut self.points[start..end];
-        let bounds = Aabb::from_points(slice).expect("nodes hold points");
+        let slice = &mut self.items[start..end];
+        let corners: Vec<DVec3> = slice
+            .iter()
+            .flat_map(|p| p.corners().iter().copied())
+            .collect();
+        let bounds = Aabb::from_points(&corners).expect("nodes hold primitives");
         let centre = (bounds.min + bounds.max) / 2.0;
-        let radius = slice
+        let radius = corners
             .iter()
             .map(|p| (*p - centre).length())
             .fold(0.0, f64::max);
@@ -114,7 +175,9 @@ impl PointTree {
                 2
             };
             let mid = (end - start) / 2;
-            slice.select_nth_unstable_by(mid, |p, q| p[axis].total_cmp(&q[axis]));
+            slice.select_nth_unstable_by(mid, |p, q| {
+                p.corners()[0][axis].total_cmp(&q.corners()[0][axis])
+            });
             let left = self.build(start, start + mid);
             let right = self.build(start + mid, end);
             self.nodes[index] = Node {
@@ -132,7 +195,7 @@ impl PointTree {
     /// closer one to be visited first: close pairs found early answer sooner.
     fn descend(
         &self,
-        other: &PointTree,
+        other: &SphereTree<P>,
         self_to_other: &DAffine3,
         i: u32,
         j: u32,
@@ -156,15 +219,16 @@ impl PointTree {
         }
     }
 
-    fn leaf_points(&self, node: &Node) -> &[DVec3] {
-        &self.points[node.first as usize..node.second as usize]
+    fn leaf_items(&self, node: &Node) -> impl Iterator<Item = (&P, &(DVec3, f64))> {
+        let range = node.first as usize..node.second as usize;
+        self.items[range.clone()].iter().zip(&self.spheres[range])
     }
 
     /// Compares the minimum distance between `self` placed by `self_to_other` (in `other`'s
     /// frame) and `other` with `lower <= upper`.
     pub fn proximity(
         &self,
-        other: &PointTree,
+        other: &SphereTree<P>,
         self_to_other: &DAffine3,
         lower: f64,
         mut upper: f64,
@@ -184,10 +248,19 @@ impl PointTree {
                 return Proximity::Within;
             }
             if a.leaf && b.leaf {
-                for p in self.leaf_points(a) {
-                    let p = self_to_other.transform_point3(*p);
-                    for q in other.leaf_points(b) {
-                        let d = (p - *q).length();
+                for (p, (pc, pr)) in self.leaf_items(a) {
+                    let pc = self_to_other.transform_point3(*pc);
+                    let mut moved = None;
+                    for (q, (qc, qr)) in other.leaf_items(b) {
+                        let centres = (pc - *qc).length();
+                        if centres - pr - qr > upper {
+                            continue;
+                        }
+                        if centres + pr + qr < lower {
+                            return Proximity::Within;
+                        }
+                        let p = moved.get_or_insert_with(|| p.placed(self_to_other));
+                        let d = p.squared_distance(q).sqrt();
                         if d < lower {
                             return Proximity::Within;
                         }
@@ -213,15 +286,49 @@ impl PointTree {
         }
     }
 
-    /// Whether some point of `self` placed by `self_pose` and some point of `other` placed by
+    /// The minimum distance between `self` placed by `self_to_other` (in `other`'s frame)
+    /// and `other`, by branch and bound: node pairs whose spheres are farther apart than the
+    /// best distance so far are skipped.
+    pub fn min_distance(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
+        if self.nodes.is_empty() || other.nodes.is_empty() {
+            return f64::INFINITY;
+        }
+        let mut best = f64::INFINITY;
+        let mut stack = Stack::new();
+        while let Some((i, j)) = stack.pop() {
+            let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+            let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
+            if gap - a.radius - b.radius >= best {
+                continue;
+            }
+            if a.leaf && b.leaf {
+                for (p, (pc, pr)) in self.leaf_items(a) {
+                    let pc = self_to_other.transform_point3(*pc);
+                    let mut moved = None;
+                    for (q, (qc, qr)) in other.leaf_items(b) {
+                        if (pc - *qc).length() - pr - qr >= best {
+                            continue;
+                        }
+                        let p = moved.get_or_insert_with(|| p.placed(self_to_other));
+                        best = best.min(p.squared_distance(q).sqrt());
+                    }
+                }
+            } else {
+                self.descend(other, self_to_other, i, j, &mut stack);
+            }
+        }
+        best
+    }
+
+    /// Whether some primitive of `self` placed by `self_pose` and some of `other` placed by
     /// `other_pose` are within `delta`, decided with the reference's formula on the placed
-    /// points (`squared_distance <= delta^2`), so that the answer is the reference's to the
-    /// last bit. The trees only propose candidates: in `other`'s frame, with `slack` (far
+    /// primitives (`squared_distance <= delta^2`), so that the answer is the reference's to
+    /// the last bit. The trees only propose candidates: in `other`'s frame, with `slack` (far
     /// above rounding) added to delta so that no candidate is lost.
     pub fn any_within(
         &self,
         self_pose: &DAffine3,
-        other: &PointTree,
+        other: &SphereTree<P>,
         other_pose: &DAffine3,
         delta: f64,
         slack: f64,
@@ -240,17 +347,18 @@ impl PointTree {
                 continue;
             }
             if a.leaf && b.leaf {
-                for p in self.leaf_points(a) {
-                    let moved = self_to_other.transform_point3(*p);
-                    for q in other.leaf_points(b) {
-                        if (moved - *q).length_squared() <= reach2 {
-                            let (pw, qw) = (
-                                self_pose.transform_point3(*p),
-                                other_pose.transform_point3(*q),
-                            );
-                            if super::squared_distance(pw, qw) <= delta2 {
-                                return true;
-                            }
+                for (p, (pc, pr)) in self.leaf_items(a) {
+                    let pc = self_to_other.transform_point3(*pc);
+                    let mut moved = None;
+                    for (q, (qc, qr)) in other.leaf_items(b) {
+                        if (pc - *qc).length() - pr - qr > reach {
+                            continue;
+                        }
+                        let moved = moved.get_or_insert_with(|| p.placed(&self_to_other));
+                        if moved.squared_distance(q) <= reach2
+                            && p.placed(self_pose).squared_distance(&q.placed(other_pose)) <= delta2
+                        {
+                            return true;
                         }
                     }
                 }
@@ -302,6 +410,8 @@ mod tests {
                 ta.any_within(&pose_a, &tb, &pose_b, delta, 1e-9),
                 truth <= delta
             );
+            let a_to_b = pose_b.inverse() * pose_a;
+            assert!((ta.min_distance(&tb, &a_to_b) - truth).abs() < 1e-12);
             let a_to_b = pose_b.inverse() * pose_a;
             let (lo, hi) = (truth - 0.01, truth + 0.01);
             assert_eq!(ta.proximity(&tb, &a_to_b, lo, hi), Proximity::Between);

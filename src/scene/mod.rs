@@ -159,6 +159,8 @@ pub struct LoadOptions {
     pub package_paths: Vec<PathBuf>,
     /// Replaces the axes' steps: one value for every axis, or one per axis.
     pub steps: Option<Vec<f64>>,
+    /// Replaces the task's `point_spacing` (m).
+    pub point_spacing: Option<f64>,
 }
 
 /// A checked task: bodies with point clouds, the grid, and the pairs to check.
@@ -197,10 +199,13 @@ impl Scene {
     /// Reads and checks a task file and everything it refers to.
     pub fn load(task_path: &Path, options: &LoadOptions) -> Result<Scene> {
         let text = std::fs::read_to_string(task_path).map_err(|e| Error::io(task_path, e))?;
-        let task = TaskFile::parse(&text).map_err(|message| Error::TaskSyntax {
+        let mut task = TaskFile::parse(&text).map_err(|message| Error::TaskSyntax {
             path: task_path.into(),
             message,
         })?;
+        if let Some(spacing) = options.point_spacing {
+            task.point_spacing = spacing;
+        }
         let field_error = |field: &str, message: String| Error::TaskField {
             path: task_path.into(),
             field: field.into(),

@@ -69,3 +69,27 @@ fn solid_bodies_match_the_solid_distance() {
         (d, false) => (d - RADIUS).max(0.0),
     });
 }
+
+#[test]
+fn surface_query_gives_the_exact_clearance() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let json = |method: &str| -> f64 {
+        let out = run_ok(&[
+            "query",
+            s(&task),
+            "--config",
+            "-0.2,0.05",
+            "--method",
+            method,
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        v["pairs"][0]["distance"].as_f64().unwrap()
+    };
+    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m, less the sphere's meshing
+    // (vertices on the sphere, facets at most twice the chordal error inside it).
+    let surface = json("surface");
+    let chord = 2.0 * cspace::geometry::PRIMITIVE_CHORD_ERROR;
+    assert!((0.35..=0.35 + chord).contains(&surface), "{surface}");
+    assert!(json("point-cloud") >= 0.35 - 1e-12);
+}

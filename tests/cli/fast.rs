@@ -5,7 +5,7 @@ use crate::fixture::{run_ok, s, Fixture};
 use cspace::collision::Variant;
 use cspace::cspace::CSpace;
 use cspace::scene::{LoadOptions, Scene};
-use cspace::{compute, ComputeOptions, Engine};
+use cspace::{compute, ComputeOptions, Engine, Method};
 use proptest::prelude::*;
 
 #[derive(Debug, Clone)]
@@ -147,10 +147,16 @@ fn write_scene(f: &Fixture, arms: &[ArmSpec], obstacle: f64) -> std::path::PathB
 }
 
 fn both(task: &std::path::Path) -> (CSpace, CSpace) {
+    both_with(task, Method::PointCloud)
+}
+
+/// The fast engine's and the reference's C-spaces of a task, by `method`.
+fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
     let scene = Scene::load(task, &LoadOptions::default()).unwrap();
     let run = |engine| {
         let options = ComputeOptions {
             engine,
+            method,
             threads: None,
             reuse: None,
         };
@@ -183,6 +189,71 @@ proptest! {
             prop_assert_eq!(meta.occupied_cells, cells.iter().filter(|&&c| c == 1).count() as u64);
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 16,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED_5EED),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    /// The surface method: the fast engine against brute force over all triangle pairs, on
+    /// box-shaped bodies (a meshed sphere's thousands of triangles would make the brute
+    /// force slow), hollow and solid.
+    #[test]
+    fn fast_surface_equals_brute_force_on_random_scenes(
+        arms in prop::collection::vec(
+            arm().prop_map(|a| ArmSpec { shape: 0, first_link_body: false, ..a }),
+            1..=2,
+        ),
+        obstacle in prop_oneof![0.02f64..0.06, 0.15f64..0.3],
+        solid in any::<bool>(),
+    ) {
+        let f = Fixture::new();
+        let task = write_scene(&f, &arms, obstacle);
+        let (fast, reference) = both_with(&task, Method::Surface { solid });
+        prop_assert_eq!(reference.meta.engine.as_str(), "surface-reference");
+        prop_assert_eq!(&fast.occupancy, &reference.occupancy);
+    }
+}
+
+/// A box that can sink wholly into a large closed one: hollow, it touches nothing there;
+/// solid, it collides. A cylinder (meshed) takes part too.
+#[test]
+fn solid_counts_a_body_swallowed_by_another() {
+    let f = Fixture::new();
+    f.write(
+        "sink.urdf",
+        r#"<robot name="sink"><link name="world"/>
+  <link name="probe"><collision><geometry><box size="0.04 0.04 0.04"/></geometry></collision></link>
+  <link name="tank"><collision><geometry><box size="0.4 0.4 0.4"/></geometry></collision></link>
+  <link name="pipe"><collision><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision></link>
+  <joint name="x" type="prismatic"><parent link="world"/><child link="probe"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="world"/><child link="tank"/><origin xyz="0.5 0 0" rpy="0 0 0"/></joint>
+  <joint name="p" type="fixed"><parent link="world"/><child link="pipe"/><origin xyz="-0.3 0 0" rpy="0 0 0"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "robot = \"sink.urdf\"\nsafe_distance = 0.005\npoint_spacing = 0.005\n\
+         [[axis]]\njoint = \"x\"\nstart = -0.3\nend = 0.6\nstep = 0.01\n",
+    );
+    let (hollow_fast, hollow_ref) = both_with(&task, Method::Surface { solid: false });
+    let (solid_fast, solid_ref) = both_with(&task, Method::Surface { solid: true });
+    assert_eq!(hollow_fast.occupancy, hollow_ref.occupancy);
+    assert_eq!(solid_fast.occupancy, solid_ref.occupancy);
+    // x = 0.5 puts the probe in the middle of the tank.
+    let centre = hollow_fast.flat_index(&[80]);
+    assert_eq!(
+        (hollow_fast.occupancy[centre], solid_fast.occupancy[centre]),
+        (0, 1)
+    );
+    // x = -0.3 puts it in the pipe's axis: colliding either way.
+    assert_eq!((hollow_fast.occupancy[0], solid_fast.occupancy[0]), (1, 1));
+    assert_eq!(solid_fast.meta.method, "surface-solid");
 }
 
 /// The proptest above must see both kinds of scene and pairs checked in a frame other than
@@ -389,4 +460,66 @@ fn fast_engine_gives_the_same_bytes_for_one_and_two_threads() {
     assert_eq!(a.occupancy, b.occupancy);
     assert_eq!(a.factors, b.factors);
     assert_eq!(a.meta.stats, b.meta.stats);
+}
+
+#[test]
+fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
+    let f = Fixture::new();
+    let dir = f.path("dt");
+    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let task = dir.join("task.toml");
+    let (cloud, surface) = (f.path("cloud.npz"), f.path("surface.npz"));
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&cloud),
+        "--step",
+        "10",
+        "--quiet",
+    ]);
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&surface),
+        "--step",
+        "10",
+        "--method",
+        "surface",
+        "--quiet",
+    ]);
+    let out = run_ok(&["compare", s(&cloud), s(&surface)]);
+    // The point-cloud distance is never below the surface distance: every difference is a
+    // cell the surface method occupies and the point clouds do not.
+    assert!(out.contains("0 occupied in the first only"), "{out}");
+    let a = CSpace::read_npz(&cloud).unwrap();
+    let b = CSpace::read_npz(&surface).unwrap();
+    let c = cspace::cspace::compare(&a, &b).unwrap();
+    assert!(c.only_second > 0 && c.only_first == 0, "{c:?}");
+    assert!(c.percent_of_occupied() < 1.0, "{c:?}");
+    assert!(!c.pairs.is_empty());
+    let status = crate::fixture::cspace()
+        .args(["compare", s(&cloud), s(&surface), "--max-diff", "0"])
+        .output()
+        .unwrap();
+    assert!(!status.status.success());
+    assert!(String::from_utf8_lossy(&status.stderr).contains("more than --max-diff 0%"));
+    run_ok(&["compare", s(&cloud), s(&surface), "--max-diff", "1"]);
+    let table = run_ok(&[
+        "compare-spacing",
+        s(&task),
+        "--step",
+        "20",
+        "--spacings",
+        "5.77,3",
+    ]);
+    assert_eq!(
+        table
+            .lines()
+            .filter(|l| l.starts_with("| 5.77 |") || l.starts_with("| 3 |"))
+            .count(),
+        2,
+        "{table}"
+    );
 }

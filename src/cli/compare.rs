@@ -1,0 +1,59 @@
+use cspace::cspace::{compare, CSpace};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The first C-space file.
+    first: PathBuf,
+    /// The second, over the same grid.
+    second: PathBuf,
+    /// Exit with status 1 when more than this percentage of all cells differ.
+    #[arg(long, value_name = "PERCENT")]
+    max_diff: Option<f64>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let (a, b) = (
+        CSpace::read_npz(&args.first)?,
+        CSpace::read_npz(&args.second)?,
+    );
+    let c = compare(&a, &b)?;
+    let describe = |m: &cspace::cspace::Meta| {
+        format!(
+            "{}, {} engine, d_m {} m",
+            m.method, m.engine, m.point_spacing
+        )
+    };
+    println!("first:  {} ({})", args.first.display(), describe(&a.meta));
+    println!("second: {} ({})", args.second.display(), describe(&b.meta));
+    println!(
+        "{} of {} cells differ ({:.4}% of all cells, {:.3}% of the {} occupied in either): {} occupied in the first only, {} in the second only",
+        c.differing(),
+        c.cells,
+        c.percent_of_cells(),
+        c.percent_of_occupied(),
+        c.occupied_either,
+        c.only_first,
+        c.only_second
+    );
+    if !c.pairs.is_empty() {
+        println!("by the pair whose factors differ there:");
+        for p in &c.pairs {
+            println!(
+                "  {:<10} {:<10} {:>9} first only {:>9} second only",
+                p.a, p.b, p.only_first, p.only_second
+            );
+        }
+    }
+    match args.max_diff {
+        Some(limit) if c.percent_of_cells() > limit => {
+            eprintln!(
+                "error: {:.4}% of the cells differ, more than --max-diff {limit}%",
+                c.percent_of_cells()
+            );
+            Ok(ExitCode::FAILURE)
+        }
+        _ => Ok(ExitCode::SUCCESS),
+    }
+}

@@ -1,0 +1,86 @@
+//! `cspace compare-spacing`: the paper's comparison of its two ways, across point spacings.
+
+use super::SceneArgs;
+use cspace::cspace::compare;
+use cspace::scene::{parse_config, LoadOptions, Scene};
+use cspace::{compute, ComputeOptions, Engine, Method};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task file (its safe distance stays fixed).
+    task: PathBuf,
+    /// Point spacings d_m to try, in millimetres.
+    #[arg(long, default_value = "5.77,5,4,3,2")]
+    spacings: String,
+    /// Replace the task's steps (one for all axes or one per axis, task units).
+    #[arg(long, value_name = "S[,S...]")]
+    step: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// With the surface method, a body inside another collides too.
+    #[arg(long)]
+    solid: bool,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let spacings = parse_config(&args.spacings, "--spacings")?;
+    if let Some(bad) = spacings.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+        anyhow::bail!("--spacings: {bad} is not a positive spacing (mm)");
+    }
+    let steps = args
+        .step
+        .as_deref()
+        .map(|s| parse_config(s, "--step"))
+        .transpose()?;
+    let load = |point_spacing: Option<f64>| {
+        Scene::load(
+            &args.task,
+            &LoadOptions {
+                package_paths: args.scene.package_paths.clone(),
+                steps: steps.clone(),
+                point_spacing,
+            },
+        )
+    };
+    let run = |scene: &Scene, method: Method| {
+        let options = ComputeOptions {
+            engine: Engine::Fast,
+            method,
+            threads: args.threads,
+            reuse: None,
+        };
+        let started = Instant::now();
+        compute(scene, &options, &|_| {}).map(|c| (c, started.elapsed().as_secs_f64()))
+    };
+    let scene = load(None)?;
+    let (surface, seconds) = run(&scene, Method::Surface { solid: args.solid })?;
+    println!(
+        "surface C-space: {} cells, {} occupied ({:.3}%), {seconds:.1} s; safe distance {} mm",
+        surface.occupancy.len(),
+        surface.meta.occupied_cells,
+        100.0 * surface.meta.occupied_cells as f64 / surface.occupancy.len() as f64,
+        scene.safe_distance * 1e3
+    );
+    println!("| d_m (mm) | points | time (s) | cells differing | % of cells | % of occupied | point cloud only |");
+    println!("|---|---|---|---|---|---|---|");
+    for mm in spacings {
+        let scene = load(Some(mm / 1e3))?;
+        let points: usize = scene.bodies.iter().map(|b| b.points.len()).sum();
+        let (cloud, seconds) = run(&scene, Method::PointCloud)?;
+        let c = compare(&cloud, &surface)?;
+        println!(
+            "| {mm} | {points} | {seconds:.2} | {} | {:.4} | {:.3} | {} |",
+            c.differing(),
+            c.percent_of_cells(),
+            c.percent_of_occupied(),
+            c.only_first
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

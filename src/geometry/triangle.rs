@@ -1,0 +1,221 @@
+//! Exact distance between two triangles: zero when they cross, else the least of the six
+//! vertex-to-triangle and nine edge-to-edge distances (Ericson, *Real-Time Collision
+//! Detection*, 5.1.5, 5.1.9 and 5.2.9). A few dozen lines that run in the innermost loop of
+//! the surface method; parry's general GJK distance is far slower for this one pair of shapes.
+
+use glam::DVec3;
+
+/// The point of triangle `t` closest to `p`.
+pub fn closest_point_on_triangle(p: DVec3, t: &[DVec3; 3]) -> DVec3 {
+    let [a, b, c] = *t;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = va + vb + vc;
+    if denom.abs() < f64::MIN_POSITIVE {
+        // A degenerate triangle: the closest of its edges.
+        return [(a, b), (b, c), (c, a)]
+            .into_iter()
+            .map(|(s, e)| closest_on_segment(p, s, e))
+            .min_by(|x, y| {
+                (*x - p)
+                    .length_squared()
+                    .total_cmp(&(*y - p).length_squared())
+            })
+            .expect("three edges");
+    }
+    let (v, w) = (vb / denom, vc / denom);
+    a + ab * v + ac * w
+}
+
+fn closest_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    if len2 <= 0.0 {
+        return a;
+    }
+    a + ab * ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+}
+
+/// Squared distance between segments `p1 q1` and `p2 q2`.
+pub fn segment_segment_squared(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> f64 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.length_squared(), d2.length_squared(), d2.dot(r));
+    let eps = f64::MIN_POSITIVE;
+    let (s, t);
+    if a <= eps && e <= eps {
+        return r.length_squared();
+    }
+    if a <= eps {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(r);
+        if e <= eps {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    ((p1 + d1 * s) - (p2 + d2 * t)).length_squared()
+}
+
+/// Whether segment `p q` meets triangle `t` (boundary included).
+fn segment_meets_triangle(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
+    let [a, b, c] = *t;
+    let n = (b - a).cross(c - a);
+    let (dp, dq) = ((p - a).dot(n), (q - a).dot(n));
+    if (dp > 0.0 && dq > 0.0) || (dp < 0.0 && dq < 0.0) || dp == dq {
+        // Both ends on one side, or the segment parallel to the plane: edge-edge and
+        // vertex-triangle distances then give the exact answer.
+        return false;
+    }
+    let x = p + (q - p) * (dp / (dp - dq));
+    let inside = |u: DVec3, v: DVec3| (v - u).cross(x - u).dot(n) >= 0.0;
+    inside(a, b) && inside(b, c) && inside(c, a)
+}
+
+/// Squared distance between two triangles (0 when they touch or cross).
+pub fn triangle_squared_distance(s: &[DVec3; 3], t: &[DVec3; 3]) -> f64 {
+    for k in 0..3 {
+        let (e, f) = ((k + 1) % 3, k);
+        if segment_meets_triangle(s[f], s[e], t) || segment_meets_triangle(t[f], t[e], s) {
+            return 0.0;
+        }
+    }
+    let mut best = f64::INFINITY;
+    for p in s {
+        best = best.min((closest_point_on_triangle(*p, t) - *p).length_squared());
+    }
+    for p in t {
+        best = best.min((closest_point_on_triangle(*p, s) - *p).length_squared());
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            best = best.min(segment_segment_squared(
+                s[i],
+                s[(i + 1) % 3],
+                t[j],
+                t[(j + 1) % 3],
+            ));
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::Rng;
+
+    /// Distance between dense samples of the two triangles: an upper bound within the
+    /// sampling step of the truth.
+    fn sampled(s: &[DVec3; 3], t: &[DVec3; 3], n: usize) -> f64 {
+        let points = |tri: &[DVec3; 3]| -> Vec<DVec3> {
+            let mut v = Vec::new();
+            for i in 0..=n {
+                for j in 0..=(n - i) {
+                    let (u, w) = (i as f64 / n as f64, j as f64 / n as f64);
+                    v.push(tri[0] + (tri[1] - tri[0]) * u + (tri[2] - tri[0]) * w);
+                }
+            }
+            v
+        };
+        let (a, b) = (points(s), points(t));
+        a.iter()
+            .flat_map(|p| b.iter().map(move |q| (*p - *q).length()))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn triangle_distance_matches_dense_sampling() {
+        let mut rng = Rng(0xABCD_EF01_2345_6789);
+        let (mut touching, mut apart) = (0, 0);
+        for _ in 0..400 {
+            let tri = |rng: &mut Rng, c: DVec3| {
+                [
+                    c + rng.point() - 0.5,
+                    c + rng.point() - 0.5,
+                    c + rng.point() - 0.5,
+                ]
+            };
+            let s = tri(&mut rng, DVec3::ZERO);
+            let centre = rng.point() - 0.5;
+            let t = tri(&mut rng, centre);
+            let exact = triangle_squared_distance(&s, &t).sqrt();
+            let approx = sampled(&s, &t, 40);
+            // Sampling only overestimates, and by at most the samples' spacing.
+            assert!(exact <= approx + 1e-12, "{exact} > {approx}");
+            assert!(approx - exact < 0.06, "{exact} vs {approx}: {s:?} {t:?}");
+            if exact == 0.0 {
+                touching += 1;
+            } else {
+                apart += 1;
+            }
+        }
+        assert!(
+            touching > 10 && apart > 100,
+            "{touching} touching, {apart} apart"
+        );
+    }
+
+    #[test]
+    fn crossing_parallel_and_degenerate_cases() {
+        let s = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let crossing = [
+            DVec3::new(0.2, 0.2, -1.0),
+            DVec3::new(0.2, 0.2, 1.0),
+            DVec3::new(0.3, 0.25, 1.0),
+        ];
+        assert_eq!(triangle_squared_distance(&s, &crossing), 0.0);
+        let above = s.map(|v| v + DVec3::new(0.1, 0.1, 0.5));
+        assert!((triangle_squared_distance(&s, &above).sqrt() - 0.5).abs() < 1e-12);
+        let sliver = [
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(3.0, 0.0, 0.0),
+            DVec3::new(4.0, 0.0, 0.0),
+        ];
+        assert!((triangle_squared_distance(&s, &sliver).sqrt() - 1.0).abs() < 1e-12);
+    }
+}
