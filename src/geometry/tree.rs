@@ -10,9 +10,6 @@
 use crate::geometry::Aabb;
 use glam::{DAffine3, DVec3};
 
-/// Points per leaf: small enough to prune well, large enough to amortise a node.
-const LEAF: usize = 8;
-
 /// Node pairs still to visit. Trees are balanced, so a depth-first walk of two of them holds
 /// at most one pending pair per level of each: a fixed array, no allocation per query.
 struct Stack {
@@ -54,6 +51,11 @@ struct Node {
 
 /// What a tree holds: points (the point-cloud method) or triangles (the surface method).
 pub trait Primitive: Copy + Send + Sync {
+    /// Primitives per leaf: small enough to prune well, large enough to amortise a node
+    /// (measured: 8 for points, 2 for triangles, whose distance costs far more).
+    const LEAF: usize;
+    /// Whether the primitive lies in a plane worth bounding by (triangles: yes).
+    const PLANAR: bool;
     /// The corners whose convex hull is the primitive.
     fn corners(&self) -> &[DVec3];
     /// The primitive moved by `pose`, computed as the reference places it.
@@ -63,6 +65,8 @@ pub trait Primitive: Copy + Send + Sync {
 }
 
 impl Primitive for DVec3 {
+    const LEAF: usize = 8;
+    const PLANAR: bool = false;
     fn corners(&self) -> &[DVec3] {
         std::slice::from_ref(self)
     }
@@ -75,6 +79,8 @@ impl Primitive for DVec3 {
 }
 
 impl Primitive for [DVec3; 3] {
+    const LEAF: usize = 4;
+    const PLANAR: bool = true;
     fn corners(&self) -> &[DVec3] {
         self
     }
@@ -91,21 +97,64 @@ impl Primitive for [DVec3; 3] {
 #[derive(Debug, Clone)]
 pub struct SphereTree<P> {
     items: Vec<P>,
-    /// Each item's own bounding sphere, in item order: a cheap test before the exact
-    /// distance, which for triangles costs a hundred times more.
-    spheres: Vec<(DVec3, f64)>,
+    /// Each item's own bounds, in item order: a cheap test before the exact distance,
+    /// which for triangles costs a hundred times more.
+    spheres: Vec<ItemBound>,
     nodes: Vec<Node>,
 }
 
-/// The sphere around an item's corners, centred on their box.
-fn sphere_of(corners: &[DVec3]) -> (DVec3, f64) {
-    let b = Aabb::from_points(corners).expect("items have corners");
-    let centre = (b.min + b.max) / 2.0;
-    let radius = corners
-        .iter()
-        .map(|c| (*c - centre).length())
-        .fold(0.0, f64::max);
-    (centre, radius)
+/// An item's bounding sphere and, for planar items, its plane, on which
+/// `normal . (x - centre) = shift`. Two close, nearly parallel triangles have spheres that
+/// overlap by their size, while their planes bound the gap tightly.
+#[derive(Debug, Clone, Copy)]
+struct ItemBound {
+    centre: DVec3,
+    radius: f64,
+    normal: DVec3,
+    shift: f64,
+}
+
+impl ItemBound {
+    fn of(corners: &[DVec3]) -> Self {
+        let b = Aabb::from_points(corners).expect("items have corners");
+        let centre = (b.min + b.max) / 2.0;
+        let radius = corners
+            .iter()
+            .map(|c| (*c - centre).length())
+            .fold(0.0, f64::max);
+        let normal = match corners {
+            [a, b, c] => (*b - *a).cross(*c - *a).normalize_or_zero(),
+            _ => DVec3::ZERO,
+        };
+        ItemBound {
+            centre,
+            radius,
+            normal,
+            shift: normal.dot(corners[0] - centre),
+        }
+    }
+
+    fn moved(&self, pose: &DAffine3) -> Self {
+        ItemBound {
+            centre: pose.transform_point3(self.centre),
+            normal: pose.transform_vector3(self.normal),
+            ..*self
+        }
+    }
+
+    /// A lower bound on the distance between the two items (both in one frame): the
+    /// spheres' gap, and each sphere's distance from the other's plane.
+    #[inline]
+    fn gap<P: Primitive>(&self, other: &ItemBound) -> f64 {
+        let spheres = (self.centre - other.centre).length() - self.radius - other.radius;
+        if !P::PLANAR {
+            return spheres;
+        }
+        let off = |plane: &ItemBound, sphere: &ItemBound| {
+            (plane.normal.dot(sphere.centre - plane.centre) - plane.shift).abs() - sphere.radius
+        };
+        spheres.max(off(self, other)).max(off(other, self))
+    }
 }
 
 /// A tree over a point cloud.
@@ -131,12 +180,16 @@ impl<P: Primitive> SphereTree<P> {
         let mut tree = SphereTree {
             items: items.to_vec(),
             spheres: Vec::new(),
-            nodes: Vec::with_capacity(2 * items.len() / LEAF + 1),
+            nodes: Vec::with_capacity(2 * items.len() / P::LEAF + 1),
         };
         if !items.is_empty() {
             tree.build(0, items.len());
         }
-        tree.spheres = tree.items.iter().map(|p| sphere_of(p.corners())).collect();
+        tree.spheres = tree
+            .items
+            .iter()
+            .map(|p| ItemBound::of(p.corners()))
+            .collect();
         tree
     }
 
@@ -165,7 +218,7 @@ impl<P: Primitive> SphereTree<P> {
             second: end as u32,
             leaf: true,
         });
-        if end - start > LEAF {
+        if end - start > P::LEAF {
             let extent = bounds.max - bounds.min;
             let axis = if extent.x >= extent.y && extent.x >= extent.z {
                 0
@@ -219,7 +272,7 @@ impl<P: Primitive> SphereTree<P> {
         }
     }
 
-    fn leaf_items(&self, node: &Node) -> impl Iterator<Item = (&P, &(DVec3, f64))> {
+    fn leaf_items(&self, node: &Node) -> impl Iterator<Item = (&P, &ItemBound)> {
         let range = node.first as usize..node.second as usize;
         self.items[range.clone()].iter().zip(&self.spheres[range])
     }
@@ -248,15 +301,14 @@ impl<P: Primitive> SphereTree<P> {
                 return Proximity::Within;
             }
             if a.leaf && b.leaf {
-                for (p, (pc, pr)) in self.leaf_items(a) {
-                    let pc = self_to_other.transform_point3(*pc);
+                for (p, pb) in self.leaf_items(a) {
+                    let pb = pb.moved(self_to_other);
                     let mut moved = None;
-                    for (q, (qc, qr)) in other.leaf_items(b) {
-                        let centres = (pc - *qc).length();
-                        if centres - pr - qr > upper {
+                    for (q, qb) in other.leaf_items(b) {
+                        if pb.gap::<P>(qb) > upper {
                             continue;
                         }
-                        if centres + pr + qr < lower {
+                        if (pb.centre - qb.centre).length() + pb.radius + qb.radius < lower {
                             return Proximity::Within;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
@@ -302,11 +354,11 @@ impl<P: Primitive> SphereTree<P> {
                 continue;
             }
             if a.leaf && b.leaf {
-                for (p, (pc, pr)) in self.leaf_items(a) {
-                    let pc = self_to_other.transform_point3(*pc);
+                for (p, pb) in self.leaf_items(a) {
+                    let pb = pb.moved(self_to_other);
                     let mut moved = None;
-                    for (q, (qc, qr)) in other.leaf_items(b) {
-                        if (pc - *qc).length() - pr - qr >= best {
+                    for (q, qb) in other.leaf_items(b) {
+                        if pb.gap::<P>(qb) >= best {
                             continue;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
@@ -347,11 +399,11 @@ impl<P: Primitive> SphereTree<P> {
                 continue;
             }
             if a.leaf && b.leaf {
-                for (p, (pc, pr)) in self.leaf_items(a) {
-                    let pc = self_to_other.transform_point3(*pc);
+                for (p, pb) in self.leaf_items(a) {
+                    let pb = pb.moved(&self_to_other);
                     let mut moved = None;
-                    for (q, (qc, qr)) in other.leaf_items(b) {
-                        if (pc - *qc).length() - pr - qr > reach {
+                    for (q, qb) in other.leaf_items(b) {
+                        if pb.gap::<P>(qb) > reach {
                             continue;
                         }
                         let moved = moved.get_or_insert_with(|| p.placed(&self_to_other));

@@ -1,0 +1,53 @@
+//! Times exact mesh-to-mesh distance on two STL meshes at given relative poses, for the
+//! side-by-side comparison with FCL in `bench/fcl_compare.py`.
+//!
+//! `cargo run --release --example mesh_distance -- A.stl B.stl poses.txt`, where each line of
+//! `poses.txt` is a 3x4 row-major matrix (12 numbers) placing A in B's frame. Prints one
+//! distance per pose, then the mean time per query.
+
+use cspace::geometry::TriangleTree;
+use cspace::scene::load_mesh;
+use glam::{DAffine3, DMat3, DVec3};
+use std::time::Instant;
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    anyhow::ensure!(
+        args.len() == 4,
+        "usage: mesh_distance A.stl B.stl poses.txt"
+    );
+    let tree = |path: &str| -> anyhow::Result<TriangleTree> {
+        let mesh = load_mesh(path.as_ref(), DVec3::ONE)?;
+        let triangles: Vec<[DVec3; 3]> = mesh.triangles.iter().map(|t| mesh.corners(*t)).collect();
+        Ok(TriangleTree::new(&triangles))
+    };
+    let (a, b) = (tree(&args[1])?, tree(&args[2])?);
+    let poses: Vec<DAffine3> = std::fs::read_to_string(&args[3])?
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            let m = DMat3::from_cols(
+                DVec3::new(v[0], v[4], v[8]),
+                DVec3::new(v[1], v[5], v[9]),
+                DVec3::new(v[2], v[6], v[10]),
+            );
+            DAffine3::from_mat3_translation(m, DVec3::new(v[3], v[7], v[11]))
+        })
+        .collect();
+    let mut distances = Vec::new();
+    let repeats = 5;
+    let started = Instant::now();
+    for _ in 0..repeats {
+        distances.clear();
+        for pose in &poses {
+            distances.push(a.min_distance(&b, pose));
+        }
+    }
+    let per_query = started.elapsed().as_secs_f64() / (repeats * poses.len()) as f64;
+    for d in &distances {
+        println!("{d:.9}");
+    }
+    println!("mean ms per query: {:.4}", per_query * 1e3);
+    Ok(())
+}
