@@ -425,6 +425,7 @@ impl<P: Primitive> SphereTree<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::TriangleTree;
     use crate::testutil::Rng;
 
     fn brute_min(a: &[DVec3], pose_a: &DAffine3, b: &[DVec3], pose_b: &DAffine3) -> f64 {
@@ -436,6 +437,65 @@ mod tests {
             }
         }
         best
+    }
+
+    /// Triangle trees against brute force over all triangle pairs, on random small meshes
+    /// (triangle soups) placed near, apart and crossing.
+    #[test]
+    fn triangle_queries_agree_with_brute_force() {
+        let mut rng = Rng(0x7E57_7E57_0000_0001);
+        let soup = |rng: &mut Rng, n: usize| -> Vec<[DVec3; 3]> {
+            (0..n)
+                .map(|_| {
+                    let c = (rng.point() - DVec3::splat(0.5)) * 0.3;
+                    [0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * 0.05)
+                })
+                .collect()
+        };
+        let (mut within, mut apart) = (0, 0);
+        for _ in 0..150 {
+            let (a, b) = (soup(&mut rng, 40), soup(&mut rng, 30));
+            let (ta, tb) = (TriangleTree::new(&a), TriangleTree::new(&b));
+            let pose_a = DAffine3::from_translation((rng.point() - DVec3::splat(0.5)) * 0.6)
+                * DAffine3::from_axis_angle(
+                    DVec3::new(1.0, 0.2, -0.4).normalize(),
+                    rng.next() * 6.0,
+                );
+            let pose_b = DAffine3::from_axis_angle(DVec3::Y, rng.next() * 6.0);
+            let (pa, pb): (Vec<_>, Vec<_>) = (
+                a.iter().map(|t| t.placed(&pose_a)).collect(),
+                b.iter().map(|t| t.placed(&pose_b)).collect(),
+            );
+            let truth2 = pa
+                .iter()
+                .flat_map(|s| pb.iter().map(move |t| s.squared_distance(t)))
+                .fold(f64::INFINITY, f64::min);
+            let truth = truth2.sqrt();
+            let a_to_b = pose_b.inverse() * pose_a;
+            assert!((ta.min_distance(&tb, &a_to_b) - truth).abs() < 1e-12);
+            let delta = 0.005 + 0.03 * rng.next();
+            assert_eq!(
+                ta.any_within(&pose_a, &tb, &pose_b, delta, 1e-9),
+                truth2 <= delta * delta
+            );
+            if truth > 0.011 {
+                assert_eq!(
+                    ta.proximity(&tb, &a_to_b, truth - 0.01, truth + 0.01),
+                    Proximity::Between
+                );
+                assert_eq!(
+                    ta.proximity(&tb, &a_to_b, truth - 0.011, truth - 0.001),
+                    Proximity::Apart
+                );
+            }
+            assert_eq!(
+                ta.proximity(&tb, &a_to_b, truth + 0.001, truth + 0.01),
+                Proximity::Within
+            );
+            within += usize::from(truth2 <= delta * delta);
+            apart += usize::from(truth2 > delta * delta);
+        }
+        assert!(within > 10 && apart > 10, "{within} within, {apart} apart");
     }
 
     #[test]
