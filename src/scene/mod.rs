@@ -4,6 +4,7 @@
 //!
 //! [`Scene::load`] is the one entry point; every later stage takes a [`Scene`].
 
+mod check;
 mod configs;
 pub mod example;
 mod mesh;
@@ -11,11 +12,12 @@ mod srdf;
 pub mod task;
 mod urdf;
 
+use check::{choose_pairs, sample_bodies, Checker};
 pub use configs::{parse_config, read_configs};
 pub use mesh::{load_mesh, write_stl};
 pub use urdf::{load_urdf, PlacedShape, RobotModel};
 
-use crate::geometry::{covering_radius_bound, sample, Sampling};
+use crate::geometry::Sampling;
 use crate::kinematics::KinematicTree;
 use crate::{Error, Result};
 use glam::{DAffine3, DVec3};
@@ -206,325 +208,38 @@ impl Scene {
         if let Some(spacing) = options.point_spacing {
             task.point_spacing = spacing;
         }
-        let field_error = |field: &str, message: String| Error::TaskField {
-            path: task_path.into(),
-            field: field.into(),
-            message,
-        };
         let dir = task_path.parent().unwrap_or(Path::new("."));
         let robot_path = dir.join(&task.robot);
         if !robot_path.is_file() {
-            return Err(field_error(
-                "robot",
-                format!("no such file `{}`", robot_path.display()),
-            ));
+            return Err(Error::TaskField {
+                path: task_path.into(),
+                field: "robot".into(),
+                message: format!("no such file `{}`", robot_path.display()),
+            });
         }
         let robot = load_urdf(&robot_path, &options.package_paths)?;
+        let check = Checker {
+            task_path,
+            robot_path: &robot_path,
+            tree: &robot.tree,
+        };
+        check.lengths(&task)?;
+        let (axes, axis_joints) = check.axes(&task, options.steps.as_deref())?;
+        let base_joint_values = check.joint_values(&task, &axis_joints)?;
+        let (disabled, srdf_bytes) = check.disabled_pairs(&task, dir)?;
+
         let tree = robot.tree;
-
-        for (field, v) in [
-            ("safe_distance", task.safe_distance),
-            ("point_spacing", task.point_spacing),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(field_error(
-                    field,
-                    format!("{v} is not a positive length (m)"),
-                ));
-            }
-        }
-        let needed = covering_radius_bound(task.point_spacing);
-        if task.safe_distance < needed && !task.allow_unsafe_spacing {
-            return Err(field_error(
-                "safe_distance",
-                format!(
-                    "{} m is below sqrt(3)/2 * point_spacing = {needed:.6} m. Two point clouds \
-                     can then pass within safe_distance of each other with no pair of samples \
-                     that close, so collisions would be missed (the paper's condition \
-                     delta >= sqrt(3)/2 * d_m is necessary and sufficient). Lower \
-                     point_spacing, raise safe_distance, or set allow_unsafe_spacing = true.",
-                    task.safe_distance
-                ),
-            ));
-        }
-
-        let joint_named = |field: &str, name: &str| {
-            tree.joint_index(name).ok_or_else(|| {
-                let movable: Vec<&str> = tree
-                    .joints
-                    .iter()
-                    .filter(|j| j.kind != crate::kinematics::JointKind::Fixed)
-                    .map(|j| j.name.as_str())
-                    .collect();
-                field_error(
-                    field,
-                    format!(
-                        "no joint named `{name}` in `{}` (movable joints: {})",
-                        robot_path.display(),
-                        movable.join(", ")
-                    ),
-                )
-            })
-        };
-        let in_task_units = |j: usize, v: f64| {
-            if tree.joints[j].kind.is_rotation() {
-                v.to_degrees()
-            } else {
-                v
-            }
-        };
-        let check_limits = |field: &str, j: usize, v: f64| {
-            if let Some((lo, hi)) = tree.joints[j].kind.limits() {
-                let (lo, hi) = (in_task_units(j, lo), in_task_units(j, hi));
-                let slack = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
-                if v < lo - slack || v > hi + slack {
-                    return Err(field_error(
-                        field,
-                        format!(
-                            "{v} is outside the limits [{lo}, {hi}] of joint `{}`",
-                            tree.joints[j].name
-                        ),
-                    ));
-                }
-            }
-            Ok(())
-        };
-        let movable = |field: &str, j: usize| {
-            let joint = &tree.joints[j];
-            if joint.kind == crate::kinematics::JointKind::Fixed {
-                return Err(field_error(
-                    field,
-                    format!("joint `{}` is fixed", joint.name),
-                ));
-            }
-            if let Some(m) = joint.mimic {
-                return Err(field_error(
-                    field,
-                    format!(
-                        "joint `{}` mimics `{}`: set the leader instead",
-                        joint.name, tree.joints[m.leader].name
-                    ),
-                ));
-            }
-            Ok(())
-        };
-
-        if task.axis.is_empty() {
-            return Err(field_error("axis", "the task has no [[axis]] entry".into()));
-        }
-        if let Some(steps) = &options.steps {
-            if steps.len() != 1 && steps.len() != task.axis.len() {
-                return Err(Error::Config {
-                    location: "--step".into(),
-                    message: format!(
-                        "give one step or {} (one per axis), not {}",
-                        task.axis.len(),
-                        steps.len()
-                    ),
-                });
-            }
-        }
-        let mut axes = Vec::new();
-        let mut axis_joints = Vec::new();
-        for (i, spec) in task.axis.iter().enumerate() {
-            let field = |name: &str| format!("axis[{i}].{name}");
-            let j = joint_named(&field("joint"), &spec.joint)?;
-            movable(&field("joint"), j)?;
-            if axis_joints.contains(&j) {
-                return Err(field_error(
-                    &field("joint"),
-                    format!("joint `{}` is already axis {}", spec.joint, axes.len()),
-                ));
-            }
-            let step = match &options.steps {
-                Some(s) if s.len() == 1 => s[0],
-                Some(s) => s[i],
-                None => spec.step,
-            };
-            for (name, v) in [("start", spec.start), ("end", spec.end), ("step", step)] {
-                if !v.is_finite() {
-                    return Err(field_error(&field(name), format!("{v} is not a number")));
-                }
-            }
-            if step <= 0.0 {
-                return Err(field_error(
-                    &field("step"),
-                    format!("{step} must be positive"),
-                ));
-            }
-            if spec.end < spec.start {
-                return Err(field_error(
-                    &field("end"),
-                    format!("{} is below start {}", spec.end, spec.start),
-                ));
-            }
-            check_limits(&field("start"), j, spec.start)?;
-            check_limits(&field("end"), j, spec.end)?;
-            let unit = if tree.joints[j].kind.is_rotation() {
-                Unit::Degree
-            } else {
-                Unit::Metre
-            };
-            axes.push(GridAxis::new(&spec.joint, unit, spec.start, spec.end, step));
-            axis_joints.push(j);
-        }
-
-        let mut base_joint_values = vec![0.0; tree.joints.len()];
-        for (name, &v) in &task.joints {
-            let field = format!("joints.{name}");
-            let j = joint_named(&field, name)?;
-            movable(&field, j)?;
-            if axis_joints.contains(&j) {
-                return Err(field_error(
-                    &field,
-                    format!("joint `{name}` is a C-space axis; its value comes from the grid"),
-                ));
-            }
-            if !v.is_finite() {
-                return Err(field_error(&field, format!("{v} is not a number")));
-            }
-            check_limits(&field, j, v)?;
-            base_joint_values[j] = if tree.joints[j].kind.is_rotation() {
-                v.to_radians()
-            } else {
-                v
-            };
-        }
-        for (j, joint) in tree.joints.iter().enumerate() {
-            if joint.mimic.is_none()
-                && !axis_joints.contains(&j)
-                && !task.joints.contains_key(&joint.name)
-            {
-                check_limits(&format!("joints.{}", joint.name), j, 0.0).map_err(|_| {
-                    field_error(
-                        &format!("joints.{}", joint.name),
-                        format!(
-                            "joint `{}` defaults to 0, which is outside its limits: give it a \
-                             value in [joints]",
-                            joint.name
-                        ),
-                    )
-                })?;
-            }
-        }
-
-        let axis_of_joint = |j: usize| axis_joints.iter().position(|&a| a == tree.driver(j));
         let axes_of = |joints: &[usize]| {
-            let mut a: Vec<usize> = joints.iter().filter_map(|&j| axis_of_joint(j)).collect();
+            let mut a: Vec<usize> = joints
+                .iter()
+                .filter_map(|&j| axis_joints.iter().position(|&a| a == tree.driver(j)))
+                .collect();
             a.sort_unstable();
             a.dedup();
             a
         };
-
-        let mut bodies = Vec::new();
-        for (link, shapes) in robot.collision.iter().enumerate() {
-            if shapes.is_empty() {
-                continue;
-            }
-            let mut points = Vec::new();
-            for shape in shapes {
-                let local =
-                    sample(&shape.shape, task.point_spacing, task.sampling).map_err(|message| {
-                        Error::Mesh {
-                            path: PathBuf::from(&shape.source),
-                            message: format!("link `{}`: {message}", tree.links[link]),
-                        }
-                    })?;
-                points.extend(local.into_iter().map(|p| shape.origin.transform_point3(p)));
-            }
-            bodies.push(Body {
-                name: tree.links[link].clone(),
-                link,
-                points,
-                shapes: shapes.clone(),
-                axes: axes_of(&tree.path_from_root(link)),
-            });
-        }
-
-        let mut disabled = Vec::new();
-        for (k, [a, b]) in task.collision.disable.iter().enumerate() {
-            for name in [a, b] {
-                if tree.link_index(name).is_none() {
-                    return Err(field_error(
-                        &format!("collision.disable[{k}]"),
-                        format!("no link named `{name}` in `{}`", robot_path.display()),
-                    ));
-                }
-            }
-            disabled.push([a.clone(), b.clone()]);
-        }
-        let mut srdf_bytes = Vec::new();
-        if let Some(srdf) = &task.collision.srdf {
-            let srdf_path = dir.join(srdf);
-            if !srdf_path.is_file() {
-                return Err(field_error(
-                    "collision.srdf",
-                    format!("no such file `{}`", srdf_path.display()),
-                ));
-            }
-            for pair in srdf::disabled_pairs(&srdf_path)? {
-                for name in &pair {
-                    if tree.link_index(name).is_none() {
-                        return Err(Error::Srdf {
-                            path: srdf_path.clone(),
-                            message: format!("<disable_collisions> names unknown link `{name}`"),
-                        });
-                    }
-                }
-                srdf_bytes.extend(format!("{}\0{}\0", pair[0], pair[1]).bytes());
-                disabled.push(pair);
-            }
-        }
-        let is_disabled = |a: &str, b: &str| {
-            disabled
-                .iter()
-                .any(|[x, y]| (x == a && y == b) || (x == b && y == a))
-        };
-
-        let mut moving_fixed = Vec::new();
-        let mut moving_moving = Vec::new();
-        let mut skipped = Vec::new();
-        for a in 0..bodies.len() {
-            for b in a + 1..bodies.len() {
-                let (ba, bb) = (&bodies[a], &bodies[b]);
-                let pair_axes = axes_of(&tree.joints_between(ba.link, bb.link));
-                let reason = if tree.adjacent(ba.link, bb.link) {
-                    Some(SkipReason::Adjacent)
-                } else if is_disabled(&ba.name, &bb.name) {
-                    Some(SkipReason::Disabled)
-                } else if pair_axes.is_empty() {
-                    Some(SkipReason::Static)
-                } else {
-                    None
-                };
-                if let Some(r) = reason {
-                    skipped.push((a, b, r));
-                    continue;
-                }
-                // Moving body first, as the paper's MPC_i against FPC_k.
-                let (a, b) = if ba.is_moving() { (a, b) } else { (b, a) };
-                let (la, lb) = (bodies[a].link, bodies[b].link);
-                let frame = tree.common_ancestor(la, lb);
-                let pair = Pair {
-                    a,
-                    b,
-                    axes: pair_axes,
-                    frame,
-                    path_a: tree.path_between(frame, la),
-                    path_b: tree.path_between(frame, lb),
-                    hash: String::new(),
-                };
-                if bodies[a].is_moving() && bodies[b].is_moving() {
-                    moving_moving.push(pair);
-                } else {
-                    moving_fixed.push(pair);
-                }
-            }
-        }
-        moving_fixed.sort_by_key(|p| (p.a, p.b));
-        let mut pairs = moving_fixed;
-        pairs.extend(moving_moving);
-
+        let bodies = sample_bodies(&robot.collision, &tree, &task, &axes_of)?;
+        let (pairs, skipped) = choose_pairs(&tree, &bodies, &disabled, &axes_of);
         let mut scene = Scene {
             task_path: task_path.into(),
             robot_name: robot.name,

@@ -1,0 +1,366 @@
+//! Checking a task file against its robot, field by field, and building the bodies and the
+//! pairs to check. Every error names the task file and the field at fault.
+
+use super::srdf;
+use super::task::TaskFile;
+use super::{Body, GridAxis, Pair, SkipReason, Unit};
+use crate::geometry::{covering_radius_bound, sample};
+use crate::kinematics::{JointKind, KinematicTree};
+use crate::scene::PlacedShape;
+use crate::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// What the checks refer to: the task file, the robot file and the robot's tree.
+pub(super) struct Checker<'a> {
+    pub task_path: &'a Path,
+    pub robot_path: &'a Path,
+    pub tree: &'a KinematicTree,
+}
+
+impl Checker<'_> {
+    fn field_error(&self, field: &str, message: String) -> Error {
+        Error::TaskField {
+            path: self.task_path.into(),
+            field: field.into(),
+            message,
+        }
+    }
+
+    fn joint_named(&self, field: &str, name: &str) -> Result<usize> {
+        self.tree.joint_index(name).ok_or_else(|| {
+            let movable: Vec<&str> = self
+                .tree
+                .joints
+                .iter()
+                .filter(|j| j.kind != JointKind::Fixed)
+                .map(|j| j.name.as_str())
+                .collect();
+            self.field_error(
+                field,
+                format!(
+                    "no joint named `{name}` in `{}` (movable joints: {})",
+                    self.robot_path.display(),
+                    movable.join(", ")
+                ),
+            )
+        })
+    }
+
+    fn in_task_units(&self, j: usize, v: f64) -> f64 {
+        if self.tree.joints[j].kind.is_rotation() {
+            v.to_degrees()
+        } else {
+            v
+        }
+    }
+
+    fn check_limits(&self, field: &str, j: usize, v: f64) -> Result<()> {
+        if let Some((lo, hi)) = self.tree.joints[j].kind.limits() {
+            let (lo, hi) = (self.in_task_units(j, lo), self.in_task_units(j, hi));
+            let slack = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
+            if v < lo - slack || v > hi + slack {
+                return Err(self.field_error(
+                    field,
+                    format!(
+                        "{v} is outside the limits [{lo}, {hi}] of joint `{}`",
+                        self.tree.joints[j].name
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn movable(&self, field: &str, j: usize) -> Result<()> {
+        let joint = &self.tree.joints[j];
+        if joint.kind == JointKind::Fixed {
+            return Err(self.field_error(field, format!("joint `{}` is fixed", joint.name)));
+        }
+        if let Some(m) = joint.mimic {
+            return Err(self.field_error(
+                field,
+                format!(
+                    "joint `{}` mimics `{}`: set the leader instead",
+                    joint.name, self.tree.joints[m.leader].name
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `safe_distance` and `point_spacing`: positive, and delta >= sqrt(3)/2 d_m unless
+    /// the task allows otherwise.
+    pub fn lengths(&self, task: &TaskFile) -> Result<()> {
+        for (field, v) in [
+            ("safe_distance", task.safe_distance),
+            ("point_spacing", task.point_spacing),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(self.field_error(field, format!("{v} is not a positive length (m)")));
+            }
+        }
+        let needed = covering_radius_bound(task.point_spacing);
+        if task.safe_distance < needed && !task.allow_unsafe_spacing {
+            return Err(self.field_error(
+                "safe_distance",
+                format!(
+                    "{} m is below sqrt(3)/2 * point_spacing = {needed:.6} m. Two point clouds \
+                     can then pass within safe_distance of each other with no pair of samples \
+                     that close, so collisions would be missed (the paper's condition \
+                     delta >= sqrt(3)/2 * d_m is necessary and sufficient). Lower \
+                     point_spacing, raise safe_distance, or set allow_unsafe_spacing = true.",
+                    task.safe_distance
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The grid axes and their joints; `steps` replaces the task's steps (one for all axes
+    /// or one per axis).
+    pub fn axes(
+        &self,
+        task: &TaskFile,
+        steps: Option<&[f64]>,
+    ) -> Result<(Vec<GridAxis>, Vec<usize>)> {
+        if task.axis.is_empty() {
+            return Err(self.field_error("axis", "the task has no [[axis]] entry".into()));
+        }
+        if let Some(steps) = steps {
+            if steps.len() != 1 && steps.len() != task.axis.len() {
+                return Err(Error::Config {
+                    location: "--step".into(),
+                    message: format!(
+                        "give one step or {} (one per axis), not {}",
+                        task.axis.len(),
+                        steps.len()
+                    ),
+                });
+            }
+        }
+        let mut axes = Vec::new();
+        let mut axis_joints = Vec::new();
+        for (i, spec) in task.axis.iter().enumerate() {
+            let field = |name: &str| format!("axis[{i}].{name}");
+            let j = self.joint_named(&field("joint"), &spec.joint)?;
+            self.movable(&field("joint"), j)?;
+            if axis_joints.contains(&j) {
+                return Err(self.field_error(
+                    &field("joint"),
+                    format!("joint `{}` is already axis {}", spec.joint, axes.len()),
+                ));
+            }
+            let step = match &steps {
+                Some(s) if s.len() == 1 => s[0],
+                Some(s) => s[i],
+                None => spec.step,
+            };
+            for (name, v) in [("start", spec.start), ("end", spec.end), ("step", step)] {
+                if !v.is_finite() {
+                    return Err(self.field_error(&field(name), format!("{v} is not a number")));
+                }
+            }
+            if step <= 0.0 {
+                return Err(self.field_error(&field("step"), format!("{step} must be positive")));
+            }
+            if spec.end < spec.start {
+                return Err(self.field_error(
+                    &field("end"),
+                    format!("{} is below start {}", spec.end, spec.start),
+                ));
+            }
+            self.check_limits(&field("start"), j, spec.start)?;
+            self.check_limits(&field("end"), j, spec.end)?;
+            let unit = if self.tree.joints[j].kind.is_rotation() {
+                Unit::Degree
+            } else {
+                Unit::Metre
+            };
+            axes.push(GridAxis::new(&spec.joint, unit, spec.start, spec.end, step));
+            axis_joints.push(j);
+        }
+        Ok((axes, axis_joints))
+    }
+
+    /// Every joint's value when no axis moves it (internal units), from `[joints]`.
+    pub fn joint_values(&self, task: &TaskFile, axis_joints: &[usize]) -> Result<Vec<f64>> {
+        let mut base_joint_values = vec![0.0; self.tree.joints.len()];
+        for (name, &v) in &task.joints {
+            let field = format!("joints.{name}");
+            let j = self.joint_named(&field, name)?;
+            self.movable(&field, j)?;
+            if axis_joints.contains(&j) {
+                return Err(self.field_error(
+                    &field,
+                    format!("joint `{name}` is a C-space axis; its value comes from the grid"),
+                ));
+            }
+            if !v.is_finite() {
+                return Err(self.field_error(&field, format!("{v} is not a number")));
+            }
+            self.check_limits(&field, j, v)?;
+            base_joint_values[j] = if self.tree.joints[j].kind.is_rotation() {
+                v.to_radians()
+            } else {
+                v
+            };
+        }
+        for (j, joint) in self.tree.joints.iter().enumerate() {
+            if joint.mimic.is_none()
+                && !axis_joints.contains(&j)
+                && !task.joints.contains_key(&joint.name)
+            {
+                self.check_limits(&format!("joints.{}", joint.name), j, 0.0)
+                    .map_err(|_| {
+                        self.field_error(
+                            &format!("joints.{}", joint.name),
+                            format!(
+                                "joint `{}` defaults to 0, which is outside its limits: give it a \
+                             value in [joints]",
+                                joint.name
+                            ),
+                        )
+                    })?;
+            }
+        }
+        Ok(base_joint_values)
+    }
+
+    /// The pairs disabled by the task file and its SRDF, and the SRDF's pairs as bytes for
+    /// the input hash.
+    pub fn disabled_pairs(
+        &self,
+        task: &TaskFile,
+        dir: &Path,
+    ) -> Result<(Vec<[String; 2]>, Vec<u8>)> {
+        let mut disabled = Vec::new();
+        for (k, [a, b]) in task.collision.disable.iter().enumerate() {
+            for name in [a, b] {
+                if self.tree.link_index(name).is_none() {
+                    return Err(self.field_error(
+                        &format!("collision.disable[{k}]"),
+                        format!("no link named `{name}` in `{}`", self.robot_path.display()),
+                    ));
+                }
+            }
+            disabled.push([a.clone(), b.clone()]);
+        }
+        let mut srdf_bytes = Vec::new();
+        if let Some(srdf) = &task.collision.srdf {
+            let srdf_path = dir.join(srdf);
+            if !srdf_path.is_file() {
+                return Err(self.field_error(
+                    "collision.srdf",
+                    format!("no such file `{}`", srdf_path.display()),
+                ));
+            }
+            for pair in srdf::disabled_pairs(&srdf_path)? {
+                for name in &pair {
+                    if self.tree.link_index(name).is_none() {
+                        return Err(Error::Srdf {
+                            path: srdf_path.clone(),
+                            message: format!("<disable_collisions> names unknown link `{name}`"),
+                        });
+                    }
+                }
+                srdf_bytes.extend(format!("{}\0{}\0", pair[0], pair[1]).bytes());
+                disabled.push(pair);
+            }
+        }
+        Ok((disabled, srdf_bytes))
+    }
+}
+
+/// Links with collision geometry, sampled into point clouds in their own frames.
+pub(super) fn sample_bodies(
+    collision: &[Vec<PlacedShape>],
+    tree: &KinematicTree,
+    task: &TaskFile,
+    axes_of: &dyn Fn(&[usize]) -> Vec<usize>,
+) -> Result<Vec<Body>> {
+    let mut bodies = Vec::new();
+    for (link, shapes) in collision.iter().enumerate() {
+        if shapes.is_empty() {
+            continue;
+        }
+        let mut points = Vec::new();
+        for shape in shapes {
+            let local =
+                sample(&shape.shape, task.point_spacing, task.sampling).map_err(|message| {
+                    Error::Mesh {
+                        path: PathBuf::from(&shape.source),
+                        message: format!("link `{}`: {message}", tree.links[link]),
+                    }
+                })?;
+            points.extend(local.into_iter().map(|p| shape.origin.transform_point3(p)));
+        }
+        bodies.push(Body {
+            name: tree.links[link].clone(),
+            link,
+            points,
+            shapes: shapes.clone(),
+            axes: axes_of(&tree.path_from_root(link)),
+        });
+    }
+    Ok(bodies)
+}
+
+/// The pairs to check, moving against fixed first and then moving against moving (the
+/// order of the paper's Algorithm 1), and the pairs skipped with their reasons.
+pub(super) fn choose_pairs(
+    tree: &KinematicTree,
+    bodies: &[Body],
+    disabled: &[[String; 2]],
+    axes_of: &dyn Fn(&[usize]) -> Vec<usize>,
+) -> (Vec<Pair>, Vec<(usize, usize, SkipReason)>) {
+    let is_disabled = |a: &str, b: &str| {
+        disabled
+            .iter()
+            .any(|[x, y]| (x == a && y == b) || (x == b && y == a))
+    };
+
+    let mut moving_fixed = Vec::new();
+    let mut moving_moving = Vec::new();
+    let mut skipped = Vec::new();
+    for a in 0..bodies.len() {
+        for b in a + 1..bodies.len() {
+            let (ba, bb) = (&bodies[a], &bodies[b]);
+            let pair_axes = axes_of(&tree.joints_between(ba.link, bb.link));
+            let reason = if tree.adjacent(ba.link, bb.link) {
+                Some(SkipReason::Adjacent)
+            } else if is_disabled(&ba.name, &bb.name) {
+                Some(SkipReason::Disabled)
+            } else if pair_axes.is_empty() {
+                Some(SkipReason::Static)
+            } else {
+                None
+            };
+            if let Some(r) = reason {
+                skipped.push((a, b, r));
+                continue;
+            }
+            // Moving body first, as the paper's MPC_i against FPC_k.
+            let (a, b) = if ba.is_moving() { (a, b) } else { (b, a) };
+            let (la, lb) = (bodies[a].link, bodies[b].link);
+            let frame = tree.common_ancestor(la, lb);
+            let pair = Pair {
+                a,
+                b,
+                axes: pair_axes,
+                frame,
+                path_a: tree.path_between(frame, la),
+                path_b: tree.path_between(frame, lb),
+                hash: String::new(),
+            };
+            if bodies[a].is_moving() && bodies[b].is_moving() {
+                moving_moving.push(pair);
+            } else {
+                moving_fixed.push(pair);
+            }
+        }
+    }
+    moving_fixed.sort_by_key(|p| (p.a, p.b));
+    let mut pairs = moving_fixed;
+    pairs.extend(moving_moving);
+    (pairs, skipped)
+}
