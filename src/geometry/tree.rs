@@ -62,6 +62,12 @@ pub trait Primitive: Copy + Send + Sync {
     fn placed(&self, pose: &DAffine3) -> Self;
     /// Squared distance to another primitive: the formula decisions are made with.
     fn squared_distance(&self, other: &Self) -> f64;
+    /// The squared distance when it is at most `limit2`, else any value above `limit2` and
+    /// not above the squared distance: enough for searches that only need the close pairs.
+    fn squared_distance_below(&self, other: &Self, limit2: f64) -> f64 {
+        let _ = limit2;
+        self.squared_distance(other)
+    }
 }
 
 impl Primitive for DVec3 {
@@ -89,6 +95,9 @@ impl Primitive for [DVec3; 3] {
     }
     fn squared_distance(&self, other: &Self) -> f64 {
         super::triangle_squared_distance(self, other)
+    }
+    fn squared_distance_below(&self, other: &Self, limit2: f64) -> f64 {
+        super::triangle::triangle_squared_distance_below(self, other, limit2)
     }
 }
 
@@ -312,7 +321,7 @@ impl<P: Primitive> SphereTree<P> {
                             return Proximity::Within;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
-                        let d = p.squared_distance(q).sqrt();
+                        let d = p.squared_distance_below(q, upper * upper).sqrt();
                         if d < lower {
                             return Proximity::Within;
                         }
@@ -362,7 +371,7 @@ impl<P: Primitive> SphereTree<P> {
                             continue;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
-                        best = best.min(p.squared_distance(q).sqrt());
+                        best = best.min(p.squared_distance_below(q, best * best).sqrt());
                     }
                 }
             } else {
@@ -407,7 +416,7 @@ impl<P: Primitive> SphereTree<P> {
                             continue;
                         }
                         let moved = moved.get_or_insert_with(|| p.placed(&self_to_other));
-                        if moved.squared_distance(q) <= reach2
+                        if moved.squared_distance_below(q, reach2) <= reach2
                             && p.placed(self_pose).squared_distance(&q.placed(other_pose)) <= delta2
                         {
                             return true;

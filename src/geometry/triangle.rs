@@ -118,10 +118,44 @@ fn segment_meets_triangle(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
 
 /// Squared distance between two triangles (0 when they touch or cross).
 pub fn triangle_squared_distance(s: &[DVec3; 3], t: &[DVec3; 3]) -> f64 {
-    for k in 0..3 {
-        let (e, f) = ((k + 1) % 3, k);
-        if segment_meets_triangle(s[f], s[e], t) || segment_meets_triangle(t[f], t[e], s) {
-            return 0.0;
+    triangle_squared_distance_below(s, t, f64::INFINITY)
+}
+
+/// The squared distance between two triangles when it is at most `limit2`; otherwise any
+/// value above `limit2` that is at most the squared distance (to rounding: the bound and the
+/// distance are computed by different formulas, so callers keep a slack). A triangle wholly on one side
+/// of the other's plane can neither touch nor cross it, and its nearest corner's distance
+/// from that plane bounds the distance from below: most pairs near a contact end there.
+pub fn triangle_squared_distance_below(s: &[DVec3; 3], t: &[DVec3; 3], limit2: f64) -> f64 {
+    let side = |tri: &[DVec3; 3], other: &[DVec3; 3]| -> Option<f64> {
+        let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+        let len2 = n.length_squared();
+        if len2 <= 0.0 {
+            return None;
+        }
+        let d = other.map(|v| n.dot(v - tri[0]));
+        let apart =
+            (d[0] > 0.0 && d[1] > 0.0 && d[2] > 0.0) || (d[0] < 0.0 && d[1] < 0.0 && d[2] < 0.0);
+        apart.then(|| {
+            let nearest = d[0].abs().min(d[1].abs()).min(d[2].abs());
+            nearest * nearest / len2
+        })
+    };
+    let (t_apart, s_apart) = (side(s, t), side(t, s));
+    match (t_apart, s_apart) {
+        (None, None) => {
+            for k in 0..3 {
+                let (e, f) = ((k + 1) % 3, k);
+                if segment_meets_triangle(s[f], s[e], t) || segment_meets_triangle(t[f], t[e], s) {
+                    return 0.0;
+                }
+            }
+        }
+        (a, b) => {
+            let bound = a.unwrap_or(0.0).max(b.unwrap_or(0.0));
+            if bound > limit2 {
+                return bound;
+            }
         }
     }
     let mut best = f64::INFINITY;
@@ -183,7 +217,18 @@ mod tests {
             let s = tri(&mut rng, DVec3::ZERO);
             let centre = rng.point() - 0.5;
             let t = tri(&mut rng, centre);
-            let exact = triangle_squared_distance(&s, &t).sqrt();
+            let squared = triangle_squared_distance(&s, &t);
+            let exact = squared.sqrt();
+            // Below a limit under the distance, the bounded version answers "farther" with a
+            // value between the limit and the distance.
+            let limit = 0.5 * squared;
+            let below = triangle_squared_distance_below(&s, &t, limit);
+            assert!(below > limit || squared == 0.0);
+            assert!(below <= squared * (1.0 + 1e-12), "{below} > {squared}");
+            assert_eq!(
+                triangle_squared_distance_below(&s, &t, 2.0 * squared),
+                squared
+            );
             let approx = sampled(&s, &t, 40);
             // Sampling only overestimates, and by at most the samples' spacing.
             assert!(exact <= approx + 1e-12, "{exact} > {approx}");
