@@ -26,6 +26,7 @@
 //!     engine: Engine::Fast,
 //!     method: Method::PointCloud,
 //!     threads: None,
+//!     certify_motion: false,
 //!     reuse: None,
 //! };
 //! let cspace = cspace::compute(&scene, &options, &|_work_done| {})?;
@@ -41,10 +42,12 @@ pub mod cspace;
 mod error;
 pub mod geometry;
 pub mod kinematics;
+pub mod plan;
 pub mod scene;
 pub mod sweep;
 #[cfg(test)]
 mod testutil;
+pub mod verify;
 
 pub use error::{Error, Result};
 
@@ -98,6 +101,9 @@ pub struct ComputeOptions<'a> {
     pub method: Method,
     /// Worker threads (all cores when `None`).
     pub threads: Option<usize>,
+    /// Fast engine: keep delta plus half a grid step's motion, so that moves between
+    /// neighbouring free cells are safe along their whole length.
+    pub certify_motion: bool,
     /// An earlier C-space of the fast engine whose factors are taken where nothing they
     /// depend on changed (the paper's on-line case: an obstacle moved, added or removed).
     pub reuse: Option<&'a CSpace>,
@@ -147,6 +153,12 @@ fn compute_here(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
     sweep::check_grid_fits(scene)?;
+    if options.certify_motion && options.engine != Engine::Fast {
+        return Err(Error::Config {
+            location: "certify-motion".into(),
+            message: "certifying motions needs the fast engine's displacement bounds".into(),
+        });
+    }
     let started = std::time::Instant::now();
     let (occupancy, factors, stats, engine_name, variant) = match (options.engine, options.method) {
         (Engine::Reference(variant), Method::PointCloud) => {
@@ -166,11 +178,19 @@ fn compute_here(
             )
         }
         (Engine::Fast, Method::PointCloud) => {
-            let (o, f, s) = fast(scene, &FastEngine::new(scene), options, progress)?;
+            let mut engine = FastEngine::new(scene);
+            if options.certify_motion {
+                engine = engine.certify_motion();
+            }
+            let (o, f, s) = fast(scene, &engine, options, progress)?;
             (o, f, Some(s), "fast", Variant::Corrected)
         }
         (Engine::Fast, Method::Surface { solid }) => {
-            let (o, f, s) = fast(scene, &FastEngine::surface(scene, solid), options, progress)?;
+            let mut engine = FastEngine::surface(scene, solid);
+            if options.certify_motion {
+                engine = engine.certify_motion();
+            }
+            let (o, f, s) = fast(scene, &engine, options, progress)?;
             (o, f, Some(s), "fast", Variant::Corrected)
         }
     };
@@ -201,6 +221,7 @@ fn compute_here(
         pairs: scene.pairs.iter().map(|p| [name(p.a), name(p.b)]).collect(),
         occupied_cells: occupancy.iter().filter(|&&c| c == 1).count() as u64,
         compute_seconds,
+        certify_motion: options.certify_motion,
         factors: factors
             .iter()
             .map(|f| {
@@ -233,9 +254,10 @@ fn fast<P: Primitive>(
 ) -> Result<(Vec<u8>, Vec<PairFactor>, EngineStats)> {
     let stats = Stats::default();
     let mut reused = Vec::new();
-    let old = options
-        .reuse
-        .filter(|old| old.meta.method == options.method.name());
+    let old = options.reuse.filter(|old| {
+        old.meta.method == options.method.name()
+            && old.meta.certify_motion == options.certify_motion
+    });
     let factors: Vec<PairFactor> = (0..scene.pairs.len())
         .map(|p| match reusable(scene, p, old) {
             Some(cells) => {

@@ -61,6 +61,7 @@ fn timed(
         engine,
         method,
         threads,
+        certify_motion: false,
         reuse: None,
     };
     let cspace = compute(scene, &options, &|_| {})?;

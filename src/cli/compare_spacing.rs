@@ -53,6 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             engine: Engine::Fast,
             method,
             threads: args.threads,
+            certify_motion: false,
             reuse: None,
         };
         let started = Instant::now();

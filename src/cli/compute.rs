@@ -25,6 +25,11 @@ pub struct Args {
     /// engine only).
     #[arg(long)]
     paper_literal: bool,
+    /// Also mark cells from which a move to a neighbouring cell could come within the safe
+    /// distance (half a grid step's displacement bound): grid paths then stay safe between
+    /// cells too.
+    #[arg(long)]
+    certify_motion: bool,
     /// Take the pair factors of an earlier fast-engine result wherever nothing they depend on
     /// changed.
     #[arg(long, value_name = "OLD.npz")]
@@ -106,6 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         engine,
         method,
         threads: args.threads,
+        certify_motion: args.certify_motion,
         reuse: old.as_ref(),
     };
     let cspace = compute(&scene, &options, &|n| bar.inc(n))?;

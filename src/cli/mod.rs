@@ -8,7 +8,9 @@ mod compute;
 mod example;
 mod export;
 mod info;
+mod plan;
 mod query;
+mod verify;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -37,6 +39,10 @@ enum Command {
     Query(query::Args),
     /// Export the occupancy grid of an .npz file.
     Export(export::Args),
+    /// Plan a path between two configurations on a computed C-space.
+    Plan(plan::Args),
+    /// Replay a path at fine resolution and report its smallest clearance.
+    Verify(verify::Args),
     /// Time the engines side by side on a task, then the fast engine at full density.
     Bench(bench::Args),
     /// Where two C-space files over the same grid differ, and which pairs make the difference.
@@ -90,6 +96,8 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Info(a) => info::run(a),
         Command::Query(a) => query::run(a),
         Command::Export(a) => export::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Verify(a) => verify::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Compare(a) => compare::run(a),
         Command::CompareSpacing(a) => compare_spacing::run(a),

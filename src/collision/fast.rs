@@ -70,6 +70,9 @@ pub struct FastEngine<'s, P = DVec3> {
     gains: Vec<Vec<f64>>,
     /// With the surface method's `solid`: inside tests, and each body's first corner.
     solids: Option<(Solids, Vec<Option<DVec3>>)>,
+    /// Per pair, the distance (m) a cell must keep beyond delta: 0, or with
+    /// [`FastEngine::certify_motion`] the displacement bound of half a grid step.
+    margins: Vec<f64>,
 }
 
 impl<'s> FastEngine<'s, DVec3> {
@@ -123,12 +126,40 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
                 ga.iter().zip(&gb).map(|(x, y)| x + y).collect()
             })
             .collect();
+        let margins = vec![0.0; scene.pairs.len()];
         FastEngine {
             scene,
             trees,
             gains,
             solids,
+            margins,
         }
+    }
+
+    /// Marks a cell occupied also when a pair comes within delta plus the displacement bound
+    /// of half a grid step on every axis: every point of the straight motion between two
+    /// neighbouring free cells (diagonal ones too) is within half a step of one of them, so
+    /// the whole motion then keeps delta. Grid paths on such a C-space are safe between
+    /// cells as well as at them.
+    pub fn certify_motion(mut self) -> Self {
+        let scene = self.scene;
+        self.margins = scene
+            .pairs
+            .iter()
+            .zip(&self.gains)
+            .map(|(p, gains)| {
+                p.axes
+                    .iter()
+                    .zip(gains)
+                    .map(|(&k, g)| {
+                        let a = &scene.axes[k];
+                        a.to_internal(a.step / 2.0) * g
+                    })
+                    .sum::<f64>()
+                    + SLACK
+            })
+            .collect();
+        self
     }
 
     /// With `solid`: whether one body of pair `p` lies inside the other at these poses.
@@ -208,7 +239,7 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
             &pose_a,
             &self.trees[p.b],
             &pose_b,
-            self.scene.safe_distance,
+            self.scene.safe_distance + self.margins[pair],
             SLACK,
         ) || self.inside(p, &pose_a, &pose_b)
     }
@@ -353,7 +384,7 @@ impl<P: Primitive> Job<'_, '_, P> {
             tree.pose_along(&pair.path_a, &q),
             tree.pose_along(&pair.path_b, &q),
         );
-        let delta = scene.safe_distance;
+        let delta = scene.safe_distance + self.engine.margins[self.pair];
         let verdict = self.engine.trees[pair.a].proximity(
             &self.engine.trees[pair.b],
             &(pose_b.inverse() * pose_a),

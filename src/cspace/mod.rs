@@ -99,6 +99,9 @@ pub struct Meta {
     pub occupied_cells: u64,
     /// Wall time of the sweep (s); the one field that differs between identical runs.
     pub compute_seconds: f64,
+    /// Whether cells keep delta plus half a grid step's motion (`--certify-motion`).
+    #[serde(default)]
+    pub certify_motion: bool,
     /// The pair factors stored beside the occupancy (fast engine).
     #[serde(default)]
     pub factors: Vec<FactorMeta>,

@@ -158,6 +158,7 @@ fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
             engine,
             method,
             threads: None,
+            certify_motion: false,
             reuse: None,
         };
         compute(&scene, &options, &|_| {}).unwrap()
@@ -522,4 +523,102 @@ fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
         2,
         "{table}"
     );
+}
+
+/// The paper's start and goal on the example at full density: both planners find paths,
+/// they verify, and a start in collision is refused with the pair that blocks it.
+#[test]
+fn plan_and_verify_the_papers_path() {
+    let f = Fixture::new();
+    let dir = f.path("dt");
+    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let task = dir.join("task.toml");
+    let npz = f.path("dt.npz");
+    run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    let (nd, two) = (f.path("nd.csv"), f.path("2d2d.csv"));
+    let ends = ["--start", "40,-10,160,16", "--goal", "264,0,10,-10"];
+    let plan = |planner: &str, out: &std::path::Path| {
+        let mut args = vec![
+            "plan",
+            s(&task),
+            "--cspace",
+            s(&npz),
+            "--planner",
+            planner,
+            "--out",
+            s(out),
+        ];
+        args.extend(ends);
+        run_ok(&args)
+    };
+    let found_nd = plan("astar", &nd);
+    let found_2d = plan("astar-2d2d", &two);
+    let seconds = |out: &str| -> f64 {
+        out.split("cost ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    // At 2 deg/s a grid step takes a second; the full search is never slower.
+    assert!(
+        seconds(&found_nd) <= seconds(&found_2d),
+        "{found_nd} {found_2d}"
+    );
+    let rows = std::fs::read_to_string(&nd).unwrap();
+    assert!(
+        rows.starts_with("time,traverse1,elevation1,traverse2,elevation2\n0,40,-10,160,16\n"),
+        "{rows}"
+    );
+    assert!(rows.trim_end().ends_with(",264,0,10,-10"), "{rows}");
+    for path in [&nd, &two] {
+        let out = run_ok(&[
+            "verify",
+            s(&task),
+            s(path),
+            "--method",
+            "point-cloud",
+            "--resolution",
+            "0.5",
+        ]);
+        assert!(out.contains("safe:"), "{out}");
+    }
+    let err = crate::fixture::run_err(&[
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&npz),
+        "--start",
+        "0,-10,180,-10",
+        "--goal",
+        "264,0,10,-10",
+    ]);
+    assert!(
+        err.contains("--start") && err.contains("in collision") && err.contains("g1-g2"),
+        "{err}"
+    );
+    let other = f.path("other.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&other),
+        "--step",
+        "10",
+        "--quiet",
+    ]);
+    let err = crate::fixture::run_err(&[
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&other),
+        "--start",
+        "40,-10,160,20",
+        "--goal",
+        "260,0,10,-10",
+    ]);
+    assert!(err.contains("computed for another task"), "{err}");
 }

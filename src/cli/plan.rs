@@ -1,0 +1,229 @@
+use super::SceneArgs;
+use anyhow::Context;
+use cspace::cspace::CSpace;
+use cspace::plan::{astar, decomposed, Cost, Grid, Neighbourhood, PlanStatus};
+use cspace::scene::{parse_config, LoadOptions, Scene};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task file.
+    task: PathBuf,
+    /// The C-space file computed for it.
+    #[arg(long)]
+    cspace: PathBuf,
+    /// Start configuration (task units, on the grid).
+    #[arg(long, allow_hyphen_values = true)]
+    start: String,
+    /// Goal configuration (task units, on the grid).
+    #[arg(long, allow_hyphen_values = true)]
+    goal: String,
+    /// The planner.
+    #[arg(long, value_enum, default_value = "astar")]
+    planner: Planner,
+    /// For astar-2d2d: the axis groups driven one after another (1-based), e.g. 1,2:3,4.
+    #[arg(long, default_value = "1,2:3,4")]
+    order: String,
+    /// Which cells neighbour a cell.
+    #[arg(long, value_enum, default_value = "full")]
+    neighbourhood: NeighbourhoodArg,
+    /// What a path costs.
+    #[arg(long, value_enum, default_value = "time")]
+    cost: CostArg,
+    /// Axis speed for the time cost (task units per second; one for all axes or one per axis).
+    #[arg(long, default_value = "2")]
+    speed: String,
+    /// Write the path as CSV (time or cost so far, then the axis values).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Planner {
+    /// A* over all axes at once.
+    Astar,
+    /// The paper's decomposition: A* on 2-D sections, one axis group after another.
+    #[value(name = "astar-2d2d")]
+    Astar2d2d,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum NeighbourhoodArg {
+    /// All 3^n - 1 neighbours: axes move together.
+    Full,
+    /// One axis at a time.
+    Axis,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum CostArg {
+    /// Time, each axis at its speed, a step taking the time of its slowest axis.
+    Time,
+    /// Euclidean length in joint space.
+    Euclidean,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scene = Scene::load(
+        &args.task,
+        &LoadOptions {
+            package_paths: args.scene.package_paths.clone(),
+            steps: None,
+            point_spacing: None,
+        },
+    )?;
+    let cspace = CSpace::read_npz(&args.cspace)?;
+    if cspace.meta.axes != scene.axes || cspace.meta.input_hash != scene.input_hash {
+        anyhow::bail!(
+            "{} was computed for another task (or an earlier version of {}): compute it again \
+             with `cspace compute`",
+            args.cspace.display(),
+            args.task.display()
+        );
+    }
+    let axes = &cspace.meta.axes;
+    let end = |text: &str, what: &str| -> anyhow::Result<Vec<usize>> {
+        let config = parse_config(text, what)?;
+        scene.check_config(&config, what)?;
+        let index = cspace.cell_of(&config, what)?;
+        if cspace.occupancy[cspace.flat_index(&index)] == 1 {
+            let pairs: Vec<String> = cspace
+                .blocking(&index)
+                .iter()
+                .map(|f| format!("{}-{}", f.a, f.b))
+                .collect();
+            anyhow::bail!(
+                "{what}: {text} is in collision{}",
+                if pairs.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", pairs.join(", "))
+                }
+            );
+        }
+        Ok(index)
+    };
+    let (start, goal) = (end(&args.start, "--start")?, end(&args.goal, "--goal")?);
+    let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
+    let cost = match args.cost {
+        CostArg::Time => {
+            let s = parse_config(&args.speed, "--speed")?;
+            let speeds = match s.len() {
+                1 => vec![s[0]; axes.len()],
+                n if n == axes.len() => s,
+                n => anyhow::bail!(
+                    "--speed: give one speed or {} (one per axis), not {n}",
+                    axes.len()
+                ),
+            };
+            if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                anyhow::bail!("--speed: {bad} is not a positive speed");
+            }
+            Cost::Time { steps, speeds }
+        }
+        CostArg::Euclidean => Cost::Euclidean { steps },
+    };
+    let neighbourhood = match args.neighbourhood {
+        NeighbourhoodArg::Full => Neighbourhood::Full,
+        NeighbourhoodArg::Axis => Neighbourhood::AxisAligned,
+    };
+    let grid = Grid {
+        shape: cspace.shape(),
+        wraps: axes.iter().map(|a| a.wraps).collect(),
+        cells: &cspace.occupancy,
+    };
+    let status = match args.planner {
+        Planner::Astar => astar(&grid, &start, &goal, neighbourhood, &cost, None),
+        Planner::Astar2d2d => {
+            let groups = parse_groups(&args.order, axes.len())?;
+            decomposed(&grid, &groups, &start, &goal, neighbourhood, &cost)
+        }
+    };
+    match status {
+        PlanStatus::Found { path, cost: total } => {
+            let unit = match args.cost {
+                CostArg::Time => "s",
+                CostArg::Euclidean => "(task units)",
+            };
+            println!(
+                "found: {} cells, {} steps, cost {total:.3} {unit}",
+                path.len(),
+                path.len() - 1
+            );
+            if let Some(out) = &args.out {
+                let mut text = format!(
+                    "{},{}\n",
+                    match args.cost {
+                        CostArg::Time => "time",
+                        CostArg::Euclidean => "length",
+                    },
+                    axes.iter()
+                        .map(|a| a.joint.as_str())
+                        .collect::<Vec<_>>()
+                        .join(",")
+                );
+                let mut so_far = 0.0;
+                for (k, cell) in path.iter().enumerate() {
+                    if k > 0 {
+                        so_far += cspace::plan::path_cost(&path[k - 1..=k], &cost);
+                    }
+                    let values: Vec<String> = cell
+                        .iter()
+                        .zip(axes)
+                        .map(|(&i, a)| a.value(i).to_string())
+                        .collect();
+                    text += &format!("{so_far},{}\n", values.join(","));
+                }
+                let mut file = std::fs::File::create(out)
+                    .with_context(|| format!("writing {}", out.display()))?;
+                file.write_all(text.as_bytes())?;
+                println!("wrote {}", out.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        PlanStatus::Infeasible { expanded } => {
+            println!(
+                "proven infeasible: start and goal are in different free components ({expanded} cells searched)"
+            );
+            Ok(ExitCode::FAILURE)
+        }
+        PlanStatus::LimitReached { expanded } => {
+            println!("gave up after {expanded} cells");
+            Ok(ExitCode::FAILURE)
+        }
+        PlanStatus::InvalidStart(e) | PlanStatus::InvalidGoal(e) => anyhow::bail!(e),
+    }
+}
+
+/// `1,2:3,4` into 0-based axis groups covering every axis once.
+fn parse_groups(text: &str, axes: usize) -> anyhow::Result<Vec<Vec<usize>>> {
+    let groups: Vec<Vec<usize>> = text
+        .split(':')
+        .map(|g| {
+            g.split(',')
+                .map(|v| {
+                    let k: usize = v
+                        .trim()
+                        .parse()
+                        .with_context(|| format!("--order: `{v}` is not an axis number"))?;
+                    anyhow::ensure!(
+                        (1..=axes).contains(&k),
+                        "--order: axis {k} does not exist (1 to {axes})"
+                    );
+                    Ok(k - 1)
+                })
+                .collect()
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut all: Vec<usize> = groups.iter().flatten().copied().collect();
+    all.sort_unstable();
+    anyhow::ensure!(
+        all == (0..axes).collect::<Vec<_>>(),
+        "--order must name every axis once, e.g. 1,2:3,4"
+    );
+    Ok(groups)
+}

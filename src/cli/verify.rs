@@ -1,0 +1,91 @@
+use super::{MethodArgs, SceneArgs};
+use cspace::scene::{read_configs, LoadOptions, Scene};
+use cspace::verify::verify;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task file.
+    task: PathBuf,
+    /// The path: a CSV with one configuration per row (axis values in task units), optionally
+    /// after a first time or length column, as `cspace plan --out` writes it.
+    path: PathBuf,
+    /// Largest motion of any axis between two checked configurations (task units).
+    #[arg(long, default_value = "0.2")]
+    resolution: f64,
+    /// The distance measured (surface by default: the exact clearance).
+    #[arg(long, value_enum, default_value = "surface")]
+    method: super::MethodArg,
+    /// With the surface method, a body inside another collides too.
+    #[arg(long)]
+    solid: bool,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if !(args.resolution.is_finite() && args.resolution > 0.0) {
+        anyhow::bail!("--resolution must be a positive step");
+    }
+    let scene = Scene::load(
+        &args.task,
+        &LoadOptions {
+            package_paths: args.scene.package_paths.clone(),
+            steps: None,
+            point_spacing: None,
+        },
+    )?;
+    let n = scene.axes.len();
+    let path: Vec<Vec<f64>> = read_configs(&args.path)?
+        .into_iter()
+        .map(|row| {
+            if row.len() == n + 1 {
+                row[1..].to_vec()
+            } else {
+                row
+            }
+        })
+        .collect();
+    for (k, c) in path.iter().enumerate() {
+        scene.check_config(c, &format!("{} row {}", args.path.display(), k + 1))?;
+    }
+    let method = MethodArgs {
+        method: args.method,
+        solid: args.solid,
+    }
+    .method()?;
+    let Some(c) = verify(&scene, &path, args.resolution, method) else {
+        anyhow::bail!(
+            "{}: the path has no configuration with a checked pair",
+            args.path.display()
+        );
+    };
+    println!(
+        "{} configurations checked ({} method, at most {} per axis between them)",
+        c.samples,
+        method.name(),
+        args.resolution
+    );
+    println!(
+        "minimum clearance {:.4} mm between {} and {}, {:.2} segments along the path, at {:?}",
+        c.distance * 1e3,
+        c.a,
+        c.b,
+        c.along,
+        c.config
+    );
+    if c.safe {
+        println!(
+            "safe: the clearance stays above the safe distance of {} mm",
+            scene.safe_distance * 1e3
+        );
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "error: the path comes within the safe distance of {} mm",
+            scene.safe_distance * 1e3
+        );
+        Ok(ExitCode::FAILURE)
+    }
+}

@@ -1,0 +1,612 @@
+//! A* on dense arrays: costs as `f32`, parents as one byte (the neighbour taken), visited
+//! cells as bits, so that the 42-million-cell example fits in a few hundred MiB (a general
+//! A* with hash maps took 1.8 GB on a flooded grid of that size).
+
+use super::Grid;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Which cells neighbour a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Neighbourhood {
+    /// All `3^n - 1` cells around it: axes move together.
+    Full,
+    /// The `2n` cells one step along one axis.
+    AxisAligned,
+}
+
+/// The cost of a step between neighbouring cells.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cost {
+    /// Time: axes move at once, each at its speed, so a step takes the time of its slowest
+    /// axis (`step / speed`, both per axis, in task units and units per second).
+    Time {
+        /// Grid step per axis.
+        steps: Vec<f64>,
+        /// Speed per axis.
+        speeds: Vec<f64>,
+    },
+    /// Euclidean length in joint space (task units).
+    Euclidean {
+        /// Grid step per axis.
+        steps: Vec<f64>,
+    },
+}
+
+impl Cost {
+    fn step(&self, moves: &[i8]) -> f64 {
+        match self {
+            Cost::Time { steps, speeds } => moves
+                .iter()
+                .zip(steps.iter().zip(speeds))
+                .map(|(&m, (s, v))| f64::from(m.abs()) * s / v)
+                .fold(0.0, f64::max),
+            Cost::Euclidean { steps } => moves
+                .iter()
+                .zip(steps)
+                .map(|(&m, s)| (f64::from(m) * s).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+        }
+    }
+
+    /// A lower bound on the cost between two cells `d` steps apart per axis (absolute,
+    /// shortest way round for wrapping axes).
+    fn estimate(&self, d: &[usize]) -> f64 {
+        match self {
+            Cost::Time { steps, speeds } => d
+                .iter()
+                .zip(steps.iter().zip(speeds))
+                .map(|(&n, (s, v))| n as f64 * s / v)
+                .fold(0.0, f64::max),
+            Cost::Euclidean { steps } => d
+                .iter()
+                .zip(steps)
+                .map(|(&n, s)| (n as f64 * s).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+        }
+    }
+}
+
+/// What a planner found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanStatus {
+    /// A path of cells from start to goal, and its cost.
+    Found {
+        /// Cells, start first.
+        path: Vec<Vec<usize>>,
+        /// Cost of the path.
+        cost: f64,
+    },
+    /// The search ran out of cells: start and goal lie in different free components.
+    Infeasible {
+        /// Cells expanded before it was proven.
+        expanded: usize,
+    },
+    /// The start is off the grid or occupied.
+    InvalidStart(String),
+    /// The goal is off the grid or occupied.
+    InvalidGoal(String),
+    /// The expansion limit was reached first.
+    LimitReached {
+        /// Cells expanded.
+        expanded: usize,
+    },
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    cell: usize,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // Smallest f first; ties by cell index, so the search is deterministic.
+        other
+            .f
+            .total_cmp(&self.f)
+            .then_with(|| other.cell.cmp(&self.cell))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The step offsets of a neighbourhood in `n` dimensions.
+fn offsets(n: usize, neighbourhood: Neighbourhood) -> Vec<Vec<i8>> {
+    let mut all = Vec::new();
+    match neighbourhood {
+        Neighbourhood::AxisAligned => {
+            for k in 0..n {
+                for s in [-1i8, 1] {
+                    let mut d = vec![0; n];
+                    d[k] = s;
+                    all.push(d);
+                }
+            }
+        }
+        Neighbourhood::Full => {
+            for code in 0..3usize.pow(n as u32) {
+                let d: Vec<i8> = (0..n)
+                    .map(|k| (code / 3usize.pow(k as u32) % 3) as i8 - 1)
+                    .collect();
+                if d.iter().any(|&v| v != 0) {
+                    all.push(d);
+                }
+            }
+        }
+    }
+    all
+}
+
+/// The cell one step `d` from `index`, if it is on the grid (wrapping where the axis wraps).
+fn shifted(grid: &Grid, index: &[usize], d: &[i8], mask: usize) -> Option<Vec<usize>> {
+    let mut out = index.to_vec();
+    for (k, &m) in d.iter().enumerate() {
+        if m == 0 || mask & (1 << k) == 0 {
+            continue;
+        }
+        let n = grid.shape[k] as i64;
+        let v = index[k] as i64 + i64::from(m);
+        out[k] = if grid.wraps[k] {
+            v.rem_euclid(n) as usize
+        } else if (0..n).contains(&v) {
+            v as usize
+        } else {
+            return None;
+        };
+    }
+    Some(out)
+}
+
+fn check_end(grid: &Grid, cell: &[usize], what: &str) -> Result<(), String> {
+    if cell.len() != grid.shape.len() || cell.iter().zip(&grid.shape).any(|(i, n)| i >= n) {
+        return Err(format!(
+            "the {what} {cell:?} is off the grid {:?}",
+            grid.shape
+        ));
+    }
+    if !grid.free(cell) {
+        return Err(format!("the {what} {cell:?} is occupied"));
+    }
+    Ok(())
+}
+
+/// A* from `start` to `goal` (per-axis indices). `limit` caps the cells expanded.
+pub fn astar(
+    grid: &Grid,
+    start: &[usize],
+    goal: &[usize],
+    neighbourhood: Neighbourhood,
+    cost: &Cost,
+    limit: Option<usize>,
+) -> PlanStatus {
+    if let Err(e) = check_end(grid, start, "start") {
+        return PlanStatus::InvalidStart(e);
+    }
+    if let Err(e) = check_end(grid, goal, "goal") {
+        return PlanStatus::InvalidGoal(e);
+    }
+    let n = grid.shape.len();
+    let cells = grid.cells.len();
+    let moves = offsets(n, neighbourhood);
+    let step_costs: Vec<f64> = moves.iter().map(|d| cost.step(d)).collect();
+    let distance = |index: &[usize]| -> Vec<usize> {
+        index
+            .iter()
+            .zip(goal)
+            .zip(grid.shape.iter().zip(&grid.wraps))
+            .map(|((&a, &b), (&len, &wraps))| {
+                let d = a.abs_diff(b);
+                if wraps {
+                    d.min(len - d)
+                } else {
+                    d
+                }
+            })
+            .collect()
+    };
+    let mut g = vec![f32::INFINITY; cells];
+    let mut parent = vec![0u8; cells];
+    let mut closed = vec![0u64; cells.div_ceil(64)];
+    let (start_flat, goal_flat) = (grid.flat(start), grid.flat(goal));
+    g[start_flat] = 0.0;
+    let mut open = BinaryHeap::new();
+    open.push(Open {
+        f: cost.estimate(&distance(start)),
+        cell: start_flat,
+    });
+    let mut expanded = 0;
+    while let Some(Open { cell, .. }) = open.pop() {
+        if closed[cell / 64] & (1 << (cell % 64)) != 0 {
+            continue;
+        }
+        closed[cell / 64] |= 1 << (cell % 64);
+        if cell == goal_flat {
+            let path = trace(grid, &moves, &parent, start_flat, goal_flat);
+            return PlanStatus::Found {
+                cost: path_cost(&path, cost),
+                path,
+            };
+        }
+        expanded += 1;
+        if limit.is_some_and(|l| expanded >= l) {
+            return PlanStatus::LimitReached { expanded };
+        }
+        let index = grid.unflat(cell);
+        'moves: for (m, d) in moves.iter().enumerate() {
+            let Some(next) = shifted(grid, &index, d, usize::MAX) else {
+                continue;
+            };
+            if !grid.free(&next) {
+                continue;
+            }
+            // No corner cutting: every cell reached by moving a proper subset of the axes.
+            let axes: Vec<usize> = (0..n).filter(|&k| d[k] != 0).collect();
+            for subset in 1..(1usize << axes.len()) - 1 {
+                let mask = axes
+                    .iter()
+                    .enumerate()
+                    .filter(|(b, _)| subset & (1 << b) != 0)
+                    .fold(0, |mask, (_, &k)| mask | (1 << k));
+                match shifted(grid, &index, d, mask) {
+                    Some(corner) if grid.free(&corner) => {}
+                    _ => continue 'moves,
+                }
+            }
+            let next_flat = grid.flat(&next);
+            let candidate = g[cell] + step_costs[m] as f32;
+            if candidate < g[next_flat] {
+                g[next_flat] = candidate;
+                parent[next_flat] = m as u8 + 1;
+                open.push(Open {
+                    f: f64::from(candidate) + cost.estimate(&distance(&next)),
+                    cell: next_flat,
+                });
+            }
+        }
+    }
+    PlanStatus::Infeasible { expanded }
+}
+
+/// The path to `goal`, followed back through the parents.
+fn trace(
+    grid: &Grid,
+    moves: &[Vec<i8>],
+    parent: &[u8],
+    start: usize,
+    goal: usize,
+) -> Vec<Vec<usize>> {
+    let mut path = vec![grid.unflat(goal)];
+    let mut cell = goal;
+    while cell != start {
+        let m = parent[cell] as usize - 1;
+        let back: Vec<i8> = moves[m].iter().map(|v| -v).collect();
+        let previous = shifted(grid, &path[path.len() - 1], &back, usize::MAX)
+            .expect("a parent is on the grid");
+        cell = grid.flat(&previous);
+        path.push(previous);
+    }
+    path.reverse();
+    path
+}
+
+/// A 2-D (or any) section of a grid: the other axes fixed at given indices.
+pub struct SectionGrid {
+    /// The section's axes (indices into the full grid's axes).
+    pub axes: Vec<usize>,
+    /// Its cells.
+    pub cells: Vec<u8>,
+    /// Its shape.
+    pub shape: Vec<usize>,
+    /// Which of its axes wrap.
+    pub wraps: Vec<bool>,
+}
+
+impl SectionGrid {
+    /// The section of `grid` through `at` (a full cell) over `axes`.
+    pub fn new(grid: &Grid, axes: &[usize], at: &[usize]) -> Self {
+        let shape: Vec<usize> = axes.iter().map(|&k| grid.shape[k]).collect();
+        let total: usize = shape.iter().product();
+        let mut cells = Vec::with_capacity(total);
+        let mut index = at.to_vec();
+        for flat in 0..total {
+            let mut rest = flat;
+            for (pos, &k) in axes.iter().enumerate().rev() {
+                index[k] = rest % shape[pos];
+                rest /= shape[pos];
+            }
+            cells.push(grid.cells[grid.flat(&index)]);
+        }
+        SectionGrid {
+            axes: axes.to_vec(),
+            wraps: axes.iter().map(|&k| grid.wraps[k]).collect(),
+            cells,
+            shape,
+        }
+    }
+
+    /// The section as a grid.
+    pub fn grid(&self) -> Grid<'_> {
+        Grid {
+            shape: self.shape.clone(),
+            wraps: self.wraps.clone(),
+            cells: &self.cells,
+        }
+    }
+}
+
+/// The paper's 2-D + 2-D planner: the axes are driven in groups, one after another; each
+/// group plans on the section through the values reached so far (the start values of the
+/// groups still to move, the goal values of those already moved).
+pub fn decomposed(
+    grid: &Grid,
+    groups: &[Vec<usize>],
+    start: &[usize],
+    goal: &[usize],
+    neighbourhood: Neighbourhood,
+    cost: &Cost,
+) -> PlanStatus {
+    let mut at = start.to_vec();
+    let mut path = vec![start.to_vec()];
+    let mut expanded_total = 0;
+    for group in groups {
+        let section = SectionGrid::new(grid, group, &at);
+        let sub = |cell: &[usize]| -> Vec<usize> { group.iter().map(|&k| cell[k]).collect() };
+        let mut target = at.clone();
+        for &k in group {
+            target[k] = goal[k];
+        }
+        let sub_cost = match cost {
+            Cost::Time { steps, speeds } => Cost::Time {
+                steps: group.iter().map(|&k| steps[k]).collect(),
+                speeds: group.iter().map(|&k| speeds[k]).collect(),
+            },
+            Cost::Euclidean { steps } => Cost::Euclidean {
+                steps: group.iter().map(|&k| steps[k]).collect(),
+            },
+        };
+        match astar(
+            &section.grid(),
+            &sub(&at),
+            &sub(&target),
+            neighbourhood,
+            &sub_cost,
+            None,
+        ) {
+            PlanStatus::Found { path: part, .. } => {
+                for cell in part.into_iter().skip(1) {
+                    let mut full = at.clone();
+                    for (&k, v) in group.iter().zip(cell) {
+                        full[k] = v;
+                    }
+                    path.push(full);
+                }
+                at = target;
+            }
+            PlanStatus::Infeasible { expanded } => {
+                expanded_total += expanded;
+                return PlanStatus::Infeasible {
+                    expanded: expanded_total,
+                };
+            }
+            other => return other,
+        }
+    }
+    PlanStatus::Found {
+        cost: path_cost(&path, cost),
+        path,
+    }
+}
+
+/// The cost of a path of neighbouring cells under `cost` (in `f64`, whatever the search
+/// kept). A jump of more than one cell on an axis is a step across a wrapping axis's seam.
+pub fn path_cost(path: &[Vec<usize>], cost: &Cost) -> f64 {
+    path.windows(2)
+        .map(|w| {
+            let d: Vec<i8> = w[0]
+                .iter()
+                .zip(&w[1])
+                .map(|(&a, &b)| {
+                    let diff = b as i64 - a as i64;
+                    (if diff.abs() > 1 { -diff.signum() } else { diff }) as i8
+                })
+                .collect();
+            cost.step(&d)
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(shape: &[usize], wraps: &[bool], cells: &[u8]) -> Grid<'static> {
+        Grid {
+            shape: shape.to_vec(),
+            wraps: wraps.to_vec(),
+            cells: Box::leak(cells.to_vec().into_boxed_slice()),
+        }
+    }
+
+    fn unit_time(n: usize) -> Cost {
+        Cost::Time {
+            steps: vec![2.0; n],
+            speeds: vec![2.0; n],
+        }
+    }
+
+    #[test]
+    fn the_seam_of_a_circular_axis_is_one_step() {
+        let g = grid(&[10], &[true], &[0; 10]);
+        let PlanStatus::Found { path, cost } =
+            astar(&g, &[0], &[9], Neighbourhood::Full, &unit_time(1), None)
+        else {
+            panic!("no path");
+        };
+        assert_eq!(path, vec![vec![0], vec![9]]);
+        assert_eq!(cost, 1.0);
+        let open = grid(&[10], &[false], &[0; 10]);
+        let PlanStatus::Found { path, .. } =
+            astar(&open, &[0], &[9], Neighbourhood::Full, &unit_time(1), None)
+        else {
+            panic!("no path");
+        };
+        assert_eq!(path.len(), 10);
+    }
+
+    #[test]
+    fn diagonal_steps_do_not_cut_corners() {
+        // (0, 1) occupied: the diagonal (0, 0) -> (1, 1) would pass its corner.
+        let g = grid(&[2, 2], &[false, false], &[0, 1, 0, 0]);
+        let PlanStatus::Found { path, cost } = astar(
+            &g,
+            &[0, 0],
+            &[1, 1],
+            Neighbourhood::Full,
+            &unit_time(2),
+            None,
+        ) else {
+            panic!("no path");
+        };
+        assert_eq!(path, vec![vec![0, 0], vec![1, 0], vec![1, 1]]);
+        assert_eq!(cost, 2.0);
+        let free = grid(&[2, 2], &[false, false], &[0; 4]);
+        let PlanStatus::Found { path, cost } = astar(
+            &free,
+            &[0, 0],
+            &[1, 1],
+            Neighbourhood::Full,
+            &unit_time(2),
+            None,
+        ) else {
+            panic!("no path");
+        };
+        assert_eq!(
+            (path.len(), cost),
+            (2, 1.0),
+            "axes move together: one step, one second"
+        );
+        let PlanStatus::Found { cost, .. } = astar(
+            &free,
+            &[0, 0],
+            &[1, 1],
+            Neighbourhood::AxisAligned,
+            &unit_time(2),
+            None,
+        ) else {
+            panic!("no path");
+        };
+        assert_eq!(cost, 2.0);
+    }
+
+    #[test]
+    fn an_enclosed_start_is_proven_infeasible_quickly() {
+        let n = 200;
+        let mut cells = vec![0u8; n * n];
+        for i in 90..=110 {
+            for j in [90, 110] {
+                cells[i * n + j] = 1;
+                cells[j * n + i] = 1;
+            }
+        }
+        let g = grid(&[n, n], &[false, false], &cells);
+        let status = astar(
+            &g,
+            &[100, 100],
+            &[0, 0],
+            Neighbourhood::Full,
+            &unit_time(2),
+            None,
+        );
+        let PlanStatus::Infeasible { expanded } = status else {
+            panic!("{status:?}");
+        };
+        assert_eq!(expanded, 19 * 19, "only the enclosure is searched");
+        assert!(matches!(
+            astar(
+                &g,
+                &[90, 90],
+                &[0, 0],
+                Neighbourhood::Full,
+                &unit_time(2),
+                None
+            ),
+            PlanStatus::InvalidStart(_)
+        ));
+        assert!(matches!(
+            astar(
+                &g,
+                &[0, 0],
+                &[0, 200],
+                Neighbourhood::Full,
+                &unit_time(2),
+                None
+            ),
+            PlanStatus::InvalidGoal(_)
+        ));
+    }
+
+    #[test]
+    fn two_plus_two_fails_where_the_full_search_succeeds() {
+        // A wall across axis 0 in the section where axes 2 and 3 are at 0 only.
+        let shape = [5, 5, 5, 5];
+        let mut cells = vec![0u8; 625];
+        for a1 in 0..5 {
+            cells[((2 * 5 + a1) * 5) * 5] = 1;
+        }
+        let g = grid(&shape, &[false; 4], &cells);
+        let (start, goal) = ([0, 0, 0, 0], [4, 4, 4, 4]);
+        let cost = unit_time(4);
+        let groups = [vec![0, 1], vec![2, 3]];
+        assert!(matches!(
+            decomposed(&g, &groups, &start, &goal, Neighbourhood::Full, &cost),
+            PlanStatus::Infeasible { .. }
+        ));
+        let PlanStatus::Found { path, cost: c } =
+            astar(&g, &start, &goal, Neighbourhood::Full, &cost, None)
+        else {
+            panic!("the full search must find a way round");
+        };
+        assert!(path.iter().all(|p| g.free(p)));
+        assert_eq!(c, 4.0);
+        // With the other order the wall is never met.
+        let reversed = [vec![2, 3], vec![0, 1]];
+        let PlanStatus::Found { path, cost } = decomposed(
+            &g,
+            &reversed,
+            &start,
+            &goal,
+            Neighbourhood::Full,
+            &unit_time(4),
+        ) else {
+            panic!("the reversed order should succeed");
+        };
+        assert_eq!((path.len(), cost), (9, 8.0));
+    }
+
+    #[test]
+    fn the_limit_is_reported() {
+        let g = grid(&[50, 50], &[false, false], &[0; 2500]);
+        assert!(matches!(
+            astar(
+                &g,
+                &[0, 0],
+                &[49, 49],
+                Neighbourhood::AxisAligned,
+                &Cost::Euclidean {
+                    steps: vec![1.0, 1.0]
+                },
+                Some(10)
+            ),
+            PlanStatus::LimitReached { expanded: 10 }
+        ));
+    }
+}
