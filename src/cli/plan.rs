@@ -186,9 +186,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         PlanStatus::Infeasible { expanded } => {
-            println!(
-                "proven infeasible: start and goal are in different free components ({expanded} cells searched)"
-            );
+            if let Planner::Astar2d2d = args.planner {
+                println!(
+                    "the 2-D + 2-D decomposition finds no path: a section it must cross is closed \
+                     ({expanded} cells searched)"
+                );
+                match astar(&grid, &start, &goal, neighbourhood, &cost, None) {
+                    PlanStatus::Found { path, cost } => println!(
+                        "the full {}-D search does find one: {} steps, cost {cost:.3} (--planner astar)",
+                        axes.len(),
+                        path.len() - 1
+                    ),
+                    _ => println!("the full {}-D search finds none either: proven infeasible", axes.len()),
+                }
+            } else {
+                println!(
+                    "proven infeasible: start and goal are in different free components ({expanded} cells searched)"
+                );
+            }
             Ok(ExitCode::FAILURE)
         }
         PlanStatus::LimitReached { expanded } => {

@@ -600,6 +600,47 @@ fn plan_and_verify_the_papers_path() {
         err.contains("--start") && err.contains("in collision") && err.contains("g1-g2"),
         "{err}"
     );
+    // On a motion-certified C-space the full search still finds the path, the 2-D + 2-D
+    // decomposition does not, and says so.
+    let certified = f.path("certified.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&certified),
+        "--certify-motion",
+        "--quiet",
+    ]);
+    let mut args = vec![
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&certified),
+        "--planner",
+        "astar-2d2d",
+    ];
+    args.extend(ends);
+    let out = crate::fixture::cspace().args(&args).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!out.status.success());
+    assert!(
+        text.contains("2-D + 2-D decomposition finds no path")
+            && text.contains("full 4-D search does find one"),
+        "{text}"
+    );
+    let safe = f.path("safe.csv");
+    let mut args = vec![
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&certified),
+        "--out",
+        s(&safe),
+    ];
+    args.extend(ends);
+    run_ok(&args);
+    let out = run_ok(&["verify", s(&task), s(&safe), "--method", "point-cloud"]);
+    assert!(out.contains("safe:"), "{out}");
     let other = f.path("other.npz");
     run_ok(&[
         "compute",
