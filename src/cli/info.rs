@@ -1,6 +1,6 @@
 use super::SceneArgs;
 use cspace::cspace::CSpace;
-use cspace::scene::{LoadOptions, Scene, SkipReason};
+use cspace::scene::{Scene, SkipReason};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,12 +20,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if is_npz {
         print_cspace(&CSpace::read_npz(&args.file)?);
     } else {
-        let options = LoadOptions {
-            package_paths: args.scene.package_paths,
-            steps: None,
-            point_spacing: None,
-        };
-        print_task(&Scene::load(&args.file, &options)?);
+        print_task(&args.scene.load(&args.file)?);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -59,6 +59,19 @@ struct SceneArgs {
     package_paths: Vec<PathBuf>,
 }
 
+impl SceneArgs {
+    /// Loads `task` as written (its own steps and spacing).
+    fn load(&self, task: &std::path::Path) -> cspace::Result<cspace::scene::Scene> {
+        cspace::scene::Scene::load(
+            task,
+            &cspace::scene::LoadOptions {
+                package_paths: self.package_paths.clone(),
+                ..Default::default()
+            },
+        )
+    }
+}
+
 /// How pair distances are measured, shared by `compute`, `query` and `bench`.
 #[derive(clap::Args)]
 struct MethodArgs {

@@ -2,7 +2,7 @@ use super::SceneArgs;
 use anyhow::Context;
 use cspace::cspace::CSpace;
 use cspace::plan::{astar, decomposed, Cost, Grid, Neighbourhood, PlanStatus};
-use cspace::scene::{parse_config, LoadOptions, Scene};
+use cspace::scene::parse_config;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -68,14 +68,7 @@ enum CostArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scene = Scene::load(
-        &args.task,
-        &LoadOptions {
-            package_paths: args.scene.package_paths.clone(),
-            steps: None,
-            point_spacing: None,
-        },
-    )?;
+    let scene = args.scene.load(&args.task)?;
     let cspace = CSpace::read_npz(&args.cspace)?;
     if cspace.meta.axes != scene.axes || cspace.meta.input_hash != scene.input_hash {
         anyhow::bail!(

@@ -1,7 +1,7 @@
 use super::{MethodArgs, SceneArgs};
 use cspace::collision::{QueryReport, ReferenceEngine, SurfaceReference, Variant};
 use cspace::cspace::CSpace;
-use cspace::scene::{parse_config, read_configs, LoadOptions, Scene};
+use cspace::scene::{parse_config, read_configs};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -51,12 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         return stored(&args, &configs, single);
     }
-    let options = LoadOptions {
-        package_paths: args.scene.package_paths.clone(),
-        steps: None,
-        point_spacing: None,
-    };
-    let scene = Scene::load(&args.file, &options)?;
+    let scene = args.scene.load(&args.file)?;
     for (k, c) in configs.iter().enumerate() {
         let location = match &args.configs {
             Some(p) => format!("{} configuration {}", p.display(), k + 1),

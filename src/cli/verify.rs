@@ -1,5 +1,5 @@
 use super::{MethodArgs, SceneArgs};
-use cspace::scene::{read_configs, LoadOptions, Scene};
+use cspace::scene::read_configs;
 use cspace::verify::verify;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,14 +28,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.resolution.is_finite() && args.resolution > 0.0) {
         anyhow::bail!("--resolution must be a positive step");
     }
-    let scene = Scene::load(
-        &args.task,
-        &LoadOptions {
-            package_paths: args.scene.package_paths.clone(),
-            steps: None,
-            point_spacing: None,
-        },
-    )?;
+    let scene = args.scene.load(&args.task)?;
     let n = scene.axes.len();
     let path: Vec<Vec<f64>> = read_configs(&args.path)?
         .into_iter()

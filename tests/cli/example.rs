@@ -7,16 +7,10 @@ use cspace::cspace::CSpace;
 use cspace::scene::example::{GOAL, START};
 use cspace::scene::{LoadOptions, Scene};
 
-fn example(f: &Fixture) -> std::path::PathBuf {
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
-    dir.join("task.toml")
-}
-
 #[test]
 fn point_counts_are_within_ten_percent_of_table_two() {
     let f = Fixture::new();
-    let scene = Scene::load(&example(&f), &LoadOptions::default()).unwrap();
+    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
     let table = [
         ("h1", 5614),
         ("g1", 3624),
@@ -47,7 +41,7 @@ fn point_counts_are_within_ten_percent_of_table_two() {
 #[test]
 fn start_and_goal_are_joined_by_a_free_path() {
     let f = Fixture::new();
-    let scene = Scene::load(&example(&f), &LoadOptions::default()).unwrap();
+    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
     let engine = ReferenceEngine::new(&scene, Variant::Corrected);
     let mut scratch = engine.scratch();
     let mut c = START;
@@ -83,7 +77,7 @@ fn start_and_goal_are_joined_by_a_free_path() {
 #[test]
 fn readme_flow_example_compute_info_query_export_numpy() {
     let f = Fixture::new();
-    let task = example(&f);
+    let task = f.double_turret();
     let npz = f.path("dt.npz");
     let out = run_ok(&[
         "compute",

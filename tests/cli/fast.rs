@@ -302,9 +302,7 @@ fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
 #[test]
 fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
     let f = Fixture::new();
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
-    let task = dir.join("task.toml");
+    let task = f.double_turret();
     let (fast, reference) = (f.path("fast.npz"), f.path("reference.npz"));
     run_ok(&[
         "compute",
@@ -345,9 +343,7 @@ fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
 #[test]
 fn reuse_recomputes_only_the_moved_obstacles_factors() {
     let f = Fixture::new();
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
-    let task = dir.join("task.toml");
+    let task = f.double_turret();
     let old = f.path("old.npz");
     run_ok(&[
         "compute",
@@ -358,7 +354,7 @@ fn reuse_recomputes_only_the_moved_obstacles_factors() {
         "10",
         "--quiet",
     ]);
-    let urdf = dir.join("double_turret.urdf");
+    let urdf = task.with_file_name("double_turret.urdf");
     let text = std::fs::read_to_string(&urdf).unwrap();
     let moved = text.replace("<origin xyz=\"0.775 -0.303", "<origin xyz=\"0.70 -0.25");
     assert_ne!(text, moved);
@@ -400,12 +396,11 @@ fn reuse_recomputes_only_the_moved_obstacles_factors() {
 #[test]
 fn query_reads_blocking_pairs_from_a_stored_cspace() {
     let f = Fixture::new();
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
+    let task = f.double_turret();
     let npz = f.path("dt.npz");
     run_ok(&[
         "compute",
-        s(&dir.join("task.toml")),
+        s(&task),
         "--out",
         s(&npz),
         "--step",
@@ -437,9 +432,7 @@ fn query_reads_blocking_pairs_from_a_stored_cspace() {
 #[test]
 fn fast_engine_gives_the_same_bytes_for_one_and_two_threads() {
     let f = Fixture::new();
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
-    let task = dir.join("task.toml");
+    let task = f.double_turret();
     let (one, two) = (f.path("one.npz"), f.path("two.npz"));
     for (out, threads) in [(&one, "1"), (&two, "2")] {
         run_ok(&[
@@ -466,9 +459,7 @@ fn fast_engine_gives_the_same_bytes_for_one_and_two_threads() {
 #[test]
 fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
     let f = Fixture::new();
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
-    let task = dir.join("task.toml");
+    let task = f.double_turret();
     let (cloud, surface) = (f.path("cloud.npz"), f.path("surface.npz"));
     run_ok(&[
         "compute",
@@ -530,9 +521,7 @@ fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
 #[test]
 fn plan_and_verify_the_papers_path() {
     let f = Fixture::new();
-    let dir = f.path("dt");
-    run_ok(&["example", "double-turret", "--out", s(&dir)]);
-    let task = dir.join("task.toml");
+    let task = f.double_turret();
     let npz = f.path("dt.npz");
     run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
     let (nd, two) = (f.path("nd.csv"), f.path("2d2d.csv"));

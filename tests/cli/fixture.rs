@@ -27,6 +27,13 @@ impl Fixture {
         path
     }
 
+    /// Writes the built-in double turret with `cspace example` and returns its task file.
+    pub fn double_turret(&self) -> PathBuf {
+        let dir = self.path("dt");
+        run_ok(&["example", "double-turret", "--out", s(&dir)]);
+        dir.join("task.toml")
+    }
+
     /// The closed-form scene: a sphere (radius 0.05) carried in x and y by two prismatic
     /// joints, and a fixed 0.2 m cube centred at (0.3, 0, 0). `task_extra` holds top-level
     /// task keys.
