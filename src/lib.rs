@@ -43,6 +43,7 @@ mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod plan;
+pub mod profile;
 pub mod scene;
 pub mod sweep;
 #[cfg(test)]

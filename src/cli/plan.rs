@@ -38,6 +38,19 @@ pub struct Args {
     /// Write the path as CSV (time or cost so far, then the axis values).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write a motion profile: time, absolute and incremental positions, sampled every
+    /// --dt, with --max-speed and --max-accel per axis (circular axes unwrapped).
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Speed limit for the profile (task units per second; one or one per axis).
+    #[arg(long, default_value = "2")]
+    max_speed: String,
+    /// Acceleration limit for the profile (task units per second squared; one or one per axis).
+    #[arg(long, default_value = "4")]
+    max_accel: String,
+    /// Profile sample interval (s).
+    #[arg(long, default_value = "0.05")]
+    dt: f64,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -175,6 +188,56 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     .with_context(|| format!("writing {}", out.display()))?;
                 file.write_all(text.as_bytes())?;
                 println!("wrote {}", out.display());
+            }
+            if let Some(out) = &args.profile {
+                let per_axis = |text: &str, what: &str| -> anyhow::Result<Vec<f64>> {
+                    let v = parse_config(text, what)?;
+                    let v = match v.len() {
+                        1 => vec![v[0]; axes.len()],
+                        n if n == axes.len() => v,
+                        n => anyhow::bail!("{what}: give one value or {}, not {n}", axes.len()),
+                    };
+                    anyhow::ensure!(
+                        v.iter().all(|x| x.is_finite() && *x > 0.0),
+                        "{what}: limits must be positive"
+                    );
+                    Ok(v)
+                };
+                anyhow::ensure!(
+                    args.dt.is_finite() && args.dt > 0.0,
+                    "--dt must be positive"
+                );
+                let (speeds, accels) = (
+                    per_axis(&args.max_speed, "--max-speed")?,
+                    per_axis(&args.max_accel, "--max-accel")?,
+                );
+                // Unwrap circular axes so that each move is the short one the planner took.
+                let mut values: Vec<Vec<f64>> = Vec::with_capacity(path.len());
+                for cell in &path {
+                    let mut v: Vec<f64> = cell.iter().zip(axes).map(|(&i, a)| a.value(i)).collect();
+                    if let Some(prev) = values.last() {
+                        for ((x, p), a) in v.iter_mut().zip(prev).zip(axes) {
+                            if a.wraps {
+                                let period = a.count as f64 * a.step;
+                                *x =
+                                    p + ((*x - p + period / 2.0).rem_euclid(period) - period / 2.0);
+                            }
+                        }
+                    }
+                    values.push(v);
+                }
+                let profile =
+                    cspace::profile::time_parameterize(&values, &speeds, &accels, args.dt);
+                let names: Vec<&str> = axes.iter().map(|a| a.joint.as_str()).collect();
+                std::fs::write(out, profile.to_csv(&names))
+                    .with_context(|| format!("writing {}", out.display()))?;
+                println!(
+                    "wrote {}: {:.2} s at most {} per s and {} per s^2",
+                    out.display(),
+                    profile.times.last().copied().unwrap_or(0.0),
+                    args.max_speed,
+                    args.max_accel
+                );
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -563,6 +563,47 @@ fn plan_and_verify_the_papers_path() {
         "{rows}"
     );
     assert!(rows.trim_end().ends_with(",264,0,10,-10"), "{rows}");
+    // The motion profile, read back: speeds and accelerations within the limits, axes ending
+    // at the goal (circular axes unwrapped), incremental columns starting at zero.
+    let profile = f.path("profile.csv");
+    let mut args = vec![
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&npz),
+        "--profile",
+        s(&profile),
+        "--max-speed",
+        "2",
+        "--max-accel",
+        "4",
+        "--dt",
+        "0.02",
+    ];
+    args.extend(ends);
+    run_ok(&args);
+    let text = std::fs::read_to_string(&profile).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows[0][5..].iter().all(|&v| v == 0.0));
+    let last = rows.last().unwrap();
+    for (k, goal) in [264.0, 0.0, 10.0, -10.0].iter().enumerate() {
+        assert!(((last[1 + k] - goal) % 360.0).abs() < 1e-9, "{last:?}");
+    }
+    let (mut vmax, mut amax) = (0.0f64, 0.0f64);
+    for w in rows.windows(3) {
+        let (d0, d1) = (w[1][0] - w[0][0], w[2][0] - w[1][0]);
+        for ((a, b), c) in w[0][1..5].iter().zip(&w[1][1..5]).zip(&w[2][1..5]) {
+            let (v0, v1) = ((b - a) / d0, (c - b) / d1);
+            vmax = vmax.max(v0.abs()).max(v1.abs());
+            amax = amax.max(((v1 - v0) / ((d0 + d1) / 2.0)).abs());
+        }
+    }
+    assert!(vmax <= 2.0 * 1.0001 && vmax > 1.9, "speed {vmax}");
+    assert!(amax <= 4.0 * 1.05, "acceleration {amax}");
     for path in [&nd, &two] {
         let out = run_ok(&[
             "verify",
