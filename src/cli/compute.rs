@@ -123,7 +123,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let seconds = cspace.meta.compute_seconds;
     println!(
         "wrote {}: {} cells ({}), {} occupied ({:.2}%), {} engine, {:.1} s on {} threads \
-         ({:.0} cells/s, {:.3} ms per cell per thread)",
+         ({:.0} cells/s, {:.3} µs per cell per thread)",
         args.out.display(),
         cells,
         cspace
@@ -138,7 +138,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seconds,
         threads,
         cells as f64 / seconds,
-        1e3 * seconds * threads as f64 / cells as f64,
+        1e6 * seconds * threads as f64 / cells as f64,
     );
     if let Some(stats) = &cspace.meta.stats {
         println!(
