@@ -150,13 +150,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     match status {
-        PlanStatus::Found { path, cost: total } => {
+        PlanStatus::Found {
+            path,
+            cost: total,
+            expanded,
+        } => {
             let unit = match args.cost {
                 CostArg::Time => "s",
                 CostArg::Euclidean => "(task units)",
             };
             println!(
-                "found: {} cells, {} steps, cost {total:.3} {unit}",
+                "found: {} cells, {} steps, cost {total:.3} {unit} ({expanded} cells expanded)",
                 path.len(),
                 path.len() - 1
             );
@@ -248,7 +252,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                      ({expanded} cells searched)"
                 );
                 match astar(&grid, &start, &goal, neighbourhood, &cost, None) {
-                    PlanStatus::Found { path, cost } => println!(
+                    PlanStatus::Found { path, cost, .. } => println!(
                         "the full {}-D search does find one: {} steps, cost {cost:.3} (--planner astar)",
                         axes.len(),
                         path.len() - 1

@@ -78,6 +78,8 @@ pub enum PlanStatus {
         path: Vec<Vec<usize>>,
         /// Cost of the path.
         cost: f64,
+        /// Cells expanded to find it.
+        expanded: usize,
     },
     /// The search ran out of cells: start and goal lie in different free components.
     Infeasible {
@@ -234,6 +236,7 @@ pub fn astar(
             return PlanStatus::Found {
                 cost: path_cost(&path, cost),
                 path,
+                expanded,
             };
         }
         expanded += 1;
@@ -381,7 +384,12 @@ pub fn decomposed(
             &sub_cost,
             None,
         ) {
-            PlanStatus::Found { path: part, .. } => {
+            PlanStatus::Found {
+                path: part,
+                expanded,
+                ..
+            } => {
+                expanded_total += expanded;
                 for cell in part.into_iter().skip(1) {
                     let mut full = at.clone();
                     for (&k, v) in group.iter().zip(cell) {
@@ -403,6 +411,7 @@ pub fn decomposed(
     PlanStatus::Found {
         cost: path_cost(&path, cost),
         path,
+        expanded: expanded_total,
     }
 }
 
@@ -446,7 +455,7 @@ mod tests {
     #[test]
     fn the_seam_of_a_circular_axis_is_one_step() {
         let g = grid(&[10], &[true], &[0; 10]);
-        let PlanStatus::Found { path, cost } =
+        let PlanStatus::Found { path, cost, .. } =
             astar(&g, &[0], &[9], Neighbourhood::Full, &unit_time(1), None)
         else {
             panic!("no path");
@@ -466,7 +475,7 @@ mod tests {
     fn diagonal_steps_do_not_cut_corners() {
         // (0, 1) occupied: the diagonal (0, 0) -> (1, 1) would pass its corner.
         let g = grid(&[2, 2], &[false, false], &[0, 1, 0, 0]);
-        let PlanStatus::Found { path, cost } = astar(
+        let PlanStatus::Found { path, cost, .. } = astar(
             &g,
             &[0, 0],
             &[1, 1],
@@ -479,7 +488,7 @@ mod tests {
         assert_eq!(path, vec![vec![0, 0], vec![1, 0], vec![1, 1]]);
         assert_eq!(cost, 2.0);
         let free = grid(&[2, 2], &[false, false], &[0; 4]);
-        let PlanStatus::Found { path, cost } = astar(
+        let PlanStatus::Found { path, cost, .. } = astar(
             &free,
             &[0, 0],
             &[1, 1],
@@ -570,7 +579,7 @@ mod tests {
             decomposed(&g, &groups, &start, &goal, Neighbourhood::Full, &cost),
             PlanStatus::Infeasible { .. }
         ));
-        let PlanStatus::Found { path, cost: c } =
+        let PlanStatus::Found { path, cost: c, .. } =
             astar(&g, &start, &goal, Neighbourhood::Full, &cost, None)
         else {
             panic!("the full search must find a way round");
@@ -579,7 +588,7 @@ mod tests {
         assert_eq!(c, 4.0);
         // With the other order the wall is never met.
         let reversed = [vec![2, 3], vec![0, 1]];
-        let PlanStatus::Found { path, cost } = decomposed(
+        let PlanStatus::Found { path, cost, .. } = decomposed(
             &g,
             &reversed,
             &start,
