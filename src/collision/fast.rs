@@ -44,8 +44,6 @@ pub struct Stats {
     pub exact_checks: AtomicU64,
     /// Boxes decided whole by a certificate.
     pub certified_boxes: AtomicU64,
-    /// Cells inside those boxes.
-    pub certified_cells: AtomicU64,
 }
 
 /// One pair's occupancy over its own axes.
@@ -437,9 +435,6 @@ impl<P: Primitive> Job<'_, '_, P> {
             }
         }
         self.stats.certified_boxes.fetch_add(1, Ordering::Relaxed);
-        self.stats
-            .certified_cells
-            .fetch_add(cells as u64, Ordering::Relaxed);
         (self.progress)(cells as u64);
     }
 }

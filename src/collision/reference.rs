@@ -349,21 +349,6 @@ impl<'s> ReferenceEngine<'s> {
             pairs,
         }
     }
-
-    /// Whether pair `pair` (an index into the scene's pairs) collides at `config`.
-    pub fn pair_collides_at(&self, pair: usize, config: &[f64], s: &mut Scratch) -> bool {
-        self.place(config, s);
-        let (pa, pb) = self.pair_placements[pair];
-        let (a, b) = (self.cloud(&s.clouds, pa), self.cloud(&s.clouds, pb));
-        pair_collides(
-            a,
-            b,
-            self.scene.safe_distance,
-            self.variant,
-            &mut Vec::new(),
-            &mut Vec::new(),
-        )
-    }
 }
 
 impl CollisionEngine for ReferenceEngine<'_> {

@@ -50,19 +50,6 @@ impl Aabb {
             && p.z >= self.min.z
             && p.z <= self.max.z
     }
-
-    /// The smallest box holding both.
-    pub fn union(&self, other: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(other.min),
-            max: self.max.max(other.max),
-        }
-    }
-
-    /// Length of the diagonal.
-    pub fn diagonal(&self) -> f64 {
-        (self.max - self.min).length()
-    }
 }
 
 #[cfg(test)]

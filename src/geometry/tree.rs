@@ -202,11 +202,6 @@ impl<P: Primitive> SphereTree<P> {
         tree
     }
 
-    /// The primitives, in tree order.
-    pub fn items(&self) -> &[P] {
-        &self.items
-    }
-
     fn build(&mut self, start: usize, end: usize) -> u32 {
         let slice = &mut self.items[start..end];
         let corners: Vec<DVec3> = slice

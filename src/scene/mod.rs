@@ -262,87 +262,53 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Hash of what pair `pair`'s decision depends on: delta, its axes, the two clouds and
+    /// the joints on its paths with their fixed values and drivers.
     fn pair_hash(&self, pair: &Pair) -> String {
         let mut h = Sha256::new();
-        let f = |h: &mut Sha256, v: f64| h.update(v.to_le_bytes());
-        f(&mut h, self.safe_distance);
+        h.update(self.safe_distance.to_le_bytes());
         for &k in &pair.axes {
-            let a = &self.axes[k];
-            h.update(a.joint.as_bytes());
-            for v in [a.start, a.step, a.count as f64] {
-                f(&mut h, v);
-            }
+            hash_axis(&mut h, &self.axes[k]);
         }
         for (body, path) in [(pair.a, &pair.path_a), (pair.b, &pair.path_b)] {
             h.update(b"body");
-            for p in &self.bodies[body].points {
-                for v in p.to_array() {
-                    f(&mut h, v);
-                }
-            }
+            hash_points(&mut h, &self.bodies[body].points);
             for &j in path.iter() {
-                let joint = &self.tree.joints[j];
-                h.update(joint.name.as_bytes());
-                h.update(format!("{:?}{:?}", joint.kind, joint.mimic).as_bytes());
-                for v in joint
-                    .origin
-                    .to_cols_array()
-                    .into_iter()
-                    .chain(joint.axis.to_array())
-                {
-                    f(&mut h, v);
-                }
-                f(&mut h, self.base_joint_values[j]);
+                hash_joint(&mut h, &self.tree.joints[j]);
+                h.update(self.base_joint_values[j].to_le_bytes());
                 let driver = self.tree.driver(j);
-                f(&mut h, self.base_joint_values[driver]);
+                h.update(self.base_joint_values[driver].to_le_bytes());
                 let axis = self.axis_joints.iter().position(|&a| a == driver);
                 h.update(format!("{axis:?}").as_bytes());
             }
         }
-        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+        hex(h)
     }
 
     /// Hash of what determines the C-space: the grid, delta, the pairs, the kinematics and the
     /// point clouds themselves (so that a changed mesh changes it, a reformatted file not).
     fn hash(&self, extra: &[u8]) -> String {
         let mut h = Sha256::new();
-        let f = |h: &mut Sha256, v: f64| h.update(v.to_le_bytes());
         for a in &self.axes {
-            h.update(a.joint.as_bytes());
-            for v in [a.start, a.step, a.count as f64] {
-                f(&mut h, v);
-            }
+            hash_axis(&mut h, a);
         }
-        f(&mut h, self.safe_distance);
+        h.update(self.safe_distance.to_le_bytes());
         for v in &self.base_joint_values {
-            f(&mut h, *v);
+            h.update(v.to_le_bytes());
         }
         for j in &self.tree.joints {
-            h.update(j.name.as_bytes());
-            for v in j
-                .origin
-                .to_cols_array()
-                .into_iter()
-                .chain(j.axis.to_array())
-            {
-                f(&mut h, v);
-            }
+            hash_joint(&mut h, j);
         }
         for b in &self.bodies {
             h.update(b.name.as_bytes());
-            for p in &b.points {
-                for v in p.to_array() {
-                    f(&mut h, v);
-                }
-            }
+            hash_points(&mut h, &b.points);
         }
         for p in &self.pairs {
             h.update((p.a as u64).to_le_bytes());
             h.update((p.b as u64).to_le_bytes());
         }
         h.update(extra);
-        let digest = h.finalize();
-        digest.iter().map(|b| format!("{b:02x}")).collect()
+        hex(h)
     }
 
     /// The axes' lengths, in task order.
@@ -423,6 +389,38 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+fn hash_axis(h: &mut Sha256, a: &GridAxis) {
+    h.update(a.joint.as_bytes());
+    for v in [a.start, a.step, a.count as f64] {
+        h.update(v.to_le_bytes());
+    }
+}
+
+fn hash_joint(h: &mut Sha256, j: &crate::kinematics::Joint) {
+    h.update(j.name.as_bytes());
+    h.update(format!("{:?}{:?}", j.kind, j.mimic).as_bytes());
+    for v in j
+        .origin
+        .to_cols_array()
+        .into_iter()
+        .chain(j.axis.to_array())
+    {
+        h.update(v.to_le_bytes());
+    }
+}
+
+fn hash_points(h: &mut Sha256, points: &[DVec3]) {
+    for p in points {
+        for v in p.to_array() {
+            h.update(v.to_le_bytes());
+        }
+    }
+}
+
+fn hex(h: Sha256) -> String {
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[cfg(test)]
