@@ -97,6 +97,120 @@ pub fn time_parameterize(path: &[Vec<f64>], speeds: &[f64], accels: &[f64], dt: 
     Profile { times, positions }
 }
 
+/// `path` with circular axes unwrapped: each move becomes the short way round (a period of
+/// 360 turns 358 -> 0 into 358 -> 360), so that a profile drives the motion meant.
+/// `periods[k]` is `Some(period)` for a circular axis.
+pub fn unwrap(path: &[Vec<f64>], periods: &[Option<f64>]) -> Vec<Vec<f64>> {
+    let mut out: Vec<Vec<f64>> = Vec::with_capacity(path.len());
+    for config in path {
+        let mut v = config.clone();
+        if let Some(prev) = out.last() {
+            for ((x, p), period) in v.iter_mut().zip(prev).zip(periods) {
+                if let Some(period) = period {
+                    *x = p + ((*x - p + period / 2.0).rem_euclid(*period) - period / 2.0);
+                }
+            }
+        }
+        out.push(v);
+    }
+    out
+}
+
+/// The time along an unwrapped path with every axis at its speed at once, so that each
+/// straight move takes the time of its slowest axis (no acceleration): the grid planners'
+/// time cost. Cumulative, one value per configuration.
+pub fn path_times(path: &[Vec<f64>], speeds: &[f64]) -> Vec<f64> {
+    let mut clock = 0.0;
+    let mut times = Vec::with_capacity(path.len());
+    for (k, config) in path.iter().enumerate() {
+        if k > 0 {
+            clock += config
+                .iter()
+                .zip(&path[k - 1])
+                .zip(speeds)
+                .map(|((b, a), v)| (b - a).abs() / v)
+                .fold(0.0, f64::max);
+        }
+        times.push(clock);
+    }
+    times
+}
+
+/// How a grid sweep is laid out in time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepTiming {
+    /// The nested loops as they are: each cell held for `dwell` seconds, the next cell at
+    /// once, so an axis that starts over jumps from its last value to its first (the paper's
+    /// Fig. 12 b, "smoothing off").
+    Steps {
+        /// Seconds per cell.
+        dwell: f64,
+    },
+    /// Every move between consecutive cells, start-overs included, driven rest to rest within
+    /// per-axis limits (synchronised trapezoids), then `dwell` seconds at the cell: no jumps
+    /// (the paper's Fig. 12 a, "smoothing on").
+    Smooth {
+        /// Seconds at rest at each cell.
+        dwell: f64,
+        /// Speed limits per axis (task units per second).
+        speeds: Vec<f64>,
+        /// Acceleration limits per axis (task units per second squared).
+        accels: Vec<f64>,
+        /// Sample interval during moves (s).
+        dt: f64,
+    },
+}
+
+/// The grid swept as the paper's nested loops (first axis outermost, last axis fastest)
+/// turned into time-domain positions. `values[k]` are axis `k`'s grid values. `row` gets
+/// each sample: time, positions, and the cell's C-order index when the robot is at a cell.
+/// Streams: nothing is held but the current cell.
+pub fn sweep_profile<E>(
+    values: &[Vec<f64>],
+    timing: &SweepTiming,
+    row: &mut impl FnMut(f64, &[f64], Option<u64>) -> Result<(), E>,
+) -> Result<(), E> {
+    let n = values.len();
+    if values.iter().any(|v| v.is_empty()) {
+        return Ok(());
+    }
+    let mut index = vec![0usize; n];
+    let mut here: Vec<f64> = values.iter().map(|v| v[0]).collect();
+    let mut clock = 0.0;
+    let mut cell = 0u64;
+    let (SweepTiming::Steps { dwell } | SweepTiming::Smooth { dwell, .. }) = timing;
+    loop {
+        row(clock, &here, Some(cell))?;
+        clock += dwell;
+        // The next cell in C order.
+        let Some(k) = (0..n).rev().find(|&k| index[k] + 1 < values[k].len()) else {
+            break;
+        };
+        index[k] += 1;
+        index[k + 1..].fill(0);
+        let next: Vec<f64> = index.iter().zip(values).map(|(&i, v)| v[i]).collect();
+        if let SweepTiming::Smooth {
+            speeds, accels, dt, ..
+        } = timing
+        {
+            // The end of the rest, so that an interpolating simulator holds still through it.
+            if *dwell > 0.0 {
+                row(clock, &here, Some(cell))?;
+            }
+            let moved = time_parameterize(&[here.clone(), next.clone()], speeds, accels, *dt);
+            // The last sample is the arrival, written as the next cell's first row.
+            let samples = moved.times.len().saturating_sub(1);
+            for (t, p) in moved.times[..samples].iter().zip(&moved.positions).skip(1) {
+                row(clock + t, p, None)?;
+            }
+            clock += moved.times.last().copied().unwrap_or(0.0);
+        }
+        here = next;
+        cell += 1;
+    }
+    Ok(())
+}
+
 impl Profile {
     /// CSV: time, the absolute positions, then the incremental positions (the start reset
     /// to zero, as the paper drives its turrets).
@@ -180,6 +294,56 @@ mod tests {
             csv.starts_with("time,x,y,x_incremental,y_incremental\n0,0,0,0,0\n"),
             "{csv}"
         );
+    }
+
+    #[test]
+    fn unwrapping_takes_the_short_way_and_times_follow_the_slowest_axis() {
+        let path = vec![vec![356.0, 0.0], vec![2.0, 1.0], vec![358.0, 1.0]];
+        let u = unwrap(&path, &[Some(360.0), None]);
+        assert_eq!(
+            u,
+            vec![vec![356.0, 0.0], vec![362.0, 1.0], vec![358.0, 1.0]]
+        );
+        assert_eq!(path_times(&u, &[2.0, 0.1]), vec![0.0, 10.0, 12.0]);
+    }
+
+    fn sweep(timing: &SweepTiming) -> Vec<(f64, Vec<f64>, Option<u64>)> {
+        let values = vec![vec![0.0, 1.0], vec![10.0, 20.0, 30.0]];
+        let mut rows = Vec::new();
+        sweep_profile::<()>(&values, timing, &mut |t, p, c| {
+            rows.push((t, p.to_vec(), c));
+            Ok(())
+        })
+        .unwrap();
+        rows
+    }
+
+    #[test]
+    fn a_sweep_without_smoothing_jumps_and_with_smoothing_does_not() {
+        let steps = sweep(&SweepTiming::Steps { dwell: 1.0 });
+        assert_eq!(steps.len(), 6);
+        assert_eq!(steps[2], (2.0, vec![0.0, 30.0], Some(2)));
+        // The inner axis starts over at once: 30 -> 10 in one row.
+        assert_eq!(steps[3], (3.0, vec![1.0, 10.0], Some(3)));
+        let smooth = sweep(&SweepTiming::Smooth {
+            dwell: 1.0,
+            speeds: vec![1.0, 10.0],
+            accels: vec![2.0, 20.0],
+            dt: 0.05,
+        });
+        let mut cells: Vec<(u64, &Vec<f64>)> =
+            smooth.iter().filter_map(|r| Some((r.2?, &r.1))).collect();
+        cells.dedup();
+        assert_eq!(cells.len(), 6);
+        assert_eq!(cells[3], (3, &vec![1.0, 10.0]));
+        // No sample moves an axis faster than its limit, start-overs included.
+        for w in smooth.windows(2) {
+            let dt = w[1].0 - w[0].0;
+            for (k, limit) in [1.0, 10.0].iter().enumerate() {
+                let v = (w[1].1[k] - w[0].1[k]).abs() / dt;
+                assert!(v <= limit * 1.0001, "axis {k} at {:.2} s: {v}", w[0].0);
+            }
+        }
     }
 
     #[test]

@@ -4,7 +4,6 @@ use cspace::collision::Variant;
 use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, work, ComputeOptions, Engine, Method};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -87,22 +86,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => None,
     };
     let cells = scene.cell_count();
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::with_draw_target(Some(work(&scene, engine)), ProgressDrawTarget::stderr())
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} {msg}, {per_sec:0}, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
+    let bar = super::progress_bar(
+        work(&scene, engine),
+        args.quiet,
+        match engine {
+            Engine::Fast => "factor cells",
+            Engine::Reference(_) => "cells",
+        },
     );
-    bar.set_message(match engine {
-        Engine::Fast => "factor cells",
-        Engine::Reference(_) => "cells",
-    });
     let method = args.method.method()?;
     if args.paper_literal && method != Method::PointCloud {
         anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");

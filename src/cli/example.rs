@@ -1,5 +1,5 @@
 use anyhow::Context;
-use cspace::scene::example::write_double_turret;
+use cspace::scene::example::{write_double_turret, write_narrow_passage};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,16 +17,29 @@ pub struct Args {
 enum Name {
     /// The paper's case study: two turrets among five obstacles.
     DoubleTurret,
+    /// Two balls on x-y slides that swap sides of a wall through narrow slots.
+    NarrowPassage,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let Name::DoubleTurret = args.name;
-    let files = write_double_turret(&args.out).context("writing the example")?;
-    println!(
-        "wrote {}, {} and {} meshes",
-        files.task.display(),
-        files.urdf.display(),
-        files.meshes.len()
-    );
+    let files = match args.name {
+        Name::DoubleTurret => write_double_turret(&args.out),
+        Name::NarrowPassage => write_narrow_passage(&args.out),
+    }
+    .context("writing the example")?;
+    if files.meshes.is_empty() {
+        println!(
+            "wrote {} and {}",
+            files.task.display(),
+            files.urdf.display()
+        );
+    } else {
+        println!(
+            "wrote {}, {} and {} meshes",
+            files.task.display(),
+            files.urdf.display(),
+            files.meshes.len()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -2,6 +2,7 @@
 //! would need lives in the library.
 
 mod bench;
+mod bench_plan;
 mod compare;
 mod compare_spacing;
 mod compute;
@@ -10,6 +11,7 @@ mod export;
 mod info;
 mod plan;
 mod query;
+mod sweep_profile;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -43,8 +45,13 @@ enum Command {
     Plan(plan::Args),
     /// Replay a path at fine resolution and report its smallest clearance.
     Verify(verify::Args),
+    /// Write the grid sweep (the paper's nested loops) as time-domain position profiles.
+    SweepProfile(sweep_profile::Args),
     /// Time the engines side by side on a task, then the fast engine at full density.
     Bench(bench::Args),
+    /// Time the planners on a task: A* on the full grid, the 2-D + 2-D decomposition, and
+    /// each continuous planner over many seeds.
+    BenchPlan(bench_plan::Args),
     /// Where two C-space files over the same grid differ, and which pairs make the difference.
     Compare(compare::Args),
     /// Point-cloud C-spaces at several spacings, each against the surface C-space.
@@ -102,6 +109,40 @@ impl MethodArgs {
     }
 }
 
+/// One positive value per axis from `text`: one value for all axes, or one each.
+fn per_axis(text: &str, what: &str, axes: usize) -> anyhow::Result<Vec<f64>> {
+    let v = cspace::scene::parse_config(text, what)?;
+    let v = match v.len() {
+        1 => vec![v[0]; axes],
+        k if k == axes => v,
+        k => anyhow::bail!("{what}: give one value or {axes} (one per axis), not {k}"),
+    };
+    anyhow::ensure!(
+        v.iter().all(|x| x.is_finite() && *x > 0.0),
+        "{what}: give positive values"
+    );
+    Ok(v)
+}
+
+/// A progress bar on stderr (hidden with `quiet` or when stderr is not a terminal).
+fn progress_bar(len: u64, quiet: bool, what: &'static str) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr())
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} {msg}, {per_sec:0}, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(what);
+    bar
+}
+
 pub fn run() -> anyhow::Result<ExitCode> {
     match Cli::parse().command {
         Command::Example(a) => example::run(a),
@@ -111,7 +152,9 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Export(a) => export::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::SweepProfile(a) => sweep_profile::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::BenchPlan(a) => bench_plan::run(a),
         Command::Compare(a) => compare::run(a),
         Command::CompareSpacing(a) => compare_spacing::run(a),
     }

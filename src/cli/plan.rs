@@ -1,23 +1,28 @@
-use super::SceneArgs;
+use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
 use cspace::cspace::CSpace;
-use cspace::plan::{astar, decomposed, Cost, Grid, Neighbourhood, PlanStatus};
-use cspace::scene::parse_config;
-use std::io::Write;
-use std::path::PathBuf;
+use cspace::plan::{
+    astar, decomposed, prm, rrt_connect, rrt_star, shortcut, ContinuousOptions, ContinuousStatus,
+    Cost, Grid, MotionSpace, Neighbourhood, PlanStatus,
+};
+use cspace::scene::{parse_config, Scene};
+use cspace::verify::Certifier;
+use cspace::Method;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
     /// The task file.
     task: PathBuf,
-    /// The C-space file computed for it.
+    /// The C-space file computed for it (grid planners).
     #[arg(long)]
-    cspace: PathBuf,
-    /// Start configuration (task units, on the grid).
+    cspace: Option<PathBuf>,
+    /// Start configuration (task units; on the grid for the grid planners).
     #[arg(long, allow_hyphen_values = true)]
     start: String,
-    /// Goal configuration (task units, on the grid).
+    /// Goal configuration (task units; on the grid for the grid planners).
     #[arg(long, allow_hyphen_values = true)]
     goal: String,
     /// The planner.
@@ -51,6 +56,24 @@ pub struct Args {
     /// Profile sample interval (s).
     #[arg(long, default_value = "0.05")]
     dt: f64,
+    /// Continuous planners: the seed of their samples (the same seed, the same path).
+    #[arg(long, default_value = "1")]
+    seed: u64,
+    /// Continuous planners: samples to draw at most.
+    #[arg(long, default_value = "20000")]
+    max_iterations: usize,
+    /// Continuous planners: longest motion added at once (task units, Euclidean; by default
+    /// a twentieth of the diagonal of the axes' ranges).
+    #[arg(long)]
+    extend: Option<f64>,
+    /// Shortcutting rounds on the path found, each motion certified (default 200 for the
+    /// continuous planners, 0 for the grid planners).
+    #[arg(long)]
+    shortcut: Option<usize>,
+    /// How the continuous planners and shortcutting check motions: exact distances between
+    /// point clouds or surfaces.
+    #[command(flatten)]
+    method: MethodArgs,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -62,6 +85,18 @@ enum Planner {
     /// The paper's decomposition: A* on 2-D sections, one axis group after another.
     #[value(name = "astar-2d2d")]
     Astar2d2d,
+    /// Two random trees grown toward each other over the continuous ranges.
+    RrtConnect,
+    /// A random tree rewired toward shorter paths.
+    RrtStar,
+    /// A probabilistic roadmap.
+    Prm,
+}
+
+impl Planner {
+    fn on_grid(self) -> bool {
+        matches!(self, Planner::Astar | Planner::Astar2d2d)
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -82,20 +117,219 @@ enum CostArg {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scene = args.scene.load(&args.task)?;
-    let cspace = CSpace::read_npz(&args.cspace)?;
+    let method = args.method.method()?;
+    let n = scene.axes.len();
+    let per_axis = |text: &str, what: &str| super::per_axis(text, what, n);
+    let speeds = per_axis(&args.speed, "--speed")?;
+    let (start, goal) = (
+        parse_config(&args.start, "--start")?,
+        parse_config(&args.goal, "--goal")?,
+    );
+    scene.check_config(&start, "--start")?;
+    scene.check_config(&goal, "--goal")?;
+    let path = if args.planner.on_grid() {
+        let Some(file) = &args.cspace else {
+            anyhow::bail!(
+                "--planner {}: give the C-space to plan on with --cspace (compute it with \
+                 `cspace compute`), or use a continuous planner (rrt-connect, rrt-star, prm)",
+                planner_name(args.planner)
+            );
+        };
+        match plan_on_grid(&args, &scene, file, &start, &goal, &speeds)? {
+            Some(path) => path,
+            None => return Ok(ExitCode::FAILURE),
+        }
+    } else {
+        let found = match method {
+            Method::PointCloud => {
+                plan_continuous(&args, &Certifier::point_cloud(&scene), &start, &goal)
+            }
+            Method::Surface { solid } => {
+                plan_continuous(&args, &Certifier::surface(&scene, solid), &start, &goal)
+            }
+        };
+        match found {
+            Some(path) => path,
+            None => return Ok(ExitCode::FAILURE),
+        }
+    };
+    let rounds = args
+        .shortcut
+        .unwrap_or(if args.planner.on_grid() { 0 } else { 200 });
+    let path = if rounds > 0 {
+        let before = path.len();
+        let shorter = match method {
+            Method::PointCloud => {
+                shortcut(&Certifier::point_cloud(&scene), &path, rounds, args.seed)
+            }
+            Method::Surface { solid } => {
+                shortcut(&Certifier::surface(&scene, solid), &path, rounds, args.seed)
+            }
+        };
+        println!(
+            "shortcut ({rounds} rounds, {} method): {before} -> {} configurations",
+            method.name(),
+            shorter.len()
+        );
+        shorter
+    } else {
+        path
+    };
+    let periods: Vec<Option<f64>> = scene
+        .axes
+        .iter()
+        .map(|a| a.wraps.then_some(a.count as f64 * a.step))
+        .collect();
+    let unwrapped = cspace::profile::unwrap(&path, &periods);
+    let times = cspace::profile::path_times(&unwrapped, &speeds);
+    let length = cspace::plan::path_length(&cspace::verify::axis_ranges(&scene.axes), &path);
+    println!(
+        "path: {} configurations, {:.3} s at --speed {} (each move at its slowest axis), \
+         length {length:.3} (task units)",
+        path.len(),
+        times.last().copied().unwrap_or(0.0),
+        args.speed
+    );
+    let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
+    if let Some(out) = &args.out {
+        let mut text = format!("time,{}\n", names.join(","));
+        for (t, config) in times.iter().zip(&path) {
+            let values: Vec<String> = config.iter().map(|v| v.to_string()).collect();
+            text += &format!("{t},{}\n", values.join(","));
+        }
+        write(out, &text)?;
+        println!("wrote {}", out.display());
+    }
+    if let Some(out) = &args.profile {
+        anyhow::ensure!(
+            args.dt.is_finite() && args.dt > 0.0,
+            "--dt must be positive"
+        );
+        let (max_speeds, accels) = (
+            per_axis(&args.max_speed, "--max-speed")?,
+            per_axis(&args.max_accel, "--max-accel")?,
+        );
+        let profile = cspace::profile::time_parameterize(&unwrapped, &max_speeds, &accels, args.dt);
+        write(out, &profile.to_csv(&names))?;
+        println!(
+            "wrote {}: {:.2} s at most {} per s and {} per s^2",
+            out.display(),
+            profile.times.last().copied().unwrap_or(0.0),
+            args.max_speed,
+            args.max_accel
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write(path: &Path, text: &str) -> anyhow::Result<()> {
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+fn planner_name(p: Planner) -> &'static str {
+    match p {
+        Planner::Astar => "astar",
+        Planner::Astar2d2d => "astar-2d2d",
+        Planner::RrtConnect => "rrt-connect",
+        Planner::RrtStar => "rrt-star",
+        Planner::Prm => "prm",
+    }
+}
+
+/// Runs a continuous planner; `None` when it found nothing (and said so).
+fn plan_continuous(
+    args: &Args,
+    space: &(impl MotionSpace + Counted),
+    start: &[f64],
+    goal: &[f64],
+) -> Option<Vec<Vec<f64>>> {
+    let ranges = space.ranges();
+    let diagonal = ranges
+        .iter()
+        .map(|r| (r.hi - r.lo).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let options = ContinuousOptions {
+        seed: args.seed,
+        max_iterations: args.max_iterations,
+        step: args.extend.unwrap_or(diagonal / 20.0),
+        ..ContinuousOptions::default()
+    };
+    let clock = Instant::now();
+    let status = match args.planner {
+        Planner::RrtConnect => rrt_connect(space, start, goal, &options),
+        Planner::RrtStar => rrt_star(space, start, goal, &options),
+        Planner::Prm => prm(space, start, goal, &options),
+        Planner::Astar | Planner::Astar2d2d => unreachable!("grid planners run on the grid"),
+    };
+    let name = planner_name(args.planner);
+    let seconds = clock.elapsed().as_secs_f64();
+    match status {
+        ContinuousStatus::Found {
+            path,
+            length,
+            iterations,
+        } => {
+            println!(
+                "found ({name}, seed {}): {} configurations, length {length:.3}, {iterations} \
+                 samples, {} exact distances, {seconds:.2} s; every motion certified",
+                args.seed,
+                path.len(),
+                space.distance_queries()
+            );
+            Some(path)
+        }
+        ContinuousStatus::InvalidStart => {
+            eprintln!("error: --start {} is in collision", args.start);
+            None
+        }
+        ContinuousStatus::InvalidGoal => {
+            eprintln!("error: --goal {} is in collision", args.goal);
+            None
+        }
+        ContinuousStatus::LimitReached { iterations } => {
+            println!(
+                "no path after {iterations} samples ({seconds:.2} s): sampling planners cannot \
+                 prove that none exists (try more --max-iterations, another --seed, or a grid \
+                 planner)"
+            );
+            None
+        }
+    }
+}
+
+/// What a certifier counted, for the summary line.
+trait Counted {
+    fn distance_queries(&self) -> u64;
+}
+
+impl<P: cspace::geometry::Primitive> Counted for Certifier<'_, P> {
+    fn distance_queries(&self) -> u64 {
+        Certifier::distance_queries(self)
+    }
+}
+
+/// Runs a grid planner; `None` when it found nothing (and said so).
+fn plan_on_grid(
+    args: &Args,
+    scene: &Scene,
+    file: &Path,
+    start: &[f64],
+    goal: &[f64],
+    speeds: &[f64],
+) -> anyhow::Result<Option<Vec<Vec<f64>>>> {
+    let cspace = CSpace::read_npz(file)?;
     if cspace.meta.axes != scene.axes || cspace.meta.input_hash != scene.input_hash {
         anyhow::bail!(
             "{} was computed for another task (or an earlier version of {}): compute it again \
              with `cspace compute`",
-            args.cspace.display(),
+            file.display(),
             args.task.display()
         );
     }
     let axes = &cspace.meta.axes;
-    let end = |text: &str, what: &str| -> anyhow::Result<Vec<usize>> {
-        let config = parse_config(text, what)?;
-        scene.check_config(&config, what)?;
-        let index = cspace.cell_of(&config, what)?;
+    let end = |config: &[f64], text: &str, what: &str| -> anyhow::Result<Vec<usize>> {
+        let index = cspace.cell_of(config, what)?;
         if cspace.occupancy[cspace.flat_index(&index)] == 1 {
             let pairs: Vec<String> = cspace
                 .blocking(&index)
@@ -113,24 +347,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Ok(index)
     };
-    let (start, goal) = (end(&args.start, "--start")?, end(&args.goal, "--goal")?);
+    let (start, goal) = (
+        end(start, &args.start, "--start")?,
+        end(goal, &args.goal, "--goal")?,
+    );
     let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
     let cost = match args.cost {
-        CostArg::Time => {
-            let s = parse_config(&args.speed, "--speed")?;
-            let speeds = match s.len() {
-                1 => vec![s[0]; axes.len()],
-                n if n == axes.len() => s,
-                n => anyhow::bail!(
-                    "--speed: give one speed or {} (one per axis), not {n}",
-                    axes.len()
-                ),
-            };
-            if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-                anyhow::bail!("--speed: {bad} is not a positive speed");
-            }
-            Cost::Time { steps, speeds }
-        }
+        CostArg::Time => Cost::Time {
+            steps,
+            speeds: speeds.to_vec(),
+        },
         CostArg::Euclidean => Cost::Euclidean { steps },
     };
     let neighbourhood = match args.neighbourhood {
@@ -143,11 +369,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cells: &cspace.occupancy,
     };
     let status = match args.planner {
-        Planner::Astar => astar(&grid, &start, &goal, neighbourhood, &cost, None),
         Planner::Astar2d2d => {
             let groups = parse_groups(&args.order, axes.len())?;
             decomposed(&grid, &groups, &start, &goal, neighbourhood, &cost)
         }
+        _ => astar(&grid, &start, &goal, neighbourhood, &cost, None),
     };
     match status {
         PlanStatus::Found {
@@ -164,86 +390,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 path.len(),
                 path.len() - 1
             );
-            if let Some(out) = &args.out {
-                let mut text = format!(
-                    "{},{}\n",
-                    match args.cost {
-                        CostArg::Time => "time",
-                        CostArg::Euclidean => "length",
-                    },
-                    axes.iter()
-                        .map(|a| a.joint.as_str())
-                        .collect::<Vec<_>>()
-                        .join(",")
-                );
-                let mut so_far = 0.0;
-                for (k, cell) in path.iter().enumerate() {
-                    if k > 0 {
-                        so_far += cspace::plan::path_cost(&path[k - 1..=k], &cost);
-                    }
-                    let values: Vec<String> = cell
-                        .iter()
-                        .zip(axes)
-                        .map(|(&i, a)| a.value(i).to_string())
-                        .collect();
-                    text += &format!("{so_far},{}\n", values.join(","));
-                }
-                let mut file = std::fs::File::create(out)
-                    .with_context(|| format!("writing {}", out.display()))?;
-                file.write_all(text.as_bytes())?;
-                println!("wrote {}", out.display());
-            }
-            if let Some(out) = &args.profile {
-                let per_axis = |text: &str, what: &str| -> anyhow::Result<Vec<f64>> {
-                    let v = parse_config(text, what)?;
-                    let v = match v.len() {
-                        1 => vec![v[0]; axes.len()],
-                        n if n == axes.len() => v,
-                        n => anyhow::bail!("{what}: give one value or {}, not {n}", axes.len()),
-                    };
-                    anyhow::ensure!(
-                        v.iter().all(|x| x.is_finite() && *x > 0.0),
-                        "{what}: limits must be positive"
-                    );
-                    Ok(v)
-                };
-                anyhow::ensure!(
-                    args.dt.is_finite() && args.dt > 0.0,
-                    "--dt must be positive"
-                );
-                let (speeds, accels) = (
-                    per_axis(&args.max_speed, "--max-speed")?,
-                    per_axis(&args.max_accel, "--max-accel")?,
-                );
-                // Unwrap circular axes so that each move is the short one the planner took.
-                let mut values: Vec<Vec<f64>> = Vec::with_capacity(path.len());
-                for cell in &path {
-                    let mut v: Vec<f64> = cell.iter().zip(axes).map(|(&i, a)| a.value(i)).collect();
-                    if let Some(prev) = values.last() {
-                        for ((x, p), a) in v.iter_mut().zip(prev).zip(axes) {
-                            if a.wraps {
-                                let period = a.count as f64 * a.step;
-                                *x =
-                                    p + ((*x - p + period / 2.0).rem_euclid(period) - period / 2.0);
-                            }
-                        }
-                    }
-                    values.push(v);
-                }
-                let profile =
-                    cspace::profile::time_parameterize(&values, &speeds, &accels, args.dt);
-                let names: Vec<&str> = axes.iter().map(|a| a.joint.as_str()).collect();
-                std::fs::write(out, profile.to_csv(&names))
-                    .with_context(|| format!("writing {}", out.display()))?;
-                println!(
-                    "wrote {}: {:.2} s at most {} per s and {} per s^2",
-                    out.display(),
-                    profile.times.last().copied().unwrap_or(0.0),
-                    args.max_speed,
-                    args.max_accel
-                );
-            }
-            Ok(ExitCode::SUCCESS)
+            Ok(Some(
+                path.iter()
+                    .map(|cell| cell.iter().zip(axes).map(|(&i, a)| a.value(i)).collect())
+                    .collect(),
+            ))
         }
         PlanStatus::Infeasible { expanded } => {
             if let Planner::Astar2d2d = args.planner {
@@ -264,16 +415,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     "proven infeasible: start and goal are in different free components ({expanded} cells searched)"
                 );
             }
-            Ok(ExitCode::FAILURE)
+            Ok(None)
         }
         PlanStatus::LimitReached { expanded } => {
             println!("gave up after {expanded} cells");
-            Ok(ExitCode::FAILURE)
+            Ok(None)
         }
         PlanStatus::InvalidStart(e) | PlanStatus::InvalidGoal(e) => anyhow::bail!(e),
     }
 }
-
 /// `1,2:3,4` into 0-based axis groups covering every axis once.
 fn parse_groups(text: &str, axes: usize) -> anyhow::Result<Vec<Vec<usize>>> {
     let groups: Vec<Vec<usize>> = text

@@ -11,9 +11,10 @@ pub struct Args {
     /// The path: a CSV with one configuration per row (axis values in task units), optionally
     /// after a first time or length column, as `cspace plan --out` writes it.
     path: PathBuf,
-    /// Largest motion of any axis between two checked configurations (task units).
-    #[arg(long, default_value = "0.2")]
-    resolution: f64,
+    /// Largest motion of any axis between two checked configurations (task units; by
+    /// default a tenth of each axis's grid step).
+    #[arg(long)]
+    resolution: Option<f64>,
     /// The distance measured (surface by default: the exact clearance).
     #[arg(long, value_enum, default_value = "surface")]
     method: super::MethodArg,
@@ -25,10 +26,18 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if !(args.resolution.is_finite() && args.resolution > 0.0) {
-        anyhow::bail!("--resolution must be a positive step");
+    if let Some(r) = args.resolution {
+        anyhow::ensure!(
+            r.is_finite() && r > 0.0,
+            "--resolution must be a positive step"
+        );
     }
     let scene = args.scene.load(&args.task)?;
+    let resolution: Vec<f64> = scene
+        .axes
+        .iter()
+        .map(|a| args.resolution.unwrap_or(a.step / 10.0))
+        .collect();
     let n = scene.axes.len();
     let path: Vec<Vec<f64>> = read_configs(&args.path)?
         .into_iter()
@@ -48,17 +57,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         solid: args.solid,
     }
     .method()?;
-    let Some(c) = verify(&scene, &path, args.resolution, method) else {
+    let Some(c) = verify(&scene, &path, &resolution, method) else {
         anyhow::bail!(
             "{}: the path has no configuration with a checked pair",
             args.path.display()
         );
     };
     println!(
-        "{} configurations checked ({} method, at most {} per axis between them)",
+        "{} configurations checked ({} method, at most {} between them)",
         c.samples,
         method.name(),
-        args.resolution
+        match args.resolution {
+            Some(r) => format!("{r} per axis"),
+            None => "a tenth of a grid step per axis".into(),
+        }
     );
     println!(
         "minimum clearance {:.4} mm between {} and {}, {:.2} segments along the path, at {:?}",

@@ -227,6 +227,32 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
             .sum()
     }
 
+    /// The scene the engine was built for.
+    pub fn scene(&self) -> &'s Scene {
+        self.scene
+    }
+
+    /// How far (m) the bodies of pair `pair` may come closer per unit (radian or metre) of
+    /// each of the pair's axes ([`Pair::axes`]): the displacement bound the certificates use.
+    pub fn pair_gains(&self, pair: usize) -> &[f64] {
+        &self.gains[pair]
+    }
+
+    /// The exact distance (m) between the bodies of pair `pair` at `config` (task units):
+    /// between point clouds or surfaces; 0 when, with `solid`, one body is inside the other.
+    pub fn pair_distance(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> f64 {
+        let p = &self.scene.pairs[pair];
+        self.scene.joint_values(config, q);
+        let tree = &self.scene.tree;
+        let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
+        let distance = self.trees[p.a].min_distance(&self.trees[p.b], &(pose_b.inverse() * pose_a));
+        if self.inside(p, &pose_a, &pose_b) {
+            0.0
+        } else {
+            distance
+        }
+    }
+
     /// The exact decision for one pair at `config` (task units), as the reference makes it.
     pub fn pair_collides(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> bool {
         let p = &self.scene.pairs[pair];

@@ -1,14 +1,24 @@
-//! Planning on a C-space grid: A* over any number of axes (circular axes wrap around), and
-//! the paper's 2-D + 2-D decomposition. Planners see a grid, never a robot: the cells,
-//! which axes wrap, and the cost of a step.
+//! Planning. On a C-space grid: A* over any number of axes (circular axes wrap around), and
+//! the paper's 2-D + 2-D decomposition; grid planners see a grid, never a robot: the cells,
+//! which axes wrap, and the cost of a step. Over the axes' continuous ranges: RRT-Connect,
+//! RRT*, PRM and shortcutting, which see a [`MotionSpace`]: ranges, free configurations and
+//! certified straight motions.
 //!
 //! A diagonal step (several axes at once) must not cut a corner: it is allowed only when
 //! every cell on the way — each cell reached by moving some, not all, of the step's axes —
 //! is free too, so that the straight motion between the two cells stays within free cells.
 
 mod astar;
+mod continuous;
+mod prm;
+mod rrt;
 
 pub use astar::{astar, decomposed, path_cost, Cost, Neighbourhood, PlanStatus, SectionGrid};
+pub use continuous::{
+    distance, interpolate, path_length, ContinuousOptions, ContinuousStatus, MotionSpace, Range,
+};
+pub use prm::{prm, shortcut};
+pub use rrt::{rrt_connect, rrt_star};
 
 /// A grid of cells, 1 = occupied, C order over `shape`.
 #[derive(Debug, Clone)]

@@ -1,6 +1,7 @@
-//! The built-in example, the paper's case study: two turrets (hull on a traverse joint about
-//! z, gun barrel on an elevation trunnion) among five fixed obstacles, written as a URDF with
-//! STL meshes and a task file, all generated here.
+//! The built-in examples, generated here as URDF, meshes and task file. The paper's case
+//! study: two turrets (hull on a traverse joint about z, gun barrel on an elevation
+//! trunnion) among five fixed obstacles. And a narrow passage for the planners: two balls
+//! that must swap sides of a wall through slots barely wider than they are.
 //!
 //! Sizes are chosen so that at `d_m` = 5 mm the clouds have close to the paper's Table II
 //! point counts, and placed so that the guns hit the obstacles, the other hull and each other
@@ -43,7 +44,7 @@ pub const GOAL: [f64; 4] = [264.0, 0.0, 10.0, -10.0];
 /// Segments of the barrel's prism: the facets stay within 0.35 mm of the cylinder.
 const GUN_SEGMENTS: u32 = 16;
 
-/// The files [`write_double_turret`] wrote.
+/// The files an example wrote.
 #[derive(Debug, Clone)]
 pub struct ExampleFiles {
     /// The task file.
@@ -142,5 +143,81 @@ pub fn write_double_turret(dir: &Path) -> Result<ExampleFiles> {
         task: task_path,
         urdf: urdf_path,
         meshes,
+    })
+}
+
+/// Narrow-passage example: start (x1, y1, x2, y2) in metres, each ball on the far side of
+/// the wall from its goal.
+pub const PASSAGE_START: [f64; 4] = [-0.8, 0.8, -0.8, -0.8];
+/// Narrow-passage example: goal.
+pub const PASSAGE_GOAL: [f64; 4] = [0.8, -0.8, 0.8, 0.8];
+/// Narrow-passage example: the two slots' centres (y, m) and half-width (m); balls of
+/// radius [`PASSAGE_BALL`] pass them with 15 mm to spare at delta 17.5 mm.
+pub const PASSAGE_SLOTS: ([f64; 2], f64) = ([-0.5, 0.5], 0.15);
+/// Narrow-passage example: ball radius (m).
+pub const PASSAGE_BALL: f64 = 0.1;
+
+/// Writes the narrow-passage example into `dir`: two balls, each on an x-y slide, must cross
+/// a wall through slots only 30 mm wider than a ball plus delta on each side, and swap
+/// sides. Four prismatic axes of 41 values (2.8 million cells); every planner has to find
+/// a slot. Primitive shapes only, so no meshes.
+pub fn write_narrow_passage(dir: &Path) -> Result<ExampleFiles> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let ([low, high], half) = PASSAGE_SLOTS;
+    let wall_half_thickness = 0.1;
+    // Three pieces: below the low slot, between the slots, above the high slot; the outer
+    // ones reach past the balls' range so that nothing goes round.
+    let pieces = [
+        (-1.3, low - half),
+        (low + half, high - half),
+        (high + half, 1.3),
+    ];
+    let mut wall = String::new();
+    for (y0, y1) in pieces {
+        let _ = writeln!(
+            wall,
+            "    <collision><origin xyz=\"0 {:?} 0\"/><geometry><box size=\"{:?} {:?} 0.4\"/></geometry></collision>",
+            (y0 + y1) / 2.0,
+            2.0 * wall_half_thickness,
+            y1 - y0
+        );
+    }
+    let mut urdf = format!(
+        "<?xml version=\"1.0\"?>\n<!-- Written by `cspace example narrow-passage`. -->\n\
+         <robot name=\"narrow_passage\">\n  <link name=\"world\"/>\n  <link name=\"wall\">\n{wall}  </link>\n  \
+         <joint name=\"wall_mount\" type=\"fixed\"><parent link=\"world\"/><child link=\"wall\"/></joint>\n"
+    );
+    for k in [1, 2] {
+        let _ = writeln!(
+            urdf,
+            "  <link name=\"slide{k}\"/>\n  <link name=\"ball{k}\">\n    <collision><geometry><sphere radius=\"{PASSAGE_BALL:?}\"/></geometry></collision>\n  </link>\n  \
+             <joint name=\"x{k}\" type=\"prismatic\"><parent link=\"world\"/><child link=\"slide{k}\"/>\
+             <axis xyz=\"1 0 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n  \
+             <joint name=\"y{k}\" type=\"prismatic\"><parent link=\"slide{k}\"/><child link=\"ball{k}\"/>\
+             <axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>"
+        );
+    }
+    urdf.push_str("</robot>\n");
+    let urdf_path = dir.join("narrow_passage.urdf");
+    std::fs::write(&urdf_path, urdf).map_err(|e| Error::io(&urdf_path, e))?;
+    let mut task = String::from(
+        "# Two balls swap sides of a wall through narrow slots: 41^4 = 2.8 million cells.\n\
+         robot = \"narrow_passage.urdf\"\n\
+         safe_distance = 0.0175  # delta (m)\n\
+         point_spacing = 0.02    # d_m (m): delta >= sqrt(3)/2 * d_m\n\
+         sampling = \"surface\"\n",
+    );
+    for joint in ["x1", "y1", "x2", "y2"] {
+        let _ = write!(
+            task,
+            "\n[[axis]]\njoint = \"{joint}\"\nstart = -1\nend = 1\nstep = 0.05\n"
+        );
+    }
+    let task_path = dir.join("task.toml");
+    std::fs::write(&task_path, task).map_err(|e| Error::io(&task_path, e))?;
+    Ok(ExampleFiles {
+        task: task_path,
+        urdf: urdf_path,
+        meshes: Vec::new(),
     })
 }

@@ -34,6 +34,13 @@ impl Fixture {
         dir.join("task.toml")
     }
 
+    /// Writes the built-in narrow passage with `cspace example` and returns its task file.
+    pub fn narrow_passage(&self) -> PathBuf {
+        let dir = self.path("np");
+        run_ok(&["example", "narrow-passage", "--out", s(&dir)]);
+        dir.join("task.toml")
+    }
+
     /// The closed-form scene: a sphere (radius 0.05) carried in x and y by two prismatic
     /// joints, and a fixed 0.2 m cube centred at (0.3, 0, 0). `task_extra` holds top-level
     /// task keys.

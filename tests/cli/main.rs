@@ -6,4 +6,5 @@ mod errors;
 mod example;
 mod fast;
 mod fixture;
+mod planning;
 mod scene_input;

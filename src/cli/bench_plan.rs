@@ -1,0 +1,205 @@
+//! `cspace bench-plan`: the planners timed on one task. A* on the full grid (time, peak
+//! memory, cells expanded) and the 2-D + 2-D decomposition on a C-space file; each
+//! continuous planner's success rate and median time over many seeds.
+
+use super::bench::peak_memory;
+use super::{MethodArgs, SceneArgs};
+use cspace::cspace::CSpace;
+use cspace::plan::{
+    astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost, Grid,
+    MotionSpace, Neighbourhood, PlanStatus,
+};
+use cspace::scene::parse_config;
+use cspace::verify::Certifier;
+use cspace::{ComputeOptions, Engine, Method};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task file.
+    task: PathBuf,
+    /// Start configuration (task units, on the grid).
+    #[arg(long, allow_hyphen_values = true)]
+    start: String,
+    /// Goal configuration (task units, on the grid).
+    #[arg(long, allow_hyphen_values = true)]
+    goal: String,
+    /// The C-space for the grid planners (computed with the fast engine when not given).
+    #[arg(long)]
+    cspace: Option<PathBuf>,
+    /// Seeds per continuous planner.
+    #[arg(long, default_value = "20")]
+    seeds: u64,
+    /// Samples each continuous run may draw.
+    #[arg(long, default_value = "20000")]
+    max_iterations: usize,
+    /// Axis speed for the grid planners' time cost (task units per second).
+    #[arg(long, default_value = "2")]
+    speed: f64,
+    #[command(flatten)]
+    method: MethodArgs,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+fn mib(bytes: u64) -> String {
+    format!("{:.0} MiB", bytes as f64 / 1048576.0)
+}
+
+/// Forgets the peak resident memory so far, so that the next reading is the peak from here
+/// (Linux: writing 5 to clear_refs resets VmHWM).
+fn reset_peak_memory() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scene = args.scene.load(&args.task)?;
+    let method = args.method.method()?;
+    let (start, goal) = (
+        parse_config(&args.start, "--start")?,
+        parse_config(&args.goal, "--goal")?,
+    );
+    scene.check_config(&start, "--start")?;
+    scene.check_config(&goal, "--goal")?;
+    let cspace = match &args.cspace {
+        Some(path) => CSpace::read_npz(path)?,
+        None => {
+            let options = ComputeOptions {
+                engine: Engine::Fast,
+                method,
+                threads: None,
+                certify_motion: false,
+                reuse: None,
+            };
+            cspace::compute(&scene, &options, &|_| {})?
+        }
+    };
+    anyhow::ensure!(
+        cspace.meta.input_hash == scene.input_hash,
+        "the C-space was computed for another task"
+    );
+    let n = scene.axes.len();
+    println!(
+        "{} on {} cells ({}), {} threads",
+        args.task.display(),
+        cspace.occupancy.len(),
+        cspace
+            .shape()
+            .iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(" x "),
+        rayon::current_num_threads()
+    );
+    let (s, g) = (
+        cspace.cell_of(&start, "--start")?,
+        cspace.cell_of(&goal, "--goal")?,
+    );
+    let grid = Grid {
+        shape: cspace.shape(),
+        wraps: cspace.meta.axes.iter().map(|a| a.wraps).collect(),
+        cells: &cspace.occupancy,
+    };
+    let cost = Cost::Time {
+        steps: cspace.meta.axes.iter().map(|a| a.step).collect(),
+        speeds: vec![args.speed; n],
+    };
+    let before = peak_memory();
+    let reset = reset_peak_memory();
+    let clock = Instant::now();
+    let status = astar(&grid, &s, &g, Neighbourhood::Full, &cost, None);
+    let wall = clock.elapsed().as_secs_f64();
+    let peak = if reset { peak_memory() } else { None };
+    let describe = |status: &PlanStatus| match status {
+        PlanStatus::Found { cost, expanded, .. } => {
+            format!(
+                "path {cost:.1} s at {} per s, {expanded} cells expanded",
+                args.speed
+            )
+        }
+        PlanStatus::Infeasible { expanded } => {
+            format!("proven infeasible, {expanded} cells expanded")
+        }
+        other => format!("{other:?}"),
+    };
+    println!(
+        "astar ({n}-D, full neighbourhood): {}, {wall:.3} s, peak memory {} (the process held {} before)",
+        describe(&status),
+        peak.map_or("?".into(), mib),
+        before.map_or("?".into(), mib),
+    );
+    if n % 2 == 0 && n >= 2 {
+        let groups: Vec<Vec<usize>> = (0..n / 2).map(|k| vec![2 * k, 2 * k + 1]).collect();
+        let clock = Instant::now();
+        let status = decomposed(&grid, &groups, &s, &g, Neighbourhood::Full, &cost);
+        println!(
+            "astar-2d2d: {}, {:.3} s",
+            describe(&status),
+            clock.elapsed().as_secs_f64()
+        );
+    }
+    drop(cspace);
+    match method {
+        Method::PointCloud => continuous(&args, &Certifier::point_cloud(&scene), &start, &goal),
+        Method::Surface { solid } => {
+            continuous(&args, &Certifier::surface(&scene, solid), &start, &goal)
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+type Planner = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
+
+fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64]) {
+    let diagonal = space
+        .ranges()
+        .iter()
+        .map(|r| (r.hi - r.lo).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let planners: [(&str, Planner); 3] = [
+        ("rrt-connect", rrt_connect),
+        ("rrt-star", rrt_star),
+        ("prm", prm),
+    ];
+    for (name, plan) in planners {
+        let (mut times, mut lengths, mut solved) = (Vec::new(), Vec::new(), 0);
+        for seed in 1..=args.seeds {
+            let options = ContinuousOptions {
+                seed,
+                max_iterations: args.max_iterations,
+                step: diagonal / 20.0,
+                ..ContinuousOptions::default()
+            };
+            let clock = Instant::now();
+            let status = plan(space, start, goal, &options);
+            times.push(clock.elapsed().as_secs_f64());
+            if let ContinuousStatus::Found { length, .. } = status {
+                solved += 1;
+                lengths.push(length);
+            }
+        }
+        let (lo, hi) = (
+            times.iter().copied().fold(f64::INFINITY, f64::min),
+            times.iter().copied().fold(0.0, f64::max),
+        );
+        println!(
+            "{name}: {solved}/{} seeds solved, median {:.3} s (min {lo:.3}, max {hi:.3}), median \
+             length {:.1} (task units, before shortcutting)",
+            args.seeds,
+            median(&mut times),
+            median(&mut lengths)
+        );
+    }
+}

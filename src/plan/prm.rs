@@ -1,0 +1,184 @@
+//! The probabilistic roadmap (Kavraki et al. 1996), and path shortcutting.
+//!
+//! The roadmap grows in batches of free samples, each joined to its nearest neighbours by
+//! certified motions, until start and goal share a component; then Dijkstra on the roadmap.
+//! Validity and motion checks of a batch run in parallel; their results are collected in
+//! sample order, so the roadmap does not depend on the thread count.
+
+use super::continuous::{
+    found, k_nearest, path_length, prepare, sample, ContinuousOptions, ContinuousStatus,
+    MotionSpace,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Samples drawn per batch.
+const BATCH: usize = 64;
+
+/// A probabilistic roadmap from `start` to `goal`.
+pub fn prm(
+    space: &dyn MotionSpace,
+    start: &[f64],
+    goal: &[f64],
+    options: &ContinuousOptions,
+) -> ContinuousStatus {
+    let (start, goal) = match prepare(space, start, goal) {
+        Ok(ends) => ends,
+        Err(done) => return done,
+    };
+    let ranges = space.ranges();
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let mut nodes: Vec<Vec<f64>> = Vec::new();
+    let mut edges: Vec<Vec<(usize, f64)>> = Vec::new();
+    let mut components = UnionFind::default();
+    let mut drawn = 0;
+    let mut pending: Vec<Vec<f64>> = vec![start, goal];
+    loop {
+        for q in pending.drain(..) {
+            let i = nodes.len();
+            let candidates = k_nearest(
+                ranges,
+                nodes.iter().map(|n| n.as_slice()),
+                &q,
+                options.neighbours,
+            );
+            let free: Vec<bool> = candidates
+                .par_iter()
+                .map(|&(_, j)| space.motion_valid(&nodes[j], &q))
+                .collect();
+            nodes.push(q);
+            edges.push(Vec::new());
+            components.add();
+            for (&(d, j), ok) in candidates.iter().zip(free) {
+                if ok {
+                    edges[i].push((j, d));
+                    edges[j].push((i, d));
+                    components.union(i, j);
+                }
+            }
+        }
+        if components.find(0) == components.find(1) {
+            return found(space, dijkstra(&nodes, &edges, 0, 1), drawn);
+        }
+        if drawn >= options.max_iterations {
+            return ContinuousStatus::LimitReached { iterations: drawn };
+        }
+        let batch: Vec<Vec<f64>> = (0..BATCH.min(options.max_iterations - drawn))
+            .map(|_| sample(ranges, &mut rng))
+            .collect();
+        drawn += batch.len();
+        let free: Vec<bool> = batch.par_iter().map(|q| space.valid(q)).collect();
+        pending = batch
+            .into_iter()
+            .zip(free)
+            .filter_map(|(q, ok)| ok.then_some(q))
+            .collect();
+    }
+}
+
+#[derive(Default)]
+struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    fn add(&mut self) {
+        self.parent.push(self.parent.len());
+    }
+
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+
+    fn union(&mut self, a: usize, b: usize) {
+        let (a, b) = (self.find(a), self.find(b));
+        self.parent[a.max(b)] = a.min(b);
+    }
+}
+
+#[derive(PartialEq)]
+struct Entry(f64, usize);
+
+impl Eq for Entry {}
+
+impl Ord for Entry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The shortest roadmap path from `from` to `to`, which share a component.
+fn dijkstra(
+    nodes: &[Vec<f64>],
+    edges: &[Vec<(usize, f64)>],
+    from: usize,
+    to: usize,
+) -> Vec<Vec<f64>> {
+    let mut best = vec![f64::INFINITY; nodes.len()];
+    let mut parent = vec![usize::MAX; nodes.len()];
+    let mut heap = BinaryHeap::from([Entry(0.0, from)]);
+    best[from] = 0.0;
+    while let Some(Entry(d, i)) = heap.pop() {
+        if i == to {
+            break;
+        }
+        if d > best[i] {
+            continue;
+        }
+        for &(j, w) in &edges[i] {
+            if d + w < best[j] {
+                best[j] = d + w;
+                parent[j] = i;
+                heap.push(Entry(d + w, j));
+            }
+        }
+    }
+    let mut path = vec![nodes[to].clone()];
+    let mut i = to;
+    while i != from {
+        i = parent[i];
+        path.push(nodes[i].clone());
+    }
+    path.reverse();
+    path
+}
+
+/// Shortens `path` by `rounds` random shortcuts: two of its configurations are drawn, and
+/// the stretch between them is replaced by one straight motion when that motion is
+/// certified free. The path only ever gets shorter, and every motion it gains is certified
+/// (motions it keeps are as safe as they were).
+pub fn shortcut(
+    space: &dyn MotionSpace,
+    path: &[Vec<f64>],
+    rounds: usize,
+    seed: u64,
+) -> Vec<Vec<f64>> {
+    let mut path = path.to_vec();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let ranges = space.ranges();
+    for _ in 0..rounds {
+        if path.len() < 3 {
+            break;
+        }
+        let i = rng.random_range(0..path.len() - 2);
+        let j = rng.random_range(i + 2..path.len());
+        let direct = super::continuous::distance(ranges, &path[i], &path[j]);
+        if direct < path_length(ranges, &path[i..=j]) && space.motion_valid(&path[i], &path[j]) {
+            path.drain(i + 1..j);
+        }
+    }
+    path
+}
