@@ -44,6 +44,7 @@ pub mod geometry;
 pub mod kinematics;
 pub mod plan;
 pub mod profile;
+pub mod render;
 pub mod scene;
 pub mod sweep;
 #[cfg(test)]

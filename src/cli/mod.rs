@@ -11,6 +11,7 @@ mod export;
 mod info;
 mod plan;
 mod query;
+mod render;
 mod sweep_profile;
 mod verify;
 
@@ -45,6 +46,8 @@ enum Command {
     Plan(plan::Args),
     /// Replay a path at fine resolution and report its smallest clearance.
     Verify(verify::Args),
+    /// Pictures: C-space slices and volumes, the scene, clearance and profile plots.
+    Render(render::Args),
     /// Write the grid sweep (the paper's nested loops) as time-domain position profiles.
     SweepProfile(sweep_profile::Args),
     /// Time the engines side by side on a task, then the fast engine at full density.
@@ -153,6 +156,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Plan(a) => plan::run(a),
         Command::Verify(a) => verify::run(a),
         Command::SweepProfile(a) => sweep_profile::run(a),
+        Command::Render(a) => render::run(a),
         Command::Bench(a) => bench::run(a),
         Command::BenchPlan(a) => bench_plan::run(a),
         Command::Compare(a) => compare::run(a),

@@ -1,5 +1,5 @@
 use super::{MethodArgs, SceneArgs};
-use cspace::scene::read_configs;
+use cspace::scene::read_path;
 use cspace::verify::verify;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -39,16 +39,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|a| args.resolution.unwrap_or(a.step / 10.0))
         .collect();
     let n = scene.axes.len();
-    let path: Vec<Vec<f64>> = read_configs(&args.path)?
-        .into_iter()
-        .map(|row| {
-            if row.len() == n + 1 {
-                row[1..].to_vec()
-            } else {
-                row
-            }
-        })
-        .collect();
+    let path = read_path(&args.path, n)?.configs;
     for (k, c) in path.iter().enumerate() {
         scene.check_config(c, &format!("{} row {}", args.path.display(), k + 1))?;
     }

@@ -42,6 +42,47 @@ pub fn read_configs(path: &Path) -> Result<Vec<Vec<f64>>> {
     Ok(configs)
 }
 
+/// A path read from a CSV.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathFile {
+    /// The first column, when the rows have one before the axis values (time or length).
+    pub times: Option<Vec<f64>>,
+    /// The configurations (task units).
+    pub configs: Vec<Vec<f64>>,
+}
+
+/// A path as `cspace plan --out` writes it: per row an optional time (or length) column,
+/// then `axes` axis values; a row of another width is an error naming its line.
+pub fn read_path(path: &Path, axes: usize) -> Result<PathFile> {
+    let rows = read_configs(path)?;
+    let timed = rows.first().is_some_and(|r| r.len() == axes + 1);
+    let mut times = Vec::new();
+    let mut configs = Vec::new();
+    for (k, row) in rows.into_iter().enumerate() {
+        let expected = axes + usize::from(timed);
+        if row.len() != expected {
+            return Err(Error::Config {
+                location: format!("{} row {}", path.display(), k + 1),
+                message: format!(
+                    "{} values, expected {axes} axis values{}",
+                    row.len(),
+                    if timed { " after the time" } else { "" }
+                ),
+            });
+        }
+        if timed {
+            times.push(row[0]);
+            configs.push(row[1..].to_vec());
+        } else {
+            configs.push(row);
+        }
+    }
+    Ok(PathFile {
+        times: timed.then_some(times),
+        configs,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,7 +13,7 @@ pub mod task;
 mod urdf;
 
 use check::{choose_pairs, sample_bodies, Checker};
-pub use configs::{parse_config, read_configs};
+pub use configs::{parse_config, read_configs, read_path, PathFile};
 pub use mesh::{load_mesh, write_stl};
 pub use urdf::{load_urdf, PlacedShape, RobotModel};
 

@@ -36,15 +36,23 @@ pub struct Clearance {
     pub safe: bool,
 }
 
+/// Every checked pair's distance along a replayed path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// Per sample, the position along the path in path segments.
+    pub along: Vec<f64>,
+    /// Per sample, the configuration (task units; circular axes within their range).
+    pub configs: Vec<Vec<f64>>,
+    /// The pairs, `(a, b)`, in the scene's pair order.
+    pub pairs: Vec<(String, String)>,
+    /// Per sample, per pair, the exact distance (m); 0 for a body inside another (`solid`).
+    pub distances: Vec<Vec<f64>>,
+}
+
 /// Replays `path` (configurations in task units) with each motion between neighbours cut
 /// into pieces no longer than `resolution[k]` (task units) on any axis `k`, and measures
 /// every checked pair's exact distance by `method` at every piece's end.
-pub fn verify(
-    scene: &Scene,
-    path: &[Vec<f64>],
-    resolution: &[f64],
-    method: Method,
-) -> Option<Clearance> {
+pub fn trace(scene: &Scene, path: &[Vec<f64>], resolution: &[f64], method: Method) -> Trace {
     let mut samples: Vec<(f64, Vec<f64>)> = Vec::new();
     for (k, w) in path.windows(2).enumerate() {
         // A circular axis moves the short way round: 358 to 0 is one step across the seam.
@@ -90,57 +98,72 @@ pub fn verify(
     if let Some(last) = path.last() {
         samples.push(((path.len() - 1) as f64, last.clone()));
     }
-    let measured = match method {
+    let distances = match method {
         Method::Surface { solid } => measure(&FastEngine::surface(scene, solid), &samples),
         Method::PointCloud => measure(&FastEngine::new(scene), &samples),
     };
-    let measured = measured?;
-    let collided = measured.iter().any(|m| m.5);
-    let (distance, along, config, a, b, _) = measured
-        .into_iter()
-        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)))?;
+    let (along, configs) = samples.into_iter().unzip();
+    Trace {
+        along,
+        configs,
+        pairs: scene
+            .pairs
+            .iter()
+            .map(|p| {
+                (
+                    scene.bodies[p.a].name.clone(),
+                    scene.bodies[p.b].name.clone(),
+                )
+            })
+            .collect(),
+        distances,
+    }
+}
+
+/// The smallest clearance along `path`, replayed as [`trace`] replays it; `None` when no
+/// pair is checked.
+pub fn verify(
+    scene: &Scene,
+    path: &[Vec<f64>],
+    resolution: &[f64],
+    method: Method,
+) -> Option<Clearance> {
+    let t = trace(scene, path, resolution, method);
+    let collided = t
+        .distances
+        .iter()
+        .flatten()
+        .any(|&d| d <= scene.safe_distance);
+    let (distance, sample, pair) = t
+        .distances
+        .iter()
+        .enumerate()
+        .flat_map(|(s, row)| row.iter().enumerate().map(move |(p, &d)| (d, s, p)))
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)))?;
+    let (a, b) = t.pairs[pair].clone();
     Some(Clearance {
         safe: !collided,
         distance,
-        config,
-        along,
+        config: t.configs[sample].clone(),
+        along: t.along[sample],
         a,
         b,
-        samples: samples.len(),
+        samples: t.along.len(),
     })
 }
 
-/// Per sample: the closest pair's distance, where, which pair, and whether any pair collides.
-type Measured = (f64, f64, Vec<f64>, String, String, bool);
-
 /// Exact distances from the fast engine's trees (point clouds or surfaces): the same
 /// distances as a brute-force search over all point or triangle pairs, found by branch and
-/// bound.
-fn measure<P: Primitive>(
-    engine: &FastEngine<P>,
-    samples: &[(f64, Vec<f64>)],
-) -> Option<Vec<Measured>> {
-    let scene = engine.scene();
+/// bound. Per sample, per pair.
+fn measure<P: Primitive>(engine: &FastEngine<P>, samples: &[(f64, Vec<f64>)]) -> Vec<Vec<f64>> {
+    let pairs = engine.scene().pairs.len();
     samples
         .par_iter()
-        .map(|(along, config)| {
+        .map(|(_, config)| {
             let mut q = Vec::new();
-            let pairs: Vec<(f64, usize)> = (0..scene.pairs.len())
-                .map(|p| (engine.pair_distance(p, config, &mut q), p))
-                .collect();
-            let collision = pairs.iter().any(|(d, _)| *d <= scene.safe_distance);
-            let (distance, p) = pairs
-                .into_iter()
-                .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
-            let pair = &scene.pairs[p];
-            Some((
-                distance,
-                *along,
-                config.clone(),
-                scene.bodies[pair.a].name.clone(),
-                scene.bodies[pair.b].name.clone(),
-                collision,
-            ))
+            (0..pairs)
+                .map(|p| engine.pair_distance(p, config, &mut q))
+                .collect()
         })
         .collect()
 }

@@ -7,4 +7,5 @@ mod example;
 mod fast;
 mod fixture;
 mod planning;
+mod render;
 mod scene_input;

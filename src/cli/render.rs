@@ -1,0 +1,304 @@
+use super::{MethodArgs, SceneArgs};
+use cspace::cspace::CSpace;
+use cspace::render::{
+    clearance_plot, parse_at, parse_axes, profile_plot, render_scene, render_slice,
+    render_volume_sheet, ClearanceTrace, Section, SliceOptions, SliceStyle, View, VolumeOptions,
+};
+use cspace::scene::{parse_config, read_configs, read_path};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+#[derive(clap::Subcommand)]
+enum What {
+    /// A 2-D section of a C-space: cells coloured by the pair that blocks them.
+    Slice(SliceArgs),
+    /// A 3-D section as shaded voxels, or a sheet of them.
+    Volume(VolumeArgs),
+    /// The bodies at a configuration from four viewpoints, the closest pair marked.
+    Scene(SceneRenderArgs),
+    /// Each pair's clearance along a path over time.
+    Clearance(ClearanceArgs),
+    /// A motion profile (`cspace plan --profile`): positions over time.
+    Profile(ProfileArgs),
+}
+
+#[derive(clap::Args)]
+struct SliceArgs {
+    /// The C-space file.
+    cspace: PathBuf,
+    /// The section's two axes (1-based), the first as x (or angle), e.g. 1,2.
+    #[arg(long)]
+    axes: String,
+    /// Grid values of the other axes, e.g. 3=160,4=16.
+    #[arg(long, default_value = "", allow_hyphen_values = true)]
+    at: String,
+    /// A path to draw (CSV as `cspace plan --out` writes it).
+    #[arg(long)]
+    path: Option<PathBuf>,
+    /// Circular when the first axis wraps (auto), or forced either way.
+    #[arg(long, value_enum, default_value = "auto")]
+    style: StyleArg,
+    /// The picture (.png or .svg).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum StyleArg {
+    Auto,
+    Rectangular,
+    Circular,
+}
+
+#[derive(clap::Args)]
+struct VolumeArgs {
+    /// The C-space file.
+    cspace: PathBuf,
+    /// The section's three axes (1-based); the third is drawn vertical.
+    #[arg(long)]
+    axes: String,
+    /// Grid values of the other axes, e.g. 4=-10.
+    #[arg(long, default_value = "", allow_hyphen_values = true)]
+    at: String,
+    /// A sheet: one section per value of one held axis, e.g. 4=-10,0,10,20.
+    #[arg(long, allow_hyphen_values = true)]
+    grid: Option<String>,
+    /// Viewpoint: degrees about the vertical axis.
+    #[arg(long, default_value = "-60", allow_hyphen_values = true)]
+    azimuth: f64,
+    /// Viewpoint: degrees above the plane of the first two axes.
+    #[arg(long, default_value = "30", allow_hyphen_values = true)]
+    elevation: f64,
+    /// The picture (.png).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct SceneRenderArgs {
+    /// The task file.
+    task: PathBuf,
+    /// The configuration (task units).
+    #[arg(long, allow_hyphen_values = true)]
+    config: String,
+    /// The picture (.png).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+#[derive(clap::Args)]
+struct ClearanceArgs {
+    /// The task file.
+    task: PathBuf,
+    /// The path (CSV as `cspace plan --out` writes it; its time column is the x axis).
+    path: PathBuf,
+    /// Largest motion of any axis between samples (task units; by default a tenth of each
+    /// axis's grid step).
+    #[arg(long)]
+    resolution: Option<f64>,
+    /// The picture (.png or .svg).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    method: MethodArgs,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+#[derive(clap::Args)]
+struct ProfileArgs {
+    /// The profile CSV (time, absolute positions, incremental positions).
+    profile: PathBuf,
+    /// The positions' unit, for the axis label.
+    #[arg(long, default_value = "deg")]
+    unit: String,
+    /// The picture (.png or .svg).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    match args.what {
+        What::Slice(a) => slice(a),
+        What::Volume(a) => volume(a),
+        What::Scene(a) => scene(a),
+        What::Clearance(a) => clearance(a),
+        What::Profile(a) => profile(a),
+    }?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn slice(a: SliceArgs) -> anyhow::Result<()> {
+    let cspace = CSpace::read_npz(&a.cspace)?;
+    let axes = &cspace.meta.axes;
+    let free = parse_axes(&a.axes, axes, 2)?;
+    let at = parse_at(&a.at, axes, &free)?;
+    let section = Section::new(&cspace, &free, &at);
+    let path = match &a.path {
+        Some(p) => read_path(p, axes.len())?.configs,
+        None => Vec::new(),
+    };
+    let style = match a.style {
+        StyleArg::Auto => SliceStyle::Auto,
+        StyleArg::Rectangular => SliceStyle::Rectangular,
+        StyleArg::Circular => SliceStyle::Circular,
+    };
+    render_slice(
+        &cspace,
+        &section,
+        style,
+        &SliceOptions { path, title: None },
+        &a.out,
+    )?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+fn volume(a: VolumeArgs) -> anyhow::Result<()> {
+    let cspace = CSpace::read_npz(&a.cspace)?;
+    let axes = &cspace.meta.axes;
+    let free = parse_axes(&a.axes, axes, 3)?;
+    let ats: Vec<String> = match &a.grid {
+        None => vec![a.at.clone()],
+        Some(grid) => {
+            let (k, values) = grid
+                .split_once('=')
+                .ok_or_else(|| anyhow::anyhow!("--grid: write axis=v1,v2,..., e.g. 4=-10,0,10"))?;
+            parse_config(values, "--grid")?
+                .iter()
+                .map(|v| {
+                    if a.at.is_empty() {
+                        format!("{k}={v}")
+                    } else {
+                        format!("{},{k}={v}", a.at)
+                    }
+                })
+                .collect()
+        }
+    };
+    let sections = ats
+        .iter()
+        .map(|at| Ok(Section::new(&cspace, &free, &parse_at(at, axes, &free)?)))
+        .collect::<cspace::Result<Vec<_>>>()?;
+    let options = VolumeOptions {
+        azimuth: a.azimuth,
+        elevation: a.elevation,
+    };
+    render_volume_sheet(&cspace, &sections, &options, &a.out)?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
+    let scene = a.scene.load(&a.task)?;
+    let config = parse_config(&a.config, "--config")?;
+    scene.check_config(&config, "--config")?;
+    let closest = render_scene(&scene, &config, &View::STANDARD, &a.out)?;
+    match closest {
+        Some(c) => println!(
+            "wrote {}: closest pair {}-{} at {:.2} mm",
+            a.out.display(),
+            c.a,
+            c.b,
+            c.distance * 1e3
+        ),
+        None => println!("wrote {}", a.out.display()),
+    }
+    Ok(())
+}
+
+fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
+    let scene = a.scene.load(&a.task)?;
+    let method = a.method.method()?;
+    let cspace::scene::PathFile {
+        times,
+        configs: path,
+    } = read_path(&a.path, scene.axes.len())?;
+    for (k, c) in path.iter().enumerate() {
+        scene.check_config(c, &format!("{} row {}", a.path.display(), k + 1))?;
+    }
+    if let Some(r) = a.resolution {
+        anyhow::ensure!(
+            r.is_finite() && r > 0.0,
+            "--resolution must be a positive step"
+        );
+    }
+    let resolution: Vec<f64> = scene
+        .axes
+        .iter()
+        .map(|x| a.resolution.unwrap_or(x.step / 10.0))
+        .collect();
+    let trace = cspace::verify::trace(&scene, &path, &resolution, method);
+    // The path's own clock where it has one (linear within each motion), else segments.
+    let (x, label): (Vec<f64>, &str) = match &times {
+        Some(t) => (
+            trace
+                .along
+                .iter()
+                .map(|&s| {
+                    let k = (s.floor() as usize).min(t.len().saturating_sub(2));
+                    let f = s - k as f64;
+                    t[k] + (t.get(k + 1).copied().unwrap_or(t[k]) - t[k]) * f
+                })
+                .collect(),
+            "time (s)",
+        ),
+        None => (trace.along.clone(), "along the path (segments)"),
+    };
+    let traces: Vec<ClearanceTrace> = trace
+        .pairs
+        .iter()
+        .enumerate()
+        .map(|(p, (x, y))| ClearanceTrace {
+            name: format!("{x}-{y}"),
+            distances: trace.distances.iter().map(|row| row[p]).collect(),
+        })
+        .collect();
+    clearance_plot(&x, &traces, scene.safe_distance, label, &a.out)?;
+    println!(
+        "wrote {}: {} samples, {} pairs ({} method)",
+        a.out.display(),
+        x.len(),
+        traces.len(),
+        method.name()
+    );
+    Ok(())
+}
+
+fn profile(a: ProfileArgs) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(&a.profile)
+        .map_err(|e| anyhow::anyhow!("reading {}: {e}", a.profile.display()))?;
+    let header: Vec<String> = text
+        .lines()
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let absolute: Vec<String> = header
+        .iter()
+        .skip(1)
+        .filter(|h| !h.ends_with("_incremental"))
+        .cloned()
+        .collect();
+    anyhow::ensure!(
+        header.first().is_some_and(|h| h == "time") && !absolute.is_empty(),
+        "{}: not a profile (a header `time,<axes>,<axes>_incremental` as `cspace plan --profile` writes)",
+        a.profile.display()
+    );
+    let rows = read_configs(&a.profile)?;
+    let n = absolute.len();
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let positions: Vec<Vec<f64>> = rows.iter().map(|r| r[1..=n].to_vec()).collect();
+    profile_plot(&times, &positions, &absolute, &a.unit, &a.out)?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,256 @@
+//! The scene's bodies at a configuration, as their point clouds seen from a few viewpoints
+//! (the paper's Figs. 4 and 15), with the closest pair and its distance marked.
+
+use super::raster::{Camera, DepthCanvas, Viewport};
+use super::{colour, draw_error, text, Canvas, Format};
+use crate::collision::FastEngine;
+use crate::scene::Scene;
+use crate::{Error, Result};
+use glam::DVec3;
+use plotters::prelude::*;
+use rayon::prelude::*;
+use std::path::Path;
+
+/// A viewpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// Its caption.
+    pub name: &'static str,
+    /// Degrees about +z from +x.
+    pub azimuth: f64,
+    /// Degrees above the x-y plane.
+    pub elevation: f64,
+}
+
+impl View {
+    /// Top, front, side and an oblique view.
+    pub const STANDARD: [View; 4] = [
+        View {
+            name: "top (looking down z)",
+            azimuth: -90.0,
+            elevation: 90.0,
+        },
+        View {
+            name: "front (looking along +y)",
+            azimuth: -90.0,
+            elevation: 0.0,
+        },
+        View {
+            name: "side (looking along -x)",
+            azimuth: 0.0,
+            elevation: 0.0,
+        },
+        View {
+            name: "oblique",
+            azimuth: -60.0,
+            elevation: 30.0,
+        },
+    ];
+}
+
+/// The closest pair at the configuration drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosestPair {
+    /// First body.
+    pub a: String,
+    /// Second body.
+    pub b: String,
+    /// Their point-cloud distance (m).
+    pub distance: f64,
+    /// The two closest points (world frame).
+    pub points: [DVec3; 2],
+}
+
+const TILE: (u32, u32) = (640, 520);
+const LEGEND_WIDTH: u32 = 230;
+
+/// Renders the bodies of `scene` at `config` (task units) from `views` into `out` (PNG).
+pub fn render_scene(
+    scene: &Scene,
+    config: &[f64],
+    views: &[View],
+    out: &Path,
+) -> Result<Option<ClosestPair>> {
+    if Format::of(out)? != Format::Png {
+        return Err(Error::Config {
+            location: out.display().to_string(),
+            message: "scenes are raster pictures: write a .png".into(),
+        });
+    }
+    let poses = scene.link_poses(config);
+    let clouds: Vec<Vec<DVec3>> = scene
+        .bodies
+        .iter()
+        .map(|b| {
+            b.points
+                .iter()
+                .map(|&p| poses[b.link].transform_point3(p))
+                .collect()
+        })
+        .collect();
+    let closest = closest_pair(scene, config, &clouds);
+    let columns = views.len().clamp(1, 2) as u32;
+    let rows = (views.len() as u32).div_ceil(columns).max(1);
+    let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
+    let all: Vec<DVec3> = clouds.iter().flatten().copied().collect();
+    let mut viewports = Vec::new();
+    {
+        let mut depth = DepthCanvas::new(&mut canvas);
+        for (k, view) in views.iter().enumerate() {
+            let camera = Camera::new(view.azimuth, view.elevation);
+            let (c, r) = (k as u32 % columns, k as u32 / columns);
+            let rect = (c * TILE.0 + 20, r * TILE.1 + 45, TILE.0 - 40, TILE.1 - 65);
+            let screen: Vec<(f64, f64, f64)> = all.iter().map(|&p| camera.project(p)).collect();
+            let (mut lo, mut hi) = (
+                (f64::INFINITY, f64::INFINITY),
+                (f64::NEG_INFINITY, f64::NEG_INFINITY),
+            );
+            let (mut near, mut far) = (f64::NEG_INFINITY, f64::INFINITY);
+            for s in &screen {
+                lo = (lo.0.min(s.0), lo.1.min(s.1));
+                hi = (hi.0.max(s.0), hi.1.max(s.1));
+                near = near.max(s.2);
+                far = far.min(s.2);
+            }
+            let view_port = Viewport::fit(lo, hi, rect);
+            let radius = (view_port.scale() * scene.point_spacing * 0.8).clamp(1.0, 3.0);
+            for (b, cloud) in clouds.iter().enumerate() {
+                let base = colour(b);
+                for &p in cloud {
+                    let (x, y, z) = camera.project(p);
+                    // Nearer points brighter: depth read at a glance.
+                    let t = if near > far {
+                        (z - far) / (near - far)
+                    } else {
+                        1.0
+                    };
+                    let k = 0.55 + 0.45 * t;
+                    let c = RGBColor(
+                        (base.0 as f64 * k) as u8,
+                        (base.1 as f64 * k) as u8,
+                        (base.2 as f64 * k) as u8,
+                    );
+                    depth.disc(view_port.pixel((x, y)), z, radius, c);
+                }
+            }
+            viewports.push((camera, view_port));
+        }
+    }
+    canvas.draw(|root| {
+        for (k, (view, (camera, view_port))) in views.iter().zip(&viewports).enumerate() {
+            let (c, r) = (k as i32 % columns as i32, k as i32 / columns as i32);
+            root.draw_text(
+                view.name,
+                &text(16.0),
+                (c * TILE.0 as i32 + 20, r * TILE.1 as i32 + 14),
+            )
+            .map_err(draw_error)?;
+            if let Some(pair) = &closest {
+                let px: Vec<(i32, i32)> = pair
+                    .points
+                    .iter()
+                    .map(|&p| {
+                        let (x, y, _) = camera.project(p);
+                        let (x, y) = view_port.pixel((x, y));
+                        (x.round() as i32, y.round() as i32)
+                    })
+                    .collect();
+                root.draw(&PathElement::new(px.clone(), RED.stroke_width(3)))
+                    .map_err(draw_error)?;
+                for p in px {
+                    root.draw(&Circle::new(p, 6, RED.stroke_width(2)))
+                        .map_err(draw_error)?;
+                }
+            }
+        }
+        let x0 = (TILE.0 * columns) as i32 + 10;
+        let mut y = 20;
+        root.draw_text("bodies", &text(15.0), (x0, y))
+            .map_err(draw_error)?;
+        y += 26;
+        for (b, body) in scene.bodies.iter().enumerate() {
+            root.draw(&Rectangle::new(
+                [(x0, y), (x0 + 16, y + 14)],
+                colour(b).filled(),
+            ))
+            .map_err(draw_error)?;
+            root.draw_text(
+                &format!("{} ({} points)", body.name, body.points.len()),
+                &text(13.0),
+                (x0 + 24, y),
+            )
+            .map_err(draw_error)?;
+            y += 20;
+        }
+        y += 14;
+        let values: Vec<String> = scene
+            .axes
+            .iter()
+            .zip(config)
+            .map(|(a, v)| format!("{} = {v}", a.joint))
+            .collect();
+        for line in values {
+            root.draw_text(&line, &text(13.0), (x0, y))
+                .map_err(draw_error)?;
+            y += 18;
+        }
+        if let Some(pair) = &closest {
+            y += 14;
+            root.draw(&PathElement::new(
+                vec![(x0, y + 7), (x0 + 16, y + 7)],
+                RED.stroke_width(3),
+            ))
+            .map_err(draw_error)?;
+            root.draw_text(
+                &format!("closest: {}-{}", pair.a, pair.b),
+                &text(13.0),
+                (x0 + 24, y),
+            )
+            .map_err(draw_error)?;
+            root.draw_text(
+                &format!(
+                    "{:.2} mm (delta {} mm)",
+                    pair.distance * 1e3,
+                    scene.safe_distance * 1e3
+                ),
+                &text(13.0),
+                (x0 + 24, y + 18),
+            )
+            .map_err(draw_error)?;
+        }
+        Ok(())
+    })?;
+    canvas.save(out)?;
+    Ok(closest)
+}
+
+/// The checked pair with the smallest point-cloud distance, and its two closest points.
+fn closest_pair(scene: &Scene, config: &[f64], clouds: &[Vec<DVec3>]) -> Option<ClosestPair> {
+    let engine = FastEngine::new(scene);
+    let mut q = Vec::new();
+    let (distance, p) = (0..scene.pairs.len())
+        .map(|p| (engine.pair_distance(p, config, &mut q), p))
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
+    let pair = &scene.pairs[p];
+    let (a, b) = (&clouds[pair.a], &clouds[pair.b]);
+    // One pair, once: all point pairs in parallel are quick enough.
+    let (_, i, j) = a
+        .par_iter()
+        .enumerate()
+        .map(|(i, pa)| {
+            let (d, j) = b
+                .iter()
+                .enumerate()
+                .map(|(j, pb)| (pa.distance_squared(*pb), j))
+                .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
+                .unwrap_or((f64::INFINITY, 0));
+            (d, i, j)
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
+    Some(ClosestPair {
+        a: scene.bodies[pair.a].name.clone(),
+        b: scene.bodies[pair.b].name.clone(),
+        distance,
+        points: [a[i], b[j]],
+    })
+}

@@ -1,0 +1,489 @@
+//! A 2-D section as a picture: rectangular, or circular when the first axis wraps (angle =
+//! the first axis, radius = the second, as the paper's Figs. 18–19), occupied cells coloured
+//! by the pair that blocks them, with a legend, and a path with its start and goal on top.
+
+use super::section::{Section, UNKNOWN};
+use super::{colour, draw_error, save_vector, text, tick, Vector, OCCUPIED};
+use crate::cspace::CSpace;
+use crate::scene::{GridAxis, Unit};
+use crate::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Rectangular or circular.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SliceStyle {
+    /// Circular when the first axis wraps, rectangular otherwise.
+    #[default]
+    Auto,
+    /// Axes as x and y.
+    Rectangular,
+    /// The first axis as the angle (counter-clockwise from the right), the second as the
+    /// radius.
+    Circular,
+}
+
+/// What a slice shows besides the cells.
+#[derive(Debug, Clone, Default)]
+pub struct SliceOptions {
+    /// A path (configurations in task units, all axes) drawn projected on the section.
+    pub path: Vec<Vec<f64>>,
+    /// The title; by default the held axes' values.
+    pub title: Option<String>,
+}
+
+/// The axis's label: its joint and unit.
+pub(crate) fn axis_label(a: &GridAxis) -> String {
+    format!(
+        "{} ({})",
+        a.joint,
+        match a.unit {
+            Unit::Degree => "deg",
+            Unit::Metre => "m",
+        }
+    )
+}
+
+/// `traverse2 = 160, elevation2 = 16`: the held axes.
+pub(crate) fn held(axes: &[GridAxis], section: &Section) -> String {
+    axes.iter()
+        .enumerate()
+        .filter(|(k, _)| !section.axes.contains(k))
+        .map(|(k, a)| format!("{} = {}", a.joint, a.value(section.at[k])))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+struct Slice<'a> {
+    axes: &'a [GridAxis],
+    section: &'a Section,
+    circular: bool,
+    options: &'a SliceOptions,
+    placement: std::cell::Cell<Option<Placement>>,
+}
+
+/// Where a slice put its cells: the pixel of a point of the section (task units), for
+/// callers and tests that look at the picture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Placement {
+    /// `pixel = (x0 + sx * x, y0 + sy * y)`.
+    Rectangular {
+        /// Pixel x of value 0 on the first axis.
+        x0: f64,
+        /// Pixels per unit of the first axis.
+        sx: f64,
+        /// Pixel y of value 0 on the second axis.
+        y0: f64,
+        /// Pixels per unit of the second axis (negative: up).
+        sy: f64,
+    },
+    /// Angle from the first axis (degrees, or its range mapped onto the turn), radius from
+    /// the second.
+    Circular {
+        /// The centre's pixel.
+        centre: (f64, f64),
+        /// Radius (pixels) of the second axis's lower edge...
+        inner: f64,
+        /// ...and of its upper edge.
+        outer: f64,
+        /// The second axis's lower and upper edges (half a step beyond its ends).
+        range: (f64, f64),
+        /// The first axis's degrees per unit and the value at angle 0.
+        angle: (f64, f64),
+    },
+}
+
+impl Placement {
+    /// The pixel (x right, y down) of the section point `(x, y)` (task units).
+    pub fn pixel(&self, x: f64, y: f64) -> (i32, i32) {
+        match *self {
+            Placement::Rectangular { x0, sx, y0, sy } => {
+                ((x0 + sx * x).round() as i32, (y0 + sy * y).round() as i32)
+            }
+            Placement::Circular {
+                centre,
+                inner,
+                outer,
+                range,
+                angle,
+            } => {
+                let t = ((x - angle.1) * angle.0).to_radians();
+                let r = inner + (y - range.0) / (range.1 - range.0) * (outer - inner);
+                (
+                    (centre.0 + r * t.cos()).round() as i32,
+                    (centre.1 - r * t.sin()).round() as i32,
+                )
+            }
+        }
+    }
+}
+
+const SIZE: (u32, u32) = (1000, 760);
+const LEGEND_WIDTH: u32 = 200;
+
+/// Renders the 2-D `section` of `cspace` into `out` (PNG or SVG by extension), and says
+/// where the cells went.
+pub fn render_slice(
+    cspace: &CSpace,
+    section: &Section,
+    style: SliceStyle,
+    options: &SliceOptions,
+    out: &Path,
+) -> Result<Placement> {
+    let axes = &cspace.meta.axes;
+    let circular = match style {
+        SliceStyle::Auto => axes[section.axes[0]].wraps,
+        SliceStyle::Rectangular => false,
+        SliceStyle::Circular => true,
+    };
+    let slice = Slice {
+        axes,
+        section,
+        circular,
+        options,
+        placement: std::cell::Cell::new(None),
+    };
+    save_vector(out, &slice)?;
+    Ok(slice
+        .placement
+        .get()
+        .unwrap_or_else(|| unreachable!("drawing a slice places it")))
+}
+
+fn fill(label: u16) -> RGBColor {
+    if label == UNKNOWN {
+        OCCUPIED
+    } else {
+        colour(label as usize - 1)
+    }
+}
+
+impl Vector for Slice<'_> {
+    fn size(&self) -> (u32, u32) {
+        SIZE
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        root.fill(&WHITE).map_err(draw_error)?;
+        let (plot, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
+        let title = self.options.title.clone().unwrap_or_else(|| {
+            format!(
+                "{} x {} at {}",
+                self.axes[self.section.axes[0]].joint,
+                self.axes[self.section.axes[1]].joint,
+                held(self.axes, self.section)
+            )
+        });
+        if self.circular {
+            self.circular_plot(&plot, &title)?;
+        } else {
+            self.rectangular_plot(&plot, &title)?;
+        }
+        let entries: Vec<(RGBColor, String)> = self
+            .section
+            .present()
+            .into_iter()
+            .map(|l| (fill(l), self.section.name(l).to_string()))
+            .collect();
+        draw_legend(&legend, &entries, !self.options.path.is_empty())
+    }
+}
+
+/// The section's two values of configuration `c`.
+fn project(section: &Section, c: &[f64]) -> (f64, f64) {
+    (c[section.axes[0]], c[section.axes[1]])
+}
+
+impl Slice<'_> {
+    fn rectangular_plot<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        title: &str,
+    ) -> Result<()> {
+        let (ax, ay) = (
+            &self.axes[self.section.axes[0]],
+            &self.axes[self.section.axes[1]],
+        );
+        let range = |a: &GridAxis| a.start - a.step / 2.0..a.value(a.count - 1) + a.step / 2.0;
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, text(18.0))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(range(ax), range(ay))
+            .map_err(draw_error)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(axis_label(ax))
+            .y_desc(axis_label(ay))
+            .label_style(text(13.0))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .axis_desc_style(text(15.0))
+            .draw()
+            .map_err(draw_error)?;
+        // The mapping is linear: read it off the plot's two corners.
+        let span = |a: &GridAxis| a.value(a.count - 1) - a.start + a.step;
+        let (bx0, by0) = chart.backend_coord(&(range(ax).start, range(ay).start));
+        let (bx1, by1) = chart.backend_coord(&(range(ax).end, range(ay).end));
+        let sx = (bx1 - bx0) as f64 / span(ax);
+        let sy = (by1 - by0) as f64 / span(ay);
+        self.placement.set(Some(Placement::Rectangular {
+            x0: bx0 as f64 - sx * range(ax).start,
+            sx,
+            y0: by0 as f64 - sy * range(ay).start,
+            sy,
+        }));
+        let cells = (0..ax.count).flat_map(|i| (0..ay.count).map(move |j| (i, j)));
+        chart
+            .draw_series(cells.filter_map(|(i, j)| {
+                let l = self.section.label(&[i, j]);
+                (l != 0).then(|| {
+                    let (x, y) = (ax.value(i), ay.value(j));
+                    Rectangle::new(
+                        [
+                            (x - ax.step / 2.0, y - ay.step / 2.0),
+                            (x + ax.step / 2.0, y + ay.step / 2.0),
+                        ],
+                        fill(l).filled(),
+                    )
+                })
+            }))
+            .map_err(draw_error)?;
+        let path: Vec<(f64, f64)> = self
+            .options
+            .path
+            .iter()
+            .map(|c| project(self.section, c))
+            .collect();
+        // A move across a circular axis's seam leaves one side and enters the other.
+        let seam = |a: &GridAxis, d: f64| a.wraps && d.abs() > a.count as f64 * a.step / 2.0;
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let mut runs = Vec::new();
+        for &p in &path {
+            if let Some(&q) = run.last() {
+                if seam(ax, p.0 - q.0) || seam(ay, p.1 - q.1) {
+                    runs.push(std::mem::take(&mut run));
+                }
+            }
+            run.push(p);
+        }
+        runs.push(run);
+        for run in runs {
+            chart
+                .draw_series(LineSeries::new(run, BLACK.stroke_width(3)))
+                .map_err(draw_error)?;
+        }
+        if let (Some(&s), Some(&g)) = (path.first(), path.last()) {
+            chart
+                .draw_series([Circle::new(s, 8, GREEN.filled())])
+                .map_err(draw_error)?;
+            chart
+                .draw_series([Cross::new(g, 8, RED.stroke_width(4))])
+                .map_err(draw_error)?;
+        }
+        Ok(())
+    }
+
+    fn circular_plot<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        title: &str,
+    ) -> Result<()> {
+        let (ax, ay) = (
+            &self.axes[self.section.axes[0]],
+            &self.axes[self.section.axes[1]],
+        );
+        area.draw_text(title, &text(18.0), (20, 12))
+            .map_err(draw_error)?;
+        let (w, h) = area.dim_in_pixel();
+        let (cx, cy) = (w as f64 / 2.0, h as f64 / 2.0 + 15.0);
+        let outer = (w.min(h) as f64 / 2.0) - 60.0;
+        let inner = outer * 0.25;
+        let (r0, r1) = (
+            ay.start - ay.step / 2.0,
+            ay.value(ay.count - 1) + ay.step / 2.0,
+        );
+        let radius = |v: f64| inner + (v - r0) / (r1 - r0) * (outer - inner);
+        let point = |angle_deg: f64, v: f64| -> (i32, i32) {
+            let (t, r) = (angle_deg.to_radians(), radius(v));
+            (
+                (cx + r * t.cos()).round() as i32,
+                (cy - r * t.sin()).round() as i32,
+            )
+        };
+        // Angles in degrees; a prismatic first axis spans the full turn.
+        let (degrees_per_unit, zero) = match ax.unit {
+            Unit::Degree => (1.0, 0.0),
+            Unit::Metre => (
+                360.0 / (ax.count as f64 * ax.step),
+                ax.start - ax.step / 2.0,
+            ),
+        };
+        let angle = |v: f64| -> f64 { (v - zero) * degrees_per_unit };
+        self.placement.set(Some(Placement::Circular {
+            centre: (cx, cy),
+            inner,
+            outer,
+            range: (r0, r1),
+            angle: (degrees_per_unit, zero),
+        }));
+        for i in 0..ax.count {
+            for j in 0..ay.count {
+                let l = self.section.label(&[i, j]);
+                if l == 0 {
+                    continue;
+                }
+                let (t0, t1) = (
+                    angle(ax.value(i) - ax.step / 2.0),
+                    angle(ax.value(i) + ax.step / 2.0),
+                );
+                let (v0, v1) = (ay.value(j) - ay.step / 2.0, ay.value(j) + ay.step / 2.0);
+                let arc = 4;
+                let mut corners: Vec<(i32, i32)> = (0..=arc)
+                    .map(|k| point(t0 + (t1 - t0) * k as f64 / arc as f64, v0))
+                    .collect();
+                corners.extend(
+                    (0..=arc)
+                        .rev()
+                        .map(|k| point(t0 + (t1 - t0) * k as f64 / arc as f64, v1)),
+                );
+                area.draw(&Polygon::new(corners, fill(l).filled()))
+                    .map_err(draw_error)?;
+            }
+        }
+        // Rings at the radial axis's ends and ticks, spokes every 30 degrees.
+        let grey = RGBColor(160, 160, 160);
+        let ring = |v: f64| -> Vec<(i32, i32)> { (0..=360).map(|d| point(d as f64, v)).collect() };
+        for v in [r0, r1] {
+            area.draw(&PathElement::new(ring(v), grey.stroke_width(1)))
+                .map_err(draw_error)?;
+        }
+        let ticks = radial_ticks(ay);
+        for &v in &ticks {
+            area.draw(&PathElement::new(ring(v), grey.mix(0.5).stroke_width(1)))
+                .map_err(draw_error)?;
+            let (x, y) = point(90.0, v);
+            area.draw_text(&format!("{v}"), &text(12.0), (x + 3, y - 14))
+                .map_err(draw_error)?;
+        }
+        for d in (0..360).step_by(30) {
+            let d = d as f64;
+            area.draw(&PathElement::new(
+                vec![point(d, r0), point(d, r1)],
+                grey.stroke_width(1),
+            ))
+            .map_err(draw_error)?;
+            let (x, y) = point(d, r1 + (r1 - r0) * 0.08);
+            let label = match ax.unit {
+                Unit::Degree => format!("{d}°"),
+                Unit::Metre => format!(
+                    "{:.2}",
+                    ax.start - ax.step / 2.0 + d / 360.0 * ax.count as f64 * ax.step
+                ),
+            };
+            area.draw_text(&label, &text(13.0), (x - 14, y - 7))
+                .map_err(draw_error)?;
+        }
+        area.draw_text(
+            &format!("angle: {}   radius: {}", axis_label(ax), axis_label(ay)),
+            &text(14.0),
+            (20, h as i32 - 24),
+        )
+        .map_err(draw_error)?;
+        // The path, each move the short way round, cut into pieces of a degree or less.
+        let path = &self.options.path;
+        let mut pixels = Vec::new();
+        for (k, c) in path.iter().enumerate() {
+            let (t, v) = project(self.section, c);
+            if k == 0 {
+                pixels.push(point(angle(t), v));
+                continue;
+            }
+            let (t0, v0) = project(self.section, &path[k - 1]);
+            let mut dt = angle(t) - angle(t0);
+            if ax.wraps {
+                dt = (dt + 180.0).rem_euclid(360.0) - 180.0;
+            }
+            let pieces = (dt.abs().ceil() as usize).max(1);
+            for p in 1..=pieces {
+                let f = p as f64 / pieces as f64;
+                pixels.push(point(angle(t0) + dt * f, v0 + (v - v0) * f));
+            }
+        }
+        if let (Some(&s), Some(&g)) = (pixels.first(), pixels.last()) {
+            area.draw(&PathElement::new(pixels, BLACK.stroke_width(3)))
+                .map_err(draw_error)?;
+            area.draw(&Circle::new(s, 8, GREEN.filled()))
+                .map_err(draw_error)?;
+            area.draw(&Cross::new(g, 8, RED.stroke_width(4)))
+                .map_err(draw_error)?;
+        }
+        Ok(())
+    }
+}
+
+/// Round values inside the axis's range for the rings: about five of them.
+fn radial_ticks(a: &GridAxis) -> Vec<f64> {
+    let (lo, hi) = (a.start, a.value(a.count - 1));
+    let raw = (hi - lo) / 5.0;
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= raw)
+        .unwrap_or(raw);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// The legend: a swatch per entry (colour, pair), then free, and the path's marks.
+pub(crate) fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(RGBColor, String)],
+    with_path: bool,
+) -> Result<()> {
+    let mut y = 50;
+    area.draw_text("blocked by", &text(15.0), (10, y - 28))
+        .map_err(draw_error)?;
+    let swatch = |y: i32, style: ShapeStyle, label: &str| -> Result<()> {
+        area.draw(&Rectangle::new([(10, y), (30, y + 16)], style))
+            .map_err(draw_error)?;
+        area.draw(&Rectangle::new(
+            [(10, y), (30, y + 16)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(draw_error)?;
+        area.draw_text(label, &text(13.0), (38, y + 1))
+            .map_err(draw_error)
+    };
+    for (c, name) in entries {
+        swatch(y, c.filled(), name)?;
+        y += 22;
+    }
+    swatch(y, WHITE.filled(), "free")?;
+    y += 34;
+    if with_path {
+        area.draw(&PathElement::new(
+            vec![(10, y + 8), (30, y + 8)],
+            BLACK.stroke_width(3),
+        ))
+        .map_err(draw_error)?;
+        area.draw_text("path", &text(13.0), (38, y + 1))
+            .map_err(draw_error)?;
+        y += 22;
+        area.draw(&Circle::new((20, y + 8), 7, GREEN.filled()))
+            .map_err(draw_error)?;
+        area.draw_text("start", &text(13.0), (38, y + 1))
+            .map_err(draw_error)?;
+        y += 22;
+        area.draw(&Cross::new((20, y + 8), 7, RED.stroke_width(4)))
+            .map_err(draw_error)?;
+        area.draw_text("goal", &text(13.0), (38, y + 1))
+            .map_err(draw_error)?;
+    }
+    Ok(())
+}

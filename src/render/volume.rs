@@ -1,0 +1,244 @@
+//! A 3-D section as shaded voxels from a chosen viewpoint (the paper's Figs. 16–17): the
+//! faces of occupied cells that border free cells or the grid's edge, lit and depth-tested,
+//! coloured by the pair that blocks them, in a unit cube per section.
+
+use super::raster::{shade, Camera, DepthCanvas, Viewport};
+use super::section::{Section, UNKNOWN};
+use super::slice::{axis_label, draw_legend, held};
+use super::{colour, draw_error, text, Canvas, Format, OCCUPIED};
+use crate::cspace::CSpace;
+use crate::{Error, Result};
+use glam::DVec3;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// How a volume is seen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeOptions {
+    /// Degrees about the vertical (third) axis from the first axis.
+    pub azimuth: f64,
+    /// Degrees above the plane of the first two axes.
+    pub elevation: f64,
+}
+
+impl Default for VolumeOptions {
+    fn default() -> Self {
+        VolumeOptions {
+            azimuth: -60.0,
+            elevation: 30.0,
+        }
+    }
+}
+
+const TILE: (u32, u32) = (720, 620);
+const LEGEND_WIDTH: u32 = 200;
+
+fn png_only(out: &Path) -> Result<()> {
+    match Format::of(out)? {
+        Format::Png => Ok(()),
+        Format::Svg => Err(Error::Config {
+            location: out.display().to_string(),
+            message: "volumes are raster pictures: write a .png".into(),
+        }),
+    }
+}
+
+/// Renders the 3-D `section` into `out` (PNG).
+pub fn render_volume(
+    cspace: &CSpace,
+    section: &Section,
+    options: &VolumeOptions,
+    out: &Path,
+) -> Result<()> {
+    render_volume_sheet(cspace, std::slice::from_ref(section), options, out)
+}
+
+/// Renders several 3-D sections side by side (two per row up to four, then four per row) into `out` (PNG), with
+/// one legend.
+pub fn render_volume_sheet(
+    cspace: &CSpace,
+    sections: &[Section],
+    options: &VolumeOptions,
+    out: &Path,
+) -> Result<()> {
+    png_only(out)?;
+    let columns = if sections.len() <= 4 {
+        sections.len().clamp(1, 2)
+    } else {
+        4
+    } as u32;
+    let rows = (sections.len() as u32).div_ceil(columns).max(1);
+    let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
+    let camera = Camera::new(options.azimuth, options.elevation);
+    let mut labels = Vec::new();
+    {
+        let mut depth = DepthCanvas::new(&mut canvas);
+        for (k, section) in sections.iter().enumerate() {
+            let (c, r) = (k as u32 % columns, k as u32 / columns);
+            let rect = (c * TILE.0 + 70, r * TILE.1 + 60, TILE.0 - 140, TILE.1 - 130);
+            labels.push(voxels(&mut depth, section, &camera, rect));
+        }
+    }
+    let axes = &cspace.meta.axes;
+    canvas.draw(|root| {
+        for (k, (section, corners)) in sections.iter().zip(&labels).enumerate() {
+            let (c, r) = (k as i32 % columns as i32, k as i32 / columns as i32);
+            let (x0, y0) = (c * TILE.0 as i32, r * TILE.1 as i32);
+            root.draw_text(&held(axes, section), &text(17.0), (x0 + 20, y0 + 14))
+                .map_err(draw_error)?;
+            // Each axis named beside the far end of its edge from the origin (the way it
+            // grows), pushed away from the cube's centre.
+            let centre = (
+                (corners.origin.0 + corners.far.0) / 2,
+                (corners.origin.1 + corners.far.1) / 2,
+            );
+            for (d, &axis) in section.axes.iter().enumerate() {
+                let a = &axes[axis];
+                let (p, q) = (corners.origin, corners.ends[d]);
+                let mid = ((p.0 + 3 * q.0) as f64 / 4.0, (p.1 + 3 * q.1) as f64 / 4.0);
+                let away = (mid.0 - centre.0 as f64, mid.1 - centre.1 as f64);
+                let norm = (away.0 * away.0 + away.1 * away.1).sqrt().max(1.0);
+                let label = format!("{}: {} to {}", axis_label(a), a.start, a.value(a.count - 1));
+                let width = label.chars().count() as f64 * 7.5;
+                let at = (
+                    (mid.0 + away.0 / norm * 40.0 - width / 2.0) as i32,
+                    (mid.1 + away.1 / norm * 30.0 - 7.0) as i32,
+                );
+                root.draw_text(&label, &text(14.0), at)
+                    .map_err(draw_error)?;
+            }
+        }
+        let legend = root
+            .clone()
+            .shrink((TILE.0 * columns, 0), (LEGEND_WIDTH, TILE.1 * rows));
+        let mut entries: Vec<(RGBColor, String)> = Vec::new();
+        for section in sections {
+            for l in section.present() {
+                let e = (fill(l), section.name(l).to_string());
+                if !entries.contains(&e) {
+                    entries.push(e);
+                }
+            }
+        }
+        draw_legend(&legend, &entries, false)
+    })?;
+    canvas.save(out)
+}
+
+fn fill(label: u16) -> RGBColor {
+    if label == UNKNOWN {
+        OCCUPIED
+    } else {
+        colour(label as usize - 1)
+    }
+}
+
+/// Where the unit cube's corners land, in pixels.
+struct CubeCorners {
+    origin: (i32, i32),
+    /// The ends of the edges along the first, second and third axis from the origin.
+    ends: [(i32, i32); 3],
+    /// The corner opposite the origin.
+    far: (i32, i32),
+}
+
+/// Draws the voxels of `section` into the pixel rectangle `rect`.
+fn voxels(
+    depth: &mut DepthCanvas,
+    section: &Section,
+    camera: &Camera,
+    rect: (u32, u32, u32, u32),
+) -> CubeCorners {
+    let n = [section.shape[0], section.shape[1], section.shape[2]];
+    let corners: Vec<DVec3> = (0..8)
+        .map(|k| DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64))
+        .collect();
+    let screen: Vec<(f64, f64, f64)> = corners.iter().map(|&c| camera.project(c)).collect();
+    let lo = screen.iter().fold((f64::INFINITY, f64::INFINITY), |m, s| {
+        (m.0.min(s.0), m.1.min(s.1))
+    });
+    let hi = screen
+        .iter()
+        .fold((f64::NEG_INFINITY, f64::NEG_INFINITY), |m, s| {
+            (m.0.max(s.0), m.1.max(s.1))
+        });
+    let view = Viewport::fit(lo, hi, rect);
+    let pixel = |p: DVec3| -> (f64, f64, f64) {
+        let (x, y, z) = camera.project(p);
+        let (px, py) = view.pixel((x, y));
+        (px, py, z)
+    };
+    let size = DVec3::new(1.0 / n[0] as f64, 1.0 / n[1] as f64, 1.0 / n[2] as f64);
+    let light = camera.light();
+    let toward = camera.toward();
+    let occupied = |i: i64, j: i64, k: i64| -> u16 {
+        if i < 0 || j < 0 || k < 0 || i >= n[0] as i64 || j >= n[1] as i64 || k >= n[2] as i64 {
+            0
+        } else {
+            section.label(&[i as usize, j as usize, k as usize])
+        }
+    };
+    for i in 0..n[0] as i64 {
+        for j in 0..n[1] as i64 {
+            for k in 0..n[2] as i64 {
+                let l = occupied(i, j, k);
+                if l == 0 {
+                    continue;
+                }
+                let base = DVec3::new(i as f64, j as f64, k as f64) * size;
+                for axis in 0..3 {
+                    for side in [0i64, 1] {
+                        let mut normal = DVec3::ZERO;
+                        normal[axis] = if side == 1 { 1.0 } else { -1.0 };
+                        if normal.dot(toward) <= 0.0 {
+                            continue;
+                        }
+                        let step = |d: usize| if d == axis { 2 * side - 1 } else { 0 };
+                        if occupied(i + step(0), j + step(1), k + step(2)) != 0 {
+                            continue;
+                        }
+                        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                        let mut origin = base;
+                        origin[axis] += side as f64 * size[axis];
+                        let (mut du, mut dv) = (DVec3::ZERO, DVec3::ZERO);
+                        du[u] = size[u];
+                        dv[v] = size[v];
+                        let q = [
+                            pixel(origin),
+                            pixel(origin + du),
+                            pixel(origin + du + dv),
+                            pixel(origin + dv),
+                        ];
+                        let c = shade(fill(l), normal, light);
+                        depth.triangle([q[0], q[1], q[2]], c);
+                        depth.triangle([q[0], q[2], q[3]], c);
+                    }
+                }
+            }
+        }
+    }
+    // The cube's edges, hidden where voxels or the cube's own faces hide them: the three
+    // from the origin corner black, the others grey.
+    for k in 0..8usize {
+        for d in 0..3 {
+            if k & (1 << d) == 0 {
+                let (a, b) = (pixel(corners[k]), pixel(corners[k | (1 << d)]));
+                let (w, c) = if k == 0 {
+                    (2.5, RGBColor(0, 0, 0))
+                } else {
+                    (1.2, RGBColor(150, 150, 150))
+                };
+                depth.line(a, b, w, c);
+            }
+        }
+    }
+    let at = |k: usize| {
+        let (x, y, _) = pixel(corners[k]);
+        (x.round() as i32, y.round() as i32)
+    };
+    CubeCorners {
+        origin: at(0),
+        ends: [at(1), at(2), at(4)],
+        far: at(7),
+    }
+}

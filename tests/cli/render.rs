@@ -1,0 +1,259 @@
+//! Pictures: sizes, cells landing on the pixels of their colour, determinism, text drawn with
+//! the bundled font, and the commands' errors.
+
+use crate::fixture::{run_err, run_ok, s, Fixture};
+use cspace::cspace::CSpace;
+use cspace::render::{colour, render_slice, Section, SliceOptions, SliceStyle, UNKNOWN};
+
+/// The double turret with a 10-degree step in its task file, and its C-space (with factors).
+fn coarse_turret(f: &Fixture) -> (std::path::PathBuf, std::path::PathBuf) {
+    let task = f.double_turret();
+    let text = std::fs::read_to_string(&task).unwrap();
+    std::fs::write(&task, text.replace("step = 2", "step = 10")).unwrap();
+    let npz = f.path("dt10.npz");
+    run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    (task, npz)
+}
+
+fn rgb(path: &std::path::Path) -> image::RgbImage {
+    image::open(path).unwrap().to_rgb8()
+}
+
+#[test]
+fn slice_cells_land_on_pixels_of_their_pairs_colour() {
+    let f = Fixture::new();
+    let (_, npz) = coarse_turret(&f);
+    let cspace = CSpace::read_npz(&npz).unwrap();
+    // Traverse 2 = 160, elevation 2 = 20: cells 16 and 3 on the 10-degree grid.
+    let section = Section::new(&cspace, &[0, 1], &[0, 0, 16, 3]);
+    assert!(section.labels.iter().any(|&l| l != 0 && l != UNKNOWN));
+    assert!(section.labels.contains(&0));
+    for style in [SliceStyle::Circular, SliceStyle::Rectangular] {
+        let out = f.path("slice.png");
+        let placement =
+            render_slice(&cspace, &section, style, &SliceOptions::default(), &out).unwrap();
+        let image = rgb(&out);
+        assert_eq!(image.dimensions(), (1000, 760));
+        let (mut occupied, mut free) = (0, 0);
+        for i in 0..section.shape[0] {
+            for j in 0..section.shape[1] {
+                let (t, e) = (i as f64 * 10.0, -10.0 + j as f64 * 10.0);
+                // Spokes every 30 degrees and rings at 0, 20, 40, 60 are drawn over cells.
+                if style == SliceStyle::Circular && (t % 30.0 == 0.0 || e % 20.0 == 0.0) {
+                    continue;
+                }
+                let (x, y) = placement.pixel(t, e);
+                let p = image.get_pixel(x as u32, y as u32).0;
+                let label = section.label(&[i, j]);
+                if label == 0 {
+                    assert_eq!(
+                        p,
+                        [255, 255, 255],
+                        "{style:?}: free cell ({t}, {e}) at ({x}, {y})"
+                    );
+                    free += 1;
+                } else {
+                    let c = colour(label as usize - 1);
+                    assert_eq!(
+                        p,
+                        [c.0, c.1, c.2],
+                        "{style:?}: cell ({t}, {e}) at ({x}, {y})"
+                    );
+                    occupied += 1;
+                }
+            }
+        }
+        assert!(
+            occupied > 5 && free > 5,
+            "{style:?}: {occupied} occupied, {free} free"
+        );
+        // The title is drawn with the bundled font: dark pixels in its band.
+        let dark = (0..600)
+            .flat_map(|x| (0..40).map(move |y| (x, y)))
+            .filter(|&(x, y)| image.get_pixel(x, y).0.iter().all(|&v| v < 100))
+            .count();
+        assert!(
+            dark > 200,
+            "{style:?}: {dark} dark pixels in the title band"
+        );
+    }
+}
+
+#[test]
+fn pictures_are_deterministic_and_the_commands_make_them() {
+    let f = Fixture::new();
+    let (task, npz) = coarse_turret(&f);
+    let path = f.path("path.csv");
+    let profile = f.path("profile.csv");
+    run_ok(&[
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&npz),
+        "--start",
+        "40,-10,160,20",
+        "--goal",
+        "260,0,10,-10",
+        "--out",
+        s(&path),
+        "--profile",
+        s(&profile),
+    ]);
+    let twice = |args: &[&str], out: &std::path::Path| -> Vec<u8> {
+        let mut full: Vec<&str> = args.to_vec();
+        full.extend(["--out", s(out)]);
+        run_ok(&full);
+        let first = std::fs::read(out).unwrap();
+        run_ok(&full);
+        let second = std::fs::read(out).unwrap();
+        assert_eq!(first, second, "{args:?}: the same picture twice");
+        first
+    };
+    let slice = f.path("slice.png");
+    twice(
+        &[
+            "render",
+            "slice",
+            s(&npz),
+            "--axes",
+            "1,2",
+            "--at",
+            "3=160,4=20",
+            "--path",
+            s(&path),
+        ],
+        &slice,
+    );
+    let svg = twice(
+        &[
+            "render",
+            "slice",
+            s(&npz),
+            "--axes",
+            "3,4",
+            "--at",
+            "1=260,2=0",
+        ],
+        &f.path("slice.svg"),
+    );
+    assert!(String::from_utf8(svg).unwrap().contains("<svg"));
+    let sheet = f.path("sheet.png");
+    twice(
+        &[
+            "render",
+            "volume",
+            s(&npz),
+            "--axes",
+            "1,2,3",
+            "--grid",
+            "4=-10,0,10,20",
+        ],
+        &sheet,
+    );
+    let image = rgb(&sheet);
+    assert_eq!(image.dimensions(), (2 * 720 + 200, 2 * 620));
+    let coloured = image
+        .pixels()
+        .filter(|p| {
+            let [r, g, b] = p.0;
+            r.max(g).max(b) - r.min(g).min(b) > 40
+        })
+        .count();
+    assert!(coloured > 20_000, "{coloured} coloured voxel pixels");
+    let scene = f.path("scene.png");
+    twice(
+        &["render", "scene", s(&task), "--config", "40,-10,160,16"],
+        &scene,
+    );
+    assert_eq!(rgb(&scene).dimensions(), (2 * 640 + 230, 2 * 520));
+    let said = run_ok(&[
+        "render",
+        "scene",
+        s(&task),
+        "--config",
+        "40,-10,160,16",
+        "--out",
+        s(&scene),
+    ]);
+    assert!(said.contains("closest pair g1-o4"), "{said}");
+    twice(
+        &[
+            "render",
+            "clearance",
+            s(&task),
+            s(&path),
+            "--resolution",
+            "2",
+        ],
+        &f.path("clearance.png"),
+    );
+    twice(&["render", "profile", s(&profile)], &f.path("profile.png"));
+}
+
+#[test]
+fn render_errors_name_what_is_wrong() {
+    let f = Fixture::new();
+    let (_, npz) = coarse_turret(&f);
+    let out = f.path("x.png");
+    let err = run_err(&[
+        "render",
+        "slice",
+        s(&npz),
+        "--axes",
+        "1,2",
+        "--at",
+        "3=160",
+        "--out",
+        s(&out),
+    ]);
+    assert!(err.contains("4=elevation2"), "{err}");
+    let err = run_err(&[
+        "render",
+        "slice",
+        s(&npz),
+        "--axes",
+        "1,2",
+        "--at",
+        "3=165,4=20",
+        "--out",
+        s(&out),
+    ]);
+    assert!(err.contains("not on the grid"), "{err}");
+    let err = run_err(&[
+        "render",
+        "slice",
+        s(&npz),
+        "--axes",
+        "1,1",
+        "--at",
+        "3=160,4=20",
+        "--out",
+        s(&out),
+    ]);
+    assert!(err.contains("different axes"), "{err}");
+    let err = run_err(&[
+        "render",
+        "volume",
+        s(&npz),
+        "--axes",
+        "1,2,3",
+        "--at",
+        "4=20",
+        "--out",
+        s(&f.path("v.svg")),
+    ]);
+    assert!(err.contains(".png"), "{err}");
+    let err = run_err(&[
+        "render",
+        "slice",
+        s(&npz),
+        "--axes",
+        "1,2",
+        "--at",
+        "3=160,4=20",
+        "--out",
+        s(&f.path("x.jpg")),
+    ]);
+    assert!(err.contains(".png or .svg"), "{err}");
+    assert!(!out.exists());
+}
