@@ -45,6 +45,7 @@ pub mod kinematics;
 pub mod plan;
 pub mod profile;
 pub mod render;
+pub mod reproduce;
 pub mod scene;
 pub mod sweep;
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! `cspace compare-spacing`: the paper's comparison of its two ways, across point spacings.
 
 use super::SceneArgs;
-use cspace::cspace::compare;
+use cspace::reproduce::spacing_rows;
 use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
@@ -38,29 +38,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .as_deref()
         .map(|s| parse_config(s, "--step"))
         .transpose()?;
-    let load = |point_spacing: Option<f64>| {
-        Scene::load(
-            &args.task,
-            &LoadOptions {
-                package_paths: args.scene.package_paths.clone(),
-                steps: steps.clone(),
-                point_spacing,
-            },
-        )
+    let load = LoadOptions {
+        package_paths: args.scene.package_paths.clone(),
+        steps,
+        point_spacing: None,
     };
-    let run = |scene: &Scene, method: Method| {
-        let options = ComputeOptions {
-            engine: Engine::Fast,
-            method,
-            threads: args.threads,
-            certify_motion: false,
-            reuse: None,
-        };
-        let started = Instant::now();
-        compute(scene, &options, &|_| {}).map(|c| (c, started.elapsed().as_secs_f64()))
+    let scene = Scene::load(&args.task, &load)?;
+    let options = ComputeOptions {
+        engine: Engine::Fast,
+        method: Method::Surface { solid: args.solid },
+        threads: args.threads,
+        certify_motion: false,
+        reuse: None,
     };
-    let scene = load(None)?;
-    let (surface, seconds) = run(&scene, Method::Surface { solid: args.solid })?;
+    let started = Instant::now();
+    let surface = compute(&scene, &options, &|_| {})?;
+    let seconds = started.elapsed().as_secs_f64();
     println!(
         "surface C-space: {} cells, {} occupied ({:.3}%), {seconds:.1} s; safe distance {} mm",
         surface.occupancy.len(),
@@ -70,13 +63,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     println!("| d_m (mm) | points | time (s) | cells differing | % of cells | % of occupied | point cloud only |");
     println!("|---|---|---|---|---|---|---|");
-    for mm in spacings {
-        let scene = load(Some(mm / 1e3))?;
-        let points: usize = scene.bodies.iter().map(|b| b.points.len()).sum();
-        let (cloud, seconds) = run(&scene, Method::PointCloud)?;
-        let c = compare(&cloud, &surface)?;
+    for r in spacing_rows(&args.task, &load, &spacings, &surface, args.threads)? {
+        let c = &r.comparison;
         println!(
-            "| {mm} | {points} | {seconds:.2} | {} | {:.4} | {:.3} | {} |",
+            "| {} | {} | {:.2} | {} | {:.4} | {:.3} | {} |",
+            r.spacing_mm,
+            r.points,
+            r.seconds,
             c.differing(),
             c.percent_of_cells(),
             c.percent_of_occupied(),

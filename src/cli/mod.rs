@@ -12,6 +12,7 @@ mod info;
 mod plan;
 mod query;
 mod render;
+mod reproduce;
 mod sweep_profile;
 mod verify;
 
@@ -48,6 +49,8 @@ enum Command {
     Verify(verify::Args),
     /// Pictures: C-space slices and volumes, the scene, clearance and profile plots.
     Render(render::Args),
+    /// The paper's case study end to end at full density, as a report with figures.
+    Reproduce(reproduce::Args),
     /// Write the grid sweep (the paper's nested loops) as time-domain position profiles.
     SweepProfile(sweep_profile::Args),
     /// Time the engines side by side on a task, then the fast engine at full density.
@@ -157,6 +160,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Verify(a) => verify::run(a),
         Command::SweepProfile(a) => sweep_profile::run(a),
         Command::Render(a) => render::run(a),
+        Command::Reproduce(a) => reproduce::run(a),
         Command::Bench(a) => bench::run(a),
         Command::BenchPlan(a) => bench_plan::run(a),
         Command::Compare(a) => compare::run(a),

@@ -1,8 +1,8 @@
 use super::{MethodArgs, SceneArgs};
 use cspace::cspace::CSpace;
 use cspace::render::{
-    clearance_plot, parse_at, parse_axes, profile_plot, render_scene, render_slice,
-    render_volume_sheet, ClearanceTrace, Section, SliceOptions, SliceStyle, View, VolumeOptions,
+    parse_at, parse_axes, profile_plot, render_scene, render_slice, render_volume_sheet,
+    trace_plot, Section, SliceOptions, SliceStyle, View, VolumeOptions,
 };
 use cspace::scene::{parse_config, read_configs, read_path};
 use std::path::PathBuf;
@@ -237,37 +237,12 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
         .map(|x| a.resolution.unwrap_or(x.step / 10.0))
         .collect();
     let trace = cspace::verify::trace(&scene, &path, &resolution, method);
-    // The path's own clock where it has one (linear within each motion), else segments.
-    let (x, label): (Vec<f64>, &str) = match &times {
-        Some(t) => (
-            trace
-                .along
-                .iter()
-                .map(|&s| {
-                    let k = (s.floor() as usize).min(t.len().saturating_sub(2));
-                    let f = s - k as f64;
-                    t[k] + (t.get(k + 1).copied().unwrap_or(t[k]) - t[k]) * f
-                })
-                .collect(),
-            "time (s)",
-        ),
-        None => (trace.along.clone(), "along the path (segments)"),
-    };
-    let traces: Vec<ClearanceTrace> = trace
-        .pairs
-        .iter()
-        .enumerate()
-        .map(|(p, (x, y))| ClearanceTrace {
-            name: format!("{x}-{y}"),
-            distances: trace.distances.iter().map(|row| row[p]).collect(),
-        })
-        .collect();
-    clearance_plot(&x, &traces, scene.safe_distance, label, &a.out)?;
+    trace_plot(&trace, times.as_deref(), scene.safe_distance, &a.out)?;
     println!(
         "wrote {}: {} samples, {} pairs ({} method)",
         a.out.display(),
-        x.len(),
-        traces.len(),
+        trace.along.len(),
+        trace.pairs.len(),
         method.name()
     );
     Ok(())

@@ -15,7 +15,7 @@ mod section;
 mod slice;
 mod volume;
 
-pub use plots::{clearance_plot, profile_plot, ClearanceTrace};
+pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, ClosestPair, View};
 pub use section::{parse_at, parse_axes, Section, UNKNOWN};
 pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};

@@ -16,6 +16,41 @@ pub struct ClearanceTrace {
     pub distances: Vec<f64>,
 }
 
+/// Plots a replayed path's clearances ([`crate::verify::trace`]) against the path's own
+/// clock: `times` gives each path configuration's time (linear within each motion); without
+/// it the x axis counts path segments.
+pub fn trace_plot(
+    trace: &crate::verify::Trace,
+    times: Option<&[f64]>,
+    delta: f64,
+    out: &Path,
+) -> Result<()> {
+    let (x, label): (Vec<f64>, &str) = match times {
+        Some(t) if t.len() >= 2 => (
+            trace
+                .along
+                .iter()
+                .map(|&s| {
+                    let k = (s.floor() as usize).min(t.len() - 2);
+                    t[k] + (t[k + 1] - t[k]) * (s - k as f64)
+                })
+                .collect(),
+            "time (s)",
+        ),
+        _ => (trace.along.clone(), "along the path (segments)"),
+    };
+    let traces: Vec<ClearanceTrace> = trace
+        .pairs
+        .iter()
+        .enumerate()
+        .map(|(p, (a, b))| ClearanceTrace {
+            name: format!("{a}-{b}"),
+            distances: trace.distances.iter().map(|row| row[p]).collect(),
+        })
+        .collect();
+    clearance_plot(&x, &traces, delta, label, out)
+}
+
 /// Pairs drawn at most: the closest ones, so that the lines stay readable.
 const SHOWN: usize = 8;
 

@@ -75,7 +75,12 @@ pub fn render_volume_sheet(
         let mut depth = DepthCanvas::new(&mut canvas);
         for (k, section) in sections.iter().enumerate() {
             let (c, r) = (k as u32 % columns, k as u32 / columns);
-            let rect = (c * TILE.0 + 70, r * TILE.1 + 60, TILE.0 - 140, TILE.1 - 130);
+            let rect = (
+                c * TILE.0 + 150,
+                r * TILE.1 + 60,
+                TILE.0 - 300,
+                TILE.1 - 130,
+            );
             labels.push(voxels(&mut depth, section, &camera, rect));
         }
     }
@@ -86,24 +91,49 @@ pub fn render_volume_sheet(
             let (x0, y0) = (c * TILE.0 as i32, r * TILE.1 as i32);
             root.draw_text(&held(axes, section), &text(17.0), (x0 + 20, y0 + 14))
                 .map_err(draw_error)?;
-            // Each axis named beside the far end of its edge from the origin (the way it
-            // grows), pushed away from the cube's centre.
-            let centre = (
-                (corners.origin.0 + corners.far.0) / 2,
-                (corners.origin.1 + corners.far.1) / 2,
-            );
+            // Each axis named along the outermost of its four edges (the lower one, or the
+            // left one for a vertical axis, on a tie), pushed away from the cube's centre.
+            let centre = corners.iter().fold((0.0, 0.0), |c, p| {
+                (c.0 + p.0 as f64 / 8.0, c.1 + p.1 as f64 / 8.0)
+            });
             for (d, &axis) in section.axes.iter().enumerate() {
                 let a = &axes[axis];
-                let (p, q) = (corners.origin, corners.ends[d]);
-                let mid = ((p.0 + 3 * q.0) as f64 / 4.0, (p.1 + 3 * q.1) as f64 / 4.0);
-                let away = (mid.0 - centre.0 as f64, mid.1 - centre.1 as f64);
-                let norm = (away.0 * away.0 + away.1 * away.1).sqrt().max(1.0);
+                let (p, q) = (0..8usize)
+                    .filter(|k| k & (1 << d) == 0)
+                    .map(|k| (corners[k], corners[k | (1 << d)]))
+                    .max_by(|x, y| {
+                        let score = |(p, q): &((i32, i32), (i32, i32))| {
+                            let mid = ((p.0 + q.0) as f64 / 2.0, (p.1 + q.1) as f64 / 2.0);
+                            let out = (mid.0 - centre.0).hypot(mid.1 - centre.1);
+                            (out.round(), mid.1 - mid.0)
+                        };
+                        let (sx, sy) = (score(x), score(y));
+                        sx.0.total_cmp(&sy.0).then(sx.1.total_cmp(&sy.1))
+                    })
+                    .unwrap_or(((0, 0), (0, 0)));
+                root.draw(&PathElement::new(vec![p, q], BLACK.stroke_width(2)))
+                    .map_err(draw_error)?;
+                let mid = ((p.0 + q.0) as f64 / 2.0, (p.1 + q.1) as f64 / 2.0);
+                let away = (mid.0 - centre.0, mid.1 - centre.1);
+                let norm = away.0.hypot(away.1).max(1.0);
                 let label = format!("{}: {} to {}", axis_label(a), a.start, a.value(a.count - 1));
                 let width = label.chars().count() as f64 * 7.5;
-                let at = (
-                    (mid.0 + away.0 / norm * 40.0 - width / 2.0) as i32,
-                    (mid.1 + away.1 / norm * 30.0 - 7.0) as i32,
-                );
+                let (dx, dy) = (away.0 / norm, away.1 / norm);
+                let x = if dx.abs() < 0.3 {
+                    mid.0 - width / 2.0
+                } else if dx < 0.0 {
+                    mid.0 + dx * 14.0 - width
+                } else {
+                    mid.0 + dx * 14.0
+                };
+                let vertical = (p.0 - q.0).abs() * 5 < (p.1 - q.1).abs();
+                let at = if vertical {
+                    // Above its upper end, where a long label has room.
+                    let top = if p.1 < q.1 { p } else { q };
+                    ((top.0 as f64 - width / 3.0) as i32, top.1 - 24)
+                } else {
+                    (x as i32, (mid.1 + dy * 22.0 - 7.0) as i32)
+                };
                 root.draw_text(&label, &text(14.0), at)
                     .map_err(draw_error)?;
             }
@@ -133,22 +163,14 @@ fn fill(label: u16) -> RGBColor {
     }
 }
 
-/// Where the unit cube's corners land, in pixels.
-struct CubeCorners {
-    origin: (i32, i32),
-    /// The ends of the edges along the first, second and third axis from the origin.
-    ends: [(i32, i32); 3],
-    /// The corner opposite the origin.
-    far: (i32, i32),
-}
-
-/// Draws the voxels of `section` into the pixel rectangle `rect`.
+/// Draws the voxels of `section` into the pixel rectangle `rect`; returns where the unit
+/// cube's corners landed (corner `k` at `(k & 1, k >> 1 & 1, k >> 2 & 1)`), in pixels.
 fn voxels(
     depth: &mut DepthCanvas,
     section: &Section,
     camera: &Camera,
     rect: (u32, u32, u32, u32),
-) -> CubeCorners {
+) -> Vec<(i32, i32)> {
     let n = [section.shape[0], section.shape[1], section.shape[2]];
     let corners: Vec<DVec3> = (0..8)
         .map(|k| DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64))
@@ -217,28 +239,20 @@ fn voxels(
             }
         }
     }
-    // The cube's edges, hidden where voxels or the cube's own faces hide them: the three
-    // from the origin corner black, the others grey.
+    // The cube's edges, grey, hidden where voxels hide them.
     for k in 0..8usize {
         for d in 0..3 {
             if k & (1 << d) == 0 {
                 let (a, b) = (pixel(corners[k]), pixel(corners[k | (1 << d)]));
-                let (w, c) = if k == 0 {
-                    (2.5, RGBColor(0, 0, 0))
-                } else {
-                    (1.2, RGBColor(150, 150, 150))
-                };
-                depth.line(a, b, w, c);
+                depth.line(a, b, 1.2, RGBColor(150, 150, 150));
             }
         }
     }
-    let at = |k: usize| {
-        let (x, y, _) = pixel(corners[k]);
-        (x.round() as i32, y.round() as i32)
-    };
-    CubeCorners {
-        origin: at(0),
-        ends: [at(1), at(2), at(4)],
-        far: at(7),
-    }
+    corners
+        .iter()
+        .map(|&c| {
+            let (x, y, _) = pixel(c);
+            (x.round() as i32, y.round() as i32)
+        })
+        .collect()
 }

@@ -151,15 +151,14 @@ pub fn write_double_turret(dir: &Path) -> Result<ExampleFiles> {
 pub const PASSAGE_START: [f64; 4] = [-0.8, 0.8, -0.8, -0.8];
 /// Narrow-passage example: goal.
 pub const PASSAGE_GOAL: [f64; 4] = [0.8, -0.8, 0.8, 0.8];
-/// Narrow-passage example: the two slots' centres (y, m) and half-width (m); balls of
-/// radius [`PASSAGE_BALL`] pass them with 15 mm to spare at delta 17.5 mm.
+/// Narrow-passage example: the two slots' centres (y, m) and half-width (m); a ball of
+/// radius [`PASSAGE_BALL`] keeps delta (17.5 mm) with 32.5 mm to spare on either side.
 pub const PASSAGE_SLOTS: ([f64; 2], f64) = ([-0.5, 0.5], 0.15);
 /// Narrow-passage example: ball radius (m).
 pub const PASSAGE_BALL: f64 = 0.1;
 
 /// Writes the narrow-passage example into `dir`: two balls, each on an x-y slide, must cross
-/// a wall through slots only 30 mm wider than a ball plus delta on each side, and swap
-/// sides. Four prismatic axes of 41 values (2.8 million cells); every planner has to find
+/// a wall through slots that leave a ball's centre a free band 65 mm wide, and swap sides. Four prismatic axes of 41 values (2.8 million cells); every planner has to find
 /// a slot. Primitive shapes only, so no meshes.
 pub fn write_narrow_passage(dir: &Path) -> Result<ExampleFiles> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -221,3 +220,24 @@ pub fn write_narrow_passage(dir: &Path) -> Result<ExampleFiles> {
         meshes: Vec::new(),
     })
 }
+
+/// The paper's Table II: points per body at its sampling.
+pub const PAPER_POINTS: [(&str, usize); 9] = [
+    ("h1", 5614),
+    ("g1", 3624),
+    ("h2", 5614),
+    ("g2", 3624),
+    ("o1", 4065),
+    ("o2", 4065),
+    ("o3", 4065),
+    ("o4", 18831),
+    ("o5", 4065),
+];
+
+/// The paper's computing times: the 4-D C-space by the point clouds (hours), and one 3-D
+/// C-space (1,166,400 cells) by the point clouds and by the surfaces (minutes).
+pub const PAPER_HOURS_4D: f64 = 179.0;
+/// See [`PAPER_HOURS_4D`].
+pub const PAPER_MINUTES_3D_POINTS: f64 = 298.5;
+/// See [`PAPER_HOURS_4D`].
+pub const PAPER_MINUTES_3D_SURFACE: f64 = 2414.5;

@@ -11,17 +11,7 @@ use cspace::scene::{LoadOptions, Scene};
 fn point_counts_are_within_ten_percent_of_table_two() {
     let f = Fixture::new();
     let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
-    let table = [
-        ("h1", 5614),
-        ("g1", 3624),
-        ("h2", 5614),
-        ("g2", 3624),
-        ("o1", 4065),
-        ("o2", 4065),
-        ("o3", 4065),
-        ("o4", 18831),
-        ("o5", 4065),
-    ];
+    let table = cspace::scene::example::PAPER_POINTS;
     assert_eq!(scene.bodies.len(), table.len());
     for (body, (name, paper)) in scene.bodies.iter().zip(table) {
         assert_eq!(body.name, name);

@@ -257,3 +257,39 @@ fn render_errors_name_what_is_wrong() {
     assert!(err.contains(".png or .svg"), "{err}");
     assert!(!out.exists());
 }
+
+/// The whole case study at full density: about two minutes on 2 cores, so it runs with
+/// `cargo test -- --ignored` rather than in every test run.
+#[test]
+#[ignore = "two minutes: the full case study (cargo test -- --ignored)"]
+fn reproduce_writes_the_report_with_every_figure() {
+    let f = Fixture::new();
+    let out = f.path("report");
+    run_ok(&["reproduce", "--out", s(&out), "--spacings", "5,2"]);
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    for needle in [
+        "Table II",
+        "179 h",
+        "298.5 min",
+        "2414.5 min",
+        "identical 3-D C-spaces",
+        "plain, 2-D + 2-D | 180 steps",
+        "certified, n-D A* | 75 steps",
+        "`cspace reproduce` took",
+    ] {
+        assert!(readme.contains(needle), "{needle} missing:\n{readme}");
+    }
+    for figure in [
+        "fig15_scene_at_start.png",
+        "fig16_volumes.png",
+        "fig17_volumes.png",
+        "fig18_first_pair.png",
+        "fig19_second_pair.png",
+        "fig20_profiles.png",
+        "fig21_clearance.png",
+    ] {
+        assert!(readme.contains(figure), "{figure} not in the report");
+        let image = rgb(&out.join("figures").join(figure));
+        assert!(image.width() >= 1000 && image.height() >= 600, "{figure}");
+    }
+}

@@ -1,0 +1,515 @@
+//! The paper's case study end to end: the example built, its C-space computed both ways and
+//! compared across spacings, the paper's path planned (2-D + 2-D and n-D, on the plain and
+//! the motion-certified C-space), verified, every figure rendered, and a report written
+//! (`README.md` with the pictures and tables). Also the comparison of the two ways across
+//! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
+
+use crate::cspace::{compare, CSpace, Comparison};
+use crate::plan::{astar, decomposed, Cost, Grid, Neighbourhood, PlanStatus};
+use crate::profile::{path_times, time_parameterize, unwrap};
+use crate::render::{
+    profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, Section,
+    SliceOptions, SliceStyle, View, VolumeOptions,
+};
+use crate::scene::example::{
+    write_double_turret, GOAL, PAPER_HOURS_4D, PAPER_MINUTES_3D_POINTS, PAPER_MINUTES_3D_SURFACE,
+    PAPER_POINTS, START,
+};
+use crate::scene::{LoadOptions, Scene};
+use crate::verify::{trace, verify};
+use crate::{compute, ComputeOptions, Engine, Error, Method, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// One point spacing against the surface C-space.
+#[derive(Debug, Clone)]
+pub struct SpacingRow {
+    /// d_m (mm).
+    pub spacing_mm: f64,
+    /// Points over all bodies.
+    pub points: usize,
+    /// Seconds to compute the point-cloud C-space.
+    pub seconds: f64,
+    /// Where it differs from the surface C-space (first = point cloud).
+    pub comparison: Comparison,
+}
+
+/// Point-cloud C-spaces of the task at `task_path` at each spacing (mm; delta fixed), each
+/// compared with `surface`.
+pub fn spacing_rows(
+    task_path: &Path,
+    load: &LoadOptions,
+    spacings_mm: &[f64],
+    surface: &CSpace,
+    threads: Option<usize>,
+) -> Result<Vec<SpacingRow>> {
+    spacings_mm
+        .iter()
+        .map(|&mm| {
+            let scene = Scene::load(
+                task_path,
+                &LoadOptions {
+                    point_spacing: Some(mm / 1e3),
+                    ..load.clone()
+                },
+            )?;
+            let started = Instant::now();
+            let cloud = compute(&scene, &fast(Method::PointCloud, threads), &|_| {})?;
+            Ok(SpacingRow {
+                spacing_mm: mm,
+                points: scene.bodies.iter().map(|b| b.points.len()).sum(),
+                seconds: started.elapsed().as_secs_f64(),
+                comparison: compare(&cloud, surface)?,
+            })
+        })
+        .collect()
+}
+
+fn fast(method: Method, threads: Option<usize>) -> ComputeOptions<'static> {
+    ComputeOptions {
+        engine: Engine::Fast,
+        method,
+        threads,
+        certify_motion: false,
+        reuse: None,
+    }
+}
+
+/// What `reproduce` runs.
+#[derive(Debug, Clone)]
+pub struct ReproduceOptions {
+    /// Point spacings (mm) compared with the surface method.
+    pub spacings_mm: Vec<f64>,
+    /// Worker threads (all cores when `None`).
+    pub threads: Option<usize>,
+}
+
+impl Default for ReproduceOptions {
+    fn default() -> Self {
+        ReproduceOptions {
+            spacings_mm: vec![5.77, 5.0, 4.0, 3.0, 2.0],
+            threads: None,
+        }
+    }
+}
+
+/// A planned and verified path of the report.
+struct Planned {
+    label: String,
+    /// The CSV's name in `paths/`.
+    file: String,
+    found: String,
+    path: Vec<Vec<f64>>,
+    seconds_at_2: f64,
+    profile_seconds: f64,
+    clearance: Option<crate::verify::Clearance>,
+}
+
+/// Runs the case study into `out` and returns the report's text (also `out/README.md`).
+/// `log` hears each step as it starts.
+pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> Result<String> {
+    let started = Instant::now();
+    let io = |p: &Path, e| Error::io(p, e);
+    std::fs::create_dir_all(out.join("figures")).map_err(|e| io(out, e))?;
+    std::fs::create_dir_all(out.join("paths")).map_err(|e| io(out, e))?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# The paper's case study, reproduced\n\nWritten by `cspace reproduce` (cspace {}): \
+         Yerlikaya & Balkan's double turret among five obstacles, at full density \
+         (180 x 36 x 180 x 36 = 41,990,400 cells, delta = 5 mm, d_m = 5 mm).\n",
+        env!("CARGO_PKG_VERSION")
+    );
+
+    log("writing the example scene");
+    let files = write_double_turret(&out.join("scene"))?;
+    let load = LoadOptions::default();
+    let scene = Scene::load(&files.task, &load)?;
+    let _ = writeln!(
+        md,
+        "## Point clouds (Table II)\n\n| body | points here | the paper | ratio |\n|---|---|---|---|"
+    );
+    for (body, (name, paper)) in scene.bodies.iter().zip(PAPER_POINTS) {
+        let _ = writeln!(
+            md,
+            "| {name} | {} | {} | {:.3} |",
+            thousands(body.points.len() as u64),
+            thousands(paper as u64),
+            body.points.len() as f64 / paper as f64
+        );
+        debug_assert_eq!(body.name, name);
+    }
+
+    log("computing the 4-D C-space, point clouds (fast engine)");
+    let clock = Instant::now();
+    let points = compute(&scene, &fast(Method::PointCloud, options.threads), &|_| {})?;
+    let points_seconds = clock.elapsed().as_secs_f64();
+    points.write_npz(&out.join("dt.npz"))?;
+
+    log("computing one 3-D C-space (elevation2 = -10) with the reference and the fast engine");
+    let slice_task = out.join("scene").join("slice3d.toml");
+    let task_text = std::fs::read_to_string(&files.task).map_err(|e| io(&files.task, e))?;
+    let cut = task_text.rfind("[[axis]]").ok_or_else(|| Error::Config {
+        location: files.task.display().to_string(),
+        message: "the example task has no axes".into(),
+    })?;
+    let slice_text = format!("{}[joints]\nelevation2 = -10\n", &task_text[..cut]);
+    std::fs::write(&slice_task, slice_text).map_err(|e| io(&slice_task, e))?;
+    let slice_scene = Scene::load(&slice_task, &load)?;
+    let timed = |scene: &Scene, o: ComputeOptions| -> Result<(CSpace, f64)> {
+        let clock = Instant::now();
+        let c = compute(scene, &o, &|_| {})?;
+        Ok((c, clock.elapsed().as_secs_f64()))
+    };
+    let (reference3, reference3_seconds) = timed(
+        &slice_scene,
+        ComputeOptions {
+            engine: Engine::Reference(crate::collision::Variant::Corrected),
+            ..fast(Method::PointCloud, options.threads)
+        },
+    )?;
+    let (fast3, fast3_seconds) = timed(&slice_scene, fast(Method::PointCloud, options.threads))?;
+    let (_, surface3_seconds) = timed(
+        &slice_scene,
+        fast(Method::Surface { solid: false }, options.threads),
+    )?;
+    let same3 = reference3.occupancy == fast3.occupancy;
+
+    log("computing the 4-D C-space, surfaces (fast engine)");
+    let (surface, surface_seconds) = timed(
+        &scene,
+        fast(Method::Surface { solid: false }, options.threads),
+    )?;
+    surface.write_npz(&out.join("surface.npz"))?;
+    let both = compare(&points, &surface)?;
+
+    let _ = writeln!(
+        md,
+        "\n## Computing times (this machine: {} threads)\n\n\
+         | C-space | cells | cspace | the paper | speed-up |\n|---|---|---|---|---|\n\
+         | 4-D, point clouds (fast engine) | {} | {points_seconds:.1} s | {PAPER_HOURS_4D} h | {:.0}x |\n\
+         | 3-D (elevation2 = -10), point clouds, reference engine (Algorithm 2, every cell) | {} | {reference3_seconds:.1} s | {PAPER_MINUTES_3D_POINTS} min | {:.0}x |\n\
+         | 3-D, point clouds, fast engine | {} | {fast3_seconds:.2} s | {PAPER_MINUTES_3D_POINTS} min | {:.0}x |\n\
+         | 3-D, surfaces (fast engine) | {} | {surface3_seconds:.2} s | {PAPER_MINUTES_3D_SURFACE} min | {:.0}x |\n\
+         | 4-D, surfaces (fast engine) | {} | {surface_seconds:.1} s | about a month (estimated) | |\n\n\
+         The reference and the fast engine give {} 3-D C-spaces ({} of {} cells occupied).\n",
+        rayon::current_num_threads(),
+        thousands(points.occupancy.len() as u64),
+        PAPER_HOURS_4D * 3600.0 / points_seconds,
+        thousands(reference3.occupancy.len() as u64),
+        PAPER_MINUTES_3D_POINTS * 60.0 / reference3_seconds,
+        thousands(fast3.occupancy.len() as u64),
+        PAPER_MINUTES_3D_POINTS * 60.0 / fast3_seconds,
+        thousands(fast3.occupancy.len() as u64),
+        PAPER_MINUTES_3D_SURFACE * 60.0 / surface3_seconds,
+        thousands(surface.occupancy.len() as u64),
+        if same3 { "identical" } else { "DIFFERENT" },
+        thousands(fast3.meta.occupied_cells),
+        thousands(fast3.occupancy.len() as u64),
+    );
+
+    log("comparing the two ways across point spacings");
+    let rows = spacing_rows(
+        &files.task,
+        &load,
+        &options.spacings_mm,
+        &surface,
+        options.threads,
+    )?;
+    let _ = writeln!(
+        md,
+        "## The two ways compared\n\nAt d_m = 5 mm the point-cloud C-space ({} occupied) and \
+         the surface C-space ({} occupied) differ in {} cells: {:.4}% of all cells, {:.3}% of \
+         the occupied ones (the paper: about 1%). Across spacings (delta fixed at 5 mm):\n\n\
+         | d_m (mm) | points | time (s) | cells differing | % of cells | % of occupied | point cloud only |\n\
+         |---|---|---|---|---|---|---|",
+        thousands(points.meta.occupied_cells),
+        thousands(surface.meta.occupied_cells),
+        thousands(both.differing()),
+        both.percent_of_cells(),
+        both.percent_of_occupied()
+    );
+    for r in &rows {
+        let c = &r.comparison;
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} | {} | {:.4} | {:.3} | {} |",
+            r.spacing_mm,
+            thousands(r.points as u64),
+            r.seconds,
+            thousands(c.differing()),
+            c.percent_of_cells(),
+            c.percent_of_occupied(),
+            c.only_first
+        );
+    }
+
+    log("computing the motion-certified C-space");
+    let (certified, certified_seconds) = timed(
+        &scene,
+        ComputeOptions {
+            certify_motion: true,
+            ..fast(Method::PointCloud, options.threads)
+        },
+    )?;
+
+    log("planning and verifying the paper's path");
+    let mut planned = Vec::new();
+    for (cspace, name) in [(&points, "plain"), (&certified, "certified")] {
+        for (planner, label, slug) in [(true, "2-D + 2-D", "2d2d"), (false, "n-D A*", "nd")] {
+            let mut p = plan_and_verify(&scene, cspace, planner, &format!("{name}, {label}"))?;
+            p.file = format!("{name}_{slug}.csv");
+            planned.push(p);
+        }
+    }
+    for p in &planned {
+        if !p.path.is_empty() {
+            let file = out.join("paths").join(&p.file);
+            let mut text = String::from("time,traverse1,elevation1,traverse2,elevation2\n");
+            let times = path_times(&unwrap(&p.path, &periods(&scene)), &[2.0; 4]);
+            for (t, c) in times.iter().zip(&p.path) {
+                let v: Vec<String> = c.iter().map(|x| x.to_string()).collect();
+                let _ = writeln!(text, "{t},{}", v.join(","));
+            }
+            std::fs::write(&file, text).map_err(|e| io(&file, e))?;
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n## The paper's path\n\nStart ({}), goal ({}); time at 2 deg/s with the time of each \
+         step its slowest axis's (the paper's 156 s), as a trapezoidal profile at 2 deg/s and \
+         4 deg/s^2, and the smallest surface clearance along the path replayed at 0.2 degrees \
+         (the paper: 5.4 mm, g1-o3, in its scene). The motion-certified C-space ({} occupied, \
+         {certified_seconds:.1} s) marks cells from which a move to a neighbour could come \
+         within delta.\n\n| C-space, planner | result | path time | profile time | min. surface clearance |\n|---|---|---|---|---|",
+        join(&START),
+        join(&GOAL),
+        certified.meta.occupied_cells
+    );
+    for p in &planned {
+        match &p.clearance {
+            Some(c) => {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {:.0} s | {:.1} s | {:.2} mm, {}-{}{} |",
+                    p.label,
+                    p.found,
+                    p.seconds_at_2,
+                    p.profile_seconds,
+                    c.distance * 1e3,
+                    c.a,
+                    c.b,
+                    if c.safe { "" } else { " (below delta)" }
+                );
+            }
+            None => {
+                let _ = writeln!(md, "| {} | {} | | | |", p.label, p.found);
+            }
+        }
+    }
+
+    log("rendering the figures");
+    let figures = out.join("figures");
+    let paper_path = &planned[0].path;
+    let fig = |name: &str| figures.join(name);
+    render_scene(
+        &scene,
+        &START,
+        &View::STANDARD,
+        &fig("fig15_scene_at_start.png"),
+    )?;
+    for (name, values) in [
+        ("fig16_volumes.png", [-10.0, 0.0, 10.0, 20.0]),
+        ("fig17_volumes.png", [30.0, 40.0, 50.0, 60.0]),
+    ] {
+        let sections: Vec<Section> = values
+            .iter()
+            .map(|&v| {
+                let at = [0, 0, 0, points.meta.axes[3].index_of(v).unwrap_or(0)];
+                Section::new(&points, &[0, 2, 1], &at)
+            })
+            .collect();
+        render_volume_sheet(&points, &sections, &VolumeOptions::default(), &fig(name))?;
+    }
+    let index = |k: usize, v: f64| points.meta.axes[k].index_of(v).unwrap_or(0);
+    let first = Section::new(
+        &points,
+        &[0, 1],
+        &[0, 0, index(2, START[2]), index(3, START[3])],
+    );
+    let second = Section::new(
+        &points,
+        &[2, 3],
+        &[index(0, GOAL[0]), index(1, GOAL[1]), 0, 0],
+    );
+    for (section, name) in [(&first, "fig18_first_pair"), (&second, "fig19_second_pair")] {
+        for (style, suffix) in [
+            (SliceStyle::Circular, ""),
+            (SliceStyle::Rectangular, "_rect"),
+        ] {
+            render_slice(
+                &points,
+                section,
+                style,
+                &SliceOptions {
+                    path: paper_path.clone(),
+                    title: None,
+                },
+                &fig(&format!("{name}{suffix}.png")),
+            )?;
+        }
+    }
+    if !paper_path.is_empty() {
+        let unwrapped = unwrap(paper_path, &periods(&scene));
+        let profile = time_parameterize(&unwrapped, &[2.0; 4], &[4.0; 4], 0.05);
+        let names: Vec<String> = scene.axes.iter().map(|a| a.joint.clone()).collect();
+        profile_plot(
+            &profile.times,
+            &profile.positions,
+            &names,
+            "deg",
+            &fig("fig20_profiles.png"),
+        )?;
+        let resolution: Vec<f64> = scene.axes.iter().map(|a| a.step / 10.0).collect();
+        let t = trace(
+            &scene,
+            paper_path,
+            &resolution,
+            Method::Surface { solid: false },
+        );
+        let times = path_times(&unwrapped, &[2.0; 4]);
+        trace_plot(
+            &t,
+            Some(&times),
+            scene.safe_distance,
+            &fig("fig21_clearance.png"),
+        )?;
+    }
+    let total = started.elapsed().as_secs_f64();
+    let _ = writeln!(
+        md,
+        "\n## Figures\n\nThe bodies at the start (Fig. 15), the closest pair marked:\n\n\
+         ![scene](figures/fig15_scene_at_start.png)\n\n\
+         3-D C-spaces over traverse1, traverse2 (horizontal) and elevation1 (vertical) for \
+         elevation2 = -10, 0, 10, 20 (Fig. 16) and 30 to 60 (Fig. 17), coloured by the pair \
+         that blocks each cell:\n\n![Fig. 16](figures/fig16_volumes.png)\n\n\
+         ![Fig. 17](figures/fig17_volumes.png)\n\n\
+         The 2-D sections the paper's planner drives in, with the 2-D + 2-D path: axes 1-2 at \
+         the start's traverse2 and elevation2 (Fig. 18), axes 3-4 at the goal's traverse1 and \
+         elevation1 (Fig. 19); angle = traverse, radius = elevation (rectangular versions in \
+         `figures/*_rect.png`):\n\n![Fig. 18](figures/fig18_first_pair.png)\n\n\
+         ![Fig. 19](figures/fig19_second_pair.png)\n\n\
+         The 2-D + 2-D path's motion profiles at 2 deg/s and 4 deg/s^2 (Fig. 20) and each \
+         pair's surface clearance along it (Fig. 21):\n\n\
+         ![Fig. 20](figures/fig20_profiles.png)\n\n![Fig. 21](figures/fig21_clearance.png)\n\n\
+         Files: `dt.npz` (point clouds), `surface.npz`, `paths/*.csv`, `scene/` (URDF, meshes, \
+         task files).\n\n`cspace reproduce` took {total:.0} s."
+    );
+    let readme = out.join("README.md");
+    std::fs::write(&readme, &md).map_err(|e| io(&readme, e))?;
+    Ok(md)
+}
+
+/// `41990400` as `41,990,400`.
+fn thousands(n: impl Into<u64>) -> String {
+    let digits = n.into().to_string();
+    let mut out = String::new();
+    for (k, c) in digits.chars().enumerate() {
+        if k > 0 && (digits.len() - k) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn join(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn periods(scene: &Scene) -> Vec<Option<f64>> {
+    scene
+        .axes
+        .iter()
+        .map(|a| a.wraps.then_some(a.count as f64 * a.step))
+        .collect()
+}
+
+/// Plans the paper's query on `cspace` (2-D + 2-D when `decompose`, else n-D A*) and
+/// verifies the path with the surface method.
+fn plan_and_verify(
+    scene: &Scene,
+    cspace: &CSpace,
+    decompose: bool,
+    label: &str,
+) -> Result<Planned> {
+    let axes = &cspace.meta.axes;
+    let cell = |c: &[f64]| cspace.cell_of(c, label);
+    let (start, goal) = (cell(&START)?, cell(&GOAL)?);
+    let grid = Grid {
+        shape: cspace.shape(),
+        wraps: axes.iter().map(|a| a.wraps).collect(),
+        cells: &cspace.occupancy,
+    };
+    let cost = Cost::Time {
+        steps: axes.iter().map(|a| a.step).collect(),
+        speeds: vec![2.0; axes.len()],
+    };
+    let status = if decompose {
+        decomposed(
+            &grid,
+            &[vec![0, 1], vec![2, 3]],
+            &start,
+            &goal,
+            Neighbourhood::Full,
+            &cost,
+        )
+    } else {
+        astar(&grid, &start, &goal, Neighbourhood::Full, &cost, None)
+    };
+    let empty = |found: String| Planned {
+        label: label.into(),
+        file: String::new(),
+        found,
+        path: Vec::new(),
+        seconds_at_2: 0.0,
+        profile_seconds: 0.0,
+        clearance: None,
+    };
+    match status {
+        PlanStatus::Found { path, expanded, .. } => {
+            let path: Vec<Vec<f64>> = path
+                .iter()
+                .map(|c| c.iter().zip(axes).map(|(&i, a)| a.value(i)).collect())
+                .collect();
+            let unwrapped = unwrap(&path, &periods(scene));
+            let seconds_at_2 = path_times(&unwrapped, &[2.0; 4])
+                .last()
+                .copied()
+                .unwrap_or(0.0);
+            let profile = time_parameterize(&unwrapped, &[2.0; 4], &[4.0; 4], 0.05);
+            let resolution: Vec<f64> = axes.iter().map(|a| a.step / 10.0).collect();
+            let clearance = verify(scene, &path, &resolution, Method::Surface { solid: false });
+            Ok(Planned {
+                label: label.into(),
+                file: String::new(),
+                found: format!("{} steps, {expanded} cells expanded", path.len() - 1),
+                seconds_at_2,
+                profile_seconds: profile.times.last().copied().unwrap_or(0.0),
+                path,
+                clearance,
+            })
+        }
+        PlanStatus::Infeasible { expanded } if decompose => Ok(empty(format!(
+            "no path: a section it must cross is closed ({expanded} cells searched)"
+        ))),
+        PlanStatus::Infeasible { expanded } => Ok(empty(format!(
+            "proven infeasible ({expanded} cells searched)"
+        ))),
+        other => Ok(empty(format!("{other:?}"))),
+    }
+}
