@@ -16,6 +16,13 @@
 //! 4. [`sweep`] runs an engine over every cell of the grid (Algorithm 1), in parallel, or
 //!    combines pair factors into the grid.
 //! 5. [`cspace`] holds the result, a [`cspace::CSpace`], and writes `.npz` / `.npy`.
+//! 6. [`plan`] finds paths: A* on the grid (n-D, or the paper's 2-D + 2-D), and RRT-Connect,
+//!    RRT*, PRM over the continuous ranges through a [`plan::MotionSpace`].
+//! 7. [`profile`] turns paths (and the grid sweep) into time-domain motion profiles.
+//! 8. [`verify`] replays paths with exact distances, and certifies straight motions
+//!    ([`verify::Certifier`], the continuous planners' motion space).
+//! 9. [`render`] draws sections, volumes, the scene and plots; [`reproduce`] runs the
+//!    paper's case study end to end as a report.
 //!
 //! [`compute`] runs stages 3 to 5 in one call:
 //!

@@ -1,4 +1,5 @@
-//! Motion profiles: a path time-parameterised with per-axis velocity and acceleration limits.
+//! Motion profiles: a path time-parameterised with per-axis velocity and acceleration limits,
+//! and the grid sweep itself laid out in time ([`sweep_profile`], the paper's Fig. 12).
 //!
 //! The path's straight runs (consecutive moves in one direction merged) are driven one after
 //! another, each from rest to rest with a trapezoidal profile that all axes share: position

@@ -127,7 +127,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     scene.check_config(&start, "--start")?;
     scene.check_config(&goal, "--goal")?;
-    let path = if args.planner.on_grid() {
+    let rounds = args
+        .shortcut
+        .unwrap_or(if args.planner.on_grid() { 0 } else { 200 });
+    let grid_path = if args.planner.on_grid() {
         let Some(file) = &args.cspace else {
             anyhow::bail!(
                 "--planner {}: give the C-space to plan on with --cspace (compute it with \
@@ -136,44 +139,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         };
         match plan_on_grid(&args, &scene, file, &start, &goal, &speeds)? {
-            Some(path) => path,
+            Some(path) => Some(path),
             None => return Ok(ExitCode::FAILURE),
         }
     } else {
-        let found = match method {
-            Method::PointCloud => {
-                plan_continuous(&args, &Certifier::point_cloud(&scene), &start, &goal)
-            }
-            Method::Surface { solid } => {
-                plan_continuous(&args, &Certifier::surface(&scene, solid), &start, &goal)
-            }
-        };
-        match found {
-            Some(path) => path,
-            None => return Ok(ExitCode::FAILURE),
-        }
+        None
     };
-    let rounds = args
-        .shortcut
-        .unwrap_or(if args.planner.on_grid() { 0 } else { 200 });
-    let path = if rounds > 0 {
-        let before = path.len();
-        let shorter = match method {
-            Method::PointCloud => {
-                shortcut(&Certifier::point_cloud(&scene), &path, rounds, args.seed)
+    let path = match grid_path {
+        Some(path) if rounds == 0 => path,
+        grid_path => {
+            let planned = with_certifier(&scene, method, |space, queries| {
+                let path = match grid_path {
+                    Some(path) => path,
+                    None => plan_continuous(&args, space, queries, &start, &goal)?,
+                };
+                if rounds == 0 {
+                    return Some(path);
+                }
+                let shorter = shortcut(space, &path, rounds, args.seed);
+                println!(
+                    "shortcut ({rounds} rounds, {} method): {} -> {} configurations",
+                    method.name(),
+                    path.len(),
+                    shorter.len()
+                );
+                Some(shorter)
+            });
+            match planned {
+                Some(path) => path,
+                None => return Ok(ExitCode::FAILURE),
             }
-            Method::Surface { solid } => {
-                shortcut(&Certifier::surface(&scene, solid), &path, rounds, args.seed)
-            }
-        };
-        println!(
-            "shortcut ({rounds} rounds, {} method): {before} -> {} configurations",
-            method.name(),
-            shorter.len()
-        );
-        shorter
-    } else {
-        path
+        }
     };
     let periods: Vec<Option<f64>> = scene
         .axes
@@ -239,7 +235,8 @@ fn planner_name(p: Planner) -> &'static str {
 /// Runs a continuous planner; `None` when it found nothing (and said so).
 fn plan_continuous(
     args: &Args,
-    space: &(impl MotionSpace + Counted),
+    space: &dyn MotionSpace,
+    queries: &dyn Fn() -> u64,
     start: &[f64],
     goal: &[f64],
 ) -> Option<Vec<Vec<f64>>> {
@@ -275,7 +272,7 @@ fn plan_continuous(
                  samples, {} exact distances, {seconds:.2} s; every motion certified",
                 args.seed,
                 path.len(),
-                space.distance_queries()
+                queries()
             );
             Some(path)
         }
@@ -298,14 +295,21 @@ fn plan_continuous(
     }
 }
 
-/// What a certifier counted, for the summary line.
-trait Counted {
-    fn distance_queries(&self) -> u64;
-}
-
-impl<P: cspace::geometry::Primitive> Counted for Certifier<'_, P> {
-    fn distance_queries(&self) -> u64 {
-        Certifier::distance_queries(self)
+/// Runs `f` with the scene's certifier for `method`, and a count of its exact distances.
+fn with_certifier<R>(
+    scene: &Scene,
+    method: Method,
+    f: impl FnOnce(&dyn MotionSpace, &dyn Fn() -> u64) -> R,
+) -> R {
+    match method {
+        Method::PointCloud => {
+            let c = Certifier::point_cloud(scene);
+            f(&c, &|| c.distance_queries())
+        }
+        Method::Surface { solid } => {
+            let c = Certifier::surface(scene, solid);
+            f(&c, &|| c.distance_queries())
+        }
     }
 }
 

@@ -52,6 +52,24 @@ fn every_planner_crosses_the_narrow_passage_and_its_path_verifies() {
         let verified = run_ok(&["verify", s(&task), s(&out), "--method", "point-cloud"]);
         assert!(verified.contains("safe:"), "{planner}: {verified}");
     }
+    // A grid path shortcut by certified motions: fewer configurations, still safe.
+    let out = f.path("short.csv");
+    let said = run_ok(&[
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&npz),
+        &format!("--start={START}"),
+        &format!("--goal={GOAL}"),
+        "--shortcut",
+        "50",
+        "--out",
+        s(&out),
+    ]);
+    assert!(said.contains("shortcut (50 rounds"), "{said}");
+    assert!(rows(&out).len() < rows(&f.path("astar.csv")).len());
+    let verified = run_ok(&["verify", s(&task), s(&out), "--method", "point-cloud"]);
+    assert!(verified.contains("safe:"), "{verified}");
 }
 
 #[test]
