@@ -282,19 +282,20 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
          4 deg/s^2, and the smallest surface clearance along the path replayed at 0.2 degrees \
          (the paper: 5.4 mm, g1-o3, in its scene). The motion-certified C-space ({} occupied, \
          {certified_seconds:.1} s) marks cells from which a move to a neighbour could come \
-         within delta.\n\n| C-space, planner | result | path time | profile time | min. surface clearance |\n|---|---|---|---|---|",
+         within delta.\n\n| C-space, planner | result | length (deg) | path time | profile time | min. surface clearance |\n|---|---|---|---|---|---|",
         join(&START),
         join(&GOAL),
-        certified.meta.occupied_cells
+        thousands(certified.meta.occupied_cells)
     );
     for p in &planned {
         match &p.clearance {
             Some(c) => {
                 let _ = writeln!(
                     md,
-                    "| {} | {} | {:.0} s | {:.1} s | {:.2} mm, {}-{}{} |",
+                    "| {} | {} | {:.1} | {:.0} s | {:.1} s | {:.2} mm, {}-{}{} |",
                     p.label,
                     p.found,
+                    crate::plan::path_length(&crate::verify::axis_ranges(&scene.axes), &p.path),
                     p.seconds_at_2,
                     p.profile_seconds,
                     c.distance * 1e3,
@@ -304,7 +305,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
                 );
             }
             None => {
-                let _ = writeln!(md, "| {} | {} | | | |", p.label, p.found);
+                let _ = writeln!(md, "| {} | {} | | | | |", p.label, p.found);
             }
         }
     }
