@@ -514,3 +514,15 @@ fn plan_and_verify(
         other => Ok(empty(format!("{other:?}"))),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thousands_are_grouped() {
+        assert_eq!(thousands(0u64), "0");
+        assert_eq!(thousands(999u64), "999");
+        assert_eq!(thousands(41_990_400u64), "41,990,400");
+    }
+}

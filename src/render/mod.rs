@@ -215,3 +215,23 @@ fn save_vector(path: &Path, picture: &impl Vector) -> Result<()> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_drop_trailing_zeros() {
+        assert_eq!(tick(&60.0), "60");
+        assert_eq!(tick(&0.05), "0.05");
+        assert_eq!(tick(&-0.0001), "0");
+        assert_eq!(tick(&-10.5), "-10.5");
+    }
+
+    #[test]
+    fn formats_come_from_the_extension() {
+        assert_eq!(Format::of(Path::new("a.PNG")).unwrap(), Format::Png);
+        assert_eq!(Format::of(Path::new("a.svg")).unwrap(), Format::Svg);
+        assert!(Format::of(Path::new("a.jpg")).is_err());
+    }
+}

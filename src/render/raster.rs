@@ -183,3 +183,59 @@ pub fn shade(c: RGBColor, normal: DVec3, light: DVec3) -> RGBColor {
     let f = |v: u8| ((v as f64 * k).round() as i64).clamp(0, 255) as u8;
     RGBColor(f(c.0), f(c.1), f(c.2))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_camera_is_orthonormal_and_looks_down_from_above() {
+        for (a, e) in [(-60.0, 30.0), (0.0, 0.0), (123.0, -45.0), (-90.0, 90.0)] {
+            let c = Camera::new(a, e);
+            for (u, v) in [(c.right, c.up), (c.up, c.toward), (c.toward, c.right)] {
+                assert!(u.dot(v).abs() < 1e-12);
+                assert!((u.length() - 1.0).abs() < 1e-12);
+            }
+        }
+        // From straight above, +z is nearest and +x points right.
+        let top = Camera::new(-90.0, 90.0);
+        assert!(top.project(DVec3::Z).2 > top.project(DVec3::ZERO).2);
+        assert!(top.project(DVec3::X).0 > 0.0);
+    }
+
+    #[test]
+    fn triangles_fill_their_pixels_and_the_nearer_one_wins() {
+        let mut canvas = Canvas::new(20, 20);
+        {
+            let mut d = DepthCanvas::new(&mut canvas);
+            let far = RGBColor(255, 0, 0);
+            let near = RGBColor(0, 0, 255);
+            d.triangle([(0.0, 0.0, 0.0), (20.0, 0.0, 0.0), (0.0, 20.0, 0.0)], far);
+            d.triangle(
+                [(20.0, 20.0, 1.0), (0.0, 20.0, 1.0), (20.0, 0.0, 1.0)],
+                near,
+            );
+            // Drawn later but farther: hidden.
+            d.triangle(
+                [(0.0, 0.0, -1.0), (20.0, 0.0, -1.0), (0.0, 20.0, -1.0)],
+                RGBColor(0, 255, 0),
+            );
+        }
+        let pixel = |x: usize, y: usize| &canvas.rgb[3 * (y * 20 + x)..3 * (y * 20 + x) + 3];
+        assert_eq!(pixel(2, 2), [255, 0, 0]);
+        assert_eq!(pixel(17, 17), [0, 0, 255]);
+        // Every pixel is covered by one of the two halves.
+        assert!(canvas
+            .rgb
+            .chunks(3)
+            .all(|p| p != [255, 255, 255] && p != [0, 255, 0]));
+    }
+
+    #[test]
+    fn viewports_keep_the_aspect_and_centre_the_box() {
+        let v = Viewport::fit((-1.0, -1.0), (1.0, 1.0), (0, 0, 200, 100));
+        assert_eq!(v.pixel((0.0, 0.0)), (100.0, 50.0));
+        assert_eq!(v.pixel((1.0, 1.0)), (150.0, 0.0));
+        assert_eq!(v.scale(), 50.0);
+    }
+}

@@ -198,3 +198,31 @@ impl Section {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Unit;
+
+    fn axes() -> Vec<GridAxis> {
+        vec![
+            GridAxis::new("t1", Unit::Degree, 0.0, 358.0, 2.0),
+            GridAxis::new("e1", Unit::Degree, -10.0, 60.0, 2.0),
+            GridAxis::new("t2", Unit::Degree, 0.0, 358.0, 2.0),
+        ]
+    }
+
+    #[test]
+    fn held_axes_are_parsed_onto_the_grid() {
+        let a = axes();
+        assert_eq!(parse_axes("3, 1", &a, 2).unwrap(), vec![2, 0]);
+        assert_eq!(parse_at("2=16", &a, &[0, 2]).unwrap(), vec![0, 13, 0]);
+        let message = |r: Result<Vec<usize>>| r.unwrap_err().to_string();
+        assert!(message(parse_at("", &a, &[0, 2])).contains("2=e1"));
+        assert!(message(parse_at("2=17", &a, &[0, 2])).contains("not on the grid"));
+        assert!(message(parse_at("1=4", &a, &[0, 2])).contains("section's own axes"));
+        assert!(message(parse_at("9=4", &a, &[0, 2])).contains("not an axis"));
+        assert!(message(parse_axes("1,1", &a, 2)).contains("different axes"));
+        assert!(message(parse_axes("1,4", &a, 2)).contains("does not exist"));
+    }
+}
