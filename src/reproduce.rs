@@ -8,7 +8,7 @@ use crate::cspace::{compare, CSpace, Comparison};
 use crate::plan::{astar, decomposed, Cost, Grid, Neighbourhood, PlanStatus};
 use crate::profile::{path_times, time_parameterize, unwrap};
 use crate::render::{
-    profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, Section,
+    profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
 };
 use crate::scene::example::{
@@ -318,7 +318,15 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         &scene,
         &START,
         &View::STANDARD,
+        BodyStyle::Meshes,
         &fig("fig15_scene_at_start.png"),
+    )?;
+    render_scene(
+        &scene,
+        &START,
+        &View::STANDARD,
+        BodyStyle::Points,
+        &fig("fig04_point_clouds_at_start.png"),
     )?;
     for (name, values) in [
         ("fig16_volumes.png", [-10.0, 0.0, 10.0, 20.0]),
@@ -390,8 +398,9 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     let total = started.elapsed().as_secs_f64();
     let _ = writeln!(
         md,
-        "\n## Figures\n\nThe bodies at the start (Fig. 15), the closest pair marked:\n\n\
-         ![scene](figures/fig15_scene_at_start.png)\n\n\
+        "\n## Figures\n\nThe bodies at the start, as surfaces (Fig. 15) and as point clouds (Fig. 4), the \
+         closest pair marked:\n\n![scene](figures/fig15_scene_at_start.png)\n\n\
+         ![point clouds](figures/fig04_point_clouds_at_start.png)\n\n\
          3-D C-spaces over traverse1, traverse2 (horizontal) and elevation1 (vertical) for \
          elevation2 = -10, 0, 10, 20 (Fig. 16) and 30 to 60 (Fig. 17), coloured by the pair \
          that blocks each cell:\n\n![Fig. 16](figures/fig16_volumes.png)\n\n\

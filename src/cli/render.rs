@@ -2,7 +2,7 @@ use super::{MethodArgs, SceneArgs};
 use cspace::cspace::CSpace;
 use cspace::render::{
     parse_at, parse_axes, profile_plot, render_scene, render_slice, render_volume_sheet,
-    trace_plot, Section, SliceOptions, SliceStyle, View, VolumeOptions,
+    trace_plot, BodyStyle, Section, SliceOptions, SliceStyle, View, VolumeOptions,
 };
 use cspace::scene::{parse_config, read_configs, read_path};
 use std::path::PathBuf;
@@ -87,6 +87,9 @@ struct SceneRenderArgs {
     /// The configuration (task units).
     #[arg(long, allow_hyphen_values = true)]
     config: String,
+    /// Draw the collision surfaces instead of the point clouds.
+    #[arg(long)]
+    meshes: bool,
     /// The picture (.png).
     #[arg(long)]
     out: PathBuf,
@@ -201,7 +204,12 @@ fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
     let scene = a.scene.load(&a.task)?;
     let config = parse_config(&a.config, "--config")?;
     scene.check_config(&config, "--config")?;
-    let closest = render_scene(&scene, &config, &View::STANDARD, &a.out)?;
+    let style = if a.meshes {
+        BodyStyle::Meshes
+    } else {
+        BodyStyle::Points
+    };
+    let closest = render_scene(&scene, &config, &View::STANDARD, style, &a.out)?;
     match closest {
         Some(c) => println!(
             "wrote {}: closest pair {}-{} at {:.2} mm",

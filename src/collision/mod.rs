@@ -10,7 +10,7 @@ pub mod surface;
 
 pub use fast::{FastEngine, PairFactor, Stats};
 pub use reference::{ReferenceEngine, Variant};
-pub use surface::SurfaceReference;
+pub use surface::{body_triangles, SurfaceReference};
 
 /// Decides whether a configuration collides.
 pub trait CollisionEngine: Sync {

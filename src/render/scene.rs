@@ -1,9 +1,9 @@
-//! The scene's bodies at a configuration, as their point clouds seen from a few viewpoints
-//! (the paper's Figs. 4 and 15), with the closest pair and its distance marked.
+//! The scene's bodies at a configuration, as point clouds or lit surfaces seen from a few
+//! viewpoints (the paper's Figs. 4 and 15), with the closest pair and its distance marked.
 
-use super::raster::{Camera, DepthCanvas, Viewport};
+use super::raster::{shade, Camera, DepthCanvas, Viewport};
 use super::{colour, draw_error, text, Canvas, Format};
-use crate::collision::FastEngine;
+use crate::collision::{body_triangles, FastEngine};
 use crate::scene::Scene;
 use crate::{Error, Result};
 use glam::DVec3;
@@ -64,11 +64,22 @@ pub struct ClosestPair {
 const TILE: (u32, u32) = (640, 520);
 const LEGEND_WIDTH: u32 = 230;
 
+/// How bodies are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BodyStyle {
+    /// Their point clouds, nearer points brighter (the paper's Fig. 4).
+    #[default]
+    Points,
+    /// Their collision surfaces, lit (the paper's Fig. 15).
+    Meshes,
+}
+
 /// Renders the bodies of `scene` at `config` (task units) from `views` into `out` (PNG).
 pub fn render_scene(
     scene: &Scene,
     config: &[f64],
     views: &[View],
+    style: BodyStyle,
     out: &Path,
 ) -> Result<Option<ClosestPair>> {
     if Format::of(out)? != Format::Png {
@@ -114,6 +125,32 @@ pub fn render_scene(
             }
             let view_port = Viewport::fit(lo, hi, rect);
             let radius = (view_port.scale() * scene.point_spacing * 0.8).clamp(1.0, 3.0);
+            if style == BodyStyle::Meshes {
+                let light = camera.light();
+                for (b, body) in scene.bodies.iter().enumerate() {
+                    for t in body_triangles(body) {
+                        let t = t.map(|v| poses[body.link].transform_point3(v));
+                        let normal = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+                        // Surfaces are lit from both sides: mesh windings vary.
+                        let facing = if normal.dot(camera.toward()) < 0.0 {
+                            -normal
+                        } else {
+                            normal
+                        };
+                        let corner = |v: DVec3| {
+                            let (x, y, z) = camera.project(v);
+                            let (px, py) = view_port.pixel((x, y));
+                            (px, py, z)
+                        };
+                        depth.triangle(
+                            [corner(t[0]), corner(t[1]), corner(t[2])],
+                            shade(colour(b), facing, light),
+                        );
+                    }
+                }
+                viewports.push((camera, view_port));
+                continue;
+            }
             for (b, cloud) in clouds.iter().enumerate() {
                 let base = colour(b);
                 for &p in cloud {

@@ -176,6 +176,22 @@ fn pictures_are_deterministic_and_the_commands_make_them() {
         s(&scene),
     ]);
     assert!(said.contains("closest pair g1-o4"), "{said}");
+    let meshes = twice(
+        &[
+            "render",
+            "scene",
+            s(&task),
+            "--config",
+            "40,-10,160,16",
+            "--meshes",
+        ],
+        &f.path("meshes.png"),
+    );
+    assert_ne!(
+        meshes,
+        std::fs::read(&scene).unwrap(),
+        "surfaces, not points"
+    );
     twice(
         &[
             "render",
@@ -280,6 +296,7 @@ fn reproduce_writes_the_report_with_every_figure() {
         assert!(readme.contains(needle), "{needle} missing:\n{readme}");
     }
     for figure in [
+        "fig04_point_clouds_at_start.png",
         "fig15_scene_at_start.png",
         "fig16_volumes.png",
         "fig17_volumes.png",
