@@ -19,7 +19,7 @@ pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, BodyStyle, ClosestPair, View};
 pub use section::{parse_at, parse_axes, Section, UNKNOWN};
 pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};
-pub use volume::{render_volume, render_volume_sheet, VolumeOptions};
+pub use volume::{render_volume_sheet, VolumeOptions};
 
 use crate::{Error, Result};
 use plotters::prelude::*;
@@ -161,27 +161,21 @@ impl Canvas {
     }
 
     pub fn png(&self) -> Result<Vec<u8>> {
+        use image::ImageEncoder;
         let mut out = Vec::new();
         image::codecs::png::PngEncoder::new(&mut out)
-            .write_image_rgb(&self.rgb, self.width, self.height)
+            .write_image(
+                &self.rgb,
+                self.width,
+                self.height,
+                image::ExtendedColorType::Rgb8,
+            )
             .map_err(draw_error)?;
         Ok(out)
     }
 
     pub fn save(&self, path: &Path) -> Result<()> {
         write_atomic(path, &self.png()?)
-    }
-}
-
-/// `write_image` for RGB8, without the trait import at every call.
-trait WriteRgb {
-    fn write_image_rgb(self, rgb: &[u8], w: u32, h: u32) -> image::ImageResult<()>;
-}
-
-impl<W: std::io::Write> WriteRgb for image::codecs::png::PngEncoder<W> {
-    fn write_image_rgb(self, rgb: &[u8], w: u32, h: u32) -> image::ImageResult<()> {
-        use image::ImageEncoder;
-        self.write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
     }
 }
 

@@ -43,17 +43,7 @@ fn png_only(out: &Path) -> Result<()> {
     }
 }
 
-/// Renders the 3-D `section` into `out` (PNG).
-pub fn render_volume(
-    cspace: &CSpace,
-    section: &Section,
-    options: &VolumeOptions,
-    out: &Path,
-) -> Result<()> {
-    render_volume_sheet(cspace, std::slice::from_ref(section), options, out)
-}
-
-/// Renders several 3-D sections side by side (two per row up to four, then four per row) into `out` (PNG), with
+/// Renders 3-D sections side by side (one, or two per row up to four, then four per row) into `out` (PNG), with
 /// one legend.
 pub fn render_volume_sheet(
     cspace: &CSpace,
