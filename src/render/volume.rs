@@ -43,8 +43,8 @@ fn png_only(out: &Path) -> Result<()> {
     }
 }
 
-/// Renders 3-D sections side by side (one, or two per row up to four, then four per row) into `out` (PNG), with
-/// one legend.
+/// Renders 3-D sections side by side (two per row up to four, then four per row) into
+/// `out` (PNG), with one legend.
 pub fn render_volume_sheet(
     cspace: &CSpace,
     sections: &[Section],
