@@ -5,7 +5,7 @@
 //! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
 
 use crate::cspace::{compare, CSpace, Comparison};
-use crate::plan::{astar, decomposed, Cost, Grid, Neighbourhood, PlanStatus};
+use crate::plan::{astar, decomposed, Cost, Grid, Limits, Neighbourhood, PlanStatus};
 use crate::profile::{path_times, time_parameterize, unwrap};
 use crate::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
@@ -477,9 +477,17 @@ fn plan_and_verify(
             &goal,
             Neighbourhood::Full,
             &cost,
+            Limits::default(),
         )
     } else {
-        astar(&grid, &start, &goal, Neighbourhood::Full, &cost, None)
+        astar(
+            &grid,
+            &start,
+            &goal,
+            Neighbourhood::Full,
+            &cost,
+            Limits::default(),
+        )
     };
     let empty = |found: String| Planned {
         label: label.into(),

@@ -7,7 +7,7 @@ use super::{MethodArgs, SceneArgs};
 use cspace::cspace::CSpace;
 use cspace::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost, Grid,
-    MotionSpace, Neighbourhood, PlanStatus,
+    Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
 use cspace::scene::parse_config;
 use cspace::verify::Certifier;
@@ -118,7 +118,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let before = peak_memory();
     let reset = reset_peak_memory();
     let clock = Instant::now();
-    let status = astar(&grid, &s, &g, Neighbourhood::Full, &cost, None);
+    let status = astar(&grid, &s, &g, Neighbourhood::Full, &cost, Limits::default());
     let wall = clock.elapsed().as_secs_f64();
     let peak = if reset { peak_memory() } else { None };
     let describe = |status: &PlanStatus| match status {
@@ -142,7 +142,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if n % 2 == 0 && n >= 2 {
         let groups: Vec<Vec<usize>> = (0..n / 2).map(|k| vec![2 * k, 2 * k + 1]).collect();
         let clock = Instant::now();
-        let status = decomposed(&grid, &groups, &s, &g, Neighbourhood::Full, &cost);
+        let status = decomposed(
+            &grid,
+            &groups,
+            &s,
+            &g,
+            Neighbourhood::Full,
+            &cost,
+            Limits::default(),
+        );
         println!(
             "astar-2d2d: {}, {:.3} s",
             describe(&status),

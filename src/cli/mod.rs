@@ -44,7 +44,7 @@ enum Command {
     /// Export the occupancy grid of an .npz file.
     Export(export::Args),
     /// Plan a path between two configurations on a computed C-space.
-    Plan(plan::Args),
+    Plan(Box<plan::Args>),
     /// Replay a path at fine resolution and report its smallest clearance.
     Verify(verify::Args),
     /// Pictures: C-space slices and volumes, the scene, clearance and profile plots.
@@ -156,7 +156,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Info(a) => info::run(a),
         Command::Query(a) => query::run(a),
         Command::Export(a) => export::run(a),
-        Command::Plan(a) => plan::run(a),
+        Command::Plan(a) => plan::run(*a),
         Command::Verify(a) => verify::run(a),
         Command::SweepProfile(a) => sweep_profile::run(a),
         Command::Render(a) => render::run(a),

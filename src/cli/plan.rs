@@ -3,7 +3,7 @@ use anyhow::Context;
 use cspace::cspace::CSpace;
 use cspace::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, shortcut, ContinuousOptions, ContinuousStatus,
-    Cost, Grid, MotionSpace, Neighbourhood, PlanStatus,
+    Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
 use cspace::scene::{parse_config, Scene};
 use cspace::verify::Certifier;
@@ -56,6 +56,15 @@ pub struct Args {
     /// Profile sample interval (s).
     #[arg(long, default_value = "0.05")]
     dt: f64,
+    /// Grid planners: give up after expanding this many cells.
+    #[arg(long)]
+    max_cells: Option<usize>,
+    /// Grid planners: give up after this many seconds.
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Grid planners: refuse a search whose arrays would take more than this (MiB).
+    #[arg(long)]
+    memory_limit: Option<f64>,
     /// Continuous planners: the seed of their samples (the same seed, the same path).
     #[arg(long, default_value = "1")]
     seed: u64,
@@ -372,12 +381,29 @@ fn plan_on_grid(
         wraps: axes.iter().map(|a| a.wraps).collect(),
         cells: &cspace.occupancy,
     };
+    if let Some(t) = args.time_limit {
+        anyhow::ensure!(
+            t.is_finite() && t > 0.0,
+            "--time-limit must be positive seconds"
+        );
+    }
+    if let Some(m) = args.memory_limit {
+        anyhow::ensure!(
+            m.is_finite() && m > 0.0,
+            "--memory-limit must be positive MiB"
+        );
+    }
+    let limits = Limits {
+        cells: args.max_cells,
+        seconds: args.time_limit,
+        bytes: args.memory_limit.map(|m| (m * 1048576.0) as u64),
+    };
     let status = match args.planner {
         Planner::Astar2d2d => {
             let groups = parse_groups(&args.order, axes.len())?;
-            decomposed(&grid, &groups, &start, &goal, neighbourhood, &cost)
+            decomposed(&grid, &groups, &start, &goal, neighbourhood, &cost, limits)
         }
-        _ => astar(&grid, &start, &goal, neighbourhood, &cost, None),
+        _ => astar(&grid, &start, &goal, neighbourhood, &cost, limits),
     };
     match status {
         PlanStatus::Found {
@@ -406,7 +432,7 @@ fn plan_on_grid(
                     "the 2-D + 2-D decomposition finds no path: a section it must cross is closed \
                      ({expanded} cells searched)"
                 );
-                match astar(&grid, &start, &goal, neighbourhood, &cost, None) {
+                match astar(&grid, &start, &goal, neighbourhood, &cost, limits) {
                     PlanStatus::Found { path, cost, .. } => println!(
                         "the full {}-D search does find one: {} steps, cost {cost:.3} (--planner astar)",
                         axes.len(),
@@ -422,7 +448,16 @@ fn plan_on_grid(
             Ok(None)
         }
         PlanStatus::LimitReached { expanded } => {
-            println!("gave up after {expanded} cells");
+            println!(
+                "gave up after {expanded} cells (--max-cells or --time-limit): no answer either way"
+            );
+            Ok(None)
+        }
+        PlanStatus::TooLarge { bytes } => {
+            println!(
+                "not searched: the search needs {:.0} MiB, over --memory-limit",
+                bytes as f64 / 1048576.0
+            );
             Ok(None)
         }
         PlanStatus::InvalidStart(e) | PlanStatus::InvalidGoal(e) => anyhow::bail!(e),

@@ -90,10 +90,15 @@ pub enum PlanStatus {
     InvalidStart(String),
     /// The goal is off the grid or occupied.
     InvalidGoal(String),
-    /// The expansion limit was reached first.
+    /// The expansion or time limit was reached first.
     LimitReached {
         /// Cells expanded.
         expanded: usize,
+    },
+    /// The search's arrays would exceed the memory limit: nothing was allocated.
+    TooLarge {
+        /// Bytes the search needs.
+        bytes: u64,
     },
 }
 
@@ -181,14 +186,33 @@ fn check_end(grid: &Grid, cell: &[usize], what: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// A* from `start` to `goal` (per-axis indices). `limit` caps the cells expanded.
+/// Limits on a search; `Limits::default()` sets none.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Limits {
+    /// Cells expanded at most.
+    pub cells: Option<usize>,
+    /// Seconds at most (checked every 1,024 expansions).
+    pub seconds: Option<f64>,
+    /// Bytes the search's arrays may take ([`search_bytes`]).
+    pub bytes: Option<u64>,
+}
+
+/// The bytes A* allocates for a grid of `cells`: an `f32` cost and a one-byte parent per
+/// cell, a bit of closed set, and the open heap (at most a few per cent of the cells in
+/// practice; counted as an eighth).
+pub fn search_bytes(cells: usize) -> u64 {
+    let cells = cells as u64;
+    cells * 5 + cells.div_ceil(8) + cells / 8 * std::mem::size_of::<Open>() as u64
+}
+
+/// A* from `start` to `goal` (per-axis indices), within `limits`.
 pub fn astar(
     grid: &Grid,
     start: &[usize],
     goal: &[usize],
     neighbourhood: Neighbourhood,
     cost: &Cost,
-    limit: Option<usize>,
+    limits: Limits,
 ) -> PlanStatus {
     if let Err(e) = check_end(grid, start, "start") {
         return PlanStatus::InvalidStart(e);
@@ -198,6 +222,11 @@ pub fn astar(
     }
     let n = grid.shape.len();
     let cells = grid.cells.len();
+    let bytes = search_bytes(cells);
+    if limits.bytes.is_some_and(|b| bytes > b) {
+        return PlanStatus::TooLarge { bytes };
+    }
+    let clock = std::time::Instant::now();
     let moves = offsets(n, neighbourhood);
     let step_costs: Vec<f64> = moves.iter().map(|d| cost.step(d)).collect();
     let distance = |index: &[usize]| -> Vec<usize> {
@@ -240,7 +269,13 @@ pub fn astar(
             };
         }
         expanded += 1;
-        if limit.is_some_and(|l| expanded >= l) {
+        let out_of_time = || {
+            expanded % 1024 == 0
+                && limits
+                    .seconds
+                    .is_some_and(|s| clock.elapsed().as_secs_f64() > s)
+        };
+        if limits.cells.is_some_and(|l| expanded >= l) || out_of_time() {
             return PlanStatus::LimitReached { expanded };
         }
         let index = grid.unflat(cell);
@@ -356,6 +391,7 @@ pub fn decomposed(
     goal: &[usize],
     neighbourhood: Neighbourhood,
     cost: &Cost,
+    limits: Limits,
 ) -> PlanStatus {
     let mut at = start.to_vec();
     let mut path = vec![start.to_vec()];
@@ -382,7 +418,7 @@ pub fn decomposed(
             &sub(&target),
             neighbourhood,
             &sub_cost,
-            None,
+            limits,
         ) {
             PlanStatus::Found {
                 path: part,
@@ -455,17 +491,27 @@ mod tests {
     #[test]
     fn the_seam_of_a_circular_axis_is_one_step() {
         let g = grid(&[10], &[true], &[0; 10]);
-        let PlanStatus::Found { path, cost, .. } =
-            astar(&g, &[0], &[9], Neighbourhood::Full, &unit_time(1), None)
-        else {
+        let PlanStatus::Found { path, cost, .. } = astar(
+            &g,
+            &[0],
+            &[9],
+            Neighbourhood::Full,
+            &unit_time(1),
+            Limits::default(),
+        ) else {
             panic!("no path");
         };
         assert_eq!(path, vec![vec![0], vec![9]]);
         assert_eq!(cost, 1.0);
         let open = grid(&[10], &[false], &[0; 10]);
-        let PlanStatus::Found { path, .. } =
-            astar(&open, &[0], &[9], Neighbourhood::Full, &unit_time(1), None)
-        else {
+        let PlanStatus::Found { path, .. } = astar(
+            &open,
+            &[0],
+            &[9],
+            Neighbourhood::Full,
+            &unit_time(1),
+            Limits::default(),
+        ) else {
             panic!("no path");
         };
         assert_eq!(path.len(), 10);
@@ -481,7 +527,7 @@ mod tests {
             &[1, 1],
             Neighbourhood::Full,
             &unit_time(2),
-            None,
+            Limits::default(),
         ) else {
             panic!("no path");
         };
@@ -494,7 +540,7 @@ mod tests {
             &[1, 1],
             Neighbourhood::Full,
             &unit_time(2),
-            None,
+            Limits::default(),
         ) else {
             panic!("no path");
         };
@@ -509,7 +555,7 @@ mod tests {
             &[1, 1],
             Neighbourhood::AxisAligned,
             &unit_time(2),
-            None,
+            Limits::default(),
         ) else {
             panic!("no path");
         };
@@ -533,7 +579,7 @@ mod tests {
             &[0, 0],
             Neighbourhood::Full,
             &unit_time(2),
-            None,
+            Limits::default(),
         );
         let PlanStatus::Infeasible { expanded } = status else {
             panic!("{status:?}");
@@ -546,7 +592,7 @@ mod tests {
                 &[0, 0],
                 Neighbourhood::Full,
                 &unit_time(2),
-                None
+                Limits::default()
             ),
             PlanStatus::InvalidStart(_)
         ));
@@ -557,7 +603,7 @@ mod tests {
                 &[0, 200],
                 Neighbourhood::Full,
                 &unit_time(2),
-                None
+                Limits::default()
             ),
             PlanStatus::InvalidGoal(_)
         ));
@@ -576,12 +622,25 @@ mod tests {
         let cost = unit_time(4);
         let groups = [vec![0, 1], vec![2, 3]];
         assert!(matches!(
-            decomposed(&g, &groups, &start, &goal, Neighbourhood::Full, &cost),
+            decomposed(
+                &g,
+                &groups,
+                &start,
+                &goal,
+                Neighbourhood::Full,
+                &cost,
+                Limits::default()
+            ),
             PlanStatus::Infeasible { .. }
         ));
-        let PlanStatus::Found { path, cost: c, .. } =
-            astar(&g, &start, &goal, Neighbourhood::Full, &cost, None)
-        else {
+        let PlanStatus::Found { path, cost: c, .. } = astar(
+            &g,
+            &start,
+            &goal,
+            Neighbourhood::Full,
+            &cost,
+            Limits::default(),
+        ) else {
             panic!("the full search must find a way round");
         };
         assert!(path.iter().all(|p| g.free(p)));
@@ -595,6 +654,7 @@ mod tests {
             &goal,
             Neighbourhood::Full,
             &unit_time(4),
+            Limits::default(),
         ) else {
             panic!("the reversed order should succeed");
         };
@@ -613,9 +673,30 @@ mod tests {
                 &Cost::Euclidean {
                     steps: vec![1.0, 1.0]
                 },
-                Some(10)
+                Limits {
+                    cells: Some(10),
+                    ..Limits::default()
+                }
             ),
             PlanStatus::LimitReached { expanded: 10 }
         ));
+        assert_eq!(
+            astar(
+                &g,
+                &[0, 0],
+                &[49, 49],
+                Neighbourhood::AxisAligned,
+                &Cost::Euclidean {
+                    steps: vec![1.0, 1.0]
+                },
+                Limits {
+                    bytes: Some(1000),
+                    ..Limits::default()
+                }
+            ),
+            PlanStatus::TooLarge {
+                bytes: search_bytes(2500)
+            }
+        );
     }
 }

@@ -13,7 +13,10 @@ mod continuous;
 mod prm;
 mod rrt;
 
-pub use astar::{astar, decomposed, path_cost, Cost, Neighbourhood, PlanStatus, SectionGrid};
+pub use astar::{
+    astar, decomposed, path_cost, search_bytes, Cost, Limits, Neighbourhood, PlanStatus,
+    SectionGrid,
+};
 pub use continuous::{
     distance, interpolate, path_length, ContinuousOptions, ContinuousStatus, MotionSpace, Range,
 };

@@ -172,6 +172,32 @@ fn planning_errors_are_clear() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("cannot prove that none exists"));
+    // Grid search limits: a status, not a hang or an abort.
+    let npz = f.path("np.npz");
+    run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    for (limit, value, said) in [
+        ("--max-cells", "10", "gave up after 10 cells"),
+        ("--memory-limit", "1", "not searched: the search needs"),
+    ] {
+        let out = cspace()
+            .args([
+                "plan",
+                s(&task),
+                "--cspace",
+                s(&npz),
+                &format!("--start={START}"),
+                &format!("--goal={GOAL}"),
+                limit,
+                value,
+            ])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            !out.status.success() && stdout.contains(said),
+            "{limit}: {stdout}"
+        );
+    }
 }
 
 /// The ball-and-box scene, loaded through the library.
