@@ -43,7 +43,8 @@ enum Command {
     Query(query::Args),
     /// Export the occupancy grid of an .npz file.
     Export(export::Args),
-    /// Plan a path between two configurations on a computed C-space.
+    /// Plan a path between two configurations: A* on a computed C-space, or RRT-Connect,
+    /// RRT* or PRM over the continuous ranges with certified motions.
     Plan(Box<plan::Args>),
     /// Replay a path at fine resolution and report its smallest clearance.
     Verify(verify::Args),
