@@ -137,6 +137,17 @@ pub fn path_times(path: &[Vec<f64>], speeds: &[f64]) -> Vec<f64> {
     times
 }
 
+/// A path as CSV, as `cspace plan --out` writes it and `cspace verify` reads it: `time`,
+/// then one column per axis, one row per configuration.
+pub fn path_csv(axis_names: &[&str], times: &[f64], path: &[Vec<f64>]) -> String {
+    let mut out = format!("time,{}\n", axis_names.join(","));
+    for (t, config) in times.iter().zip(path) {
+        let values: Vec<String> = config.iter().map(|v| v.to_string()).collect();
+        out += &format!("{t},{}\n", values.join(","));
+    }
+    out
+}
+
 /// How a grid sweep is laid out in time.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SweepTiming {

@@ -6,7 +6,7 @@
 
 use crate::cspace::{compare, CSpace, Comparison};
 use crate::plan::{astar, decomposed, Cost, Grid, Limits, Neighbourhood, PlanStatus};
-use crate::profile::{path_times, time_parameterize, unwrap};
+use crate::profile::{path_csv, path_times, time_parameterize, unwrap, Profile};
 use crate::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
@@ -15,8 +15,8 @@ use crate::scene::example::{
     write_double_turret, GOAL, PAPER_HOURS_4D, PAPER_MINUTES_3D_POINTS, PAPER_MINUTES_3D_SURFACE,
     PAPER_POINTS, START,
 };
-use crate::scene::{LoadOptions, Scene};
-use crate::verify::{trace, verify};
+use crate::scene::{GridAxis, LoadOptions, Scene};
+use crate::verify::{clearance, trace, Trace};
 use crate::{compute, ComputeOptions, Engine, Error, Method, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -101,9 +101,12 @@ struct Planned {
     file: String,
     found: String,
     path: Vec<Vec<f64>>,
-    seconds_at_2: f64,
-    profile_seconds: f64,
-    clearance: Option<crate::verify::Clearance>,
+    /// Time at each configuration, every axis at 2 deg/s.
+    times: Vec<f64>,
+    /// The trapezoidal profile at 2 deg/s and 4 deg/s^2.
+    profile: Profile,
+    /// Surface distances along the path, replayed at a tenth of a grid step.
+    trace: Option<Trace>,
 }
 
 /// Runs the case study into `out` and returns the report's text (also `out/README.md`).
@@ -266,13 +269,8 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     for p in &planned {
         if !p.path.is_empty() {
             let file = out.join("paths").join(&p.file);
-            let mut text = String::from("time,traverse1,elevation1,traverse2,elevation2\n");
-            let times = path_times(&unwrap(&p.path, &periods(&scene)), &[2.0; 4]);
-            for (t, c) in times.iter().zip(&p.path) {
-                let v: Vec<String> = c.iter().map(|x| x.to_string()).collect();
-                let _ = writeln!(text, "{t},{}", v.join(","));
-            }
-            std::fs::write(&file, text).map_err(|e| io(&file, e))?;
+            let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
+            std::fs::write(&file, path_csv(&names, &p.times, &p.path)).map_err(|e| io(&file, e))?;
         }
     }
     let _ = writeln!(
@@ -288,7 +286,11 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         thousands(certified.meta.occupied_cells)
     );
     for p in &planned {
-        match &p.clearance {
+        match p
+            .trace
+            .as_ref()
+            .and_then(|t| clearance(t, scene.safe_distance))
+        {
             Some(c) => {
                 let _ = writeln!(
                     md,
@@ -296,8 +298,8 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
                     p.label,
                     p.found,
                     crate::plan::path_length(&crate::verify::axis_ranges(&scene.axes), &p.path),
-                    p.seconds_at_2,
-                    p.profile_seconds,
+                    p.times.last().copied().unwrap_or(0.0),
+                    p.profile.times.last().copied().unwrap_or(0.0),
                     c.distance * 1e3,
                     c.a,
                     c.b,
@@ -312,7 +314,8 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
 
     log("rendering the figures");
     let figures = out.join("figures");
-    let paper_path = &planned[0].path;
+    let paper = &planned[0];
+    let paper_path = &paper.path;
     let fig = |name: &str| figures.join(name);
     render_scene(
         &scene,
@@ -369,28 +372,18 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
             )?;
         }
     }
-    if !paper_path.is_empty() {
-        let unwrapped = unwrap(paper_path, &periods(&scene));
-        let profile = time_parameterize(&unwrapped, &[2.0; 4], &[4.0; 4], 0.05);
+    if let Some(t) = &paper.trace {
         let names: Vec<String> = scene.axes.iter().map(|a| a.joint.clone()).collect();
         profile_plot(
-            &profile.times,
-            &profile.positions,
+            &paper.profile.times,
+            &paper.profile.positions,
             &names,
             "deg",
             &fig("fig20_profiles.png"),
         )?;
-        let resolution: Vec<f64> = scene.axes.iter().map(|a| a.step / 10.0).collect();
-        let t = trace(
-            &scene,
-            paper_path,
-            &resolution,
-            Method::Surface { solid: false },
-        );
-        let times = path_times(&unwrapped, &[2.0; 4]);
         trace_plot(
-            &t,
-            Some(&times),
+            t,
+            Some(&paper.times),
             scene.safe_distance,
             &fig("fig21_clearance.png"),
         )?;
@@ -442,11 +435,7 @@ fn join(v: &[f64]) -> String {
 }
 
 fn periods(scene: &Scene) -> Vec<Option<f64>> {
-    scene
-        .axes
-        .iter()
-        .map(|a| a.wraps.then_some(a.count as f64 * a.step))
-        .collect()
+    scene.axes.iter().map(GridAxis::period).collect()
 }
 
 /// Plans the paper's query on `cspace` (2-D + 2-D when `decompose`, else n-D A*) and
@@ -494,9 +483,12 @@ fn plan_and_verify(
         file: String::new(),
         found,
         path: Vec::new(),
-        seconds_at_2: 0.0,
-        profile_seconds: 0.0,
-        clearance: None,
+        times: Vec::new(),
+        profile: Profile {
+            times: Vec::new(),
+            positions: Vec::new(),
+        },
+        trace: None,
     };
     match status {
         PlanStatus::Found { path, expanded, .. } => {
@@ -505,21 +497,20 @@ fn plan_and_verify(
                 .map(|c| c.iter().zip(axes).map(|(&i, a)| a.value(i)).collect())
                 .collect();
             let unwrapped = unwrap(&path, &periods(scene));
-            let seconds_at_2 = path_times(&unwrapped, &[2.0; 4])
-                .last()
-                .copied()
-                .unwrap_or(0.0);
-            let profile = time_parameterize(&unwrapped, &[2.0; 4], &[4.0; 4], 0.05);
             let resolution: Vec<f64> = axes.iter().map(|a| a.step / 10.0).collect();
-            let clearance = verify(scene, &path, &resolution, Method::Surface { solid: false });
             Ok(Planned {
                 label: label.into(),
                 file: String::new(),
                 found: format!("{} steps, {expanded} cells expanded", path.len() - 1),
-                seconds_at_2,
-                profile_seconds: profile.times.last().copied().unwrap_or(0.0),
+                times: path_times(&unwrapped, &[2.0; 4]),
+                profile: time_parameterize(&unwrapped, &[2.0; 4], &[4.0; 4], 0.05),
+                trace: Some(trace(
+                    scene,
+                    &path,
+                    &resolution,
+                    Method::Surface { solid: false },
+                )),
                 path,
-                clearance,
             })
         }
         PlanStatus::Infeasible { expanded } if decompose => Ok(empty(format!(

@@ -170,12 +170,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 type Planner = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
 
 fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64]) {
-    let diagonal = space
-        .ranges()
-        .iter()
-        .map(|r| (r.hi - r.lo).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let step = cspace::plan::default_step(space.ranges());
     let planners: [(&str, Planner); 3] = [
         ("rrt-connect", rrt_connect),
         ("rrt-star", rrt_star),
@@ -187,7 +182,7 @@ fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64])
             let options = ContinuousOptions {
                 seed,
                 max_iterations: args.max_iterations,
-                step: diagonal / 20.0,
+                step,
                 ..ContinuousOptions::default()
             };
             let clock = Instant::now();

@@ -5,7 +5,7 @@ use cspace::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, shortcut, ContinuousOptions, ContinuousStatus,
     Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
-use cspace::scene::{parse_config, Scene};
+use cspace::scene::{parse_config, GridAxis, Scene};
 use cspace::verify::Certifier;
 use cspace::Method;
 use std::path::{Path, PathBuf};
@@ -180,11 +180,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     };
-    let periods: Vec<Option<f64>> = scene
-        .axes
-        .iter()
-        .map(|a| a.wraps.then_some(a.count as f64 * a.step))
-        .collect();
+    let periods: Vec<Option<f64>> = scene.axes.iter().map(GridAxis::period).collect();
     let unwrapped = cspace::profile::unwrap(&path, &periods);
     let times = cspace::profile::path_times(&unwrapped, &speeds);
     let length = cspace::plan::path_length(&cspace::verify::axis_ranges(&scene.axes), &path);
@@ -197,12 +193,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
     if let Some(out) = &args.out {
-        let mut text = format!("time,{}\n", names.join(","));
-        for (t, config) in times.iter().zip(&path) {
-            let values: Vec<String> = config.iter().map(|v| v.to_string()).collect();
-            text += &format!("{t},{}\n", values.join(","));
-        }
-        write(out, &text)?;
+        write(out, &cspace::profile::path_csv(&names, &times, &path))?;
         println!("wrote {}", out.display());
     }
     if let Some(out) = &args.profile {
@@ -249,16 +240,12 @@ fn plan_continuous(
     start: &[f64],
     goal: &[f64],
 ) -> Option<Vec<Vec<f64>>> {
-    let ranges = space.ranges();
-    let diagonal = ranges
-        .iter()
-        .map(|r| (r.hi - r.lo).powi(2))
-        .sum::<f64>()
-        .sqrt();
     let options = ContinuousOptions {
         seed: args.seed,
         max_iterations: args.max_iterations,
-        step: args.extend.unwrap_or(diagonal / 20.0),
+        step: args
+            .extend
+            .unwrap_or_else(|| cspace::plan::default_step(space.ranges())),
         ..ContinuousOptions::default()
     };
     let clock = Instant::now();

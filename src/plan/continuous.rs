@@ -106,6 +106,16 @@ impl Default for ContinuousOptions {
     }
 }
 
+/// A default extension step: a twentieth of the diagonal of the ranges (task units).
+pub fn default_step(ranges: &[Range]) -> f64 {
+    ranges
+        .iter()
+        .map(|r| (r.hi - r.lo).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / 20.0
+}
+
 /// Euclidean distance in task units, circular axes the short way round.
 pub fn distance(ranges: &[Range], a: &[f64], b: &[f64]) -> f64 {
     ranges

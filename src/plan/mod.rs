@@ -18,7 +18,8 @@ pub use astar::{
     SectionGrid,
 };
 pub use continuous::{
-    distance, interpolate, path_length, ContinuousOptions, ContinuousStatus, MotionSpace, Range,
+    default_step, distance, interpolate, path_length, ContinuousOptions, ContinuousStatus,
+    MotionSpace, Range,
 };
 pub use prm::{prm, shortcut};
 pub use rrt::{rrt_connect, rrt_star};

@@ -77,6 +77,11 @@ impl GridAxis {
         self.start + i as f64 * self.step
     }
 
+    /// A circular axis's period (task units): its values cover the turn once.
+    pub fn period(&self) -> Option<f64> {
+        self.wraps.then_some(self.count as f64 * self.step)
+    }
+
     /// A task-unit value in internal units (rad or m).
     pub fn to_internal(&self, v: f64) -> f64 {
         match self.unit {

@@ -12,6 +12,7 @@ pub use motion::{axis_ranges, Certifier, MOTION_FLOOR};
 
 use crate::collision::FastEngine;
 use crate::geometry::Primitive;
+use crate::plan::interpolate;
 use crate::scene::Scene;
 use crate::Method;
 use rayon::prelude::*;
@@ -53,46 +54,21 @@ pub struct Trace {
 /// into pieces no longer than `resolution[k]` (task units) on any axis `k`, and measures
 /// every checked pair's exact distance by `method` at every piece's end.
 pub fn trace(scene: &Scene, path: &[Vec<f64>], resolution: &[f64], method: Method) -> Trace {
+    let ranges = axis_ranges(&scene.axes);
     let mut samples: Vec<(f64, Vec<f64>)> = Vec::new();
     for (k, w) in path.windows(2).enumerate() {
         // A circular axis moves the short way round: 358 to 0 is one step across the seam.
-        let moves: Vec<f64> = w[0]
+        let pieces = ranges
             .iter()
-            .zip(&w[1])
-            .zip(&scene.axes)
-            .map(|((a, b), axis)| {
-                let d = b - a;
-                if axis.wraps {
-                    let period = axis.count as f64 * axis.step;
-                    (d + period / 2.0).rem_euclid(period) - period / 2.0
-                } else {
-                    d
-                }
-            })
-            .collect();
-        let pieces = moves
-            .iter()
+            .zip(w[0].iter().zip(&w[1]))
             .zip(resolution)
-            .map(|(d, r)| (d.abs() / r).ceil() as usize)
+            .map(|((range, (a, b)), r)| (range.delta(*a, *b).abs() / r).ceil() as usize)
             .max()
             .unwrap_or(0)
             .max(1);
         for p in 0..pieces {
             let t = p as f64 / pieces as f64;
-            let config = w[0]
-                .iter()
-                .zip(&moves)
-                .zip(&scene.axes)
-                .map(|((a, d), axis)| {
-                    let v = a + d * t;
-                    if axis.wraps {
-                        axis.start + (v - axis.start).rem_euclid(axis.count as f64 * axis.step)
-                    } else {
-                        v
-                    }
-                })
-                .collect();
-            samples.push((k as f64 + t, config));
+            samples.push((k as f64 + t, interpolate(&ranges, &w[0], &w[1], t)));
         }
     }
     if let Some(last) = path.last() {
@@ -128,12 +104,13 @@ pub fn verify(
     resolution: &[f64],
     method: Method,
 ) -> Option<Clearance> {
-    let t = trace(scene, path, resolution, method);
-    let collided = t
-        .distances
-        .iter()
-        .flatten()
-        .any(|&d| d <= scene.safe_distance);
+    clearance(&trace(scene, path, resolution, method), scene.safe_distance)
+}
+
+/// The smallest clearance of a replayed path; it is safe when no distance is at most
+/// `safe_distance`. `None` when no pair is checked.
+pub fn clearance(t: &Trace, safe_distance: f64) -> Option<Clearance> {
+    let collided = t.distances.iter().flatten().any(|&d| d <= safe_distance);
     let (distance, sample, pair) = t
         .distances
         .iter()

@@ -28,11 +28,7 @@ pub fn axis_ranges(axes: &[GridAxis]) -> Vec<Range> {
     axes.iter()
         .map(|a| Range {
             lo: a.start,
-            hi: if a.wraps {
-                a.start + a.count as f64 * a.step
-            } else {
-                a.value(a.count - 1)
-            },
+            hi: a.start + a.period().unwrap_or(a.value(a.count - 1) - a.start),
             wraps: a.wraps,
         })
         .collect()

@@ -242,6 +242,34 @@ fn a_motion_through_the_box_is_refused_though_both_ends_are_free() {
     assert!(certifier.valid(&a) && certifier.valid(&[0.38, 0.2]));
     assert!(certifier.motion_valid(&a, &b));
     assert!(!certifier.motion_valid(&[0.1, 0.0], &[0.38, 0.2]));
+    // Over a fixed set of motions both verdicts occur, and every certified motion is free
+    // at every point checked (the property test's claim, on cases that surely certify).
+    let points: Vec<[f64; 2]> = (0..5)
+        .flat_map(|i| (0..5).map(move |j| [-0.2 + 0.15 * i as f64, -0.25 + 0.125 * j as f64]))
+        .filter(|p| certifier.valid(p))
+        .collect();
+    let (mut certified, mut refused) = (0, 0);
+    for a in &points {
+        for b in &points {
+            if !certifier.motion_valid(a, b) {
+                refused += 1;
+                continue;
+            }
+            certified += 1;
+            for k in 0..=200 {
+                let t = k as f64 / 200.0;
+                let q = [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
+                assert!(
+                    certifier.valid(&q),
+                    "{q:?} on the certified motion {a:?} -> {b:?}"
+                );
+            }
+        }
+    }
+    assert!(
+        certified > 50 && refused > 50,
+        "{certified} certified, {refused} refused"
+    );
 }
 
 /// On a C-space computed with --certify-motion, every grid path verifies at fine resolution.
