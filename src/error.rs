@@ -8,12 +8,37 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    // The OS error is in the message and deliberately not a `#[source]`: printing the chain
+    // (as `anyhow` does) would say it twice.
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file at fault.
         path: PathBuf,
         /// What the operating system said.
-        source: std::io::Error,
+        cause: std::io::Error,
+    },
+    /// An output path cannot be used: it is one of the command's inputs, or its directory
+    /// does not exist or cannot be written. Checked before any work starts.
+    #[error("{flag} {}: {message}", path.display())]
+    Output {
+        /// The output path.
+        path: PathBuf,
+        /// The option that named it, e.g. `--out`.
+        flag: String,
+        /// Why it is refused.
+        message: String,
+    },
+    /// Work, memory or output that would exceed a limit, refused before it starts.
+    #[error("{what}: {estimate}, more than the limit of {limit}; {advice}")]
+    TooLarge {
+        /// What would be too large, e.g. `point clouds` or `verify samples`.
+        what: String,
+        /// The estimate, with its unit.
+        estimate: String,
+        /// The limit, with its unit and where it comes from.
+        limit: String,
+        /// What to change.
+        advice: String,
     },
     /// The task file is not valid TOML or does not have the expected shape.
     #[error("{}: {message}", path.display())]
@@ -102,7 +127,7 @@ impl Error {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 }

@@ -35,6 +35,7 @@
 //!     threads: None,
 //!     certify_motion: false,
 //!     reuse: None,
+//!     checkpoint: None,
 //! };
 //! let cspace = cspace::compute(&scene, &options, &|_work_done| {})?;
 //! println!("{} of {} cells collide", cspace.meta.occupied_cells, cspace.occupancy.len());
@@ -44,9 +45,13 @@
 
 #![warn(missing_docs)]
 
+pub mod checkpoint;
 pub mod collision;
 pub mod cspace;
 mod error;
+pub mod files;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod geometry;
 pub mod kinematics;
 pub mod plan;
@@ -117,6 +122,9 @@ pub struct ComputeOptions<'a> {
     /// An earlier C-space of the fast engine whose factors are taken where nothing they
     /// depend on changed (the paper's on-line case: an obstacle moved, added or removed).
     pub reuse: Option<&'a CSpace>,
+    /// Fast engine: a directory where each finished factor is saved at once, and from which
+    /// a run interrupted before is resumed ([`checkpoint`]).
+    pub checkpoint: Option<&'a std::path::Path>,
 }
 
 /// The units of work [`compute`] reports progress in: cells for the reference engine, cells
@@ -137,6 +145,10 @@ pub fn work(scene: &Scene, engine: Engine) -> u64 {
     }
 }
 
+/// The most worker threads [`compute`] starts: more only add start-up time (100,000 threads
+/// took minutes for a job of 0.05 s).
+pub const MAX_THREADS: usize = 1024;
+
 /// Computes the C-space of `scene` and records how it was made. `progress` is told how
 /// much work ([`work`]) was finished, piece by piece.
 pub fn compute(
@@ -145,6 +157,10 @@ pub fn compute(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
     match options.threads {
+        Some(n) if n == 0 || n > MAX_THREADS => Err(Error::Config {
+            location: "threads".into(),
+            message: format!("{n} threads: give 1 to {MAX_THREADS}"),
+        }),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
@@ -170,15 +186,31 @@ fn compute_here(
         });
     }
     let started = std::time::Instant::now();
+    let checkpoint = match options.checkpoint {
+        Some(dir) => Some(checkpoint::Checkpoint::open(
+            dir,
+            &checkpoint_method(options),
+        )?),
+        None => None,
+    };
+    let blocks = |name: &str| {
+        checkpoint
+            .as_ref()
+            .map(|c| (c, format!("{}/{name}", scene.input_hash)))
+    };
     let (occupancy, factors, stats, engine_name, variant) = match (options.engine, options.method) {
         (Engine::Reference(variant), Method::PointCloud) => {
             let engine = ReferenceEngine::new(scene, variant);
-            let occupancy = sweep::sweep(scene, &engine, progress)?;
+            let key = blocks(variant.name());
+            let key = key.as_ref().map(|(c, k)| (*c, k.as_str()));
+            let occupancy = sweep::sweep(scene, &engine, progress, key)?;
             (occupancy, Vec::new(), None, engine.name(), variant)
         }
         (Engine::Reference(_), Method::Surface { solid }) => {
             let engine = SurfaceReference::new(scene, solid);
-            let occupancy = sweep::sweep(scene, &engine, progress)?;
+            let key = blocks("surface-reference");
+            let key = key.as_ref().map(|(c, k)| (*c, k.as_str()));
+            let occupancy = sweep::sweep(scene, &engine, progress, key)?;
             (
                 occupancy,
                 Vec::new(),
@@ -192,7 +224,7 @@ fn compute_here(
             if options.certify_motion {
                 engine = engine.certify_motion();
             }
-            let (o, f, s) = fast(scene, &engine, options, progress)?;
+            let (o, f, s) = fast(scene, &engine, options, checkpoint.as_ref(), progress)?;
             (o, f, Some(s), "fast", Variant::Corrected)
         }
         (Engine::Fast, Method::Surface { solid }) => {
@@ -200,7 +232,7 @@ fn compute_here(
             if options.certify_motion {
                 engine = engine.certify_motion();
             }
-            let (o, f, s) = fast(scene, &engine, options, progress)?;
+            let (o, f, s) = fast(scene, &engine, options, checkpoint.as_ref(), progress)?;
             (o, f, Some(s), "fast", Variant::Corrected)
         }
     };
@@ -230,6 +262,7 @@ fn compute_here(
             .collect(),
         pairs: scene.pairs.iter().map(|p| [name(p.a), name(p.b)]).collect(),
         occupied_cells: occupancy.iter().filter(|&&c| c == 1).count() as u64,
+        occupancy_sha256: None,
         compute_seconds,
         certify_motion: options.certify_motion,
         factors: factors
@@ -242,54 +275,105 @@ fn compute_here(
                     axes: f.axes.clone(),
                     occupied_cells: f.cells.iter().filter(|&&c| c == 1).count() as u64,
                     hash: p.hash.clone(),
+                    sha256: None,
                 }
             })
             .collect(),
         stats,
     };
-    Ok(CSpace {
+    let mut cspace = CSpace {
         meta,
         occupancy,
         factors: factors.into_iter().map(|f| f.cells).collect(),
-    })
+    };
+    cspace.seal();
+    Ok(cspace)
 }
 
 /// The fast engine's factors (reusing those of `options.reuse` where possible), the grid
 /// they give, and the work done.
+/// What a checkpoint's pieces were computed by, besides the scene.
+fn checkpoint_method(options: &ComputeOptions) -> String {
+    format!(
+        "{}{}",
+        options.method.name(),
+        if options.certify_motion {
+            "+certify-motion"
+        } else {
+            ""
+        }
+    )
+}
+
 fn fast<P: Primitive>(
     scene: &Scene,
     engine: &FastEngine<P>,
     options: &ComputeOptions,
+    checkpoint: Option<&checkpoint::Checkpoint>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Vec<u8>, Vec<PairFactor>, EngineStats)> {
     let stats = Stats::default();
     let mut reused = Vec::new();
+    let mut resumed = Vec::new();
     let old = options.reuse.filter(|old| {
         old.meta.method == options.method.name()
             && old.meta.certify_motion == options.certify_motion
     });
-    let factors: Vec<PairFactor> = (0..scene.pairs.len())
-        .map(|p| match reusable(scene, p, old) {
-            Some(cells) => {
-                progress(cells.len() as u64);
-                reused.push(pair_name(scene, p));
-                let axes = scene.pairs[p].axes.clone();
-                PairFactor {
-                    pair: p,
-                    shape: axes.iter().map(|&k| scene.axes[k].count).collect(),
-                    axes,
-                    cells,
-                }
-            }
-            None => engine.pair_factor(p, &stats, progress),
-        })
-        .collect();
+    let mut factors = Vec::with_capacity(scene.pairs.len());
+    for p in 0..scene.pairs.len() {
+        let axes = scene.pairs[p].axes.clone();
+        let shape: Vec<usize> = axes.iter().map(|&k| scene.axes[k].count).collect();
+        let cells: usize = shape.iter().product();
+        let hash = &scene.pairs[p].hash;
+        if let Some(cells) = reusable(scene, p, old) {
+            progress(cells.len() as u64);
+            reused.push(pair_name(scene, p));
+            factors.push(PairFactor {
+                pair: p,
+                shape,
+                axes,
+                cells,
+            });
+            continue;
+        }
+        if let Some((cells, work)) = checkpoint.and_then(|c| c.load(hash, cells)) {
+            progress(cells.len() as u64);
+            resumed.push(pair_name(scene, p));
+            stats
+                .exact_checks
+                .fetch_add(work.exact_checks, Ordering::Relaxed);
+            stats
+                .certified_boxes
+                .fetch_add(work.certified_boxes, Ordering::Relaxed);
+            factors.push(PairFactor {
+                pair: p,
+                shape,
+                axes,
+                cells,
+            });
+            continue;
+        }
+        let before = (
+            stats.exact_checks.load(Ordering::Relaxed),
+            stats.certified_boxes.load(Ordering::Relaxed),
+        );
+        let factor = engine.pair_factor(p, &stats, progress);
+        if let Some(c) = checkpoint {
+            let work = checkpoint::FactorWork {
+                exact_checks: stats.exact_checks.load(Ordering::Relaxed) - before.0,
+                certified_boxes: stats.certified_boxes.load(Ordering::Relaxed) - before.1,
+            };
+            c.save(hash, &factor.cells, work)?;
+        }
+        factors.push(factor);
+    }
     let occupancy = sweep::combine(scene, &factors)?;
     let stats = EngineStats {
         factor_cells: engine.factor_cells(),
         exact_checks: stats.exact_checks.load(Ordering::Relaxed),
         certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
         reused_factors: reused,
+        resumed_factors: resumed,
     };
     Ok((occupancy, factors, stats))
 }

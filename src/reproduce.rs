@@ -73,6 +73,7 @@ fn fast(method: Method, threads: Option<usize>) -> ComputeOptions<'static> {
         threads,
         certify_motion: false,
         reuse: None,
+        checkpoint: None,
     }
 }
 
@@ -509,7 +510,7 @@ fn plan_and_verify(
                     &path,
                     &resolution,
                     Method::Surface { solid: false },
-                )),
+                )?),
                 path,
             })
         }

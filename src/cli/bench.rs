@@ -63,6 +63,7 @@ fn timed(
         threads,
         certify_motion: false,
         reuse: None,
+        checkpoint: None,
     };
     let cspace = compute(scene, &options, &|_| {})?;
     Ok(Run {
@@ -82,6 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         package_paths: args.scene.package_paths.clone(),
         steps: Some(parse_config(&args.step, "--step")?),
         point_spacing: None,
+        max_points: args.scene.max_points,
     };
     let scene = Scene::load(&args.task, &coarse)?;
     let cells = scene.cell_count();
@@ -129,6 +131,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         package_paths: args.scene.package_paths,
         steps: None,
         point_spacing: None,
+        max_points: args.scene.max_points,
     };
     let scene = Scene::load(&args.task, &full)?;
     let cells = scene.cell_count();

@@ -81,6 +81,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 threads: None,
                 certify_motion: false,
                 reuse: None,
+                checkpoint: None,
             };
             cspace::compute(&scene, &options, &|_| {})?
         }

@@ -14,6 +14,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if let Some(p) = args.max_diff {
+        anyhow::ensure!(
+            p.is_finite() && (0.0..=100.0).contains(&p),
+            "--max-diff {p}: give a percentage from 0 to 100"
+        );
+    }
     let (a, b) = (
         CSpace::read_npz(&args.first)?,
         CSpace::read_npz(&args.second)?,

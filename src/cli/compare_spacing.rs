@@ -42,6 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         package_paths: args.scene.package_paths.clone(),
         steps,
         point_spacing: None,
+        max_points: args.scene.max_points,
     };
     let scene = Scene::load(&args.task, &load)?;
     let options = ComputeOptions {
@@ -50,6 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         threads: args.threads,
         certify_motion: false,
         reuse: None,
+        checkpoint: None,
     };
     let started = Instant::now();
     let surface = compute(&scene, &options, &|_| {})?;

@@ -39,6 +39,14 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Where finished pair factors (fast engine) or blocks of cells (reference engine) are
+    /// saved as the run goes, so that running the same command again after an interruption
+    /// resumes (default `.OUT.checkpoint` beside the output, removed once it is written).
+    #[arg(long, value_name = "DIR")]
+    checkpoint: Option<PathBuf>,
+    /// Save no checkpoint.
+    #[arg(long, conflicts_with = "checkpoint")]
+    no_checkpoint: bool,
     #[command(flatten)]
     method: MethodArgs,
     #[command(flatten)]
@@ -54,8 +62,12 @@ enum EngineArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.threads == Some(0) {
-        anyhow::bail!("--threads must be at least 1");
+    if let Some(n) = args.threads {
+        anyhow::ensure!(
+            (1..=cspace::MAX_THREADS).contains(&n),
+            "--threads {n}: give 1 to {}",
+            cspace::MAX_THREADS
+        );
     }
     let steps = args
         .step
@@ -66,6 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         package_paths: args.scene.package_paths,
         steps,
         point_spacing: None,
+        max_points: args.scene.max_points,
     };
     let scene = Scene::load(&args.task, &options)?;
     let engine = match (args.engine, args.paper_literal) {
@@ -80,6 +93,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
              CheckLap"
         ),
     };
+    let mut inputs = scene.input_files.clone();
+    inputs.extend(args.reuse.clone());
+    super::check_outputs(&[(Some(&args.out), "--out")], &inputs)?;
+    let checkpoint = match (&args.checkpoint, args.no_checkpoint) {
+        (_, true) => None,
+        (Some(dir), _) => Some(dir.clone()),
+        (None, false) => {
+            let name = args.out.file_name().unwrap_or_default().to_string_lossy();
+            Some(args.out.with_file_name(format!(".{name}.checkpoint")))
+        }
+    };
+    if let Some(dir) = &checkpoint {
+        anyhow::ensure!(
+            !inputs.iter().any(|i| i.starts_with(dir)),
+            "--checkpoint {}: holds an input of this command; choose another directory",
+            dir.display()
+        );
+    }
     let old = match &args.reuse {
         Some(_) if engine != Engine::Fast => anyhow::bail!("--reuse needs the fast engine"),
         Some(path) => Some(CSpace::read_npz(path)?),
@@ -104,12 +135,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         threads: args.threads,
         certify_motion: args.certify_motion,
         reuse: old.as_ref(),
+        checkpoint: checkpoint.as_deref(),
     };
     let cspace = compute(&scene, &options, &|n| bar.inc(n))?;
     bar.finish_and_clear();
     cspace
         .write_npz(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
+    if let Some(dir) = &checkpoint {
+        cspace::checkpoint::Checkpoint::open(dir, "")?.remove()?;
+    }
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let seconds = cspace.meta.compute_seconds;
     println!(
@@ -141,6 +176,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             100.0 * stats.exact_checks as f64 / cells as f64,
             stats.certified_boxes
         );
+        if !stats.resumed_factors.is_empty() {
+            println!(
+                "resumed {} of {} factors from the checkpoint of an interrupted run",
+                stats.resumed_factors.len(),
+                cspace.meta.factors.len()
+            );
+        }
         if args.reuse.is_some() {
             let fresh: Vec<String> = cspace
                 .meta

@@ -13,6 +13,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    super::check_outputs(
+        &[(Some(&args.npy), "--npy")],
+        std::slice::from_ref(&args.file),
+    )?;
     let cspace = CSpace::read_npz(&args.file)?;
     cspace
         .write_npy(&args.npy)

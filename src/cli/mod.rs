@@ -71,6 +71,9 @@ struct SceneArgs {
     /// Directory searched for `package://` URIs (repeatable); ROS_PACKAGE_PATH is searched after.
     #[arg(long = "package-path", value_name = "DIR")]
     package_paths: Vec<PathBuf>,
+    /// The most points the point clouds may have (default: what half the free memory holds).
+    #[arg(long, value_name = "N")]
+    max_points: Option<u64>,
 }
 
 impl SceneArgs {
@@ -80,6 +83,7 @@ impl SceneArgs {
             task,
             &cspace::scene::LoadOptions {
                 package_paths: self.package_paths.clone(),
+                max_points: self.max_points,
                 ..Default::default()
             },
         )
@@ -114,6 +118,21 @@ impl MethodArgs {
             (MethodArg::Surface, solid) => Ok(cspace::Method::Surface { solid }),
         }
     }
+}
+
+/// Refuses, before any work, outputs that are inputs, that are each other, or whose
+/// directory is missing or read-only. `outputs` pairs each path with the flag naming it.
+fn check_outputs(
+    outputs: &[(Option<&std::path::Path>, &str)],
+    inputs: &[PathBuf],
+) -> cspace::Result<()> {
+    let mut earlier: Vec<PathBuf> = inputs.to_vec();
+    for &(path, flag) in outputs {
+        let Some(path) = path else { continue };
+        cspace::files::check_output(path, flag, &earlier)?;
+        earlier.push(path.to_path_buf());
+    }
+    Ok(())
 }
 
 /// One positive value per axis from `text`: one value for all axes, or one each.

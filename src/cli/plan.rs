@@ -126,6 +126,15 @@ enum CostArg {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scene = args.scene.load(&args.task)?;
+    let mut inputs = scene.input_files.clone();
+    inputs.extend(args.cspace.clone());
+    super::check_outputs(
+        &[
+            (args.out.as_deref(), "--out"),
+            (args.profile.as_deref(), "--profile"),
+        ],
+        &inputs,
+    )?;
     let method = args.method.method()?;
     let n = scene.axes.len();
     let per_axis = |text: &str, what: &str| super::per_axis(text, what, n);
@@ -278,6 +287,10 @@ fn plan_continuous(
         }
         ContinuousStatus::InvalidGoal => {
             eprintln!("error: --goal {} is in collision", args.goal);
+            None
+        }
+        ContinuousStatus::InvalidOptions(why) => {
+            eprintln!("error: --extend / --max-iterations: {why}");
             None
         }
         ContinuousStatus::LimitReached { iterations } => {

@@ -39,10 +39,13 @@ enum Format {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let (configs, single) = match (&args.config, &args.configs) {
-        (Some(c), _) => (vec![parse_config(c, "--config")?], true),
-        (None, Some(path)) => (read_configs(path)?, false),
-        (None, None) => unreachable!("clap requires one of them"),
+    let single = args.config.is_some();
+    let configs = |axes: &[&str]| -> cspace::Result<Vec<Vec<f64>>> {
+        match (&args.config, &args.configs) {
+            (Some(c), _) => Ok(vec![parse_config(c, "--config")?]),
+            (None, Some(path)) => read_configs(path, axes),
+            (None, None) => unreachable!("clap requires one of them"),
+        }
     };
     if args
         .file
@@ -52,6 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return stored(&args, &configs, single);
     }
     let scene = args.scene.load(&args.file)?;
+    let configs = configs(&scene.axis_names())?;
     for (k, c) in configs.iter().enumerate() {
         let location = match &args.configs {
             Some(p) => format!("{} configuration {}", p.display(), k + 1),
@@ -98,8 +102,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// Reads cells of a stored C-space: whether each configuration's cell is occupied and which
 /// pairs' factors block it.
-fn stored(args: &Args, configs: &[Vec<f64>], single: bool) -> anyhow::Result<ExitCode> {
+fn stored(
+    args: &Args,
+    configs: &dyn Fn(&[&str]) -> cspace::Result<Vec<Vec<f64>>>,
+    single: bool,
+) -> anyhow::Result<ExitCode> {
     let cspace = CSpace::read_npz(&args.file)?;
+    let names: Vec<&str> = cspace.meta.axes.iter().map(|a| a.joint.as_str()).collect();
+    let configs = configs(&names)?;
     if args.blocking && cspace.meta.factors.is_empty() {
         anyhow::bail!(
             "{} holds no pair factors (engine `{}`): compute it with the fast engine, or query \
@@ -114,6 +124,9 @@ fn stored(args: &Args, configs: &[Vec<f64>], single: bool) -> anyhow::Result<Exi
             Some(p) => format!("{} configuration {}", p.display(), k + 1),
             None => "--config".into(),
         };
+        for v in c {
+            anyhow::ensure!(v.is_finite(), "{location}: {v} is not a finite number");
+        }
         let index = cspace.cell_of(c, &location)?;
         let blocking: Vec<serde_json::Value> = cspace
             .blocking(&index)
@@ -130,9 +143,8 @@ fn stored(args: &Args, configs: &[Vec<f64>], single: bool) -> anyhow::Result<Exi
         Format::Json if single => println!("{}", serde_json::to_string_pretty(&rows[0])?),
         Format::Json => println!("{}", serde_json::to_string_pretty(&rows)?),
         Format::Csv => {
-            let names: Vec<&str> = cspace.meta.axes.iter().map(|a| a.joint.as_str()).collect();
             println!("{},collision,blocking", names.join(","));
-            for (row, c) in rows.iter().zip(configs) {
+            for (row, c) in rows.iter().zip(&configs) {
                 let values: Vec<String> = c.iter().map(|v| v.to_string()).collect();
                 let blocking: Vec<String> = row["blocking"]
                     .as_array()

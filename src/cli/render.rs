@@ -4,7 +4,7 @@ use cspace::render::{
     parse_at, parse_axes, profile_plot, render_scene, render_slice, render_volume_sheet,
     trace_plot, BodyStyle, Section, SliceOptions, SliceStyle, View, VolumeOptions,
 };
-use cspace::scene::{parse_config, read_configs, read_path};
+use cspace::scene::{parse_config, read_path, read_rows};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -140,13 +140,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn slice(a: SliceArgs) -> anyhow::Result<()> {
+    let mut inputs = vec![a.cspace.clone()];
+    inputs.extend(a.path.clone());
+    super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
     let cspace = CSpace::read_npz(&a.cspace)?;
     let axes = &cspace.meta.axes;
     let free = parse_axes(&a.axes, axes, 2)?;
     let at = parse_at(&a.at, axes, &free)?;
     let section = Section::new(&cspace, &free, &at);
     let path = match &a.path {
-        Some(p) => read_path(p, axes.len())?.configs,
+        Some(p) => {
+            let names: Vec<&str> = axes.iter().map(|a| a.joint.as_str()).collect();
+            read_path(p, &names)?.configs
+        }
         None => Vec::new(),
     };
     let style = match a.style {
@@ -166,6 +172,13 @@ fn slice(a: SliceArgs) -> anyhow::Result<()> {
 }
 
 fn volume(a: VolumeArgs) -> anyhow::Result<()> {
+    for (flag, v) in [("--azimuth", a.azimuth), ("--elevation", a.elevation)] {
+        anyhow::ensure!(
+            v.is_finite() && v.abs() <= 360.0,
+            "{flag} {v}: give an angle in degrees within ±360"
+        );
+    }
+    super::check_outputs(&[(Some(&a.out), "--out")], std::slice::from_ref(&a.cspace))?;
     let cspace = CSpace::read_npz(&a.cspace)?;
     let axes = &cspace.meta.axes;
     let free = parse_axes(&a.axes, axes, 3)?;
@@ -202,6 +215,7 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
 
 fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
     let scene = a.scene.load(&a.task)?;
+    super::check_outputs(&[(Some(&a.out), "--out")], &scene.input_files)?;
     let config = parse_config(&a.config, "--config")?;
     scene.check_config(&config, "--config")?;
     let style = if a.meshes {
@@ -225,11 +239,14 @@ fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
 
 fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
     let scene = a.scene.load(&a.task)?;
+    let mut inputs = scene.input_files.clone();
+    inputs.push(a.path.clone());
+    super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
     let method = a.method.method()?;
     let cspace::scene::PathFile {
         times,
         configs: path,
-    } = read_path(&a.path, scene.axes.len())?;
+    } = read_path(&a.path, &scene.axis_names())?;
     for (k, c) in path.iter().enumerate() {
         scene.check_config(c, &format!("{} row {}", a.path.display(), k + 1))?;
     }
@@ -244,7 +261,7 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
         .iter()
         .map(|x| a.resolution.unwrap_or(x.step / 10.0))
         .collect();
-    let trace = cspace::verify::trace(&scene, &path, &resolution, method);
+    let trace = cspace::verify::trace(&scene, &path, &resolution, method)?;
     trace_plot(&trace, times.as_deref(), scene.safe_distance, &a.out)?;
     println!(
         "wrote {}: {} samples, {} pairs ({} method)",
@@ -257,15 +274,8 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
 }
 
 fn profile(a: ProfileArgs) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(&a.profile)
-        .map_err(|e| anyhow::anyhow!("reading {}: {e}", a.profile.display()))?;
-    let header: Vec<String> = text
-        .lines()
-        .next()
-        .unwrap_or("")
-        .split(',')
-        .map(str::to_string)
-        .collect();
+    super::check_outputs(&[(Some(&a.out), "--out")], std::slice::from_ref(&a.profile))?;
+    let (header, rows) = read_rows(&a.profile)?;
     let absolute: Vec<String> = header
         .iter()
         .skip(1)
@@ -277,7 +287,6 @@ fn profile(a: ProfileArgs) -> anyhow::Result<()> {
         "{}: not a profile (a header `time,<axes>,<axes>_incremental` as `cspace plan --profile` writes)",
         a.profile.display()
     );
-    let rows = read_configs(&a.profile)?;
     let n = absolute.len();
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     let positions: Vec<Vec<f64>> = rows.iter().map(|r| r[1..=n].to_vec()).collect();

@@ -28,6 +28,11 @@ pub struct Args {
     /// With --smooth: sample interval during moves (s).
     #[arg(long, default_value = "0.05")]
     dt: f64,
+    /// The most bytes the CSV may take (default 16 GiB, and never more than the disk's free
+    /// space): a larger sweep is refused before writing, or stopped and removed if its moves
+    /// turn out longer than estimated.
+    #[arg(long, value_name = "BYTES")]
+    max_bytes: Option<u64>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -41,6 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "--dwell must be zero or more seconds"
     );
     let scene = args.scene.load(&args.task)?;
+    super::check_outputs(&[(Some(&args.out), "--out")], &scene.input_files)?;
     let n = scene.axes.len();
     let timing = if args.smooth {
         anyhow::ensure!(
@@ -66,39 +72,68 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|a| (0..a.count).map(|i| a.value(i)).collect())
         .collect();
     let cells = scene.cell_count();
+    // At least one row a cell, each at least a digit and a comma per column.
+    let at_least = cells.saturating_mul(2 * (n as u64 + 2));
+    let free = cspace::files::free_disk_space(&args.out);
+    let limit = args
+        .max_bytes
+        .unwrap_or(16 << 30)
+        .min(free.unwrap_or(u64::MAX));
+    if at_least > limit {
+        return Err(cspace::Error::TooLarge {
+            what: format!("the sweep profile of {cells} cells"),
+            estimate: format!("at least {at_least} bytes of CSV"),
+            limit: format!(
+                "{limit} bytes ({})",
+                if free.is_some_and(|f| f == limit) {
+                    "the free space on the output's disk"
+                } else {
+                    "--max-bytes, default 16 GiB"
+                }
+            ),
+            advice: "coarsen the grid with larger steps, or raise --max-bytes".into(),
+        }
+        .into());
+    }
     let bar = super::progress_bar(cells, args.quiet, "cells");
     // Written beside the target and renamed, so that an interrupted run leaves no half file.
-    let partial = args.out.with_extension("csv.partial");
-    let file = std::fs::File::create(&partial)
-        .with_context(|| format!("writing {}", partial.display()))?;
-    let mut out = std::io::BufWriter::new(file);
+    let mut partial = cspace::files::Temporary::create(&args.out, "partial")?;
+    let mut out = std::io::BufWriter::new(partial.file());
     let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
     writeln!(out, "time,{},cell", names.join(","))?;
     let mut end = 0.0;
     let mut rows = 0u64;
+    let mut written = 0u64;
     sweep_profile(&values, &timing, &mut |t, p, cell| -> std::io::Result<()> {
-        write!(out, "{t}")?;
+        let mut line = t.to_string();
         for v in p {
-            write!(out, ",{v}")?;
+            line += &format!(",{v}");
         }
         match cell {
             Some(c) => {
                 if c % 65_536 == 0 {
                     bar.set_position(c);
                 }
-                writeln!(out, ",{c}")?
+                line += &format!(",{c}\n");
             }
-            None => writeln!(out, ",")?,
+            None => line += ",\n",
         }
+        written += line.len() as u64;
+        if written > limit {
+            return Err(std::io::Error::other(format!(
+                "the profile grew past {limit} bytes after {rows} rows and was removed; \
+                 raise --max-bytes or coarsen the grid"
+            )));
+        }
+        out.write_all(line.as_bytes())?;
         end = t;
         rows += 1;
         Ok(())
     })
-    .with_context(|| format!("writing {}", partial.display()))?;
+    .with_context(|| format!("writing {}", args.out.display()))?;
     out.flush()?;
     drop(out);
-    std::fs::rename(&partial, &args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    partial.commit()?;
     bar.finish_and_clear();
     println!(
         "wrote {}: {cells} cells, {rows} rows, {:.1} s ({})",

@@ -38,8 +38,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|a| args.resolution.unwrap_or(a.step / 10.0))
         .collect();
-    let n = scene.axes.len();
-    let path = read_path(&args.path, n)?.configs;
+    let path = read_path(&args.path, &scene.axis_names())?.configs;
     for (k, c) in path.iter().enumerate() {
         scene.check_config(c, &format!("{} row {}", args.path.display(), k + 1))?;
     }
@@ -48,7 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         solid: args.solid,
     }
     .method()?;
-    let Some(c) = verify(&scene, &path, &resolution, method) else {
+    let Some(c) = verify(&scene, &path, &resolution, method)? else {
         anyhow::bail!(
             "{}: the path has no configuration with a checked pair",
             args.path.display()

@@ -10,13 +10,18 @@
 use crate::scene::GridAxis;
 use crate::{Error, Result};
 use ndarray::{ArrayD, IxDyn};
-use ndarray_npy::{NpzReader, NpzWriter, WriteNpyExt};
+mod npz;
+
+pub use npz::read_npz_bytes;
+
+use crate::files::write_atomically;
+use ndarray_npy::{NpzWriter, WriteNpyExt};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The version of the `meta` document written by this crate.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A body as recorded in the metadata.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,6 +47,9 @@ pub struct FactorMeta {
     pub occupied_cells: u64,
     /// Hash of everything the pair's decision depends on: equal hashes, equal factors.
     pub hash: String,
+    /// SHA-256 of the factor's cells, checked on read (format 2 on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
 }
 
 impl FactorMeta {
@@ -62,6 +70,10 @@ pub struct EngineStats {
     pub certified_boxes: u64,
     /// Factors taken from an earlier file (`--reuse`).
     pub reused_factors: Vec<String>,
+    /// Factors resumed from a checkpoint of an interrupted run. Not written to files: a
+    /// resumed run gives the same bytes as an uninterrupted one.
+    #[serde(skip)]
+    pub resumed_factors: Vec<String>,
 }
 
 /// How a C-space was made.
@@ -97,7 +109,12 @@ pub struct Meta {
     pub pairs: Vec<[String; 2]>,
     /// Number of occupied cells.
     pub occupied_cells: u64,
-    /// Wall time of the sweep (s); the one field that differs between identical runs.
+    /// SHA-256 of the occupancy's cells, checked on read (format 2 on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occupancy_sha256: Option<String>,
+    /// Wall time of the sweep (s). Not written to files, so that the same inputs give the
+    /// same bytes; 0 for a C-space read from a file.
+    #[serde(skip)]
     pub compute_seconds: f64,
     /// Whether cells keep delta plus half a grid step's motion (`--certify-motion`).
     #[serde(default)]
@@ -226,87 +243,80 @@ impl CSpace {
         })
     }
 
-    /// Reads a `.npz` written by [`CSpace::write_npz`].
+    /// Reads a `.npz` written by [`CSpace::write_npz`], refusing one whose arrays disagree
+    /// with its metadata or with each other (see the `npz` module).
     pub fn read_npz(path: &Path) -> Result<CSpace> {
-        let bad = |message: String| Error::CSpaceFile {
-            path: path.into(),
-            message,
-        };
-        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        let mut npz = NpzReader::new(file).map_err(|e| bad(format!("not an .npz archive: {e}")))?;
-        let meta: ndarray::Array1<u8> = npz
-            .by_name("meta")
-            .map_err(|e| bad(format!("no readable `meta` array: {e}")))?;
-        let meta: Meta = serde_json::from_slice(meta.as_slice().unwrap_or_default())
-            .map_err(|e| bad(format!("`meta` is not cspace metadata: {e}")))?;
-        if meta.format > FORMAT_VERSION {
-            return Err(bad(format!(
-                "written in format {} by cspace {}; this version reads format {FORMAT_VERSION}",
-                meta.format, meta.cspace_version
-            )));
+        npz::read_npz(path)
+    }
+
+    /// Records the content hashes of the occupancy and the factors in the metadata.
+    pub fn seal(&mut self) {
+        self.meta.occupancy_sha256 = Some(sha256_hex(&self.occupancy));
+        for (f, cells) in self.meta.factors.iter_mut().zip(&self.factors) {
+            f.sha256 = Some(sha256_hex(cells));
         }
-        let occupancy: ArrayD<u8> = npz
-            .by_name("occupancy")
-            .map_err(|e| bad(format!("no readable `occupancy` array: {e}")))?;
-        let expected: Vec<usize> = meta.axes.iter().map(|a| a.count).collect();
-        if occupancy.shape() != expected.as_slice() {
-            return Err(bad(format!(
-                "occupancy has shape {:?}, the axes say {expected:?}",
-                occupancy.shape()
-            )));
-        }
-        let occupancy = occupancy.as_standard_layout().iter().copied().collect();
-        let mut factors = Vec::with_capacity(meta.factors.len());
-        for f in &meta.factors {
-            let array: ArrayD<u8> = npz
-                .by_name(&f.array_name())
-                .map_err(|e| bad(format!("no readable `{}` array: {e}", f.array_name())))?;
-            let expected: Vec<usize> = f.axes.iter().map(|&k| meta.axes[k].count).collect();
-            if array.shape() != expected.as_slice() {
-                return Err(bad(format!(
-                    "`{}` has shape {:?}, its axes say {expected:?}",
-                    f.array_name(),
-                    array.shape()
-                )));
-            }
-            factors.push(array.as_standard_layout().iter().copied().collect());
-        }
-        Ok(CSpace {
-            meta,
-            occupancy,
-            factors,
-        })
     }
 }
 
-/// Runs `write` on a temporary file beside `path`, then renames it into place.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
-) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::io(path, std::io::Error::other("not a file name")))?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        write(&mut file)?;
-        file.flush()?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
+/// SHA-256 of `bytes` in hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The grid of `shape` as the OR of factors, each `(axes, cells)` with cells in C order over
+/// its axes, broadcast along the axes it does not span.
+pub fn combine_factors(shape: &[usize], factors: &[(&[usize], &[u8])]) -> Vec<u8> {
+    let n = shape.len();
+    let cells: usize = shape.iter().product();
+    // Factors over the same axes are merged first: fewer passes over the big grid.
+    let mut groups: Vec<(Vec<usize>, Vec<u8>)> = Vec::new();
+    for &(axes, f) in factors {
+        match groups.iter_mut().find(|(a, _)| a == axes) {
+            Some((_, merged)) => merged.iter_mut().zip(f).for_each(|(c, v)| *c |= v),
+            None => groups.push((axes.to_vec(), f.to_vec())),
+        }
+    }
+    let strides: Vec<Vec<usize>> = groups
+        .iter()
+        .map(|(axes, _)| {
+            let mut stride = vec![0; n];
+            let mut s = 1;
+            for &k in axes.iter().rev() {
+                stride[k] = s;
+                s *= shape[k];
+            }
+            stride
+        })
+        .collect();
+    let row = shape[n - 1];
+    let mut occupancy = vec![0u8; cells];
+    occupancy
+        .par_chunks_mut(row)
+        .enumerate()
+        .for_each(|(r, out)| {
+            let mut index = vec![0; n - 1];
+            let mut rest = r;
+            for k in (0..n - 1).rev() {
+                index[k] = rest % shape[k];
+                rest /= shape[k];
+            }
+            for ((_, cells), stride) in groups.iter().zip(&strides) {
+                let base: usize = index.iter().zip(stride).map(|(i, s)| i * s).sum();
+                if stride[n - 1] == 1 {
+                    // The factor runs along the last axis too: its row is contiguous.
+                    for (o, v) in out.iter_mut().zip(&cells[base..base + row]) {
+                        *o |= v;
+                    }
+                } else if cells[base] == 1 {
+                    out.fill(1);
+                }
+            }
+        });
+    occupancy
 }
 
 /// One pair's share of the cells where two C-spaces differ.

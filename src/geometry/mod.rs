@@ -9,7 +9,7 @@ mod triangle;
 
 pub use aabb::Aabb;
 pub use mesh::TriangleMesh;
-pub use sampling::{covering_radius_bound, sample, Sampling};
+pub use sampling::{covering_radius_bound, estimate_points, sample, Sampling};
 pub use tree::{PointTree, Primitive, Proximity, SphereTree, TriangleTree};
 pub use triangle::triangle_squared_distance;
 

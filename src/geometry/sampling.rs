@@ -58,6 +58,51 @@ pub fn sample(shape: &Shape, spacing: f64, mode: Sampling) -> Result<Vec<DVec3>,
     Ok(out.points)
 }
 
+/// An upper estimate of the number of samples [`sample`] makes of `shape` (before shared
+/// points are merged), computed in `f64` without sampling: what lets a scene refuse a
+/// spacing that would fill memory before it starts.
+pub fn estimate_points(shape: &Shape, spacing: f64, mode: Sampling) -> f64 {
+    let d = spacing;
+    let n = |length: f64| (length / d).ceil().max(1.0);
+    let a = CURVED_ARC * d;
+    let surface = match shape {
+        Shape::Cuboid { half_extents: h } => {
+            let [x, y, z] = [h.x, h.y, h.z].map(|e| n(2.0 * e) + 1.0);
+            2.0 * (x * y + y * z + z * x)
+        }
+        Shape::Cylinder {
+            radius,
+            half_length,
+        } => {
+            let side = n(TAU * radius).max(3.0) * (n(2.0 * half_length) + 1.0);
+            let rings = (radius / a).ceil().max(1.0) + 1.0;
+            side + 2.0 * rings * (TAU * (radius + a) / a + 4.0)
+        }
+        Shape::Sphere { radius } => {
+            let rings = (PI * radius / a).ceil().max(1.0) + 1.0;
+            rings * ((TAU * radius / a).ceil().max(3.0) + 1.0)
+        }
+        Shape::Mesh(mesh) => mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let [p, q, r] = mesh.corners(*t);
+                let longest = (q - p).length().max((r - q).length()).max((p - r).length());
+                let height = 2.0 * (q - p).cross(r - p).length() / longest.max(f64::MIN_POSITIVE);
+                ((height / (0.7 * d)).ceil().max(1.0) + 1.0) * (n(longest) + 1.0)
+            })
+            .sum(),
+    };
+    match mode {
+        Sampling::Surface => surface,
+        Sampling::Volume => {
+            let b = shape.aabb();
+            let e = b.max - b.min;
+            surface + (n(e.x) + 1.0) * (n(e.y) + 1.0) * (n(e.z) + 1.0)
+        }
+    }
+}
+
 /// Points merged on coordinates rounded to a nanometre, in first-seen order, so that samples
 /// shared by two faces or triangles appear once.
 #[derive(Default)]

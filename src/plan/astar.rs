@@ -1,6 +1,8 @@
-//! A* on dense arrays: costs as `f32`, parents as one byte (the neighbour taken), visited
-//! cells as bits, so that the 42-million-cell example fits in a few hundred MiB (a general
-//! A* with hash maps took 1.8 GB on a flooded grid of that size).
+//! A* on dense arrays: costs as `f32`, parents as the index of the neighbour taken in the
+//! narrowest integer that holds every move (one byte up to five axes with the full
+//! neighbourhood, two up to ten, four beyond), visited cells as bits, so that the
+//! 42-million-cell example fits in a few hundred MiB (a general A* with hash maps took
+//! 1.8 GB on a flooded grid of that size).
 
 use super::Grid;
 use std::cmp::Ordering;
@@ -197,12 +199,75 @@ pub struct Limits {
     pub bytes: Option<u64>,
 }
 
-/// The bytes A* allocates for a grid of `cells`: an `f32` cost and a one-byte parent per
-/// cell, a bit of closed set, and the open heap (at most a few per cent of the cells in
-/// practice; counted as an eighth).
-pub fn search_bytes(cells: usize) -> u64 {
+/// The number of moves from a cell of an `n`-axis grid, if it is countable in a `usize`.
+pub fn move_count(n: usize, neighbourhood: Neighbourhood) -> Option<usize> {
+    match neighbourhood {
+        Neighbourhood::AxisAligned => n.checked_mul(2),
+        Neighbourhood::Full => 3usize.checked_pow(u32::try_from(n).ok()?).map(|m| m - 1),
+    }
+}
+
+/// The bytes A* allocates for a grid of `cells` over `n` axes: an `f32` cost and a parent
+/// per cell (one, two or four bytes, by the number of moves), a bit of closed set, the open
+/// heap (at most a few per cent of the cells in practice; counted as an eighth), and the
+/// table of moves. Saturates at `u64::MAX`.
+pub fn search_bytes(cells: usize, n: usize, neighbourhood: Neighbourhood) -> u64 {
+    let Some(moves) = move_count(n, neighbourhood) else {
+        return u64::MAX;
+    };
     let cells = cells as u64;
-    cells * 5 + cells.div_ceil(8) + cells / 8 * std::mem::size_of::<Open>() as u64
+    let parent = Parents::width(moves) as u64;
+    let move_table = (moves as u64).saturating_mul(n as u64 + 8 + 24);
+    cells
+        .saturating_mul(4 + parent)
+        .saturating_add(cells.div_ceil(8))
+        .saturating_add(cells / 8 * std::mem::size_of::<Open>() as u64)
+        .saturating_add(move_table)
+}
+
+/// Each cell's parent as the index + 1 of the move that reached it (0 = none), stored in the
+/// narrowest integer that holds every move.
+enum Parents {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+impl Parents {
+    fn width(moves: usize) -> usize {
+        if moves < usize::from(u8::MAX) {
+            1
+        } else if moves < usize::from(u16::MAX) {
+            2
+        } else {
+            4
+        }
+    }
+
+    fn new(cells: usize, moves: usize) -> Parents {
+        match Parents::width(moves) {
+            1 => Parents::U8(vec![0; cells]),
+            2 => Parents::U16(vec![0; cells]),
+            _ => Parents::U32(vec![0; cells]),
+        }
+    }
+
+    fn set(&mut self, cell: usize, m: usize) {
+        // `width` chose a type that holds every move index + 1.
+        match self {
+            Parents::U8(p) => p[cell] = (m + 1) as u8,
+            Parents::U16(p) => p[cell] = (m + 1) as u16,
+            Parents::U32(p) => p[cell] = (m + 1) as u32,
+        }
+    }
+
+    fn get(&self, cell: usize) -> usize {
+        match self {
+            Parents::U8(p) => usize::from(p[cell]),
+            Parents::U16(p) => usize::from(p[cell]),
+            Parents::U32(p) => p[cell] as usize,
+        }
+    }
 }
 
 /// A* from `start` to `goal` (per-axis indices), within `limits`.
@@ -222,8 +287,11 @@ pub fn astar(
     }
     let n = grid.shape.len();
     let cells = grid.cells.len();
-    let bytes = search_bytes(cells);
-    if limits.bytes.is_some_and(|b| bytes > b) {
+    let bytes = search_bytes(cells, n, neighbourhood);
+    let move_limit = u32::MAX as usize - 1;
+    if limits.bytes.is_some_and(|b| bytes > b)
+        || move_count(n, neighbourhood).is_none_or(|m| m > move_limit)
+    {
         return PlanStatus::TooLarge { bytes };
     }
     let clock = std::time::Instant::now();
@@ -245,7 +313,7 @@ pub fn astar(
             .collect()
     };
     let mut g = vec![f32::INFINITY; cells];
-    let mut parent = vec![0u8; cells];
+    let mut parent = Parents::new(cells, moves.len());
     let mut closed = vec![0u64; cells.div_ceil(64)];
     let (start_flat, goal_flat) = (grid.flat(start), grid.flat(goal));
     g[start_flat] = 0.0;
@@ -303,7 +371,7 @@ pub fn astar(
             let candidate = g[cell] + step_costs[m] as f32;
             if candidate < g[next_flat] {
                 g[next_flat] = candidate;
-                parent[next_flat] = m as u8 + 1;
+                parent.set(next_flat, m);
                 open.push(Open {
                     f: f64::from(candidate) + cost.estimate(&distance(&next)),
                     cell: next_flat,
@@ -318,14 +386,14 @@ pub fn astar(
 fn trace(
     grid: &Grid,
     moves: &[Vec<i8>],
-    parent: &[u8],
+    parent: &Parents,
     start: usize,
     goal: usize,
 ) -> Vec<Vec<usize>> {
     let mut path = vec![grid.unflat(goal)];
     let mut cell = goal;
     while cell != start {
-        let m = parent[cell] as usize - 1;
+        let m = parent.get(cell) - 1;
         let back: Vec<i8> = moves[m].iter().map(|v| -v).collect();
         let previous = shifted(grid, &path[path.len() - 1], &back, usize::MAX)
             .expect("a parent is on the grid");
@@ -695,8 +763,163 @@ mod tests {
                 }
             ),
             PlanStatus::TooLarge {
-                bytes: search_bytes(2500)
+                bytes: search_bytes(2500, 2, Neighbourhood::AxisAligned)
             }
         );
+    }
+
+    /// Dijkstra over every cell with the moves, the corner rule and the step costs written
+    /// out again from their definitions: the optimal cost A* must match.
+    fn brute_force_cost(
+        shape: &[usize],
+        wraps: &[bool],
+        cells: &[u8],
+        start: &[usize],
+        goal: &[usize],
+        full: bool,
+        steps: &[f64],
+    ) -> Option<f64> {
+        let n = shape.len();
+        let flat = |i: &[usize]| i.iter().zip(shape).fold(0, |f, (&i, &s)| f * s + i);
+        let unflat = |mut f: usize| {
+            let mut i = vec![0; n];
+            for k in (0..n).rev() {
+                i[k] = f % shape[k];
+                f /= shape[k];
+            }
+            i
+        };
+        let moved = |i: &[usize], d: &[i64], axes: &[usize]| -> Option<Vec<usize>> {
+            let mut out = i.to_vec();
+            for &k in axes {
+                let v = i[k] as i64 + d[k];
+                let len = shape[k] as i64;
+                out[k] = if wraps[k] {
+                    v.rem_euclid(len) as usize
+                } else if (0..len).contains(&v) {
+                    v as usize
+                } else {
+                    return None;
+                };
+            }
+            Some(out)
+        };
+        let moves: Vec<Vec<i64>> = (0..3usize.pow(n as u32))
+            .map(|c| {
+                (0..n)
+                    .map(|k| (c / 3usize.pow(k as u32) % 3) as i64 - 1)
+                    .collect()
+            })
+            .filter(|d: &Vec<i64>| {
+                let moving = d.iter().filter(|&&v| v != 0).count();
+                moving > 0 && (full || moving == 1)
+            })
+            .collect();
+        let mut best = vec![f64::INFINITY; cells.len()];
+        let mut done = vec![false; cells.len()];
+        best[flat(start)] = 0.0;
+        loop {
+            let Some(c) = (0..cells.len())
+                .filter(|&c| !done[c] && best[c].is_finite())
+                .min_by(|&a, &b| best[a].total_cmp(&best[b]))
+            else {
+                return None;
+            };
+            if c == flat(goal) {
+                return Some(best[c]);
+            }
+            done[c] = true;
+            let i = unflat(c);
+            for d in &moves {
+                let axes: Vec<usize> = (0..n).filter(|&k| d[k] != 0).collect();
+                let Some(next) = moved(&i, d, &axes) else {
+                    continue;
+                };
+                let corners_free = (1..(1usize << axes.len()) - 1).all(|subset| {
+                    let some: Vec<usize> = axes
+                        .iter()
+                        .enumerate()
+                        .filter(|(b, _)| subset & (1 << b) != 0)
+                        .map(|(_, &k)| k)
+                        .collect();
+                    moved(&i, d, &some).is_some_and(|m| cells[flat(&m)] == 0)
+                });
+                if cells[flat(&next)] != 0 || !corners_free {
+                    continue;
+                }
+                let step: f64 = axes.iter().map(|&k| steps[k].powi(2)).sum::<f64>().sqrt();
+                let f = flat(&next);
+                best[f] = best[f].min(best[c] + step);
+            }
+        }
+    }
+
+    #[test]
+    fn many_axes_match_a_brute_force_search() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let shapes: [&[usize]; 4] = [&[3, 3, 3, 3, 3], &[2, 3, 2, 3, 2, 3], &[3; 6], &[2; 7]];
+        let mut found = 0;
+        for shape in shapes {
+            let n = shape.len();
+            for trial in 0..6 {
+                let total: usize = shape.iter().product();
+                let mut cells: Vec<u8> =
+                    (0..total).map(|_| u8::from(rng.random_bool(0.3))).collect();
+                let wraps: Vec<bool> = (0..n).map(|k| k == trial % n && shape[k] > 2).collect();
+                let (start, goal) = (vec![0; n], shape.iter().map(|s| s - 1).collect::<Vec<_>>());
+                cells[0] = 0;
+                cells[total - 1] = 0;
+                let steps: Vec<f64> = (0..n).map(|k| 1.0 + k as f64 * 0.25).collect();
+                let g = grid(shape, &wraps, &cells);
+                for (neighbourhood, full) in [
+                    (Neighbourhood::Full, true),
+                    (Neighbourhood::AxisAligned, false),
+                ] {
+                    let expected =
+                        brute_force_cost(shape, &wraps, &cells, &start, &goal, full, &steps);
+                    let cost = Cost::Euclidean {
+                        steps: steps.clone(),
+                    };
+                    let got = astar(&g, &start, &goal, neighbourhood, &cost, Limits::default());
+                    match (got, expected) {
+                        (PlanStatus::Found { path, cost, .. }, Some(e)) => {
+                            assert!((cost - e).abs() < 1e-4, "{shape:?} {full}: {cost} vs {e}");
+                            assert!(path.iter().all(|p| g.free(p)));
+                            assert_eq!(
+                                (path[0].clone(), path.last().cloned()),
+                                (start.clone(), Some(goal.clone()))
+                            );
+                            found += 1;
+                        }
+                        (PlanStatus::Infeasible { .. }, None) => {}
+                        (got, e) => panic!("{shape:?} full={full}: {got:?} vs brute force {e:?}"),
+                    }
+                }
+            }
+        }
+        assert!(
+            found >= 10,
+            "too few solvable grids ({found}) to test anything"
+        );
+    }
+
+    #[test]
+    fn neighbourhoods_too_large_to_list_are_refused() {
+        let shape = vec![1; 41];
+        let cells = vec![0u8; 1];
+        let g = grid(&shape, &[false; 41], &cells);
+        let start = vec![0; 41];
+        let status = astar(
+            &g,
+            &start,
+            &start,
+            Neighbourhood::Full,
+            &Cost::Euclidean {
+                steps: vec![1.0; 41],
+            },
+            Limits::default(),
+        );
+        assert!(matches!(status, PlanStatus::TooLarge { .. }), "{status:?}");
     }
 }

@@ -77,6 +77,9 @@ pub enum ContinuousStatus {
         /// Iterations used.
         iterations: usize,
     },
+    /// The options cannot be planned with (a step that is not positive would never
+    /// advance); nothing was searched.
+    InvalidOptions(String),
 }
 
 /// Settings shared by the continuous planners.
@@ -215,9 +218,21 @@ pub(crate) fn k_nearest<'a>(
 /// motion between them certified.
 pub(crate) fn prepare(
     space: &dyn MotionSpace,
+    options: &ContinuousOptions,
     start: &[f64],
     goal: &[f64],
 ) -> Result<(Vec<f64>, Vec<f64>), ContinuousStatus> {
+    if !(options.step.is_finite() && options.step > 0.0) {
+        return Err(ContinuousStatus::InvalidOptions(format!(
+            "the extension step {} is not a positive length",
+            options.step
+        )));
+    }
+    if options.max_iterations == 0 {
+        return Err(ContinuousStatus::InvalidOptions(
+            "the iteration budget is 0".into(),
+        ));
+    }
     if !within(space.ranges(), start) || !space.valid(start) {
         return Err(ContinuousStatus::InvalidStart);
     }

@@ -14,8 +14,8 @@ mod prm;
 mod rrt;
 
 pub use astar::{
-    astar, decomposed, path_cost, search_bytes, Cost, Limits, Neighbourhood, PlanStatus,
-    SectionGrid,
+    astar, decomposed, move_count, path_cost, search_bytes, Cost, Limits, Neighbourhood,
+    PlanStatus, SectionGrid,
 };
 pub use continuous::{
     default_step, distance, interpolate, path_length, ContinuousOptions, ContinuousStatus,

@@ -25,7 +25,7 @@ pub fn prm(
     goal: &[f64],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
-    let (start, goal) = match prepare(space, start, goal) {
+    let (start, goal) = match prepare(space, options, start, goal) {
         Ok(ends) => ends,
         Err(done) => return done,
     };

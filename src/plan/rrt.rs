@@ -74,7 +74,7 @@ pub fn rrt_connect(
     goal: &[f64],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
-    let (start, goal) = match prepare(space, start, goal) {
+    let (start, goal) = match prepare(space, options, start, goal) {
         Ok(ends) => ends,
         Err(done) => return done,
     };
@@ -129,7 +129,7 @@ pub fn rrt_star(
     goal: &[f64],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
-    let (start, goal) = match prepare(space, start, goal) {
+    let (start, goal) = match prepare(space, options, start, goal) {
         Ok(ends) => ends,
         Err(done) => return done,
     };

@@ -86,6 +86,12 @@ pub fn parse_at(text: &str, axes: &[GridAxis], free: &[usize]) -> Result<Vec<usi
                 )
             })?;
         let axis = &axes[k - 1];
+        if !free.contains(&(k - 1)) && index[k - 1].is_some() {
+            return Err(bad(
+                "--at",
+                format!("axis {k} ({}) is given twice", axis.joint),
+            ));
+        }
         if free.contains(&(k - 1)) {
             return Err(bad(
                 "--at",

@@ -1,14 +1,19 @@
 //! Checking a task file against its robot, field by field, and building the bodies and the
 //! pairs to check. Every error names the task file and the field at fault.
 
+use super::sane::{check, Quantity, MAX_ANGLE, MAX_LENGTH};
 use super::srdf;
 use super::task::TaskFile;
 use super::{Body, GridAxis, Pair, SkipReason, Unit};
-use crate::geometry::{covering_radius_bound, sample};
+use crate::geometry::{covering_radius_bound, estimate_points, sample};
 use crate::kinematics::{JointKind, KinematicTree};
 use crate::scene::PlacedShape;
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
+
+/// The most values one axis may have: far more than any grid that fits in memory, few
+/// enough that counts never overflow.
+const MAX_AXIS_VALUES: u64 = 1 << 40;
 
 /// What the checks refer to: the task file, the robot file and the robot's tree.
 pub(super) struct Checker<'a> {
@@ -71,6 +76,60 @@ impl Checker<'_> {
         Ok(())
     }
 
+    /// A joint value, step or bound in task units: finite and within [`MAX_LENGTH`] metres
+    /// or [`MAX_ANGLE`] radians.
+    fn task_value(&self, field: &str, j: usize, v: f64) -> Result<()> {
+        let internal = if self.tree.joints[j].kind.is_rotation() {
+            v.to_radians()
+        } else {
+            v
+        };
+        let quantity = if self.tree.joints[j].kind.is_rotation() {
+            Quantity::Angle
+        } else {
+            Quantity::Length
+        };
+        check(internal, quantity).map_err(|_| {
+            let (limit, unit) = match quantity {
+                Quantity::Angle => (MAX_ANGLE.to_degrees(), "degrees"),
+                _ => (MAX_LENGTH, "m"),
+            };
+            self.field_error(
+                field,
+                format!("{v} is not a finite number within ±{limit} {unit}"),
+            )
+        })
+    }
+
+    /// Refuses a step that does not divide `end - start` (the grid would silently stop short
+    /// of `end`), unless the axis covers the full circle, whose last value is one step short
+    /// of the first by design.
+    fn step_fits(&self, i: usize, axis: &GridAxis, overridden: bool) -> Result<()> {
+        let last = axis.value(axis.count - 1);
+        let slack = 1e-9 * axis.step.max(1.0);
+        if axis.wraps || (last - axis.end).abs() <= slack {
+            return Ok(());
+        }
+        let span = axis.end - axis.start;
+        let fitting_step = span / (span / axis.step).round().max(1.0);
+        let field = if overridden {
+            "--step".to_string()
+        } else {
+            format!("axis[{i}].step")
+        };
+        Err(self.field_error(
+            &field,
+            format!(
+                "step {} does not divide end - start = {span} of axis `{}`: the grid would stop \
+                 at {last}, short of end = {}. Use end = {last} or {}, or a step of {fitting_step}",
+                axis.step,
+                axis.joint,
+                axis.end,
+                last + axis.step,
+            ),
+        ))
+    }
+
     fn movable(&self, field: &str, j: usize) -> Result<()> {
         let joint = &self.tree.joints[j];
         if joint.kind == JointKind::Fixed {
@@ -95,8 +154,11 @@ impl Checker<'_> {
             ("safe_distance", task.safe_distance),
             ("point_spacing", task.point_spacing),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(self.field_error(field, format!("{v} is not a positive length (m)")));
+            if check(v, Quantity::Size).is_err() {
+                return Err(self.field_error(
+                    field,
+                    format!("{v} is not a positive length of at most {MAX_LENGTH} m"),
+                ));
             }
         }
         let needed = covering_radius_bound(task.point_spacing);
@@ -144,10 +206,13 @@ impl Checker<'_> {
             let field = |name: &str| format!("axis[{i}].{name}");
             let j = self.joint_named(&field("joint"), &spec.joint)?;
             self.movable(&field("joint"), j)?;
-            if axis_joints.contains(&j) {
+            if let Some(first) = axis_joints.iter().position(|&a| a == j) {
                 return Err(self.field_error(
                     &field("joint"),
-                    format!("joint `{}` is already axis {}", spec.joint, axes.len()),
+                    format!(
+                        "joint `{}` is already axis[{first}]: each joint is one axis",
+                        spec.joint
+                    ),
                 ));
             }
             let step = match &steps {
@@ -156,9 +221,7 @@ impl Checker<'_> {
                 None => spec.step,
             };
             for (name, v) in [("start", spec.start), ("end", spec.end), ("step", step)] {
-                if !v.is_finite() {
-                    return Err(self.field_error(&field(name), format!("{v} is not a number")));
-                }
+                self.task_value(&field(name), j, v)?;
             }
             if step <= 0.0 {
                 return Err(self.field_error(&field("step"), format!("{step} must be positive")));
@@ -176,8 +239,36 @@ impl Checker<'_> {
             } else {
                 Unit::Metre
             };
-            axes.push(GridAxis::new(&spec.joint, unit, spec.start, spec.end, step));
+            let values = ((spec.end - spec.start) / step).floor() + 1.0;
+            if values > MAX_AXIS_VALUES as f64 {
+                return Err(self.field_error(
+                    &field("step"),
+                    format!(
+                        "{step} over {}..{} gives {values:.3e} values, more than the \
+                         {MAX_AXIS_VALUES} an axis may have",
+                        spec.start, spec.end
+                    ),
+                ));
+            }
+            let axis = GridAxis::new(&spec.joint, unit, spec.start, spec.end, step);
+            self.step_fits(i, &axis, steps.is_some())?;
+            axes.push(axis);
             axis_joints.push(j);
+        }
+        let cells = axes
+            .iter()
+            .try_fold(1u64, |n, a| n.checked_mul(a.count as u64));
+        if cells.is_none() {
+            return Err(self.field_error(
+                "axis",
+                format!(
+                    "the grid has more than 2^64 cells ({})",
+                    axes.iter()
+                        .map(|a| a.count.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" x ")
+                ),
+            ));
         }
         Ok((axes, axis_joints))
     }
@@ -195,9 +286,7 @@ impl Checker<'_> {
                     format!("joint `{name}` is a C-space axis; its value comes from the grid"),
                 ));
             }
-            if !v.is_finite() {
-                return Err(self.field_error(&field, format!("{v} is not a number")));
-            }
+            self.task_value(&field, j, v)?;
             self.check_limits(&field, j, v)?;
             base_joint_values[j] = if self.tree.joints[j].kind.is_rotation() {
                 v.to_radians()
@@ -234,7 +323,23 @@ impl Checker<'_> {
         dir: &Path,
     ) -> Result<(Vec<[String; 2]>, Vec<u8>)> {
         let mut disabled = Vec::new();
-        for (k, [a, b]) in task.collision.disable.iter().enumerate() {
+        for (k, names) in task.collision.disable.iter().enumerate() {
+            let [a, b] = names.as_slice() else {
+                return Err(self.field_error(
+                    &format!("collision.disable[{k}]"),
+                    format!(
+                        "{} names given ({}): each entry is a pair of two links",
+                        names.len(),
+                        names.join(", ")
+                    ),
+                ));
+            };
+            if a == b {
+                return Err(self.field_error(
+                    &format!("collision.disable[{k}]"),
+                    format!("names link `{a}` twice"),
+                ));
+            }
             for name in [a, b] {
                 if self.tree.link_index(name).is_none() {
                     return Err(self.field_error(
@@ -248,7 +353,7 @@ impl Checker<'_> {
         let mut srdf_bytes = Vec::new();
         if let Some(srdf) = &task.collision.srdf {
             let srdf_path = dir.join(srdf);
-            if !srdf_path.is_file() {
+            if !srdf_path.exists() {
                 return Err(self.field_error(
                     "collision.srdf",
                     format!("no such file `{}`", srdf_path.display()),
@@ -271,13 +376,65 @@ impl Checker<'_> {
     }
 }
 
-/// Links with collision geometry, sampled into point clouds in their own frames.
+/// Bytes a sample costs while clouds are built and indexed (the point, its merge key, its
+/// share of the trees), measured on the example with some margin.
+const BYTES_PER_POINT: u64 = 128;
+
+/// The most points the clouds may have: `max_points` when given, otherwise what half the
+/// available memory holds.
+fn point_limit(max_points: Option<u64>) -> (u64, String) {
+    match max_points {
+        Some(n) => (n, format!("{n} points (--max-points)")),
+        None => {
+            let available = crate::files::available_memory().unwrap_or(16 << 30);
+            let n = available / 2 / BYTES_PER_POINT;
+            (
+                n,
+                format!(
+                    "{n} points (half the {} MiB of memory available, at {BYTES_PER_POINT} \
+                     bytes a point)",
+                    available >> 20
+                ),
+            )
+        }
+    }
+}
+
+/// Links with collision geometry, sampled into point clouds in their own frames. The point
+/// count is estimated first, and a spacing that would need more than the limit is refused.
 pub(super) fn sample_bodies(
     collision: &[Vec<PlacedShape>],
     tree: &KinematicTree,
     task: &TaskFile,
     axes_of: &dyn Fn(&[usize]) -> Vec<usize>,
+    max_points: Option<u64>,
 ) -> Result<Vec<Body>> {
+    let (limit, limit_text) = point_limit(max_points);
+    let mut total = 0.0;
+    let mut largest = (0.0, 0);
+    for (link, shapes) in collision.iter().enumerate() {
+        let estimate: f64 = shapes
+            .iter()
+            .map(|s| estimate_points(&s.shape, task.point_spacing, task.sampling))
+            .sum();
+        total += estimate;
+        if estimate > largest.0 {
+            largest = (estimate, link);
+        }
+    }
+    if total > limit as f64 {
+        return Err(Error::TooLarge {
+            what: format!("point clouds at point_spacing = {} m", task.point_spacing),
+            estimate: format!(
+                "about {total:.3e} points (link `{}` alone about {:.3e})",
+                tree.links[largest.1], largest.0
+            ),
+            limit: limit_text,
+            advice: "raise point_spacing (the count grows as its inverse square, or cube for \
+                     volume sampling), check mesh scales and box sizes, or pass --max-points"
+                .into(),
+        });
+    }
     let mut bodies = Vec::new();
     for (link, shapes) in collision.iter().enumerate() {
         if shapes.is_empty() {

@@ -1,9 +1,18 @@
-//! Mesh files: binary and ASCII STL (stl_io) and Wavefront OBJ (tobj).
+//! Mesh files: binary and ASCII STL and Wavefront OBJ, read by hand. stl_io decides
+//! binary against ASCII by the header's first word, so a binary file whose 80-byte header
+//! starts with `solid` was refused, and it allocates whatever triangle count a header
+//! declares; neither it nor tobj gives the line of a parse error. Here a binary STL is known
+//! by its size (84 + 50 bytes a triangle), the declared count is checked against the file
+//! before anything is allocated, and every error names its line.
 
+use super::sane::MAX_LENGTH;
 use crate::geometry::TriangleMesh;
 use crate::{Error, Result};
 use glam::DVec3;
 use std::path::Path;
+
+/// Most triangles a mesh may have: 50 million, some 3 GiB once sampled and indexed.
+pub const MAX_TRIANGLES: usize = 50_000_000;
 
 /// Reads an STL or OBJ file into a mesh, scaled per axis.
 pub fn load_mesh(path: &Path, scale: DVec3) -> Result<TriangleMesh> {
@@ -11,90 +20,229 @@ pub fn load_mesh(path: &Path, scale: DVec3) -> Result<TriangleMesh> {
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let mesh = match ext.as_deref() {
-        Some("stl") => load_stl(path)?,
-        Some("obj") => load_obj(path)?,
+    let bad = |message: String| Error::Mesh {
+        path: path.into(),
+        message,
+    };
+    let parse = match ext.as_deref() {
+        Some("stl") => parse_stl,
+        Some("obj") => parse_obj,
         other => {
-            return Err(Error::Mesh {
-                path: path.into(),
-                message: format!(
-                    "unsupported mesh format {}: use STL or OBJ",
-                    other.map_or("(no extension)".to_string(), |e| format!("`.{e}`"))
-                ),
-            })
+            return Err(bad(format!(
+                "unsupported mesh format {}: use STL or OBJ",
+                other.map_or("(no extension)".to_string(), |e| format!("`.{e}`"))
+            )))
         }
     };
+    let bytes = crate::files::read_input(path)?;
+    let mesh = parse(&bytes).map_err(bad)?;
     if mesh.triangles.is_empty() {
-        return Err(Error::Mesh {
-            path: path.into(),
-            message: "the mesh has no triangles".into(),
-        });
+        return Err(bad("the mesh has no triangles".into()));
     }
-    if let Some(bad) = mesh.vertices.iter().find(|v| !v.is_finite()) {
-        return Err(Error::Mesh {
-            path: path.into(),
-            message: format!("vertex {bad} is not finite"),
-        });
-    }
-    Ok(mesh.transformed(|v| v * scale))
-}
-
-fn load_stl(path: &Path) -> Result<TriangleMesh> {
-    let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let stl = stl_io::read_stl(&mut file).map_err(|e| Error::Mesh {
-        path: path.into(),
-        message: format!("not a readable STL file: {e}"),
-    })?;
-    let vertices = stl
+    let mesh = mesh.transformed(|v| v * scale);
+    if let Some(v) = mesh
         .vertices
         .iter()
-        .map(|v| DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])))
-        .collect();
-    let triangles = stl
-        .faces
-        .iter()
-        .map(|f| f.vertices.map(|i| i as u32))
+        .find(|v| v.abs().max_element() > MAX_LENGTH)
+    {
+        return Err(bad(format!(
+            "vertex {v} (after scaling by {scale}) is farther than {MAX_LENGTH} m from the \
+             mesh's origin: is the scale or the unit wrong?"
+        )));
+    }
+    Ok(mesh)
+}
+
+/// Parses binary or ASCII STL. Binary is recognised by its size, whatever its header says.
+pub fn parse_stl(bytes: &[u8]) -> Result<TriangleMesh, String> {
+    if bytes.len() >= 84 {
+        let declared = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
+        let expected = 84 + 50 * declared;
+        if expected == bytes.len() as u64 {
+            return parse_binary_stl(&bytes[84..], declared as usize);
+        }
+        let ascii = bytes.trim_ascii_start().starts_with(b"solid");
+        if !ascii {
+            return Err(format!(
+                "binary STL declares {declared} triangles, which take {expected} bytes; the file \
+                 has {} (truncated, or not an STL file)",
+                bytes.len()
+            ));
+        }
+    }
+    if !bytes.trim_ascii_start().starts_with(b"solid") {
+        return Err(format!(
+            "{} bytes: too short for a binary STL (84 bytes at least) and not ASCII STL (which \
+             starts with `solid`)",
+            bytes.len()
+        ));
+    }
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        format!(
+            "line {line}: not text, and its size fits no binary STL either (a binary STL is \
+             84 bytes plus 50 a triangle)"
+        )
+    })?;
+    parse_ascii_stl(text)
+}
+
+fn parse_binary_stl(data: &[u8], count: usize) -> Result<TriangleMesh, String> {
+    if count > MAX_TRIANGLES {
+        return Err(format!(
+            "{count} triangles, more than the {MAX_TRIANGLES} a mesh may have"
+        ));
+    }
+    let mut vertices = Vec::with_capacity(3 * count);
+    for (t, record) in data.chunks_exact(50).enumerate() {
+        for k in 0..3 {
+            let at = 12 + 12 * k;
+            let c = |i: usize| {
+                let b = &record[at + 4 * i..at + 4 * i + 4];
+                f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            };
+            let v = DVec3::new(c(0), c(1), c(2));
+            if !v.is_finite() {
+                return Err(format!("triangle {t}: vertex {v} is not finite"));
+            }
+            vertices.push(v);
+        }
+    }
+    let triangles = (0..count as u32)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
         .collect();
     Ok(TriangleMesh::new(vertices, triangles))
 }
 
-fn load_obj(path: &Path) -> Result<TriangleMesh> {
-    if !path.exists() {
-        return Err(Error::io(
-            path,
-            std::io::Error::from(std::io::ErrorKind::NotFound),
+fn parse_ascii_stl(text: &str) -> Result<TriangleMesh, String> {
+    let mut vertices = Vec::new();
+    let mut in_facet = 0;
+    let mut facet_line = 0;
+    for (n, line) in text.lines().enumerate() {
+        let n = n + 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("vertex") => {
+                if facet_line == 0 {
+                    return Err(format!("line {n}: `vertex` outside a facet"));
+                }
+                let v = three_numbers(&mut words).map_err(|e| format!("line {n}: {e}"))?;
+                vertices.push(v);
+                in_facet += 1;
+            }
+            Some("facet") => {
+                if facet_line != 0 {
+                    return Err(format!(
+                        "line {n}: a facet starts before the one at line {facet_line} ends"
+                    ));
+                }
+                facet_line = n;
+                in_facet = 0;
+            }
+            Some("endfacet") => {
+                if in_facet != 3 {
+                    return Err(format!(
+                        "line {n}: the facet from line {facet_line} has {in_facet} vertices, not 3"
+                    ));
+                }
+                facet_line = 0;
+                if vertices.len() / 3 > MAX_TRIANGLES {
+                    return Err(format!(
+                        "line {n}: more than the {MAX_TRIANGLES} triangles a mesh may have"
+                    ));
+                }
+            }
+            Some("solid" | "endsolid" | "outer" | "endloop") | None => {}
+            Some(other) => return Err(format!("line {n}: `{other}` is not an ASCII STL keyword")),
+        }
+    }
+    if facet_line != 0 {
+        return Err(format!(
+            "the facet from line {facet_line} has no `endfacet` (truncated file?)"
         ));
     }
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
-    // Materials are irrelevant to collision; a missing .mtl file only fails that part.
-    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| Error::Mesh {
-        path: path.into(),
-        message: format!("not a readable OBJ file: {e}"),
-    })?;
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
-    for model in &models {
-        let base = vertices.len() as u32;
-        vertices.extend(
-            model
-                .mesh
-                .positions
-                .chunks_exact(3)
-                .map(|p| DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))),
-        );
-        triangles.extend(
-            model
-                .mesh
-                .indices
-                .chunks_exact(3)
-                .map(|t| [base + t[0], base + t[1], base + t[2]]),
-        );
+    let triangles = (0..(vertices.len() / 3) as u32)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    Ok(TriangleMesh::new(vertices, triangles))
+}
+
+fn three_numbers<'a>(words: &mut impl Iterator<Item = &'a str>) -> Result<DVec3, String> {
+    let mut c = [0.0; 3];
+    for x in &mut c {
+        let w = words.next().ok_or("three coordinates expected")?;
+        *x = w
+            .parse::<f64>()
+            .map_err(|_| format!("`{w}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("coordinate {w} is not finite"));
+        }
     }
+    Ok(DVec3::from(c))
+}
+
+/// Parses Wavefront OBJ: `v` positions and `f` faces (`i`, `i/t`, `i//n`, `i/t/n`; negative
+/// indices count back from the last vertex; polygons become fans). Other records (normals,
+/// texture coordinates, groups, materials, lines, points) do not bear on collision.
+pub fn parse_obj(bytes: &[u8]) -> Result<TriangleMesh, String> {
+    // Comments and names may be in any encoding; the records that matter are ASCII.
+    let text = String::from_utf8_lossy(bytes);
+    let mut vertices = Vec::new();
+    let mut faces: Vec<(usize, [i64; 3])> = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let n = n + 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                vertices.push(three_numbers(&mut words).map_err(|e| format!("line {n}: {e}"))?)
+            }
+            Some("f") => {
+                let corners = words
+                    .map(|w| {
+                        let i = w.split('/').next().unwrap_or_default();
+                        match i.parse::<i64>() {
+                            Ok(0) | Err(_) => Err(format!(
+                                "line {n}: `{w}` is not a vertex index (1-based, or negative)"
+                            )),
+                            Ok(i) if i < 0 => Ok(vertices.len() as i64 + i + 1),
+                            Ok(i) => Ok(i),
+                        }
+                    })
+                    .collect::<Result<Vec<i64>, String>>()?;
+                if corners.len() < 3 {
+                    return Err(format!(
+                        "line {n}: a face needs 3 vertices, this one has {}",
+                        corners.len()
+                    ));
+                }
+                for k in 1..corners.len() - 1 {
+                    faces.push((n, [corners[0], corners[k], corners[k + 1]]));
+                }
+                if faces.len() > MAX_TRIANGLES {
+                    return Err(format!(
+                        "line {n}: more than the {MAX_TRIANGLES} triangles a mesh may have"
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    let count = vertices.len() as i64;
+    let triangles = faces
+        .into_iter()
+        .map(|(n, f)| {
+            if let Some(i) = f.iter().find(|&&i| i < 1 || i > count) {
+                return Err(format!(
+                    "line {n}: vertex {i} does not exist (the file has {count} vertices)"
+                ));
+            }
+            Ok(f.map(|i| (i - 1) as u32))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
     Ok(TriangleMesh::new(vertices, triangles))
 }
 
@@ -167,5 +315,50 @@ mod tests {
         let bad = dir.path().join("bad.stl");
         std::fs::write(&bad, [1u8, 2, 3]).unwrap();
         assert!(load_mesh(&bad, DVec3::ONE).is_err());
+    }
+
+    #[test]
+    fn binary_stl_is_known_by_its_size_whatever_its_header_says() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("box.stl");
+        write_stl(&path, &TriangleMesh::cuboid(DVec3::ONE)).unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[..12].copy_from_slice(b"solid part\n ");
+        assert_eq!(parse_stl(&bytes).unwrap().triangles.len(), 12);
+        let e = parse_stl(&bytes[..bytes.len() - 7]).unwrap_err();
+        assert!(
+            e.contains("declares 12 triangles") || e.contains("not text"),
+            "{e}"
+        );
+        bytes[..12].copy_from_slice(b"binary part ");
+        let e = parse_stl(&bytes[..bytes.len() - 7]).unwrap_err();
+        assert!(e.contains("684 bytes") && e.contains("677"), "{e}");
+        let mut huge = vec![0u8; 84];
+        huge[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
+        let e = parse_stl(&huge).unwrap_err();
+        assert!(e.contains("declares 4294967295 triangles"), "{e}");
+    }
+
+    #[test]
+    fn text_mesh_errors_name_their_line() {
+        let stl = "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 x 0\n";
+        let e = parse_stl(stl.as_bytes()).unwrap_err();
+        assert!(e.starts_with("line 5") && e.contains("`x`"), "{e}");
+        let stl = "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\n";
+        let e = parse_stl(stl.as_bytes()).unwrap_err();
+        assert!(e.starts_with("line 6") && e.contains("1 vertices"), "{e}");
+        let stl = "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n";
+        assert!(parse_stl(stl.as_bytes()).unwrap_err().contains("truncated"));
+        let e = parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap_err();
+        assert!(
+            e.starts_with("line 4") && e.contains("vertex 4 does not exist"),
+            "{e}"
+        );
+        let e = parse_obj(b"v 0 0 0\nv 1 nan 0\n").unwrap_err();
+        assert!(e.starts_with("line 2"), "{e}");
+        let e = parse_obj(b"v 0 0 0\nf 1 1\n").unwrap_err();
+        assert!(e.starts_with("line 2") && e.contains("needs 3"), "{e}");
+        let quad = parse_obj(b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4/1/1 -3 -2//3 -1\n");
+        assert_eq!(quad.unwrap().triangles.len(), 2);
     }
 }

@@ -8,13 +8,15 @@ mod check;
 mod configs;
 pub mod example;
 mod mesh;
+pub(crate) mod sane;
 mod srdf;
 pub mod task;
 mod urdf;
+mod urdf_check;
 
 use check::{choose_pairs, sample_bodies, Checker};
-pub use configs::{parse_config, read_configs, read_path, PathFile};
-pub use mesh::{load_mesh, write_stl};
+pub use configs::{parse_config, parse_path, read_configs, read_path, read_rows, PathFile};
+pub use mesh::{load_mesh, parse_obj, parse_stl, write_stl};
 pub use urdf::{load_urdf, PlacedShape, RobotModel};
 
 use crate::geometry::Sampling;
@@ -168,6 +170,8 @@ pub struct LoadOptions {
     pub steps: Option<Vec<f64>>,
     /// Replaces the task's `point_spacing` (m).
     pub point_spacing: Option<f64>,
+    /// The most points the clouds may have; by default what half the available memory holds.
+    pub max_points: Option<u64>,
 }
 
 /// A checked task: bodies with point clouds, the grid, and the pairs to check.
@@ -200,12 +204,15 @@ pub struct Scene {
     pub skipped: Vec<(usize, usize, SkipReason)>,
     /// SHA-256 of everything that determines the C-space.
     pub input_hash: String,
+    /// Every file the scene was read from: the task, the robot, its meshes, the SRDF. An
+    /// output must be none of them.
+    pub input_files: Vec<PathBuf>,
 }
 
 impl Scene {
     /// Reads and checks a task file and everything it refers to.
     pub fn load(task_path: &Path, options: &LoadOptions) -> Result<Scene> {
-        let text = std::fs::read_to_string(task_path).map_err(|e| Error::io(task_path, e))?;
+        let text = crate::files::read_text(task_path)?;
         let mut task = TaskFile::parse(&text).map_err(|message| Error::TaskSyntax {
             path: task_path.into(),
             message,
@@ -215,7 +222,7 @@ impl Scene {
         }
         let dir = task_path.parent().unwrap_or(Path::new("."));
         let robot_path = dir.join(&task.robot);
-        if !robot_path.is_file() {
+        if !robot_path.exists() {
             return Err(Error::TaskField {
                 path: task_path.into(),
                 field: "robot".into(),
@@ -232,6 +239,9 @@ impl Scene {
         let (axes, axis_joints) = check.axes(&task, options.steps.as_deref())?;
         let base_joint_values = check.joint_values(&task, &axis_joints)?;
         let (disabled, srdf_bytes) = check.disabled_pairs(&task, dir)?;
+        let mut input_files = vec![task_path.to_path_buf(), robot_path.clone()];
+        input_files.extend(robot.mesh_files.iter().cloned());
+        input_files.extend(task.collision.srdf.as_ref().map(|s| dir.join(s)));
 
         let tree = robot.tree;
         let axes_of = |joints: &[usize]| {
@@ -243,7 +253,7 @@ impl Scene {
             a.dedup();
             a
         };
-        let bodies = sample_bodies(&robot.collision, &tree, &task, &axes_of)?;
+        let bodies = sample_bodies(&robot.collision, &tree, &task, &axes_of, options.max_points)?;
         let (pairs, skipped) = choose_pairs(&tree, &bodies, &disabled, &axes_of);
         let mut scene = Scene {
             task_path: task_path.into(),
@@ -259,6 +269,7 @@ impl Scene {
             pairs,
             skipped,
             input_hash: String::new(),
+            input_files,
         };
         scene.input_hash = scene.hash(&srdf_bytes);
         for k in 0..scene.pairs.len() {
@@ -314,6 +325,11 @@ impl Scene {
         }
         h.update(extra);
         hex(h)
+    }
+
+    /// The axes' joint names, in task order.
+    pub fn axis_names(&self) -> Vec<&str> {
+        self.axes.iter().map(|a| a.joint.as_str()).collect()
     }
 
     /// The axes' lengths, in task order.
@@ -375,8 +391,12 @@ impl Scene {
             )));
         }
         for ((axis, &j), &v) in self.axes.iter().zip(&self.axis_joints).zip(config) {
-            if !v.is_finite() {
-                return Err(err(format!("{}: {v} is not a number", axis.joint)));
+            let quantity = match axis.unit {
+                Unit::Degree => sane::Quantity::Angle,
+                Unit::Metre => sane::Quantity::Length,
+            };
+            if let Err(e) = sane::check(axis.to_internal(v), quantity) {
+                return Err(err(format!("{}: {v}: {e}", axis.joint)));
             }
             if let Some((lo, hi)) = self.tree.joints[j].kind.limits() {
                 let x = axis.to_internal(v);

@@ -5,10 +5,10 @@ use std::path::Path;
 
 /// The link pairs an SRDF disables, in file order.
 pub fn disabled_pairs(path: &Path) -> Result<Vec<[String; 2]>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::files::read_text(path)?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| Error::Srdf {
         path: path.into(),
-        message: e.to_string(),
+        message: format!("not well-formed XML: {e}"),
     })?;
     doc.descendants()
         .filter(|n| n.has_tag_name("disable_collisions"))

@@ -74,9 +74,10 @@ pub struct AxisSpec {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CollisionSpec {
-    /// Link pairs not checked.
+    /// Link pairs not checked; each entry must name exactly two links (checked on load, so
+    /// that `["a", "b", "c"]` is refused rather than cut to a pair).
     #[serde(default)]
-    pub disable: Vec<[String; 2]>,
+    pub disable: Vec<Vec<String>>,
     /// An SRDF whose `<disable_collisions>` apply, relative to the task file.
     pub srdf: Option<String>,
 }

@@ -37,7 +37,8 @@ pub struct RobotModel {
 /// Reads a URDF file; `package://` URIs are looked up in `package_paths`, then in the
 /// directories of `ROS_PACKAGE_PATH`.
 pub fn load_urdf(path: &Path, package_paths: &[PathBuf]) -> Result<RobotModel> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::files::read_text(path)?;
+    super::urdf_check::precheck(&text).map_err(|m| urdf_error(path, m))?;
     let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_error(path, e.to_string()))?;
     let links: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let link_index: HashMap<&str, usize> = links
@@ -45,9 +46,6 @@ pub fn load_urdf(path: &Path, package_paths: &[PathBuf]) -> Result<RobotModel> {
         .enumerate()
         .map(|(i, l)| (l.as_str(), i))
         .collect();
-    if link_index.len() != links.len() {
-        return Err(urdf_error(path, "two links have the same name".into()));
-    }
     let find_link = |name: &str, joint: &str| {
         link_index.get(name).copied().ok_or_else(|| {
             urdf_error(

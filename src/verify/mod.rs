@@ -14,7 +14,7 @@ use crate::collision::FastEngine;
 use crate::geometry::Primitive;
 use crate::plan::interpolate;
 use crate::scene::Scene;
-use crate::Method;
+use crate::{Error, Method, Result};
 use rayon::prelude::*;
 
 /// The smallest clearance along a path.
@@ -50,22 +50,73 @@ pub struct Trace {
     pub distances: Vec<Vec<f64>>,
 }
 
+/// Refuses a replay of more than this many pair distances (samples times pairs): some
+/// 400 MB of distances, and hours of exact checks.
+pub const MAX_TRACE_DISTANCES: u64 = 50_000_000;
+
+/// How many samples [`trace`] takes along `path` at `resolution`, saturating at `u64::MAX`.
+pub fn trace_samples(scene: &Scene, path: &[Vec<f64>], resolution: &[f64]) -> u64 {
+    let ranges = axis_ranges(&scene.axes);
+    path.windows(2)
+        .map(|w| pieces(&ranges, &w[0], &w[1], resolution))
+        .fold(1u64, |n, p| n.saturating_add(p))
+}
+
+/// Pieces of the motion from `a` to `b`: a circular axis moves the short way round, so
+/// 358 to 0 is one step across the seam. Saturates at `u64::MAX`.
+fn pieces(ranges: &[crate::plan::Range], a: &[f64], b: &[f64], resolution: &[f64]) -> u64 {
+    ranges
+        .iter()
+        .zip(a.iter().zip(b))
+        .zip(resolution)
+        .map(|((range, (a, b)), r)| {
+            let p = (range.delta(*a, *b).abs() / r).ceil();
+            if p.is_finite() && p < u64::MAX as f64 {
+                p as u64
+            } else {
+                u64::MAX
+            }
+        })
+        .max()
+        .unwrap_or(0)
+        .max(1)
+}
+
 /// Replays `path` (configurations in task units) with each motion between neighbours cut
 /// into pieces no longer than `resolution[k]` (task units) on any axis `k`, and measures
 /// every checked pair's exact distance by `method` at every piece's end.
-pub fn trace(scene: &Scene, path: &[Vec<f64>], resolution: &[f64], method: Method) -> Trace {
+/// Refuses a resolution that is not positive, and a replay of more than
+/// [`MAX_TRACE_DISTANCES`] distances, before measuring anything.
+pub fn trace(
+    scene: &Scene,
+    path: &[Vec<f64>],
+    resolution: &[f64],
+    method: Method,
+) -> Result<Trace> {
+    if let Some((k, r)) = resolution
+        .iter()
+        .enumerate()
+        .find(|(_, r)| !(r.is_finite() && **r > 0.0))
+    {
+        return Err(Error::Config {
+            location: format!("resolution of axis {}", scene.axes[k].joint),
+            message: format!("{r} is not a positive step"),
+        });
+    }
+    let distances =
+        trace_samples(scene, path, resolution).saturating_mul(scene.pairs.len().max(1) as u64);
+    if distances > MAX_TRACE_DISTANCES {
+        return Err(Error::TooLarge {
+            what: format!("replaying the path ({} configurations)", path.len()),
+            estimate: format!("{distances} pair distances"),
+            limit: format!("{MAX_TRACE_DISTANCES} pair distances"),
+            advice: "use a coarser resolution".into(),
+        });
+    }
     let ranges = axis_ranges(&scene.axes);
     let mut samples: Vec<(f64, Vec<f64>)> = Vec::new();
     for (k, w) in path.windows(2).enumerate() {
-        // A circular axis moves the short way round: 358 to 0 is one step across the seam.
-        let pieces = ranges
-            .iter()
-            .zip(w[0].iter().zip(&w[1]))
-            .zip(resolution)
-            .map(|((range, (a, b)), r)| (range.delta(*a, *b).abs() / r).ceil() as usize)
-            .max()
-            .unwrap_or(0)
-            .max(1);
+        let pieces = pieces(&ranges, &w[0], &w[1], resolution) as usize;
         for p in 0..pieces {
             let t = p as f64 / pieces as f64;
             samples.push((k as f64 + t, interpolate(&ranges, &w[0], &w[1], t)));
@@ -79,7 +130,7 @@ pub fn trace(scene: &Scene, path: &[Vec<f64>], resolution: &[f64], method: Metho
         Method::PointCloud => measure(&FastEngine::new(scene), &samples),
     };
     let (along, configs) = samples.into_iter().unzip();
-    Trace {
+    Ok(Trace {
         along,
         configs,
         pairs: scene
@@ -93,7 +144,7 @@ pub fn trace(scene: &Scene, path: &[Vec<f64>], resolution: &[f64], method: Metho
             })
             .collect(),
         distances,
-    }
+    })
 }
 
 /// The smallest clearance along `path`, replayed as [`trace`] replays it; `None` when no
@@ -103,8 +154,11 @@ pub fn verify(
     path: &[Vec<f64>],
     resolution: &[f64],
     method: Method,
-) -> Option<Clearance> {
-    clearance(&trace(scene, path, resolution, method), scene.safe_distance)
+) -> Result<Option<Clearance>> {
+    Ok(clearance(
+        &trace(scene, path, resolution, method)?,
+        scene.safe_distance,
+    ))
 }
 
 /// The smallest clearance of a replayed path; it is safe when no distance is at most

@@ -54,7 +54,7 @@ fn query_flags_agree_with_the_computed_cells() {
         "--out",
         s(&npz),
         "--step",
-        "0.03",
+        "0.03,0.025",
         "--quiet",
     ]);
     let c = CSpace::read_npz(&npz).unwrap();

@@ -78,7 +78,7 @@ fn outside_the_urdf_limits() {
 #[test]
 fn not_a_number() {
     let err = error_for(|t| t.replace("start = -0.2", "start = nan"));
-    expect(&err, &["axis[0].start", "not a number"]);
+    expect(&err, &["axis[0].start", "NaN is not a finite number"]);
     let err = error_for(|t| t.replace("safe_distance = 0.02", "safe_distance = nan"));
     expect(&err, &["safe_distance", "not a positive length"]);
 }
@@ -181,7 +181,7 @@ fn bad_configurations_for_query() {
     expect(&err, &["`abc` is not a number"]);
     let csv = f.write("c.csv", "x,y\n0,0\n0,1,2\n");
     let err = run_err(&["query", s(&task), "--configs", s(&csv)]);
-    expect(&err, &["c.csv configuration 2", "3 values given"]);
+    expect(&err, &["c.csv line 3", "3 values, expected 2"]);
     let err = run_err(&["compute", s(&task), "--out", "x.npz", "--step", "1,2,3"]);
     expect(&err, &["--step", "give one step or 2"]);
 }
@@ -228,5 +228,5 @@ fn engine_options_that_do_not_go_together() {
     ]);
     expect(&err, &["--reuse needs the fast engine"]);
     let err = run_err(&["compute", s(&task), "--out", &out, "--threads", "0"]);
-    expect(&err, &["--threads must be at least 1"]);
+    expect(&err, &["--threads 0: give 1 to 1024"]);
 }

@@ -75,7 +75,7 @@ fn readme_flow_example_compute_info_query_export_numpy() {
         "--out",
         s(&npz),
         "--step",
-        "30",
+        "30,35,30,35",
         "--quiet",
     ]);
     assert!(out.contains("1296 cells (12 x 3 x 12 x 3)"), "{out}");

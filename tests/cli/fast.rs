@@ -160,6 +160,7 @@ fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
             threads: None,
             certify_motion: false,
             reuse: None,
+            checkpoint: None,
         };
         compute(&scene, &options, &|_| {}).unwrap()
     };
@@ -441,7 +442,7 @@ fn fast_engine_gives_the_same_bytes_for_one_and_two_threads() {
             "--out",
             s(out),
             "--step",
-            "6",
+            "6,7,6,7",
             "--threads",
             threads,
             "--quiet",
@@ -502,7 +503,7 @@ fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
         "compare-spacing",
         s(&task),
         "--step",
-        "20",
+        "20,35,20,35",
         "--spacings",
         "5.77,3",
     ]);

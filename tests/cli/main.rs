@@ -1,11 +1,14 @@
 //! Integration tests: the `cspace` binary run as a user runs it, on scenes written by code.
 
+mod bad_input;
 mod closed_form;
 mod compute;
 mod errors;
 mod example;
 mod fast;
 mod fixture;
+mod interrupt;
+mod perturbed;
 mod planning;
 mod render;
 mod scene_input;

@@ -99,6 +99,7 @@ fn links_pairs_and_mimics_are_read_as_written() {
         package_paths: vec![f.path("pkgs")],
         steps: None,
         point_spacing: None,
+        max_points: None,
     };
     let scene = Scene::load(&task, &options).unwrap();
     let names: Vec<&str> = scene.bodies.iter().map(|b| b.name.as_str()).collect();

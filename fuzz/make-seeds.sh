@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Writes the fuzz targets' seed corpus (fuzz/corpus/<target>/) from the built-in example and
+# small hand-made inputs. Run from the repository root after `cargo build`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=target/debug/cspace
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+corpus=fuzz/corpus
+mkdir -p $corpus/{npz,stl,obj,path_csv,scene}
+
+$bin example double-turret --out "$work/dt" >/dev/null
+sed -i 's/^step = 2/step = 30/; s/^end = 60/end = 50/' "$work/dt/task.toml"
+sed -i 's/^point_spacing = 0.005/point_spacing = 0.02/; s/^safe_distance = 0.005/safe_distance = 0.02/' "$work/dt/task.toml"
+$bin compute "$work/dt/task.toml" --out $corpus/npz/double_turret.npz --quiet >/dev/null
+$bin compute "$work/dt/task.toml" --out $corpus/npz/reference.npz --engine reference --quiet >/dev/null
+cp "$work/dt/meshes/g1.stl" $corpus/stl/g1.stl
+
+cat > $corpus/stl/ascii.stl <<'STL'
+solid tri
+facet normal 0 0 1
+ outer loop
+  vertex 0 0 0
+  vertex 1 0 0
+  vertex 0 1 0
+ endloop
+endfacet
+endsolid tri
+STL
+cat > $corpus/obj/quad.obj <<'OBJ'
+# a quad and a triangle
+mtllib none.mtl
+o part
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+vn 0 0 1
+vt 0 0
+usemtl steel
+f 1/1/1 2/1/1 3/1/1 4/1/1
+f -1//1 -2//1 -3//1
+l 1 2
+OBJ
+printf 'time,a,b,c\n0,1,2,3\n0.5,1.5,2.5,3.5\n' > $corpus/path_csv/timed.csv
+printf 'c,a,b\n# comment\n\n3,1,2\n' > $corpus/path_csv/reordered.csv
+printf '1,2,3\n4,5,6\n' > $corpus/path_csv/plain.csv
+
+{
+  cat <<'TASK'
+robot = "robot.urdf"
+safe_distance = 0.05
+point_spacing = 0.05
+
+[[axis]]
+joint = "j1"
+start = -90
+end = 90
+step = 30
+
+[joints]
+j2 = 10
+
+[collision]
+disable = [["base", "tip"]]
+TASK
+  printf '\n@@@@ robot.urdf\n'
+  cat <<'URDF'
+<robot name="arm">
+  <link name="base"><collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0.3 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.05" length="0.5"/></geometry></collision></link>
+  <link name="tip"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>
+  <link name="wall"><collision><origin xyz="0.5 0.5 0"/><geometry><box size="0.1 0.5 0.5"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="continuous"><parent link="arm"/><child link="tip"/><origin xyz="0.6 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="fix" type="fixed"><parent link="base"/><child link="wall"/></joint>
+  <joint name="m" type="prismatic"><parent link="tip"/><child link="extra"/><mimic joint="j2" multiplier="0.01" offset="0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <link name="extra"/>
+</robot>
+URDF
+} > $corpus/scene/arm.txt
+ls -la $corpus/*

@@ -1,0 +1,134 @@
+//! Checkpoints of a long compute: each pair factor the fast engine finishes (each block of
+//! cells the reference engine finishes) is saved at once to a directory beside the output,
+//! and a later run of the same command takes it back instead of computing it again. A piece
+//! is found by a key over everything its cells depend on (the pair's or the scene's input
+//! hash, the engine, the method, motion certification), so a changed input never resumes a
+//! stale piece; a file that is damaged, truncated or from another version
+//! is ignored and computed again. Files are written atomically, so a kill at any moment
+//! leaves either a whole factor or none.
+
+use crate::cspace::sha256_hex;
+use crate::files::write_atomically;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8] = b"cspace-factor 1\n";
+
+/// What a checkpointed factor records besides its cells: the work it took, so that a
+/// resumed run reports the same counts as an uninterrupted one.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FactorWork {
+    /// Cells decided by the exact check.
+    pub exact_checks: u64,
+    /// Boxes decided whole by a certificate.
+    pub certified_boxes: u64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    cells: usize,
+    sha256: String,
+    work: FactorWork,
+}
+
+/// A checkpoint directory for one method.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    dir: PathBuf,
+    method: String,
+}
+
+impl Checkpoint {
+    /// Opens (creating it if needed) the checkpoint directory `dir` for factors computed by
+    /// `method` (its name, with motion certification marked).
+    pub fn open(dir: &Path, method: &str) -> Result<Checkpoint> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        Ok(Checkpoint {
+            dir: dir.into(),
+            method: method.into(),
+        })
+    }
+
+    fn file(&self, key: &str) -> PathBuf {
+        let key = sha256_hex(format!("{key}\0{}", self.method).as_bytes());
+        self.dir.join(format!("{}.factor", &key[..32]))
+    }
+
+    /// The saved piece with `key` (a pair's input hash, say), if there is a whole one of
+    /// `cells` cells.
+    pub fn load(&self, key: &str, cells: usize) -> Option<(Vec<u8>, FactorWork)> {
+        let path = self.file(key);
+        let bytes = std::fs::read(&path).ok()?;
+        let parsed = (|| {
+            let rest = bytes.strip_prefix(MAGIC)?;
+            let end = rest.iter().position(|&b| b == b'\n')?;
+            let header: Header = serde_json::from_slice(&rest[..end]).ok()?;
+            let data = &rest[end + 1..];
+            let whole = header.cells == cells
+                && data.len() == cells
+                && data.iter().all(|&v| v <= 1)
+                && sha256_hex(data) == header.sha256;
+            whole.then(|| (data.to_vec(), header.work))
+        })();
+        if parsed.is_none() {
+            let _ = std::fs::remove_file(&path);
+        }
+        parsed
+    }
+
+    /// Saves a finished piece under `key`.
+    pub fn save(&self, key: &str, cells: &[u8], work: FactorWork) -> Result<()> {
+        let header = Header {
+            cells: cells.len(),
+            sha256: sha256_hex(cells),
+            work,
+        };
+        let header = serde_json::to_vec(&header).expect("a header serialises");
+        write_atomically(&self.file(key), |f| {
+            f.write_all(MAGIC)?;
+            f.write_all(&header)?;
+            f.write_all(b"\n")?;
+            f.write_all(cells)
+        })
+    }
+
+    /// Removes the directory once the output it served is written.
+    pub fn remove(self) -> Result<()> {
+        match std::fs::remove_dir_all(&self.dir) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(&self.dir, e)),
+            _ => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whole_factors_resume_and_damaged_ones_do_not() {
+        let dir = tempfile::tempdir().unwrap();
+        let c = Checkpoint::open(&dir.path().join("ck"), "point-cloud").unwrap();
+        let work = FactorWork {
+            exact_checks: 3,
+            certified_boxes: 4,
+        };
+        c.save("abc", &[0, 1, 1, 0], work).unwrap();
+        assert_eq!(c.load("abc", 4), Some((vec![0, 1, 1, 0], work)));
+        assert_eq!(c.load("abc", 5), None, "another shape");
+        c.save("abc", &[0, 1, 1, 0], work).unwrap();
+        let other = Checkpoint::open(&dir.path().join("ck"), "surface").unwrap();
+        assert_eq!(other.load("abc", 4), None, "another method");
+        let file = c.file("abc");
+        let mut bytes = std::fs::read(&file).unwrap();
+        let last = bytes.len() - 1;
+        bytes[last] = 1;
+        std::fs::write(&file, &bytes).unwrap();
+        assert_eq!(c.load("abc", 4), None, "a changed cell");
+        assert!(!file.exists(), "a damaged file is removed");
+        c.remove().unwrap();
+        assert!(!dir.path().join("ck").exists());
+    }
+}
