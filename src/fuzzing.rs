@@ -95,7 +95,8 @@ mod tests {
     #[test]
     fn the_fuzz_corpus_replays_without_a_panic() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus");
-        let targets: [(&str, fn(&[u8])); 5] = [
+        type Target = fn(&[u8]);
+        let targets: [(&str, Target); 5] = [
             ("npz", super::npz),
             ("stl", super::stl),
             ("obj", super::obj),

@@ -396,7 +396,12 @@ fn plan_on_grid(
     let limits = Limits {
         cells: args.max_cells,
         seconds: args.time_limit,
-        bytes: args.memory_limit.map(|m| (m * 1048576.0) as u64),
+        // Without --memory-limit, the free memory: a search that cannot fit is a status,
+        // not an abort (a full neighbourhood over many axes lists 3^n - 1 moves).
+        bytes: args
+            .memory_limit
+            .map(|m| (m * 1048576.0) as u64)
+            .or_else(cspace::files::available_memory),
     };
     let status = match args.planner {
         Planner::Astar2d2d => {
@@ -455,8 +460,13 @@ fn plan_on_grid(
         }
         PlanStatus::TooLarge { bytes } => {
             println!(
-                "not searched: the search needs {:.0} MiB, over --memory-limit",
-                bytes as f64 / 1048576.0
+                "not searched: the search needs {:.0} MiB, over {}",
+                bytes as f64 / 1048576.0,
+                if args.memory_limit.is_some() {
+                    "--memory-limit"
+                } else {
+                    "the free memory"
+                }
             );
             Ok(None)
         }

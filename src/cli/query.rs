@@ -40,22 +40,15 @@ enum Format {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let single = args.config.is_some();
-    let configs = |axes: &[&str]| -> cspace::Result<Vec<Vec<f64>>> {
-        match (&args.config, &args.configs) {
-            (Some(c), _) => Ok(vec![parse_config(c, "--config")?]),
-            (None, Some(path)) => read_configs(path, axes),
-            (None, None) => unreachable!("clap requires one of them"),
-        }
-    };
     if args
         .file
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("npz"))
     {
-        return stored(&args, &configs, single);
+        return stored(&args, single);
     }
     let scene = args.scene.load(&args.file)?;
-    let configs = configs(&scene.axis_names())?;
+    let configs = configurations(&args, &scene.axis_names())?;
     for (k, c) in configs.iter().enumerate() {
         let location = match &args.configs {
             Some(p) => format!("{} configuration {}", p.display(), k + 1),
@@ -102,14 +95,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// Reads cells of a stored C-space: whether each configuration's cell is occupied and which
 /// pairs' factors block it.
-fn stored(
-    args: &Args,
-    configs: &dyn Fn(&[&str]) -> cspace::Result<Vec<Vec<f64>>>,
-    single: bool,
-) -> anyhow::Result<ExitCode> {
+/// The configurations asked for, over the axes named `axes`.
+fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
+    match (&args.config, &args.configs) {
+        (Some(c), _) => Ok(vec![parse_config(c, "--config")?]),
+        (None, Some(path)) => read_configs(path, axes),
+        (None, None) => unreachable!("clap requires one of them"),
+    }
+}
+
+fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
     let cspace = CSpace::read_npz(&args.file)?;
     let names: Vec<&str> = cspace.meta.axes.iter().map(|a| a.joint.as_str()).collect();
-    let configs = configs(&names)?;
+    let configs = configurations(args, &names)?;
     if args.blocking && cspace.meta.factors.is_empty() {
         anyhow::bail!(
             "{} holds no pair factors (engine `{}`): compute it with the fast engine, or query \

@@ -96,7 +96,7 @@ fn check_meta(meta: &Meta) -> Result<Vec<usize>, String> {
                 return Err(at(format!("{name} {v} is not a finite number")));
             }
         }
-        if !(a.step > 0.0) {
+        if a.step <= 0.0 {
             return Err(at(format!("step {} is not positive", a.step)));
         }
         if a.count == 0 || a.end < a.start {

@@ -819,12 +819,9 @@ mod tests {
         let mut done = vec![false; cells.len()];
         best[flat(start)] = 0.0;
         loop {
-            let Some(c) = (0..cells.len())
+            let c = (0..cells.len())
                 .filter(|&c| !done[c] && best[c].is_finite())
-                .min_by(|&a, &b| best[a].total_cmp(&best[b]))
-            else {
-                return None;
-            };
+                .min_by(|&a, &b| best[a].total_cmp(&best[b]))?;
             if c == flat(goal) {
                 return Some(best[c]);
             }

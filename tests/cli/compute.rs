@@ -243,7 +243,7 @@ fn a_six_axis_sweep_fills_cells_in_task_order() {
     let scene = Scene::load(&task, &LoadOptions::default()).unwrap();
     assert_eq!(scene.shape(), vec![3, 3, 3, 2, 3, 3]);
     let engine = ReferenceEngine::new(&scene, Variant::Corrected);
-    let occupancy = cspace::sweep::sweep(&scene, &engine, &|_| {}).unwrap();
+    let occupancy = cspace::sweep::sweep(&scene, &engine, &|_| {}, None).unwrap();
     let mut index = [0usize; 6];
     let mut scratch = engine.scratch();
     for &cell in &occupancy {
