@@ -325,26 +325,26 @@ fn fast<P: Primitive>(
         let shape: Vec<usize> = axes.iter().map(|&k| scene.axes[k].count).collect();
         let cells: usize = shape.iter().product();
         let hash = &scene.pairs[p].hash;
-        if let Some(cells) = reusable(scene, p, old) {
+        let taken = match reusable(scene, p, old) {
+            Some(cells) => {
+                reused.push(pair_name(scene, p));
+                Some(cells)
+            }
+            None => checkpoint
+                .and_then(|c| c.load(hash, cells))
+                .map(|(cells, work)| {
+                    resumed.push(pair_name(scene, p));
+                    stats
+                        .exact_checks
+                        .fetch_add(work.exact_checks, Ordering::Relaxed);
+                    stats
+                        .certified_boxes
+                        .fetch_add(work.certified_boxes, Ordering::Relaxed);
+                    cells
+                }),
+        };
+        if let Some(cells) = taken {
             progress(cells.len() as u64);
-            reused.push(pair_name(scene, p));
-            factors.push(PairFactor {
-                pair: p,
-                shape,
-                axes,
-                cells,
-            });
-            continue;
-        }
-        if let Some((cells, work)) = checkpoint.and_then(|c| c.load(hash, cells)) {
-            progress(cells.len() as u64);
-            resumed.push(pair_name(scene, p));
-            stats
-                .exact_checks
-                .fetch_add(work.exact_checks, Ordering::Relaxed);
-            stats
-                .certified_boxes
-                .fetch_add(work.certified_boxes, Ordering::Relaxed);
             factors.push(PairFactor {
                 pair: p,
                 shape,
