@@ -89,6 +89,14 @@ fn check_meta(meta: &Meta) -> Result<Vec<usize>, String> {
     if meta.axes.is_empty() {
         return Err("`meta.axes` is empty".into());
     }
+    for (name, v) in [
+        ("safe_distance", meta.safe_distance),
+        ("point_spacing", meta.point_spacing),
+    ] {
+        if let Err(e) = crate::scene::sane::check(v, crate::scene::sane::Quantity::Size) {
+            return Err(format!("`meta.{name}`: {e}"));
+        }
+    }
     for (k, a) in meta.axes.iter().enumerate() {
         let at = |m: String| format!("`meta.axes[{k}]` ({}): {m}", a.joint);
         for (name, v) in [("start", a.start), ("end", a.end), ("step", a.step)] {

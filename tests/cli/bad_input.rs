@@ -997,6 +997,11 @@ fn cases() -> Vec<Case> {
             &["c.npz", "`meta.axes[0]` (x)", "step 0 is not positive"],
         ),
         case(
+            "npz meta safe distance huge",
+            |f| tampered(f, true, |c| c.meta.safe_distance = 1e300),
+            &["c.npz", "`meta.safe_distance`"],
+        ),
+        case(
             "npz meta count inconsistent",
             |f| tampered(f, true, |c| c.meta.axes[1].end = 0.2),
             &["c.npz", "`meta.axes[1]` (y)", "do not follow"],
