@@ -278,6 +278,43 @@ impl KinematicTree {
             .iter()
             .any(|j| (j.parent == a && j.child == b) || (j.parent == b && j.child == a))
     }
+
+    /// Adjacency as MoveIt's Setup Assistant has it: each link with geometry is adjacent to
+    /// the nearest link above it that has geometry, links without geometry (and the joints
+    /// joining them, fixed or not) seen through. Siblings are never adjacent, and a link
+    /// fixed to another with geometry is adjacent to that link alone: a tool fixed to an
+    /// arm's last link stays checked against the link before (it can fold back into it),
+    /// and obstacles fixed to a `world` without geometry stay checked against what moves
+    /// there. Capsule links that touch their neighbours by design are disabled by the
+    /// robot's SRDF (`<disable_default_collisions>`), as MoveIt does.
+    pub fn adjacency(&self, has_geometry: &[bool]) -> Adjacency {
+        let mut pairs = Vec::new();
+        for l in (0..self.links.len()).filter(|&l| has_geometry[l]) {
+            let mut above = self.parent_joint[l].map(|j| self.joints[j].parent);
+            while let Some(p) = above {
+                if has_geometry[p] {
+                    pairs.push((l.min(p), l.max(p)));
+                    break;
+                }
+                above = self.parent_joint[p].map(|j| self.joints[j].parent);
+            }
+        }
+        Adjacency { pairs }
+    }
+}
+
+/// Which links are adjacent in MoveIt's sense ([`KinematicTree::adjacency`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adjacency {
+    /// Adjacent links, smaller index first.
+    pub pairs: Vec<(usize, usize)>,
+}
+
+impl Adjacency {
+    /// Whether links `a` and `b` are adjacent.
+    pub fn adjacent(&self, a: usize, b: usize) -> bool {
+        self.pairs.contains(&(a.min(b), a.max(b)))
+    }
 }
 
 /// URDF's roll-pitch-yaw: fixed axes x, then y, then z, i.e. `Rz(yaw) * Ry(pitch) * Rx(roll)`.
@@ -393,6 +430,44 @@ mod tests {
         assert_eq!(tree.pose_along(&[0, 1], &[t, e]), poses[2]);
         assert_eq!(tree.joints_between(2, 1), vec![1]);
         assert!(tree.adjacent(1, 2) && !tree.adjacent(0, 2));
+    }
+
+    #[test]
+    fn adjacency_sees_through_links_without_geometry_only() {
+        // base -j1-> arm1 (+ arm1_sc fixed) -j2-> hub (no geometry) -j3-> arm2 (+ arm2_sc)
+        let links = ["base", "arm1", "arm1_sc", "hub", "arm2", "arm2_sc"].map(String::from);
+        let rev = JointKind::Continuous;
+        let tree = KinematicTree::new(
+            links.to_vec(),
+            vec![
+                joint("j1", rev, 0, 1),
+                joint("f1", JointKind::Fixed, 1, 2),
+                joint("j2", rev, 1, 3),
+                joint("j3", rev, 3, 4),
+                joint("f2", JointKind::Fixed, 4, 5),
+            ],
+        )
+        .unwrap();
+        let a = tree.adjacency(&[true, true, true, false, true, true]);
+        assert!(a.adjacent(0, 1) && a.adjacent(1, 2), "parent and child");
+        assert!(a.adjacent(1, 4), "through the hub");
+        assert!(a.adjacent(4, 5));
+        assert!(
+            !a.adjacent(0, 2),
+            "a link fixed to arm1 is not base's neighbour"
+        );
+        assert!(!a.adjacent(2, 4) && !a.adjacent(1, 5), "nor the next arm's");
+        // An obstacle fixed to a world without geometry is no neighbour of what moves there.
+        let links = ["world", "obstacle", "turret"].map(String::from);
+        let tree = KinematicTree::new(
+            links.to_vec(),
+            vec![
+                joint("mount", JointKind::Fixed, 0, 1),
+                joint("traverse", rev, 0, 2),
+            ],
+        )
+        .unwrap();
+        assert!(!tree.adjacency(&[false, true, true]).adjacent(1, 2));
     }
 
     #[test]

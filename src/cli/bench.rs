@@ -84,6 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps: Some(parse_config(&args.step, "--step")?),
         point_spacing: None,
         max_points: args.scene.max_points,
+        xacro_args: args.scene.xacro_args.clone(),
     };
     let scene = Scene::load(&args.task, &coarse)?;
     let cells = scene.cell_count();
@@ -132,6 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps: None,
         point_spacing: None,
         max_points: args.scene.max_points,
+        xacro_args: args.scene.xacro_args.clone(),
     };
     let scene = Scene::load(&args.task, &full)?;
     let cells = scene.cell_count();

@@ -43,6 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps,
         point_spacing: None,
         max_points: args.scene.max_points,
+        xacro_args: args.scene.xacro_args.clone(),
     };
     let scene = Scene::load(&args.task, &load)?;
     let options = ComputeOptions {

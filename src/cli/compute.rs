@@ -79,6 +79,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps,
         point_spacing: None,
         max_points: args.scene.max_points,
+        xacro_args: args.scene.xacro_args.clone(),
     };
     let scene = Scene::load(&args.task, &options)?;
     let engine = match (args.engine, args.paper_literal) {
@@ -166,6 +167,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cells as f64 / seconds,
         1e6 * seconds * threads as f64 / cells as f64,
     );
+    for (f, cells) in cspace.meta.factors.iter().zip(&cspace.factors) {
+        if f.occupied_cells == cells.len() as u64 {
+            eprintln!(
+                "warning: {} and {} collide in every cell of their factor (axes {}): probably \
+                 touching by design; disable the pair (task `[collision] disable` or an SRDF) \
+                 if so",
+                f.a,
+                f.b,
+                f.axes
+                    .iter()
+                    .map(|k| (k + 1).to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            );
+        }
+    }
     if let Some(stats) = &cspace.meta.stats {
         println!(
             "fast engine: {} factors over {} cells, {} exact checks ({:.3}% of the grid's cells), \

@@ -115,8 +115,8 @@ fn print_cspace(c: &CSpace) {
         );
     }
     println!(
-        "computed in {:.1} s by cspace {}, input hash {}",
-        m.compute_seconds, m.cspace_version, m.input_hash
+        "computed by cspace {}, input hash {}",
+        m.cspace_version, m.input_hash
     );
 }
 
@@ -171,4 +171,35 @@ fn print_task(s: &Scene) {
         count(SkipReason::Disabled),
         count(SkipReason::Static)
     );
+    for &(a, b, reason) in &s.skipped {
+        println!(
+            "  {:<14} {:<14} {}",
+            s.bodies[a].name,
+            s.bodies[b].name,
+            match reason {
+                SkipReason::Adjacent =>
+                    "adjacent (joined by a joint; links without geometry seen through)",
+                SkipReason::Disabled => "disabled (task file or SRDF)",
+                SkipReason::Static => "no axis moves them apart",
+            }
+        );
+    }
+    if !s.srdf.ignored.is_empty() {
+        let ignored: Vec<String> = s
+            .srdf
+            .ignored
+            .iter()
+            .map(|(tag, n)| format!("<{tag}> x{n}"))
+            .collect();
+        println!(
+            "SRDF elements that do not bear on collision, ignored: {}",
+            ignored.join(", ")
+        );
+    }
+    for [name, kind, child] in &s.srdf.virtual_joints {
+        println!(
+            "SRDF virtual joint `{name}` ({kind}) to `{child}`: the root stays where the URDF \
+             puts it"
+        );
+    }
 }

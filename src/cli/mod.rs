@@ -15,6 +15,7 @@ mod render;
 mod reproduce;
 mod sweep_profile;
 mod verify;
+mod xacro;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -61,6 +62,8 @@ enum Command {
     BenchPlan(bench_plan::Args),
     /// Where two C-space files over the same grid differ, and which pairs make the difference.
     Compare(compare::Args),
+    /// Print the URDF (or SRDF) a xacro file expands to.
+    Xacro(xacro::Args),
     /// Point-cloud C-spaces at several spacings, each against the surface C-space.
     CompareSpacing(compare_spacing::Args),
 }
@@ -74,6 +77,21 @@ struct SceneArgs {
     /// The most points the point clouds may have (default: what half the free memory holds).
     #[arg(long, value_name = "N")]
     max_points: Option<u64>,
+    /// An argument of a xacro robot, `name=value` (repeatable; over the task's `xacro_args`).
+    #[arg(long = "xacro-arg", value_name = "NAME=VALUE", value_parser = parse_xacro_arg)]
+    xacro_args: Vec<(String, String)>,
+}
+
+fn parse_xacro_arg(text: &str) -> Result<(String, String), String> {
+    let (k, v) = text
+        .split_once(":=")
+        .or_else(|| text.split_once('='))
+        .ok_or_else(|| format!("`{text}`: write name=value"))?;
+    let k = k.trim();
+    if k.is_empty() {
+        return Err(format!("`{text}`: the name is empty"));
+    }
+    Ok((k.to_string(), v.to_string()))
 }
 
 impl SceneArgs {
@@ -84,6 +102,7 @@ impl SceneArgs {
             &cspace::scene::LoadOptions {
                 package_paths: self.package_paths.clone(),
                 max_points: self.max_points,
+                xacro_args: self.xacro_args.clone(),
                 ..Default::default()
             },
         )
@@ -184,6 +203,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Bench(a) => bench::run(a),
         Command::BenchPlan(a) => bench_plan::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Xacro(a) => xacro::run(a),
         Command::CompareSpacing(a) => compare_spacing::run(a),
     }
 }

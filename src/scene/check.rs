@@ -1,9 +1,11 @@
 //! Checking a task file against its robot, field by field, and building the bodies and the
 //! pairs to check. Every error names the task file and the field at fault.
 
+use super::packages::PackageIndex;
 use super::sane::{check, Quantity, MAX_ANGLE, MAX_LENGTH};
-use super::srdf;
+use super::srdf::{self, Srdf};
 use super::task::TaskFile;
+use super::xacro::{expand, is_xacro};
 use super::{Body, GridAxis, Pair, SkipReason, Unit};
 use crate::geometry::{covering_radius_bound, estimate_points, sample};
 use crate::kinematics::{JointKind, KinematicTree};
@@ -315,14 +317,16 @@ impl Checker<'_> {
         Ok(base_joint_values)
     }
 
-    /// The pairs disabled by the task file and its SRDF, and the SRDF's pairs as bytes for
-    /// the input hash.
+    /// The pairs disabled by the task file and its SRDF files, what the SRDFs say (as bytes,
+    /// for the input hash), and the SRDF files read.
     pub fn disabled_pairs(
         &self,
         task: &TaskFile,
         dir: &Path,
-    ) -> Result<(Vec<[String; 2]>, Vec<u8>)> {
-        let mut disabled = Vec::new();
+        packages: &PackageIndex,
+        xacro_args: &[(String, String)],
+    ) -> Result<(Srdf, Vec<u8>, Vec<PathBuf>)> {
+        let mut all = Srdf::default();
         for (k, names) in task.collision.disable.iter().enumerate() {
             let [a, b] = names.as_slice() else {
                 return Err(self.field_error(
@@ -348,31 +352,54 @@ impl Checker<'_> {
                     ));
                 }
             }
-            disabled.push([a.clone(), b.clone()]);
+            all.disabled.push([a.clone(), b.clone()]);
         }
-        let mut srdf_bytes = Vec::new();
-        if let Some(srdf) = &task.collision.srdf {
-            let srdf_path = dir.join(srdf);
-            if !srdf_path.exists() {
-                return Err(self.field_error(
-                    "collision.srdf",
-                    format!("no such file `{}`", srdf_path.display()),
-                ));
+        let mut bytes = Vec::new();
+        let mut files = Vec::new();
+        let names = task
+            .collision
+            .srdf
+            .as_ref()
+            .map(|s| s.names())
+            .unwrap_or_default();
+        for (k, name) in names.iter().enumerate() {
+            let path = dir.join(name);
+            if !path.exists() {
+                let field = if names.len() == 1 {
+                    "collision.srdf".to_string()
+                } else {
+                    format!("collision.srdf[{k}]")
+                };
+                return Err(self.field_error(&field, format!("no such file `{}`", path.display())));
             }
-            for pair in srdf::disabled_pairs(&srdf_path)? {
-                for name in &pair {
-                    if self.tree.link_index(name).is_none() {
-                        return Err(Error::Srdf {
-                            path: srdf_path.clone(),
-                            message: format!("<disable_collisions> names unknown link `{name}`"),
-                        });
-                    }
+            let text = if is_xacro(&path) {
+                expand(&path, xacro_args, packages)?
+            } else {
+                crate::files::read_text(&path)?
+            };
+            let srdf = srdf::parse(&text, &path)?;
+            for (link, element) in srdf.links() {
+                if self.tree.link_index(link).is_none() {
+                    return Err(Error::Srdf {
+                        path: path.clone(),
+                        message: format!(
+                            "<{element}> names unknown link `{link}` (not in `{}`)",
+                            self.robot_path.display()
+                        ),
+                    });
                 }
-                srdf_bytes.extend(format!("{}\0{}\0", pair[0], pair[1]).bytes());
-                disabled.push(pair);
             }
+            bytes.extend(
+                format!(
+                    "{:?}{:?}{:?}",
+                    srdf.disabled, srdf.default_disabled, srdf.enabled
+                )
+                .bytes(),
+            );
+            all.extend(srdf);
+            files.push(path);
         }
-        Ok((disabled, srdf_bytes))
+        Ok((all, bytes, files))
     }
 }
 
@@ -467,14 +494,15 @@ pub(super) fn sample_bodies(
 pub(super) fn choose_pairs(
     tree: &KinematicTree,
     bodies: &[Body],
-    disabled: &[[String; 2]],
+    disabled: &Srdf,
     axes_of: &dyn Fn(&[usize]) -> Vec<usize>,
 ) -> (Vec<Pair>, Vec<(usize, usize, SkipReason)>) {
-    let is_disabled = |a: &str, b: &str| {
-        disabled
-            .iter()
-            .any(|[x, y]| (x == a && y == b) || (x == b && y == a))
-    };
+    let is_disabled = |a: &str, b: &str| disabled.disables(a, b);
+    let mut has_geometry = vec![false; tree.links.len()];
+    for b in bodies {
+        has_geometry[b.link] = true;
+    }
+    let adjacency = tree.adjacency(&has_geometry);
 
     let mut moving_fixed = Vec::new();
     let mut moving_moving = Vec::new();
@@ -483,7 +511,8 @@ pub(super) fn choose_pairs(
         for b in a + 1..bodies.len() {
             let (ba, bb) = (&bodies[a], &bodies[b]);
             let pair_axes = axes_of(&tree.joints_between(ba.link, bb.link));
-            let reason = if tree.adjacent(ba.link, bb.link) {
+            let reason = if tree.adjacent(ba.link, bb.link) || adjacency.adjacent(ba.link, bb.link)
+            {
                 Some(SkipReason::Adjacent)
             } else if is_disabled(&ba.name, &bb.name) {
                 Some(SkipReason::Disabled)

@@ -8,11 +8,13 @@ mod check;
 mod configs;
 pub mod example;
 mod mesh;
+pub mod packages;
 pub(crate) mod sane;
-mod srdf;
+pub mod srdf;
 pub mod task;
 mod urdf;
 mod urdf_check;
+pub mod xacro;
 
 use check::{choose_pairs, sample_bodies, Checker};
 pub use configs::{parse_config, parse_path, read_configs, read_path, read_rows, PathFile};
@@ -172,6 +174,8 @@ pub struct LoadOptions {
     pub point_spacing: Option<f64>,
     /// The most points the clouds may have; by default what half the available memory holds.
     pub max_points: Option<u64>,
+    /// xacro arguments (`name`, `value`), over the task's `xacro_args`.
+    pub xacro_args: Vec<(String, String)>,
 }
 
 /// A checked task: bodies with point clouds, the grid, and the pairs to check.
@@ -207,6 +211,9 @@ pub struct Scene {
     /// Every file the scene was read from: the task, the robot, its meshes, the SRDF. An
     /// output must be none of them.
     pub input_files: Vec<PathBuf>,
+    /// What the SRDF files say (their groups and other elements that do not bear on
+    /// collision are counted in `ignored`).
+    pub srdf: srdf::Srdf,
 }
 
 impl Scene {
@@ -229,7 +236,15 @@ impl Scene {
                 message: format!("no such file `{}`", robot_path.display()),
             });
         }
-        let robot = load_urdf(&robot_path, &options.package_paths)?;
+        let mut xacro_args: Vec<(String, String)> = task
+            .xacro_args
+            .iter()
+            .filter(|(k, _)| !options.xacro_args.iter().any(|(o, _)| o == *k))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        xacro_args.extend(options.xacro_args.iter().cloned());
+        let packages = packages::PackageIndex::new(&options.package_paths);
+        let robot = load_urdf(&robot_path, &packages, &xacro_args)?;
         let check = Checker {
             task_path,
             robot_path: &robot_path,
@@ -238,10 +253,11 @@ impl Scene {
         check.lengths(&task)?;
         let (axes, axis_joints) = check.axes(&task, options.steps.as_deref())?;
         let base_joint_values = check.joint_values(&task, &axis_joints)?;
-        let (disabled, srdf_bytes) = check.disabled_pairs(&task, dir)?;
+        let (disabled, srdf_bytes, srdf_files) =
+            check.disabled_pairs(&task, dir, &packages, &xacro_args)?;
         let mut input_files = vec![task_path.to_path_buf(), robot_path.clone()];
         input_files.extend(robot.mesh_files.iter().cloned());
-        input_files.extend(task.collision.srdf.as_ref().map(|s| dir.join(s)));
+        input_files.extend(srdf_files);
 
         let tree = robot.tree;
         let axes_of = |joints: &[usize]| {
@@ -270,6 +286,7 @@ impl Scene {
             skipped,
             input_hash: String::new(),
             input_files,
+            srdf: disabled.clone(),
         };
         scene.input_hash = scene.hash(&srdf_bytes);
         for k in 0..scene.pairs.len() {

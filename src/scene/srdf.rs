@@ -1,30 +1,137 @@
-//! SRDF files: only `<disable_collisions link1=".." link2=".."/>` is read.
+//! SRDF files the MoveIt way: `<disable_collisions>`, `<disable_default_collisions>` with
+//! `<enable_collisions>` exceptions, and `<virtual_joint>` (accepted: the robot's root stays
+//! where the URDF puts it, which is what a fixed virtual joint to `world` means). Elements
+//! that do not bear on collision (groups, states, end effectors, passive joints) are counted
+//! by name for `info`. An SRDF may itself be xacro.
 
 use crate::{Error, Result};
+use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The link pairs an SRDF disables, in file order.
-pub fn disabled_pairs(path: &Path) -> Result<Vec<[String; 2]>> {
-    let text = crate::files::read_text(path)?;
-    let doc = roxmltree::Document::parse(&text).map_err(|e| Error::Srdf {
+/// What an SRDF says about collisions.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Srdf {
+    /// `<disable_collisions link1 link2>`, in file order.
+    pub disabled: Vec<[String; 2]>,
+    /// `<disable_default_collisions link>`: every pair with this link is off...
+    pub default_disabled: Vec<String>,
+    /// ...except these `<enable_collisions link1 link2>`.
+    pub enabled: Vec<[String; 2]>,
+    /// `<virtual_joint>` entries: name, type, child link.
+    pub virtual_joints: Vec<[String; 3]>,
+    /// Other elements, by tag, with how often they occur.
+    pub ignored: BTreeMap<String, usize>,
+}
+
+impl Srdf {
+    /// Adds what `other` says.
+    pub fn extend(&mut self, other: Srdf) {
+        self.disabled.extend(other.disabled);
+        self.default_disabled.extend(other.default_disabled);
+        self.enabled.extend(other.enabled);
+        self.virtual_joints.extend(other.virtual_joints);
+        for (k, n) in other.ignored {
+            *self.ignored.entry(k).or_default() += n;
+        }
+    }
+
+    /// Every link name the file refers to, with the element that names it.
+    pub fn links(&self) -> Vec<(&str, &'static str)> {
+        let mut out = Vec::new();
+        for [a, b] in &self.disabled {
+            out.push((a.as_str(), "disable_collisions"));
+            out.push((b.as_str(), "disable_collisions"));
+        }
+        for a in &self.default_disabled {
+            out.push((a.as_str(), "disable_default_collisions"));
+        }
+        for [a, b] in &self.enabled {
+            out.push((a.as_str(), "enable_collisions"));
+            out.push((b.as_str(), "enable_collisions"));
+        }
+        for [_, _, child] in &self.virtual_joints {
+            out.push((child.as_str(), "virtual_joint"));
+        }
+        out
+    }
+
+    /// Whether the pair `a`–`b` is not checked.
+    pub fn disables(&self, a: &str, b: &str) -> bool {
+        let is = |[x, y]: &[String; 2]| (x == a && y == b) || (x == b && y == a);
+        if self.disabled.iter().any(is) {
+            return true;
+        }
+        let by_default = self.default_disabled.iter().any(|l| l == a || l == b);
+        by_default && !self.enabled.iter().any(is)
+    }
+}
+
+/// Parses SRDF text; `path` names it in errors.
+pub fn parse(text: &str, path: &Path) -> Result<Srdf> {
+    let bad = |message: String| Error::Srdf {
         path: path.into(),
-        message: format!("not well-formed XML: {e}"),
-    })?;
-    doc.descendants()
-        .filter(|n| n.has_tag_name("disable_collisions"))
-        .map(|n| {
-            let attr = |name: &str| {
-                n.attribute(name)
-                    .map(str::to_owned)
-                    .ok_or_else(|| Error::Srdf {
-                        path: path.into(),
-                        message: format!(
-                            "line {}: <disable_collisions> without `{name}`",
-                            doc.text_pos_at(n.range().start).row
-                        ),
-                    })
-            };
-            Ok([attr("link1")?, attr("link2")?])
-        })
-        .collect()
+        message,
+    };
+    let doc =
+        roxmltree::Document::parse(text).map_err(|e| bad(format!("not well-formed XML: {e}")))?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "robot" {
+        return Err(bad(format!(
+            "the root element is <{}>, an SRDF's is <robot>",
+            root.tag_name().name()
+        )));
+    }
+    let mut srdf = Srdf::default();
+    for n in root.children().filter(|n| n.is_element()) {
+        let tag = n.tag_name().name();
+        let attr = |name: &str| {
+            n.attribute(name).map(str::to_owned).ok_or_else(|| {
+                bad(format!(
+                    "line {}: <{tag}> without `{name}`",
+                    doc.text_pos_at(n.range().start).row
+                ))
+            })
+        };
+        match tag {
+            "disable_collisions" => srdf.disabled.push([attr("link1")?, attr("link2")?]),
+            "enable_collisions" => srdf.enabled.push([attr("link1")?, attr("link2")?]),
+            "disable_default_collisions" => srdf.default_disabled.push(attr("link")?),
+            "virtual_joint" => {
+                srdf.virtual_joints
+                    .push([attr("name")?, attr("type")?, attr("child_link")?])
+            }
+            other => *srdf.ignored.entry(other.to_string()).or_default() += 1,
+        }
+    }
+    Ok(srdf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_disabled_links_and_their_exceptions() {
+        let text = r#"<robot name="r">
+            <group name="arm"><chain base_link="a" tip_link="c"/></group>
+            <virtual_joint name="v" type="fixed" parent_frame="world" child_link="a"/>
+            <disable_collisions link1="a" link2="b" reason="Adjacent"/>
+            <disable_default_collisions link="c_sc"/>
+            <enable_collisions link1="a" link2="c_sc"/>
+        </robot>"#;
+        let s = parse(text, Path::new("r.srdf")).unwrap();
+        assert!(s.disables("b", "a"));
+        assert!(s.disables("c_sc", "b"));
+        assert!(!s.disables("c_sc", "a"), "enabled again");
+        assert!(!s.disables("a", "d"));
+        assert_eq!(s.ignored.get("group"), Some(&1));
+        assert_eq!(s.virtual_joints.len(), 1);
+        let e = parse(
+            "<robot><disable_default_collisions/></robot>",
+            Path::new("r.srdf"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("line 1") && e.contains("without `link`"), "{e}");
+    }
 }

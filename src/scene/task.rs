@@ -2,7 +2,8 @@
 //! distance and point spacing, and which pairs are not checked.
 //!
 //! ```toml
-//! robot = "double_turret.urdf"      # relative to the task file
+//! robot = "double_turret.urdf"      # relative to the task file; or a .xacro file
+//! xacro_args = { hand = "true" }     # arguments of a xacro robot
 //! safe_distance = 0.005             # delta (m)
 //! point_spacing = 0.005             # d_m (m)
 //! sampling = "surface"              # or "volume"
@@ -18,7 +19,7 @@
 //!
 //! [collision]
 //! disable = [["h1", "o4"]]
-//! srdf = "double_turret.srdf"       # its <disable_collisions> apply too
+//! srdf = "double_turret.srdf"       # or a list; MoveIt's collision settings apply too
 //! ```
 
 use crate::geometry::Sampling;
@@ -29,8 +30,11 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskFile {
-    /// The URDF, relative to the task file.
+    /// The URDF, or a xacro file, relative to the task file.
     pub robot: String,
+    /// Arguments of a xacro robot (`arm_id = "panda"`).
+    #[serde(default)]
+    pub xacro_args: BTreeMap<String, String>,
     /// The C-space axes in order.
     #[serde(default)]
     pub axis: Vec<AxisSpec>,
@@ -78,8 +82,29 @@ pub struct CollisionSpec {
     /// that `["a", "b", "c"]` is refused rather than cut to a pair).
     #[serde(default)]
     pub disable: Vec<Vec<String>>,
-    /// An SRDF whose `<disable_collisions>` apply, relative to the task file.
-    pub srdf: Option<String>,
+    /// SRDF files (one, or a list) whose collision settings apply, relative to the task
+    /// file; each may be xacro.
+    pub srdf: Option<OneOrMany>,
+}
+
+/// One file name or a list of them.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    /// `srdf = "robot.srdf"`
+    One(String),
+    /// `srdf = ["arm.srdf", "hand.srdf"]`
+    Many(Vec<String>),
+}
+
+impl OneOrMany {
+    /// The names, in order.
+    pub fn names(&self) -> Vec<&str> {
+        match self {
+            OneOrMany::One(s) => vec![s.as_str()],
+            OneOrMany::Many(v) => v.iter().map(String::as_str).collect(),
+        }
+    }
 }
 
 impl TaskFile {

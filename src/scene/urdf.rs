@@ -4,6 +4,8 @@
 use crate::geometry::Shape;
 use crate::kinematics::{urdf_pose, Joint, JointKind, KinematicTree, Mimic};
 use crate::scene::mesh::load_mesh;
+use crate::scene::packages::PackageIndex;
+use crate::scene::xacro::{expand, is_xacro};
 use crate::{Error, Result};
 use glam::{DAffine3, DVec3};
 use std::collections::HashMap;
@@ -34,11 +36,30 @@ pub struct RobotModel {
     pub mesh_files: Vec<PathBuf>,
 }
 
-/// Reads a URDF file; `package://` URIs are looked up in `package_paths`, then in the
-/// directories of `ROS_PACKAGE_PATH`.
-pub fn load_urdf(path: &Path, package_paths: &[PathBuf]) -> Result<RobotModel> {
-    let text = crate::files::read_text(path)?;
-    super::urdf_check::precheck(&text).map_err(|m| urdf_error(path, m))?;
+/// Reads a URDF file, or a xacro file expanded with `xacro_args`; `package://` URIs and
+/// `$(find)` are looked up in the packages below `package_paths`, then below the folders of
+/// `ROS_PACKAGE_PATH` ([`PackageIndex`]).
+pub fn load_urdf(
+    path: &Path,
+    packages: &PackageIndex,
+    xacro_args: &[(String, String)],
+) -> Result<RobotModel> {
+    let xacro = is_xacro(path);
+    let text = if xacro {
+        expand(path, xacro_args, packages)?
+    } else {
+        crate::files::read_text(path)?
+    };
+    super::urdf_check::precheck(&text).map_err(|m| {
+        if xacro {
+            urdf_error(
+                path,
+                format!("{m} (a line of the expanded URDF: `cspace xacro` prints it)"),
+            )
+        } else {
+            urdf_error(path, m)
+        }
+    })?;
     let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_error(path, e.to_string()))?;
     let links: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let link_index: HashMap<&str, usize> = links
@@ -179,7 +200,7 @@ pub fn load_urdf(path: &Path, package_paths: &[PathBuf]) -> Result<RobotModel> {
                     for v in scale.to_array() {
                         positive(v, "mesh scale")?;
                     }
-                    let file = resolve_uri(path, base, filename, package_paths)?;
+                    let file = resolve_uri(path, base, filename, packages)?;
                     let key = (file.clone(), scale.to_array().map(f64::to_bits));
                     let mesh = match meshes.get(&key) {
                         Some(m) => m.clone(),
@@ -216,9 +237,9 @@ fn urdf_error(path: &Path, message: String) -> Error {
     }
 }
 
-/// Resolves a mesh filename: `package://name/rest`, `file://abs`, or a path relative to the
-/// URDF's directory.
-fn resolve_uri(urdf: &Path, base: &Path, uri: &str, package_paths: &[PathBuf]) -> Result<PathBuf> {
+/// Resolves a mesh filename: `package://name/rest` (through the package index), `file://abs`,
+/// or a path relative to the URDF's directory.
+fn resolve_uri(urdf: &Path, base: &Path, uri: &str, packages: &PackageIndex) -> Result<PathBuf> {
     if let Some(abs) = uri.strip_prefix("file://") {
         return Ok(PathBuf::from(abs));
     }
@@ -226,33 +247,12 @@ fn resolve_uri(urdf: &Path, base: &Path, uri: &str, package_paths: &[PathBuf]) -
         return Ok(base.join(uri));
     };
     let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
-    let env_paths: Vec<PathBuf> = std::env::var_os("ROS_PACKAGE_PATH")
-        .map(|v| std::env::split_paths(&v).collect())
-        .unwrap_or_default();
-    let roots: Vec<&PathBuf> = package_paths.iter().chain(&env_paths).collect();
-    for root in &roots {
-        let mut candidates = vec![root.join(package).join(inner)];
-        if root.file_name().and_then(|n| n.to_str()) == Some(package) {
-            candidates.push(root.join(inner));
-        }
-        if let Some(found) = candidates.into_iter().find(|c| c.exists()) {
-            return Ok(found);
-        }
+    match packages.get(package) {
+        Some(dir) => Ok(dir.join(inner)),
+        None => Err(Error::PackageNotFound {
+            urdf: urdf.into(),
+            uri: uri.into(),
+            message: packages.describe_search(package),
+        }),
     }
-    Err(Error::PackageNotFound {
-        urdf: urdf.into(),
-        uri: uri.into(),
-        message: if roots.is_empty() {
-            "no package path given: pass --package-path DIR or set ROS_PACKAGE_PATH".into()
-        } else {
-            format!(
-                "no `{package}/{inner}` under {}",
-                roots
-                    .iter()
-                    .map(|r| r.display().to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        },
-    })
 }

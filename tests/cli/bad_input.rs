@@ -665,6 +665,80 @@ fn cases() -> Vec<Case> {
             },
             &["r.srdf", "is a directory"],
         ),
+        // ---- xacro, packages, MoveIt SRDFs ----
+        case(
+            "xacro with an undefined property",
+            |f| {
+                f.write("r.urdf.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<link name=\"a\"><collision><geometry><sphere radius=\"${radius}\"/></geometry></collision></link>\n</robot>\n");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.urdf.xacro""#)
+            },
+            &["r.urdf.xacro", "xacro:", "radius"],
+        ),
+        case(
+            "xacro including a missing file",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\"><xacro:include filename=\"gone.xacro\"/></robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro", "xacro:", "gone.xacro"],
+        ),
+        case(
+            "package not found",
+            |f| {
+                let task = urdf_with(
+                    f,
+                    r#"<sphere radius="0.05"/>"#,
+                    r#"<mesh filename="package://nowhere/m.stl"/>"#,
+                );
+                std::fs::create_dir_all(f.path("pkgs")).unwrap();
+                args(&["info", s(&task), "--package-path", &p(f, "pkgs")])
+            },
+            &[
+                "ball.urdf",
+                "package://nowhere/m.stl",
+                "no package.xml named `nowhere`",
+                "pkgs",
+            ],
+        ),
+        case(
+            "srdf list with a missing file",
+            |f| {
+                f.write("a.srdf", "<robot name=\"r\"/>");
+                info_task_plus(f, "[collision]\nsrdf = [\"a.srdf\", \"b.srdf\"]\n")
+            },
+            &["task.toml", "collision.srdf[1]", "no such file", "b.srdf"],
+        ),
+        case(
+            "srdf default disable of an unknown link",
+            |f| {
+                f.write(
+                    "r.srdf",
+                    "<robot name=\"r\"><disable_default_collisions link=\"arm_sc\"/></robot>",
+                );
+                info_task_plus(f, "[collision]\nsrdf = \"r.srdf\"\n")
+            },
+            &[
+                "r.srdf",
+                "<disable_default_collisions> names unknown link `arm_sc`",
+            ],
+        ),
+        case(
+            "srdf whose root is not robot",
+            |f| {
+                f.write("r.srdf", "<sdf/>");
+                info_task_plus(f, "[collision]\nsrdf = \"r.srdf\"\n")
+            },
+            &["r.srdf", "root element is <sdf>"],
+        ),
+        Case {
+            name: "a xacro argument without a value",
+            setup: |f| {
+                let task = f.ball_and_box("");
+                args(&["info", s(&task), "--xacro-arg", "novalue"])
+            },
+            expect: &["--xacro-arg", "write name=value"],
+            code: 2,
+        },
         // ---- task file ----
         case(
             "task not toml",

@@ -11,4 +11,5 @@ mod interrupt;
 mod perturbed;
 mod planning;
 mod render;
+mod ros;
 mod scene_input;

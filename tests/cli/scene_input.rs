@@ -100,6 +100,7 @@ fn links_pairs_and_mimics_are_read_as_written() {
         steps: None,
         point_spacing: None,
         max_points: None,
+        xacro_args: Vec::new(),
     };
     let scene = Scene::load(&task, &options).unwrap();
     let names: Vec<&str> = scene.bodies.iter().map(|b| b.name.as_str()).collect();

@@ -1,0 +1,22 @@
+use cspace::scene::packages::PackageIndex;
+use cspace::scene::xacro::expand;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The xacro file.
+    file: PathBuf,
+    /// An argument, `name=value` (repeatable).
+    #[arg(long = "xacro-arg", value_name = "NAME=VALUE", value_parser = super::parse_xacro_arg)]
+    xacro_args: Vec<(String, String)>,
+    /// Directory searched for packages (`$(find)`, repeatable); ROS_PACKAGE_PATH after.
+    #[arg(long = "package-path", value_name = "DIR")]
+    package_paths: Vec<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let packages = PackageIndex::new(&args.package_paths);
+    print!("{}", expand(&args.file, &args.xacro_args, &packages)?);
+    Ok(ExitCode::SUCCESS)
+}

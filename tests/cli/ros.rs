@@ -1,0 +1,328 @@
+//! ROS and MoveIt descriptions as their users have them: xacro with macros, args, includes
+//! and `$(find)`, packages found by their `package.xml` name, MoveIt SRDFs with default
+//! disables and exceptions, adjacency through fixed links; and the real UR5 from
+//! `../shared/robots` when it is there.
+
+use crate::fixture::{cspace, run_err, run_ok, s, Fixture};
+use cspace::cspace::CSpace;
+use std::path::PathBuf;
+
+/// A two-link arm over a post, written as xacro in a package `my_robot` whose folder has
+/// another name, three levels below the workspace root. The arm's length is an argument.
+fn xacro_workspace(f: &Fixture) -> PathBuf {
+    let pkg = "ws/src/group/my_robot-master";
+    f.write(
+        &format!("{pkg}/package.xml"),
+        "<?xml version=\"1.0\"?>\n<package format=\"2\">\n  <name>my_robot</name>\n</package>\n",
+    );
+    let dir = f.path(pkg).join("meshes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let post = cspace::geometry::TriangleMesh::cuboid(glam::DVec3::new(0.05, 0.05, 0.3));
+    cspace::scene::write_stl(&dir.join("post.stl"), &post).unwrap();
+    f.write(
+        &format!("{pkg}/urdf/links.xacro"),
+        r#"<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:macro name="rod" params="name length radius:=0.03 *origin">
+    <link name="${name}">
+      <collision>
+        <xacro:insert_block name="origin"/>
+        <geometry><cylinder radius="${radius}" length="${length}"/></geometry>
+      </collision>
+    </link>
+  </xacro:macro>
+</robot>
+"#,
+    );
+    f.write(
+        &format!("{pkg}/urdf/arm.xacro"),
+        r#"<?xml version="1.0"?>
+<robot name="arm" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:arg name="length" default="0.3"/>
+  <xacro:property name="L" value="$(arg length)"/>
+  <xacro:include filename="$(find my_robot)/urdf/links.xacro"/>
+  <link name="base"/>
+  <link name="post">
+    <collision>
+      <origin xyz="0.5 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://my_robot/meshes/post.stl"/></geometry>
+    </collision>
+  </link>
+  <xacro:rod name="link1" length="${L}">
+    <origin xyz="${L/2} 0 0" rpy="0 ${pi/2} 0"/>
+  </xacro:rod>
+  <xacro:rod name="link2" length="${L}">
+    <origin xyz="${L/2} 0 0" rpy="0 ${pi/2} 0"/>
+  </xacro:rod>
+  <joint name="fix" type="fixed"><parent link="base"/><child link="post"/></joint>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="link1"/><axis xyz="0 0 1"/>
+    <limit lower="${-pi}" upper="${pi}" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="link1"/><child link="link2"/><origin xyz="${L} 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="${-pi}" upper="${pi}" effort="1" velocity="1"/>
+  </joint>
+</robot>
+"#,
+    );
+    f.write(
+        "task.toml",
+        &format!(
+            "robot = \"{pkg}/urdf/arm.xacro\"\nxacro_args = {{ length = \"0.4\" }}\n\
+             safe_distance = 0.02\npoint_spacing = 0.02\n{AXES}"
+        ),
+    )
+}
+
+const AXES: &str = "[[axis]]\njoint = \"j1\"\nstart = -180\nend = 180\nstep = 10\n\
+    [[axis]]\njoint = \"j2\"\nstart = -180\nend = 180\nstep = 10\n";
+
+#[test]
+fn a_xacro_robot_in_a_package_equals_the_same_robot_written_as_urdf() {
+    let f = Fixture::new();
+    let task = xacro_workspace(&f);
+    let ws = f.path("ws");
+    let expanded = run_ok(&[
+        "xacro",
+        s(&f.path("ws/src/group/my_robot-master/urdf/arm.xacro")),
+        "--xacro-arg",
+        "length=0.4",
+        "--package-path",
+        s(&ws),
+    ]);
+    assert!(
+        expanded.contains("length=\"0.4\"") && expanded.contains("package://my_robot"),
+        "{expanded}"
+    );
+    f.write("plain/arm.urdf", &expanded);
+    let post = f.path("ws/src/group/my_robot-master/meshes/post.stl");
+    let plain = f.write(
+        "plain/task.toml",
+        &format!("robot = \"arm.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n{AXES}"),
+    );
+    let (a, b) = (f.path("xacro.npz"), f.path("plain.npz"));
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&a),
+        "--package-path",
+        s(&ws),
+        "--quiet",
+    ]);
+    run_ok(&[
+        "compute",
+        s(&plain),
+        "--out",
+        s(&b),
+        "--package-path",
+        s(&ws),
+        "--quiet",
+    ]);
+    let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
+    assert_eq!(a.occupancy, b.occupancy);
+    let occupied = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
+    assert!(occupied > 0.01 && occupied < 0.9, "{occupied}");
+    assert!(post.exists());
+    // The command line's argument wins over the task's: a longer arm reaches the post more.
+    let longer = f.path("longer.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&longer),
+        "--package-path",
+        s(&ws),
+        "--xacro-arg",
+        "length=0.6",
+        "--quiet",
+    ]);
+    let longer = CSpace::read_npz(&longer).unwrap();
+    assert!(longer.meta.occupied_cells > a.meta.occupied_cells);
+    // Without the package path the package is not found, and the message says where it looked.
+    let err = run_err(&["info", s(&task)]);
+    assert!(err.contains("my_robot"), "{err}");
+}
+
+#[test]
+fn moveit_srdfs_default_disables_exceptions_several_files_and_xacro() {
+    let f = Fixture::new();
+    let task = xacro_workspace(&f);
+    let ws = f.path("ws");
+    f.write(
+        "arm.srdf",
+        "<robot name=\"arm\">\n<group name=\"arm\"><chain base_link=\"base\" tip_link=\"link2\"/></group>\n\
+         <virtual_joint name=\"v\" type=\"fixed\" parent_frame=\"world\" child_link=\"base\"/>\n\
+         <disable_default_collisions link=\"link2\"/>\n\
+         <enable_collisions link1=\"link2\" link2=\"post\"/>\n</robot>\n",
+    );
+    f.write(
+        "more.srdf.xacro",
+        "<robot name=\"arm\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n\
+         <xacro:property name=\"other\" value=\"post\"/>\n\
+         <disable_collisions link1=\"link1\" link2=\"${other}\" reason=\"Never\"/>\n</robot>\n",
+    );
+    let text = std::fs::read_to_string(&task).unwrap();
+    f.write(
+        "task.toml",
+        &format!("{text}[collision]\nsrdf = [\"arm.srdf\", \"more.srdf.xacro\"]\n"),
+    );
+    let info = run_ok(&["info", s(&task), "--package-path", s(&ws)]);
+    // link1-post is off (second file); link2-post is on again despite the default.
+    assert!(
+        info.contains("link2      post       depends on axes 1,2"),
+        "{info}"
+    );
+    assert!(
+        info.lines()
+            .any(|l| l.contains("post") && l.contains("link1") && l.contains("disabled")),
+        "{info}"
+    );
+    assert!(info.contains("<group> x1"), "{info}");
+    assert!(info.contains("virtual joint `v`"), "{info}");
+    f.write(
+        "arm.srdf",
+        "<robot name=\"arm\"><enable_collisions link1=\"link2\" link2=\"tool\"/></robot>",
+    );
+    let err = run_err(&["info", s(&task), "--package-path", s(&ws)]);
+    assert!(
+        err.contains("arm.srdf") && err.contains("<enable_collisions> names unknown link `tool`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn adjacency_sees_through_links_without_geometry_and_keeps_fixed_tools_checked() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"><collision><geometry><box size="0.2 0.2 0.2"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0.3 0 0"/><geometry><box size="0.4 0.05 0.05"/></geometry></collision></link>
+  <link name="arm_sc"><collision><origin xyz="0.15 0 0"/><geometry><sphere radius="0.1"/></geometry></collision></link>
+  <link name="flange"/>
+  <link name="tool"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+  <joint name="sc" type="fixed"><parent link="arm"/><child link="arm_sc"/></joint>
+  <joint name="j2" type="continuous"><parent link="arm"/><child link="flange"/><origin xyz="0.6 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="j3" type="continuous"><parent link="flange"/><child link="tool"/><axis xyz="1 0 0"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"j1\"\nstart = 0\nend = 350\nstep = 10\n\
+         [[axis]]\njoint = \"j2\"\nstart = 0\nend = 350\nstep = 10\n",
+    );
+    let info = run_ok(&["info", s(&task)]);
+    for pair in [
+        "base           arm ",
+        "arm            arm_sc",
+        "arm            tool",
+    ] {
+        assert!(
+            info.lines()
+                .any(|l| l.contains(pair) && l.contains("adjacent")),
+            "{pair}: {info}"
+        );
+    }
+    // The capsule fixed to the arm is checked against the base (it could hit it), and
+    // collides with it in every cell: compute says so.
+    assert!(
+        info.lines()
+            .any(|l| l.contains("arm_sc") && l.contains("base") && l.contains("depends on")),
+        "{info}"
+    );
+    let out = cspace()
+        .args(["compute", s(&task), "--out", s(&f.path("c.npz")), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("arm_sc and base collide in every cell"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_pair_touching_in_every_cell_is_warned_about() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"><collision><geometry><cylinder radius="0.3" length="0.1"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="2 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="skirt"><collision><geometry><cylinder radius="0.35" length="0.05"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="continuous"><parent link="arm"/><child link="skirt"/><axis xyz="0 0 1"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"j2\"\nstart = 0\nend = 350\nstep = 10\n",
+    );
+    let out = cspace()
+        .args(["compute", s(&task), "--out", s(&f.path("c.npz")), "--quiet"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("skirt and base collide in every cell")
+            || stderr.contains("base and skirt collide in every cell"),
+        "{stderr}"
+    );
+}
+
+/// `../shared/robots`, or `None` with a message when this clone does not have it.
+fn shared_robots() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/robots");
+    if dir.join("ur_description").is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("skipping: ../shared/robots is not here (a user's clone does not have it)");
+        None
+    }
+}
+
+#[test]
+fn the_ur5_loads_from_its_xacro_and_its_moveit_srdf() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let xacro = robots.join("ur_description/urdf/ur5.xacro");
+    let srdf = robots.join("ur5_moveit_config/config/ur5.srdf");
+    let axes = "[[axis]]\njoint = \"shoulder_pan_joint\"\nstart = -180\nend = 180\nstep = 15\n\
+        [[axis]]\njoint = \"shoulder_lift_joint\"\nstart = -180\nend = 0\nstep = 15\n\
+        [[axis]]\njoint = \"elbow_joint\"\nstart = -180\nend = 180\nstep = 15\n";
+    let task = f.write(
+        "task.toml",
+        &format!(
+            "robot = \"{}\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n{axes}\
+             [collision]\nsrdf = \"{}\"\n",
+            s(&xacro),
+            s(&srdf)
+        ),
+    );
+    let info = run_ok(&["info", s(&task), "--package-path", s(&robots)]);
+    assert!(info.contains("robot `ur5_robot`"), "{info}");
+    assert!(info.contains("wrist_3_link"), "{info}");
+    assert!(info.contains("5 disabled"), "{info}");
+    let out = f.path("ur5.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&out),
+        "--package-path",
+        s(&robots),
+        "--quiet",
+    ]);
+    let c = CSpace::read_npz(&out).unwrap();
+    let occupied = c.meta.occupied_cells as f64 / c.occupancy.len() as f64;
+    assert!(occupied > 0.02 && occupied < 0.6, "UR5 occupied {occupied}");
+}
