@@ -222,37 +222,46 @@ impl Checker<'_> {
                 Some(s) => s[i],
                 None => spec.step,
             };
-            for (name, v) in [("start", spec.start), ("end", spec.end), ("step", step)] {
+            let limits = self.tree.joints[j]
+                .kind
+                .limits()
+                .map(|(lo, hi)| (self.in_task_units(j, lo), self.in_task_units(j, hi)));
+            let start = spec.start.unwrap_or(limits.map_or(0.0, |l| l.0));
+            let end = match (spec.end, limits) {
+                (Some(e), _) => e,
+                (None, Some((_, hi))) => hi,
+                (None, None) => start + 360.0 - step,
+            };
+            for (name, v) in [("start", start), ("end", end), ("step", step)] {
                 self.task_value(&field(name), j, v)?;
             }
             if step <= 0.0 {
                 return Err(self.field_error(&field("step"), format!("{step} must be positive")));
             }
-            if spec.end < spec.start {
-                return Err(self.field_error(
-                    &field("end"),
-                    format!("{} is below start {}", spec.end, spec.start),
-                ));
+            if end < start {
+                return Err(
+                    self.field_error(&field("end"), format!("{end} is below start {start}"))
+                );
             }
-            self.check_limits(&field("start"), j, spec.start)?;
-            self.check_limits(&field("end"), j, spec.end)?;
+            self.check_limits(&field("start"), j, start)?;
+            self.check_limits(&field("end"), j, end)?;
             let unit = if self.tree.joints[j].kind.is_rotation() {
                 Unit::Degree
             } else {
                 Unit::Metre
             };
-            let values = ((spec.end - spec.start) / step).floor() + 1.0;
+            let values = ((end - start) / step).floor() + 1.0;
             if values > MAX_AXIS_VALUES as f64 {
                 return Err(self.field_error(
                     &field("step"),
                     format!(
                         "{step} over {}..{} gives {values:.3e} values, more than the \
                          {MAX_AXIS_VALUES} an axis may have",
-                        spec.start, spec.end
+                        start, end
                     ),
                 ));
             }
-            let axis = GridAxis::new(&spec.joint, unit, spec.start, spec.end, step);
+            let axis = GridAxis::new(&spec.joint, unit, start, end, step);
             self.step_fits(i, &axis, steps.is_some())?;
             axes.push(axis);
             axis_joints.push(j);

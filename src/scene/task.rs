@@ -11,7 +11,7 @@
 //! [[axis]]                          # C-space axes, in order
 //! joint = "traverse1"
 //! start = 0                         # degrees for revolute/continuous, metres for prismatic
-//! end = 358
+//! end = 358                         # start and end default to the joint's limits
 //! step = 2
 //!
 //! [joints]                          # other movable joints (default 0)
@@ -66,10 +66,12 @@ fn default_sampling() -> Sampling {
 pub struct AxisSpec {
     /// The URDF joint this axis drives.
     pub joint: String,
-    /// First value (deg or m).
-    pub start: f64,
-    /// Last value (deg or m); the grid stops at the last step not beyond it.
-    pub end: f64,
+    /// First value (deg or m); by default the joint's lower limit (0 for a continuous
+    /// joint).
+    pub start: Option<f64>,
+    /// Last value (deg or m), reached exactly; by default the joint's upper limit (for a
+    /// continuous joint, one step short of a full turn, so that the axis wraps).
+    pub end: Option<f64>,
     /// Step (deg or m), positive.
     pub step: f64,
 }

@@ -326,3 +326,39 @@ fn the_ur5_loads_from_its_xacro_and_its_moveit_srdf() {
     let occupied = c.meta.occupied_cells as f64 / c.occupancy.len() as f64;
     assert!(occupied > 0.02 && occupied < 0.6, "UR5 occupied {occupied}");
 }
+
+#[test]
+fn axes_default_to_the_joint_limits_and_a_continuous_joint_to_a_full_turn() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"/><link name="a"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="b"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="limited" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="1" velocity="1"/></joint>
+  <joint name="free" type="continuous"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"limited\"\nstep = 15\n[[axis]]\njoint = \"free\"\nstep = 30\n",
+    );
+    let info = run_ok(&["info", s(&task)]);
+    assert!(info.contains("-90:15:90 deg, 13 values"), "{info}");
+    assert!(
+        info.contains("0:30:330 deg, 12 values, wraps around"),
+        "{info}"
+    );
+    f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"limited\"\nstep = 25\n",
+    );
+    let err = run_err(&["info", s(&task)]);
+    assert!(
+        err.contains("axis[0].step") && err.contains("does not divide"),
+        "{err}"
+    );
+}
