@@ -50,7 +50,9 @@ impl PackageIndex {
         };
         let mut subdirs: Vec<PathBuf> = entries
             .flatten()
-            .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
+            // Symbolic links are followed (workspaces link packages in); MAX_DEPTH ends a
+            // loop of links.
+            .filter(|e| e.path().is_dir())
             .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
             .map(|e| e.path())
             .collect();
