@@ -1,6 +1,7 @@
 //! Checking a task file against its robot, field by field, and building the bodies and the
 //! pairs to check. Every error names the task file and the field at fault.
 
+use super::compose::PrefixedSrdf;
 use super::packages::PackageIndex;
 use super::sane::{check, Quantity, MAX_ANGLE, MAX_LENGTH};
 use super::srdf::{self, Srdf};
@@ -334,6 +335,7 @@ impl Checker<'_> {
         dir: &Path,
         packages: &PackageIndex,
         xacro_args: &[(String, String)],
+        robot_srdfs: &[PrefixedSrdf],
     ) -> Result<(Srdf, Vec<u8>, Vec<PathBuf>)> {
         let mut all = Srdf::default();
         for (k, names) in task.collision.disable.iter().enumerate() {
@@ -371,22 +373,37 @@ impl Checker<'_> {
             .as_ref()
             .map(|s| s.names())
             .unwrap_or_default();
-        for (k, name) in names.iter().enumerate() {
-            let path = dir.join(name);
-            if !path.exists() {
-                let field = if names.len() == 1 {
+        let mut srdfs: Vec<PrefixedSrdf> = names
+            .iter()
+            .enumerate()
+            .map(|(k, name)| PrefixedSrdf {
+                path: dir.join(name),
+                field: if names.len() == 1 {
                     "collision.srdf".to_string()
                 } else {
                     format!("collision.srdf[{k}]")
-                };
+                },
+                prefix: String::new(),
+                xacro_args: xacro_args.to_vec(),
+            })
+            .collect();
+        srdfs.extend(robot_srdfs.iter().cloned());
+        for PrefixedSrdf {
+            path,
+            field,
+            prefix,
+            xacro_args,
+        } in srdfs
+        {
+            if !path.exists() {
                 return Err(self.field_error(&field, format!("no such file `{}`", path.display())));
             }
             let text = if is_xacro(&path) {
-                expand(&path, xacro_args, packages)?
+                expand(&path, &xacro_args, packages)?
             } else {
                 crate::files::read_text(&path)?
             };
-            let srdf = srdf::parse(&text, &path)?;
+            let srdf = srdf::parse(&text, &path)?.prefixed(&prefix);
             for (link, element) in srdf.links() {
                 if self.tree.link_index(link).is_none() {
                     return Err(Error::Srdf {

@@ -5,6 +5,7 @@
 //! [`Scene::load`] is the one entry point; every later stage takes a [`Scene`].
 
 mod check;
+pub mod compose;
 mod configs;
 pub mod example;
 mod mesh;
@@ -228,14 +229,6 @@ impl Scene {
             task.point_spacing = spacing;
         }
         let dir = task_path.parent().unwrap_or(Path::new("."));
-        let robot_path = dir.join(&task.robot);
-        if !robot_path.exists() {
-            return Err(Error::TaskField {
-                path: task_path.into(),
-                field: "robot".into(),
-                message: format!("no such file `{}`", robot_path.display()),
-            });
-        }
         let mut xacro_args: Vec<(String, String)> = task
             .xacro_args
             .iter()
@@ -244,7 +237,54 @@ impl Scene {
             .collect();
         xacro_args.extend(options.xacro_args.iter().cloned());
         let packages = packages::PackageIndex::new(&options.package_paths);
-        let robot = load_urdf(&robot_path, &packages, &xacro_args)?;
+        let (robot, robot_path, robot_files, robot_srdfs) = match &task.robot {
+            task::RobotField::One(name) if task.obstacle.is_empty() => {
+                let robot_path = dir.join(name);
+                if !robot_path.exists() {
+                    return Err(Error::TaskField {
+                        path: task_path.into(),
+                        field: "robot".into(),
+                        message: format!("no such file `{}`", robot_path.display()),
+                    });
+                }
+                let robot = load_urdf(&robot_path, &packages, &xacro_args)?;
+                (robot, robot_path.clone(), vec![robot_path], Vec::new())
+            }
+            field => {
+                let robots = match field {
+                    task::RobotField::One(name) => vec![task::RobotSpec {
+                        description: name.clone(),
+                        prefix: String::new(),
+                        base: task::Pose::default(),
+                        srdf: None,
+                        xacro_args: task.xacro_args.clone(),
+                    }],
+                    task::RobotField::Many(robots) => robots.clone(),
+                };
+                if robots.is_empty() {
+                    return Err(Error::TaskField {
+                        path: task_path.into(),
+                        field: "robot".into(),
+                        message: "no [[robot]] entry".into(),
+                    });
+                }
+                let composed = compose::compose(
+                    task_path,
+                    dir,
+                    &robots,
+                    &task.obstacle,
+                    &packages,
+                    &options.xacro_args,
+                )?;
+                let robot = urdf::model_from_text(&composed.urdf, task_path, dir, &packages)?;
+                (
+                    robot,
+                    task_path.to_path_buf(),
+                    composed.files,
+                    composed.srdfs,
+                )
+            }
+        };
         let check = Checker {
             task_path,
             robot_path: &robot_path,
@@ -254,8 +294,9 @@ impl Scene {
         let (axes, axis_joints) = check.axes(&task, options.steps.as_deref())?;
         let base_joint_values = check.joint_values(&task, &axis_joints)?;
         let (disabled, srdf_bytes, srdf_files) =
-            check.disabled_pairs(&task, dir, &packages, &xacro_args)?;
-        let mut input_files = vec![task_path.to_path_buf(), robot_path.clone()];
+            check.disabled_pairs(&task, dir, &packages, &xacro_args, &robot_srdfs)?;
+        let mut input_files = vec![task_path.to_path_buf()];
+        input_files.extend(robot_files);
         input_files.extend(robot.mesh_files.iter().cloned());
         input_files.extend(srdf_files);
 

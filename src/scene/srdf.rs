@@ -35,6 +35,21 @@ impl Srdf {
         }
     }
 
+    /// The same with `prefix` put before every link name (a robot composed with a prefix).
+    pub fn prefixed(mut self, prefix: &str) -> Srdf {
+        if prefix.is_empty() {
+            return self;
+        }
+        let p = |s: &mut String| s.insert_str(0, prefix);
+        self.disabled.iter_mut().flatten().for_each(p);
+        self.default_disabled.iter_mut().for_each(p);
+        self.enabled.iter_mut().flatten().for_each(p);
+        for [_, _, child] in &mut self.virtual_joints {
+            p(child);
+        }
+        self
+    }
+
     /// Every link name the file refers to, with the element that names it.
     pub fn links(&self) -> Vec<(&str, &'static str)> {
         let mut out = Vec::new();

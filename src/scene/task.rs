@@ -30,8 +30,11 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskFile {
-    /// The URDF, or a xacro file, relative to the task file.
-    pub robot: String,
+    /// The URDF or xacro file, relative to the task file; or `[[robot]]` entries.
+    pub robot: RobotField,
+    /// Obstacles placed in the world.
+    #[serde(default)]
+    pub obstacle: Vec<ObstacleSpec>,
     /// Arguments of a xacro robot (`arm_id = "panda"`).
     #[serde(default)]
     pub xacro_args: BTreeMap<String, String>,
@@ -87,6 +90,73 @@ pub struct CollisionSpec {
     /// SRDF files (one, or a list) whose collision settings apply, relative to the task
     /// file; each may be xacro.
     pub srdf: Option<OneOrMany>,
+}
+
+/// `robot = "file"` or `[[robot]]` tables.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum RobotField {
+    /// One description.
+    One(String),
+    /// Several robots composed into one scene.
+    Many(Vec<RobotSpec>),
+}
+
+/// A pose: `xyz` (m) and `rpy` (rad), as URDF's `<origin>`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// Position (m).
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+/// One `[[robot]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// The URDF or xacro file, relative to the task file.
+    pub description: String,
+    /// Put before each of its link and joint names (`left_`), so that two copies differ.
+    #[serde(default)]
+    pub prefix: String,
+    /// Where its root link is in the world.
+    #[serde(default)]
+    pub base: Pose,
+    /// Its SRDF files (link names without the prefix, as the robot's own SRDF has them).
+    pub srdf: Option<OneOrMany>,
+    /// Its xacro arguments.
+    #[serde(default)]
+    pub xacro_args: BTreeMap<String, String>,
+}
+
+/// One `[[obstacle]]` entry: a shape fixed in the world.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Its link's name.
+    pub name: String,
+    /// `box`, `cylinder`, `sphere`, `capsule` or `mesh`.
+    pub shape: String,
+    /// A box's edge lengths (m).
+    pub size: Option<[f64; 3]>,
+    /// A cylinder's, sphere's or capsule's radius (m).
+    pub radius: Option<f64>,
+    /// A cylinder's or capsule's length along its z axis (m; a capsule's without its caps).
+    pub length: Option<f64>,
+    /// A mesh file, relative to the task file (or `package://`).
+    pub file: Option<String>,
+    /// A mesh's scale per axis.
+    pub scale: Option<[f64; 3]>,
+    /// Position (m).
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    #[serde(default)]
+    pub rpy: [f64; 3],
 }
 
 /// One file name or a list of them.

@@ -60,7 +60,19 @@ pub fn load_urdf(
             urdf_error(path, m)
         }
     })?;
-    let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_error(path, e.to_string()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    model_from_text(&text, path, base, packages)
+}
+
+/// A robot from URDF text that passed the pre-check; `path` names it in errors, relative
+/// mesh paths are taken from `base`.
+pub(crate) fn model_from_text(
+    text: &str,
+    path: &Path,
+    base: &Path,
+    packages: &PackageIndex,
+) -> Result<RobotModel> {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| urdf_error(path, e.to_string()))?;
     let links: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let link_index: HashMap<&str, usize> = links
         .iter()
@@ -148,7 +160,6 @@ pub fn load_urdf(
     }
     let tree = KinematicTree::new(links, joints).map_err(|e| urdf_error(path, e.to_string()))?;
 
-    let base = path.parent().unwrap_or(Path::new("."));
     let mut meshes: HashMap<(PathBuf, [u64; 3]), Arc<crate::geometry::TriangleMesh>> =
         HashMap::new();
     let mut mesh_files = Vec::new();

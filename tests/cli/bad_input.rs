@@ -739,6 +739,60 @@ fn cases() -> Vec<Case> {
             expect: &["--xacro-arg", "write name=value"],
             code: 2,
         },
+        // ---- scenes composed in the task file ----
+        case(
+            "obstacle of an unknown shape",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"t\"\nshape = \"torus\"\nradius = 0.1\n",
+                )
+            },
+            &["task.toml", "obstacle[0].shape", "`torus` is not box"],
+        ),
+        case(
+            "box obstacle without a size",
+            |f| info_task_plus(f, "[[obstacle]]\nname = \"t\"\nshape = \"box\"\n"),
+            &["task.toml", "obstacle[0].size", "needs `size"],
+        ),
+        case(
+            "obstacle at a NaN position",
+            |f| {
+                info_task_plus(f, "[[obstacle]]\nname = \"t\"\nshape = \"sphere\"\nradius = 0.1\nxyz = [0, nan, 0]\n")
+            },
+            &["task.toml", "obstacle[0].pose.xyz", "not a finite"],
+        ),
+        case(
+            "obstacle named like a link",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"ball\"\nshape = \"sphere\"\nradius = 0.1\n",
+                )
+            },
+            &[
+                "task.toml",
+                "obstacle[0].name",
+                "`ball` of obstacle[0] is also a link of robot[0]",
+            ],
+        ),
+        case(
+            "robot entry with a missing description",
+            |f| {
+                f.write("t.toml", "safe_distance = 0.02\npoint_spacing = 0.01\n[[robot]]\ndescription = \"gone.urdf\"\n");
+                args(&["info", &p(f, "t.toml")])
+            },
+            &["t.toml", "robot[0].description", "no such file"],
+        ),
+        case(
+            "robot entry with a huge base",
+            |f| {
+                f.write("ball.urdf", BALL_URDF);
+                f.write("t.toml", "safe_distance = 0.02\npoint_spacing = 0.01\n[[robot]]\ndescription = \"ball.urdf\"\nbase = { xyz = [1e9, 0, 0] }\n");
+                args(&["info", &p(f, "t.toml")])
+            },
+            &["t.toml", "robot[0].base.xyz", "outside"],
+        ),
         // ---- task file ----
         case(
             "task not toml",

@@ -362,3 +362,178 @@ fn axes_default_to_the_joint_limits_and_a_continuous_joint_to_a_full_turn() {
         "{err}"
     );
 }
+
+/// A wrapper URDF around the robot text `urdf`, as a user writes one by hand: every name
+/// prefixed, each root fixed to `world` at its base, obstacles as links.
+fn wrapper(robots: &[(&str, &str, &str, &str)], obstacles: &str) -> String {
+    let mut out = String::from("<robot name=\"scene\">\n<link name=\"world\"/>\n");
+    for (urdf, root, prefix, origin) in robots {
+        let body = urdf
+            .split_once("<robot")
+            .and_then(|(_, rest)| rest.split_once('>'))
+            .map(|(_, rest)| rest.rsplit_once("</robot>").unwrap().0)
+            .unwrap();
+        out += &body
+            .replace(" name=\"", &format!(" name=\"{prefix}"))
+            .replace(" link=\"", &format!(" link=\"{prefix}"));
+        out += &format!(
+            "<joint name=\"{prefix}mount\" type=\"fixed\"><parent link=\"world\"/>\
+             <child link=\"{prefix}{root}\"/>{origin}</joint>\n"
+        );
+    }
+    out + obstacles + "</robot>\n"
+}
+
+const TABLE_TOML: &str =
+    "[[obstacle]]\nname = \"table\"\nshape = \"box\"\nsize = [1.2, 0.8, 0.04]\n\
+    xyz = [0.3, 0, -0.05]\n\
+    [[obstacle]]\nname = \"pole\"\nshape = \"capsule\"\nradius = 0.05\nlength = 0.3\n\
+    xyz = [0.4, 0, 0.15]\nrpy = [0, 0.3, 0]\n";
+
+const TABLE_URDF: &str = r#"<link name="table"><collision><geometry><box size="1.2 0.8 0.04"/></geometry></collision></link>
+<joint name="table_pose" type="fixed"><parent link="world"/><child link="table"/><origin xyz="0.3 0 -0.05"/></joint>
+<link name="pole"><collision><geometry><cylinder radius="0.05" length="0.3"/></geometry></collision>
+<collision><origin xyz="0 0 0.15"/><geometry><sphere radius="0.05"/></geometry></collision>
+<collision><origin xyz="0 0 -0.15"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+<joint name="pole_pose" type="fixed"><parent link="world"/><child link="pole"/><origin xyz="0.4 0 0.15" rpy="0 0.3 0"/></joint>
+"#;
+
+#[test]
+fn two_robots_and_obstacles_in_the_task_file_equal_a_wrapper_urdf() {
+    let f = Fixture::new();
+    let arm = r#"<robot name="arm">
+  <link name="base"><collision><geometry><cylinder radius="0.06" length="0.1"/></geometry></collision></link>
+  <link name="upper"><collision><origin xyz="0.2 0 0.1" rpy="0 1.5707963 0"/><geometry><cylinder radius="0.03" length="0.4"/></geometry></collision></link>
+  <link name="fore"><collision><origin xyz="0.15 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 0 1"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0.4 0 0.1"/><axis xyz="0 1 0"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>
+</robot>
+"#;
+    f.write("arm/arm.urdf", arm);
+    let axes = "[[axis]]\njoint = \"l_j1\"\nstart = -180\nend = 180\nstep = 15\n\
+        [[axis]]\njoint = \"r_j1\"\nstart = -180\nend = 180\nstep = 15\n\
+        [[axis]]\njoint = \"r_j2\"\nstart = -90\nend = 90\nstep = 30\n";
+    let composed = f.write(
+        "composed.toml",
+        &format!(
+            "safe_distance = 0.02\npoint_spacing = 0.02\n\
+             [[robot]]\ndescription = \"arm/arm.urdf\"\nprefix = \"l_\"\nbase = {{ xyz = [0, 0.35, 0] }}\n\
+             [[robot]]\ndescription = \"arm/arm.urdf\"\nprefix = \"r_\"\nbase = {{ xyz = [0.6, -0.3, 0], rpy = [0, 0, 3.14159] }}\n\
+             {TABLE_TOML}{axes}"
+        ),
+    );
+    f.write(
+        "wrapper.urdf",
+        &wrapper(
+            &[
+                (arm, "base", "l_", "<origin xyz=\"0 0.35 0\"/>"),
+                (
+                    arm,
+                    "base",
+                    "r_",
+                    "<origin xyz=\"0.6 -0.3 0\" rpy=\"0 0 3.14159\"/>",
+                ),
+            ],
+            TABLE_URDF,
+        ),
+    );
+    let wrapped = f.write(
+        "wrapped.toml",
+        &format!("robot = \"wrapper.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n{axes}"),
+    );
+    let (a, b) = (f.path("a.npz"), f.path("b.npz"));
+    run_ok(&["compute", s(&composed), "--out", s(&a), "--quiet"]);
+    run_ok(&["compute", s(&wrapped), "--out", s(&b), "--quiet"]);
+    let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
+    assert_eq!(
+        a.occupancy, b.occupancy,
+        "composed and wrapper scenes differ"
+    );
+    assert_eq!(a.meta.pairs, b.meta.pairs);
+    assert!(
+        a.meta
+            .pairs
+            .iter()
+            .any(|[x, y]| x.starts_with("l_") && y.starts_with("r_")
+                || x.starts_with("r_") && y.starts_with("l_")),
+        "{:?}",
+        a.meta.pairs
+    );
+    assert!(a.meta.pairs.iter().any(|[x, y]| x == "pole" || y == "pole"));
+    let share = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
+    assert!(share > 0.01 && share < 0.9, "{share}");
+    // Two robots without prefixes share link names: refused, naming the field.
+    let text = std::fs::read_to_string(&composed)
+        .unwrap()
+        .replace("prefix = \"r_\"", "prefix = \"l_\"");
+    f.write("composed.toml", &text);
+    let err = run_err(&["info", s(&composed)]);
+    assert!(
+        err.contains("robot[1].prefix") && err.contains("`l_base`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn two_ur5s_on_a_table_written_in_the_task_file_equal_the_wrapper_urdf() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let xacro = robots.join("ur_description/urdf/ur5.xacro");
+    let ur5 = run_ok(&["xacro", s(&xacro), "--package-path", s(&robots)]);
+    let axes = "[[axis]]\njoint = \"l_shoulder_pan_joint\"\nstart = -180\nend = 180\nstep = 30\n\
+        [[axis]]\njoint = \"l_shoulder_lift_joint\"\nstart = -180\nend = 0\nstep = 30\n\
+        [[axis]]\njoint = \"r_shoulder_pan_joint\"\nstart = -180\nend = 180\nstep = 30\n\
+        [[axis]]\njoint = \"r_shoulder_lift_joint\"\nstart = -180\nend = 0\nstep = 30\n";
+    let composed = f.write(
+        "composed.toml",
+        &format!(
+            "safe_distance = 0.01\npoint_spacing = 0.02\nallow_unsafe_spacing = true\n\
+             [[robot]]\ndescription = \"{x}\"\nprefix = \"l_\"\nbase = {{ xyz = [0, 0.4, 0] }}\n\
+             [[robot]]\ndescription = \"{x}\"\nprefix = \"r_\"\nbase = {{ xyz = [0, -0.4, 0] }}\n\
+             {TABLE_TOML}{axes}",
+            x = s(&xacro)
+        ),
+    );
+    f.write(
+        "wrapper.urdf",
+        &wrapper(
+            &[
+                (&ur5, "base_link", "l_", "<origin xyz=\"0 0.4 0\"/>"),
+                (&ur5, "base_link", "r_", "<origin xyz=\"0 -0.4 0\"/>"),
+            ],
+            TABLE_URDF,
+        ),
+    );
+    let wrapped = f.write(
+        "wrapped.toml",
+        &format!(
+            "robot = \"wrapper.urdf\"\nsafe_distance = 0.01\npoint_spacing = 0.02\n\
+             allow_unsafe_spacing = true\n{axes}"
+        ),
+    );
+    let (a, b) = (f.path("a.npz"), f.path("b.npz"));
+    let pkg = ["--package-path", s(&robots)];
+    run_ok(
+        &[
+            &["compute", s(&composed), "--out", s(&a), "--quiet"][..],
+            &pkg,
+        ]
+        .concat(),
+    );
+    run_ok(
+        &[
+            &["compute", s(&wrapped), "--out", s(&b), "--quiet"][..],
+            &pkg,
+        ]
+        .concat(),
+    );
+    let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
+    assert_eq!(
+        a.occupancy, b.occupancy,
+        "composed and wrapper scenes differ"
+    );
+    let share = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
+    assert!(share > 0.01 && share < 0.95, "{share}");
+}

@@ -1,0 +1,331 @@
+//! Scenes of several robots and obstacles written in the task file: `[[robot]]` entries (a
+//! description, a prefix for its links and joints, a base pose, its own SRDF and xacro
+//! arguments) and `[[obstacle]]` entries (a box, cylinder, sphere, capsule or mesh with a
+//! pose). They are composed into one URDF document under a root link `world`: each robot's
+//! links and joints prefixed and its root fixed to `world` at its base pose, each obstacle a
+//! link fixed to `world`. That is the wrapper URDF a user would otherwise write by hand,
+//! and the rest of the pipeline reads it as it reads any URDF.
+
+use super::packages::PackageIndex;
+use super::task::{ObstacleSpec, OneOrMany, RobotSpec};
+use super::xacro::{expand, is_xacro};
+use crate::{Error, Result};
+use roxmltree::{Document, Node};
+use std::path::{Path, PathBuf};
+
+/// An SRDF of one composed robot: its file, the task field that named it, the prefix of
+/// the robot's links, and the xacro arguments it is expanded with.
+#[derive(Debug, Clone)]
+pub struct PrefixedSrdf {
+    /// The SRDF file.
+    pub path: PathBuf,
+    /// The task field, e.g. `robot[1].srdf`.
+    pub field: String,
+    /// Prefix of the robot's link names.
+    pub prefix: String,
+    /// xacro arguments.
+    pub xacro_args: Vec<(String, String)>,
+}
+
+/// The composed URDF text, the files it was read from, and the robots' SRDFs.
+pub struct Composed {
+    /// One URDF document.
+    pub urdf: String,
+    /// The robots' description files.
+    pub files: Vec<PathBuf>,
+    /// The robots' SRDFs.
+    pub srdfs: Vec<PrefixedSrdf>,
+}
+
+fn field_error(task: &Path, field: String, message: String) -> Error {
+    Error::TaskField {
+        path: task.into(),
+        field,
+        message,
+    }
+}
+
+/// Composes `robots` and `obstacles` of the task at `task` (whose folder is `dir`).
+pub fn compose(
+    task: &Path,
+    dir: &Path,
+    robots: &[RobotSpec],
+    obstacles: &[ObstacleSpec],
+    packages: &PackageIndex,
+    cli_xacro_args: &[(String, String)],
+) -> Result<Composed> {
+    let mut out = String::new();
+    let mut world_is_a_robots = false;
+    let mut names: Vec<(String, String)> = Vec::new();
+    let mut claim = |name: String, owner: String, field: String| -> Result<()> {
+        if let Some((_, first)) = names.iter().find(|(n, _)| *n == name) {
+            return Err(field_error(
+                task,
+                field,
+                format!(
+                    "`{name}` of {owner} is also a link of {first}: give the robots different \
+                     prefixes, or the obstacle another name"
+                ),
+            ));
+        }
+        names.push((name, owner));
+        Ok(())
+    };
+    let mut files = Vec::new();
+    let mut srdfs = Vec::new();
+    for (i, r) in robots.iter().enumerate() {
+        let field = |f: &str| format!("robot[{i}].{f}");
+        let path = dir.join(&r.description);
+        if !path.exists() {
+            return Err(field_error(
+                task,
+                field("description"),
+                format!("no such file `{}`", path.display()),
+            ));
+        }
+        let mut args: Vec<(String, String)> = r
+            .xacro_args
+            .iter()
+            .filter(|(k, _)| !cli_xacro_args.iter().any(|(o, _)| o == *k))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        args.extend(cli_xacro_args.iter().cloned());
+        let text = if is_xacro(&path) {
+            expand(&path, &args, packages)?
+        } else {
+            crate::files::read_text(&path)?
+        };
+        super::urdf_check::precheck(&text).map_err(|message| Error::Urdf {
+            path: path.clone(),
+            message,
+        })?;
+        let doc = Document::parse(&text).map_err(|e| Error::Urdf {
+            path: path.clone(),
+            message: format!("not well-formed XML: {e}"),
+        })?;
+        let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let prefix = &r.prefix;
+        let root = doc.root_element();
+        let children: Vec<&str> = root
+            .children()
+            .filter(|n| n.has_tag_name("joint"))
+            .filter_map(|j| j.children().find(|c| c.has_tag_name("child")))
+            .filter_map(|c| c.attribute("link"))
+            .collect();
+        let mut tops = Vec::new();
+        for n in root.children().filter(Node::is_element) {
+            match n.tag_name().name() {
+                "link" => {
+                    let name = n.attribute("name").unwrap_or_default();
+                    claim(
+                        format!("{prefix}{name}"),
+                        format!("robot[{i}]"),
+                        field("prefix"),
+                    )?;
+                    if !children.contains(&name) {
+                        tops.push(name.to_string());
+                    }
+                    write_element(&mut out, n, prefix, &base);
+                }
+                "joint" => write_element(&mut out, n, prefix, &base),
+                _ => {}
+            }
+        }
+        let [top] = tops.as_slice() else {
+            return Err(Error::Urdf {
+                path: path.clone(),
+                message: format!("expected exactly one root link, found {tops:?}"),
+            });
+        };
+        check_pose(task, &field("base"), r.base.xyz, r.base.rpy)?;
+        if format!("{prefix}{top}") == "world" {
+            // The robot's own root is the world: the obstacles and other robots join it.
+            if r.base.xyz != [0.0; 3] || r.base.rpy != [0.0; 3] {
+                return Err(field_error(
+                    task,
+                    field("base"),
+                    "the robot's root link is `world`, which cannot be moved: give a prefix".into(),
+                ));
+            }
+            world_is_a_robots = true;
+        } else {
+            out += &format!(
+            "<joint name=\"{prefix}{top}__base\" type=\"fixed\"><parent link=\"world\"/><child \
+             link=\"{prefix}{top}\"/>{}</joint>\n",
+            origin(r.base.xyz, r.base.rpy)
+            );
+        }
+        for (k, name) in r
+            .srdf
+            .as_ref()
+            .map(OneOrMany::names)
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+        {
+            srdfs.push(PrefixedSrdf {
+                path: dir.join(name),
+                field: format!("robot[{i}].srdf[{k}]"),
+                prefix: prefix.clone(),
+                xacro_args: args.clone(),
+            });
+        }
+        files.push(path);
+    }
+    for (i, o) in obstacles.iter().enumerate() {
+        let field = |f: &str| format!("obstacle[{i}].{f}");
+        claim(o.name.clone(), format!("obstacle[{i}]"), field("name"))?;
+        check_pose(task, &field("pose"), o.xyz, o.rpy)?;
+        let size = |name: &str, v: Option<f64>| -> Result<f64> {
+            let v = v.ok_or_else(|| {
+                field_error(task, field(name), format!("a {} needs `{name}`", o.shape))
+            })?;
+            super::sane::check(v, super::sane::Quantity::Size)
+                .map_err(|e| field_error(task, field(name), e))?;
+            Ok(v)
+        };
+        let geometry = |g: String| format!("<collision><geometry>{g}</geometry></collision>");
+        let collision = match o.shape.as_str() {
+            "box" => {
+                let s = o.size.ok_or_else(|| {
+                    field_error(task, field("size"), "a box needs `size = [x, y, z]`".into())
+                })?;
+                for v in s {
+                    size("size", Some(v))?;
+                }
+                geometry(format!("<box size=\"{} {} {}\"/>", s[0], s[1], s[2]))
+            }
+            "cylinder" => geometry(format!(
+                "<cylinder radius=\"{}\" length=\"{}\"/>",
+                size("radius", o.radius)?,
+                size("length", o.length)?
+            )),
+            "sphere" => geometry(format!(
+                "<sphere radius=\"{}\"/>",
+                size("radius", o.radius)?
+            )),
+            // A capsule is exactly a cylinder and two spheres on its ends.
+            "capsule" => {
+                let (r, l) = (size("radius", o.radius)?, size("length", o.length)?);
+                format!(
+                    "{}<collision><origin xyz=\"0 0 {h}\"/><geometry><sphere radius=\"{r}\"/>\
+                     </geometry></collision><collision><origin xyz=\"0 0 -{h}\"/><geometry>\
+                     <sphere radius=\"{r}\"/></geometry></collision>",
+                    geometry(format!("<cylinder radius=\"{r}\" length=\"{l}\"/>")),
+                    h = l / 2.0
+                )
+            }
+            "mesh" => {
+                let file = o.file.as_ref().ok_or_else(|| {
+                    field_error(task, field("file"), "a mesh needs `file`".into())
+                })?;
+                let path = if file.starts_with("package://") || file.starts_with("file://") {
+                    file.clone()
+                } else {
+                    format!("file://{}", absolute(&dir.join(file)).display())
+                };
+                let scale = o.scale.unwrap_or([1.0; 3]);
+                geometry(format!(
+                    "<mesh filename=\"{}\" scale=\"{} {} {}\"/>",
+                    escape(&path),
+                    scale[0],
+                    scale[1],
+                    scale[2]
+                ))
+            }
+            other => {
+                return Err(field_error(
+                    task,
+                    field("shape"),
+                    format!("`{other}` is not box, cylinder, sphere, capsule or mesh"),
+                ))
+            }
+        };
+        out += &format!(
+            "<link name=\"{n}\">{collision}</link>\n<joint name=\"{n}__pose\" type=\"fixed\">\
+             <parent link=\"world\"/><child link=\"{n}\"/>{}</joint>\n",
+            origin(o.xyz, o.rpy),
+            n = escape(&o.name)
+        );
+    }
+    if !world_is_a_robots {
+        claim("world".into(), "the scene's root".into(), "obstacle".into())?;
+        out.insert_str(0, "<link name=\"world\"/>\n");
+    }
+    out.insert_str(0, "<robot name=\"scene\">\n");
+    out += "</robot>\n";
+    Ok(Composed {
+        urdf: out,
+        files,
+        srdfs,
+    })
+}
+
+fn check_pose(task: &Path, field: &str, xyz: [f64; 3], rpy: [f64; 3]) -> Result<()> {
+    use super::sane::{check, Quantity};
+    for (v, q, what) in xyz
+        .iter()
+        .map(|v| (v, Quantity::Length, "xyz"))
+        .chain(rpy.iter().map(|v| (v, Quantity::Angle, "rpy")))
+    {
+        check(*v, q).map_err(|e| field_error(task, format!("{field}.{what}"), e))?;
+    }
+    Ok(())
+}
+
+fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> String {
+    format!(
+        "<origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/>",
+        xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]
+    )
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Writes a `<link>` or `<joint>` with its names prefixed (link and joint names, a joint's
+/// parent and child links, a mimic's leader) and relative mesh paths made absolute
+/// (`file://`), so that the composed document does not depend on where each file was.
+fn write_element(out: &mut String, n: Node, prefix: &str, base: &Path) {
+    let tag = n.tag_name().name();
+    *out += &format!("<{tag}");
+    let parent_tag = n
+        .parent_element()
+        .map(|p| p.tag_name().name())
+        .unwrap_or("");
+    for a in n.attributes() {
+        let value = match (tag, a.name()) {
+            ("link" | "joint", "name") if matches!(parent_tag, "robot") => {
+                format!("{prefix}{}", a.value())
+            }
+            ("parent" | "child", "link") | ("mimic", "joint") => format!("{prefix}{}", a.value()),
+            ("mesh", "filename")
+                if !a.value().starts_with("package://") && !a.value().starts_with("file://") =>
+            {
+                format!("file://{}", absolute(&base.join(a.value())).display())
+            }
+            _ => a.value().to_string(),
+        };
+        *out += &format!(" {}=\"{}\"", a.name(), escape(&value));
+    }
+    *out += ">";
+    for c in n.children() {
+        if c.is_element() {
+            write_element(out, c, prefix, base);
+        } else if let Some(t) = c.text() {
+            *out += &escape(t);
+        }
+    }
+    *out += &format!("</{tag}>");
+    if matches!(tag, "link" | "joint") && parent_tag == "robot" {
+        *out += "\n";
+    }
+}
