@@ -83,13 +83,7 @@ pub fn compose(
                 format!("no such file `{}`", path.display()),
             ));
         }
-        let mut args: Vec<(String, String)> = r
-            .xacro_args
-            .iter()
-            .filter(|(k, _)| !cli_xacro_args.iter().any(|(o, _)| o == *k))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
-        args.extend(cli_xacro_args.iter().cloned());
+        let args = super::xacro::merge_args(&r.xacro_args, cli_xacro_args);
         let text = if is_xacro(&path) {
             expand(&path, &args, packages)?
         } else {

@@ -229,13 +229,7 @@ impl Scene {
             task.point_spacing = spacing;
         }
         let dir = task_path.parent().unwrap_or(Path::new("."));
-        let mut xacro_args: Vec<(String, String)> = task
-            .xacro_args
-            .iter()
-            .filter(|(k, _)| !options.xacro_args.iter().any(|(o, _)| o == *k))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
-        xacro_args.extend(options.xacro_args.iter().cloned());
+        let xacro_args = xacro::merge_args(&task.xacro_args, &options.xacro_args);
         let packages = packages::PackageIndex::new(&options.package_paths);
         let (robot, robot_path, robot_files, robot_srdfs) = match &task.robot {
             task::RobotField::One(name) if task.obstacle.is_empty() => {

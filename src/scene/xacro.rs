@@ -19,6 +19,21 @@ pub fn is_xacro(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("xacro"))
 }
 
+/// A description's xacro arguments: those of its task entry, then the command line's, which
+/// win where both name one.
+pub fn merge_args(
+    task: &std::collections::BTreeMap<String, String>,
+    command_line: &[(String, String)],
+) -> Vec<(String, String)> {
+    let mut args: Vec<(String, String)> = task
+        .iter()
+        .filter(|(k, _)| !command_line.iter().any(|(o, _)| o == *k))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    args.extend(command_line.iter().cloned());
+    args
+}
+
 /// The URDF (or SRDF) text that `path` expands to with `args` (`name:=value` pairs).
 pub fn expand(path: &Path, args: &[(String, String)], packages: &PackageIndex) -> Result<String> {
     // Read through the checked reader first: xacro-rs opens files itself, and a FIFO or a
