@@ -138,10 +138,23 @@ pub fn path_times(path: &[Vec<f64>], speeds: &[f64]) -> Vec<f64> {
 }
 
 /// A path as CSV, as `cspace plan --out` writes it and `cspace verify` reads it: `time`,
-/// then one column per axis, one row per configuration.
-pub fn path_csv(axis_names: &[&str], times: &[f64], path: &[Vec<f64>]) -> String {
-    let mut out = format!("time,{}\n", axis_names.join(","));
-    for (t, config) in times.iter().zip(path) {
+/// then one column per axis, one row per configuration. Circular axes (`periods[k]` is
+/// `Some`) are written unwrapped, the way the certified motion went (358 then 362, not 358
+/// then 2), so that a controller given these absolute targets does not take the other,
+/// unchecked way round; a comment line says so.
+pub fn path_csv(
+    axis_names: &[&str],
+    times: &[f64],
+    path: &[Vec<f64>],
+    periods: &[Option<f64>],
+) -> String {
+    let mut out = String::new();
+    if periods.iter().any(Option::is_some) {
+        out += "# positions are continuous (unwrapped): each move goes the way the path was \
+                checked, and circular axes may leave their grid's first turn\n";
+    }
+    out += &format!("time,{}\n", axis_names.join(","));
+    for (t, config) in times.iter().zip(unwrap(path, periods)) {
         let values: Vec<String> = config.iter().map(|v| v.to_string()).collect();
         out += &format!("{t},{}\n", values.join(","));
     }

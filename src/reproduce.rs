@@ -271,7 +271,8 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         if !p.path.is_empty() {
             let file = out.join("paths").join(&p.file);
             let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
-            std::fs::write(&file, path_csv(&names, &p.times, &p.path)).map_err(|e| io(&file, e))?;
+            let csv = path_csv(&names, &p.times, &p.path, &periods(&scene));
+            std::fs::write(&file, csv).map_err(|e| io(&file, e))?;
         }
     }
     let _ = writeln!(

@@ -202,7 +202,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
     if let Some(out) = &args.out {
-        write(out, &cspace::profile::path_csv(&names, &times, &path))?;
+        write(
+            out,
+            &cspace::profile::path_csv(&names, &times, &path, &periods),
+        )?;
         println!("wrote {}", out.display());
     }
     if let Some(out) = &args.profile {

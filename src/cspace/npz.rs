@@ -113,8 +113,10 @@ fn check_meta(meta: &Meta) -> Result<Vec<usize>, String> {
                 a.count, a.start, a.end
             )));
         }
+        // `wraps` may be false on a full turn (a revolute joint whose limits are the turn),
+        // never true on less.
         let expected = GridAxis::new(&a.joint, a.unit, a.start, a.end, a.step);
-        if (expected.count, expected.wraps) != (a.count, a.wraps) {
+        if expected.count != a.count || (a.wraps && !expected.wraps) {
             return Err(at(format!(
                 "count {} and wraps {} do not follow from {}:{}:{} (count {}, wraps {})",
                 a.count, a.wraps, a.start, a.step, a.end, expected.count, expected.wraps

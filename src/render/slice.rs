@@ -191,8 +191,17 @@ impl Vector for Slice<'_> {
 }
 
 /// The section's two values of configuration `c`.
-fn project(section: &Section, c: &[f64]) -> (f64, f64) {
-    (c[section.axes[0]], c[section.axes[1]])
+/// A configuration's place on the section; a circular axis's value is taken back into its
+/// grid's turn (paths are written unwrapped and may leave it).
+fn project(section: &Section, axes: &[GridAxis], c: &[f64]) -> (f64, f64) {
+    let on = |k: usize| {
+        let a = &axes[k];
+        match a.period() {
+            Some(p) => a.start + (c[k] - a.start).rem_euclid(p),
+            None => c[k],
+        }
+    };
+    (on(section.axes[0]), on(section.axes[1]))
 }
 
 impl Slice<'_> {
@@ -256,7 +265,7 @@ impl Slice<'_> {
             .options
             .path
             .iter()
-            .map(|c| project(self.section, c))
+            .map(|c| project(self.section, self.axes, c))
             .collect();
         // A move across a circular axis's seam leaves one side and enters the other.
         let seam = |a: &GridAxis, d: f64| a.wraps && d.abs() > a.count as f64 * a.step / 2.0;
@@ -397,12 +406,12 @@ impl Slice<'_> {
         let path = &self.options.path;
         let mut pixels = Vec::new();
         for (k, c) in path.iter().enumerate() {
-            let (t, v) = project(self.section, c);
+            let (t, v) = project(self.section, self.axes, c);
             if k == 0 {
                 pixels.push(point(angle(t), v));
                 continue;
             }
-            let (t0, v0) = project(self.section, &path[k - 1]);
+            let (t0, v0) = project(self.section, self.axes, &path[k - 1]);
             let mut dt = angle(t) - angle(t0);
             if ax.wraps {
                 dt = (dt + 180.0).rem_euclid(360.0) - 180.0;

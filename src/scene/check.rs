@@ -262,7 +262,13 @@ impl Checker<'_> {
                     ),
                 ));
             }
-            let axis = GridAxis::new(&spec.joint, unit, start, end, step);
+            let mut axis = GridAxis::new(&spec.joint, unit, start, end, step);
+            // A grid that covers a full turn wraps only where the joint can go round: a
+            // continuous joint, or a turn strictly inside its limits. A revolute joint of
+            // exactly ±180° must not be driven across its seam the short way.
+            if let Some((lo, hi)) = limits {
+                axis.wraps &= lo < start - 1e-9 && start + 360.0 < hi - 1e-9;
+            }
             self.step_fits(i, &axis, steps.is_some())?;
             axes.push(axis);
             axis_joints.push(j);

@@ -560,10 +560,12 @@ fn plan_and_verify_the_papers_path() {
     );
     let rows = std::fs::read_to_string(&nd).unwrap();
     assert!(
-        rows.starts_with("time,traverse1,elevation1,traverse2,elevation2\n0,40,-10,160,16\n"),
+        rows.starts_with("# positions are continuous (unwrapped)")
+            && rows.contains("\ntime,traverse1,elevation1,traverse2,elevation2\n0,40,-10,160,16\n"),
         "{rows}"
     );
-    assert!(rows.trim_end().ends_with(",264,0,10,-10"), "{rows}");
+    // The goal's traverse1 = 264 is reached going down through 0: -96, as the path moved.
+    assert!(rows.trim_end().ends_with(",-96,0,10,-10"), "{rows}");
     // The motion profile, read back: speeds and accelerations within the limits, axes ending
     // at the goal (circular axes unwrapped), incremental columns starting at zero.
     let profile = f.path("profile.csv");

@@ -537,3 +537,72 @@ fn two_ur5s_on_a_table_written_in_the_task_file_equal_the_wrapper_urdf() {
     let share = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
     assert!(share > 0.01 && share < 0.95, "{share}");
 }
+
+#[test]
+fn a_full_turn_wraps_only_where_the_joint_can_go_round_and_paths_are_written_unwrapped() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"/><link name="post"><collision><origin xyz="0 -0.5 0"/><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="a"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="b"><collision><origin xyz="-0.3 0 0.5"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="c"><collision><origin xyz="0 0.3 1"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="fix" type="fixed"><parent link="base"/><child link="post"/></joint>
+  <joint name="round" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+  <joint name="half" type="revolute"><parent link="base"/><child link="b"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
+    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="1" velocity="1"/></joint>
+  <joint name="two" type="revolute"><parent link="base"/><child link="c"/><origin xyz="0 0 1"/><axis xyz="0 0 1"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="1" velocity="1"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"round\"\nstart = 0\nend = 350\nstep = 10\n\
+         [[axis]]\njoint = \"half\"\nstart = -180\nend = 170\nstep = 10\n\
+         [[axis]]\njoint = \"two\"\nstart = -180\nend = 170\nstep = 10\n",
+    );
+    let info = run_ok(&["info", s(&task)]);
+    let line = |name: &str| info.lines().find(|l| l.contains(name)).unwrap().to_string();
+    assert!(line("round").contains("wraps around"), "{info}");
+    assert!(
+        !line("half").contains("wraps"),
+        "±180° is no full turn inside its limits: {info}"
+    );
+    assert!(line("two").contains("wraps around"), "{info}");
+    let npz = f.path("c.npz");
+    run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    let path = f.path("p.csv");
+    run_ok(&[
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&npz),
+        "--start",
+        "330,0,0",
+        "--goal",
+        "30,0,0",
+        "--out",
+        s(&path),
+    ]);
+    let csv = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        csv.starts_with("# positions are continuous (unwrapped)"),
+        "{csv}"
+    );
+    let firsts: Vec<f64> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(firsts.first(), Some(&330.0));
+    assert_eq!(
+        firsts.last(),
+        Some(&390.0),
+        "the seam crossed forwards: {csv}"
+    );
+    assert!(firsts.windows(2).all(|w| w[1] >= w[0]), "{csv}");
+    // The unwrapped path reads back and verifies.
+    run_ok(&["verify", s(&task), s(&path), "--method", "point-cloud"]);
+}
