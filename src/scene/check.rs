@@ -23,6 +23,8 @@ pub(super) struct Checker<'a> {
     pub task_path: &'a Path,
     pub robot_path: &'a Path,
     pub tree: &'a KinematicTree,
+    /// Planar and floating joints, held at zero.
+    pub held: &'a [String],
 }
 
 impl Checker<'_> {
@@ -135,6 +137,16 @@ impl Checker<'_> {
 
     fn movable(&self, field: &str, j: usize) -> Result<()> {
         let joint = &self.tree.joints[j];
+        if self.held.contains(&joint.name) {
+            return Err(self.field_error(
+                field,
+                format!(
+                    "joint `{}` is planar or floating: cspace holds such joints at zero; place \
+                     the robot with a [[robot]] base pose instead",
+                    joint.name
+                ),
+            ));
+        }
         if joint.kind == JointKind::Fixed {
             return Err(self.field_error(field, format!("joint `{}` is fixed", joint.name)));
         }

@@ -283,6 +283,7 @@ impl Scene {
             task_path,
             robot_path: &robot_path,
             tree: &robot.tree,
+            held: &robot.held_joints,
         };
         check.lengths(&task)?;
         let (axes, axis_joints) = check.axes(&task, options.steps.as_deref())?;

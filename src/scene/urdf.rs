@@ -34,6 +34,8 @@ pub struct RobotModel {
     pub collision: Vec<Vec<PlacedShape>>,
     /// Every mesh file read, in the order read.
     pub mesh_files: Vec<PathBuf>,
+    /// Planar and floating joints, held at zero (fixed in `tree`).
+    pub held_joints: Vec<String>,
 }
 
 /// Reads a URDF file, or a xacro file expanded with `xacro_args`; `package://` URIs and
@@ -88,6 +90,7 @@ pub(crate) fn model_from_text(
         })
     };
     let mut joints = Vec::with_capacity(robot.joints.len());
+    let mut held_joints = Vec::new();
     for j in &robot.joints {
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => JointKind::Fixed,
@@ -100,12 +103,18 @@ pub(crate) fn model_from_text(
                 lower: j.limit.lower,
                 upper: j.limit.upper,
             },
+            // A parked mobile base or a free-floating object: held where the URDF puts
+            // it (zero motion). Naming one as an axis or in [joints] is refused.
+            urdf_rs::JointType::Floating | urdf_rs::JointType::Planar => {
+                held_joints.push(j.name.clone());
+                JointKind::Fixed
+            }
             ref other => {
                 return Err(urdf_error(
                     path,
                     format!(
-                        "joint `{}` is {other:?}: only revolute, continuous, prismatic and \
-                         fixed joints are supported",
+                        "joint `{}` is {other:?}: only revolute, continuous, prismatic, fixed, \
+                         and (held at zero) planar and floating joints are supported",
                         j.name
                     ),
                 ))
@@ -238,6 +247,7 @@ pub(crate) fn model_from_text(
         tree,
         collision,
         mesh_files,
+        held_joints,
     })
 }
 

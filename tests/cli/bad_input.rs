@@ -367,15 +367,20 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
-            "urdf floating joint",
+            "urdf planar joint as an axis",
             |f| {
                 info_urdf(
                     f,
-                    r#"<joint name="mount" type="fixed">"#,
-                    r#"<joint name="mount" type="floating">"#,
+                    r#"<joint name="x" type="prismatic">"#,
+                    r#"<joint name="x" type="planar">"#,
                 )
             },
-            &["ball.urdf", "joint `mount`", "only revolute"],
+            &[
+                "task.toml",
+                "axis[0].joint",
+                "joint `x` is planar or floating",
+                "[[robot]] base",
+            ],
         ),
         case(
             "urdf capsule",

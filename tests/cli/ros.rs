@@ -606,3 +606,23 @@ fn a_full_turn_wraps_only_where_the_joint_can_go_round_and_paths_are_written_unw
     // The unwrapped path reads back and verifies.
     run_ok(&["verify", s(&task), s(&path), "--method", "point-cloud"]);
 }
+
+#[test]
+fn a_parked_floating_base_is_held_at_zero() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let urdf = crate::fixture::BALL_URDF.replace(
+        r#"<joint name="mount" type="fixed">"#,
+        r#"<joint name="mount" type="floating">"#,
+    );
+    f.write("ball.urdf", &urdf);
+    let floating = f.path("floating.npz");
+    run_ok(&["compute", s(&task), "--out", s(&floating), "--quiet"]);
+    f.write("ball.urdf", crate::fixture::BALL_URDF);
+    let fixed = f.path("fixed.npz");
+    run_ok(&["compute", s(&task), "--out", s(&fixed), "--quiet"]);
+    assert_eq!(
+        CSpace::read_npz(&floating).unwrap().occupancy,
+        CSpace::read_npz(&fixed).unwrap().occupancy
+    );
+}
