@@ -80,3 +80,5 @@ TASK
 URDF
 } > $corpus/scene/arm.txt
 ls -la $corpus/*
+# The Collada seed (fuzz/corpus/collada/triangle.dae) is written by hand: one triangle in
+# centimetres under a node with a matrix.

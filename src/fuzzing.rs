@@ -22,6 +22,13 @@ pub fn stl(data: &[u8]) {
     }
 }
 
+/// A Collada mesh.
+pub fn collada(data: &[u8]) {
+    if let Ok(m) = crate::scene::parse_collada(data) {
+        check_mesh(&m);
+    }
+}
+
 /// A Wavefront OBJ mesh.
 pub fn obj(data: &[u8]) {
     if let Ok(m) = parse_obj(data) {
@@ -96,7 +103,8 @@ mod tests {
     fn the_fuzz_corpus_replays_without_a_panic() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus");
         type Target = fn(&[u8]);
-        let targets: [(&str, Target); 5] = [
+        let targets: [(&str, Target); 6] = [
+            ("collada", super::collada),
             ("npz", super::npz),
             ("stl", super::stl),
             ("obj", super::obj),

@@ -27,9 +27,10 @@ pub fn load_mesh(path: &Path, scale: DVec3) -> Result<TriangleMesh> {
     let parse = match ext.as_deref() {
         Some("stl") => parse_stl,
         Some("obj") => parse_obj,
+        Some("dae") => parse_collada,
         other => {
             return Err(bad(format!(
-                "unsupported mesh format {}: use STL or OBJ",
+                "unsupported mesh format {}: use STL, OBJ or Collada (.dae)",
                 other.map_or("(no extension)".to_string(), |e| format!("`.{e}`"))
             )))
         }
@@ -185,6 +186,44 @@ fn three_numbers<'a>(words: &mut impl Iterator<Item = &'a str>) -> Result<DVec3,
     Ok(DVec3::from(c))
 }
 
+/// Parses Collada (`.dae`) through the `mesh-loader` crate: every mesh of the file's visual
+/// scene, placed by its nodes, in metres by the file's `<unit>`. `<up_axis>` is not applied,
+/// as ROS's own loaders (MoveIt's geometric_shapes, RViz) do not apply it: descriptions are
+/// drawn and checked in the coordinates the file holds.
+pub fn parse_collada(bytes: &[u8]) -> Result<TriangleMesh, String> {
+    let scene = mesh_loader::collada::from_slice(bytes)
+        .map_err(|e| format!("not a readable Collada file: {e}"))?;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for mesh in &scene.meshes {
+        let base = vertices.len();
+        vertices.extend(
+            mesh.vertices
+                .iter()
+                .map(|v| DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))),
+        );
+        for face in &mesh.faces {
+            if let Some(&i) = face.iter().find(|&&i| i as usize >= mesh.vertices.len()) {
+                return Err(format!(
+                    "mesh `{}`: vertex {i} does not exist ({} vertices)",
+                    mesh.name,
+                    mesh.vertices.len()
+                ));
+            }
+            triangles.push(face.map(|i| (base + i as usize) as u32));
+        }
+        if triangles.len() > MAX_TRIANGLES {
+            return Err(format!(
+                "more than the {MAX_TRIANGLES} triangles a mesh may have"
+            ));
+        }
+    }
+    if let Some(v) = vertices.iter().find(|v| !v.is_finite()) {
+        return Err(format!("vertex {v} is not finite"));
+    }
+    Ok(TriangleMesh::new(vertices, triangles))
+}
+
 /// Parses Wavefront OBJ: `v` positions and `f` faces (`i`, `i/t`, `i//n`, `i/t/n`; negative
 /// indices count back from the last vertex; polygons become fans). Other records (normals,
 /// texture coordinates, groups, materials, lines, points) do not bear on collision.
@@ -308,10 +347,13 @@ mod tests {
     #[test]
     fn unknown_formats_and_garbage_are_refused() {
         let dir = tempfile::tempdir().unwrap();
+        let ply = dir.path().join("m.ply");
+        std::fs::write(&ply, "ply\n").unwrap();
+        let err = load_mesh(&ply, DVec3::ONE).unwrap_err().to_string();
+        assert!(err.contains("unsupported mesh format"), "{err}");
         let dae = dir.path().join("m.dae");
         std::fs::write(&dae, "<COLLADA/>").unwrap();
-        let err = load_mesh(&dae, DVec3::ONE).unwrap_err().to_string();
-        assert!(err.contains("unsupported mesh format"), "{err}");
+        assert!(load_mesh(&dae, DVec3::ONE).is_err());
         let bad = dir.path().join("bad.stl");
         std::fs::write(&bad, [1u8, 2, 3]).unwrap();
         assert!(load_mesh(&bad, DVec3::ONE).is_err());
@@ -360,5 +402,60 @@ mod tests {
         assert!(e.starts_with("line 2") && e.contains("needs 3"), "{e}");
         let quad = parse_obj(b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4/1/1 -3 -2//3 -1\n");
         assert_eq!(quad.unwrap().triangles.len(), 2);
+    }
+
+    /// A cube of edge 100 in centimetres (`<unit meter="0.01">`), Y up, as Collada.
+    pub(crate) fn collada_cube() -> String {
+        let cube = TriangleMesh::cuboid(DVec3::splat(50.0));
+        let positions: Vec<String> = cube
+            .vertices
+            .iter()
+            .map(|v| format!("{} {} {}", v.x, v.y, v.z))
+            .collect();
+        let indices: Vec<String> = cube
+            .triangles
+            .iter()
+            .map(|t| format!("{} {} {}", t[0], t[1], t[2]))
+            .collect();
+        format!(
+            r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="centimeter" meter="0.01"/><up_axis>Y_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="cube" name="cube"><mesh>
+      <source id="cube-pos"><float_array id="cube-pos-array" count="{n3}">{pos}</float_array>
+        <technique_common><accessor source="#cube-pos-array" count="{n}" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common></source>
+      <vertices id="cube-vtx"><input semantic="POSITION" source="#cube-pos"/></vertices>
+      <triangles count="{t}"><input semantic="VERTEX" source="#cube-vtx" offset="0"/><p>{idx}</p></triangles>
+    </mesh></geometry>
+  </library_geometries>
+  <library_visual_scenes><visual_scene id="scene"><node id="n"><instance_geometry url="#cube"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+"##,
+            n = cube.vertices.len(),
+            n3 = 3 * cube.vertices.len(),
+            pos = positions.join(" "),
+            t = cube.triangles.len(),
+            idx = indices.join(" "),
+        )
+    }
+
+    #[test]
+    fn collada_is_read_in_metres_by_its_unit_and_without_its_up_axis() {
+        let dir = tempfile::tempdir().unwrap();
+        let dae = dir.path().join("cube.dae");
+        std::fs::write(&dae, collada_cube()).unwrap();
+        let m = load_mesh(&dae, DVec3::ONE).unwrap();
+        assert_eq!(m.triangles.len(), 12);
+        assert!(m.is_closed());
+        let max = m.vertices.iter().fold(DVec3::ZERO, |a, v| a.max(*v));
+        assert!(
+            (max - DVec3::splat(0.5)).abs().max_element() < 1e-6,
+            "{max}"
+        );
+        assert!((m.signed_volume() - 1.0).abs() < 1e-6);
     }
 }

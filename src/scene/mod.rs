@@ -19,7 +19,7 @@ pub mod xacro;
 
 use check::{choose_pairs, sample_bodies, Checker};
 pub use configs::{parse_config, parse_path, read_configs, read_path, read_rows, PathFile};
-pub use mesh::{load_mesh, parse_obj, parse_stl, write_stl};
+pub use mesh::{load_mesh, parse_collada, parse_obj, parse_stl, write_stl};
 pub use urdf::{load_urdf, PlacedShape, RobotModel};
 
 use crate::geometry::Sampling;

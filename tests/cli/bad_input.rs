@@ -579,6 +579,11 @@ fn cases() -> Vec<Case> {
             &["m.obj", "no triangles"],
         ),
         case(
+            "mesh Collada that is not XML",
+            |f| mesh_scene(f, "m.dae", b"<COLLADA><library_geometries>"),
+            &["m.dae", "not a readable Collada file"],
+        ),
+        case(
             "mesh format unsupported",
             |f| mesh_scene(f, "m.ply", b"ply\n"),
             &["m.ply", "unsupported mesh format `.ply`"],

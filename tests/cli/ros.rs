@@ -626,3 +626,39 @@ fn a_parked_floating_base_is_held_at_zero() {
         CSpace::read_npz(&fixed).unwrap().occupancy
     );
 }
+
+#[test]
+fn the_ur5_collada_visuals_read_in_metres_like_its_stl_collision_meshes() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let dir = robots.join("ur_description/meshes/ur5");
+    for part in [
+        "base", "shoulder", "upperarm", "forearm", "wrist1", "wrist2", "wrist3",
+    ] {
+        let load = |kind: &str, ext: &str| {
+            let path = dir.join(kind).join(format!("{part}.{ext}"));
+            cspace::scene::load_mesh(&path, glam::DVec3::ONE)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        };
+        let (visual, collision) = (load("visual", "dae"), load("collision", "stl"));
+        let extent = |m: &cspace::geometry::TriangleMesh| {
+            let lo = m
+                .vertices
+                .iter()
+                .fold(glam::DVec3::splat(f64::MAX), |a, v| a.min(*v));
+            let hi = m
+                .vertices
+                .iter()
+                .fold(glam::DVec3::splat(f64::MIN), |a, v| a.max(*v));
+            hi - lo
+        };
+        let (v, c) = (extent(&visual), extent(&collision));
+        // The same part, in the same unit: extents within 30 % of each other.
+        let ratio = v.length() / c.length();
+        assert!(
+            (0.7..1.3).contains(&ratio),
+            "{part}: visual {v} collision {c}"
+        );
+    }
+}
