@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_plan;
+mod collision_matrix;
 mod compare;
 mod compare_spacing;
 mod compute;
@@ -64,6 +65,9 @@ enum Command {
     Compare(compare::Args),
     /// Print the URDF (or SRDF) a xacro file expands to.
     Xacro(xacro::Args),
+    /// Which pairs need no checking (adjacent, colliding by default, always, never), as MoveIt's
+    /// Setup Assistant finds them, written as an SRDF.
+    CollisionMatrix(collision_matrix::Args),
     /// Point-cloud C-spaces at several spacings, each against the surface C-space.
     CompareSpacing(compare_spacing::Args),
 }
@@ -204,6 +208,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::BenchPlan(a) => bench_plan::run(a),
         Command::Compare(a) => compare::run(a),
         Command::Xacro(a) => xacro::run(a),
+        Command::CollisionMatrix(a) => collision_matrix::run(a),
         Command::CompareSpacing(a) => compare_spacing::run(a),
     }
 }

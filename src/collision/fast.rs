@@ -255,8 +255,14 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
 
     /// The exact decision for one pair at `config` (task units), as the reference makes it.
     pub fn pair_collides(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> bool {
-        let p = &self.scene.pairs[pair];
         self.scene.joint_values(config, q);
+        self.pair_collides_at(pair, q)
+    }
+
+    /// The exact decision for one pair at the joint values `q` (internal units, every
+    /// joint, mimics applied).
+    pub fn pair_collides_at(&self, pair: usize, q: &[f64]) -> bool {
+        let p = &self.scene.pairs[pair];
         let tree = &self.scene.tree;
         let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
         self.trees[p.a].any_within(

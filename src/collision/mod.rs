@@ -5,6 +5,7 @@
 //! `reference` engine is the paper's Algorithm 2; later engines must give its answers.
 
 pub mod fast;
+pub mod matrix;
 pub mod reference;
 pub mod surface;
 

@@ -1405,6 +1405,44 @@ fn cases() -> Vec<Case> {
             &["--at", "axis 3 (traverse2) is given twice"],
         ),
         case(
+            "collision-matrix with no samples",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "collision-matrix",
+                    s(&task),
+                    "--samples",
+                    "0",
+                    "--out",
+                    &p(f, "r.srdf"),
+                ])
+            },
+            &["--samples 0", "give 1 to"],
+        ),
+        case(
+            "collision-matrix with a share above 1",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "collision-matrix",
+                    s(&task),
+                    "--always",
+                    "2",
+                    "--out",
+                    &p(f, "r.srdf"),
+                ])
+            },
+            &["--always 2", "(0, 1]"],
+        ),
+        case(
+            "collision-matrix over the robot",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&["collision-matrix", s(&task), "--out", &p(f, "ball.urdf")])
+            },
+            &["--out", "ball.urdf", "is an input"],
+        ),
+        case(
             "compare with a negative --max-diff",
             |f| {
                 let (_, npz) = npz(f);

@@ -662,3 +662,138 @@ fn the_ur5_collada_visuals_read_in_metres_like_its_stl_collision_meshes() {
         );
     }
 }
+
+#[test]
+fn collision_matrix_finds_adjacent_default_and_never_pairs_deterministically() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"><collision><geometry><cylinder radius="0.3" length="0.1"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="2 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="skirt"><collision><geometry><cylinder radius="0.35" length="0.05"/></geometry></collision></link>
+  <link name="far"><collision><origin xyz="0 0 5"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="rod"><collision><origin xyz="0.5 0 0"/><geometry><box size="1 0.05 0.05"/></geometry></collision></link>
+  <link name="post"><collision><origin xyz="0 0.8 0"/><geometry><box size="0.1 0.1 0.5"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="continuous"><parent link="arm"/><child link="skirt"/><axis xyz="0 0 1"/></joint>
+  <joint name="j3" type="fixed"><parent link="base"/><child link="far"/></joint>
+  <joint name="j4" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/></joint>
+  <joint name="j5" type="fixed"><parent link="base"/><child link="post"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"j1\"\nstep = 30\n",
+    );
+    let (one, two) = (f.path("one.srdf"), f.path("two.srdf"));
+    let out = run_ok(&[
+        "collision-matrix",
+        s(&task),
+        "--samples",
+        "2000",
+        "--out",
+        s(&one),
+    ]);
+    assert!(out.contains("wrote"), "{out}");
+    run_ok(&[
+        "collision-matrix",
+        s(&task),
+        "--samples",
+        "2000",
+        "--out",
+        s(&two),
+    ]);
+    let text = std::fs::read_to_string(&one).unwrap();
+    assert_eq!(
+        text,
+        std::fs::read_to_string(&two).unwrap(),
+        "same seed, same file"
+    );
+    let reason = |a: &str, b: &str| {
+        text.lines()
+            .find(|l| {
+                (l.contains(&format!("link1=\"{a}\"")) && l.contains(&format!("link2=\"{b}\"")))
+                    || (l.contains(&format!("link1=\"{b}\""))
+                        && l.contains(&format!("link2=\"{a}\"")))
+            })
+            .and_then(|l| l.split("reason=\"").nth(1))
+            .map(|r| r.split('"').next().unwrap().to_string())
+    };
+    assert_eq!(reason("base", "arm").as_deref(), Some("Adjacent"));
+    assert_eq!(
+        reason("base", "skirt").as_deref(),
+        Some("Default"),
+        "{text}"
+    );
+    assert_eq!(reason("arm", "far").as_deref(), Some("Never"), "{text}");
+    assert_eq!(reason("rod", "skirt").as_deref(), Some("Default"), "{text}");
+    // The rod sweeps through the post in some samples only: it stays checked.
+    assert_eq!(reason("rod", "post"), None, "{text}");
+    // The file is an SRDF the task takes.
+    let text = std::fs::read_to_string(&task).unwrap();
+    f.write(
+        "task.toml",
+        &format!("{text}[collision]\nsrdf = \"one.srdf\"\n"),
+    );
+    run_ok(&["info", s(&task)]);
+}
+
+#[test]
+fn the_ur5_collision_matrix_agrees_with_its_moveit_config_on_adjacent_pairs() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let task = f.write(
+        "task.toml",
+        &format!(
+            "robot = \"{}\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n\
+             [[axis]]\njoint = \"shoulder_pan_joint\"\nstep = 30\n",
+            s(&robots.join("ur_description/urdf/ur5.xacro"))
+        ),
+    );
+    let out = f.path("ur5.srdf");
+    run_ok(&[
+        "collision-matrix",
+        s(&task),
+        "--out",
+        s(&out),
+        "--package-path",
+        s(&robots),
+    ]);
+    let ours = std::fs::read_to_string(&out).unwrap();
+    let theirs = std::fs::read_to_string(robots.join("ur5_moveit_config/config/ur5.srdf")).unwrap();
+    let pairs = |text: &str, reason: &str| {
+        let mut v: Vec<[String; 2]> = text
+            .lines()
+            .filter(|l| {
+                l.contains("<disable_collisions") && l.contains(&format!("reason=\"{reason}\""))
+            })
+            .map(|l| {
+                let attr = |k: &str| {
+                    l.split(&format!("{k}=\""))
+                        .nth(1)
+                        .unwrap()
+                        .split('"')
+                        .next()
+                        .unwrap()
+                        .to_string()
+                };
+                let mut p = [attr("link1"), attr("link2")];
+                p.sort();
+                p
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(pairs(&ours, "Adjacent"), pairs(&theirs, "Adjacent"));
+    for p in pairs(&ours, "Never") {
+        assert!(
+            pairs(&theirs, "Never").contains(&p),
+            "{p:?} never collides here only"
+        );
+    }
+}
