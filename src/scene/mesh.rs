@@ -186,12 +186,33 @@ fn three_numbers<'a>(words: &mut impl Iterator<Item = &'a str>) -> Result<DVec3,
     Ok(DVec3::from(c))
 }
 
+/// Runs `f`, turning a panic into `None` without printing it. mesh-loader's Collada reader
+/// panics on some malformed files (fuzzing found a `todo!()` for vertices that name another
+/// mesh's source), and user data must never end a command with a panic. The panic hook is
+/// global, so calls are serialised; meshes are read while a scene loads, before any work
+/// starts on other threads.
+fn without_panics<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Option<T> {
+    static HOOK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _guard = HOOK
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(f);
+    std::panic::set_hook(previous);
+    result.ok()
+}
+
 /// Parses Collada (`.dae`) through the `mesh-loader` crate: every mesh of the file's visual
 /// scene, placed by its nodes, in metres by the file's `<unit>`. `<up_axis>` is not applied,
 /// as ROS's own loaders (MoveIt's geometric_shapes, RViz) do not apply it: descriptions are
 /// drawn and checked in the coordinates the file holds.
 pub fn parse_collada(bytes: &[u8]) -> Result<TriangleMesh, String> {
-    let scene = mesh_loader::collada::from_slice(bytes)
+    let scene = without_panics(|| mesh_loader::collada::from_slice(bytes))
+        .ok_or(
+            "the Collada reader (mesh-loader) stopped at a construct it does not handle \
+             (`todo!`, an unchecked index): convert the mesh to STL or OBJ",
+        )?
         .map_err(|e| format!("not a readable Collada file: {e}"))?;
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
@@ -457,5 +478,10 @@ mod tests {
             "{max}"
         );
         assert!((m.signed_volume() - 1.0).abs() < 1e-6);
+        // Found by fuzzing: vertices naming a source that is not theirs made mesh-loader
+        // reach a `todo!()`; it must be an error.
+        let bad = collada_cube().replace("source=\"#cube-vtx\"", "source=\"#other\"");
+        let e = parse_collada(bad.as_bytes()).unwrap_err();
+        assert!(e.contains("does not handle"), "{e}");
     }
 }
