@@ -28,10 +28,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 fn print_axes<'a>(axes: impl Iterator<Item = &'a cspace::scene::GridAxis>) {
     println!("axes:");
     for (k, a) in axes.enumerate() {
-        let unit = match a.unit {
-            cspace::scene::Unit::Degree => "deg",
-            cspace::scene::Unit::Metre => "m",
-        };
+        let unit = a.unit.name();
         println!(
             "  {}: {:<14} {}:{}:{} {unit}, {} values{}",
             k + 1,

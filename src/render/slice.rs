@@ -35,14 +35,7 @@ pub struct SliceOptions {
 
 /// The axis's label: its joint and unit.
 pub(crate) fn axis_label(a: &GridAxis) -> String {
-    format!(
-        "{} ({})",
-        a.joint,
-        match a.unit {
-            Unit::Degree => "deg",
-            Unit::Metre => "m",
-        }
-    )
+    format!("{} ({})", a.joint, a.unit.name())
 }
 
 /// `traverse2 = 160, elevation2 = 16`: the held axes.
@@ -326,6 +319,7 @@ impl Slice<'_> {
         // Angles in degrees; a prismatic first axis spans the full turn.
         let (degrees_per_unit, zero) = match ax.unit {
             Unit::Degree => (1.0, 0.0),
+            Unit::Radian => (1f64.to_degrees(), 0.0),
             Unit::Metre => (
                 360.0 / (ax.count as f64 * ax.step),
                 ax.start - ax.step / 2.0,
@@ -388,6 +382,7 @@ impl Slice<'_> {
             let (x, y) = point(d, r1 + (r1 - r0) * 0.08);
             let label = match ax.unit {
                 Unit::Degree => format!("{d}°"),
+                Unit::Radian => format!("{:.2}", d.to_radians()),
                 Unit::Metre => format!(
                     "{:.2}",
                     ax.start - ax.step / 2.0 + d / 360.0 * ax.count as f64 * ax.step

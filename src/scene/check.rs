@@ -25,6 +25,8 @@ pub(super) struct Checker<'a> {
     pub tree: &'a KinematicTree,
     /// Planar and floating joints, held at zero.
     pub held: &'a [String],
+    /// The task's unit of angles: degrees or radians.
+    pub angles: Unit,
 }
 
 impl Checker<'_> {
@@ -56,12 +58,17 @@ impl Checker<'_> {
         })
     }
 
-    fn in_task_units(&self, j: usize, v: f64) -> f64 {
+    /// The unit of joint `j`'s values in the task.
+    fn unit(&self, j: usize) -> Unit {
         if self.tree.joints[j].kind.is_rotation() {
-            v.to_degrees()
+            self.angles
         } else {
-            v
+            Unit::Metre
         }
+    }
+
+    fn in_task_units(&self, j: usize, v: f64) -> f64 {
+        self.unit(j).from_internal(v)
     }
 
     fn check_limits(&self, field: &str, j: usize, v: f64) -> Result<()> {
@@ -84,10 +91,9 @@ impl Checker<'_> {
     /// A joint value, step or bound in task units: finite and within [`MAX_LENGTH`] metres
     /// or [`MAX_ANGLE`] radians.
     fn task_value(&self, field: &str, j: usize, v: f64) -> Result<()> {
-        let internal = if self.tree.joints[j].kind.is_rotation() {
-            v.to_radians()
-        } else {
-            v
+        let internal = match self.unit(j) {
+            Unit::Degree => v.to_radians(),
+            _ => v,
         };
         let quantity = if self.tree.joints[j].kind.is_rotation() {
             Quantity::Angle
@@ -96,7 +102,8 @@ impl Checker<'_> {
         };
         check(internal, quantity).map_err(|_| {
             let (limit, unit) = match quantity {
-                Quantity::Angle => (MAX_ANGLE.to_degrees(), "degrees"),
+                Quantity::Angle if self.angles == Unit::Degree => (MAX_ANGLE.to_degrees(), "deg"),
+                Quantity::Angle => (MAX_ANGLE, "rad"),
                 _ => (MAX_LENGTH, "m"),
             };
             self.field_error(
@@ -243,7 +250,7 @@ impl Checker<'_> {
             let end = match (spec.end, limits) {
                 (Some(e), _) => e,
                 (None, Some((_, hi))) => hi,
-                (None, None) => start + 360.0 - step,
+                (None, None) => start + self.angles.turn().unwrap_or(360.0) - step,
             };
             for (name, v) in [("start", start), ("end", end), ("step", step)] {
                 self.task_value(&field(name), j, v)?;
@@ -258,11 +265,7 @@ impl Checker<'_> {
             }
             self.check_limits(&field("start"), j, start)?;
             self.check_limits(&field("end"), j, end)?;
-            let unit = if self.tree.joints[j].kind.is_rotation() {
-                Unit::Degree
-            } else {
-                Unit::Metre
-            };
+            let unit = self.unit(j);
             let values = ((end - start) / step).floor() + 1.0;
             if values > MAX_AXIS_VALUES as f64 {
                 return Err(self.field_error(
@@ -279,7 +282,8 @@ impl Checker<'_> {
             // continuous joint, or a turn strictly inside its limits. A revolute joint of
             // exactly ±180° must not be driven across its seam the short way.
             if let Some((lo, hi)) = limits {
-                axis.wraps &= lo < start - 1e-9 && start + 360.0 < hi - 1e-9;
+                let turn = unit.turn().unwrap_or(f64::INFINITY);
+                axis.wraps &= lo < start - 1e-9 && start + turn < hi - 1e-9;
             }
             self.step_fits(i, &axis, steps.is_some())?;
             axes.push(axis);
@@ -318,10 +322,9 @@ impl Checker<'_> {
             }
             self.task_value(&field, j, v)?;
             self.check_limits(&field, j, v)?;
-            base_joint_values[j] = if self.tree.joints[j].kind.is_rotation() {
-                v.to_radians()
-            } else {
-                v
+            base_joint_values[j] = match self.unit(j) {
+                Unit::Degree => v.to_radians(),
+                _ => v,
             };
         }
         for (j, joint) in self.tree.joints.iter().enumerate() {

@@ -33,12 +33,43 @@ use task::TaskFile;
 /// Unit of an axis's values in task files, metadata and queries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Unit {
-    /// Degrees (revolute and continuous joints); radians inside.
+    /// Degrees (revolute and continuous joints, the default); radians inside.
     #[serde(rename = "deg")]
     Degree,
+    /// Radians (revolute and continuous joints, with `angles = "rad"`).
+    #[serde(rename = "rad")]
+    Radian,
     /// Metres (prismatic joints).
     #[serde(rename = "m")]
     Metre,
+}
+
+impl Unit {
+    /// A full turn in this unit, for angles.
+    pub fn turn(self) -> Option<f64> {
+        match self {
+            Unit::Degree => Some(360.0),
+            Unit::Radian => Some(std::f64::consts::TAU),
+            Unit::Metre => None,
+        }
+    }
+
+    /// Its symbol in files and labels.
+    pub fn name(self) -> &'static str {
+        match self {
+            Unit::Degree => "deg",
+            Unit::Radian => "rad",
+            Unit::Metre => "m",
+        }
+    }
+
+    /// A value in this unit from internal units (rad or m).
+    pub fn from_internal(self, v: f64) -> f64 {
+        match self {
+            Unit::Degree => v.to_degrees(),
+            Unit::Radian | Unit::Metre => v,
+        }
+    }
 }
 
 /// One C-space axis: a joint and its grid `start:step:end`, inclusive of both ends.
@@ -65,7 +96,9 @@ impl GridAxis {
     pub fn new(joint: &str, unit: Unit, start: f64, end: f64, step: f64) -> Self {
         // The tolerance keeps 0:0.1:1 at 11 values despite 1/0.1 rounding to 9.999...
         let count = ((end - start) / step + 1e-9).floor() as usize + 1;
-        let wraps = unit == Unit::Degree && ((count as f64) * step - 360.0).abs() < 1e-9;
+        let wraps = unit
+            .turn()
+            .is_some_and(|turn| ((count as f64) * step - turn).abs() < 1e-9 * turn);
         GridAxis {
             joint: joint.to_string(),
             unit,
@@ -91,7 +124,7 @@ impl GridAxis {
     pub fn to_internal(&self, v: f64) -> f64 {
         match self.unit {
             Unit::Degree => v.to_radians(),
-            Unit::Metre => v,
+            Unit::Radian | Unit::Metre => v,
         }
     }
 
@@ -284,6 +317,10 @@ impl Scene {
             robot_path: &robot_path,
             tree: &robot.tree,
             held: &robot.held_joints,
+            angles: match task.angles {
+                task::Angles::Deg => Unit::Degree,
+                task::Angles::Rad => Unit::Radian,
+            },
         };
         check.lengths(&task)?;
         let (axes, axis_joints) = check.axes(&task, options.steps.as_deref())?;
@@ -445,7 +482,7 @@ impl Scene {
         }
         for ((axis, &j), &v) in self.axes.iter().zip(&self.axis_joints).zip(config) {
             let quantity = match axis.unit {
-                Unit::Degree => sane::Quantity::Angle,
+                Unit::Degree | Unit::Radian => sane::Quantity::Angle,
                 Unit::Metre => sane::Quantity::Length,
             };
             if let Err(e) = sane::check(axis.to_internal(v), quantity) {
@@ -454,10 +491,7 @@ impl Scene {
             if let Some((lo, hi)) = self.tree.joints[j].kind.limits() {
                 let x = axis.to_internal(v);
                 if x < lo - 1e-9 || x > hi + 1e-9 {
-                    let (lo, hi) = match axis.unit {
-                        Unit::Degree => (lo.to_degrees(), hi.to_degrees()),
-                        Unit::Metre => (lo, hi),
-                    };
+                    let (lo, hi) = (axis.unit.from_internal(lo), axis.unit.from_internal(hi));
                     return Err(err(format!(
                         "{}: {v} is outside the joint's limits [{lo}, {hi}]",
                         axis.joint

@@ -41,6 +41,10 @@ pub struct TaskFile {
     /// The C-space axes in order.
     #[serde(default)]
     pub axis: Vec<AxisSpec>,
+    /// The unit of revolute and continuous joints' values in this file, in CSV files and in
+    /// queries: degrees (the default) or radians.
+    #[serde(default)]
+    pub angles: Angles,
     /// Values of the other movable joints, in task units.
     #[serde(default)]
     pub joints: BTreeMap<String, f64>,
@@ -90,6 +94,17 @@ pub struct CollisionSpec {
     /// SRDF files (one, or a list) whose collision settings apply, relative to the task
     /// file; each may be xacro.
     pub srdf: Option<OneOrMany>,
+}
+
+/// The unit of angles in a task.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Angles {
+    /// Degrees.
+    #[default]
+    Deg,
+    /// Radians, as ROS writes them.
+    Rad,
 }
 
 /// `robot = "file"` or `[[robot]]` tables.

@@ -797,3 +797,51 @@ fn the_ur5_collision_matrix_agrees_with_its_moveit_config_on_adjacent_pairs() {
         );
     }
 }
+
+#[test]
+fn a_task_in_radians_equals_the_same_task_in_degrees() {
+    let f = Fixture::new();
+    let task = xacro_workspace(&f);
+    let ws = f.path("ws");
+    let text = std::fs::read_to_string(&task).unwrap();
+    let rad = text.replace(
+        AXES,
+        "angles = \"rad\"\n[[axis]]\njoint = \"j1\"\nstart = -3.141592653589793\nstep = 0.17453292519943295\n\
+         [[axis]]\njoint = \"j2\"\nstep = 0.17453292519943295\n",
+    );
+    let deg = text.replace(
+        AXES,
+        "[[axis]]\njoint = \"j1\"\nstart = -180\nstep = 10\n[[axis]]\njoint = \"j2\"\nstep = 10\n",
+    );
+    let (rt, dt) = (f.write("rad.toml", &rad), f.write("deg.toml", &deg));
+    let info = run_ok(&["info", s(&rt), "--package-path", s(&ws)]);
+    assert!(info.contains(" rad, 37 values"), "{info}");
+    let (a, b) = (f.path("rad.npz"), f.path("deg.npz"));
+    run_ok(&[
+        "compute",
+        s(&rt),
+        "--out",
+        s(&a),
+        "--package-path",
+        s(&ws),
+        "--quiet",
+    ]);
+    run_ok(&[
+        "compute",
+        s(&dt),
+        "--out",
+        s(&b),
+        "--package-path",
+        s(&ws),
+        "--quiet",
+    ]);
+    let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
+    assert_eq!(a.occupancy, b.occupancy);
+    assert_eq!(a.meta.axes[0].unit, cspace::scene::Unit::Radian);
+    // A configuration in radians is checked against the limits in radians.
+    let err = run_err(&["query", s(&rt), "--config", "4,0", "--package-path", s(&ws)]);
+    assert!(
+        err.contains("outside the joint's limits [-3.14159"),
+        "{err}"
+    );
+}
