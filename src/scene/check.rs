@@ -310,9 +310,15 @@ impl Checker<'_> {
     /// Every joint's value when no axis moves it (internal units), from `[joints]`.
     pub fn joint_values(&self, task: &TaskFile, axis_joints: &[usize]) -> Result<Vec<f64>> {
         let mut base_joint_values = vec![0.0; self.tree.joints.len()];
+        let mut followers = Vec::new();
         for (name, &v) in &task.joints {
             let field = format!("joints.{name}");
             let j = self.joint_named(&field, name)?;
+            if self.tree.joints[j].mimic.is_some() {
+                // Checked once the leaders' values are known.
+                followers.push((field, j, v));
+                continue;
+            }
             self.movable(&field, j)?;
             if axis_joints.contains(&j) {
                 return Err(self.field_error(
@@ -326,6 +332,31 @@ impl Checker<'_> {
                 Unit::Degree => v.to_radians(),
                 _ => v,
             };
+        }
+        for (field, j, v) in followers {
+            let m = self.tree.joints[j].mimic.expect("a follower");
+            let leader = &self.tree.joints[m.leader];
+            if axis_joints.contains(&m.leader) {
+                return Err(self.field_error(
+                    &field,
+                    format!(
+                        "joint `{}` mimics `{}`, a C-space axis: its value follows the grid",
+                        self.tree.joints[j].name, leader.name
+                    ),
+                ));
+            }
+            let expected =
+                self.in_task_units(j, m.multiplier * base_joint_values[m.leader] + m.offset);
+            if (expected - v).abs() > 1e-9 * (1.0 + expected.abs()) {
+                return Err(self.field_error(
+                    &field,
+                    format!(
+                        "{v} disagrees with its leader: `{}` mimics `{}` ({} x leader + {}), which \
+                         gives {expected}; give the leader's value, or this one",
+                        self.tree.joints[j].name, leader.name, m.multiplier, m.offset
+                    ),
+                ));
+            }
         }
         for (j, joint) in self.tree.joints.iter().enumerate() {
             if joint.mimic.is_none()

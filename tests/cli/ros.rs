@@ -845,3 +845,38 @@ fn a_task_in_radians_equals_the_same_task_in_degrees() {
         "{err}"
     );
 }
+
+#[test]
+fn a_mimic_follower_in_joints_is_accepted_when_it_agrees_with_its_leader() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"/><link name="a"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="finger1"><collision><origin xyz="0.2 0 0"/><geometry><sphere radius="0.02"/></geometry></collision></link>
+  <link name="finger2"><collision><origin xyz="-0.2 0 0"/><geometry><sphere radius="0.02"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+  <joint name="f1" type="revolute"><parent link="base"/><child link="finger1"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="f2" type="revolute"><parent link="base"/><child link="finger2"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="f1" multiplier="-1" offset="0"/></joint>
+</robot>"#,
+    );
+    let task = |joints: &str| {
+        f.write(
+            "task.toml",
+            &format!(
+                "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+                 [[axis]]\njoint = \"j1\"\nstep = 30\n[joints]\n{joints}"
+            ),
+        )
+    };
+    run_ok(&["info", s(&task("f1 = 10\nf2 = -10\n"))]);
+    let err = run_err(&["info", s(&task("f1 = 10\nf2 = 5\n"))]);
+    assert!(
+        err.contains("joints.f2")
+            && err.contains("disagrees with its leader")
+            && err.contains("gives -10"),
+        "{err}"
+    );
+}
