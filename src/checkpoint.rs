@@ -8,7 +8,7 @@
 //! leaves either a whole factor or none.
 
 use crate::cspace::sha256_hex;
-use crate::files::write_atomically;
+use crate::files::Temporary;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -86,12 +86,17 @@ impl Checkpoint {
             work,
         };
         let header = serde_json::to_vec(&header).expect("a header serialises");
-        write_atomically(&self.file(key), |f| {
-            f.write_all(MAGIC)?;
-            f.write_all(&header)?;
-            f.write_all(b"\n")?;
-            f.write_all(cells)
-        })
+        // Not synced to disk: a piece is checked whole when read back, and waiting for the
+        // disk per piece cost a quarter of a 2.5 s compute.
+        let path = self.file(key);
+        let mut tmp = Temporary::create(&path, "tmp")?;
+        let f = tmp.file();
+        f.write_all(MAGIC)
+            .and_then(|_| f.write_all(&header))
+            .and_then(|_| f.write_all(b"\n"))
+            .and_then(|_| f.write_all(cells))
+            .map_err(|e| Error::io(&path, e))?;
+        tmp.commit_unsynced()
     }
 
     /// Removes the directory once the output it served is written.

@@ -254,11 +254,22 @@ impl Temporary {
     }
 
     /// Flushes, syncs and renames the file into place.
-    pub fn commit(mut self) -> Result<()> {
+    pub fn commit(self) -> Result<()> {
+        self.finish(true)
+    }
+
+    /// Flushes and renames the file into place without waiting for the disk: for pieces
+    /// that are checked when read back (checkpoints), where a power cut may lose one but a
+    /// killed process never leaves half of one.
+    pub fn commit_unsynced(self) -> Result<()> {
+        self.finish(false)
+    }
+
+    fn finish(mut self, sync: bool) -> Result<()> {
         let mut file = self.file.take().expect("open until committed");
         let result = file
             .flush()
-            .and_then(|_| file.sync_all())
+            .and_then(|_| if sync { file.sync_all() } else { Ok(()) })
             .and_then(|_| std::fs::rename(&self.path, &self.target));
         drop(file);
         result.map_err(|e| Error::io(&self.target, e))?;
