@@ -264,7 +264,12 @@ impl Scene {
         let dir = task_path.parent().unwrap_or(Path::new("."));
         let xacro_args = xacro::merge_args(&task.xacro_args, &options.xacro_args);
         let packages = packages::PackageIndex::new(&options.package_paths);
-        let (robot, robot_path, robot_files, robot_srdfs) = match &task.robot {
+        let robots = task.robots().map_err(|(field, message)| Error::TaskField {
+            path: task_path.into(),
+            field,
+            message,
+        })?;
+        let (robot, robot_path, robot_files, robot_srdfs) = match &robots {
             task::RobotField::One(name) if task.obstacle.is_empty() => {
                 let robot_path = dir.join(name);
                 if !robot_path.exists() {

@@ -30,8 +30,9 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskFile {
-    /// The URDF or xacro file, relative to the task file; or `[[robot]]` entries.
-    pub robot: RobotField,
+    /// The URDF or xacro file, relative to the task file; or `[[robot]]` entries
+    /// ([`TaskFile::robots`] reads them, with the entry at fault named).
+    pub robot: toml::Value,
     /// Obstacles placed in the world.
     #[serde(default)]
     pub obstacle: Vec<ObstacleSpec>,
@@ -108,8 +109,7 @@ pub enum Angles {
 }
 
 /// `robot = "file"` or `[[robot]]` tables.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
+#[derive(Debug, Clone)]
 pub enum RobotField {
     /// One description.
     One(String),
@@ -195,6 +195,32 @@ impl OneOrMany {
 }
 
 impl TaskFile {
+    /// The `robot` field: a file name or `[[robot]]` entries; an error names the field at
+    /// fault (`robot[1]`) and says why. Read by hand because serde's untagged enums say only
+    /// that nothing matched.
+    pub fn robots(&self) -> Result<RobotField, (String, String)> {
+        match &self.robot {
+            toml::Value::String(s) => Ok(RobotField::One(s.clone())),
+            toml::Value::Array(entries) => entries
+                .iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    e.clone()
+                        .try_into::<RobotSpec>()
+                        .map_err(|err| (format!("robot[{i}]"), err.to_string().trim().to_string()))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(RobotField::Many),
+            other => Err((
+                "robot".into(),
+                format!(
+                    "a {} : write `robot = \"robot.urdf\"` or [[robot]] entries",
+                    other.type_str()
+                ),
+            )),
+        }
+    }
+
     /// Parses task-file text; the error message carries the line and column.
     pub fn parse(text: &str) -> Result<Self, String> {
         toml::from_str(text).map_err(|e| e.to_string())

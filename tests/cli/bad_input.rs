@@ -795,6 +795,14 @@ fn cases() -> Vec<Case> {
             &["t.toml", "robot[0].description", "no such file"],
         ),
         case(
+            "robot entry with a misspelt field",
+            |f| {
+                f.write("t.toml", "safe_distance = 0.02\npoint_spacing = 0.01\n[[robot]]\ndescriptin = \"ball.urdf\"\n");
+                args(&["info", &p(f, "t.toml")])
+            },
+            &["t.toml", "field `robot[0]`", "unknown field `descriptin`"],
+        ),
+        case(
             "robot entry with a huge base",
             |f| {
                 f.write("ball.urdf", BALL_URDF);
