@@ -37,9 +37,11 @@ pub struct Args {
     /// What a path costs.
     #[arg(long, value_enum, default_value = "time")]
     cost: CostArg,
-    /// Axis speed for the time cost (task units per second; one for all axes or one per axis).
-    #[arg(long, default_value = "2")]
-    speed: String,
+    /// Axis speed for the time cost (task units per second; one for all axes or one per
+    /// axis). By default the joints' velocity limits from the description when every axis
+    /// has one, otherwise 2.
+    #[arg(long)]
+    speed: Option<String>,
     /// Write the path as CSV (time or cost so far, then the axis values).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -47,9 +49,10 @@ pub struct Args {
     /// --dt, with --max-speed and --max-accel per axis (circular axes unwrapped).
     #[arg(long)]
     profile: Option<PathBuf>,
-    /// Speed limit for the profile (task units per second; one or one per axis).
-    #[arg(long, default_value = "2")]
-    max_speed: String,
+    /// Speed limit for the profile (task units per second; one or one per axis). By default
+    /// the axis speeds of the time cost (--speed).
+    #[arg(long)]
+    max_speed: Option<String>,
     /// Acceleration limit for the profile (task units per second squared; one or one per axis).
     #[arg(long, default_value = "4")]
     max_accel: String,
@@ -138,7 +141,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let method = args.method.method()?;
     let n = scene.axes.len();
     let per_axis = |text: &str, what: &str| super::per_axis(text, what, n);
-    let speeds = per_axis(&args.speed, "--speed")?;
+    let from_description: Option<Vec<f64>> = scene.axis_velocities.iter().copied().collect();
+    let (speeds, speed_source) = match (&args.speed, from_description) {
+        (Some(text), _) => (per_axis(text, "--speed")?, format!("--speed {text}")),
+        (None, Some(v)) => {
+            let shown: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+            (
+                v,
+                format!("the description's velocity limits ({})", shown.join(",")),
+            )
+        }
+        (None, None) => (
+            vec![2.0; n],
+            "2 task units/s (no velocity limit on every axis)".into(),
+        ),
+    };
     let (start, goal) = (
         parse_config(&args.start, "--start")?,
         parse_config(&args.goal, "--goal")?,
@@ -194,11 +211,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let times = cspace::profile::path_times(&unwrapped, &speeds);
     let length = cspace::plan::path_length(&cspace::verify::axis_ranges(&scene.axes), &path);
     println!(
-        "path: {} configurations, {:.3} s at --speed {} (each move at its slowest axis), \
+        "path: {} configurations, {:.3} s at {} (each move at its slowest axis), \
          length {length:.3} (task units)",
         path.len(),
         times.last().copied().unwrap_or(0.0),
-        args.speed
+        speed_source
     );
     let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
     if let Some(out) = &args.out {
@@ -214,7 +231,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "--dt must be positive"
         );
         let (max_speeds, accels) = (
-            per_axis(&args.max_speed, "--max-speed")?,
+            match &args.max_speed {
+                Some(text) => per_axis(text, "--max-speed")?,
+                None => speeds.clone(),
+            },
             per_axis(&args.max_accel, "--max-accel")?,
         );
         let profile = cspace::profile::time_parameterize(&unwrapped, &max_speeds, &accels, args.dt);
@@ -223,7 +243,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "wrote {}: {:.2} s at most {} per s and {} per s^2",
             out.display(),
             profile.times.last().copied().unwrap_or(0.0),
-            args.max_speed,
+            max_speeds
+                .iter()
+                .map(|v| format!("{v:.4}"))
+                .collect::<Vec<_>>()
+                .join(","),
             args.max_accel
         );
     }

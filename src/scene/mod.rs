@@ -248,6 +248,9 @@ pub struct Scene {
     /// What the SRDF files say (their groups and other elements that do not bear on
     /// collision are counted in `ignored`).
     pub srdf: srdf::Srdf,
+    /// Each axis's velocity limit from the description (task units per second), where its
+    /// joint has one.
+    pub axis_velocities: Vec<Option<f64>>,
 }
 
 impl Scene {
@@ -365,7 +368,14 @@ impl Scene {
             input_hash: String::new(),
             input_files,
             srdf: disabled.clone(),
+            axis_velocities: Vec::new(),
         };
+        scene.axis_velocities = scene
+            .axes
+            .iter()
+            .zip(&scene.axis_joints)
+            .map(|(a, &j)| robot.velocities[j].map(|v| a.unit.from_internal(v)))
+            .collect();
         scene.input_hash = scene.hash(&srdf_bytes);
         for k in 0..scene.pairs.len() {
             scene.pairs[k].hash = scene.pair_hash(&scene.pairs[k]);

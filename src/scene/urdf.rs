@@ -36,6 +36,8 @@ pub struct RobotModel {
     pub mesh_files: Vec<PathBuf>,
     /// Planar and floating joints, held at zero (fixed in `tree`).
     pub held_joints: Vec<String>,
+    /// Each joint's `<limit velocity>` (rad/s or m/s), where it has a positive one.
+    pub velocities: Vec<Option<f64>>,
 }
 
 /// Reads a URDF file, or a xacro file expanded with `xacro_args`; `package://` URIs and
@@ -91,6 +93,13 @@ pub(crate) fn model_from_text(
     };
     let mut joints = Vec::with_capacity(robot.joints.len());
     let mut held_joints = Vec::new();
+    let velocities: Vec<Option<f64>> = robot
+        .joints
+        .iter()
+        .map(|j| {
+            (j.limit.velocity > 0.0 && j.limit.velocity.is_finite()).then_some(j.limit.velocity)
+        })
+        .collect();
     for j in &robot.joints {
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => JointKind::Fixed,
@@ -248,6 +257,7 @@ pub(crate) fn model_from_text(
         collision,
         mesh_files,
         held_joints,
+        velocities,
     })
 }
 

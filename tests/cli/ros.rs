@@ -880,3 +880,43 @@ fn a_mimic_follower_in_joints_is_accepted_when_it_agrees_with_its_leader() {
         "{err}"
     );
 }
+
+#[test]
+fn plans_are_timed_at_the_descriptions_velocity_limits_unless_given() {
+    let f = Fixture::new();
+    let task = xacro_workspace(&f);
+    let ws = f.path("ws");
+    let npz = f.path("c.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&npz),
+        "--package-path",
+        s(&ws),
+        "--quiet",
+    ]);
+    let plan = |extra: &[&str]| {
+        let mut a = vec![
+            "plan",
+            s(&task),
+            "--cspace",
+            s(&npz),
+            "--package-path",
+            s(&ws),
+            "--start=-90,0",
+            "--goal=-60,0",
+        ];
+        a.extend_from_slice(extra);
+        run_ok(&a)
+    };
+    // velocity="1" rad/s is 57.2958 deg/s: 30 degrees in about half a second.
+    let out = plan(&[]);
+    assert!(
+        out.contains("the description's velocity limits (57.2958,57.2958)"),
+        "{out}"
+    );
+    assert!(out.contains("0.524 s"), "{out}");
+    let out = plan(&["--speed", "2"]);
+    assert!(out.contains("15.000 s at --speed 2"), "{out}");
+}
