@@ -311,6 +311,10 @@ impl Scene {
                     &packages,
                     &options.xacro_args,
                 )?;
+                urdf_check::precheck(&composed.urdf).map_err(|m| Error::Urdf {
+                    path: task_path.into(),
+                    message: format!("the scene composed from [[robot]] and [[obstacle]]: {m}"),
+                })?;
                 let robot = urdf::model_from_text(&composed.urdf, task_path, dir, &packages)?;
                 (
                     robot,

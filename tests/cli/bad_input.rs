@@ -795,6 +795,14 @@ fn cases() -> Vec<Case> {
             &["t.toml", "robot[0].description", "no such file"],
         ),
         case(
+            "mesh obstacle with a NaN scale",
+            |f| {
+                std::fs::write(f.path("m.stl"), cube_stl()).unwrap();
+                info_task_plus(f, "[[obstacle]]\nname = \"t\"\nshape = \"mesh\"\nfile = \"m.stl\"\nscale = [1, nan, 1]\n")
+            },
+            &["task.toml", "link `t` <collision>", "scale", "not a finite"],
+        ),
+        case(
             "robot entry with a misspelt field",
             |f| {
                 f.write("t.toml", "safe_distance = 0.02\npoint_spacing = 0.01\n[[robot]]\ndescriptin = \"ball.urdf\"\n");
