@@ -142,7 +142,7 @@ pub fn check_output(path: &Path, flag: &str, inputs: &[PathBuf]) -> Result<()> {
             dir.display()
         )));
     }
-    let probe = temporary_name(&dir, ".cspace-write-probe");
+    let probe = temporary_name(&dir, "cspace-write-probe");
     match File::create(&probe) {
         Ok(_) => {
             let _ = std::fs::remove_file(&probe);

@@ -122,8 +122,9 @@ pub struct ComputeOptions<'a> {
     /// An earlier C-space of the fast engine whose factors are taken where nothing they
     /// depend on changed (the paper's on-line case: an obstacle moved, added or removed).
     pub reuse: Option<&'a CSpace>,
-    /// Fast engine: a directory where each finished factor is saved at once, and from which
-    /// a run interrupted before is resumed ([`checkpoint`]).
+    /// A directory where each finished piece (a factor of the fast engine, a block of cells
+    /// of the reference engine) is saved at once, and from which a run interrupted before is
+    /// resumed ([`checkpoint`]).
     pub checkpoint: Option<&'a std::path::Path>,
 }
 
@@ -290,8 +291,6 @@ fn compute_here(
     Ok(cspace)
 }
 
-/// The fast engine's factors (reusing those of `options.reuse` where possible), the grid
-/// they give, and the work done.
 /// What a checkpoint's pieces were computed by, besides the scene.
 fn checkpoint_method(options: &ComputeOptions) -> String {
     format!(
@@ -305,6 +304,8 @@ fn checkpoint_method(options: &ComputeOptions) -> String {
     )
 }
 
+/// The fast engine's factors (taken from `options.reuse` or the checkpoint where possible,
+/// each new one saved to the checkpoint), the grid they give, and the work done.
 fn fast<P: Primitive>(
     scene: &Scene,
     engine: &FastEngine<P>,

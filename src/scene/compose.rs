@@ -144,9 +144,10 @@ pub fn compose(
             world_is_a_robots = true;
         } else {
             out += &format!(
-            "<joint name=\"{prefix}{top}__base\" type=\"fixed\"><parent link=\"world\"/><child \
-             link=\"{prefix}{top}\"/>{}</joint>\n",
-            origin(r.base.xyz, r.base.rpy)
+                "<joint name=\"{root}__base\" type=\"fixed\"><parent link=\"world\"/><child \
+             link=\"{root}\"/>{}</joint>\n",
+                origin(r.base.xyz, r.base.rpy),
+                root = escape(&format!("{prefix}{top}"))
             );
         }
         for (k, name) in r

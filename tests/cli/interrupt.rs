@@ -136,7 +136,7 @@ fn a_reader_that_stops_early_ends_the_command_quietly() {
     let out = Command::new("sh")
         .arg("-c")
         .arg(format!(
-            "\"{}\" info \"{}\" | head -c 10 > /dev/null; exit ${{PIPESTATUS:-0}}",
+            "\"{}\" info \"{}\" | head -c 10 > /dev/null",
             env!("CARGO_BIN_EXE_cspace"),
             s(&task)
         ))
