@@ -66,6 +66,17 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A xacro file could not be expanded: the file and line of the element at fault (line 0
+    /// when the file itself could not be read), and the macros being expanded.
+    #[error("{}:{line}: {message}", path.display())]
+    Xacro {
+        /// The file holding the element at fault (an included file, perhaps).
+        path: PathBuf,
+        /// Its line, from 1.
+        line: u32,
+        /// What is wrong.
+        message: String,
+    },
     /// The SRDF file could not be parsed or names unknown links.
     #[error("{}: {message}", path.display())]
     Srdf {

@@ -95,6 +95,36 @@ pub fn scene(data: &[u8]) {
     }
 }
 
+/// Separates a xacro document from the YAML file (`c.yaml`) it may load, in [`xacro`] inputs.
+pub const XACRO_SEPARATOR: &[u8] = b"\n@@@@ c.yaml\n";
+
+/// A xacro document (`r.xacro`), optionally followed by [`XACRO_SEPARATOR`] and a YAML file
+/// it may load, expanded with no packages. What it expands to must be well-formed XML.
+pub fn xacro(data: &[u8]) {
+    let (document, yaml) = match data
+        .windows(XACRO_SEPARATOR.len())
+        .position(|w| w == XACRO_SEPARATOR)
+    {
+        Some(at) => (&data[..at], &data[at + XACRO_SEPARATOR.len()..]),
+        None => (data, &b""[..]),
+    };
+    let dir = std::env::temp_dir().join(format!("cspace-fuzz-xacro-{}", std::process::id()));
+    if std::fs::create_dir_all(&dir).is_err() {
+        return;
+    }
+    let file = dir.join("r.xacro");
+    if std::fs::write(&file, document)
+        .and_then(|_| std::fs::write(dir.join("c.yaml"), yaml))
+        .is_err()
+    {
+        return;
+    }
+    let packages = crate::scene::packages::PackageIndex::new(&[]);
+    if let Ok(text) = crate::scene::xacro::expand(&file, &[], &packages) {
+        assert!(roxmltree::Document::parse(&text).is_ok(), "{text}");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     /// Replays every input of the fuzz targets' corpus (the seeds and what fuzzing kept,
@@ -103,13 +133,14 @@ mod tests {
     fn the_fuzz_corpus_replays_without_a_panic() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus");
         type Target = fn(&[u8]);
-        let targets: [(&str, Target); 6] = [
+        let targets: [(&str, Target); 7] = [
             ("collada", super::collada),
             ("npz", super::npz),
             ("stl", super::stl),
             ("obj", super::obj),
             ("path_csv", super::path_csv),
             ("scene", super::scene),
+            ("xacro", super::xacro),
         ];
         for (name, target) in targets {
             let dir = root.join(name);

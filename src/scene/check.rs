@@ -11,6 +11,9 @@ use super::{Body, GridAxis, Pair, SkipReason, Unit};
 use crate::geometry::{covering_radius_bound, estimate_points, sample};
 use crate::kinematics::{JointKind, KinematicTree};
 use crate::scene::PlacedShape;
+
+/// How far a task value may lie outside a joint's limit, in radians or metres.
+const LIMIT_TOLERANCE: f64 = 1e-9;
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -73,9 +76,14 @@ impl Checker<'_> {
 
     fn check_limits(&self, field: &str, j: usize, v: f64) -> Result<()> {
         if let Some((lo, hi)) = self.tree.joints[j].kind.limits() {
-            let (lo, hi) = (self.in_task_units(j, lo), self.in_task_units(j, hi));
-            let slack = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
-            if v < lo - slack || v > hi + slack {
+            // 1e-9 rad (or m) either way: a limit written to a few decimals in the URDF and
+            // the same angle in the task's degrees differ by rounding only.
+            let internal = match self.unit(j) {
+                Unit::Degree => v.to_radians(),
+                _ => v,
+            };
+            if internal < lo - LIMIT_TOLERANCE || internal > hi + LIMIT_TOLERANCE {
+                let (lo, hi) = (self.in_task_units(j, lo), self.in_task_units(j, hi));
                 return Err(self.field_error(
                     field,
                     format!(
@@ -249,6 +257,14 @@ impl Checker<'_> {
             let start = spec.start.unwrap_or(limits.map_or(0.0, |l| l.0));
             let end = match (spec.end, limits) {
                 (Some(e), _) => e,
+                // The last grid value within the upper limit: an end the user did not write
+                // is not one the step must divide.
+                (None, Some((_, hi))) if step > 0.0 && hi >= start => {
+                    let last = start + ((hi - start) / step + 1e-9).floor() * step;
+                    // Rounded off at 1e-12 so that `info` shows -0.0718, not
+                    // -0.07180000000000009; well inside the limit tolerance.
+                    (last * 1e12).round() / 1e12
+                }
                 (None, Some((_, hi))) => hi,
                 (None, None) => start + self.angles.turn().unwrap_or(360.0) - step,
             };

@@ -693,6 +693,83 @@ fn cases() -> Vec<Case> {
             &["r.xacro", "xacro:", "gone.xacro"],
         ),
         case(
+            "xacro using an unsupported Python construct",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n\n<xacro:property name=\"f\" value=\"${lambda x: x}\" lazy_eval=\"false\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:3:", "lambda expressions are not supported"],
+        ),
+        case(
+            "xacro calling an unknown macro",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:no_such_macro a=\"1\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:2:", "unknown macro name: xacro:no_such_macro"],
+        ),
+        case(
+            "xacro macro recursing without end",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:macro name=\"m\" params=\"\"><xacro:m/></xacro:macro>\n<xacro:m/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:2:", "macros nest deeper than 200", "in macro `m`"],
+        ),
+        case(
+            "xacro including itself",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:include filename=\"r.xacro\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:2:", "includes nest deeper than 64"],
+        ),
+        case(
+            "xacro with a circular property",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:property name=\"a\" value=\"${b}\"/><xacro:property name=\"b\" value=\"${a}\"/>\n<link name=\"${a}\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:3:", "circular variable definition"],
+        ),
+        case(
+            "xacro with an undefined argument",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<link name=\"$(arg who)\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &[
+                "r.xacro:2:",
+                "undefined substitution argument `who`",
+                "--xacro-arg who=VALUE",
+            ],
+        ),
+        case(
+            "xacro loading bad YAML",
+            |f| {
+                f.write("bad.yaml", "a: [1, 2\n");
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:property name=\"y\" value=\"${xacro.load_yaml('bad.yaml')}\" lazy_eval=\"false\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:2:", "bad.yaml"],
+        ),
+        case(
+            "xacro with a non-boolean condition",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:if value=\"maybe\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:2:", "not a boolean expression"],
+        ),
+        case(
+            "xacro macro given an unknown parameter",
+            |f| {
+                f.write("r.xacro", "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:macro name=\"m\" params=\"a\"/>\n<xacro:m a=\"1\" b=\"2\"/>\n</robot>");
+                info_task(f, r#"robot = "ball.urdf""#, r#"robot = "r.xacro""#)
+            },
+            &["r.xacro:3:", "invalid parameter \"b\"", "its parameters: a"],
+        ),
+        case(
             "package not found",
             |f| {
                 let task = urdf_with(

@@ -103,6 +103,16 @@ pub fn run_ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// Runs `cspace args` and returns stdout and stderr; fails the test unless it succeeded.
+pub fn run_ok_stderr(args: &[&str]) -> (String, String) {
+    let out = cspace().args(args).output().expect("the binary runs");
+    assert!(out.status.success(), "{}", show(args, &out));
+    (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// Runs `cspace args` and returns stderr; fails the test unless it failed cleanly (non-zero
 /// exit, an `error:` line, no panic).
 pub fn run_err(args: &[&str]) -> String {

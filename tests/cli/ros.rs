@@ -3,7 +3,7 @@
 //! disables and exceptions, adjacency through fixed links; and the real UR5 from
 //! `../shared/robots` when it is there.
 
-use crate::fixture::{cspace, run_err, run_ok, s, Fixture};
+use crate::fixture::{cspace, run_err, run_ok, run_ok_stderr, s, Fixture};
 use cspace::cspace::CSpace;
 use std::path::PathBuf;
 
@@ -278,6 +278,12 @@ fn a_pair_touching_in_every_cell_is_warned_about() {
 }
 
 /// `../shared/robots`, or `None` with a message when this clone does not have it.
+/// The share of a C-space file's cells that are occupied.
+fn occupied_fraction(path: &std::path::Path) -> f64 {
+    let c = CSpace::read_npz(path).unwrap();
+    c.meta.occupied_cells as f64 / c.occupancy.len() as f64
+}
+
 fn shared_robots() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/robots");
     if dir.join("ur_description").is_dir() {
@@ -322,8 +328,7 @@ fn the_ur5_loads_from_its_xacro_and_its_moveit_srdf() {
         s(&robots),
         "--quiet",
     ]);
-    let c = CSpace::read_npz(&out).unwrap();
-    let occupied = c.meta.occupied_cells as f64 / c.occupancy.len() as f64;
+    let occupied = occupied_fraction(&out);
     assert!(occupied > 0.02 && occupied < 0.6, "UR5 occupied {occupied}");
 }
 
@@ -355,6 +360,14 @@ fn axes_default_to_the_joint_limits_and_a_continuous_joint_to_a_full_turn() {
         "task.toml",
         "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
          [[axis]]\njoint = \"limited\"\nstep = 25\n",
+    );
+    // An end the user did not write stops at the last grid value within the limit.
+    let info = run_ok(&["info", s(&task)]);
+    assert!(info.contains("-90:25:85 deg, 8 values"), "{info}");
+    f.write(
+        "task.toml",
+        "robot = \"r.urdf\"\nsafe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[axis]]\njoint = \"limited\"\nend = 90\nstep = 25\n",
     );
     let err = run_err(&["info", s(&task)]);
     assert!(
@@ -919,4 +932,225 @@ fn plans_are_timed_at_the_descriptions_velocity_limits_unless_given() {
     assert!(out.contains("0.524 s"), "{out}");
     let out = plan(&["--speed", "2"]);
     assert!(out.contains("15.000 s at --speed 2"), "{out}");
+}
+
+/// A task on franka_description's Panda with its hand, in radians, followed by `rest`.
+fn panda_task(f: &Fixture, robots: &std::path::Path, rest: &str) -> PathBuf {
+    f.write(
+        "panda.toml",
+        &format!(
+            "robot = \"{}\"\nxacro_args = {{ hand = \"true\" }}\nsafe_distance = 0.01\n\
+             point_spacing = 0.01\nangles = \"rad\"\n{rest}",
+            s(&robots.join("franka_description/robots/panda/panda.urdf.xacro"))
+        ),
+    )
+}
+
+#[test]
+fn the_panda_loads_from_its_xacro_with_the_official_moveit_srdf_alone() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let task = panda_task(
+        &f,
+        &robots,
+        &format!(
+            "[[axis]]\njoint = \"panda_joint2\"\nstep = 0.25\n\
+             [[axis]]\njoint = \"panda_joint4\"\nstep = 0.25\n\
+             [[axis]]\njoint = \"panda_joint6\"\nstep = 0.25\n\
+             [collision]\nsrdf = \"{}\"\n",
+            s(&robots.join("panda_moveit_config/config/panda.srdf.xacro"))
+        ),
+    );
+    let info = run_ok(&["info", s(&task), "--package-path", s(&robots)]);
+    assert!(info.contains("robot `panda`"), "{info}");
+    assert!(
+        info.contains("panda_hand_sc") && info.contains("panda_leftfinger"),
+        "{info}"
+    );
+    // The capsule (`_sc`) pairs the SRDF re-enables are the only ones checked.
+    assert!(info.contains("pairs checked (14)"), "{info}");
+    let out = f.path("panda.npz");
+    let (_, stderr) = run_ok_stderr(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&out),
+        "--package-path",
+        s(&robots),
+        "--quiet",
+    ]);
+    assert!(!stderr.contains("every cell"), "{stderr}");
+    let occupied = occupied_fraction(&out);
+    assert!(
+        occupied > 0.02 && occupied < 0.6,
+        "Panda occupied {occupied}"
+    );
+}
+
+#[test]
+fn the_dual_panda_loads_from_its_xacro_and_its_collision_matrix_makes_it_plausible() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let body = format!(
+        "robot = \"{}\"\nsafe_distance = 0.02\npoint_spacing = 0.02\nangles = \"rad\"\n\
+         [joints]\npanda_1_joint4 = -1.5\npanda_2_joint4 = -1.5\n\
+         [[axis]]\njoint = \"panda_1_joint1\"\nstep = 0.4\n\
+         [[axis]]\njoint = \"panda_1_joint2\"\nstep = 0.4\n\
+         [[axis]]\njoint = \"panda_2_joint1\"\nstep = 0.4\n",
+        s(&robots.join("franka_description/robots/dual_panda/dual_panda_example.urdf.xacro"))
+    );
+    let task = f.write("dual.toml", &body);
+    let bare = f.path("bare.npz");
+    let pkg = ["--package-path", s(&robots)];
+    let (_, stderr) = run_ok_stderr(
+        &[
+            &["compute", s(&task), "--out", s(&bare), "--quiet"][..],
+            &pkg,
+        ]
+        .concat(),
+    );
+    // Without an SRDF each arm's capsules touch its meshes: flagged, not silent.
+    assert!(
+        stderr.contains("panda_1_link1_sc") && stderr.contains("every cell"),
+        "{stderr}"
+    );
+    let srdf = f.path("dual.srdf");
+    run_ok(
+        &[
+            &[
+                "collision-matrix",
+                s(&task),
+                "--samples",
+                "2000",
+                "--out",
+                s(&srdf),
+            ][..],
+            &pkg,
+        ]
+        .concat(),
+    );
+    let task = f.write(
+        "dual.toml",
+        &format!("{body}[collision]\nsrdf = \"dual.srdf\"\n"),
+    );
+    let out = f.path("dual.npz");
+    let (_, stderr) = run_ok_stderr(
+        &[
+            &["compute", s(&task), "--out", s(&out), "--quiet"][..],
+            &pkg,
+        ]
+        .concat(),
+    );
+    assert!(!stderr.contains("every cell"), "{stderr}");
+    let occupied = occupied_fraction(&out);
+    assert!(
+        occupied > 0.02 && occupied < 0.6,
+        "dual Panda occupied {occupied}"
+    );
+}
+
+/// The pairs an SRDF leaves unchecked: `<disable_collisions>`, and every pair of a link under
+/// `<disable_default_collisions>` unless `<enable_collisions>` names it.
+fn unchecked_pairs(srdf: &str, links: &[String]) -> std::collections::BTreeSet<[String; 2]> {
+    let doc = roxmltree::Document::parse(srdf).unwrap();
+    let pair = |a: &str, b: &str| {
+        let mut p = [a.to_string(), b.to_string()];
+        p.sort();
+        p
+    };
+    fn elements<'d, 'i>(
+        doc: &'d roxmltree::Document<'i>,
+        tag: &'static str,
+    ) -> impl Iterator<Item = roxmltree::Node<'d, 'i>> {
+        doc.descendants().filter(move |n| n.has_tag_name(tag))
+    }
+    let attr_pairs = |tag: &'static str| -> std::collections::BTreeSet<[String; 2]> {
+        elements(&doc, tag)
+            .map(|n| pair(n.attribute("link1").unwrap(), n.attribute("link2").unwrap()))
+            .collect()
+    };
+    let disabled = attr_pairs("disable_collisions");
+    let enabled = attr_pairs("enable_collisions");
+    let default_off: Vec<&str> = elements(&doc, "disable_default_collisions")
+        .map(|n| n.attribute("link").unwrap())
+        .collect();
+    let mut out = std::collections::BTreeSet::new();
+    for (i, a) in links.iter().enumerate() {
+        for b in &links[i + 1..] {
+            let p = pair(a, b);
+            let off = disabled.contains(&p)
+                || ((default_off.contains(&a.as_str()) || default_off.contains(&b.as_str()))
+                    && !enabled.contains(&p));
+            if off {
+                out.insert(p);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_panda_collision_matrix_agrees_with_panda_moveit_config_on_the_capsule_pairs() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let task = panda_task(
+        &f,
+        &robots,
+        "[joints]\npanda_joint4 = -1.5\n[[axis]]\njoint = \"panda_joint2\"\nstep = 0.5\n",
+    );
+    let out = f.path("panda.srdf");
+    let pkg = ["--package-path", s(&robots)];
+    run_ok(&[&["collision-matrix", s(&task), "--out", s(&out)][..], &pkg].concat());
+    let theirs = run_ok(
+        &[
+            &[
+                "xacro",
+                s(&robots.join("panda_moveit_config/config/panda.srdf.xacro")),
+            ][..],
+            &["--xacro-arg", "hand=true"],
+            &pkg,
+        ]
+        .concat(),
+    );
+    let links: Vec<String> = (0..8)
+        .map(|i| format!("panda_link{i}"))
+        .chain([
+            "panda_hand".into(),
+            "panda_leftfinger".into(),
+            "panda_rightfinger".into(),
+        ])
+        .flat_map(|l| {
+            let sc = format!("{l}_sc");
+            if l.contains("finger") {
+                vec![l]
+            } else {
+                vec![l, sc]
+            }
+        })
+        .filter(|l| l != "panda_link8_sc" && l != "panda_link8")
+        .collect();
+    let ours = unchecked_pairs(&std::fs::read_to_string(&out).unwrap(), &links);
+    let theirs = unchecked_pairs(&theirs, &links);
+    // Where both decide by geometry, the capsule pairs, they agree pair for pair.
+    let capsules = |set: &std::collections::BTreeSet<[String; 2]>| -> Vec<[String; 2]> {
+        set.iter()
+            .filter(|p| p[0].ends_with("_sc") && p[1].ends_with("_sc"))
+            .cloned()
+            .collect()
+    };
+    assert_eq!(capsules(&ours), capsules(&theirs));
+    assert!(capsules(&ours).len() >= 20, "{:?}", capsules(&ours));
+    // panda_moveit_config also leaves every mesh pair to the capsules, by design; sampling
+    // keeps some of those checked, and never disables a pair that config checks.
+    assert!(
+        ours.is_subset(&theirs),
+        "{:?}",
+        ours.difference(&theirs).collect::<Vec<_>>()
+    );
 }
