@@ -53,9 +53,11 @@ pub struct Args {
     /// the axis speeds of the time cost (--speed).
     #[arg(long)]
     max_speed: Option<String>,
-    /// Acceleration limit for the profile (task units per second squared; one or one per axis).
-    #[arg(long, default_value = "4")]
-    max_accel: String,
+    /// Acceleration limit for the profile (task units per second squared; one or one per
+    /// axis). By default the task's `joint_limits` file's, when it gives every axis one,
+    /// otherwise 4.
+    #[arg(long)]
+    max_accel: Option<String>,
     /// Profile sample interval (s).
     #[arg(long, default_value = "0.05")]
     dt: f64,
@@ -230,25 +232,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.dt.is_finite() && args.dt > 0.0,
             "--dt must be positive"
         );
-        let (max_speeds, accels) = (
-            match &args.max_speed {
-                Some(text) => per_axis(text, "--max-speed")?,
-                None => speeds.clone(),
-            },
-            per_axis(&args.max_accel, "--max-accel")?,
-        );
+        let max_speeds = match &args.max_speed {
+            Some(text) => per_axis(text, "--max-speed")?,
+            None => speeds.clone(),
+        };
+        let from_file: Option<Vec<f64>> = scene.axis_accelerations.iter().copied().collect();
+        let accels = match (&args.max_accel, from_file) {
+            (Some(text), _) => per_axis(text, "--max-accel")?,
+            (None, Some(a)) => a,
+            (None, None) => vec![4.0; n],
+        };
         let profile = cspace::profile::time_parameterize(&unwrapped, &max_speeds, &accels, args.dt);
         write(out, &profile.to_csv(&names))?;
+        let shown = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.4}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
         println!(
             "wrote {}: {:.2} s at most {} per s and {} per s^2",
             out.display(),
             profile.times.last().copied().unwrap_or(0.0),
-            max_speeds
-                .iter()
-                .map(|v| format!("{v:.4}"))
-                .collect::<Vec<_>>()
-                .join(","),
-            args.max_accel
+            shown(&max_speeds),
+            shown(&accels),
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -19,12 +19,15 @@ pub struct Args {
     /// and --max-accel, instead of jumping to the next cell.
     #[arg(long)]
     smooth: bool,
-    /// With --smooth: speed limit (task units per second; one or one per axis).
-    #[arg(long, default_value = "20")]
-    max_speed: String,
-    /// With --smooth: acceleration limit (task units per second squared; one or one per axis).
-    #[arg(long, default_value = "40")]
-    max_accel: String,
+    /// With --smooth: speed limit (task units per second; one or one per axis). By default
+    /// the joints' velocity limits (task `joint_limits` file, else URDF) when every axis has
+    /// one, otherwise 20.
+    #[arg(long)]
+    max_speed: Option<String>,
+    /// With --smooth: acceleration limit (task units per second squared; one or one per
+    /// axis). By default the task's `joint_limits` file's when every axis has one, otherwise 40.
+    #[arg(long)]
+    max_accel: Option<String>,
     /// With --smooth: sample interval during moves (s).
     #[arg(long, default_value = "0.05")]
     dt: f64,
@@ -38,6 +41,22 @@ pub struct Args {
     quiet: bool,
     #[command(flatten)]
     scene: SceneArgs,
+}
+
+/// The flag's values, else the description's limits when every axis has one, else `fallback`.
+fn limit_or(
+    flag: &Option<String>,
+    name: &str,
+    limits: &[Option<f64>],
+    fallback: f64,
+) -> anyhow::Result<Vec<f64>> {
+    Ok(
+        match (flag, limits.iter().copied().collect::<Option<Vec<f64>>>()) {
+            (Some(text), _) => super::per_axis(text, name, limits.len())?,
+            (None, Some(v)) => v,
+            (None, None) => vec![fallback; limits.len()],
+        },
+    )
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -55,8 +74,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         SweepTiming::Smooth {
             dwell: args.dwell,
-            speeds: super::per_axis(&args.max_speed, "--max-speed", n)?,
-            accels: super::per_axis(&args.max_accel, "--max-accel", n)?,
+            speeds: limit_or(&args.max_speed, "--max-speed", &scene.axis_velocities, 20.0)?,
+            accels: limit_or(
+                &args.max_accel,
+                "--max-accel",
+                &scene.axis_accelerations,
+                40.0,
+            )?,
             dt: args.dt,
         }
     } else {

@@ -8,6 +8,7 @@ mod check;
 pub mod compose;
 mod configs;
 pub mod example;
+pub mod limits;
 mod mesh;
 pub mod packages;
 pub(crate) mod sane;
@@ -248,9 +249,12 @@ pub struct Scene {
     /// What the SRDF files say (their groups and other elements that do not bear on
     /// collision are counted in `ignored`).
     pub srdf: srdf::Srdf,
-    /// Each axis's velocity limit from the description (task units per second), where its
-    /// joint has one.
+    /// Each axis's velocity limit (task units per second), where its joint has one: from the
+    /// task's `joint_limits` file, else the URDF's `<limit velocity>`.
     pub axis_velocities: Vec<Option<f64>>,
+    /// Each axis's acceleration limit (task units per second squared), where the task's
+    /// `joint_limits` file gives one.
+    pub axis_accelerations: Vec<Option<f64>>,
 }
 
 impl Scene {
@@ -373,12 +377,38 @@ impl Scene {
             input_files,
             srdf: disabled.clone(),
             axis_velocities: Vec::new(),
+            axis_accelerations: Vec::new(),
         };
+        let file_limits = match &task.joint_limits {
+            Some(file) => {
+                let path = dir.join(file);
+                let limits = limits::read(&path, &xacro_args)?;
+                scene.input_files.push(path);
+                limits
+            }
+            None => Default::default(),
+        };
+        let axis_limits: Vec<limits::JointLimits> = scene
+            .axes
+            .iter()
+            .map(|a| file_limits.get(&a.joint).copied().unwrap_or_default())
+            .collect();
         scene.axis_velocities = scene
             .axes
             .iter()
             .zip(&scene.axis_joints)
-            .map(|(a, &j)| robot.velocities[j].map(|v| a.unit.from_internal(v)))
+            .zip(&axis_limits)
+            .map(|((a, &j), l)| {
+                l.velocity
+                    .or(robot.velocities[j])
+                    .map(|v| a.unit.from_internal(v))
+            })
+            .collect();
+        scene.axis_accelerations = scene
+            .axes
+            .iter()
+            .zip(&axis_limits)
+            .map(|(a, l)| l.acceleration.map(|v| a.unit.from_internal(v)))
             .collect();
         scene.input_hash = scene.hash(&srdf_bytes);
         for k in 0..scene.pairs.len() {

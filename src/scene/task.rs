@@ -4,6 +4,7 @@
 //! ```toml
 //! robot = "double_turret.urdf"      # relative to the task file; or a .xacro file
 //! xacro_args = { hand = "true" }     # arguments of a xacro robot
+//! joint_limits = "joint_limits.yaml" # MoveIt's velocity and acceleration limits, optional
 //! safe_distance = 0.005             # delta (m)
 //! point_spacing = 0.005             # d_m (m)
 //! sampling = "surface"              # or "volume"
@@ -39,6 +40,9 @@ pub struct TaskFile {
     /// Arguments of a xacro robot (`arm_id = "panda"`).
     #[serde(default)]
     pub xacro_args: BTreeMap<String, String>,
+    /// A MoveIt `joint_limits.yaml`, relative to the task file: velocity and acceleration
+    /// limits for time costs and motion profiles.
+    pub joint_limits: Option<std::path::PathBuf>,
     /// The C-space axes in order.
     #[serde(default)]
     pub axis: Vec<AxisSpec>,

@@ -770,6 +770,44 @@ fn cases() -> Vec<Case> {
             &["r.xacro:3:", "invalid parameter \"b\"", "its parameters: a"],
         ),
         case(
+            "joint_limits file missing",
+            |f| {
+                info_task(
+                    f,
+                    r#"robot = "ball.urdf""#,
+                    "robot = \"ball.urdf\"\njoint_limits = \"gone.yaml\"",
+                )
+            },
+            &["gone.yaml"],
+        ),
+        case(
+            "joint_limits with a NaN acceleration",
+            |f| {
+                f.write("jl.yaml", "joint_limits:\n  j:\n    has_acceleration_limits: true\n    max_acceleration: .nan\n");
+                info_task(
+                    f,
+                    r#"robot = "ball.urdf""#,
+                    "robot = \"ball.urdf\"\njoint_limits = \"jl.yaml\"",
+                )
+            },
+            &[
+                "joint_limits",
+                "`max_acceleration` = NaN is not a positive rate",
+            ],
+        ),
+        case(
+            "joint_limits that is not a MoveIt file",
+            |f| {
+                f.write("jl.yaml", "j:\n  limit: 1\n");
+                info_task(
+                    f,
+                    r#"robot = "ball.urdf""#,
+                    "robot = \"ball.urdf\"\njoint_limits = \"jl.yaml\"",
+                )
+            },
+            &["joint_limits", "no `joint_limits:` mapping"],
+        ),
+        case(
             "package not found",
             |f| {
                 let task = urdf_with(

@@ -693,6 +693,11 @@ fn collision_matrix_finds_adjacent_default_and_never_pairs_deterministically() {
   <joint name="j3" type="fixed"><parent link="base"/><child link="far"/></joint>
   <joint name="j4" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/></joint>
   <joint name="j5" type="fixed"><parent link="base"/><child link="post"/></joint>
+  <link name="wall"><collision><origin xyz="1.05 -3 0"/><geometry><box size="2 0.5 0.5"/></geometry></collision></link>
+  <link name="slider"><collision><origin xyz="0 -2.735 0"/><geometry><sphere radius="0.01"/></geometry></collision></link>
+  <joint name="j6" type="fixed"><parent link="base"/><child link="wall"/></joint>
+  <joint name="j7" type="prismatic"><parent link="base"/><child link="slider"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/></joint>
 </robot>"#,
     );
     let task = f.write(
@@ -744,6 +749,12 @@ fn collision_matrix_finds_adjacent_default_and_never_pairs_deterministically() {
     assert_eq!(reason("rod", "skirt").as_deref(), Some("Default"), "{text}");
     // The rod sweeps through the post in some samples only: it stays checked.
     assert_eq!(reason("rod", "post"), None, "{text}");
+    // Clear of the wall at the default pose (slider at 0), along its face past 3 cm of 1 m.
+    assert_eq!(
+        reason("slider", "wall").as_deref(),
+        Some("Always"),
+        "{text}"
+    );
     // The file is an SRDF the task takes.
     let text = std::fs::read_to_string(&task).unwrap();
     f.write(
@@ -932,6 +943,38 @@ fn plans_are_timed_at_the_descriptions_velocity_limits_unless_given() {
     assert!(out.contains("0.524 s"), "{out}");
     let out = plan(&["--speed", "2"]);
     assert!(out.contains("15.000 s at --speed 2"), "{out}");
+    // A MoveIt joint_limits.yaml overrides the velocity and adds accelerations, whose
+    // names take the task's xacro arguments as MoveIt's substitution does.
+    f.write(
+        "joint_limits.yaml",
+        "joint_limits:\n  j$(arg first):\n    has_velocity_limits: true\n    max_velocity: 0.5\n    \
+         has_acceleration_limits: true\n    max_acceleration: 2\n  j2:\n    max_velocity: 0.5\n    \
+         max_acceleration: 1\n",
+    );
+    let text = std::fs::read_to_string(&task).unwrap();
+    let with_limits = text.replacen(
+        "xacro_args = { ",
+        "joint_limits = \"joint_limits.yaml\"\nxacro_args = { first = \"1\", ",
+        1,
+    );
+    assert_ne!(with_limits, text);
+    std::fs::write(&task, with_limits).unwrap();
+    let profile = f.path("profile.csv");
+    let out = plan(&["--profile", s(&profile)]);
+    assert!(
+        out.contains("the description's velocity limits (28.6479,28.6479)"),
+        "{out}"
+    );
+    assert!(out.contains("per s and 114.5916,57.2958 per s^2"), "{out}");
+    let out = plan(&["--profile", s(&profile), "--max-accel", "9"]);
+    assert!(out.contains("per s and 9.0000,9.0000 per s^2"), "{out}");
+    let text = std::fs::read_to_string(&task).unwrap();
+    std::fs::write(&task, text.replace("first = \"1\", ", "")).unwrap();
+    let err = run_err(&["info", s(&task), "--package-path", s(&ws)]);
+    assert!(
+        err.contains("joint_limits") && err.contains("needs the xacro argument `first`"),
+        "{err}"
+    );
 }
 
 /// A task on franka_description's Panda with its hand, in radians, followed by `rest`.

@@ -1107,7 +1107,14 @@ fn parse_param(spec: &str) -> std::result::Result<Param, String> {
     let after = spec[name_end..].trim_start();
     let default_text = after.strip_prefix(":=").or_else(|| after.strip_prefix('='));
     let Some(default_text) = default_text else {
-        return Ok((name.to_string(), None, spec[name_end..].to_string()));
+        // As python xacro: without a default the parameter is the whole word, which also
+        // makes progress through a list like `a:(`.
+        let word_end = spec.find(char::is_whitespace).unwrap_or(spec.len());
+        return Ok((
+            spec[..word_end].to_string(),
+            None,
+            spec[word_end..].to_string(),
+        ));
     };
     if name.is_empty() {
         return Err(format!("bad macro parameter list near `{spec}`"));
@@ -1377,6 +1384,7 @@ mod tests {
         let (name, default, _) = parse_param("link:=^ others:=^|${[]}").unwrap();
         assert_eq!((name.as_str(), default), ("link", Some((true, None))));
         let (_, default, _) = parse_param("others:=^|${[]}").unwrap();
+        assert_eq!(parse_param("others:( x").unwrap().0, "others:(");
         assert_eq!(default, Some((true, Some("${[]}".into()))));
     }
 
