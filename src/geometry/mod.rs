@@ -24,13 +24,45 @@ pub fn squared_distance(p: DVec3, q: DVec3) -> f64 {
     d.x * d.x + d.y * d.y + d.z * d.z
 }
 
-/// Sides of a regular polygon inscribed in a circle of `radius` whose edges stay within
-/// [`PRIMITIVE_CHORD_ERROR`] of the circle: `r (1 - cos(pi / n)) <= e`.
+/// Sides of a regular polygon circumscribed about a circle of `radius` whose corners stay
+/// within [`PRIMITIVE_CHORD_ERROR`] of the circle: `r (1 / cos(pi / n) - 1) <= e`.
 fn segments(radius: f64) -> u32 {
-    let half_angle = (1.0 - PRIMITIVE_CHORD_ERROR / radius)
+    let half_angle = (radius / (radius + PRIMITIVE_CHORD_ERROR))
         .clamp(-1.0, 1.0)
         .acos();
     ((std::f64::consts::PI / half_angle).ceil() as u32).clamp(8, 4096)
+}
+
+/// Meridians of a UV sphere whose circumscribed version reaches at most twice
+/// [`PRIMITIVE_CHORD_ERROR`] outside the sphere: a facet's corners and its plane differ by
+/// about the chord error of its wider side and its ring spacing together.
+fn sphere_segments(radius: f64) -> u32 {
+    let half_angle = (radius / (radius + PRIMITIVE_CHORD_ERROR / 2.0))
+        .clamp(-1.0, 1.0)
+        .acos();
+    ((std::f64::consts::PI / half_angle).ceil() as u32).clamp(8, 4096)
+}
+
+/// A mesh whose facets all lie at least `radius` from the origin: `mesh` scaled about the
+/// origin until its nearest facet plane is `radius` away. For a convex mesh around the
+/// origin that makes it hold the ball of `radius`.
+fn circumscribed(mesh: TriangleMesh, radius: f64) -> TriangleMesh {
+    let nearest_plane = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = mesh.corners(*t);
+            let normal = (b - a).cross(c - a).normalize_or_zero();
+            normal.dot(a).abs()
+        })
+        .filter(|h| *h > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let scale = if nearest_plane.is_finite() {
+        radius / nearest_plane
+    } else {
+        1.0
+    };
+    mesh.transformed(|v| v * scale.max(1.0))
 }
 
 /// A collision shape in its own frame, as URDF describes it.
@@ -57,14 +89,18 @@ pub enum Shape {
     Mesh(Arc<TriangleMesh>),
 }
 
-/// Chordal error (m) of the meshes the surface method uses for curved primitives: vertices
-/// lie on the true surface, cylinder facets at most this far inside it, sphere facets at most
-/// twice this.
+/// How far (m) the meshes the surface method uses for curved primitives reach outside the
+/// true surface: they circumscribe it (cylinders by prisms whose sides are tangent to it,
+/// spheres by polyhedra whose facets are), so a distance measured to them is never longer
+/// than the true one, and at most this much shorter for a cylinder, twice this for a sphere.
+/// An approximation of a primitive must err towards collision: an inscribed mesh read
+/// 0.05001 m where the true distance was 0.0499 m, a free cell that collides.
 pub const PRIMITIVE_CHORD_ERROR: f64 = 5e-5;
 
 impl Shape {
     /// The shape's surface as triangles: meshes as they are, boxes exactly, cylinders and
-    /// spheres with facets within [`PRIMITIVE_CHORD_ERROR`] of the true surface.
+    /// spheres by meshes that hold them and reach at most [`PRIMITIVE_CHORD_ERROR`] (twice
+    /// that for a sphere) outside them.
     pub fn surface_triangles(&self) -> Vec<[DVec3; 3]> {
         let mesh = match self {
             Shape::Mesh(m) => return m.triangles.iter().map(|t| m.corners(*t)).collect(),
@@ -72,8 +108,16 @@ impl Shape {
             Shape::Cylinder {
                 radius,
                 half_length,
-            } => TriangleMesh::cylinder(*radius, *half_length, segments(*radius)),
-            Shape::Sphere { radius } => TriangleMesh::sphere(*radius, segments(*radius)),
+            } => {
+                let n = segments(*radius);
+                // Corners at r / cos(pi / n): the sides touch the cylinder.
+                let corner = radius / (std::f64::consts::PI / f64::from(n)).cos();
+                TriangleMesh::cylinder(corner, *half_length, n)
+            }
+            Shape::Sphere { radius } => circumscribed(
+                TriangleMesh::sphere(*radius, sphere_segments(*radius)),
+                *radius,
+            ),
         };
         mesh.triangles.iter().map(|t| mesh.corners(*t)).collect()
     }
@@ -91,6 +135,117 @@ impl Shape {
             }
             Shape::Sphere { radius } => Aabb::new(DVec3::splat(-radius), DVec3::splat(*radius)),
             Shape::Mesh(mesh) => Aabb::from_points(&mesh.vertices).expect("meshes have vertices"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each facet's outward distance from the origin, and whether every vertex lies on the
+    /// inner side of every facet plane (the mesh is convex).
+    fn facet_planes(triangles: &[[DVec3; 3]], check_convexity: bool) -> (Vec<(DVec3, f64)>, bool) {
+        let planes: Vec<(DVec3, f64)> = triangles
+            .iter()
+            .map(|[a, b, c]| {
+                let n = (*b - *a).cross(*c - *a).normalize();
+                (n, n.dot(*a))
+            })
+            .collect();
+        let convex = !check_convexity
+            || planes
+                .iter()
+                .all(|(n, h)| triangles.iter().flatten().all(|v| n.dot(*v) <= h + 1e-12));
+        (planes, convex)
+    }
+
+    #[test]
+    fn curved_primitives_are_meshed_around_the_true_surface_within_the_stated_error() {
+        // Larger radii need finer meshes, whose all-pairs convexity check is slow: the
+        // small ones are checked for convexity, all for containment and reach.
+        for radius in [0.002, 0.05, 0.3, 2.0] {
+            let small = radius < 0.1;
+            let sphere = Shape::Sphere { radius }.surface_triangles();
+            let (planes, convex) = facet_planes(&sphere, small);
+            assert!(convex, "sphere {radius}");
+            // Every facet plane at least `radius` out: the ball is inside.
+            assert!(
+                planes.iter().all(|(_, h)| *h >= radius * (1.0 - 1e-12)),
+                "sphere {radius}"
+            );
+            let reach = sphere
+                .iter()
+                .flatten()
+                .map(|v| v.length())
+                .fold(0.0, f64::max);
+            assert!(
+                reach - radius <= 2.0 * PRIMITIVE_CHORD_ERROR,
+                "sphere {radius}: {reach}"
+            );
+
+            let half_length = 0.4;
+            let cylinder = Shape::Cylinder {
+                radius,
+                half_length,
+            }
+            .surface_triangles();
+            let (planes, convex) = facet_planes(&cylinder, small);
+            assert!(convex, "cylinder {radius}");
+            for (n, h) in planes {
+                // Side facets at least `radius` from the axis, caps at the half length.
+                let bound = if n.z.abs() > 0.5 { half_length } else { radius };
+                assert!(h >= bound * (1.0 - 1e-12), "cylinder {radius}: {n} {h}");
+            }
+            let reach = cylinder
+                .iter()
+                .flatten()
+                .map(|v| v.truncate().length())
+                .fold(0.0, f64::max);
+            assert!(
+                reach - radius <= PRIMITIVE_CHORD_ERROR * (1.0 + 1e-9),
+                "cylinder {radius}: {reach}"
+            );
+        }
+    }
+
+    /// Distance from `p` to the solid cylinder of `radius` and `half_length` along z.
+    fn to_cylinder(p: DVec3, radius: f64, half_length: f64) -> f64 {
+        let radial = p.truncate().length() - radius;
+        let axial = p.z.abs() - half_length;
+        (radial.max(0.0).powi(2) + axial.max(0.0).powi(2)).sqrt()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config::with_cases(24))]
+        /// The surface method's distance between meshed primitives is never longer than the
+        /// true one, and shorter by at most the stated reach of the two meshes.
+        #[test]
+        fn meshed_primitive_distances_err_towards_collision(
+            r1 in 0.01f64..0.2, r2 in 0.01f64..0.2, half_length in 0.02f64..0.5,
+            x in -1.0f64..1.0, y in -1.0f64..1.0, z in -1.0f64..1.0,
+            roll in -3.0f64..3.0, pitch in -3.0f64..3.0,
+        ) {
+            let offset = DVec3::new(x, y, z);
+            let pose = glam::DAffine3::from_rotation_translation(
+                glam::DQuat::from_euler(glam::EulerRot::XYZ, roll, pitch, 0.0),
+                offset,
+            );
+            let sphere = TriangleTree::new(&Shape::Sphere { radius: r1 }.surface_triangles());
+            let other_sphere = TriangleTree::new(&Shape::Sphere { radius: r2 }.surface_triangles());
+            let cylinder = TriangleTree::new(&Shape::Cylinder { radius: r2, half_length }.surface_triangles());
+            let exact_spheres = offset.length() - r1 - r2;
+            let exact_cylinder = to_cylinder(offset, r2, half_length) - r1;
+            let e = PRIMITIVE_CHORD_ERROR;
+            for (tree, exact, reach) in [
+                (&other_sphere, exact_spheres, 4.0 * e),
+                (&cylinder, exact_cylinder, 3.0 * e),
+            ] {
+                proptest::prop_assume!(exact > 1e-3);
+                let measured = sphere.min_distance(tree, &pose);
+                proptest::prop_assert!(measured <= exact + 1e-12, "{measured} > exact {exact}");
+                proptest::prop_assert!(measured >= exact - reach - 1e-12, "{measured} far below {exact}");
+            }
         }
     }
 }

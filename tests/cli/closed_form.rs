@@ -86,10 +86,12 @@ fn surface_query_gives_the_exact_clearance() {
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         v["pairs"][0]["distance"].as_f64().unwrap()
     };
-    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m, less the sphere's meshing
-    // (vertices on the sphere, facets at most twice the chordal error inside it).
+    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m. The sphere's mesh holds the
+    // sphere and reaches at most twice the chordal error beyond it, so the distance is never
+    // longer than the true one (an approximation errs towards collision), and at most that
+    // much shorter.
     let surface = json("surface");
     let chord = 2.0 * cspace::geometry::PRIMITIVE_CHORD_ERROR;
-    assert!((0.35..=0.35 + chord).contains(&surface), "{surface}");
+    assert!((0.35 - chord..=0.35).contains(&surface), "{surface}");
     assert!(json("point-cloud") >= 0.35 - 1e-12);
 }

@@ -223,6 +223,19 @@ impl<'a> Processor<'a> {
             path.display().to_string().replace("--", "-")
         ));
         write_element(&root, &self.namespaces, 0, &mut out);
+        // An expression can produce text XML cannot carry (a control character from a YAML
+        // string, say): refused, not written as a document no parser reads.
+        if let Some(c) = out.chars().find(|c| {
+            (*c < ' ' && !matches!(c, '\t' | '\n' | '\r')) || matches!(c, '\u{FFFE}' | '\u{FFFF}')
+        }) {
+            return Err(self.failure(
+                &root,
+                format!(
+                    "the expansion holds the character U+{:04X}, which XML cannot carry",
+                    c as u32
+                ),
+            ));
+        }
         Ok(out)
     }
 
