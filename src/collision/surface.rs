@@ -80,6 +80,10 @@ impl Solids {
     }
 }
 
+/// Slack added to delta when the trees look for candidate triangle pairs (far above
+/// rounding, so that no candidate is lost; the decision itself uses delta).
+const TREE_SLACK: f64 = 1e-9;
+
 /// Brute force over all triangle pairs, in each pair's frame.
 pub struct SurfaceReference<'s> {
     scene: &'s Scene,
@@ -137,9 +141,30 @@ impl<'s> SurfaceReference<'s> {
             })
     }
 
+    /// Whether pair `pair` collides at these poses, decided on the triangle trees: they
+    /// propose candidate triangle pairs and each is decided with the brute force's formula
+    /// on the placed triangles, so the answer is [`Self::collides_pair`]'s (a test holds
+    /// them equal) at a tree search's cost instead of every triangle pair's.
+    fn collides_pair_by_trees(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
+        let p = &self.scene.pairs[pair];
+        self.trees[p.a].any_within(
+            pose_a,
+            &self.trees[p.b],
+            pose_b,
+            self.scene.safe_distance,
+            TREE_SLACK,
+        ) || self.solids.as_ref().is_some_and(|solids| {
+            let (Some(ca), Some(cb)) = (self.triangles[p.a].first(), self.triangles[p.b].first())
+            else {
+                return false;
+            };
+            solids.either_inside((p.a, ca[0], pose_a), (p.b, cb[0], pose_b))
+        })
+    }
+
     /// Every checked pair's surface distance and collision flag at `config` (task units).
-    /// Distances come from the triangle trees (exact, computed in the second body's frame);
-    /// flags are the brute-force decisions.
+    /// Distances come from the triangle trees (exact, computed in the second body's frame),
+    /// and so do the flags ([`Self::collides_pair_by_trees`]).
     pub fn query(&self, config: &[f64]) -> QueryReport {
         let mut q = Vec::new();
         self.scene.joint_values(config, &mut q);
@@ -153,7 +178,7 @@ impl<'s> SurfaceReference<'s> {
                     a: self.scene.bodies[p.a].name.clone(),
                     b: self.scene.bodies[p.b].name.clone(),
                     distance,
-                    collision: self.collides_pair(k, &pose_a, &pose_b),
+                    collision: self.collides_pair_by_trees(k, &pose_a, &pose_b),
                 }
             })
             .collect();
@@ -182,5 +207,72 @@ impl CollisionEngine for SurfaceReference<'_> {
 
     fn name(&self) -> &'static str {
         "surface-reference"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The query's tree-decided flags equal the brute force's on a sphere and a cylinder
+    /// sliding past each other and a box (contacts, near misses and clear cells), with and
+    /// without `--solid`.
+    #[test]
+    fn query_flags_from_the_trees_equal_the_brute_force() {
+        let dir = tempfile::tempdir().unwrap();
+        let limit = r#"<limit lower="-0.1" upper="0.1" effort="1" velocity="1"/>"#;
+        std::fs::write(
+            dir.path().join("r.urdf"),
+            format!(
+                r#"<robot name="r"><link name="world"/>
+  <link name="block"><collision><origin xyz="0 0 0.05"/><geometry><box size="0.1 0.04 0.02"/></geometry></collision></link>
+  <joint name="fix" type="fixed"><parent link="world"/><child link="block"/></joint>
+  <link name="ball"><collision><geometry><sphere radius="0.005"/></geometry></collision></link>
+  <joint name="x" type="prismatic"><parent link="world"/><child link="ball"/><axis xyz="1 0 0"/>{limit}</joint>
+  <link name="slide"/><link name="rod"><collision><origin xyz="0 0 0.02" rpy="1.5707963 0 0"/><geometry><cylinder radius="0.01" length="0.05"/></geometry></collision></link>
+  <joint name="z" type="prismatic"><parent link="world"/><child link="slide"/><axis xyz="0 0 1"/>{limit}</joint>
+  <joint name="y" type="prismatic"><parent link="slide"/><child link="rod"/><axis xyz="1 0 0"/>{limit}</joint>
+</robot>"#
+            ),
+        )
+        .unwrap();
+        let task = dir.path().join("task.toml");
+        let mut text =
+            String::from("robot = \"r.urdf\"\nsafe_distance = 0.005\npoint_spacing = 0.005\n");
+        for joint in ["x", "z", "y"] {
+            text.push_str(&format!(
+                "[[axis]]\njoint = \"{joint}\"\nstart = -0.1\nend = 0.1\nstep = 0.025\n"
+            ));
+        }
+        std::fs::write(&task, text).unwrap();
+        let scene = Scene::load(&task, &Default::default()).unwrap();
+        let (mut colliding, mut free) = (0, 0);
+        for solid in [false, true] {
+            let engine = SurfaceReference::new(&scene, solid);
+            let mut config = vec![0.0; scene.axes.len()];
+            for cell in (0..scene.cell_count() as usize).step_by(5) {
+                scene.cell_config(cell, &mut config);
+                let report = engine.query(&config);
+                let mut q = Vec::new();
+                scene.joint_values(&config, &mut q);
+                for (k, pair) in report.pairs.iter().enumerate() {
+                    let (pose_a, pose_b) = engine.poses(k, &q);
+                    assert_eq!(
+                        pair.collision,
+                        engine.collides_pair(k, &pose_a, &pose_b),
+                        "cell {cell} pair {k}"
+                    );
+                    if pair.collision {
+                        colliding += 1
+                    } else {
+                        free += 1
+                    }
+                }
+            }
+        }
+        assert!(
+            colliding > 10 && free > 10,
+            "{colliding} colliding, {free} free"
+        );
     }
 }

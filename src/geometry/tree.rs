@@ -369,6 +369,11 @@ impl<P: Primitive> SphereTree<P> {
                         best = best.min(p.squared_distance_below(q, best * best).sqrt());
                     }
                 }
+                // Touching: nothing is closer, and intersecting meshes would otherwise
+                // visit every pair of nodes along the intersection.
+                if best == 0.0 {
+                    return 0.0;
+                }
             } else {
                 self.descend(other, self_to_other, i, j, &mut stack);
             }
