@@ -470,8 +470,11 @@ impl<'a> Processor<'a> {
             }
             "element" => {
                 let name = self.text(self.required(e, "xacro:name")?, symbols, e)?;
-                if name.is_empty() {
-                    return Err(self.failure(e, "xacro:element: empty name"));
+                if !is_xml_name(&name) {
+                    return Err(self.failure(
+                        e,
+                        format!("xacro:element: \"{name}\" is not an XML element name"),
+                    ));
                 }
                 let mut renamed = (**e).clone();
                 renamed.name = name;
@@ -481,8 +484,11 @@ impl<'a> Processor<'a> {
             "attribute" => {
                 let name = self.text(self.required(e, "name")?, symbols, e)?;
                 let value = self.text(self.required(e, "value")?, symbols, e)?;
-                if name.is_empty() {
-                    return Err(self.failure(e, "xacro:attribute: empty name"));
+                if !is_xml_name(&name) {
+                    return Err(self.failure(
+                        e,
+                        format!("xacro:attribute: \"{name}\" is not an XML attribute name"),
+                    ));
                 }
                 attrs.push((name, value));
             }
@@ -1091,6 +1097,16 @@ fn eval_text(
     } else {
         Value::str(&parts.iter().map(Value::to_text).collect::<String>())
     })
+}
+
+/// An XML name (letters, digits, `_ - . :`, not starting with a digit, `-` or `.`), as
+/// `xacro:element` and `xacro:attribute` must produce.
+fn is_xml_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_alphabetic() || c == '_' || c == ':')
+        && chars.all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | ':'))
 }
 
 fn is_identifier(name: &str) -> bool {
