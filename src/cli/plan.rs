@@ -410,6 +410,11 @@ fn plan_on_grid(
         NeighbourhoodArg::Full => Neighbourhood::Full,
         NeighbourhoodArg::Axis => Neighbourhood::AxisAligned,
     };
+    // The factors served only to name the pairs blocking an end: the search needs the
+    // occupancy alone, and on the example they are half the file's memory.
+    let mut cspace = cspace;
+    cspace.factors = Vec::new();
+    let axes = &cspace.meta.axes;
     let grid = Grid {
         shape: cspace.shape(),
         wraps: axes.iter().map(|a| a.wraps).collect(),

@@ -267,45 +267,59 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
-/// The grid of `shape` as the OR of factors, each `(axes, cells)` with cells in C order over
-/// its axes, broadcast along the axes it does not span.
-pub fn combine_factors(shape: &[usize], factors: &[(&[usize], &[u8])]) -> Vec<u8> {
-    let n = shape.len();
-    let cells: usize = shape.iter().product();
-    // Factors over the same axes are merged first: fewer passes over the big grid.
-    let mut groups: Vec<(Vec<usize>, Vec<u8>)> = Vec::new();
-    for &(axes, f) in factors {
-        match groups.iter_mut().find(|(a, _)| a == axes) {
-            Some((_, merged)) => merged.iter_mut().zip(f).for_each(|(c, v)| *c |= v),
-            None => groups.push((axes.to_vec(), f.to_vec())),
+/// The OR of factors, row by row (a row: the cells along the last axis), without copying
+/// the factors: factors over the same axes are grouped so that each group's row is found
+/// once.
+struct FactorRows<'f> {
+    shape: Vec<usize>,
+    /// Per group: its strides over the grid's axes (0 for an axis it does not span), and
+    /// its factors' cells.
+    groups: Vec<(Vec<usize>, Vec<&'f [u8]>)>,
+}
+
+impl<'f> FactorRows<'f> {
+    fn new(shape: &[usize], factors: &[(&[usize], &'f [u8])]) -> Self {
+        let n = shape.len();
+        let mut axes_of_groups: Vec<&[usize]> = Vec::new();
+        let mut groups: Vec<(Vec<usize>, Vec<&'f [u8]>)> = Vec::new();
+        for &(axes, cells) in factors {
+            match axes_of_groups.iter().position(|a| *a == axes) {
+                Some(g) => groups[g].1.push(cells),
+                None => {
+                    let mut stride = vec![0; n];
+                    let mut s = 1;
+                    for &k in axes.iter().rev() {
+                        stride[k] = s;
+                        s *= shape[k];
+                    }
+                    axes_of_groups.push(axes);
+                    groups.push((stride, vec![cells]));
+                }
+            }
+        }
+        FactorRows {
+            shape: shape.to_vec(),
+            groups,
         }
     }
-    let strides: Vec<Vec<usize>> = groups
-        .iter()
-        .map(|(axes, _)| {
-            let mut stride = vec![0; n];
-            let mut s = 1;
-            for &k in axes.iter().rev() {
-                stride[k] = s;
-                s *= shape[k];
-            }
-            stride
-        })
-        .collect();
-    let row = shape[n - 1];
-    let mut occupancy = vec![0u8; cells];
-    occupancy
-        .par_chunks_mut(row)
-        .enumerate()
-        .for_each(|(r, out)| {
-            let mut index = vec![0; n - 1];
-            let mut rest = r;
-            for k in (0..n - 1).rev() {
-                index[k] = rest % shape[k];
-                rest /= shape[k];
-            }
-            for ((_, cells), stride) in groups.iter().zip(&strides) {
-                let base: usize = index.iter().zip(stride).map(|(i, s)| i * s).sum();
+
+    fn row_len(&self) -> usize {
+        self.shape[self.shape.len() - 1]
+    }
+
+    /// ORs row `r` of every factor into `out` (which the caller zeroes).
+    fn fill(&self, r: usize, out: &mut [u8]) {
+        let n = self.shape.len();
+        let row = self.row_len();
+        let mut base_index = vec![0; n - 1];
+        let mut rest = r;
+        for k in (0..n - 1).rev() {
+            base_index[k] = rest % self.shape[k];
+            rest /= self.shape[k];
+        }
+        for (stride, members) in &self.groups {
+            let base: usize = base_index.iter().zip(stride).map(|(i, s)| i * s).sum();
+            for cells in members {
                 if stride[n - 1] == 1 {
                     // The factor runs along the last axis too: its row is contiguous.
                     for (o, v) in out.iter_mut().zip(&cells[base..base + row]) {
@@ -315,8 +329,43 @@ pub fn combine_factors(shape: &[usize], factors: &[(&[usize], &[u8])]) -> Vec<u8
                     out.fill(1);
                 }
             }
-        });
+        }
+    }
+}
+
+/// The grid of `shape` as the OR of factors, each `(axes, cells)` with cells in C order over
+/// its axes, broadcast along the axes it does not span.
+pub fn combine_factors(shape: &[usize], factors: &[(&[usize], &[u8])]) -> Vec<u8> {
+    let rows = FactorRows::new(shape, factors);
+    let mut occupancy = vec![0u8; shape.iter().product()];
     occupancy
+        .par_chunks_mut(rows.row_len())
+        .enumerate()
+        .for_each(|(r, out)| rows.fill(r, out));
+    occupancy
+}
+
+/// The first flat index where `occupancy` differs from the OR of `factors`, found row by
+/// row without forming the OR (on the example that saves a copy of the grid and of every
+/// factor when a file is read).
+pub fn first_difference_from_factors(
+    shape: &[usize],
+    factors: &[(&[usize], &[u8])],
+    occupancy: &[u8],
+) -> Option<usize> {
+    let rows = FactorRows::new(shape, factors);
+    let row = rows.row_len();
+    occupancy
+        .par_chunks(row)
+        .enumerate()
+        .find_map_first(|(r, expected)| {
+            let mut out = vec![0u8; row];
+            rows.fill(r, &mut out);
+            out.iter()
+                .zip(expected)
+                .position(|(a, b)| a != b)
+                .map(|i| r * row + i)
+        })
 }
 
 /// One pair's share of the cells where two C-spaces differ.

@@ -6,7 +6,7 @@
 //! counts and content hashes recorded in `meta` hold, and the occupancy is the OR of the
 //! factors. Anything else is refused with what is inconsistent.
 
-use super::{combine_factors, sha256_hex, CSpace, Meta, FORMAT_VERSION};
+use super::{first_difference_from_factors, sha256_hex, CSpace, Meta, FORMAT_VERSION};
 use crate::files::{available_memory, open_input};
 use crate::scene::GridAxis;
 use crate::{Error, Result};
@@ -195,12 +195,12 @@ fn check_contents(c: &CSpace) -> Result<(), String> {
             .zip(&c.factors)
             .map(|(f, cells)| (f.axes.as_slice(), cells.as_slice()))
             .collect();
-        let or = combine_factors(&c.shape(), &factors);
-        if let Some(i) = or.iter().zip(&c.occupancy).position(|(a, b)| a != b) {
+        if let Some(i) = first_difference_from_factors(&c.shape(), &factors, &c.occupancy) {
             return Err(format!(
                 "`occupancy` is not the OR of the pair factors (first at flat index {i}: {} in \
                  occupancy, {} in the factors)",
-                c.occupancy[i], or[i]
+                c.occupancy[i],
+                1 - c.occupancy[i]
             ));
         }
     }
