@@ -7,7 +7,7 @@
 
 use super::sane::MAX_RATE;
 use crate::{Error, Result};
-use saphyr::{LoadableYamlNode, Scalar, Yaml};
+use saphyr::{Scalar, Yaml};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -75,8 +75,7 @@ fn flag(value: Option<&Yaml>) -> Option<bool> {
 /// The limits in `path`, by joint name.
 pub fn read(path: &Path, args: &[(String, String)]) -> Result<BTreeMap<String, JointLimits>> {
     let text = crate::files::read_text(path)?;
-    let documents =
-        Yaml::load_from_str(&text).map_err(|e| error(path, format!("not YAML: {e}")))?;
+    let documents = super::yaml::parse(&text).map_err(|e| error(path, format!("not YAML: {e}")))?;
     let root = documents
         .into_iter()
         .next()

@@ -901,8 +901,7 @@ impl<'a> Processor<'a> {
     fn load_yaml(&mut self, filename: &str) -> std::result::Result<Value, String> {
         let path = PathBuf::from(self.absolute(filename));
         let text = crate::files::read_text(&path).map_err(|e| format!("xacro.load_yaml: {e}"))?;
-        use saphyr::LoadableYamlNode;
-        let documents = saphyr::Yaml::load_from_str(&text)
+        let documents = crate::scene::yaml::parse(&text)
             .map_err(|e| format!("xacro.load_yaml: {}: {e}", path.display()))?;
         match documents.into_iter().next() {
             Some(document) => yaml_value(document, &path),
