@@ -225,6 +225,28 @@ pub fn search_bytes(cells: usize, n: usize, neighbourhood: Neighbourhood) -> u64
         .saturating_add(move_table)
 }
 
+/// Each cell's cost so far, infinite until reached. Stored as the cost's bits XOR those of
+/// infinity, so that the array starts as zeros: the allocator hands those out as untouched
+/// pages, and a search that reaches few cells of a large grid keeps few of them in memory
+/// (filling 42 million cells with infinity made all 160 MiB resident on the example).
+struct Costs(Vec<u32>);
+
+impl Costs {
+    const UNREACHED: u32 = f32::INFINITY.to_bits();
+
+    fn new(cells: usize) -> Self {
+        Costs(vec![0; cells])
+    }
+
+    fn get(&self, cell: usize) -> f32 {
+        f32::from_bits(self.0[cell] ^ Self::UNREACHED)
+    }
+
+    fn set(&mut self, cell: usize, cost: f32) {
+        self.0[cell] = cost.to_bits() ^ Self::UNREACHED;
+    }
+}
+
 /// Each cell's parent as the index + 1 of the move that reached it (0 = none), stored in the
 /// narrowest integer that holds every move.
 enum Parents {
@@ -312,11 +334,11 @@ pub fn astar(
             })
             .collect()
     };
-    let mut g = vec![f32::INFINITY; cells];
+    let mut g = Costs::new(cells);
     let mut parent = Parents::new(cells, moves.len());
     let mut closed = vec![0u64; cells.div_ceil(64)];
     let (start_flat, goal_flat) = (grid.flat(start), grid.flat(goal));
-    g[start_flat] = 0.0;
+    g.set(start_flat, 0.0);
     let mut open = BinaryHeap::new();
     open.push(Open {
         f: cost.estimate(&distance(start)),
@@ -368,9 +390,9 @@ pub fn astar(
                 }
             }
             let next_flat = grid.flat(&next);
-            let candidate = g[cell] + step_costs[m] as f32;
-            if candidate < g[next_flat] {
-                g[next_flat] = candidate;
+            let candidate = g.get(cell) + step_costs[m] as f32;
+            if candidate < g.get(next_flat) {
+                g.set(next_flat, candidate);
                 parent.set(next_flat, m);
                 open.push(Open {
                     f: f64::from(candidate) + cost.estimate(&distance(&next)),
