@@ -1,5 +1,5 @@
 use cspace::scene::packages::PackageIndex;
-use cspace::scene::xacro::expand;
+use cspace::scene::xacro::expand_with_messages;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,6 +17,11 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let packages = PackageIndex::new(&args.package_paths);
-    print!("{}", expand(&args.file, &args.xacro_args, &packages)?);
+    let (text, messages) = expand_with_messages(&args.file, &args.xacro_args, &packages)?;
+    // On stderr, as python xacro prints them: stdout is the document.
+    for message in messages {
+        eprintln!("warning: {message}");
+    }
+    print!("{text}");
     Ok(ExitCode::SUCCESS)
 }

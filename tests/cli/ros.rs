@@ -1197,3 +1197,27 @@ fn the_panda_collision_matrix_agrees_with_panda_moveit_config_on_the_capsule_pai
         ours.difference(&theirs).collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn xacro_messages_go_to_stderr_and_the_document_to_stdout() {
+    let f = Fixture::new();
+    let file = f.write(
+        "w.xacro",
+        "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\
+         ${xacro.warning('no inertia for', 'link1')}<link name=\"a\"/>\
+         <xacro:include filename=\"none*.xacro\"/></robot>\n",
+    );
+    let (stdout, stderr) = run_ok_stderr(&["xacro", s(&file)]);
+    assert!(
+        stdout.contains("<link name=\"a\"/>") && !stdout.contains("warning"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("warning: xacro.warning: no inertia for link1"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("none*.xacro\" matched no files"),
+        "{stderr}"
+    );
+}
