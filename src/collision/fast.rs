@@ -32,7 +32,7 @@ use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 
 /// Added to every bound (m): rounding in poses and distances is below 1e-14 m for scenes of
 /// metres, so a nanometre keeps certificates and candidate searches on the safe side.
-const SLACK: f64 = 1e-9;
+pub(crate) const SLACK: f64 = 1e-9;
 
 /// Boxes with at least this many cells are split across threads.
 const PARALLEL_CELLS: usize = 4096;

@@ -80,10 +80,6 @@ impl Solids {
     }
 }
 
-/// Slack added to delta when the trees look for candidate triangle pairs (far above
-/// rounding, so that no candidate is lost; the decision itself uses delta).
-const TREE_SLACK: f64 = 1e-9;
-
 /// Brute force over all triangle pairs, in each pair's frame.
 pub struct SurfaceReference<'s> {
     scene: &'s Scene,
@@ -130,15 +126,19 @@ impl<'s> SurfaceReference<'s> {
             .iter()
             .flat_map(|s| tb.iter().map(move |t| s.squared_distance(t)))
             .fold(f64::INFINITY, f64::min);
-        best <= delta2
-            || self.solids.as_ref().is_some_and(|solids| {
-                let (Some(ca), Some(cb)) =
-                    (self.triangles[p.a].first(), self.triangles[p.b].first())
-                else {
-                    return false;
-                };
-                solids.either_inside((p.a, ca[0], &pose_a), (p.b, cb[0], &pose_b))
-            })
+        best <= delta2 || self.one_inside_the_other(pair, &pose_a, &pose_b)
+    }
+
+    /// With `--solid`: whether one body of pair `pair` lies inside the other.
+    fn one_inside_the_other(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
+        let p = &self.scene.pairs[pair];
+        self.solids.as_ref().is_some_and(|solids| {
+            let (Some(ca), Some(cb)) = (self.triangles[p.a].first(), self.triangles[p.b].first())
+            else {
+                return false;
+            };
+            solids.either_inside((p.a, ca[0], pose_a), (p.b, cb[0], pose_b))
+        })
     }
 
     /// Whether pair `pair` collides at these poses, decided on the triangle trees: they
@@ -152,14 +152,8 @@ impl<'s> SurfaceReference<'s> {
             &self.trees[p.b],
             pose_b,
             self.scene.safe_distance,
-            TREE_SLACK,
-        ) || self.solids.as_ref().is_some_and(|solids| {
-            let (Some(ca), Some(cb)) = (self.triangles[p.a].first(), self.triangles[p.b].first())
-            else {
-                return false;
-            };
-            solids.either_inside((p.a, ca[0], pose_a), (p.b, cb[0], pose_b))
-        })
+            super::fast::SLACK,
+        ) || self.one_inside_the_other(pair, pose_a, pose_b)
     }
 
     /// Every checked pair's surface distance and collision flag at `config` (task units).
