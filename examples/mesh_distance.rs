@@ -5,7 +5,7 @@
 //! `poses.txt` is a 3x4 row-major matrix (12 numbers) placing A in B's frame. Prints one
 //! distance per pose, then the mean time per query.
 
-use cspace::geometry::TriangleTree;
+use cspace::geometry::{Piece, PieceTree};
 use cspace::scene::load_mesh;
 use glam::{DAffine3, DMat3, DVec3};
 use std::time::Instant;
@@ -16,10 +16,14 @@ fn main() -> anyhow::Result<()> {
         args.len() == 4,
         "usage: mesh_distance A.stl B.stl poses.txt"
     );
-    let tree = |path: &str| -> anyhow::Result<TriangleTree> {
+    let tree = |path: &str| -> anyhow::Result<PieceTree> {
         let mesh = load_mesh(path.as_ref(), DVec3::ONE)?;
-        let triangles: Vec<[DVec3; 3]> = mesh.triangles.iter().map(|t| mesh.corners(*t)).collect();
-        Ok(TriangleTree::new(&triangles))
+        let triangles: Vec<Piece> = mesh
+            .triangles
+            .iter()
+            .map(|t| Piece::Triangle(mesh.corners(*t)))
+            .collect();
+        Ok(PieceTree::new(&triangles))
     };
     let (a, b) = (tree(&args[1])?, tree(&args[2])?);
     let poses: Vec<DAffine3> = std::fs::read_to_string(&args[3])?

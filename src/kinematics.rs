@@ -207,6 +207,11 @@ impl KinematicTree {
         }
     }
 
+    /// The mimic joints in the order [`KinematicTree::apply_mimics`] sets them (leaders first).
+    pub fn mimic_order(&self) -> &[usize] {
+        &self.mimic_order
+    }
+
     /// The independent joint whose value sets joint `j` (itself unless it mimics another).
     pub fn driver(&self, mut j: usize) -> usize {
         while let Some(m) = self.joints[j].mimic {

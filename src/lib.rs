@@ -294,8 +294,14 @@ fn compute_here(
 /// What a checkpoint's pieces were computed by, besides the scene.
 fn checkpoint_method(options: &ComputeOptions) -> String {
     format!(
-        "{}{}",
+        "{}{}{}",
         options.method.name(),
+        // Surface pieces saved before primitives were solids are not resumed.
+        if options.method == Method::PointCloud {
+            ""
+        } else {
+            "+pieces"
+        },
         if options.certify_motion {
             "+certify-motion"
         } else {
@@ -319,6 +325,8 @@ fn fast<P: Primitive>(
     let old = options.reuse.filter(|old| {
         old.meta.method == options.method.name()
             && old.meta.certify_motion == options.certify_motion
+            && (options.method == Method::PointCloud
+                || old.meta.format >= cspace::SURFACE_PIECES_FORMAT)
     });
     let mut factors = Vec::with_capacity(scene.pairs.len());
     for p in 0..scene.pairs.len() {

@@ -8,6 +8,10 @@ use std::process::ExitCode;
 pub struct Args {
     /// A C-space file (.npz) or a task file (.toml).
     file: PathBuf,
+    /// With a task: print the scene as JSON (joints, axes' grid values, every body's shapes,
+    /// the checked pairs; metres and radians), for other programs.
+    #[arg(long)]
+    json: bool,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -18,7 +22,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("npz"));
     if is_npz {
+        if args.json {
+            anyhow::bail!(
+                "--json describes a task's scene; {} is a C-space file",
+                args.file.display()
+            );
+        }
         print_cspace(&CSpace::read_npz(&args.file)?);
+    } else if args.json {
+        let scene = args.scene.load(&args.file)?;
+        let description = cspace::scene::describe::SceneDescription::of(&scene);
+        println!("{}", serde_json::to_string(&description)?);
     } else {
         print_task(&args.scene.load(&args.file)?);
     }

@@ -17,12 +17,12 @@
 //!    single cell's answer is the reference's to the last bit.
 //!
 //! The same machinery serves the surface method ([`FastEngine::surface`]): trees of
-//! triangles instead of points, decisions as [`super::SurfaceReference`] makes them. The
+//! pieces (mesh triangles, whole primitives) instead of points, decisions as [`super::SurfaceReference`] makes them. The
 //! box bound holds for any distance. Bounds carry a slack of a nanometre,
 //!    far above rounding, so certified boxes are rigorous in floating point.
 
-use super::surface::{body_triangles, Solids};
-use crate::geometry::{Primitive, Proximity, SphereTree};
+use super::surface::{body_pieces, Solids};
+use crate::geometry::{Piece, Primitive, Proximity, SphereTree};
 use crate::kinematics::JointKind;
 use crate::scene::{Pair, Scene};
 use glam::DAffine3;
@@ -60,18 +60,26 @@ pub struct PairFactor {
 }
 
 /// The fast engine for one scene, over points (`P = DVec3`, the point-cloud method) or
-/// triangles (`P = [DVec3; 3]`, the surface method).
+/// pieces (`P = Piece`, the surface method).
 pub struct FastEngine<'s, P = DVec3> {
     scene: &'s Scene,
     trees: Vec<SphereTree<P>>,
     /// Per pair, per pair axis: metres a point may move per radian (or metre) of that axis.
     gains: Vec<Vec<f64>>,
-    /// With the surface method's `solid`: inside tests, and each body's first corner.
-    solids: Option<(Solids, Vec<Option<DVec3>>)>,
+    /// With the surface method's `solid`: inside tests.
+    solids: Option<Solids>,
     /// Per pair, the distance (m) a cell must keep beyond delta: 0, or with
     /// [`FastEngine::certify_motion`] the displacement bound of half a grid step.
     margins: Vec<f64>,
+    /// Per body, the sphere (centre in the link's frame, radius) that holds it.
+    spheres: Vec<(DVec3, f64)>,
+    /// Per pair, per path joint of body `a` then `b`: the pair axis slot that drives it and
+    /// the factor on that axis through mimics (`None` for joints no pair axis moves).
+    drivers: Vec<[Vec<Option<Driver>>; 2]>,
 }
+
+/// The pair axis slot that drives a joint, and the factor on that axis through mimics.
+type Driver = (usize, f64);
 
 impl<'s> FastEngine<'s, DVec3> {
     /// The point-cloud method: trees over the bodies' point clouds.
@@ -81,31 +89,29 @@ impl<'s> FastEngine<'s, DVec3> {
     }
 }
 
-impl<'s> FastEngine<'s, [DVec3; 3]> {
-    /// The surface method: trees over the bodies' collision surfaces; `solid` counts a body
-    /// inside another as a collision.
+impl<'s> FastEngine<'s, Piece> {
+    /// The surface method: trees over the bodies' pieces (mesh triangles, whole
+    /// primitives); `solid` counts a shape inside another body's closed mesh as a collision.
     pub fn surface(scene: &'s Scene, solid: bool) -> Self {
-        let triangles: Vec<Vec<[DVec3; 3]>> = scene.bodies.iter().map(body_triangles).collect();
-        let solids = solid.then(|| {
-            let corners = triangles.iter().map(|t| t.first().map(|t| t[0])).collect();
-            (Solids::new(&triangles), corners)
-        });
-        Self::build(scene, triangles, solids)
+        let pieces: Vec<Vec<Piece>> = scene.bodies.iter().map(body_pieces).collect();
+        let solids = solid.then(|| Solids::new(&scene.bodies));
+        Self::build(scene, pieces, solids)
     }
 }
 
 impl<'s, P: Primitive> FastEngine<'s, P> {
-    fn build(
-        scene: &'s Scene,
-        items: Vec<Vec<P>>,
-        solids: Option<(Solids, Vec<Option<DVec3>>)>,
-    ) -> Self {
+    fn build(scene: &'s Scene, items: Vec<Vec<P>>, solids: Option<Solids>) -> Self {
         let trees: Vec<SphereTree<P>> = items.par_iter().map(|i| SphereTree::new(i)).collect();
         let radii: Vec<f64> = items
             .iter()
             .map(|i| {
+                let mut hull = Vec::new();
                 i.iter()
-                    .flat_map(|p| p.corners().iter().map(|c| c.length()))
+                    .map(|p| {
+                        hull.clear();
+                        p.hull_points(&mut hull);
+                        hull.iter().map(|c| c.length()).fold(0.0, f64::max) + p.inflation()
+                    })
                     .fold(0.0, f64::max)
             })
             .collect();
@@ -125,12 +131,35 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
             })
             .collect();
         let margins = vec![0.0; scene.pairs.len()];
+        let spheres = trees
+            .iter()
+            .map(|t| t.bounding_sphere().unwrap_or((DVec3::ZERO, 0.0)))
+            .collect();
+        let drivers = scene
+            .pairs
+            .iter()
+            .map(|pair| {
+                [&pair.path_a, &pair.path_b].map(|path| {
+                    path.iter()
+                        .map(|&j| {
+                            let (driver, multiplier) = drive(scene, j);
+                            let axis = scene.axis_joints.iter().position(|&a| a == driver)?;
+                            let slot = pair.axes.iter().position(|&k| k == axis)?;
+                            (scene.tree.joints[j].kind != JointKind::Fixed)
+                                .then_some((slot, multiplier.abs()))
+                        })
+                        .collect()
+                })
+            })
+            .collect();
         FastEngine {
             scene,
             trees,
             gains,
             solids,
             margins,
+            spheres,
+            drivers,
         }
     }
 
@@ -162,13 +191,9 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
 
     /// With `solid`: whether one body of pair `p` lies inside the other at these poses.
     fn inside(&self, p: &Pair, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
-        let Some((solids, corners)) = &self.solids else {
-            return false;
-        };
-        let (Some(ca), Some(cb)) = (corners[p.a], corners[p.b]) else {
-            return false;
-        };
-        solids.either_inside((p.a, ca, pose_a), (p.b, cb, pose_b))
+        self.solids
+            .as_ref()
+            .is_some_and(|solids| solids.either_inside((p.a, pose_a), (p.b, pose_b)))
     }
 
     /// The occupancy of pair `pair` over its own axes. `progress` is told how many of the
@@ -272,6 +297,57 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
             self.scene.safe_distance + self.margins[pair],
             SLACK,
         ) || self.inside(p, &pose_a, &pose_b)
+    }
+}
+
+impl<P: Primitive> FastEngine<'_, P> {
+    /// How far (m) the bodies of pair `pair` may come closer over a box of joint values
+    /// around `q` (internal units, every joint), per pair axis, the box reaching `half[k]`
+    /// (internal units) either side on pair axis `k`.
+    ///
+    /// A rotation by at most `h` about an axis moves a point at most `r h`, `r` its largest
+    /// distance from the axis over the box. That distance is bounded at the box's centre
+    /// from the body's sphere, placed, plus how far the joints below can carry the body
+    /// within the box (joints above move axis and body together). Walking each path from the
+    /// body up gives every joint's bound from those below: far tighter on an arm than one
+    /// radius for the whole chain.
+    fn box_reach(&self, pair: usize, q: &[f64], half: &[f64], reach: &mut [f64]) {
+        let scene = self.scene;
+        let p = &scene.pairs[pair];
+        reach.iter_mut().for_each(|r| *r = 0.0);
+        for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
+            let drivers = &self.drivers[pair][side];
+            // Each joint's frame (its axis through the frame's origin) and the body's centre,
+            // in the pair's frame, at the box's centre.
+            let mut frames = Vec::with_capacity(path.len());
+            let mut pose = DAffine3::IDENTITY;
+            for &j in path.iter() {
+                let joint = &scene.tree.joints[j];
+                frames.push(pose * joint.origin);
+                pose *= joint.transform(q[j]);
+            }
+            let (centre, radius) = self.spheres[body];
+            let centre = pose.transform_point3(centre);
+            // How far the joints below the current one carry the body over the box.
+            let mut carried = 0.0;
+            for i in (0..path.len()).rev() {
+                let Some((slot, multiplier)) = drivers[i] else {
+                    continue;
+                };
+                let joint = &scene.tree.joints[path[i]];
+                let turn = half[slot] * multiplier;
+                let moved = if joint.kind.is_rotation() {
+                    let frame = &frames[i];
+                    let axis = frame.transform_vector3(joint.axis).normalize();
+                    let from_axis = (centre - frame.translation).cross(axis).length();
+                    turn * (from_axis + radius + carried) * (1.0 + 1e-12)
+                } else {
+                    turn
+                };
+                reach[slot] += moved;
+                carried += moved;
+            }
+        }
     }
 }
 
@@ -401,14 +477,15 @@ impl<P: Primitive> Job<'_, '_, P> {
                 .zip(lo.iter().zip(hi))
                 .map(|(a, (&l, &h))| (a.value(l) + a.value(h)) / 2.0),
         );
-        let reach: Vec<f64> = axes
+        let half: Vec<f64> = axes
             .iter()
             .zip(lo.iter().zip(hi))
-            .zip(&self.engine.gains[self.pair])
-            .map(|((a, (&l, &h)), gain)| a.to_internal((a.value(h) - a.value(l)) / 2.0) * gain)
+            .map(|(a, (&l, &h))| a.to_internal((a.value(h) - a.value(l)) / 2.0))
             .collect();
-        let bound: f64 = reach.iter().sum();
         scene.joint_values(&centre, &mut q);
+        let mut reach = vec![0.0; half.len()];
+        self.engine.box_reach(self.pair, &q, &half, &mut reach);
+        let bound: f64 = reach.iter().sum();
         let tree = &scene.tree;
         let (pose_a, pose_b) = (
             tree.pose_along(&pair.path_a, &q),

@@ -1,21 +1,22 @@
 //! The surface method, the paper's second way: a pair collides when the minimum distance
-//! between the two bodies' collision surfaces is at most delta. Bodies are hollow, as the
-//! paper's clearance measures them; with `solid`, a body wholly inside a closed other also
-//! collides (a point-in-mesh test), which matters only when one body can be swallowed by
-//! another without their surfaces ever coming within delta.
+//! between the two bodies' collision geometry is at most delta. A mesh is a surface (its
+//! triangles), so a mesh body is hollow, as the paper's clearance measures it; a box,
+//! cylinder or sphere is a solid, measured exactly ([`Piece`]), as coal and FCL measure
+//! primitives. With `solid`, a body's shape lying wholly inside another body's closed mesh
+//! also collides (a point-in-mesh test), which matters only when a shape can be swallowed
+//! by a mesh without their surfaces ever coming within delta.
 //!
-//! [`SurfaceReference`] decides by brute force over all triangle pairs; the fast engine's
+//! [`SurfaceReference`] decides by brute force over all pairs of pieces; the fast engine's
 //! surface mode must give its answers.
 
 use super::{CollisionEngine, PairReport, QueryReport};
-use crate::geometry::{Primitive, TriangleMesh, TriangleTree};
+use crate::geometry::{Piece, PieceTree, TriangleMesh};
 use crate::scene::{Body, Scene};
 use glam::{DAffine3, DVec3};
 use parry3d_f64::query::PointQuery;
 
-/// A body's collision surface as triangles in its link's frame. (Bisecting long triangles so
-/// that the trees prune better was measured on the example and made it slower: more
-/// triangle pairs near contact cost more than the looser spheres.)
+/// A body's collision surface as triangles in its link's frame, curved primitives by meshes
+/// that hold them: for pictures.
 pub fn body_triangles(body: &Body) -> Vec<[DVec3; 3]> {
     body.shapes
         .iter()
@@ -23,24 +24,47 @@ pub fn body_triangles(body: &Body) -> Vec<[DVec3; 3]> {
             s.shape
                 .surface_triangles()
                 .into_iter()
-                .map(|t| t.placed(&s.origin))
+                .map(|t| t.map(|v| s.origin.transform_point3(v)))
         })
         .collect()
 }
 
-/// Point-in-mesh tests for bodies whose surfaces are closed.
+/// A body's pieces in its link's frame: what the surface method measures. (Bisecting long
+/// triangles so that the trees prune better was measured on the example and made it
+/// slower: more triangle pairs near contact cost more than the looser spheres.)
+pub fn body_pieces(body: &Body) -> Vec<Piece> {
+    body.shapes
+        .iter()
+        .flat_map(|s| s.shape.pieces().into_iter().map(|p| p.placed(&s.origin)))
+        .collect()
+}
+
+/// Point-in-mesh tests for bodies whose mesh triangles close up, and one point of each
+/// shape of every body.
 pub struct Solids {
     meshes: Vec<Option<parry3d_f64::shape::TriMesh>>,
+    anchors: Vec<Vec<DVec3>>,
 }
 
 impl Solids {
-    /// Inside tests for every body whose triangles close up (others never contain anything).
-    pub fn new(triangles: &[Vec<[DVec3; 3]>]) -> Self {
-        let meshes = triangles
+    /// Inside tests for every body whose mesh triangles close up (others never contain
+    /// anything but what their solid primitives hold, which distances already see).
+    pub fn new(bodies: &[Body]) -> Self {
+        let meshes = bodies
             .iter()
-            .map(|tris| {
-                let vertices: Vec<DVec3> = tris.iter().flatten().copied().collect();
-                let indices = (0..tris.len() as u32)
+            .map(|body| {
+                let triangles: Vec<[DVec3; 3]> = body_pieces(body)
+                    .into_iter()
+                    .filter_map(|p| match p {
+                        Piece::Triangle(t) => Some(t),
+                        _ => None,
+                    })
+                    .collect();
+                if triangles.is_empty() {
+                    return None;
+                }
+                let vertices: Vec<DVec3> = triangles.iter().flatten().copied().collect();
+                let indices = (0..triangles.len() as u32)
                     .map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
                     .collect();
                 let mesh = TriangleMesh::new(vertices, indices);
@@ -60,44 +84,61 @@ impl Solids {
                 .ok()
             })
             .collect();
-        Solids { meshes }
+        let anchors = bodies
+            .iter()
+            .map(|body| {
+                body.shapes
+                    .iter()
+                    .filter_map(|s| {
+                        s.shape
+                            .pieces()
+                            .first()
+                            .map(|p| s.origin.transform_point3(p.anchor()))
+                    })
+                    .collect()
+            })
+            .collect();
+        Solids { meshes, anchors }
     }
 
-    /// Whether body `a` (first corner `corner_a`, placed by `pose_a`) lies inside body `b`
-    /// (placed by `pose_b`), or the other way round. Meaningful when the surfaces do not meet:
-    /// then one corner tells for the whole body.
+    /// Whether a shape of body `a` (placed by `pose_a`) lies inside body `b`'s closed mesh
+    /// (placed by `pose_b`), or the other way round. Meaningful when the bodies do not meet:
+    /// then one point of a shape tells for the whole shape.
     pub fn either_inside(
         &self,
-        (a, corner_a, pose_a): (usize, DVec3, &DAffine3),
-        (b, corner_b, pose_b): (usize, DVec3, &DAffine3),
+        (a, pose_a): (usize, &DAffine3),
+        (b, pose_b): (usize, &DAffine3),
     ) -> bool {
-        let inside = |body: usize, corner: DVec3, from: &DAffine3, to: &DAffine3| {
+        let inside = |body: usize, other: usize, from: &DAffine3, to: &DAffine3| {
             self.meshes[body].as_ref().is_some_and(|m| {
-                m.contains_local_point((to.inverse() * *from).transform_point3(corner))
+                let to_body = to.inverse() * *from;
+                self.anchors[other]
+                    .iter()
+                    .any(|p| m.contains_local_point(to_body.transform_point3(*p)))
             })
         };
-        inside(b, corner_a, pose_a, pose_b) || inside(a, corner_b, pose_b, pose_a)
+        inside(b, a, pose_a, pose_b) || inside(a, b, pose_b, pose_a)
     }
 }
 
-/// Brute force over all triangle pairs, in each pair's frame.
+/// Brute force over all pairs of pieces.
 pub struct SurfaceReference<'s> {
     scene: &'s Scene,
-    triangles: Vec<Vec<[DVec3; 3]>>,
+    pieces: Vec<Vec<Piece>>,
     solids: Option<Solids>,
-    /// For queries' distances: brute force over 6,400 x 6,400 triangles takes seconds.
-    trees: Vec<TriangleTree>,
+    /// For queries: brute force over 6,400 x 6,400 triangles takes seconds.
+    trees: Vec<PieceTree>,
 }
 
 impl<'s> SurfaceReference<'s> {
     /// An engine for `scene`; `solid` counts a body inside another as a collision.
     pub fn new(scene: &'s Scene, solid: bool) -> Self {
-        let triangles: Vec<_> = scene.bodies.iter().map(body_triangles).collect();
-        let solids = solid.then(|| Solids::new(&triangles));
-        let trees = triangles.iter().map(|t| TriangleTree::new(t)).collect();
+        let pieces: Vec<_> = scene.bodies.iter().map(body_pieces).collect();
+        let solids = solid.then(|| Solids::new(&scene.bodies));
+        let trees = pieces.iter().map(|t| PieceTree::new(t)).collect();
         SurfaceReference {
             scene,
-            triangles,
+            pieces,
             solids,
             trees,
         }
@@ -109,16 +150,13 @@ impl<'s> SurfaceReference<'s> {
         (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q))
     }
 
-    /// Whether pair `pair` collides at these poses: some pair of placed triangles
-    /// within delta, or (solid) one body inside the other.
+    /// Whether pair `pair` collides at these poses: some pair of placed pieces within
+    /// delta, or (solid) a shape of one body inside the other.
     fn collides_pair(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
         let p = &self.scene.pairs[pair];
         let (pose_a, pose_b) = (*pose_a, *pose_b);
-        let placed = |body: usize, pose: &DAffine3| -> Vec<[DVec3; 3]> {
-            self.triangles[body]
-                .iter()
-                .map(|t| t.placed(pose))
-                .collect()
+        let placed = |body: usize, pose: &DAffine3| -> Vec<Piece> {
+            self.pieces[body].iter().map(|t| t.placed(pose)).collect()
         };
         let (ta, tb) = (placed(p.a, &pose_a), placed(p.b, &pose_b));
         let delta2 = self.scene.safe_distance * self.scene.safe_distance;
@@ -129,22 +167,18 @@ impl<'s> SurfaceReference<'s> {
         best <= delta2 || self.one_inside_the_other(pair, &pose_a, &pose_b)
     }
 
-    /// With `--solid`: whether one body of pair `pair` lies inside the other.
+    /// With `--solid`: whether a shape of one body of pair `pair` lies inside the other.
     fn one_inside_the_other(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
         let p = &self.scene.pairs[pair];
-        self.solids.as_ref().is_some_and(|solids| {
-            let (Some(ca), Some(cb)) = (self.triangles[p.a].first(), self.triangles[p.b].first())
-            else {
-                return false;
-            };
-            solids.either_inside((p.a, ca[0], pose_a), (p.b, cb[0], pose_b))
-        })
+        self.solids
+            .as_ref()
+            .is_some_and(|solids| solids.either_inside((p.a, pose_a), (p.b, pose_b)))
     }
 
     /// Whether pair `pair` collides at these poses, decided on the triangle trees: they
-    /// propose candidate triangle pairs and each is decided with the brute force's formula
+    /// propose candidate pairs of pieces and each is decided with the brute force's formula
     /// on the placed triangles, so the answer is [`Self::collides_pair`]'s (a test holds
-    /// them equal) at a tree search's cost instead of every triangle pair's.
+    /// them equal) at a tree search's cost instead of every pair's.
     fn collides_pair_by_trees(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
         let p = &self.scene.pairs[pair];
         self.trees[p.a].any_within(
@@ -157,7 +191,7 @@ impl<'s> SurfaceReference<'s> {
     }
 
     /// Every checked pair's surface distance and collision flag at `config` (task units).
-    /// Distances come from the triangle trees (exact, computed in the second body's frame),
+    /// Distances come from the trees (exact, computed in the second body's frame),
     /// and so do the flags ([`Self::collides_pair_by_trees`]).
     pub fn query(&self, config: &[f64]) -> QueryReport {
         let mut q = Vec::new();

@@ -20,8 +20,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The version of the `meta` document written by this crate.
-pub const FORMAT_VERSION: u32 = 2;
+/// The version of the `meta` document written by this crate. 3: the surface method measures
+/// boxes, cylinders and spheres as solids (before, as hollow meshes), so surface factors of
+/// earlier files are not reused.
+pub const FORMAT_VERSION: u32 = 3;
+
+/// The first format whose surface-method factors this version reuses.
+pub const SURFACE_PIECES_FORMAT: u32 = 3;
 
 /// A body as recorded in the metadata.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -3,14 +3,16 @@
 
 mod aabb;
 mod mesh;
+mod piece;
 mod sampling;
 mod tree;
 mod triangle;
 
 pub use aabb::Aabb;
 pub use mesh::TriangleMesh;
+pub use piece::{Piece, GJK_TOLERANCE};
 pub use sampling::{covering_radius_bound, estimate_points, sample, Sampling};
-pub use tree::{PointTree, Primitive, Proximity, SphereTree, TriangleTree};
+pub use tree::{PieceTree, PointTree, Primitive, Proximity, SphereTree};
 pub use triangle::triangle_squared_distance;
 
 use glam::DVec3;
@@ -89,17 +91,16 @@ pub enum Shape {
     Mesh(Arc<TriangleMesh>),
 }
 
-/// How far (m) the meshes the surface method uses for curved primitives reach outside the
-/// true surface: they circumscribe it (cylinders by prisms whose sides are tangent to it,
-/// spheres by polyhedra whose facets are), so a distance measured to them is never longer
-/// than the true one, and at most this much shorter for a cylinder, twice this for a sphere.
-/// An approximation of a primitive must err towards collision: an inscribed mesh read
-/// 0.05001 m where the true distance was 0.0499 m, a free cell that collides.
+/// How far (m) the meshes of curved primitives ([`Shape::surface_triangles`], for pictures
+/// and for tests against exact distances) reach outside the true surface: they circumscribe
+/// it (cylinders by prisms whose sides are tangent to it, spheres by polyhedra whose facets
+/// are), so a distance measured to them is never longer than the true one, and at most this
+/// much shorter for a cylinder, twice this for a sphere.
 pub const PRIMITIVE_CHORD_ERROR: f64 = 5e-5;
 
 impl Shape {
-    /// The shape's surface as triangles: meshes as they are, boxes exactly, cylinders and
-    /// spheres by meshes that hold them and reach at most [`PRIMITIVE_CHORD_ERROR`] (twice
+    /// The shape's surface as triangles, for pictures: meshes as they are, boxes exactly,
+    /// cylinders and spheres by meshes that hold them and reach at most [`PRIMITIVE_CHORD_ERROR`] (twice
     /// that for a sphere) outside them.
     pub fn surface_triangles(&self) -> Vec<[DVec3; 3]> {
         let mesh = match self {
@@ -120,6 +121,33 @@ impl Shape {
             ),
         };
         mesh.triangles.iter().map(|t| mesh.corners(*t)).collect()
+    }
+
+    /// The shape as the surface method measures it: a mesh's triangles (a surface), a
+    /// primitive whole (a solid).
+    pub fn pieces(&self) -> Vec<Piece> {
+        match self {
+            Shape::Mesh(m) => m
+                .triangles
+                .iter()
+                .map(|t| Piece::Triangle(m.corners(*t)))
+                .collect(),
+            Shape::Cuboid { half_extents: h } => vec![Piece::Cuboid {
+                centre: DVec3::ZERO,
+                half_axes: [DVec3::X * h.x, DVec3::Y * h.y, DVec3::Z * h.z],
+            }],
+            Shape::Cylinder {
+                radius,
+                half_length,
+            } => vec![Piece::Cylinder {
+                ends: [DVec3::Z * -*half_length, DVec3::Z * *half_length],
+                radius: *radius,
+            }],
+            Shape::Sphere { radius } => vec![Piece::Sphere {
+                centre: DVec3::ZERO,
+                radius: *radius,
+            }],
+        }
     }
 
     /// The axis-aligned box that holds the shape.
@@ -209,19 +237,14 @@ mod tests {
         }
     }
 
-    /// Distance from `p` to the solid cylinder of `radius` and `half_length` along z.
-    fn to_cylinder(p: DVec3, radius: f64, half_length: f64) -> f64 {
-        let radial = p.truncate().length() - radius;
-        let axial = p.z.abs() - half_length;
-        (radial.max(0.0).powi(2) + axial.max(0.0).powi(2)).sqrt()
-    }
-
     proptest::proptest! {
         #![proptest_config(proptest::test_runner::Config::with_cases(24))]
-        /// The surface method's distance between meshed primitives is never longer than the
-        /// true one, and shorter by at most the stated reach of the two meshes.
+        /// Exact primitive distances against fine meshes of the primitives, which hold them
+        /// and reach at most the stated error outside: the exact distance is never below the
+        /// meshes' and above it by at most that reach. Sphere against sphere and cylinder, and
+        /// cylinder against cylinder (GJK).
         #[test]
-        fn meshed_primitive_distances_err_towards_collision(
+        fn primitive_distances_agree_with_fine_meshes(
             r1 in 0.01f64..0.2, r2 in 0.01f64..0.2, half_length in 0.02f64..0.5,
             x in -1.0f64..1.0, y in -1.0f64..1.0, z in -1.0f64..1.0,
             roll in -3.0f64..3.0, pitch in -3.0f64..3.0,
@@ -231,20 +254,26 @@ mod tests {
                 glam::DQuat::from_euler(glam::EulerRot::XYZ, roll, pitch, 0.0),
                 offset,
             );
-            let sphere = TriangleTree::new(&Shape::Sphere { radius: r1 }.surface_triangles());
-            let other_sphere = TriangleTree::new(&Shape::Sphere { radius: r2 }.surface_triangles());
-            let cylinder = TriangleTree::new(&Shape::Cylinder { radius: r2, half_length }.surface_triangles());
-            let exact_spheres = offset.length() - r1 - r2;
-            let exact_cylinder = to_cylinder(offset, r2, half_length) - r1;
+            let mesh = |shape: &Shape| {
+                let triangles: Vec<Piece> =
+                    shape.surface_triangles().into_iter().map(Piece::Triangle).collect();
+                PieceTree::new(&triangles)
+            };
+            let sphere = Shape::Sphere { radius: r1 };
+            let other_sphere = Shape::Sphere { radius: r2 };
+            let cylinder = Shape::Cylinder { radius: r2, half_length };
+            let moved_cylinder = Shape::Cylinder { radius: r1, half_length: half_length / 2.0 };
             let e = PRIMITIVE_CHORD_ERROR;
-            for (tree, exact, reach) in [
-                (&other_sphere, exact_spheres, 4.0 * e),
-                (&cylinder, exact_cylinder, 3.0 * e),
+            for (moved, fixed, reach) in [
+                (&sphere, &other_sphere, 4.0 * e),
+                (&sphere, &cylinder, 3.0 * e),
+                (&moved_cylinder, &cylinder, 2.0 * e),
             ] {
+                let exact = PieceTree::new(&moved.pieces()).min_distance(&PieceTree::new(&fixed.pieces()), &pose);
                 proptest::prop_assume!(exact > 1e-3);
-                let measured = sphere.min_distance(tree, &pose);
-                proptest::prop_assert!(measured <= exact + 1e-12, "{measured} > exact {exact}");
-                proptest::prop_assert!(measured >= exact - reach - 1e-12, "{measured} far below {exact}");
+                let meshed = mesh(moved).min_distance(&mesh(fixed), &pose);
+                proptest::prop_assert!(meshed <= exact + GJK_TOLERANCE, "meshes {meshed} > exact {exact}");
+                proptest::prop_assert!(meshed >= exact - reach - 1e-12, "meshes {meshed} far below {exact}");
             }
         }
     }

@@ -7,7 +7,8 @@
 //! planes in one frame, and these queries walk two trees at once with one of them moved by a
 //! rigid transform, where spheres stay exact (a moved sphere is a sphere).
 
-use crate::geometry::Aabb;
+use crate::geometry::triangle::segment_segment_squared;
+use crate::geometry::{Aabb, Piece};
 use glam::{DAffine3, DVec3};
 
 /// Node pairs still to visit. Trees are balanced, so a depth-first walk of two of them holds
@@ -38,26 +39,101 @@ impl Stack {
     }
 }
 
-/// A node's sphere and either its two children or its range of points.
+/// A node's bounds and either its two children or its range of items. Two bounds: a sphere
+/// (cheap, and the only one that bounds the farthest pair from above), and a capsule along
+/// the node's principal axis, which holds a long link or a long thin triangle far more
+/// tightly (a 1 m gun barrel's node sphere is 0.5 m, its capsule 2 cm).
 #[derive(Debug, Clone, Copy)]
 struct Node {
     centre: DVec3,
     radius: f64,
-    /// Children (`left`, `right`) for inner nodes; point range (`start`, `end`) for leaves.
+    /// The capsule's segment and radius.
+    ends: [DVec3; 2],
+    thickness: f64,
+    /// Children (`left`, `right`) for inner nodes; item range (`start`, `end`) for leaves.
     first: u32,
     second: u32,
     leaf: bool,
 }
 
-/// What a tree holds: points (the point-cloud method) or triangles (the surface method).
+impl Node {
+    /// A lower bound on the distance between the contents of `self`, moved by
+    /// `self_to_other`, and of `other`. The capsules are measured only when the spheres do
+    /// not already exceed `threshold`.
+    #[inline]
+    fn gap<P: Primitive>(&self, other: &Node, self_to_other: &DAffine3, threshold: f64) -> f64 {
+        let spheres = (self_to_other.transform_point3(self.centre) - other.centre).length()
+            - self.radius
+            - other.radius;
+        if spheres > threshold || !P::CAPSULES {
+            return spheres;
+        }
+        let capsules = segment_segment_squared(
+            self_to_other.transform_point3(self.ends[0]),
+            self_to_other.transform_point3(self.ends[1]),
+            other.ends[0],
+            other.ends[1],
+        )
+        .sqrt()
+            - self.thickness
+            - other.thickness;
+        spheres.max(capsules)
+    }
+}
+
+/// The capsule holding `points` (each grown by its `inflation`): a segment along their
+/// principal axis (power iteration on their covariance, from the longest side of their box)
+/// spanning their projections, and the largest distance from it.
+fn capsule(points: &[DVec3], inflation: &[f64], longest: DVec3) -> ([DVec3; 2], f64) {
+    let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+    let mut covariance = glam::DMat3::ZERO;
+    for p in points {
+        let d = *p - mean;
+        covariance += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    let mut axis = longest;
+    for _ in 0..16 {
+        let next = covariance * axis;
+        if next.length_squared() <= f64::MIN_POSITIVE {
+            break;
+        }
+        axis = next.normalize();
+    }
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in points {
+        let t = (*p - mean).dot(axis);
+        low = low.min(t);
+        high = high.max(t);
+    }
+    let ends = [mean + axis * low, mean + axis * high];
+    // Every point projects within the segment, so its distance from the segment is its
+    // distance from the line.
+    let thickness = points
+        .iter()
+        .zip(inflation)
+        .map(|(p, grow)| ((*p - mean) - axis * (*p - mean).dot(axis)).length() + grow)
+        .fold(0.0, f64::max);
+    (ends, thickness * (1.0 + 1e-12))
+}
+
+/// What a tree holds: points (the point-cloud method) or pieces (the surface method).
 pub trait Primitive: Copy + Send + Sync {
     /// Primitives per leaf: small enough to prune well, large enough to amortise a node
-    /// (measured: 8 for points, 2 for triangles, whose distance costs far more).
+    /// (measured: 8 for points, 4 for pieces, whose distance costs far more).
     const LEAF: usize;
-    /// Whether the primitive lies in a plane worth bounding by (triangles: yes).
+    /// Whether items may carry a slab worth bounding by (triangles and boxes: yes).
     const PLANAR: bool;
-    /// The corners whose convex hull is the primitive.
-    fn corners(&self) -> &[DVec3];
+    /// Whether nodes are worth bounding by capsules too: yes for pieces (4-7x faster on the
+    /// example and on two arms); no for points, whose clouds' dense sphere trees it slowed.
+    const CAPSULES: bool;
+    /// Points whose convex hull, grown by [`Primitive::inflation`], holds the item.
+    fn hull_points(&self, out: &mut Vec<DVec3>);
+    /// How far the item reaches beyond the hull of its hull points.
+    fn inflation(&self) -> f64;
+    /// A slab holding the item: unit normal, a point of its middle plane, half thickness.
+    fn slab(&self) -> Option<(DVec3, DVec3, f64)>;
+    /// A point of the item, the key trees are split by.
+    fn anchor(&self) -> DVec3;
     /// The primitive moved by `pose`, computed as the reference places it.
     fn placed(&self, pose: &DAffine3) -> Self;
     /// Squared distance to another primitive: the formula decisions are made with.
@@ -73,8 +149,18 @@ pub trait Primitive: Copy + Send + Sync {
 impl Primitive for DVec3 {
     const LEAF: usize = 8;
     const PLANAR: bool = false;
-    fn corners(&self) -> &[DVec3] {
-        std::slice::from_ref(self)
+    const CAPSULES: bool = false;
+    fn hull_points(&self, out: &mut Vec<DVec3>) {
+        out.push(*self)
+    }
+    fn inflation(&self) -> f64 {
+        0.0
+    }
+    fn slab(&self) -> Option<(DVec3, DVec3, f64)> {
+        None
+    }
+    fn anchor(&self) -> DVec3 {
+        *self
     }
     fn placed(&self, pose: &DAffine3) -> Self {
         pose.transform_point3(*self)
@@ -84,20 +170,30 @@ impl Primitive for DVec3 {
     }
 }
 
-impl Primitive for [DVec3; 3] {
+impl Primitive for Piece {
     const LEAF: usize = 4;
     const PLANAR: bool = true;
-    fn corners(&self) -> &[DVec3] {
-        self
+    const CAPSULES: bool = true;
+    fn hull_points(&self, out: &mut Vec<DVec3>) {
+        Piece::hull_points(self, out)
+    }
+    fn inflation(&self) -> f64 {
+        Piece::inflation(self)
+    }
+    fn slab(&self) -> Option<(DVec3, DVec3, f64)> {
+        Piece::slab(self)
+    }
+    fn anchor(&self) -> DVec3 {
+        Piece::anchor(self)
     }
     fn placed(&self, pose: &DAffine3) -> Self {
-        self.map(|v| pose.transform_point3(v))
+        Piece::placed(self, pose)
     }
     fn squared_distance(&self, other: &Self) -> f64 {
-        super::triangle_squared_distance(self, other)
+        Piece::squared_distance(self, other)
     }
     fn squared_distance_below(&self, other: &Self, limit2: f64) -> f64 {
-        super::triangle::triangle_squared_distance_below(self, other, limit2)
+        Piece::squared_distance_below(self, other, limit2)
     }
 }
 
@@ -112,34 +208,39 @@ pub struct SphereTree<P> {
     nodes: Vec<Node>,
 }
 
-/// An item's bounding sphere and, for planar items, its plane, on which
-/// `normal . (x - centre) = shift`. Two close, nearly parallel triangles have spheres that
-/// overlap by their size, while their planes bound the gap tightly.
+/// An item's bounding sphere and, for items in a slab (triangles, boxes), the slab, on which
+/// `|normal . (x - centre) - shift| <= thickness`. Two close, nearly parallel triangles have
+/// spheres that overlap by their size, while their planes bound the gap tightly.
 #[derive(Debug, Clone, Copy)]
 struct ItemBound {
     centre: DVec3,
     radius: f64,
     normal: DVec3,
     shift: f64,
+    thickness: f64,
 }
 
 impl ItemBound {
-    fn of(corners: &[DVec3]) -> Self {
-        let b = Aabb::from_points(corners).expect("items have corners");
+    fn of<P: Primitive>(item: &P) -> Self {
+        let mut hull = Vec::new();
+        item.hull_points(&mut hull);
+        let b = Aabb::from_points(&hull).expect("items have hull points");
         let centre = (b.min + b.max) / 2.0;
-        let radius = corners
+        let radius = hull
             .iter()
             .map(|c| (*c - centre).length())
-            .fold(0.0, f64::max);
-        let normal = match corners {
-            [a, b, c] => (*b - *a).cross(*c - *a).normalize_or_zero(),
-            _ => DVec3::ZERO,
+            .fold(0.0, f64::max)
+            + item.inflation();
+        let (normal, shift, thickness) = match item.slab() {
+            Some((normal, point, thickness)) => (normal, normal.dot(point - centre), thickness),
+            None => (DVec3::ZERO, 0.0, 0.0),
         };
         ItemBound {
             centre,
             radius,
             normal,
-            shift: normal.dot(corners[0] - centre),
+            shift,
+            thickness,
         }
     }
 
@@ -152,15 +253,18 @@ impl ItemBound {
     }
 
     /// A lower bound on the distance between the two items (both in one frame): the
-    /// spheres' gap, and each sphere's distance from the other's plane.
+    /// spheres' gap, and each sphere's distance from the other's slab. (An item without a
+    /// slab has a zero normal: its bound is then `-radius`, which never wins.)
     #[inline]
     fn gap<P: Primitive>(&self, other: &ItemBound) -> f64 {
         let spheres = (self.centre - other.centre).length() - self.radius - other.radius;
         if !P::PLANAR {
             return spheres;
         }
-        let off = |plane: &ItemBound, sphere: &ItemBound| {
-            (plane.normal.dot(sphere.centre - plane.centre) - plane.shift).abs() - sphere.radius
+        let off = |slab: &ItemBound, sphere: &ItemBound| {
+            (slab.normal.dot(sphere.centre - slab.centre) - slab.shift).abs()
+                - slab.thickness
+                - sphere.radius
         };
         spheres.max(off(self, other)).max(off(other, self))
     }
@@ -168,8 +272,8 @@ impl ItemBound {
 
 /// A tree over a point cloud.
 pub type PointTree = SphereTree<DVec3>;
-/// A tree over a triangle mesh's triangles.
-pub type TriangleTree = SphereTree<[DVec3; 3]>;
+/// A tree over a body's pieces: mesh triangles and whole primitives.
+pub type PieceTree = SphereTree<Piece>;
 
 /// How two clouds' minimum distance compares with a pair of thresholds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -183,7 +287,7 @@ pub enum Proximity {
 }
 
 impl<P: Primitive> SphereTree<P> {
-    /// Builds the tree (deterministically: median splits of the primitives' first corners
+    /// Builds the tree (deterministically: median splits of the primitives' anchors
     /// along the longest box side).
     pub fn new(items: &[P]) -> Self {
         let mut tree = SphereTree {
@@ -194,58 +298,71 @@ impl<P: Primitive> SphereTree<P> {
         if !items.is_empty() {
             tree.build(0, items.len());
         }
-        tree.spheres = tree
-            .items
-            .iter()
-            .map(|p| ItemBound::of(p.corners()))
-            .collect();
+        tree.spheres = tree.items.iter().map(ItemBound::of).collect();
         tree
     }
 
     fn build(&mut self, start: usize, end: usize) -> u32 {
         let slice = &mut self.items[start..end];
-        let corners: Vec<DVec3> = slice
-            .iter()
-            .flat_map(|p| p.corners().iter().copied())
-            .collect();
-        let bounds = Aabb::from_points(&corners).expect("nodes hold primitives");
+        let mut hull = Vec::new();
+        let mut inflation = Vec::with_capacity(slice.len());
+        for p in slice.iter() {
+            let before = hull.len();
+            p.hull_points(&mut hull);
+            inflation.extend(std::iter::repeat_n(p.inflation(), hull.len() - before));
+        }
+        let bounds = Aabb::from_points(&hull).expect("nodes hold primitives");
         let centre = (bounds.min + bounds.max) / 2.0;
-        let radius = corners
+        let radius = hull
             .iter()
-            .map(|p| (*p - centre).length())
+            .zip(&inflation)
+            .map(|(p, grow)| (*p - centre).length() + grow)
             .fold(0.0, f64::max);
-        let index = self.nodes.len();
-        self.nodes.push(Node {
-            centre,
-            radius,
-            first: start as u32,
-            second: end as u32,
-            leaf: true,
-        });
-        if end - start > P::LEAF {
-            let extent = bounds.max - bounds.min;
-            let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        let longest = |extent: DVec3| {
+            if extent.x >= extent.y && extent.x >= extent.z {
                 0
             } else if extent.y >= extent.z {
                 1
             } else {
                 2
-            };
+            }
+        };
+        let (ends, thickness) = capsule(
+            &hull,
+            &inflation,
+            DVec3::AXES[longest(bounds.max - bounds.min)],
+        );
+        let index = self.nodes.len();
+        self.nodes.push(Node {
+            centre,
+            radius,
+            ends,
+            thickness,
+            first: start as u32,
+            second: end as u32,
+            leaf: true,
+        });
+        if end - start > P::LEAF {
+            let anchors: Vec<DVec3> = slice.iter().map(|p| p.anchor()).collect();
+            let spread = Aabb::from_points(&anchors).expect("nodes hold primitives");
+            let axis = longest(spread.max - spread.min);
             let mid = (end - start) / 2;
-            slice.select_nth_unstable_by(mid, |p, q| {
-                p.corners()[0][axis].total_cmp(&q.corners()[0][axis])
-            });
+            slice.select_nth_unstable_by(mid, |p, q| p.anchor()[axis].total_cmp(&q.anchor()[axis]));
             let left = self.build(start, start + mid);
             let right = self.build(start + mid, end);
             self.nodes[index] = Node {
-                centre,
-                radius,
                 first: left,
                 second: right,
                 leaf: false,
+                ..self.nodes[index]
             };
         }
         index as u32
+    }
+
+    /// The sphere (centre, radius) that holds every item, if there are items.
+    pub fn bounding_sphere(&self) -> Option<(DVec3, f64)> {
+        self.nodes.first().map(|n| (n.centre, n.radius))
     }
 
     /// Splits the larger of two nodes (a leaf cannot be split) and queues both halves, the
@@ -267,7 +384,7 @@ impl<P: Primitive> SphereTree<P> {
         };
         let gap = |(i, j): (u32, u32)| {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            (self_to_other.transform_point3(a.centre) - b.centre).length() - a.radius - b.radius
+            a.gap::<P>(b, self_to_other, f64::INFINITY)
         };
         if gap(x) <= gap(y) {
             stack.push_two(x, y);
@@ -297,11 +414,11 @@ impl<P: Primitive> SphereTree<P> {
         let mut stack = Stack::new();
         while let Some((i, j)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
-            if gap - a.radius - b.radius > upper {
+            if a.gap::<P>(b, self_to_other, upper) > upper {
                 continue;
             }
-            if gap + a.radius + b.radius < lower {
+            let apart = (self_to_other.transform_point3(a.centre) - b.centre).length();
+            if apart + a.radius + b.radius < lower {
                 return Proximity::Within;
             }
             if a.leaf && b.leaf {
@@ -353,8 +470,7 @@ impl<P: Primitive> SphereTree<P> {
         let mut stack = Stack::new();
         while let Some((i, j)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
-            if gap - a.radius - b.radius >= best {
+            if a.gap::<P>(b, self_to_other, best) >= best {
                 continue;
             }
             if a.leaf && b.leaf {
@@ -403,8 +519,7 @@ impl<P: Primitive> SphereTree<P> {
         let mut stack = Stack::new();
         while let Some((i, j)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            let gap = (self_to_other.transform_point3(a.centre) - b.centre).length();
-            if gap - a.radius - b.radius > reach {
+            if a.gap::<P>(b, &self_to_other, reach) > reach {
                 continue;
             }
             if a.leaf && b.leaf {
@@ -434,7 +549,7 @@ impl<P: Primitive> SphereTree<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::TriangleTree;
+    use crate::geometry::{Piece, PieceTree};
     use crate::testutil::Rng;
 
     fn brute_min(a: &[DVec3], pose_a: &DAffine3, b: &[DVec3], pose_b: &DAffine3) -> f64 {
@@ -453,18 +568,18 @@ mod tests {
     #[test]
     fn triangle_queries_agree_with_brute_force() {
         let mut rng = Rng(0x7E57_7E57_0000_0001);
-        let soup = |rng: &mut Rng, n: usize| -> Vec<[DVec3; 3]> {
+        let soup = |rng: &mut Rng, n: usize| -> Vec<Piece> {
             (0..n)
                 .map(|_| {
                     let c = (rng.point() - DVec3::splat(0.5)) * 0.3;
-                    [0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * 0.05)
+                    Piece::Triangle([0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * 0.05))
                 })
                 .collect()
         };
         let (mut within, mut apart) = (0, 0);
         for _ in 0..150 {
             let (a, b) = (soup(&mut rng, 40), soup(&mut rng, 30));
-            let (ta, tb) = (TriangleTree::new(&a), TriangleTree::new(&b));
+            let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
             let pose_a = DAffine3::from_translation((rng.point() - DVec3::splat(0.5)) * 0.6)
                 * DAffine3::from_axis_angle(
                     DVec3::new(1.0, 0.2, -0.4).normalize(),
@@ -505,6 +620,31 @@ mod tests {
             apart += usize::from(truth2 > delta * delta);
         }
         assert!(within > 10 && apart > 10, "{within} within, {apart} apart");
+    }
+
+    /// A node's capsule holds every point of its items, grown by their inflation, and is far
+    /// thinner than its sphere for a long, thin set.
+    #[test]
+    fn capsules_hold_their_points() {
+        let mut rng = Rng(0xCA95_0001);
+        for stretch in [1.0, 10.0, 100.0] {
+            let points: Vec<DVec3> = (0..200)
+                .map(|_| {
+                    let p = rng.point() - DVec3::splat(0.5);
+                    DAffine3::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7)
+                        .transform_point3(p * DVec3::new(stretch, 1.0, 0.5))
+                })
+                .collect();
+            let inflation: Vec<f64> = (0..points.len()).map(|_| 0.1 * rng.next()).collect();
+            let ([a, b], thickness) = capsule(&points, &inflation, DVec3::X);
+            for (p, grow) in points.iter().zip(&inflation) {
+                let d = segment_segment_squared(*p, *p, a, b).sqrt() + grow;
+                assert!(d <= thickness, "{d} > {thickness}");
+            }
+            if stretch == 100.0 {
+                assert!(thickness < 0.05 * (b - a).length(), "{thickness}");
+            }
+        }
     }
 
     #[test]

@@ -7,6 +7,7 @@
 mod check;
 pub mod compose;
 mod configs;
+pub mod describe;
 pub mod example;
 pub mod limits;
 mod mesh;

@@ -35,7 +35,7 @@ pub fn axis_ranges(axes: &[GridAxis]) -> Vec<Range> {
 }
 
 /// Free configurations and certified motions of a scene, by the point-cloud method
-/// (`P = DVec3`) or the surface method (`P = [DVec3; 3]`).
+/// (`P = DVec3`) or the surface method (`P = Piece`).
 pub struct Certifier<'s, P> {
     engine: FastEngine<'s, P>,
     ranges: Vec<Range>,
@@ -49,7 +49,7 @@ impl<'s> Certifier<'s, DVec3> {
     }
 }
 
-impl<'s> Certifier<'s, [DVec3; 3]> {
+impl<'s> Certifier<'s, crate::geometry::Piece> {
     /// The surface method: free when every pair's surfaces are farther apart than delta
     /// (and, with `solid`, no body is inside another).
     pub fn surface(scene: &'s Scene, solid: bool) -> Self {

@@ -86,12 +86,9 @@ fn surface_query_gives_the_exact_clearance() {
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         v["pairs"][0]["distance"].as_f64().unwrap()
     };
-    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m. The sphere's mesh holds the
-    // sphere and reaches at most twice the chordal error beyond it, so the distance is never
-    // longer than the true one (an approximation errs towards collision), and at most that
-    // much shorter.
+    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m, exactly (a sphere and a box
+    // are measured as the solids they are).
     let surface = json("surface");
-    let chord = 2.0 * cspace::geometry::PRIMITIVE_CHORD_ERROR;
-    assert!((0.35 - chord..=0.35).contains(&surface), "{surface}");
+    assert!((surface - 0.35).abs() < 1e-12, "{surface}");
     assert!(json("point-cloud") >= 0.35 - 1e-12);
 }

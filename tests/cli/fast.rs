@@ -18,7 +18,7 @@ struct JointSpec {
 #[derive(Debug, Clone)]
 struct ArmSpec {
     joints: Vec<JointSpec>,
-    /// 0 box, 1 sphere, 2 cylinder.
+    /// 0 box, 1 sphere, 2 cylinder, 3 mesh (a hexagonal prism).
     shape: u8,
     size: f64,
     /// Whether the first link carries a body too.
@@ -44,7 +44,7 @@ fn joint() -> impl Strategy<Value = JointSpec> {
 fn arm() -> impl Strategy<Value = ArmSpec> {
     (
         prop::collection::vec(joint(), 1..=2),
-        0u8..3,
+        0u8..4,
         0.04f64..0.12,
         any::<bool>(),
     )
@@ -60,13 +60,22 @@ fn geometry(shape: u8, size: f64) -> String {
     match shape {
         0 => format!("<box size=\"{size} {} {}\"/>", size * 0.6, size * 1.3),
         1 => format!("<sphere radius=\"{}\"/>", size / 2.0),
-        _ => format!("<cylinder radius=\"{}\" length=\"{size}\"/>", size / 3.0),
+        2 => format!("<cylinder radius=\"{}\" length=\"{size}\"/>", size / 3.0),
+        _ => format!("<mesh filename=\"prism.stl\" scale=\"{size} {size} {size}\"/>"),
     }
+}
+
+/// The mesh [`geometry`]'s shape 3 and the middle obstacle use: a closed hexagonal prism of
+/// unit radius and length.
+fn write_prism(f: &Fixture) {
+    let prism = cspace::geometry::TriangleMesh::cylinder(0.5, 0.5, 6);
+    cspace::scene::write_stl(&f.path("prism.stl"), &prism).unwrap();
 }
 
 /// A URDF and task with two arms (1 or 2 joints each) and fixed boxes around a centre;
 /// `obstacle` scales the boxes, from free-heavy to collision-heavy scenes.
 fn write_scene(f: &Fixture, arms: &[ArmSpec], obstacle: f64) -> std::path::PathBuf {
+    write_prism(f);
     let mut urdf = String::from("<robot name=\"random\"><link name=\"world\"/>\n");
     let mut axes = String::new();
     for (i, arm) in arms.iter().enumerate() {
@@ -131,11 +140,19 @@ fn write_scene(f: &Fixture, arms: &[ArmSpec], obstacle: f64) -> std::path::PathB
         }
     }
     for (k, x) in [-0.25f64, 0.05, 0.3].iter().enumerate() {
+        // The middle obstacle is a mesh: triangles against every primitive.
+        let shape = if k == 1 {
+            format!(
+                "<mesh filename=\"prism.stl\" scale=\"{s} {s} {s}\"/>",
+                s = obstacle
+            )
+        } else {
+            format!("<box size=\"{s} {s} {s}\"/>", s = obstacle)
+        };
         urdf += &format!(
-            "<link name=\"o{k}\"><collision><geometry><box size=\"{s} {s} {s}\"/></geometry></collision></link>\
+            "<link name=\"o{k}\"><collision><geometry>{shape}</geometry></collision></link>\
              <joint name=\"m{k}\" type=\"fixed\"><parent link=\"world\"/><child link=\"o{k}\"/>\
-             <origin xyz=\"{x} 0.12 0.05\" rpy=\"0 0 0.4\"/></joint>\n",
-            s = obstacle
+             <origin xyz=\"{x} 0.12 0.05\" rpy=\"0 0 0.4\"/></joint>\n"
         );
     }
     urdf += "</robot>\n";
@@ -201,15 +218,12 @@ proptest! {
         ..ProptestConfig::default()
     })]
 
-    /// The surface method: the fast engine against brute force over all triangle pairs, on
-    /// box-shaped bodies (a meshed sphere's thousands of triangles would make the brute
-    /// force slow), hollow and solid.
+    /// The surface method: the fast engine against brute force over all pairs of pieces, on
+    /// boxes, spheres, cylinders and meshes (exact primitives against each other and against
+    /// triangles), hollow and solid.
     #[test]
     fn fast_surface_equals_brute_force_on_random_scenes(
-        arms in prop::collection::vec(
-            arm().prop_map(|a| ArmSpec { shape: 0, first_link_body: false, ..a }),
-            1..=2,
-        ),
+        arms in prop::collection::vec(arm(), 1..=2),
         obstacle in prop_oneof![0.02f64..0.06, 0.15f64..0.3],
         solid in any::<bool>(),
     ) {
@@ -221,16 +235,18 @@ proptest! {
     }
 }
 
-/// A box that can sink wholly into a large closed one: hollow, it touches nothing there;
-/// solid, it collides. A cylinder (meshed) takes part too.
+/// A box that can sink wholly into a large closed mesh: hollow, it touches nothing there;
+/// solid, it collides. A cylinder (a solid primitive) takes part too.
 #[test]
 fn solid_counts_a_body_swallowed_by_another() {
     let f = Fixture::new();
+    let tank = cspace::geometry::TriangleMesh::cuboid(glam::DVec3::splat(0.2));
+    cspace::scene::write_stl(&f.path("tank.stl"), &tank).unwrap();
     f.write(
         "sink.urdf",
         r#"<robot name="sink"><link name="world"/>
   <link name="probe"><collision><geometry><box size="0.04 0.04 0.04"/></geometry></collision></link>
-  <link name="tank"><collision><geometry><box size="0.4 0.4 0.4"/></geometry></collision></link>
+  <link name="tank"><collision><geometry><mesh filename="tank.stl"/></geometry></collision></link>
   <link name="pipe"><collision><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision></link>
   <joint name="x" type="prismatic"><parent link="world"/><child link="probe"/>
     <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>

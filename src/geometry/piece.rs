@@ -1,0 +1,328 @@
+//! The surface method's pieces: the triangles of meshes, and URDF's primitives kept whole.
+//!
+//! A mesh is a surface (its triangles); a box, cylinder or sphere is a solid, measured by its
+//! exact distance, as coal and FCL measure primitives. Meshing a primitive instead cost tens
+//! of thousands of triangle pairs per query, and an inscribed mesh read a free cell where
+//! the solids were 0.1 mm closer than delta.
+//!
+//! Distances with a sphere (point against triangle, sphere, cylinder or box) have closed
+//! forms. The others (cylinder or box against triangle, cylinder or box) are convex
+//! distances computed by parry's GJK, which stops within [`GJK_TOLERANCE`] of the true
+//! distance.
+
+use super::triangle::{closest_point_on_triangle, triangle_squared_distance_below};
+use glam::{DAffine3, DMat3, DQuat, DVec3};
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::{Cuboid, Cylinder, Shape as ParryShape, Triangle};
+
+/// How far (m) a GJK distance between convex pieces may read above the true distance, for
+/// scenes of a few metres: parry's GJK stops when its upper and lower bounds agree to a
+/// relative 1e-7 or better. Tests hold it against closed forms.
+pub const GJK_TOLERANCE: f64 = 1e-6;
+
+/// One item of a body's collision geometry, in some frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Piece {
+    /// A triangle of a mesh's surface.
+    Triangle([DVec3; 3]),
+    /// A solid ball.
+    Sphere {
+        /// Centre.
+        centre: DVec3,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A solid cylinder.
+    Cylinder {
+        /// The centres of its two end discs.
+        ends: [DVec3; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A solid box.
+    Cuboid {
+        /// Centre.
+        centre: DVec3,
+        /// Three orthogonal vectors from the centre to the middles of three faces, forming a
+        /// right-handed frame.
+        half_axes: [DVec3; 3],
+    },
+}
+
+impl Piece {
+    /// The piece moved by `pose` (a rigid motion).
+    pub fn placed(&self, pose: &DAffine3) -> Piece {
+        match *self {
+            Piece::Triangle(t) => Piece::Triangle(t.map(|v| pose.transform_point3(v))),
+            Piece::Sphere { centre, radius } => Piece::Sphere {
+                centre: pose.transform_point3(centre),
+                radius,
+            },
+            Piece::Cylinder { ends, radius } => Piece::Cylinder {
+                ends: ends.map(|v| pose.transform_point3(v)),
+                radius,
+            },
+            Piece::Cuboid { centre, half_axes } => Piece::Cuboid {
+                centre: pose.transform_point3(centre),
+                half_axes: half_axes.map(|v| pose.transform_vector3(v)),
+            },
+        }
+    }
+
+    /// Points whose convex hull, grown by [`Piece::inflation`], holds the piece.
+    pub fn hull_points(&self, out: &mut Vec<DVec3>) {
+        match *self {
+            Piece::Triangle(t) => out.extend(t),
+            Piece::Sphere { centre, .. } => out.push(centre),
+            Piece::Cylinder { ends, .. } => out.extend(ends),
+            Piece::Cuboid { centre, half_axes } => {
+                let [u, v, w] = half_axes;
+                for k in 0..8 {
+                    let sign = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+                    out.push(centre + u * sign(1) + v * sign(2) + w * sign(4));
+                }
+            }
+        }
+    }
+
+    /// How far the piece reaches beyond the hull of [`Piece::hull_points`].
+    pub fn inflation(&self) -> f64 {
+        match *self {
+            Piece::Triangle(_) | Piece::Cuboid { .. } => 0.0,
+            Piece::Sphere { radius, .. } | Piece::Cylinder { radius, .. } => radius,
+        }
+    }
+
+    /// A slab that holds the piece, as a unit normal, a point of its middle plane and its
+    /// half thickness: a triangle's plane, a box's thinnest direction. Thin pieces (a
+    /// table top, a long triangle) are bounded far more tightly by it than by a sphere.
+    pub fn slab(&self) -> Option<(DVec3, DVec3, f64)> {
+        match *self {
+            Piece::Triangle([a, b, c]) => {
+                let n = (b - a).cross(c - a).normalize_or_zero();
+                (n != DVec3::ZERO).then_some((n, a, 0.0))
+            }
+            Piece::Cuboid { centre, half_axes } => {
+                let thinnest = half_axes
+                    .into_iter()
+                    .min_by(|x, y| x.length_squared().total_cmp(&y.length_squared()))
+                    .expect("three half axes");
+                let n = thinnest.normalize_or_zero();
+                (n != DVec3::ZERO).then_some((n, centre, thinnest.length()))
+            }
+            Piece::Sphere { .. } | Piece::Cylinder { .. } => None,
+        }
+    }
+
+    /// A point of the piece (its centroid), for splitting trees and for inside tests.
+    pub fn anchor(&self) -> DVec3 {
+        match *self {
+            Piece::Triangle([a, b, c]) => (a + b + c) / 3.0,
+            Piece::Sphere { centre, .. } | Piece::Cuboid { centre, .. } => centre,
+            Piece::Cylinder { ends, .. } => (ends[0] + ends[1]) / 2.0,
+        }
+    }
+
+    /// The squared distance between the two pieces (0 when they touch or overlap; solids
+    /// overlap when one holds a point of the other).
+    pub fn squared_distance(&self, other: &Piece) -> f64 {
+        self.squared_distance_below(other, f64::INFINITY)
+    }
+
+    /// The squared distance when it is at most `limit2`, else some value above `limit2` and
+    /// not above the squared distance.
+    pub fn squared_distance_below(&self, other: &Piece, limit2: f64) -> f64 {
+        use Piece::*;
+        match (self, other) {
+            (Triangle(s), Triangle(t)) => triangle_squared_distance_below(s, t, limit2),
+            (Sphere { centre, radius }, p) | (p, Sphere { centre, radius }) => {
+                let gap = p.point_distance(*centre) - radius;
+                gap.max(0.0).powi(2)
+            }
+            (a, b) => {
+                let (pose_a, shape_a) = a.convex();
+                let (pose_b, shape_b) = b.convex();
+                let d = parry3d_f64::query::distance(&pose_a, &*shape_a, &pose_b, &*shape_b)
+                    .expect("parry measures every pair of convex shapes");
+                d.distance.max(0.0).powi(2)
+            }
+        }
+    }
+
+    /// The distance from `p` to the piece (0 inside a solid).
+    fn point_distance(&self, p: DVec3) -> f64 {
+        match *self {
+            Piece::Triangle(t) => (closest_point_on_triangle(p, &t) - p).length(),
+            Piece::Sphere { centre, radius } => ((p - centre).length() - radius).max(0.0),
+            Piece::Cylinder { ends, radius } => {
+                let axis = ends[1] - ends[0];
+                let length = axis.length();
+                let u = axis / length;
+                let along = (p - ends[0]).dot(u);
+                let radial = ((p - ends[0]) - u * along).length();
+                let outside_axially = (-along).max(along - length).max(0.0);
+                let outside_radially = (radial - radius).max(0.0);
+                outside_axially.hypot(outside_radially)
+            }
+            Piece::Cuboid { centre, half_axes } => {
+                let d = p - centre;
+                half_axes
+                    .iter()
+                    .map(|h| {
+                        let extent = h.length();
+                        let coordinate = d.dot(*h) / extent;
+                        (coordinate.abs() - extent).max(0.0).powi(2)
+                    })
+                    .sum::<f64>()
+                    .sqrt()
+            }
+        }
+    }
+
+    /// The piece as a parry shape and its pose, for GJK.
+    fn convex(&self) -> (Pose, Box<dyn ParryShape>) {
+        match *self {
+            Piece::Triangle([a, b, c]) => (Pose::IDENTITY, Box::new(Triangle::new(a, b, c))),
+            Piece::Sphere { centre, radius } => (
+                Pose::from_translation(centre),
+                Box::new(parry3d_f64::shape::Ball::new(radius)),
+            ),
+            Piece::Cylinder { ends, radius } => {
+                let axis = ends[1] - ends[0];
+                let rotation = DQuat::from_rotation_arc(DVec3::Y, axis.normalize());
+                (
+                    Pose::from_parts((ends[0] + ends[1]) / 2.0, rotation),
+                    Box::new(Cylinder::new(axis.length() / 2.0, radius)),
+                )
+            }
+            Piece::Cuboid { centre, half_axes } => {
+                let [u, v, w] = half_axes;
+                let frame = DMat3::from_cols(u.normalize(), v.normalize(), w.normalize());
+                (
+                    Pose::from_parts(centre, DQuat::from_mat3(&frame)),
+                    Box::new(Cuboid::new(DVec3::new(u.length(), v.length(), w.length()))),
+                )
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn cuboid(centre: DVec3, rotation: DQuat, half: DVec3) -> Piece {
+        Piece::Cuboid {
+            centre,
+            half_axes: [
+                rotation * DVec3::X * half.x,
+                rotation * DVec3::Y * half.y,
+                rotation * DVec3::Z * half.z,
+            ],
+        }
+    }
+
+    /// Distance between two axis-aligned boxes given by their corners.
+    fn boxes_apart(a: (DVec3, DVec3), b: (DVec3, DVec3)) -> f64 {
+        let gap = (b.0 - a.1).max(a.0 - b.1).max(DVec3::ZERO);
+        gap.length()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Closed forms: spheres against spheres, cylinders and boxes; axis-aligned boxes
+        /// against each other (GJK); parallel cylinders side by side (GJK).
+        #[test]
+        fn piece_distances_match_closed_forms(
+            c in proptest::array::uniform3(-1.0f64..1.0),
+            h in proptest::array::uniform3(0.01f64..0.5),
+            g in proptest::array::uniform3(0.01f64..0.5),
+            r in 0.01f64..0.3, s in 0.01f64..0.3, len in 0.02f64..1.0,
+            angle in -3.0f64..3.0,
+        ) {
+            let c = DVec3::from_array(c);
+            let (h, g) = (DVec3::from_array(h), DVec3::from_array(g));
+            let ball = Piece::Sphere { centre: c, radius: r };
+
+            let other = Piece::Sphere { centre: DVec3::ZERO, radius: s };
+            let exact = (c.length() - r - s).max(0.0);
+            prop_assert!((ball.squared_distance(&other).sqrt() - exact).abs() < 1e-12);
+
+            // A box turned about z, and the ball measured in the box's frame.
+            let turn = DQuat::from_rotation_z(angle);
+            let block = cuboid(DVec3::ZERO, turn, h);
+            let local = turn.inverse() * c;
+            let exact = ((local.abs() - h).max(DVec3::ZERO).length() - r).max(0.0);
+            prop_assert!((ball.squared_distance(&block).sqrt() - exact).abs() < 1e-12);
+
+            let rod = Piece::Cylinder { ends: [DVec3::ZERO, turn * DVec3::X * len], radius: s };
+            let local = turn.inverse() * c;
+            let axial = (-local.x).max(local.x - len).max(0.0);
+            let radial = (local.y.hypot(local.z) - s).max(0.0);
+            let exact = (axial.hypot(radial) - r).max(0.0);
+            prop_assert!((ball.squared_distance(&rod).sqrt() - exact).abs() < 1e-12);
+
+            let a = cuboid(c, DQuat::IDENTITY, h);
+            let b = cuboid(DVec3::ZERO, DQuat::IDENTITY, g);
+            let exact = boxes_apart((c - h, c + h), (-g, g));
+            prop_assert!((a.squared_distance(&b).sqrt() - exact).abs() < GJK_TOLERANCE);
+
+            // Two parallel cylinders along x, overlapping in x, offset in y and z.
+            let offset = DVec3::new(0.0, c.y, c.z);
+            let x = Piece::Cylinder { ends: [DVec3::ZERO, DVec3::X * len], radius: r };
+            let y = Piece::Cylinder { ends: [offset, offset + DVec3::X * len], radius: s };
+            let exact = (offset.length() - r - s).max(0.0);
+            prop_assert!((x.squared_distance(&y).sqrt() - exact).abs() < GJK_TOLERANCE);
+        }
+    }
+
+    /// A box against a triangle: against the triangles of the box's surface, and 0 for a
+    /// triangle wholly inside the box (a solid).
+    #[test]
+    fn a_box_is_a_solid_against_triangles() {
+        let block = cuboid(
+            DVec3::ZERO,
+            DQuat::from_rotation_y(0.3),
+            DVec3::new(0.2, 0.1, 0.05),
+        );
+        let inside = Piece::Triangle([
+            DVec3::new(0.01, 0.0, 0.0),
+            DVec3::new(0.0, 0.01, 0.0),
+            DVec3::new(0.0, 0.0, 0.01),
+        ]);
+        assert_eq!(block.squared_distance(&inside), 0.0);
+        let mesh = crate::geometry::Shape::Cuboid {
+            half_extents: DVec3::new(0.2, 0.1, 0.05),
+        }
+        .surface_triangles();
+        let turn = DAffine3::from_rotation_y(0.3);
+        let mut rng = crate::testutil::Rng(0xB0C5_0001);
+        let mut outside = 0;
+        for _ in 0..200 {
+            let c = (rng.point() - DVec3::splat(0.5)) * 1.2;
+            let t = [0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * 0.2);
+            let by_faces = mesh
+                .iter()
+                .map(|f| {
+                    crate::geometry::triangle_squared_distance(
+                        &f.map(|v| turn.transform_point3(v)),
+                        &t,
+                    )
+                })
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            let measured = block.squared_distance(&Piece::Triangle(t)).sqrt();
+            let local = turn.inverse().transform_point3(t[0]);
+            let inside = local.abs().cmple(DVec3::new(0.2, 0.1, 0.05)).all();
+            let expected = if inside { 0.0 } else { by_faces };
+            assert!(
+                (measured - expected).abs() < GJK_TOLERANCE,
+                "{measured} {expected}"
+            );
+            outside += usize::from(by_faces > 0.0 && !inside);
+        }
+        assert!(outside > 50, "{outside} triangles apart from the box");
+    }
+}
