@@ -34,6 +34,14 @@ use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 /// metres, so a nanometre keeps certificates and candidate searches on the safe side.
 pub(crate) const SLACK: f64 = 1e-9;
 
+/// Boxes of at most this many cells are decided cell by cell. Proving a box apart walks
+/// every node pair within delta plus the box's bound, while most exact checks stop at once
+/// (a colliding pair found, or the trees apart at the top); near the boundary small boxes
+/// are seldom certified anyway. Measured (surface / point cloud, 2 threads): 1 gives 9.0 s /
+/// 1.4 s on two arms and 2.8 s / 2.3 s on the example, 16 gives 4.6 s / 1.0 s and
+/// 2.1 s / 1.5 s; 64 is no better.
+const SMALL_BOX_CELLS: usize = 16;
+
 /// Boxes with at least this many cells are split across threads.
 const PARALLEL_CELLS: usize = 4096;
 
@@ -222,7 +230,7 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
         };
         let lo = vec![0; shape.len()];
         let hi: Vec<usize> = shape.iter().map(|n| n - 1).collect();
-        job.solve(&lo, &hi);
+        job.solve(&lo, &hi, f64::INFINITY);
         PairFactor {
             pair,
             axes: p.axes.clone(),
@@ -450,12 +458,26 @@ impl<P: Primitive> Job<'_, '_, P> {
         config
     }
 
-    /// Decides every cell of the box `lo..=hi` (indices per pair axis).
-    fn solve(&self, lo: &[usize], hi: &[usize]) {
+    /// Decides every cell of the box `lo..=hi` (indices per pair axis). `hint` bounds the
+    /// pair's distance at the box's centre from above (from the parent box's closest pair
+    /// found, moved by at most the parent's bound along the split), or is infinite.
+    fn solve(&self, lo: &[usize], hi: &[usize], hint: f64) {
         let scene = self.scene();
         let pair = &scene.pairs[self.pair];
         let cells: usize = lo.iter().zip(hi).map(|(l, h)| h - l + 1).product();
         let mut q = Vec::new();
+        if cells > 1 && cells <= SMALL_BOX_CELLS {
+            let mut index = lo.to_vec();
+            loop {
+                self.solve(&index, &index, hint);
+                let Some(k) = (0..index.len()).rev().find(|&k| index[k] < hi[k]) else {
+                    break;
+                };
+                index[k] += 1;
+                index[k + 1..].copy_from_slice(&lo[k + 1..]);
+            }
+            return;
+        }
         if cells == 1 {
             let config = self.config(
                 pair.axes
@@ -492,12 +514,23 @@ impl<P: Primitive> Job<'_, '_, P> {
             tree.pose_along(&pair.path_b, &q),
         );
         let delta = scene.safe_distance + self.engine.margins[self.pair];
-        let verdict = self.engine.trees[pair.a].proximity(
-            &self.engine.trees[pair.b],
-            &(pose_b.inverse() * pose_a),
-            delta - bound - 2.0 * SLACK,
-            delta + bound + 2.0 * SLACK,
-        );
+        let (lower, upper) = (delta - bound - 2.0 * SLACK, delta + bound + 2.0 * SLACK);
+        let a_to_b = pose_b.inverse() * pose_a;
+        let trees = (&self.engine.trees[pair.a], &self.engine.trees[pair.b]);
+        // A pair known within `upper` rules Apart out. Then when `lower` is negative nothing
+        // is left to test (Within needs a distance below it), and otherwise only Within is:
+        // a search at the tight threshold `lower`, far cheaper than one at `upper`.
+        let verdict = if hint > upper {
+            trees.0.proximity(trees.1, &a_to_b, lower, upper)
+        } else if lower <= 0.0 {
+            Proximity::Between(hint)
+        } else {
+            match trees.0.proximity(trees.1, &a_to_b, lower, lower) {
+                Proximity::Within => Proximity::Within,
+                Proximity::Between(w) => Proximity::Between(w.min(hint)),
+                Proximity::Apart => Proximity::Between(hint),
+            }
+        };
         match verdict {
             // The surfaces stay apart over the whole box, so whether one body is inside the
             // other cannot change within it: the centre tells.
@@ -506,7 +539,7 @@ impl<P: Primitive> Job<'_, '_, P> {
             }
             Proximity::Apart => self.certify(lo, hi, cells, None),
             Proximity::Within => self.certify(lo, hi, cells, Some(1)),
-            Proximity::Between => {
+            Proximity::Between(witness) => {
                 // Halve the axis that contributes most to the bound.
                 let split = (0..lo.len())
                     .filter(|&k| hi[k] > lo[k])
@@ -516,11 +549,17 @@ impl<P: Primitive> Job<'_, '_, P> {
                 let (mut left_hi, mut right_lo) = (hi.to_vec(), lo.to_vec());
                 left_hi[split] = mid;
                 right_lo[split] = mid + 1;
+                // Each half's centre lies within half this box's width along `split` of this
+                // centre, so the pair's distance there exceeds this one by at most that reach.
+                let hint = witness.min(hint) + reach[split] + 2.0 * SLACK;
                 if cells >= PARALLEL_CELLS {
-                    rayon::join(|| self.solve(lo, &left_hi), || self.solve(&right_lo, hi));
+                    rayon::join(
+                        || self.solve(lo, &left_hi, hint),
+                        || self.solve(&right_lo, hi, hint),
+                    );
                 } else {
-                    self.solve(lo, &left_hi);
-                    self.solve(&right_lo, hi);
+                    self.solve(lo, &left_hi, hint);
+                    self.solve(&right_lo, hi, hint);
                 }
             }
         }

@@ -13,7 +13,8 @@
 use super::triangle::{closest_point_on_triangle, triangle_squared_distance_below};
 use glam::{DAffine3, DMat3, DQuat, DVec3};
 use parry3d_f64::math::Pose;
-use parry3d_f64::shape::{Cuboid, Cylinder, Shape as ParryShape, Triangle};
+use parry3d_f64::query::details::distance_support_map_support_map;
+use parry3d_f64::shape::{Cuboid, Cylinder, SupportMap, Triangle};
 
 /// How far (m) a GJK distance between convex pieces may read above the true distance, for
 /// scenes of a few metres: parry's GJK stops when its upper and lower bounds agree to a
@@ -139,12 +140,17 @@ impl Piece {
                 let gap = p.point_distance(*centre) - radius;
                 gap.max(0.0).powi(2)
             }
+            // GJK itself: parry's dispatcher sends two boxes to a closed form that read
+            // 0.043 m for two boxes 0.0007 m apart (coplanar faces, turned 145 degrees).
             (a, b) => {
                 let (pose_a, shape_a) = a.convex();
                 let (pose_b, shape_b) = b.convex();
-                let d = parry3d_f64::query::distance(&pose_a, &*shape_a, &pose_b, &*shape_b)
-                    .expect("parry measures every pair of convex shapes");
-                d.distance.max(0.0).powi(2)
+                let d = distance_support_map_support_map(
+                    &pose_a.inv_mul(&pose_b),
+                    shape_a.support_map(),
+                    shape_b.support_map(),
+                );
+                d.max(0.0).powi(2)
             }
         }
     }
@@ -180,19 +186,21 @@ impl Piece {
     }
 
     /// The piece as a parry shape and its pose, for GJK.
-    fn convex(&self) -> (Pose, Box<dyn ParryShape>) {
+    fn convex(&self) -> (Pose, Convex) {
         match *self {
-            Piece::Triangle([a, b, c]) => (Pose::IDENTITY, Box::new(Triangle::new(a, b, c))),
+            Piece::Triangle([a, b, c]) => {
+                (Pose::IDENTITY, Convex::Triangle(Triangle::new(a, b, c)))
+            }
             Piece::Sphere { centre, radius } => (
                 Pose::from_translation(centre),
-                Box::new(parry3d_f64::shape::Ball::new(radius)),
+                Convex::Ball(parry3d_f64::shape::Ball::new(radius)),
             ),
             Piece::Cylinder { ends, radius } => {
                 let axis = ends[1] - ends[0];
                 let rotation = DQuat::from_rotation_arc(DVec3::Y, axis.normalize());
                 (
                     Pose::from_parts((ends[0] + ends[1]) / 2.0, rotation),
-                    Box::new(Cylinder::new(axis.length() / 2.0, radius)),
+                    Convex::Cylinder(Cylinder::new(axis.length() / 2.0, radius)),
                 )
             }
             Piece::Cuboid { centre, half_axes } => {
@@ -200,9 +208,28 @@ impl Piece {
                 let frame = DMat3::from_cols(u.normalize(), v.normalize(), w.normalize());
                 (
                     Pose::from_parts(centre, DQuat::from_mat3(&frame)),
-                    Box::new(Cuboid::new(DVec3::new(u.length(), v.length(), w.length()))),
+                    Convex::Cuboid(Cuboid::new(DVec3::new(u.length(), v.length(), w.length()))),
                 )
             }
+        }
+    }
+}
+
+/// A piece as a parry support map.
+enum Convex {
+    Triangle(Triangle),
+    Cylinder(Cylinder),
+    Cuboid(Cuboid),
+    Ball(parry3d_f64::shape::Ball),
+}
+
+impl Convex {
+    fn support_map(&self) -> &dyn SupportMap {
+        match self {
+            Convex::Triangle(t) => t,
+            Convex::Cylinder(c) => c,
+            Convex::Cuboid(c) => c,
+            Convex::Ball(b) => b,
         }
     }
 }
@@ -275,6 +302,73 @@ mod tests {
             let y = Piece::Cylinder { ends: [offset, offset + DVec3::X * len], radius: s };
             let exact = (offset.length() - r - s).max(0.0);
             prop_assert!((x.squared_distance(&y).sqrt() - exact).abs() < GJK_TOLERANCE);
+        }
+    }
+
+    /// Two boxes turned about z with coplanar faces, 0.0007 m apart, and random turned boxes:
+    /// against the triangles of their surfaces.
+    #[test]
+    fn turned_boxes_match_their_faces() {
+        let faces = |p: &Piece| -> Vec<[DVec3; 3]> {
+            let Piece::Cuboid { centre, half_axes } = *p else {
+                unreachable!("boxes only")
+            };
+            let [u, v, w] = half_axes;
+            let frame = DAffine3::from_mat3_translation(
+                DMat3::from_cols(u.normalize(), v.normalize(), w.normalize()),
+                centre,
+            );
+            crate::geometry::Shape::Cuboid {
+                half_extents: DVec3::new(u.length(), v.length(), w.length()),
+            }
+            .surface_triangles()
+            .into_iter()
+            .map(|t| t.map(|x| frame.transform_point3(x)))
+            .collect()
+        };
+        let by_faces = |a: &Piece, b: &Piece| {
+            let (fa, fb) = (faces(a), faces(b));
+            fa.iter()
+                .flat_map(|s| {
+                    fb.iter()
+                        .map(move |t| crate::geometry::triangle_squared_distance(s, t))
+                })
+                .fold(f64::INFINITY, f64::min)
+                .sqrt()
+        };
+        let half = DVec3::new(0.06, 0.04, 0.015);
+        let coplanar = (
+            cuboid(
+                DVec3::new(0.3464101615, 0.2, 0.24),
+                DQuat::from_rotation_z(-0.5235987756),
+                half,
+            ),
+            cuboid(
+                DVec3::new(0.4684295812, 0.193475812, 0.24),
+                DQuat::from_rotation_z(2.0071286398),
+                half,
+            ),
+        );
+        let mut rng = crate::testutil::Rng(0xB0C5_0002);
+        let mut cases = vec![coplanar];
+        for _ in 0..100 {
+            let mut turn = || {
+                DQuat::from_axis_angle(
+                    (rng.point() - DVec3::splat(0.5)).normalize(),
+                    rng.next() * 6.0,
+                )
+            };
+            let (qa, qb) = (turn(), turn());
+            let centre = (rng.point() - DVec3::splat(0.5)) * 0.6;
+            cases.push((cuboid(centre, qa, half), cuboid(DVec3::ZERO, qb, half)));
+        }
+        for (a, b) in cases {
+            // Faces that meet mean boxes that meet: 0 either way.
+            let (expected, measured) = (by_faces(&a, &b), a.squared_distance(&b).sqrt());
+            assert!(
+                (measured - expected).abs() < GJK_TOLERANCE,
+                "{measured} {expected}"
+            );
         }
     }
 

@@ -11,31 +11,31 @@ use crate::geometry::triangle::segment_segment_squared;
 use crate::geometry::{Aabb, Piece};
 use glam::{DAffine3, DVec3};
 
-/// Node pairs still to visit. Trees are balanced, so a depth-first walk of two of them holds
-/// at most one pending pair per level of each: a fixed array, no allocation per query.
+/// Node pairs still to visit, each with the lower bound on its distance found when it was
+/// queued. Trees are balanced, so a depth-first walk of two of them holds at most one pending
+/// pair per level of each: a fixed array, no allocation per query.
 struct Stack {
-    items: [(u32, u32); 128],
+    items: [(u32, u32, f64); 128],
     len: usize,
 }
 
 impl Stack {
+    /// A stack holding the two roots, whose bound is not known yet.
     fn new() -> Self {
         Stack {
-            items: [(0, 0); 128],
+            items: [(0, 0, f64::NEG_INFINITY); 128],
             len: 1,
         }
     }
 
-    fn pop(&mut self) -> Option<(u32, u32)> {
+    fn pop(&mut self) -> Option<(u32, u32, f64)> {
         self.len = self.len.checked_sub(1)?;
         Some(self.items[self.len])
     }
 
-    /// Pushes both, `later` below `first`, so that `first` is visited next.
-    fn push_two(&mut self, first: (u32, u32), later: (u32, u32)) {
-        self.items[self.len] = later;
-        self.items[self.len + 1] = first;
-        self.len += 2;
+    fn push(&mut self, item: (u32, u32, f64)) {
+        self.items[self.len] = item;
+        self.len += 1;
     }
 }
 
@@ -57,6 +57,13 @@ struct Node {
 }
 
 impl Node {
+    #[inline]
+    fn sphere_gap(&self, other: &Node, self_to_other: &DAffine3) -> f64 {
+        (self_to_other.transform_point3(self.centre) - other.centre).length()
+            - self.radius
+            - other.radius
+    }
+
     /// A lower bound on the distance between the contents of `self`, moved by
     /// `self_to_other`, and of `other`. The capsules are measured only when the spheres do
     /// not already exceed `threshold`.
@@ -218,6 +225,9 @@ struct ItemBound {
     normal: DVec3,
     shift: f64,
     thickness: f64,
+    /// A capsule holding the item: a sliver triangle's sphere and slab are loose along it.
+    ends: [DVec3; 2],
+    capsule_radius: f64,
 }
 
 impl ItemBound {
@@ -235,12 +245,16 @@ impl ItemBound {
             Some((normal, point, thickness)) => (normal, normal.dot(point - centre), thickness),
             None => (DVec3::ZERO, 0.0, 0.0),
         };
+        let inflation = vec![item.inflation(); hull.len()];
+        let (ends, capsule_radius) = capsule(&hull, &inflation, DVec3::X);
         ItemBound {
             centre,
             radius,
             normal,
             shift,
             thickness,
+            ends,
+            capsule_radius,
         }
     }
 
@@ -248,6 +262,7 @@ impl ItemBound {
         ItemBound {
             centre: pose.transform_point3(self.centre),
             normal: pose.transform_vector3(self.normal),
+            ends: self.ends.map(|e| pose.transform_point3(e)),
             ..*self
         }
     }
@@ -256,9 +271,9 @@ impl ItemBound {
     /// spheres' gap, and each sphere's distance from the other's slab. (An item without a
     /// slab has a zero normal: its bound is then `-radius`, which never wins.)
     #[inline]
-    fn gap<P: Primitive>(&self, other: &ItemBound) -> f64 {
+    fn gap<P: Primitive>(&self, other: &ItemBound, threshold: f64) -> f64 {
         let spheres = (self.centre - other.centre).length() - self.radius - other.radius;
-        if !P::PLANAR {
+        if !P::PLANAR || spheres > threshold {
             return spheres;
         }
         let off = |slab: &ItemBound, sphere: &ItemBound| {
@@ -266,7 +281,16 @@ impl ItemBound {
                 - slab.thickness
                 - sphere.radius
         };
-        spheres.max(off(self, other)).max(off(other, self))
+        let planes = spheres.max(off(self, other)).max(off(other, self));
+        if planes > threshold || !P::CAPSULES {
+            return planes;
+        }
+        let capsules =
+            segment_segment_squared(self.ends[0], self.ends[1], other.ends[0], other.ends[1])
+                .sqrt()
+                - self.capsule_radius
+                - other.capsule_radius;
+        planes.max(capsules)
     }
 }
 
@@ -276,14 +300,15 @@ pub type PointTree = SphereTree<DVec3>;
 pub type PieceTree = SphereTree<Piece>;
 
 /// How two clouds' minimum distance compares with a pair of thresholds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Proximity {
     /// Every pair of points is farther apart than the upper threshold.
     Apart,
     /// Some pair of points is closer than the lower threshold.
     Within,
-    /// Neither could be shown.
-    Between,
+    /// Neither could be shown; the distance of the closest pair found, at most the upper
+    /// threshold (an upper bound on the minimum distance).
+    Between(f64),
 }
 
 impl<P: Primitive> SphereTree<P> {
@@ -365,14 +390,15 @@ impl<P: Primitive> SphereTree<P> {
         self.nodes.first().map(|n| (n.centre, n.radius))
     }
 
-    /// Splits the larger of two nodes (a leaf cannot be split) and queues both halves, the
-    /// closer one to be visited first: close pairs found early answer sooner.
+    /// Splits the larger of two nodes (a leaf cannot be split) and queues the halves whose
+    /// bound does not exceed `threshold`, the closer one to be visited first: close pairs
+    /// found early answer sooner.
     fn descend(
         &self,
         other: &SphereTree<P>,
         self_to_other: &DAffine3,
-        i: u32,
-        j: u32,
+        (i, j): (u32, u32),
+        threshold: f64,
         stack: &mut Stack,
     ) {
         let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
@@ -382,14 +408,16 @@ impl<P: Primitive> SphereTree<P> {
         } else {
             ((i, b.first), (i, b.second))
         };
-        let gap = |(i, j): (u32, u32)| {
+        let bound = |(i, j): (u32, u32)| {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            a.gap::<P>(b, self_to_other, f64::INFINITY)
+            (i, j, a.sphere_gap(b, self_to_other))
         };
-        if gap(x) <= gap(y) {
-            stack.push_two(x, y);
-        } else {
-            stack.push_two(y, x);
+        let (x, y) = (bound(x), bound(y));
+        let (first, later) = if x.2 <= y.2 { (x, y) } else { (y, x) };
+        for item in [later, first] {
+            if item.2 <= threshold {
+                stack.push(item);
+            }
         }
     }
 
@@ -410,11 +438,11 @@ impl<P: Primitive> SphereTree<P> {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return Proximity::Apart;
         }
-        let mut between = false;
+        let mut witness = f64::INFINITY;
         let mut stack = Stack::new();
-        while let Some((i, j)) = stack.pop() {
+        while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if a.gap::<P>(b, self_to_other, upper) > upper {
+            if gap > upper || a.gap::<P>(b, self_to_other, upper) > upper {
                 continue;
             }
             let apart = (self_to_other.transform_point3(a.centre) - b.centre).length();
@@ -426,7 +454,7 @@ impl<P: Primitive> SphereTree<P> {
                     let pb = pb.moved(self_to_other);
                     let mut moved = None;
                     for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb) > upper {
+                        if pb.gap::<P>(qb, upper) > upper {
                             continue;
                         }
                         if (pb.centre - qb.centre).length() + pb.radius + qb.radius < lower {
@@ -438,22 +466,22 @@ impl<P: Primitive> SphereTree<P> {
                             return Proximity::Within;
                         }
                         if d <= upper {
+                            witness = witness.min(d);
                             if lower <= 0.0 {
-                                return Proximity::Between;
+                                return Proximity::Between(witness);
                             }
                             // Apart is ruled out; only a pair below `lower` still changes
                             // the answer.
-                            between = true;
                             upper = lower;
                         }
                     }
                 }
             } else {
-                self.descend(other, self_to_other, i, j, &mut stack);
+                self.descend(other, self_to_other, (i, j), upper, &mut stack);
             }
         }
-        if between {
-            Proximity::Between
+        if witness.is_finite() {
+            Proximity::Between(witness)
         } else {
             Proximity::Apart
         }
@@ -468,9 +496,9 @@ impl<P: Primitive> SphereTree<P> {
         }
         let mut best = f64::INFINITY;
         let mut stack = Stack::new();
-        while let Some((i, j)) = stack.pop() {
+        while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if a.gap::<P>(b, self_to_other, best) >= best {
+            if gap >= best || a.gap::<P>(b, self_to_other, best) >= best {
                 continue;
             }
             if a.leaf && b.leaf {
@@ -478,7 +506,7 @@ impl<P: Primitive> SphereTree<P> {
                     let pb = pb.moved(self_to_other);
                     let mut moved = None;
                     for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb) >= best {
+                        if pb.gap::<P>(qb, best) >= best {
                             continue;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
@@ -491,7 +519,7 @@ impl<P: Primitive> SphereTree<P> {
                     return 0.0;
                 }
             } else {
-                self.descend(other, self_to_other, i, j, &mut stack);
+                self.descend(other, self_to_other, (i, j), best, &mut stack);
             }
         }
         best
@@ -517,9 +545,9 @@ impl<P: Primitive> SphereTree<P> {
         let reach = delta + slack;
         let (reach2, delta2) = (reach * reach, delta * delta);
         let mut stack = Stack::new();
-        while let Some((i, j)) = stack.pop() {
+        while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if a.gap::<P>(b, &self_to_other, reach) > reach {
+            if gap > reach || a.gap::<P>(b, &self_to_other, reach) > reach {
                 continue;
             }
             if a.leaf && b.leaf {
@@ -527,7 +555,7 @@ impl<P: Primitive> SphereTree<P> {
                     let pb = pb.moved(&self_to_other);
                     let mut moved = None;
                     for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb) > reach {
+                        if pb.gap::<P>(qb, reach) > reach {
                             continue;
                         }
                         let moved = moved.get_or_insert_with(|| p.placed(&self_to_other));
@@ -539,7 +567,7 @@ impl<P: Primitive> SphereTree<P> {
                     }
                 }
             } else {
-                self.descend(other, &self_to_other, i, j, &mut stack);
+                self.descend(other, &self_to_other, (i, j), reach, &mut stack);
             }
         }
         false
@@ -603,9 +631,10 @@ mod tests {
                 truth2 <= delta * delta
             );
             if truth > 0.011 {
-                assert_eq!(
-                    ta.proximity(&tb, &a_to_b, truth - 0.01, truth + 0.01),
-                    Proximity::Between
+                let verdict = ta.proximity(&tb, &a_to_b, truth - 0.01, truth + 0.01);
+                assert!(
+                    matches!(verdict, Proximity::Between(w) if w >= truth - 1e-12 && w <= truth + 0.01),
+                    "{verdict:?}"
                 );
                 assert_eq!(
                     ta.proximity(&tb, &a_to_b, truth - 0.011, truth - 0.001),
@@ -675,7 +704,11 @@ mod tests {
             assert!((ta.min_distance(&tb, &a_to_b) - truth).abs() < 1e-12);
             let a_to_b = pose_b.inverse() * pose_a;
             let (lo, hi) = (truth - 0.01, truth + 0.01);
-            assert_eq!(ta.proximity(&tb, &a_to_b, lo, hi), Proximity::Between);
+            let verdict = ta.proximity(&tb, &a_to_b, lo, hi);
+            assert!(
+                matches!(verdict, Proximity::Between(w) if w >= truth - 1e-12 && w <= hi),
+                "{verdict:?}"
+            );
             assert_eq!(
                 ta.proximity(&tb, &a_to_b, truth + 0.01, truth + 0.02),
                 Proximity::Within

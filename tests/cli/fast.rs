@@ -349,10 +349,9 @@ fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
     assert_eq!(a.occupancy, b.occupancy);
     assert_eq!(a.meta.factors.len(), 24);
     let stats = a.meta.stats.as_ref().unwrap();
-    assert!(
-        stats.exact_checks < a.occupancy.len() as u64 / 10,
-        "{stats:?}"
-    );
+    // Certified boxes decide most cells. (Boxes of up to 16 cells are checked cell by cell,
+    // which costs less than proving them apart: a fifth of the cells at this coarse step.)
+    assert!(stats.exact_checks < stats.factor_cells / 4, "{stats:?}");
 }
 
 /// The paper's on-line case: one obstacle moves; only its four pairs are recomputed, and the
