@@ -340,7 +340,7 @@ mod tests {
         let coplanar = (
             cuboid(
                 DVec3::new(0.3464101615, 0.2, 0.24),
-                DQuat::from_rotation_z(-0.5235987756),
+                DQuat::from_rotation_z(-std::f64::consts::FRAC_PI_6),
                 half,
             ),
             cuboid(
