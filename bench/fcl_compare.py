@@ -16,6 +16,8 @@ import time
 import fcl
 import numpy as np
 
+DELTA = 0.01  # the decision's threshold (m), inside the poses' 2-30 mm gaps
+
 
 def uv_sphere(radius, seg=80, rings=40):
     verts = [(0.0, 0.0, radius)]
@@ -74,11 +76,13 @@ def main():
                 f.write(" ".join(f"{x:.17g}" for x in m.ravel()) + "\n")
         root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
         out = subprocess.run(
-            ["cargo", "run", "--quiet", "--release", "--example", "mesh_distance", "--", a_stl, b_stl, pose_file],
+            ["cargo", "run", "--quiet", "--release", "--example", "mesh_distance", "--", a_stl, b_stl, pose_file, str(DELTA)],
             cwd=root, check=True, capture_output=True, text=True,
         ).stdout.splitlines()
-    ours = [float(x) for x in out[:-1]]
-    ours_ms = float(out[-1].split(":")[1])
+    ours = [float(x) for x in out[:-3]]
+    ours_ms = float(out[-3].split(":")[1])
+    decision_ms = float(out[-2].split(":")[1])
+    within = int(out[-1].split(":")[1])
 
     def model(v, t):
         m = fcl.BVHModel()
@@ -101,6 +105,14 @@ def main():
     print(f"cspace sphere trees: {ours_ms:.4f} ms per distance")
     print(f"FCL (python-fcl {fcl.__version__}, OBBRSS): {fcl_ms:.4f} ms per distance")
     print(f"ratio cspace / FCL: {ours_ms / fcl_ms:.2f}; largest disagreement {worst:.2e} m")
+    expected = sum(d <= DELTA for d in theirs)
+    print(
+        f"cspace 'within {DELTA * 1e3:.0f} mm?' decision: {decision_ms:.4f} ms, "
+        f"{fcl_ms / decision_ms:.1f}x faster than FCL's distance; {within} of {len(poses)} within "
+        f"(FCL's distances say {expected})"
+    )
+    if within != expected:
+        sys.exit("the decisions disagree with FCL's distances")
 
 
 if __name__ == "__main__":

@@ -37,9 +37,9 @@ pub(crate) const SLACK: f64 = 1e-9;
 /// Boxes of at most this many cells are decided cell by cell. Proving a box apart walks
 /// every node pair within delta plus the box's bound, while most exact checks stop at once
 /// (a colliding pair found, or the trees apart at the top); near the boundary small boxes
-/// are seldom certified anyway. Measured (surface / point cloud, 2 threads): 1 gives 9.0 s /
-/// 1.4 s on two arms and 2.8 s / 2.3 s on the example, 16 gives 4.6 s / 1.0 s and
-/// 2.1 s / 1.5 s; 64 is no better.
+/// are seldom certified anyway. Measured (surface / point cloud, 2 threads): 1 gives 6.4 s /
+/// 1.3 s on two arms (`bench/surface_vs_coal.py`'s scene a) and 2.5 s / 1.9 s on the
+/// example, 16 gives 3.5 s / 0.9 s and 1.9 s / 1.4 s; 64 is no better.
 const SMALL_BOX_CELLS: usize = 16;
 
 /// Boxes with at least this many cells are split across threads.

@@ -50,6 +50,11 @@ struct Node {
     /// The capsule's segment and radius.
     ends: [DVec3; 2],
     thickness: f64,
+    /// An oriented box along the principal axes: its centre and its three half axes
+    /// (directions scaled by the half extents). A flat patch facing another body is thin
+    /// along the line between them, where a sphere or capsule is as thick as it is wide.
+    box_centre: DVec3,
+    half_axes: [DVec3; 3],
     /// Children (`left`, `right`) for inner nodes; item range (`start`, `end`) for leaves.
     first: u32,
     second: u32,
@@ -57,13 +62,6 @@ struct Node {
 }
 
 impl Node {
-    #[inline]
-    fn sphere_gap(&self, other: &Node, self_to_other: &DAffine3) -> f64 {
-        (self_to_other.transform_point3(self.centre) - other.centre).length()
-            - self.radius
-            - other.radius
-    }
-
     /// A lower bound on the distance between the contents of `self`, moved by
     /// `self_to_other`, and of `other`. The capsules are measured only when the spheres do
     /// not already exceed `threshold`.
@@ -84,8 +82,58 @@ impl Node {
         .sqrt()
             - self.thickness
             - other.thickness;
-        spheres.max(capsules)
+        let bound = spheres.max(capsules);
+        if bound > threshold {
+            return bound;
+        }
+        // The two boxes projected on the line between their centres: any axis separates the
+        // contents by at least the gap between their projections.
+        let between = other.box_centre - self_to_other.transform_point3(self.box_centre);
+        let length = between.length();
+        if length <= 0.0 {
+            return bound;
+        }
+        let u = between / length;
+        let extent =
+            |half_axes: [DVec3; 3]| -> f64 { half_axes.iter().map(|h| h.dot(u).abs()).sum() };
+        let boxes = length
+            - extent(self.half_axes.map(|h| self_to_other.transform_vector3(h)))
+            - extent(other.half_axes);
+        bound.max(boxes)
     }
+}
+
+/// The box holding `points` (each grown by its `inflation`) along the principal axes of
+/// their covariance, as its centre and its half axes. Any orthonormal axes give a box that
+/// holds the points; degenerate covariances fall back to the coordinate axes.
+fn oriented_box(points: &[DVec3], inflation: &[f64]) -> (DVec3, [DVec3; 3]) {
+    let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+    let mut covariance = glam::DMat3::ZERO;
+    for p in points {
+        let d = *p - mean;
+        covariance += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    let vectors = parry3d_f64::math::SymmetricEigen::new(covariance).eigenvectors;
+    let first = vectors.x_axis.normalize_or_zero();
+    let second = (vectors.y_axis - first * first.dot(vectors.y_axis)).normalize_or_zero();
+    let axes = if first == DVec3::ZERO || second == DVec3::ZERO || !first.is_finite() {
+        [DVec3::X, DVec3::Y, DVec3::Z]
+    } else {
+        [first, second, first.cross(second)]
+    };
+    let mut centre = mean;
+    let mut half = [0.0; 3];
+    for (k, axis) in axes.iter().enumerate() {
+        let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (p, grow) in points.iter().zip(inflation) {
+            let t = (*p - mean).dot(*axis);
+            low = low.min(t - grow);
+            high = high.max(t + grow);
+        }
+        centre += *axis * ((low + high) / 2.0);
+        half[k] = (high - low) / 2.0 * (1.0 + 1e-12) + 1e-15;
+    }
+    (centre, [0, 1, 2].map(|k| axes[k] * half[k]))
 }
 
 /// The capsule holding `points` (each grown by its `inflation`): a segment along their
@@ -357,12 +405,15 @@ impl<P: Primitive> SphereTree<P> {
             &inflation,
             DVec3::AXES[longest(bounds.max - bounds.min)],
         );
+        let (box_centre, half_axes) = oriented_box(&hull, &inflation);
         let index = self.nodes.len();
         self.nodes.push(Node {
             centre,
             radius,
             ends,
             thickness,
+            box_centre,
+            half_axes,
             first: start as u32,
             second: end as u32,
             leaf: true,
@@ -410,7 +461,7 @@ impl<P: Primitive> SphereTree<P> {
         };
         let bound = |(i, j): (u32, u32)| {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            (i, j, a.sphere_gap(b, self_to_other))
+            (i, j, a.gap::<P>(b, self_to_other, threshold))
         };
         let (x, y) = (bound(x), bound(y));
         let (first, later) = if x.2 <= y.2 { (x, y) } else { (y, x) };
@@ -442,7 +493,7 @@ impl<P: Primitive> SphereTree<P> {
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if gap > upper || a.gap::<P>(b, self_to_other, upper) > upper {
+            if gap > upper {
                 continue;
             }
             let apart = (self_to_other.transform_point3(a.centre) - b.centre).length();
@@ -498,7 +549,7 @@ impl<P: Primitive> SphereTree<P> {
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if gap >= best || a.gap::<P>(b, self_to_other, best) >= best {
+            if gap >= best {
                 continue;
             }
             if a.leaf && b.leaf {
@@ -547,7 +598,7 @@ impl<P: Primitive> SphereTree<P> {
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if gap > reach || a.gap::<P>(b, &self_to_other, reach) > reach {
+            if gap > reach {
                 continue;
             }
             if a.leaf && b.leaf {
@@ -651,8 +702,8 @@ mod tests {
         assert!(within > 10 && apart > 10, "{within} within, {apart} apart");
     }
 
-    /// A node's capsule holds every point of its items, grown by their inflation, and is far
-    /// thinner than its sphere for a long, thin set.
+    /// A node's capsule and box hold every point of its items, grown by their inflation; the
+    /// capsule is far thinner than its sphere for a long set, the box for a flat one.
     #[test]
     fn capsules_hold_their_points() {
         let mut rng = Rng(0xCA95_0001);
@@ -673,6 +724,20 @@ mod tests {
             if stretch == 100.0 {
                 assert!(thickness < 0.05 * (b - a).length(), "{thickness}");
             }
+            let (centre, half_axes) = oriented_box(&points, &inflation);
+            for (p, grow) in points.iter().zip(&inflation) {
+                for h in half_axes {
+                    let along = (*p - centre).dot(h.normalize()).abs() + grow;
+                    assert!(along <= h.length(), "{along} > {}", h.length());
+                }
+            }
+            // The box is flat where the points are: the thinnest half axis is about the
+            // points' own half thickness (0.25) plus the largest inflation (0.1).
+            let thinnest = half_axes
+                .iter()
+                .map(|h| h.length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(thinnest < 0.4, "{thinnest}");
         }
     }
 

@@ -409,6 +409,50 @@ fn reuse_recomputes_only_the_moved_obstacles_factors() {
     assert_ne!(a.occupancy, CSpace::read_npz(&old).unwrap().occupancy);
 }
 
+/// Surface factors are reused from files that measured primitives as solids (format 3) and
+/// recomputed from older ones, which meshed them.
+#[test]
+fn surface_factors_of_older_files_are_not_reused() {
+    let f = Fixture::new();
+    let task = f.double_turret();
+    let old = f.path("old.npz");
+    let compute = |reuse: &std::path::Path, out: &str| {
+        run_ok(&[
+            "compute",
+            s(&task),
+            "--out",
+            s(&f.path(out)),
+            "--step",
+            "10",
+            "--method",
+            "surface",
+            "--reuse",
+            s(reuse),
+            "--quiet",
+        ])
+    };
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&old),
+        "--step",
+        "10",
+        "--method",
+        "surface",
+        "--quiet",
+    ]);
+    let out = compute(&old, "again.npz");
+    assert!(out.contains("reused 24 factors; recomputed 0"), "{out}");
+    let mut older = CSpace::read_npz(&old).unwrap();
+    older.meta.format = 2;
+    older.seal();
+    let older_path = f.path("older.npz");
+    older.write_npz(&older_path).unwrap();
+    let out = compute(&older_path, "fresh.npz");
+    assert!(out.contains("reused 0 factors; recomputed 24"), "{out}");
+}
+
 #[test]
 fn query_reads_blocking_pairs_from_a_stored_cspace() {
     let f = Fixture::new();
