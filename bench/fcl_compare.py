@@ -1,4 +1,5 @@
-"""Exact mesh distance, cspace's sphere trees against FCL's RSS distance, side by side.
+"""Exact mesh distance and the "within delta?" decision, cspace's piece trees against FCL's
+RSS distance, side by side.
 
 Two closed meshes of 6,400 triangles each (UV spheres, 80 x 40), 50 relative poses a few
 millimetres to a few centimetres apart, the same poses for both libraries. Needs numpy and
@@ -102,7 +103,7 @@ def main():
     fcl_ms = (time.perf_counter() - started) / (repeats * len(poses)) * 1e3
     worst = max(abs(x - y) for x, y in zip(ours, theirs))
     print(f"meshes: {len(ta)} and {len(tb)} triangles, {len(poses)} poses, gaps 2-30 mm")
-    print(f"cspace sphere trees: {ours_ms:.4f} ms per distance")
+    print(f"cspace piece trees: {ours_ms:.4f} ms per distance")
     print(f"FCL (python-fcl {fcl.__version__}, OBBRSS): {fcl_ms:.4f} ms per distance")
     print(f"ratio cspace / FCL: {ours_ms / fcl_ms:.2f}; largest disagreement {worst:.2e} m")
     expected = sum(d <= DELTA for d in theirs)

@@ -155,6 +155,27 @@ impl Piece {
         }
     }
 
+    /// The largest extent of the piece along `u`: `max u . x` over its points.
+    fn support(&self, u: DVec3) -> f64 {
+        match *self {
+            Piece::Triangle([a, b, c]) => u.dot(a).max(u.dot(b)).max(u.dot(c)),
+            Piece::Sphere { centre, radius } => u.dot(centre) + radius,
+            Piece::Cylinder { ends, radius } => u.dot(ends[0]).max(u.dot(ends[1])) + radius,
+            Piece::Cuboid { centre, half_axes } => {
+                u.dot(centre) + half_axes.iter().map(|h| h.dot(u).abs()).sum::<f64>()
+            }
+        }
+    }
+
+    /// A lower bound on the distance to `other`, far cheaper than it: the gap between the
+    /// two pieces' projections on the line through their anchors (any line separates them
+    /// by at least that much). Tight for small pieces far apart, where spheres are loose by
+    /// their radii.
+    pub fn separation(&self, other: &Piece) -> f64 {
+        let u = (other.anchor() - self.anchor()).normalize_or_zero();
+        -other.support(-u) - self.support(u)
+    }
+
     /// The distance from `p` to the piece (0 inside a solid).
     fn point_distance(&self, p: DVec3) -> f64 {
         match *self {
@@ -303,6 +324,45 @@ mod tests {
             let exact = (offset.length() - r - s).max(0.0);
             prop_assert!((x.squared_distance(&y).sqrt() - exact).abs() < GJK_TOLERANCE);
         }
+    }
+
+    /// The cheap separation bound never exceeds the distance, for every kind of piece.
+    #[test]
+    fn separation_is_a_lower_bound() {
+        let mut rng = crate::testutil::Rng(0x5E9A_0001);
+        let random_piece = |rng: &mut crate::testutil::Rng| {
+            let c = (rng.point() - DVec3::splat(0.5)) * 0.8;
+            let size = 0.02 + 0.2 * rng.next();
+            let turn = DQuat::from_axis_angle(
+                (rng.point() - DVec3::splat(0.5)).normalize(),
+                rng.next() * 6.0,
+            );
+            match (rng.next() * 4.0) as u32 {
+                0 => {
+                    Piece::Triangle([0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * size))
+                }
+                1 => Piece::Sphere {
+                    centre: c,
+                    radius: size / 2.0,
+                },
+                2 => Piece::Cylinder {
+                    ends: [c, c + turn * DVec3::X * size],
+                    radius: size / 3.0,
+                },
+                _ => cuboid(c, turn, DVec3::new(size, size / 2.0, size / 5.0)),
+            }
+        };
+        let mut useful = 0;
+        for _ in 0..2000 {
+            let (a, b) = (random_piece(&mut rng), random_piece(&mut rng));
+            let (bound, distance) = (a.separation(&b), a.squared_distance(&b).sqrt());
+            assert!(
+                bound <= distance + GJK_TOLERANCE,
+                "{a:?} {b:?}: {bound} > {distance}"
+            );
+            useful += usize::from(bound > 0.5 * distance && distance > 0.0);
+        }
+        assert!(useful > 200, "{useful} tight bounds");
     }
 
     /// Two boxes turned about z with coplanar faces, 0.0007 m apart, and random turned boxes:

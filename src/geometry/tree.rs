@@ -199,6 +199,11 @@ pub trait Primitive: Copy + Send + Sync {
         let _ = limit2;
         self.squared_distance(other)
     }
+    /// A lower bound on the distance to `other` (both in one frame), cheaper than the
+    /// distance: for points the distance itself.
+    fn separation(&self, other: &Self) -> f64 {
+        self.squared_distance(other).sqrt()
+    }
 }
 
 impl Primitive for DVec3 {
@@ -249,6 +254,9 @@ impl Primitive for Piece {
     }
     fn squared_distance_below(&self, other: &Self, limit2: f64) -> f64 {
         Piece::squared_distance_below(self, other, limit2)
+    }
+    fn separation(&self, other: &Self) -> f64 {
+        Piece::separation(self, other)
     }
 }
 
@@ -512,6 +520,9 @@ impl<P: Primitive> SphereTree<P> {
                             return Proximity::Within;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
+                        if P::PLANAR && p.separation(q) > upper {
+                            continue;
+                        }
                         let d = p.squared_distance_below(q, upper * upper).sqrt();
                         if d < lower {
                             return Proximity::Within;
@@ -561,6 +572,9 @@ impl<P: Primitive> SphereTree<P> {
                             continue;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
+                        if P::PLANAR && p.separation(q) >= best {
+                            continue;
+                        }
                         best = best.min(p.squared_distance_below(q, best * best).sqrt());
                     }
                 }
@@ -610,6 +624,9 @@ impl<P: Primitive> SphereTree<P> {
                             continue;
                         }
                         let moved = moved.get_or_insert_with(|| p.placed(&self_to_other));
+                        if P::PLANAR && moved.separation(q) > reach {
+                            continue;
+                        }
                         if moved.squared_distance_below(q, reach2) <= reach2
                             && p.placed(self_pose).squared_distance(&q.placed(other_pose)) <= delta2
                         {

@@ -1188,6 +1188,14 @@ fn cases() -> Vec<Case> {
             },
             &["--config", "not a finite number"],
         ),
+        case(
+            "info --json of a C-space file",
+            |f| {
+                let (_, npz) = npz(f);
+                args(&["info", s(&npz), "--json"])
+            },
+            &["--json describes a task's scene", "c.npz is a C-space file"],
+        ),
         // ---- C-space files ----
         case(
             "npz not a zip",

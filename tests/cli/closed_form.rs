@@ -92,3 +92,38 @@ fn surface_query_gives_the_exact_clearance() {
     assert!((surface - 0.35).abs() < 1e-12, "{surface}");
     assert!(json("point-cloud") >= 0.35 - 1e-12);
 }
+
+/// `info TASK --json` describes the scene so that another program can rebuild it: the grid's
+/// values, the shapes, and joints whose chain places the block where the URDF does.
+#[test]
+fn info_json_describes_the_scene_as_data() {
+    let f = Fixture::new();
+    let task = f.ball_and_box("");
+    let out = run_ok(&["info", s(&task), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["safe_distance"].as_f64(), Some(DELTA));
+    let axes = v["axes"].as_array().unwrap();
+    assert_eq!(axes[0]["values"].as_array().unwrap().len(), 61);
+    assert_eq!(axes[1]["values"].as_array().unwrap().len(), 51);
+    assert!((axes[0]["values"][60].as_f64().unwrap() - 0.4).abs() < 1e-12);
+    let bodies = v["bodies"].as_array().unwrap();
+    let shape =
+        |name: &str| bodies.iter().find(|b| b["name"] == name).unwrap()["shapes"][0].clone();
+    assert_eq!(shape("ball")["type"], "sphere");
+    assert_eq!(shape("ball")["radius"].as_f64(), Some(RADIUS));
+    assert_eq!(shape("block")["type"], "box");
+    assert_eq!(shape("block")["half_extents"][0].as_f64(), Some(HALF));
+    let pairs = v["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 1);
+    // The block's path: the fixed `mount` joint, whose origin's translation is (0.3, 0, 0).
+    let pair = &pairs[0];
+    let block_side = if bodies[pair["a"].as_u64().unwrap() as usize]["name"] == "block" {
+        &pair["path_a"]
+    } else {
+        &pair["path_b"]
+    };
+    let joints = v["joints"].as_array().unwrap();
+    let mount = &joints[block_side[0].as_u64().unwrap() as usize];
+    assert_eq!(mount["name"], "mount");
+    assert_eq!(mount["origin"][0][3].as_f64(), Some(CENTRE_X));
+}
