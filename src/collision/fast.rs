@@ -8,11 +8,11 @@
 //! 2. **Certified boxes.** Over a box of joint intervals no point of a body moves farther
 //!    from its place at the box's centre than `sum_k h_k * gain_k` (`h_k` the half-width,
 //!    `gain_k` the body's largest distance from the joint's axis over the box, or 1 for a
-//!    prismatic joint; [`FastEngine::box_reach`] bounds it at each box from the centre's
+//!    prismatic joint; `FastEngine::box_reach` bounds it at each box from the centre's
 //!    poses). If the bodies at the centre are farther apart than delta plus that bound, every
 //!    cell of the box is free; if closer than delta minus it, every cell collides. Other
 //!    boxes are halved, each half told the closest pair found (which can rule Apart out
-//!    without a query), down to boxes of [`SMALL_BOX_CELLS`] cells, whose cells get the
+//!    without a query), down to boxes of `SMALL_BOX_CELLS` cells, whose cells get the
 //!    exact check. Work grows with the C-obstacle's boundary, not with the number of cells.
 //! 3. **Exact checks** walk two sphere trees ([`SphereTree`]) to find candidate point pairs
 //!    and decide each with the reference's formula on the reference's placed points, so a
