@@ -192,7 +192,7 @@ impl<'s> SurfaceReference<'s> {
 
     /// Every checked pair's surface distance and collision flag at `config` (task units).
     /// Distances come from the trees (exact, computed in the second body's frame),
-    /// and so do the flags ([`Self::collides_pair_by_trees`]).
+    /// and so do the flags (`collides_pair_by_trees`).
     pub fn query(&self, config: &[f64]) -> QueryReport {
         let mut q = Vec::new();
         self.scene.joint_values(config, &mut q);

@@ -3,7 +3,7 @@
 //! but stops on franka_description (`xyz.split(' ')[1]`, a method call then an index) and on
 //! panda_moveit_config (list comprehensions over `python.range`, `others.pop(0)` on a list a
 //! recursive macro forwards with `^`), so the Python subset those use is written here:
-//! [`expr`] evaluates `${}` expressions, [`doc`] expands the document as python xacro 2.x
+//! `expr` evaluates `${}` expressions, `doc` expands the document as python xacro 2.x
 //! does, and errors name the file and line of the element at fault and the macros being
 //! expanded. `$(find NAME)` resolves through the same package index as `package://` URIs.
 
