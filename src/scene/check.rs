@@ -3,7 +3,7 @@
 
 use super::compose::PrefixedSrdf;
 use super::packages::PackageIndex;
-use super::sane::{check, Quantity, MAX_ANGLE, MAX_LENGTH};
+use super::sane::{check, Quantity, MAX_ANGLE, MAX_LENGTH, MIN_SIZE};
 use super::srdf::{self, Srdf};
 use super::task::TaskFile;
 use super::xacro::{expand, is_xacro};
@@ -187,7 +187,7 @@ impl Checker<'_> {
             if check(v, Quantity::Size).is_err() {
                 return Err(self.field_error(
                     field,
-                    format!("{v} is not a positive length of at most {MAX_LENGTH} m"),
+                    format!("{v} is not a positive length of at least {MIN_SIZE:e} m and at most {MAX_LENGTH} m"),
                 ));
             }
         }

@@ -7,6 +7,10 @@
 /// enough that `f64` still resolves nanometres in it.
 pub const MAX_LENGTH: f64 = 1.0e4;
 
+/// Smallest size accepted (m): a micrometre. No collision shape is smaller, and below it the
+/// geometry's directions (a cylinder's axis, a box's faces) lose their precision.
+pub const MIN_SIZE: f64 = 1.0e-6;
+
 /// Largest angle accepted in a description (rad): about 160 turns.
 pub const MAX_ANGLE: f64 = 1.0e3;
 
@@ -46,6 +50,9 @@ pub fn check(v: f64, quantity: Quantity) -> Result<(), String> {
     if quantity == Quantity::Size && v <= 0.0 {
         return Err(format!("{v} is not positive"));
     }
+    if quantity == Quantity::Size && v < MIN_SIZE {
+        return Err(format!("{v} is below the smallest size, {MIN_SIZE} m"));
+    }
     if v < lo || v > hi {
         return Err(format!("{v} is outside [{lo}, {hi}]{unit}"));
     }
@@ -72,6 +79,7 @@ mod tests {
         assert!(check(1e300, Quantity::Length).is_err());
         assert!(check(-2e4, Quantity::Length).is_err());
         assert!(check(0.0, Quantity::Size).is_err());
+        assert!(check(1e-200, Quantity::Size).is_err());
         assert!(check(-1.0, Quantity::Rate).is_err());
         assert!(check(0.5, Quantity::Size).is_ok());
         assert!(check(-3.1, Quantity::Angle).is_ok());

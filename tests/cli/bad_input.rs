@@ -331,6 +331,17 @@ fn cases() -> Vec<Case> {
             &["ball.urdf", "link `ball`", "radius", "not positive"],
         ),
         case(
+            "urdf cylinder thinner than a micrometre",
+            |f| {
+                info_urdf(
+                    f,
+                    r#"<sphere radius="0.05"/>"#,
+                    r#"<cylinder radius="0.05" length="1e-200"/>"#,
+                )
+            },
+            &["ball.urdf", "link `ball`", "below the smallest size"],
+        ),
+        case(
             "urdf infinite cylinder",
             |f| {
                 info_urdf(
