@@ -14,6 +14,7 @@ use crate::geometry::{Piece, PieceTree, TriangleMesh};
 use crate::scene::{Body, Scene};
 use glam::{DAffine3, DVec3};
 use parry3d_f64::query::PointQuery;
+use rayon::prelude::*;
 
 /// A body's collision surface as triangles in its link's frame, curved primitives by meshes
 /// that hold them: for pictures.
@@ -196,7 +197,10 @@ impl<'s> SurfaceReference<'s> {
     pub fn query(&self, config: &[f64]) -> QueryReport {
         let mut q = Vec::new();
         self.scene.joint_values(config, &mut q);
+        // Pairs in parallel: one configuration's answer in a fraction of its CPU time (a CSV
+        // of many also runs configurations in parallel).
         let pairs: Vec<PairReport> = (0..self.scene.pairs.len())
+            .into_par_iter()
             .map(|k| {
                 let p = &self.scene.pairs[k];
                 let (pose_a, pose_b) = self.poses(k, &q);
