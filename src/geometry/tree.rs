@@ -103,16 +103,22 @@ impl Node {
     }
 }
 
-/// The box holding `points` (each grown by its `inflation`) along the principal axes of
-/// their covariance, as its centre and its half axes. Any orthonormal axes give a box that
-/// holds the points; degenerate covariances fall back to the coordinate axes.
-fn oriented_box(points: &[DVec3], inflation: &[f64]) -> (DVec3, [DVec3; 3]) {
+/// The mean of `points` and their covariance matrix.
+fn covariance(points: &[DVec3]) -> (DVec3, glam::DMat3) {
     let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
     let mut covariance = glam::DMat3::ZERO;
     for p in points {
         let d = *p - mean;
         covariance += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
     }
+    (mean, covariance)
+}
+
+/// The box holding `points` (each grown by its `inflation`) along the principal axes of
+/// their covariance, as its centre and its half axes. Any orthonormal axes give a box that
+/// holds the points; degenerate covariances fall back to the coordinate axes.
+fn oriented_box(points: &[DVec3], inflation: &[f64]) -> (DVec3, [DVec3; 3]) {
+    let (mean, covariance) = covariance(points);
     let vectors = parry3d_f64::math::SymmetricEigen::new(covariance).eigenvectors;
     let first = vectors.x_axis.normalize_or_zero();
     let second = (vectors.y_axis - first * first.dot(vectors.y_axis)).normalize_or_zero();
@@ -140,12 +146,9 @@ fn oriented_box(points: &[DVec3], inflation: &[f64]) -> (DVec3, [DVec3; 3]) {
 /// principal axis (power iteration on their covariance, from the longest side of their box)
 /// spanning their projections, and the largest distance from it.
 fn capsule(points: &[DVec3], inflation: &[f64], longest: DVec3) -> ([DVec3; 2], f64) {
-    let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
-    let mut covariance = glam::DMat3::ZERO;
-    for p in points {
-        let d = *p - mean;
-        covariance += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
-    }
+    let (mean, covariance) = covariance(points);
+    // Power iteration: the eigen decomposition's axis made the example's surface C-space
+    // 2.5 times slower (4.7 s against 1.9 s), its long prisms' nodes worse bounded.
     let mut axis = longest;
     for _ in 0..16 {
         let next = covariance * axis;
