@@ -314,7 +314,8 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
 impl<P: Primitive> FastEngine<'_, P> {
     /// How far (m) the bodies of pair `pair` may come closer over a box of joint values
     /// around `q` (internal units, every joint), per pair axis, the box reaching `half[k]`
-    /// (internal units) either side on pair axis `k`.
+    /// (internal units) either side on pair axis `k`. Returns the two bodies' poses at `q`
+    /// in the pair's frame, which the walk computes on its way.
     ///
     /// A rotation by at most `h` about an axis moves a point at most `r h`, `r` its largest
     /// distance from the axis over the box. That distance is bounded at the box's centre
@@ -322,10 +323,17 @@ impl<P: Primitive> FastEngine<'_, P> {
     /// within the box (joints above move axis and body together). Walking each path from the
     /// body up gives every joint's bound from those below: far tighter on an arm than one
     /// radius for the whole chain.
-    fn box_reach(&self, pair: usize, q: &[f64], half: &[f64], reach: &mut [f64]) {
+    fn box_reach(
+        &self,
+        pair: usize,
+        q: &[f64],
+        half: &[f64],
+        reach: &mut [f64],
+    ) -> (DAffine3, DAffine3) {
         let scene = self.scene;
         let p = &scene.pairs[pair];
         reach.iter_mut().for_each(|r| *r = 0.0);
+        let mut poses = [DAffine3::IDENTITY; 2];
         for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
             let drivers = &self.drivers[pair][side];
             // Each joint's frame (its axis through the frame's origin) and the body's centre,
@@ -358,7 +366,9 @@ impl<P: Primitive> FastEngine<'_, P> {
                 reach[slot] += moved;
                 carried += moved;
             }
+            poses[side] = pose;
         }
+        (poses[0], poses[1])
     }
 }
 
@@ -509,13 +519,8 @@ impl<P: Primitive> Job<'_, '_, P> {
             .collect();
         scene.joint_values(&centre, &mut q);
         let mut reach = vec![0.0; half.len()];
-        self.engine.box_reach(self.pair, &q, &half, &mut reach);
+        let (pose_a, pose_b) = self.engine.box_reach(self.pair, &q, &half, &mut reach);
         let bound: f64 = reach.iter().sum();
-        let tree = &scene.tree;
-        let (pose_a, pose_b) = (
-            tree.pose_along(&pair.path_a, &q),
-            tree.pose_along(&pair.path_b, &q),
-        );
         let delta = scene.safe_distance + self.engine.margins[self.pair];
         let (lower, upper) = (delta - bound - 2.0 * SLACK, delta + bound + 2.0 * SLACK);
         let a_to_b = pose_b.inverse() * pose_a;
