@@ -2,6 +2,7 @@
 //! boxes. Everything here lives in one frame and knows nothing of joints or grids.
 
 mod aabb;
+mod hull;
 mod mesh;
 mod piece;
 mod sampling;
@@ -12,7 +13,7 @@ pub use aabb::Aabb;
 pub use mesh::TriangleMesh;
 pub use piece::{Piece, GJK_TOLERANCE};
 pub use sampling::{covering_radius_bound, estimate_points, sample, Sampling};
-pub use tree::{PieceTree, PointTree, Primitive, Proximity, SphereTree};
+pub use tree::{PieceTree, PointTree, Primitive, Proximity, SphereTree, HULL_TOLERANCE};
 pub use triangle::triangle_squared_distance;
 
 use glam::DVec3;

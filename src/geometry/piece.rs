@@ -155,8 +155,33 @@ impl Piece {
         }
     }
 
+    /// A point of the piece farthest along `u` (any, for ties): what GJK asks of a shape.
+    pub(crate) fn support_point(&self, u: DVec3) -> DVec3 {
+        let highest = |points: &[DVec3]| {
+            points
+                .iter()
+                .copied()
+                .max_by(|a, b| a.dot(u).total_cmp(&b.dot(u)))
+                .expect("pieces have points")
+        };
+        match *self {
+            Piece::Triangle(t) => highest(&t),
+            Piece::Sphere { centre, radius } => centre + u.normalize_or_zero() * radius,
+            Piece::Cylinder { ends, radius } => {
+                let axis = (ends[1] - ends[0]).normalize();
+                let across = (u - axis * u.dot(axis)).normalize_or_zero();
+                highest(&ends) + across * radius
+            }
+            Piece::Cuboid { .. } => {
+                let mut corners = Vec::with_capacity(8);
+                self.hull_points(&mut corners);
+                highest(&corners)
+            }
+        }
+    }
+
     /// The largest extent of the piece along `u`: `max u . x` over its points.
-    fn support(&self, u: DVec3) -> f64 {
+    pub(crate) fn support(&self, u: DVec3) -> f64 {
         match *self {
             Piece::Triangle([a, b, c]) => u.dot(a).max(u.dot(b)).max(u.dot(c)),
             Piece::Sphere { centre, radius } => u.dot(centre) + radius,
@@ -177,7 +202,7 @@ impl Piece {
     }
 
     /// The distance from `p` to the piece (0 inside a solid).
-    fn point_distance(&self, p: DVec3) -> f64 {
+    pub(crate) fn point_distance(&self, p: DVec3) -> f64 {
         match *self {
             Piece::Triangle(t) => (closest_point_on_triangle(p, &t) - p).length(),
             Piece::Sphere { centre, radius } => ((p - centre).length() - radius).max(0.0),

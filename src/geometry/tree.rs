@@ -6,10 +6,37 @@
 //! Written here rather than taken from parry's `Bvh` or kiddo: both hold boxes or split
 //! planes in one frame, and these queries walk two trees at once with one of them moved by a
 //! rigid transform, where spheres stay exact (a moved sphere is a sphere).
+//!
+//! Trees of pieces also hold their body's convex hull ([`super::hull`]): the hulls' distance
+//! bounds the bodies' from below, ends the exact distance search at the first pair that
+//! reaches it, and proves bodies apart before any node pair is visited.
 
+use crate::geometry::hull::{Closest, Hull};
 use crate::geometry::triangle::segment_segment_squared;
 use crate::geometry::{Aabb, Piece};
 use glam::{DAffine3, DVec3};
+
+/// How far (m) below the exact distance [`SphereTree::min_distance`] may answer when the
+/// hulls prove a pair closest: far below what a C-space resolves, and a tenth of what
+/// primitives' GJK distances carry ([`crate::geometry::GJK_TOLERANCE`]).
+pub const HULL_TOLERANCE: f64 = 1e-7;
+
+/// Bodies of fewer pieces have no hull: a few primitives' branch and bound costs less than
+/// GJK between hulls (measured: 8, 16 and 64 pieces alike; without it, the scene of primitives
+/// took 1.1 s instead of 0.7).
+const HULL_FROM: usize = 16;
+
+/// What [`SphereTree::floor`] gives up (m) so that rounding never lifts the bound above the
+/// distance: sums of products of coordinates of a few metres are off by about 1e-15.
+const ROUNDING: f64 = 1e-12;
+
+/// A lower bound on two bodies' distance from their hulls, and GJK's closest points on the
+/// hulls (in the second body's frame), near which the closest pieces are when it is tight.
+#[derive(Debug, Clone, Copy)]
+struct Floor {
+    bound: f64,
+    closest: Closest,
+}
 
 /// Node pairs still to visit, each with the lower bound on its distance found when it was
 /// queued. Trees are balanced, so a depth-first walk of two of them holds at most one pending
@@ -207,6 +234,17 @@ pub trait Primitive: Copy + Send + Sync {
     fn separation(&self, other: &Self) -> f64 {
         self.squared_distance(other).sqrt()
     }
+    /// The distance from `point` to the item.
+    fn point_distance(&self, point: DVec3) -> f64;
+    /// `max u . x` over the item's points.
+    fn support(&self, u: DVec3) -> f64;
+    /// The convex hull that lets [`SphereTree::min_distance`] stop at a pair it proves
+    /// closest, if the items' distances may be rounded by [`HULL_TOLERANCE`]. Points: no,
+    /// their distances are the reference's to the last bit.
+    fn hull(items: &[Self]) -> Option<Hull> {
+        let _ = items;
+        None
+    }
 }
 
 impl Primitive for DVec3 {
@@ -230,6 +268,12 @@ impl Primitive for DVec3 {
     }
     fn squared_distance(&self, other: &Self) -> f64 {
         super::squared_distance(*self, *other)
+    }
+    fn point_distance(&self, point: DVec3) -> f64 {
+        (*self - point).length()
+    }
+    fn support(&self, u: DVec3) -> f64 {
+        self.dot(u)
     }
 }
 
@@ -261,6 +305,15 @@ impl Primitive for Piece {
     fn separation(&self, other: &Self) -> f64 {
         Piece::separation(self, other)
     }
+    fn point_distance(&self, point: DVec3) -> f64 {
+        Piece::point_distance(self, point)
+    }
+    fn support(&self, u: DVec3) -> f64 {
+        Piece::support(self, u)
+    }
+    fn hull(items: &[Self]) -> Option<Hull> {
+        (items.len() >= HULL_FROM).then(|| Hull::new(items))
+    }
 }
 
 /// Primitives, reordered so that each node's are contiguous, under a tree of bounding
@@ -272,6 +325,7 @@ pub struct SphereTree<P> {
     /// which for triangles costs a hundred times more.
     spheres: Vec<ItemBound>,
     nodes: Vec<Node>,
+    hull: Option<Hull>,
 }
 
 /// An item's bounding sphere and, for items in a slab (triangles, boxes), the slab, on which
@@ -378,6 +432,7 @@ impl<P: Primitive> SphereTree<P> {
             items: items.to_vec(),
             spheres: Vec::new(),
             nodes: Vec::with_capacity(2 * items.len() / P::LEAF + 1),
+            hull: (!items.is_empty()).then(|| P::hull(items)).flatten(),
         };
         if !items.is_empty() {
             tree.build(0, items.len());
@@ -483,6 +538,99 @@ impl<P: Primitive> SphereTree<P> {
         }
     }
 
+    /// `max u . x` over every item, exactly (the items' own supports), by branch and bound
+    /// on the nodes' boxes.
+    fn support(&self, u: DVec3) -> f64 {
+        let bound = |k: u32| {
+            let n = &self.nodes[k as usize];
+            let reach: f64 = n.half_axes.iter().map(|h| h.dot(u).abs()).sum();
+            (k, 0, n.box_centre.dot(u) + reach)
+        };
+        let mut best = f64::NEG_INFINITY;
+        let mut stack = Stack::new();
+        while let Some((i, _, height)) = stack.pop() {
+            let node = &self.nodes[i as usize];
+            // (The roots come with no bound: minus infinity.)
+            if height < best {
+                continue;
+            }
+            if node.leaf {
+                for (item, _) in self.leaf_items(node) {
+                    best = best.max(item.support(u));
+                }
+                continue;
+            }
+            let (x, y) = (bound(node.first), bound(node.second));
+            let (first, later) = if x.2 >= y.2 { (x, y) } else { (y, x) };
+            stack.push(later);
+            stack.push(first);
+        }
+        best
+    }
+
+    /// The hulls' lower bound on the distance between `self` placed by `self_to_other` (in
+    /// `other`'s frame) and `other`: the gap between the bodies' projections on the
+    /// direction GJK finds between their hulls. `None` without hulls, or when they overlap.
+    fn floor(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> Option<Floor> {
+        let closest = self
+            .hull
+            .as_ref()?
+            .closest(other.hull.as_ref()?, self_to_other)?;
+        let u = closest.direction;
+        // Along u (from `other` towards `self`): the nearest extent of `self`, moved, minus
+        // the farthest of `other`.
+        let near_self = -(self.support(self_to_other.matrix3.transpose() * -u)
+            + (-u).dot(self_to_other.translation));
+        Some(Floor {
+            bound: near_self - other.support(u) - ROUNDING,
+            closest,
+        })
+    }
+
+    /// Whether the bodies are proven farther apart than `threshold`: by the roots' bounds,
+    /// else by the hulls' floor (GJK costs far more than a node test, so the roots first).
+    fn apart_beyond(
+        &self,
+        other: &SphereTree<P>,
+        self_to_other: &DAffine3,
+        threshold: f64,
+    ) -> bool {
+        self.nodes[0].gap::<P>(&other.nodes[0], self_to_other, threshold) > threshold
+            || self
+                .floor(other, self_to_other)
+                .is_some_and(|f| f.bound > threshold)
+    }
+
+    /// The leaf holding the item nearest `point`, by branch and bound on the nodes' spheres.
+    fn nearest_leaf(&self, point: DVec3) -> &Node {
+        let (mut best, mut nearest) = (f64::INFINITY, 0);
+        let mut stack = Stack::new();
+        while let Some((i, _, gap)) = stack.pop() {
+            let node = &self.nodes[i as usize];
+            if gap >= best {
+                continue;
+            }
+            if node.leaf {
+                for (item, _) in self.leaf_items(node) {
+                    let d = item.point_distance(point);
+                    if d < best {
+                        (best, nearest) = (d, i);
+                    }
+                }
+                continue;
+            }
+            let gap = |k: u32| {
+                let n = &self.nodes[k as usize];
+                (k, 0, (n.centre - point).length() - n.radius)
+            };
+            let (x, y) = (gap(node.first), gap(node.second));
+            let (first, later) = if x.2 <= y.2 { (x, y) } else { (y, x) };
+            stack.push(later);
+            stack.push(first);
+        }
+        &self.nodes[nearest as usize]
+    }
+
     fn leaf_items(&self, node: &Node) -> impl Iterator<Item = (&P, &ItemBound)> {
         let range = node.first as usize..node.second as usize;
         self.items[range.clone()].iter().zip(&self.spheres[range])
@@ -498,6 +646,9 @@ impl<P: Primitive> SphereTree<P> {
         mut upper: f64,
     ) -> Proximity {
         if self.nodes.is_empty() || other.nodes.is_empty() {
+            return Proximity::Apart;
+        }
+        if self.apart_beyond(other, self_to_other, upper) {
             return Proximity::Apart;
         }
         let mut witness = f64::INFINITY;
@@ -555,11 +706,34 @@ impl<P: Primitive> SphereTree<P> {
     /// The minimum distance between `self` placed by `self_to_other` (in `other`'s frame)
     /// and `other`, by branch and bound: node pairs whose spheres are farther apart than the
     /// best distance so far are skipped.
+    ///
+    /// Trees with hulls (pieces) stop as soon as a pair comes within [`HULL_TOLERANCE`] of
+    /// the hulls' distance, and return that lower bound: the answer is then at most
+    /// `HULL_TOLERANCE` short of the exact distance, never above it.
     pub fn min_distance(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return f64::INFINITY;
         }
-        let mut best = f64::INFINITY;
+        let found = self.floor(other, self_to_other);
+        let floor = found.map_or(f64::NEG_INFINITY, |f| f.bound);
+        // The pieces under GJK's closest points: when the floor is tight, they are the
+        // closest pair (or as close), and the search ends at its first leaf.
+        let mut best = found.map_or(f64::INFINITY, |f| {
+            let near_self =
+                self.nearest_leaf(self_to_other.inverse().transform_point3(f.closest.on_self));
+            let near_other = other.nearest_leaf(f.closest.on_other);
+            let mut best = f64::INFINITY;
+            for (p, _) in self.leaf_items(near_self) {
+                let p = p.placed(self_to_other);
+                for (q, _) in other.leaf_items(near_other) {
+                    best = best.min(p.squared_distance_below(q, best * best).sqrt());
+                }
+            }
+            best
+        });
+        if best <= floor + HULL_TOLERANCE {
+            return floor.min(best);
+        }
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
@@ -585,6 +759,9 @@ impl<P: Primitive> SphereTree<P> {
                 // visit every pair of nodes along the intersection.
                 if best == 0.0 {
                     return 0.0;
+                }
+                if best <= floor + HULL_TOLERANCE {
+                    return floor.min(best);
                 }
             } else {
                 self.descend(other, self_to_other, (i, j), best, &mut stack);
@@ -612,6 +789,9 @@ impl<P: Primitive> SphereTree<P> {
         let self_to_other = other_pose.inverse() * *self_pose;
         let reach = delta + slack;
         let (reach2, delta2) = (reach * reach, delta * delta);
+        if self.apart_beyond(other, &self_to_other, reach) {
+            return false;
+        }
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
@@ -650,6 +830,8 @@ mod tests {
     use super::*;
     use crate::geometry::{Piece, PieceTree};
     use crate::testutil::Rng;
+    use glam::DQuat;
+    use proptest::prelude::*;
 
     fn brute_min(a: &[DVec3], pose_a: &DAffine3, b: &[DVec3], pose_b: &DAffine3) -> f64 {
         let mut best = f64::INFINITY;
@@ -695,7 +877,11 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             let truth = truth2.sqrt();
             let a_to_b = pose_b.inverse() * pose_a;
-            assert!((ta.min_distance(&tb, &a_to_b) - truth).abs() < 1e-12);
+            let measured = ta.min_distance(&tb, &a_to_b);
+            assert!(
+                measured <= truth + 1e-12 && measured >= truth - HULL_TOLERANCE - 1e-12,
+                "{measured} against {truth}"
+            );
             let delta = 0.005 + 0.03 * rng.next();
             assert_eq!(
                 ta.any_within(&pose_a, &tb, &pose_b, delta, 1e-9),
@@ -806,5 +992,97 @@ mod tests {
             apart += usize::from(truth > delta);
         }
         assert!(within > 20 && apart > 20, "{within} within, {apart} apart");
+    }
+
+    /// A random body: a soup of triangles (not convex), a box, a ball and a rod, around
+    /// the origin.
+    fn body(rng: &mut Rng, triangles: usize) -> Vec<Piece> {
+        let mut near = |scale: f64| (rng.point() - DVec3::splat(0.5)) * scale;
+        let mut pieces: Vec<Piece> = (0..triangles)
+            .map(|_| {
+                let c = near(0.3);
+                Piece::Triangle([c + near(0.05), c + near(0.05), c + near(0.05)])
+            })
+            .collect();
+        let turn = DQuat::from_axis_angle(near(1.0).normalize(), near(6.0).x);
+        let (h, centre) = (near(0.2).abs() + DVec3::splat(0.01), near(0.3));
+        pieces.push(Piece::Cuboid {
+            centre,
+            half_axes: [
+                turn * DVec3::X * h.x,
+                turn * DVec3::Y * h.y,
+                turn * DVec3::Z * h.z,
+            ],
+        });
+        pieces.push(Piece::Sphere {
+            centre: near(0.3),
+            radius: 0.02 + near(0.1).x.abs(),
+        });
+        pieces.push(Piece::Cylinder {
+            ends: [near(0.3), near(0.3)],
+            radius: 0.03,
+        });
+        pieces
+    }
+
+    /// The exact distance, over every pair of placed pieces.
+    fn brute(a: &[Piece], a_to_b: &DAffine3, b: &[Piece]) -> f64 {
+        a.iter()
+            .flat_map(|p| b.iter().map(move |q| p.placed(a_to_b).squared_distance(q)))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt()
+    }
+
+    fn pose(rng: &mut Rng, reach: f64) -> DAffine3 {
+        let axis = (rng.point() - DVec3::splat(0.5)).normalize();
+        DAffine3::from_rotation_translation(
+            DQuat::from_axis_angle(axis, rng.next() * 6.0),
+            (rng.point() - DVec3::splat(0.5)) * reach,
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The hulls' floor is a lower bound on every body, convex or not, with primitives;
+        /// a tree's support is its items' largest.
+        #[test]
+        fn the_floor_never_exceeds_the_distance(seed in 1u64.., triangles in 0usize..40, reach in 0.1f64..2.0) {
+            let mut rng = Rng(seed);
+            let (a, b) = (body(&mut rng, triangles), body(&mut rng, triangles));
+            let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
+            let u = (rng.point() - DVec3::splat(0.5)).normalize();
+            let highest = a.iter().map(|p| p.support(u)).fold(f64::NEG_INFINITY, f64::max);
+            prop_assert_eq!(ta.support(u), highest);
+            let a_to_b = pose(&mut rng, reach);
+            let truth = brute(&a, &a_to_b, &b);
+            if let Some(floor) = ta.floor(&tb, &a_to_b) {
+                prop_assert!(floor.bound <= truth, "floor {} above the distance {truth}", floor.bound);
+            }
+            let measured = ta.min_distance(&tb, &a_to_b);
+            prop_assert!(
+                measured <= truth + 1e-12 && measured >= truth - HULL_TOLERANCE - 1e-12,
+                "{measured} against {truth}"
+            );
+        }
+    }
+
+    proptest! {
+        // Brute force over two hulls' triangles is slow in debug builds.
+        #![proptest_config(ProptestConfig::with_cases(40))]
+
+        /// On convex bodies apart, the floor is the distance: the certificate the exact
+        /// search stops on.
+        #[test]
+        fn the_floor_is_the_distance_of_convex_bodies(seed in 1u64..) {
+            let mut rng = Rng(seed);
+            let convex = crate::geometry::hull::tests::convex;
+            let (a, b) = (convex(&mut rng), convex(&mut rng));
+            let mut a_to_b = pose(&mut rng, 0.1);
+            a_to_b.translation += DVec3::new(0.45, 0.0, 0.0);
+            let truth = brute(&a, &a_to_b, &b);
+            let floor = PieceTree::new(&a).floor(&PieceTree::new(&b), &a_to_b).expect("apart");
+            prop_assert!(floor.bound <= truth && truth - floor.bound < 1e-9, "{} against {truth}", floor.bound);
+        }
     }
 }

@@ -86,10 +86,14 @@ fn surface_query_gives_the_exact_clearance() {
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         v["pairs"][0]["distance"].as_f64().unwrap()
     };
-    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m, exactly (a sphere and a box
-    // are measured as the solids they are).
+    // Centre 0.4 m from the cube's face, radius 0.05: 0.35 m (a sphere and a box are
+    // measured as the solids they are), never above it and at most the hull certificate's
+    // tolerance below.
     let surface = json("surface");
-    assert!((surface - 0.35).abs() < 1e-12, "{surface}");
+    assert!(
+        (0.35 - cspace::geometry::HULL_TOLERANCE..=0.35 + 1e-12).contains(&surface),
+        "{surface}"
+    );
     assert!(json("point-cloud") >= 0.35 - 1e-12);
 }
 
