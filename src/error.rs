@@ -129,6 +129,9 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// The work was cancelled through [`crate::ComputeOptions::cancel`] before it finished.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 /// Shorthand for results whose error is [`Error`].

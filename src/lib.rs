@@ -21,21 +21,21 @@
 //! 7. [`profile`] turns paths (and the grid sweep) into time-domain motion profiles.
 //! 8. [`verify`] replays paths with exact distances, and certifies straight motions
 //!    ([`verify::Certifier`], the continuous planners' motion space).
-//! 9. [`render`] draws sections, volumes, the scene and plots; [`reproduce`] runs the
-//!    paper's case study end to end as a report.
+//! 9. `render` (feature `render`, on by default) draws sections, volumes, the scene and
+//!    plots. The paper's case study end to end (`cspace reproduce`) and the benchmarks are
+//!    the binary's (feature `cli`), not the library's.
+//!
+//! With `default-features = false` the library builds without the command line's and the
+//! pictures' dependencies (clap, indicatif, plotters, image), as the Python package takes it.
 //!
 //! [`compute`] runs stages 3 to 5 in one call:
 //!
 //! ```no_run
-//! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Engine, Method};
+//! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Method};
 //! let scene = Scene::load("task.toml".as_ref(), &LoadOptions::default())?;
 //! let options = ComputeOptions {
-//!     engine: Engine::Fast,
-//!     method: Method::PointCloud,
-//!     threads: None,
-//!     certify_motion: false,
-//!     reuse: None,
-//!     checkpoint: None,
+//!     method: Method::Surface { solid: false },
+//!     ..ComputeOptions::default()
 //! };
 //! let cspace = cspace::compute(&scene, &options, &|_work_done| {})?;
 //! println!("{} of {} cells collide", cspace.meta.occupied_cells, cspace.occupancy.len());
@@ -56,8 +56,8 @@ pub mod geometry;
 pub mod kinematics;
 pub mod plan;
 pub mod profile;
+#[cfg(feature = "render")]
 pub mod render;
-pub mod reproduce;
 pub mod scene;
 pub mod sweep;
 #[cfg(test)]
@@ -72,7 +72,7 @@ use collision::{
 use cspace::{BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
 use geometry::Primitive;
 use scene::Scene;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Which engine computes a C-space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,7 +126,29 @@ pub struct ComputeOptions<'a> {
     /// of the reference engine) is saved at once, and from which a run interrupted before is
     /// resumed ([`checkpoint`]).
     pub checkpoint: Option<&'a std::path::Path>,
+    /// Set from another thread (a Ctrl-C handler, a Python signal check) to stop the work at
+    /// the next progress report: [`compute`] then returns [`Error::Interrupted`], with the
+    /// checkpoint's finished pieces kept.
+    pub cancel: Option<&'a AtomicBool>,
 }
+
+impl Default for ComputeOptions<'_> {
+    /// The fast engine, point clouds, all cores, nothing reused or saved.
+    fn default() -> Self {
+        ComputeOptions {
+            engine: Engine::Fast,
+            method: Method::PointCloud,
+            threads: None,
+            certify_motion: false,
+            reuse: None,
+            checkpoint: None,
+            cancel: None,
+        }
+    }
+}
+
+/// The payload that unwinds a cancelled computation out of its workers.
+struct Cancelled;
 
 /// The units of work [`compute`] reports progress in: cells for the reference engine, cells
 /// of all pair factors for the fast engine.
@@ -146,6 +168,41 @@ pub fn work(scene: &Scene, engine: Engine) -> u64 {
     }
 }
 
+/// Every checked pair's exact distance and collision flag at each of `configs` (task units,
+/// checked with [`Scene::check_config`] first), in parallel: the reference engines' answers
+/// for `method` (point clouds with `variant`'s CheckLap, or surfaces). Stops with
+/// [`Error::Interrupted`] once `cancel` is set.
+pub fn query(
+    scene: &Scene,
+    method: Method,
+    variant: Variant,
+    configs: &[Vec<f64>],
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<collision::QueryReport>> {
+    use rayon::prelude::*;
+    for (k, c) in configs.iter().enumerate() {
+        scene.check_config(c, &format!("configuration {}", k + 1))?;
+    }
+    let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let answered: Option<Vec<_>> = match method {
+        Method::PointCloud => {
+            let engine = ReferenceEngine::new(scene, variant);
+            configs
+                .par_iter()
+                .map(|c| (!stopped()).then(|| engine.query(c)))
+                .collect()
+        }
+        Method::Surface { solid } => {
+            let engine = SurfaceReference::new(scene, solid);
+            configs
+                .par_iter()
+                .map(|c| (!stopped()).then(|| engine.query(c)))
+                .collect()
+        }
+    };
+    answered.ok_or(Error::Interrupted)
+}
+
 /// The most worker threads [`compute`] starts: more only add start-up time (100,000 threads
 /// took minutes for a job of 0.05 s).
 pub const MAX_THREADS: usize = 1024;
@@ -153,6 +210,32 @@ pub const MAX_THREADS: usize = 1024;
 /// Computes the C-space of `scene` and records how it was made. `progress` is told how
 /// much work ([`work`]) was finished, piece by piece.
 pub fn compute(
+    scene: &Scene,
+    options: &ComputeOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<CSpace> {
+    let Some(cancel) = options.cancel else {
+        return compute_on_threads(scene, options, progress);
+    };
+    // rayon has no cancellation: a worker that sees the flag at a progress report unwinds
+    // (without the panic hook: `resume_unwind`), rayon carries the unwinding to this thread,
+    // and every other worker stops at its own next report. No loop needs a flag of its own.
+    let checked = |done: u64| {
+        if cancel.load(Ordering::Relaxed) {
+            std::panic::resume_unwind(Box::new(Cancelled));
+        }
+        progress(done)
+    };
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        compute_on_threads(scene, options, &checked)
+    })) {
+        Ok(result) => result,
+        Err(payload) if payload.is::<Cancelled>() => Err(Error::Interrupted),
+        Err(payload) => std::panic::resume_unwind(payload),
+    }
+}
+
+fn compute_on_threads(
     scene: &Scene,
     options: &ComputeOptions,
     progress: &(dyn Fn(u64) + Sync),

@@ -64,6 +64,7 @@ fn timed(
         certify_motion: false,
         reuse: None,
         checkpoint: None,
+        cancel: None,
     };
     let cspace = compute(scene, &options, &|_| {})?;
     Ok(Run {

@@ -82,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 certify_motion: false,
                 reuse: None,
                 checkpoint: None,
+                cancel: None,
             };
             cspace::compute(&scene, &options, &|_| {})?
         }

@@ -1,7 +1,7 @@
 //! `cspace compare-spacing`: the paper's comparison of its two ways, across point spacings.
 
+use super::study::spacing_rows;
 use super::SceneArgs;
-use cspace::reproduce::spacing_rows;
 use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
@@ -53,6 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         certify_motion: false,
         reuse: None,
         checkpoint: None,
+        cancel: None,
     };
     let started = Instant::now();
     let surface = compute(&scene, &options, &|_| {})?;

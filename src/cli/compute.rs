@@ -137,6 +137,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         certify_motion: args.certify_motion,
         reuse: old.as_ref(),
         checkpoint: checkpoint.as_deref(),
+        cancel: None,
     };
     let cspace = compute(&scene, &options, &|n| bar.inc(n))?;
     bar.finish_and_clear();

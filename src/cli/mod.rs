@@ -14,6 +14,7 @@ mod plan;
 mod query;
 mod render;
 mod reproduce;
+mod study;
 mod sweep_profile;
 mod verify;
 mod xacro;

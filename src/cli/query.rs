@@ -1,8 +1,7 @@
 use super::{MethodArgs, SceneArgs};
-use cspace::collision::{QueryReport, ReferenceEngine, SurfaceReference, Variant};
+use cspace::collision::{QueryReport, Variant};
 use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, read_configs};
-use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -49,28 +48,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let scene = args.scene.load(&args.file)?;
     let configs = configurations(&args, &scene.axis_names())?;
-    for (k, c) in configs.iter().enumerate() {
-        let location = match &args.configs {
-            Some(p) => format!("{} configuration {}", p.display(), k + 1),
-            None => "--config".into(),
-        };
-        scene.check_config(c, &location)?;
-    }
+    let checked = match &args.configs {
+        Some(p) => configs.iter().enumerate().try_for_each(|(k, c)| {
+            scene.check_config(c, &format!("{} configuration {}", p.display(), k + 1))
+        }),
+        None => configs
+            .iter()
+            .try_for_each(|c| scene.check_config(c, "--config")),
+    };
+    checked?;
     let variant = if args.paper_literal {
         Variant::PaperLiteral
     } else {
         Variant::Corrected
     };
-    let mut reports: Vec<QueryReport> = match args.method.method()? {
-        cspace::Method::PointCloud => {
-            let engine = ReferenceEngine::new(&scene, variant);
-            configs.par_iter().map(|c| engine.query(c)).collect()
-        }
-        cspace::Method::Surface { solid } => {
-            let engine = SurfaceReference::new(&scene, solid);
-            configs.par_iter().map(|c| engine.query(c)).collect()
-        }
-    };
+    let mut reports = cspace::query(&scene, args.method.method()?, variant, &configs, None)?;
     if args.blocking {
         if args.format == Format::Csv {
             anyhow::bail!("--blocking lists pairs, which the CSV's fixed columns cannot: use JSON");

@@ -1,4 +1,4 @@
-use cspace::reproduce::{reproduce, ReproduceOptions};
+use super::study::{reproduce, ReproduceOptions};
 use cspace::scene::parse_config;
 use std::path::PathBuf;
 use std::process::ExitCode;

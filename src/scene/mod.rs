@@ -262,8 +262,14 @@ pub struct Scene {
 impl Scene {
     /// Reads and checks a task file and everything it refers to.
     pub fn load(task_path: &Path, options: &LoadOptions) -> Result<Scene> {
-        let text = crate::files::read_text(task_path)?;
-        let mut task = TaskFile::parse(&text).map_err(|message| Error::TaskSyntax {
+        Scene::from_text(&crate::files::read_text(task_path)?, task_path, options)
+    }
+
+    /// Checks a task given as TOML text, and everything it refers to. `task_path` stands for
+    /// the task in messages and outputs' checks, and its directory is where relative paths
+    /// in the task start; it need not exist (a task built in a program, say).
+    pub fn from_text(text: &str, task_path: &Path, options: &LoadOptions) -> Result<Scene> {
+        let mut task = TaskFile::parse(text).map_err(|message| Error::TaskSyntax {
             path: task_path.into(),
             message,
         })?;

@@ -58,6 +58,10 @@ pub fn sweep<E: CollisionEngine>(
         block.par_chunks_mut(CHUNK).enumerate().for_each_init(
             || (engine.scratch(), vec![0.0; scene.axes.len()]),
             |(scratch, config), (k, chunk)| {
+                // A report of no work before the chunk's: where a cancelled run
+                // (`ComputeOptions::cancel`) stops, before the work rather than after it, so
+                // that the chunks rayon still runs after the first one stops cost nothing.
+                progress(0);
                 for (i, cell) in chunk.iter_mut().enumerate() {
                     scene.cell_config(first + k * CHUNK + i, config);
                     *cell = u8::from(engine.collides(config, scratch));

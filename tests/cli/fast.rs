@@ -178,6 +178,7 @@ fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
             certify_motion: false,
             reuse: None,
             checkpoint: None,
+            cancel: None,
         };
         compute(&scene, &options, &|_| {}).unwrap()
     };
@@ -754,4 +755,35 @@ fn plan_and_verify_the_papers_path() {
         "260,0,10,-10",
     ]);
     assert!(err.contains("computed for another task"), "{err}");
+}
+
+/// A set cancel flag stops every engine at its first progress report, with the library's
+/// own error: the Python package's Ctrl-C relies on it (its own test times the stop).
+#[test]
+fn a_cancelled_compute_returns_interrupted() {
+    let f = Fixture::new();
+    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
+    let cancel = std::sync::atomic::AtomicBool::new(true);
+    for (engine, method) in [
+        (Engine::Fast, Method::PointCloud),
+        (Engine::Fast, Method::Surface { solid: false }),
+        (Engine::Reference(Variant::Corrected), Method::PointCloud),
+        (
+            Engine::Reference(Variant::Corrected),
+            Method::Surface { solid: true },
+        ),
+    ] {
+        let options = ComputeOptions {
+            engine,
+            method,
+            cancel: Some(&cancel),
+            ..ComputeOptions::default()
+        };
+        let result = compute(&scene, &options, &|_| {});
+        assert!(
+            matches!(result, Err(cspace::Error::Interrupted)),
+            "{engine:?} {method:?}: {:?}",
+            result.map(|c| c.meta.occupied_cells)
+        );
+    }
 }

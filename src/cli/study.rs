@@ -4,20 +4,20 @@
 //! (`README.md` with the pictures and tables). Also the comparison of the two ways across
 //! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
 
-use crate::cspace::{compare, CSpace, Comparison};
-use crate::plan::{astar, decomposed, Cost, Grid, Limits, Neighbourhood, PlanStatus};
-use crate::profile::{path_csv, path_times, time_parameterize, unwrap, Profile};
-use crate::render::{
+use cspace::cspace::{compare, CSpace, Comparison};
+use cspace::plan::{astar, decomposed, Cost, Grid, Limits, Neighbourhood, PlanStatus};
+use cspace::profile::{path_csv, path_times, time_parameterize, unwrap, Profile};
+use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
 };
-use crate::scene::example::{
+use cspace::scene::example::{
     write_double_turret, GOAL, PAPER_HOURS_4D, PAPER_MINUTES_3D_POINTS, PAPER_MINUTES_3D_SURFACE,
     PAPER_POINTS, START,
 };
-use crate::scene::{GridAxis, LoadOptions, Scene};
-use crate::verify::{clearance, trace, Trace};
-use crate::{compute, ComputeOptions, Engine, Error, Method, Result};
+use cspace::scene::{GridAxis, LoadOptions, Scene};
+use cspace::verify::{clearance, trace, Trace};
+use cspace::{compute, ComputeOptions, Engine, Error, Method, Result};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -74,6 +74,7 @@ fn fast(method: Method, threads: Option<usize>) -> ComputeOptions<'static> {
         certify_motion: false,
         reuse: None,
         checkpoint: None,
+        cancel: None,
     }
 }
 
@@ -114,7 +115,10 @@ struct Planned {
 /// `log` hears each step as it starts.
 pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> Result<String> {
     let started = Instant::now();
-    let io = |p: &Path, e| Error::io(p, e);
+    let io = |p: &Path, cause| Error::Io {
+        path: p.into(),
+        cause,
+    };
     std::fs::create_dir_all(out.join("figures")).map_err(|e| io(out, e))?;
     std::fs::create_dir_all(out.join("paths")).map_err(|e| io(out, e))?;
     let mut md = String::new();
@@ -169,7 +173,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     let (reference3, reference3_seconds) = timed(
         &slice_scene,
         ComputeOptions {
-            engine: Engine::Reference(crate::collision::Variant::Corrected),
+            engine: Engine::Reference(cspace::collision::Variant::Corrected),
             ..fast(Method::PointCloud, options.threads)
         },
     )?;
@@ -299,7 +303,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
                     "| {} | {} | {:.1} | {:.0} s | {:.1} s | {:.2} mm, {}-{}{} |",
                     p.label,
                     p.found,
-                    crate::plan::path_length(&crate::verify::axis_ranges(&scene.axes), &p.path),
+                    cspace::plan::path_length(&cspace::verify::axis_ranges(&scene.axes), &p.path),
                     p.times.last().copied().unwrap_or(0.0),
                     p.profile.times.last().copied().unwrap_or(0.0),
                     c.distance * 1e3,

@@ -1,0 +1,96 @@
+"""Type stubs of cspace's native module."""
+from os import PathLike
+from typing import Any, Callable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, PathLike[str]]
+
+__version__: str
+
+class CspaceError(Exception): ...
+class FileError(CspaceError): ...
+class OutputError(CspaceError): ...
+class TooLargeError(CspaceError): ...
+class TaskError(CspaceError): ...
+class UrdfError(CspaceError): ...
+class XacroError(CspaceError): ...
+class SrdfError(CspaceError): ...
+class MeshError(CspaceError): ...
+class PackageNotFoundError(CspaceError): ...
+class ConfigError(CspaceError): ...
+class CSpaceFileError(CspaceError): ...
+
+class Scene:
+    """A task and everything it refers to, loaded and checked."""
+
+    @staticmethod
+    def load(
+        path: _Path,
+        package_paths: Optional[Sequence[_Path]] = None,
+        xacro_args: Optional[Mapping[str, str]] = None,
+    ) -> "Scene":
+        """Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs."""
+    @staticmethod
+    def from_dict(
+        task: Mapping[str, Any],
+        base_dir: Optional[_Path] = None,
+        package_paths: Optional[Sequence[_Path]] = None,
+        xacro_args: Optional[Mapping[str, str]] = None,
+    ) -> "Scene":
+        """Builds a scene from a task given as a dict; relative paths start at base_dir."""
+    @property
+    def axes(self) -> list[dict[str, Any]]:
+        """The grid's axes in task order (joint, start, step, count, unit, ...)."""
+    @property
+    def bodies(self) -> list[dict[str, Any]]:
+        """The bodies: name, points (cloud size), axes (indices of the axes moving it)."""
+    @property
+    def pairs(self) -> list[tuple[str, str]]:
+        """The checked pairs (a, b), in the order of query columns and factors."""
+    def compute(
+        self,
+        method: str = "point-cloud",
+        engine: str = "fast",
+        threads: Optional[int] = None,
+        certify_motion: bool = False,
+        solid: bool = False,
+        paper_literal: bool = False,
+        progress: Optional[Callable[[int, int], Any]] = None,
+    ) -> "CSpace":
+        """Computes the C-space; progress(done, total) is called about every 50 ms."""
+    def query(
+        self,
+        configs: npt.ArrayLike,
+        method: str = "point-cloud",
+        solid: bool = False,
+        paper_literal: bool = False,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+        """Each pair's exact distance (m) and collision flag at each configuration."""
+
+class CSpace:
+    """A computed or loaded C-space."""
+
+    @property
+    def occupancy(self) -> npt.NDArray[np.uint8]:
+        """The occupancy grid over the task's axes: a read-only view, no copy."""
+    @property
+    def factors(self) -> dict[str, npt.NDArray[np.uint8]]:
+        """Each pair's factor over its own axes, keyed "a--b" (fast engine only)."""
+    @property
+    def meta(self) -> dict[str, Any]:
+        """How the C-space was made, as stored in the file."""
+    @property
+    def shape(self) -> list[int]:
+        """The occupancy grid's shape."""
+    def blocking(self, config: Sequence[float]) -> list[tuple[str, str]]:
+        """The pairs whose factors mark the cell at config (task units) occupied."""
+    def save(self, path: _Path) -> None:
+        """Writes the C-space as an .npz, through a temporary file."""
+
+def load(path: _Path) -> CSpace:
+    """Reads a C-space file (.npz) written by `cspace compute` or CSpace.save."""
+
+def write_example(directory: _Path) -> str:
+    """Writes the paper's double-turret example into directory; returns the task's path."""

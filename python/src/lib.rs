@@ -1,0 +1,579 @@
+//! The `cspace` Python package's native module (`cspace._cspace`): thin wrappers over the
+//! library's public API, and nothing the library does not do. Long work runs with the GIL
+//! released on a thread of its own, while the calling thread polls for Ctrl-C (and reports
+//! progress) every 50 ms; errors become one Python exception class per kind of
+//! [`cspace::Error`].
+
+use cspace::collision::Variant;
+use cspace::cspace::CSpace as Stored;
+use cspace::scene::{LoadOptions, Scene as Loaded};
+use cspace::{ComputeOptions, Engine, Error, Method};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+pyo3::create_exception!(
+    _cspace,
+    CspaceError,
+    PyException,
+    "Base class of every error cspace raises."
+);
+pyo3::create_exception!(
+    _cspace,
+    FileError,
+    CspaceError,
+    "A file could not be read or written."
+);
+pyo3::create_exception!(
+    _cspace,
+    OutputError,
+    CspaceError,
+    "An output path cannot be used (it is an input, or its directory cannot be written)."
+);
+pyo3::create_exception!(
+    _cspace,
+    TooLargeError,
+    CspaceError,
+    "Work, memory or output beyond a limit, refused before it starts."
+);
+pyo3::create_exception!(
+    _cspace,
+    TaskError,
+    CspaceError,
+    "The task is not valid TOML, or a field has a value that cannot be used."
+);
+pyo3::create_exception!(
+    _cspace,
+    UrdfError,
+    CspaceError,
+    "The URDF could not be parsed or describes an invalid robot."
+);
+pyo3::create_exception!(
+    _cspace,
+    XacroError,
+    CspaceError,
+    "A xacro file could not be expanded."
+);
+pyo3::create_exception!(
+    _cspace,
+    SrdfError,
+    CspaceError,
+    "The SRDF could not be parsed or names unknown links."
+);
+pyo3::create_exception!(
+    _cspace,
+    MeshError,
+    CspaceError,
+    "A mesh file could not be read or is unusable."
+);
+pyo3::create_exception!(
+    _cspace,
+    PackageNotFoundError,
+    CspaceError,
+    "A package:// URI names a package on no search path."
+);
+pyo3::create_exception!(
+    _cspace,
+    ConfigError,
+    CspaceError,
+    "A configuration (or another value given to a call) cannot be used."
+);
+pyo3::create_exception!(
+    _cspace,
+    CSpaceFileError,
+    CspaceError,
+    "A C-space file is not one this version can read."
+);
+
+/// The Python exception for a library error; its message names the file, field or value.
+fn raise(error: Error) -> PyErr {
+    let message = error.to_string();
+    match error {
+        Error::Io { .. } => FileError::new_err(message),
+        Error::Output { .. } => OutputError::new_err(message),
+        Error::TooLarge { .. } | Error::GridTooLarge { .. } => TooLargeError::new_err(message),
+        Error::TaskSyntax { .. } | Error::TaskField { .. } => TaskError::new_err(message),
+        Error::Urdf { .. } => UrdfError::new_err(message),
+        Error::Xacro { .. } => XacroError::new_err(message),
+        Error::Srdf { .. } => SrdfError::new_err(message),
+        Error::Mesh { .. } => MeshError::new_err(message),
+        Error::PackageNotFound { .. } => PackageNotFoundError::new_err(message),
+        Error::Config { .. } => ConfigError::new_err(message),
+        Error::CSpaceFile { .. } => CSpaceFileError::new_err(message),
+        Error::Interrupted => PyKeyboardInterrupt::new_err(message),
+        _ => CspaceError::new_err(message),
+    }
+}
+
+/// Any serde value as the Python value `json.loads` makes of it (dicts, lists, numbers).
+fn to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Runs `work` on a thread of its own with the GIL released; every 50 ms the calling thread
+/// checks for Ctrl-C (setting `cancel`, which the work sees at its next progress report) and
+/// calls `tick`. The work's result, or the first Python error.
+fn off_the_gil<T: Send>(
+    py: Python<'_>,
+    cancel: &AtomicBool,
+    work: impl FnOnce() -> Result<T, Error> + Send,
+    mut tick: impl FnMut(Python<'_>) -> PyResult<()>,
+) -> PyResult<T> {
+    std::thread::scope(|s| {
+        let handle = s.spawn(work);
+        let mut failure = None;
+        while !handle.is_finished() {
+            py.detach(|| std::thread::sleep(Duration::from_millis(50)));
+            if failure.is_none() {
+                if let Err(e) = py.check_signals().and_then(|()| tick(py)) {
+                    cancel.store(true, Ordering::Relaxed);
+                    failure = Some(e);
+                }
+            }
+        }
+        let outcome = py.detach(|| handle.join());
+        match (failure, outcome) {
+            (Some(e), _) => Err(e),
+            (None, Ok(result)) => result.map_err(raise),
+            (None, Err(_)) => Err(PyRuntimeError::new_err(
+                "cspace panicked (a bug): please report it with the inputs",
+            )),
+        }
+    })
+}
+
+fn load_options(
+    package_paths: Option<Vec<PathBuf>>,
+    xacro_args: Option<BTreeMap<String, String>>,
+) -> LoadOptions {
+    LoadOptions {
+        package_paths: package_paths.unwrap_or_default(),
+        xacro_args: xacro_args.unwrap_or_default().into_iter().collect(),
+        ..LoadOptions::default()
+    }
+}
+
+fn parse_method(method: &str, solid: bool) -> PyResult<Method> {
+    match method {
+        "point-cloud" if solid => Err(PyValueError::new_err(
+            "solid=True needs method=\"surface\": point clouds are sampled surfaces or volumes \
+             as the task's `sampling` says",
+        )),
+        "point-cloud" => Ok(Method::PointCloud),
+        "surface" => Ok(Method::Surface { solid }),
+        other => Err(PyValueError::new_err(format!(
+            "method={other:?}: give \"point-cloud\" or \"surface\""
+        ))),
+    }
+}
+
+/// A task and everything it refers to, loaded and checked: the robots' bodies with their
+/// point clouds and pieces, the grid's axes, and the pairs to check.
+#[pyclass(frozen, module = "cspace")]
+struct Scene {
+    inner: Arc<Loaded>,
+}
+
+#[pymethods]
+impl Scene {
+    /// Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs.
+    ///
+    /// `package_paths` are searched for `package://` URIs before `ROS_PACKAGE_PATH`;
+    /// `xacro_args` override the task's. Raises a `CspaceError` subclass naming the file,
+    /// line or field at fault.
+    #[staticmethod]
+    #[pyo3(signature = (path, package_paths=None, xacro_args=None))]
+    fn load(
+        py: Python<'_>,
+        path: PathBuf,
+        package_paths: Option<Vec<PathBuf>>,
+        xacro_args: Option<BTreeMap<String, String>>,
+    ) -> PyResult<Scene> {
+        let options = load_options(package_paths, xacro_args);
+        let cancel = AtomicBool::new(false);
+        let scene = off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
+        Ok(Scene {
+            inner: Arc::new(scene),
+        })
+    }
+
+    /// Builds a scene from a task given as a dict (the task file's tables and arrays as
+    /// dicts and lists), so that a notebook needs no file. Relative paths in it start at
+    /// `base_dir` (the current directory by default); messages name the task `<dict>`.
+    #[staticmethod]
+    #[pyo3(signature = (task, base_dir=None, package_paths=None, xacro_args=None))]
+    fn from_dict(
+        py: Python<'_>,
+        task: &Bound<'_, PyDict>,
+        base_dir: Option<PathBuf>,
+        package_paths: Option<Vec<PathBuf>>,
+        xacro_args: Option<BTreeMap<String, String>>,
+    ) -> PyResult<Scene> {
+        let path = base_dir
+            .unwrap_or_else(|| PathBuf::from("."))
+            .join("<dict>");
+        let json: String = py
+            .import("json")?
+            .call_method1("dumps", (task,))?
+            .extract()?;
+        let syntax = |message: String| {
+            raise(Error::TaskSyntax {
+                path: path.clone(),
+                message,
+            })
+        };
+        let value: toml::Value = serde_json::from_str(&json).map_err(|e| syntax(e.to_string()))?;
+        let text = toml::to_string(&value).map_err(|e| syntax(e.to_string()))?;
+        let options = load_options(package_paths, xacro_args);
+        let cancel = AtomicBool::new(false);
+        let scene = off_the_gil(
+            py,
+            &cancel,
+            || Loaded::from_text(&text, &path, &options),
+            |_| Ok(()),
+        )?;
+        Ok(Scene {
+            inner: Arc::new(scene),
+        })
+    }
+
+    /// The grid's axes in task order: dicts with `joint`, `start`, `step`, `count`,
+    /// `unit` (and what else the task file records of them).
+    #[getter]
+    fn axes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.axes)
+    }
+
+    /// The bodies (links with collision geometry and obstacles): dicts with `name`,
+    /// `points` (the size of its cloud) and `axes` (the indices of the axes moving it).
+    #[getter]
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let bodies: Vec<serde_json::Value> = self
+            .inner
+            .bodies
+            .iter()
+            .map(|b| serde_json::json!({"name": b.name, "points": b.points.len(), "axes": b.axes}))
+            .collect();
+        to_python(py, &bodies)
+    }
+
+    /// The checked pairs, in the order of query columns and factors: `(a, b)` body names.
+    #[getter]
+    fn pairs(&self) -> Vec<(String, String)> {
+        let name = |i: usize| self.inner.bodies[i].name.clone();
+        self.inner
+            .pairs
+            .iter()
+            .map(|p| (name(p.a), name(p.b)))
+            .collect()
+    }
+
+    /// Computes the C-space.
+    ///
+    /// `method`: "point-cloud" (the paper's first way) or "surface" (exact clearance
+    /// between the collision geometry; `solid=True` also counts a shape inside a closed
+    /// mesh). `engine`: "fast" (factors and certified boxes) or "reference" (the paper's
+    /// Algorithm 2 on every cell; `paper_literal=True` uses its CheckLap as printed).
+    /// `threads`: worker threads (all cores by default). `certify_motion`: keep delta plus
+    /// half a grid step's motion, so that moves between free neighbours are safe.
+    /// `progress(done, total)` is called about every 50 ms. Ctrl-C stops the work within a
+    /// second (KeyboardInterrupt).
+    #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn compute(
+        &self,
+        py: Python<'_>,
+        method: &str,
+        engine: &str,
+        threads: Option<usize>,
+        certify_motion: bool,
+        solid: bool,
+        paper_literal: bool,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<CSpace> {
+        let method = parse_method(method, solid)?;
+        let engine = match (engine, paper_literal) {
+            ("fast", false) => Engine::Fast,
+            ("fast", true) => {
+                return Err(PyValueError::new_err(
+                    "paper_literal=True needs engine=\"reference\": the fast engine gives the \
+                     corrected CheckLap's answers",
+                ))
+            }
+            ("reference", false) => Engine::Reference(Variant::Corrected),
+            ("reference", true) => Engine::Reference(Variant::PaperLiteral),
+            (other, _) => {
+                return Err(PyValueError::new_err(format!(
+                    "engine={other:?}: give \"fast\" or \"reference\""
+                )))
+            }
+        };
+        let cancel = AtomicBool::new(false);
+        let done = AtomicU64::new(0);
+        let total = cspace::work(&self.inner, engine);
+        let options = ComputeOptions {
+            engine,
+            method,
+            threads,
+            certify_motion,
+            cancel: Some(&cancel),
+            ..ComputeOptions::default()
+        };
+        let scene = &self.inner;
+        let stored = off_the_gil(
+            py,
+            &cancel,
+            || {
+                cspace::compute(scene, &options, &|n| {
+                    done.fetch_add(n, Ordering::Relaxed);
+                })
+            },
+            |py| match &progress {
+                Some(callback) => callback
+                    .call1(py, (done.load(Ordering::Relaxed), total))
+                    .map(drop),
+                None => Ok(()),
+            },
+        )?;
+        if let Some(callback) = &progress {
+            callback.call1(py, (done.load(Ordering::Relaxed), total))?;
+        }
+        Ok(CSpace { inner: stored })
+    }
+
+    /// Every checked pair's exact distance (m) and collision flag at each configuration:
+    /// `configs` is an `(n, axes)` array (or one configuration of `axes` values) in task
+    /// units. Returns `(distances, collides)`, `(n, pairs)` arrays (or `(pairs,)` for one
+    /// configuration), columns in the order of `pairs`.
+    #[pyo3(signature = (configs, method="point-cloud", solid=false, paper_literal=false))]
+    fn query<'py>(
+        &self,
+        py: Python<'py>,
+        configs: &Bound<'py, PyAny>,
+        method: &str,
+        solid: bool,
+        paper_literal: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let method = parse_method(method, solid)?;
+        if paper_literal && method != Method::PointCloud {
+            return Err(PyValueError::new_err(
+                "paper_literal=True is the point-cloud method's CheckLap",
+            ));
+        }
+        let array = py
+            .import("numpy")?
+            .call_method1("asarray", (configs, "float64"))?;
+        let array = array.cast_into::<PyArrayDyn<f64>>()?;
+        let one = array.ndim() == 1;
+        let axes = self.inner.axes.len();
+        let shape = array.shape().to_vec();
+        let rows = match (one, shape.as_slice()) {
+            (true, [n]) if *n == axes => 1,
+            (false, [n, m]) if *m == axes => *n,
+            _ => {
+                return Err(raise(Error::Config {
+                    location: "configs".into(),
+                    message: format!(
+                        "an array of shape {shape:?}: give (n, {axes}) or ({axes},), one value \
+                         per axis ({})",
+                        self.inner.axis_names().join(", ")
+                    ),
+                }))
+            }
+        };
+        let values: Vec<f64> = array.to_vec()?;
+        let configs: Vec<Vec<f64>> = values.chunks(axes).map(<[f64]>::to_vec).collect();
+        let variant = if paper_literal {
+            Variant::PaperLiteral
+        } else {
+            Variant::Corrected
+        };
+        let scene = &self.inner;
+        let cancel = AtomicBool::new(false);
+        let reports = off_the_gil(
+            py,
+            &cancel,
+            || cspace::query(scene, method, variant, &configs, Some(&cancel)),
+            |_| Ok(()),
+        )?;
+        let pairs = self.inner.pairs.len();
+        let distances: Vec<f64> = reports
+            .iter()
+            .flat_map(|r| r.pairs.iter().map(|p| p.distance))
+            .collect();
+        let collides: Vec<bool> = reports
+            .iter()
+            .flat_map(|r| r.pairs.iter().map(|p| p.collision))
+            .collect();
+        let shape: Vec<usize> = if one { vec![pairs] } else { vec![rows, pairs] };
+        let distances = PyArray::from_vec(py, distances).reshape(shape.clone())?;
+        let collides = PyArray::from_vec(py, collides).reshape(shape)?;
+        PyTuple::new(py, [distances.into_any(), collides.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<cspace.Scene {}: {} axes ({}), {} bodies, {} pairs, {} cells>",
+            self.inner.task_path.display(),
+            self.inner.axes.len(),
+            self.inner.axis_names().join(", "),
+            self.inner.bodies.len(),
+            self.inner.pairs.len(),
+            self.inner.cell_count()
+        )
+    }
+}
+
+/// A computed or loaded C-space: the occupancy grid over the task's axes (1 = some checked
+/// pair within delta), each pair's factor over its own axes, and how it was made.
+#[pyclass(frozen, module = "cspace")]
+struct CSpace {
+    inner: Stored,
+}
+
+impl CSpace {
+    /// A read-only NumPy view of `cells` (shaped `shape`) that keeps `owner` alive: no copy.
+    fn view<'py>(
+        owner: &Bound<'py, CSpace>,
+        cells: &[u8],
+        shape: Vec<usize>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let view = ndarray::ArrayViewD::from_shape(ndarray::IxDyn(&shape), cells)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        // Safety: the cells belong to `owner`, a frozen object that never changes them and
+        // that the array keeps alive as its base; the array is made read-only below.
+        let array = unsafe { PyArray::borrow_from_array(&view, owner.clone().into_any()) };
+        let kwargs = PyDict::new(owner.py());
+        kwargs.set_item("write", false)?;
+        array.call_method("setflags", (), Some(&kwargs))?;
+        Ok(array.into_any())
+    }
+}
+
+#[pymethods]
+impl CSpace {
+    /// The occupancy grid, a read-only `uint8` array over the task's axes (in task order),
+    /// 1 where some checked pair comes within delta. A view of the C-space's own memory.
+    #[getter]
+    fn occupancy<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let me = slf.get();
+        CSpace::view(slf, &me.inner.occupancy, me.inner.shape())
+    }
+
+    /// Each pair's factor (fast engine only), keyed `"a--b"`: a read-only `uint8` array over
+    /// the pair's own axes (`meta["factors"][k]["axes"]`), 1 where that pair collides.
+    #[getter]
+    fn factors<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let me = slf.get();
+        let dict = PyDict::new(slf.py());
+        for (meta, cells) in me.inner.meta.factors.iter().zip(&me.inner.factors) {
+            let shape = meta
+                .axes
+                .iter()
+                .map(|&k| me.inner.meta.axes[k].count)
+                .collect();
+            dict.set_item(
+                format!("{}--{}", meta.a, meta.b),
+                CSpace::view(slf, cells, shape)?,
+            )?;
+        }
+        Ok(dict)
+    }
+
+    /// How the C-space was made: the task, axes, delta, spacing, method, engine, input hash,
+    /// bodies, pairs, factor summaries and timings, as stored in the file.
+    #[getter]
+    fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.meta)
+    }
+
+    /// The shape of the occupancy grid.
+    #[getter]
+    fn shape(&self) -> Vec<usize> {
+        self.inner.shape()
+    }
+
+    /// The pairs `(a, b)` whose factors mark the cell at `config` (task units, on the grid)
+    /// occupied; empty for a free cell. Needs factors (the fast engine).
+    fn blocking(&self, config: Vec<f64>) -> PyResult<Vec<(String, String)>> {
+        let index = self.inner.cell_of(&config, "config").map_err(raise)?;
+        Ok(self
+            .inner
+            .blocking(&index)
+            .into_iter()
+            .map(|f| (f.a.clone(), f.b.clone()))
+            .collect())
+    }
+
+    /// Writes the C-space to `path` (`.npz`, as `cspace compute --out` writes it), through a
+    /// temporary file: an existing file is replaced only once the new one is whole.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let inputs = [PathBuf::from(&self.inner.meta.task)];
+        cspace::files::check_output(&path, "path", &inputs).map_err(raise)?;
+        let cancel = AtomicBool::new(false);
+        off_the_gil(py, &cancel, || self.inner.write_npz(&path), |_| Ok(()))
+    }
+
+    fn __repr__(&self) -> String {
+        let cells = self.inner.occupancy.len();
+        format!(
+            "<cspace.CSpace {:?}: {} cells, {} occupied ({:.2}%), {} method, {} engine>",
+            self.inner.shape(),
+            cells,
+            self.inner.meta.occupied_cells,
+            100.0 * self.inner.meta.occupied_cells as f64 / cells.max(1) as f64,
+            self.inner.meta.method,
+            self.inner.meta.engine
+        )
+    }
+}
+
+/// Reads a C-space file (`.npz`) written by `cspace compute` or `CSpace.save`, checking its
+/// format and that its occupancy and factors agree.
+#[pyfunction]
+fn load(py: Python<'_>, path: PathBuf) -> PyResult<CSpace> {
+    let cancel = AtomicBool::new(false);
+    let inner = off_the_gil(py, &cancel, || Stored::read_npz(&path), |_| Ok(()))?;
+    Ok(CSpace { inner })
+}
+
+/// Writes the paper's double-turret example (URDF, meshes, `task.toml`) into `directory`
+/// and returns the task file's path.
+#[pyfunction]
+fn write_example(directory: PathBuf) -> PyResult<PathBuf> {
+    let files = cspace::scene::example::write_double_turret(&directory).map_err(raise)?;
+    Ok(files.task)
+}
+
+#[pymodule]
+fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Scene>()?;
+    m.add_class::<CSpace>()?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(write_example, m)?)?;
+    let py = m.py();
+    m.add("CspaceError", py.get_type::<CspaceError>())?;
+    m.add("FileError", py.get_type::<FileError>())?;
+    m.add("OutputError", py.get_type::<OutputError>())?;
+    m.add("TooLargeError", py.get_type::<TooLargeError>())?;
+    m.add("TaskError", py.get_type::<TaskError>())?;
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    m.add("XacroError", py.get_type::<XacroError>())?;
+    m.add("SrdfError", py.get_type::<SrdfError>())?;
+    m.add("MeshError", py.get_type::<MeshError>())?;
+    m.add(
+        "PackageNotFoundError",
+        py.get_type::<PackageNotFoundError>(),
+    )?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("CSpaceFileError", py.get_type::<CSpaceFileError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

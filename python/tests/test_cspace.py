@@ -1,0 +1,227 @@
+"""The Python package as a user drives it: the paper's example at a coarse grid, computed,
+saved, loaded and queried, and the errors a user meets. Run with pytest after
+`pip install ./python`."""
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+import tomllib
+
+import numpy as np
+import pytest
+
+import cspace
+
+COARSE = {"step = 2": "step = 10", "end = 358": "end = 350"}
+
+
+@pytest.fixture(scope="module")
+def task(tmp_path_factory):
+    """The double-turret example, its axes at 10 degrees (36 x 8 x 36 x 8 cells)."""
+    path = cspace.write_example(tmp_path_factory.mktemp("example"))
+    text = open(path).read()
+    for old, new in COARSE.items():
+        text = text.replace(old, new)
+    with open(path, "w") as f:
+        f.write(text)
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def scene(task):
+    return cspace.Scene.load(task)
+
+
+@pytest.fixture(scope="module")
+def computed(scene):
+    return scene.compute()
+
+
+def test_the_scene_describes_axes_bodies_and_pairs(scene):
+    assert [a["joint"] for a in scene.axes] == ["traverse1", "elevation1", "traverse2", "elevation2"]
+    assert [a["count"] for a in scene.axes] == [36, 8, 36, 8]
+    names = {b["name"] for b in scene.bodies}
+    assert {"h1", "g1", "h2", "g2", "o1"} <= names
+    assert all(a in names and b in names for a, b in scene.pairs)
+    assert f"{len(scene.pairs)} pairs" in repr(scene) and "traverse1" in repr(scene)
+
+
+def test_occupancy_is_a_read_only_view_equal_to_the_reference(scene, computed):
+    occupancy = computed.occupancy
+    assert occupancy.shape == (36, 8, 36, 8) and occupancy.dtype == np.uint8
+    assert not occupancy.flags.writeable
+    with pytest.raises(ValueError):
+        occupancy[0, 0, 0, 0] = 1
+    # Each access is a view of the same memory: no copy.
+    assert np.shares_memory(occupancy, computed.occupancy)
+    assert 0 < occupancy.mean() < 1
+    reference = scene.compute(engine="reference")
+    assert np.array_equal(reference.occupancy, occupancy)
+    assert computed.meta["engine"] == "fast" and reference.meta["engine"] != "fast"
+
+
+def test_factors_combine_into_the_occupancy(scene, computed):
+    factors = computed.factors
+    assert len(factors) == len(scene.pairs)
+    combined = np.zeros(computed.shape, dtype=bool)
+    for meta in computed.meta["factors"]:
+        cells = factors[f"{meta['a']}--{meta['b']}"].astype(bool)
+        # Broadcast each factor over the axes it does not depend on.
+        shape = [computed.shape[k] if k in meta["axes"] else 1 for k in range(4)]
+        combined |= cells.reshape(shape)
+    assert np.array_equal(combined, computed.occupancy.astype(bool))
+
+
+def test_blocking_names_the_pairs_of_an_occupied_cell(scene, computed):
+    occupied = np.argwhere(computed.occupancy == 1)[0]
+    free = np.argwhere(computed.occupancy == 0)[0]
+    value = lambda index: [a["start"] + i * a["step"] for a, i in zip(scene.axes, index)]
+    assert computed.blocking(value(occupied))
+    assert computed.blocking(value(free)) == []
+    with pytest.raises(cspace.ConfigError, match="config"):
+        computed.blocking([1.5, 0, 0, 0])
+
+
+def test_query_agrees_with_the_grid(scene, computed):
+    rng = np.random.default_rng(3)
+    index = np.stack([rng.integers(0, n, 40) for n in computed.shape], axis=1)
+    configs = np.array([[a["start"] + i * a["step"] for a, i in zip(scene.axes, row)] for row in index])
+    distances, collides = scene.query(configs)
+    assert distances.shape == collides.shape == (40, len(scene.pairs))
+    assert collides.dtype == bool and np.all(distances >= 0)
+    expected = computed.occupancy[tuple(index.T)].astype(bool)
+    assert np.array_equal(collides.any(axis=1), expected)
+    one_distances, one_collides = scene.query(configs[0], method="surface")
+    assert one_distances.shape == (len(scene.pairs),)
+
+
+def test_save_and_load_give_the_same_c_space(computed, tmp_path):
+    path = tmp_path / "dt.npz"
+    computed.save(path)
+    loaded = cspace.load(path)
+    assert np.array_equal(loaded.occupancy, computed.occupancy)
+    assert loaded.meta["input_hash"] == computed.meta["input_hash"]
+    # numpy reads the same file.
+    with np.load(path) as z:
+        assert np.array_equal(z["occupancy"], computed.occupancy)
+
+
+def test_a_scene_from_a_dict_equals_the_file(task, computed):
+    with open(task, "rb") as f:
+        data = tomllib.load(f)
+    scene = cspace.Scene.from_dict(data, base_dir=os.path.dirname(task))
+    assert np.array_equal(scene.compute().occupancy, computed.occupancy)
+
+
+def test_progress_is_reported_and_its_exceptions_stop_the_work(scene):
+    calls = []
+    scene.compute(method="surface", progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1][0] == calls[-1][1] > 0
+    assert all(a[0] <= b[0] for a, b in zip(calls, calls[1:]))
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, total):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        scene.compute(engine="reference", progress=stop)
+
+
+def test_long_work_releases_the_gil(scene):
+    ticks = []
+    worker = threading.Thread(target=lambda: scene.compute(engine="reference"))
+    worker.start()
+    while worker.is_alive():
+        ticks.append(1)
+        time.sleep(0.005)
+    worker.join()
+    assert len(ticks) > 10
+
+
+def test_ctrl_c_interrupts_a_compute_within_a_second(task, tmp_path):
+    script = tmp_path / "long.py"
+    script.write_text(textwrap.dedent(f"""
+        import cspace, time
+        scene = cspace.Scene.load({task!r})
+        print("ready", flush=True)
+        try:
+            scene.compute(engine="reference", threads=1)
+            scene.compute(engine="reference", threads=1)
+            print("finished", flush=True)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+    """))
+    child = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdout=subprocess.PIPE,
+        text=True,
+        # As a terminal leaves it: a child of a non-interactive shell may ignore SIGINT.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    assert child.stdout.readline().strip() == "ready"
+    time.sleep(0.3)
+    child.send_signal(signal.SIGINT)
+    sent = time.monotonic()
+    out = child.stdout.read().strip()
+    child.wait(timeout=30)
+    assert out == "interrupted"
+    assert time.monotonic() - sent < 1.0
+
+
+# Bad input: each kind of error, with what is at fault in its message.
+def test_a_missing_task_is_a_file_error(tmp_path):
+    with pytest.raises(cspace.FileError, match="nothing.toml"):
+        cspace.Scene.load(tmp_path / "nothing.toml")
+
+
+def test_a_bad_field_names_the_field(task, tmp_path):
+    with open(task, "rb") as f:
+        data = tomllib.load(f)
+    data["safe_distance"] = -1
+    with pytest.raises(cspace.TaskError, match="safe_distance"):
+        cspace.Scene.from_dict(data, base_dir=os.path.dirname(task))
+    data = {"not a task": True}
+    with pytest.raises(cspace.TaskError):
+        cspace.Scene.from_dict(data)
+    with pytest.raises(cspace.CspaceError):
+        cspace.Scene.from_dict({"robot": None})
+
+
+def test_bad_options_are_refused(scene):
+    with pytest.raises(ValueError, match="method"):
+        scene.compute(method="lidar")
+    with pytest.raises(ValueError, match="engine"):
+        scene.compute(engine="gpu")
+    with pytest.raises(ValueError, match="paper_literal"):
+        scene.compute(paper_literal=True)
+    with pytest.raises(ValueError, match="solid"):
+        scene.compute(solid=True)
+    with pytest.raises(cspace.ConfigError, match="threads"):
+        scene.compute(threads=0)
+
+
+def test_bad_configurations_are_refused(scene):
+    with pytest.raises(cspace.ConfigError, match="shape"):
+        scene.query(np.zeros((3, 2)))
+    with pytest.raises(cspace.ConfigError, match="configuration 1"):
+        scene.query([[np.nan, 0, 0, 0]])
+    with pytest.raises(cspace.ConfigError, match="configuration 2"):
+        scene.query([[0, 0, 0, 0], [0, 500, 0, 0]])
+    with pytest.raises((ValueError, TypeError)):
+        scene.query([["a", 0, 0, 0]])
+
+
+def test_bad_c_space_files_and_outputs_are_refused(task, computed, tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a zip")
+    with pytest.raises(cspace.CspaceError, match="junk.npz"):
+        cspace.load(junk)
+    with pytest.raises(cspace.OutputError):
+        computed.save(task)
+    with pytest.raises(cspace.OutputError):
+        computed.save(tmp_path / "no such directory" / "dt.npz")
