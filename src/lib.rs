@@ -55,6 +55,7 @@ pub mod fuzzing;
 pub mod geometry;
 pub mod kinematics;
 pub mod plan;
+pub mod planning;
 pub mod profile;
 #[cfg(feature = "render")]
 pub mod render;

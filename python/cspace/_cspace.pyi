@@ -68,6 +68,41 @@ class Scene:
         paper_literal: bool = False,
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
         """Each pair's exact distance (m) and collision flag at each configuration."""
+    def plan(
+        self,
+        start: Sequence[float],
+        goal: Sequence[float],
+        planner: str = "astar",
+        cspace: Optional["CSpace"] = None,
+        order: Optional[Sequence[Sequence[int]]] = None,
+        neighbourhood: str = "full",
+        cost: str = "time",
+        speeds: Optional[Sequence[float]] = None,
+        method: str = "point-cloud",
+        solid: bool = False,
+        seed: int = 1,
+        max_iterations: int = 20000,
+        shortcut: Optional[int] = None,
+        max_cells: Optional[int] = None,
+        time_limit: Optional[float] = None,
+    ) -> tuple[dict[str, Any], npt.NDArray[np.float64]]:
+        """Plans from start to goal: (status dict, (n, axes) path)."""
+    def verify(
+        self,
+        path: npt.ArrayLike,
+        method: str = "point-cloud",
+        solid: bool = False,
+        resolution: Optional[Sequence[float]] = None,
+    ) -> dict[str, Any]:
+        """Replays path with exact distances: its smallest clearance."""
+    def profile(
+        self,
+        path: npt.ArrayLike,
+        max_speed: Optional[Sequence[float]] = None,
+        max_accel: Optional[Sequence[float]] = None,
+        dt: float = 0.05,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """A time-parameterised motion along path: (times, positions)."""
 
 class CSpace:
     """A computed or loaded C-space."""

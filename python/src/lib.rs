@@ -6,7 +6,7 @@
 
 use cspace::collision::Variant;
 use cspace::cspace::CSpace as Stored;
-use cspace::scene::{LoadOptions, Scene as Loaded};
+use cspace::scene::{GridAxis, LoadOptions, Scene as Loaded};
 use cspace::{ComputeOptions, Engine, Error, Method};
 use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
@@ -179,6 +179,74 @@ fn parse_method(method: &str, solid: bool) -> PyResult<Method> {
 #[pyclass(frozen, module = "cspace")]
 struct Scene {
     inner: Arc<Loaded>,
+}
+
+impl Scene {
+    /// An `(n, axes)` array (or one configuration of `axes` values) as configurations, and
+    /// whether it was one. The values are checked where they are used.
+    fn configs_of(
+        &self,
+        py: Python<'_>,
+        configs: &Bound<'_, PyAny>,
+        location: &str,
+    ) -> PyResult<(Vec<Vec<f64>>, bool)> {
+        let array = py
+            .import("numpy")?
+            .call_method1("asarray", (configs, "float64"))?
+            .cast_into::<PyArrayDyn<f64>>()?;
+        let axes = self.inner.axes.len();
+        let shape = array.shape().to_vec();
+        let one = match shape.as_slice() {
+            [n] if *n == axes => true,
+            [_, m] if *m == axes => false,
+            _ => {
+                return Err(raise(Error::Config {
+                    location: location.into(),
+                    message: format!(
+                        "an array of shape {shape:?}: give (n, {axes}) or ({axes},), one value \
+                         per axis ({})",
+                        self.inner.axis_names().join(", ")
+                    ),
+                }))
+            }
+        };
+        let values: Vec<f64> = array.to_vec()?;
+        Ok((values.chunks(axes).map(<[f64]>::to_vec).collect(), one))
+    }
+
+    /// A path as configurations, each checked (finite, within the axes' ranges).
+    fn path_of(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+        let (path, _) = self.configs_of(py, path, "path")?;
+        for (k, c) in path.iter().enumerate() {
+            self.inner
+                .check_config(c, &format!("path row {}", k + 1))
+                .map_err(raise)?;
+        }
+        Ok(path)
+    }
+
+    /// Per-axis values: one for all axes, or one per axis, each positive and finite.
+    fn per_axis(&self, values: Option<Vec<f64>>, name: &str) -> PyResult<Option<Vec<f64>>> {
+        let n = self.inner.axes.len();
+        let Some(values) = values else {
+            return Ok(None);
+        };
+        let values = match values.len() {
+            1 => vec![values[0]; n],
+            k if k == n => values,
+            k => {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: {k} values, give one or {n} (one per axis)"
+                )))
+            }
+        };
+        if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {v} is not a positive finite value"
+            )));
+        }
+        Ok(Some(values))
+    }
 }
 
 #[pymethods]
@@ -367,29 +435,8 @@ impl Scene {
                 "paper_literal=True is the point-cloud method's CheckLap",
             ));
         }
-        let array = py
-            .import("numpy")?
-            .call_method1("asarray", (configs, "float64"))?;
-        let array = array.cast_into::<PyArrayDyn<f64>>()?;
-        let one = array.ndim() == 1;
-        let axes = self.inner.axes.len();
-        let shape = array.shape().to_vec();
-        let rows = match (one, shape.as_slice()) {
-            (true, [n]) if *n == axes => 1,
-            (false, [n, m]) if *m == axes => *n,
-            _ => {
-                return Err(raise(Error::Config {
-                    location: "configs".into(),
-                    message: format!(
-                        "an array of shape {shape:?}: give (n, {axes}) or ({axes},), one value \
-                         per axis ({})",
-                        self.inner.axis_names().join(", ")
-                    ),
-                }))
-            }
-        };
-        let values: Vec<f64> = array.to_vec()?;
-        let configs: Vec<Vec<f64>> = values.chunks(axes).map(<[f64]>::to_vec).collect();
+        let (configs, one) = self.configs_of(py, configs, "configs")?;
+        let rows = configs.len();
         let variant = if paper_literal {
             Variant::PaperLiteral
         } else {
@@ -416,6 +463,321 @@ impl Scene {
         let distances = PyArray::from_vec(py, distances).reshape(shape.clone())?;
         let collides = PyArray::from_vec(py, collides).reshape(shape)?;
         PyTuple::new(py, [distances.into_any(), collides.into_any()])
+    }
+
+    /// Plans a path from `start` to `goal` (task units).
+    ///
+    /// Grid planners ("astar", "astar-2d2d") search `cspace` (a `CSpace` computed for this
+    /// scene; start and goal on its grid), with `neighbourhood` ("full" or "axis"), `cost`
+    /// ("time" at `speeds`, or "euclidean"), `order` (the axis groups of "astar-2d2d",
+    /// 0-based; consecutive pairs by default), `max_cells` and `time_limit`. Continuous
+    /// planners ("rrt-connect", "rrt-star", "prm") certify every motion by exact distances
+    /// (`method`, `solid`), with `seed` and `max_iterations`. `shortcut` rounds (default 0
+    /// on the grid, 200 otherwise) shorten the path, each motion certified.
+    ///
+    /// Returns `(status, path)`: `status` a dict whose "status" is "found", "infeasible",
+    /// "limit-reached" or "too-large" (with "cost", "expanded", "iterations" as they apply),
+    /// `path` an `(n, axes)` array (empty unless found). A start or goal in collision
+    /// raises `ConfigError` naming the blocking pairs.
+    #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood="full", cost="time", speeds=None, method="point-cloud", solid=false, seed=1, max_iterations=20000, shortcut=None, max_cells=None, time_limit=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan<'py>(
+        &self,
+        py: Python<'py>,
+        start: Vec<f64>,
+        goal: Vec<f64>,
+        planner: &str,
+        cspace: Option<Bound<'py, CSpace>>,
+        order: Option<Vec<Vec<usize>>>,
+        neighbourhood: &str,
+        cost: &str,
+        speeds: Option<Vec<f64>>,
+        method: &str,
+        solid: bool,
+        seed: u64,
+        max_iterations: usize,
+        shortcut: Option<usize>,
+        max_cells: Option<usize>,
+        time_limit: Option<f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        use cspace::plan::{
+            self, ContinuousOptions, ContinuousStatus, Cost, Limits, Neighbourhood, PlanStatus,
+        };
+        use cspace::planning;
+        let scene = &self.inner;
+        let n = scene.axes.len();
+        scene.check_config(&start, "start").map_err(raise)?;
+        scene.check_config(&goal, "goal").map_err(raise)?;
+        let method = parse_method(method, solid)?;
+        let speeds = self
+            .per_axis(speeds, "speeds")?
+            .or_else(|| planning::description_speeds(scene))
+            .unwrap_or_else(|| vec![planning::DEFAULT_SPEED; n]);
+        if let Some(t) = time_limit {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(PyValueError::new_err("time_limit must be positive seconds"));
+            }
+        }
+        let on_grid = match planner {
+            "astar" | "astar-2d2d" => true,
+            "rrt-connect" | "rrt-star" | "prm" => false,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "planner={other:?}: give \"astar\", \"astar-2d2d\", \"rrt-connect\", \
+                     \"rrt-star\" or \"prm\""
+                )))
+            }
+        };
+        let neighbourhood = match neighbourhood {
+            "full" => Neighbourhood::Full,
+            "axis" => Neighbourhood::AxisAligned,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "neighbourhood={other:?}: give \"full\" or \"axis\""
+                )))
+            }
+        };
+        let groups = order.unwrap_or_else(|| {
+            (0..n)
+                .collect::<Vec<_>>()
+                .chunks(2)
+                .map(<[usize]>::to_vec)
+                .collect()
+        });
+        let mut named: Vec<usize> = groups.iter().flatten().copied().collect();
+        named.sort_unstable();
+        if named != (0..n).collect::<Vec<_>>() {
+            return Err(PyValueError::new_err(format!(
+                "order={groups:?}: name every axis (0 to {}) once",
+                n - 1
+            )));
+        }
+        let rounds = shortcut.unwrap_or(if on_grid { 0 } else { 200 });
+        let stored = match (&cspace, on_grid) {
+            (Some(c), true) => Some(c.get()),
+            (None, true) => {
+                return Err(PyValueError::new_err(format!(
+                    "planner={planner:?} searches a C-space: pass cspace= (from Scene.compute or \
+                     cspace.load), or use a continuous planner"
+                )))
+            }
+            (_, false) => None,
+        };
+        let steps: Vec<f64> = scene.axes.iter().map(|a| a.step).collect();
+        let cost = match cost {
+            "time" => Cost::Time { steps, speeds },
+            "euclidean" => Cost::Euclidean { steps },
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "cost={other:?}: give \"time\" or \"euclidean\""
+                )))
+            }
+        };
+        let shown = |c: &[f64]| c.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+        // The outcome: status, path, and what the planner reports of its work.
+        type Outcome = (&'static str, Vec<Vec<f64>>, Vec<(&'static str, f64)>);
+        let cancel = AtomicBool::new(false);
+        let outcome: Outcome = off_the_gil(
+            py,
+            &cancel,
+            || {
+                let mut outcome: Outcome = match stored {
+                    Some(c) => {
+                        let file = std::path::Path::new("cspace");
+                        planning::check_cspace_matches(scene, &c.inner, file)?;
+                        let from = planning::free_cell(&c.inner, &start, "start", &shown(&start))?;
+                        let to = planning::free_cell(&c.inner, &goal, "goal", &shown(&goal))?;
+                        let grid = planning::grid(&c.inner);
+                        let limits = Limits {
+                            cells: max_cells,
+                            seconds: time_limit,
+                            bytes: cspace::files::available_memory(),
+                        };
+                        let status = if planner == "astar" {
+                            plan::astar(&grid, &from, &to, neighbourhood, &cost, limits)
+                        } else {
+                            plan::decomposed(
+                                &grid,
+                                &groups,
+                                &from,
+                                &to,
+                                neighbourhood,
+                                &cost,
+                                limits,
+                            )
+                        };
+                        match status {
+                            PlanStatus::Found {
+                                path,
+                                cost,
+                                expanded,
+                            } => (
+                                "found",
+                                planning::cell_values(&c.inner.meta.axes, &path),
+                                vec![("cost", cost), ("expanded", expanded as f64)],
+                            ),
+                            PlanStatus::Infeasible { expanded } => (
+                                "infeasible",
+                                Vec::new(),
+                                vec![("expanded", expanded as f64)],
+                            ),
+                            PlanStatus::LimitReached { expanded } => (
+                                "limit-reached",
+                                Vec::new(),
+                                vec![("expanded", expanded as f64)],
+                            ),
+                            PlanStatus::TooLarge { bytes } => {
+                                ("too-large", Vec::new(), vec![("bytes", bytes as f64)])
+                            }
+                            PlanStatus::InvalidStart(message)
+                            | PlanStatus::InvalidGoal(message) => {
+                                return Err(Error::Config {
+                                    location: "start/goal".into(),
+                                    message,
+                                })
+                            }
+                        }
+                    }
+                    None => planning::with_certifier(scene, method, |space, _| {
+                        let options = ContinuousOptions {
+                            seed,
+                            max_iterations,
+                            step: plan::default_step(space.ranges()),
+                            ..ContinuousOptions::default()
+                        };
+                        let status = match planner {
+                            "rrt-connect" => plan::rrt_connect(space, &start, &goal, &options),
+                            "rrt-star" => plan::rrt_star(space, &start, &goal, &options),
+                            _ => plan::prm(space, &start, &goal, &options),
+                        };
+                        match status {
+                            ContinuousStatus::Found {
+                                path,
+                                length,
+                                iterations,
+                            } => Ok((
+                                "found",
+                                path,
+                                vec![("length", length), ("iterations", iterations as f64)],
+                            )),
+                            ContinuousStatus::InvalidStart => Err(Error::Config {
+                                location: "start".into(),
+                                message: format!("{} is in collision", shown(&start)),
+                            }),
+                            ContinuousStatus::InvalidGoal => Err(Error::Config {
+                                location: "goal".into(),
+                                message: format!("{} is in collision", shown(&goal)),
+                            }),
+                            ContinuousStatus::InvalidOptions(why) => Err(Error::Config {
+                                location: "max_iterations".into(),
+                                message: why,
+                            }),
+                            ContinuousStatus::LimitReached { iterations } => Ok((
+                                "limit-reached",
+                                Vec::new(),
+                                vec![("iterations", iterations as f64)],
+                            )),
+                        }
+                    })?,
+                };
+                if rounds > 0 && outcome.0 == "found" {
+                    outcome.1 = planning::with_certifier(scene, method, |space, _| {
+                        plan::shortcut(space, &outcome.1, rounds, seed)
+                    });
+                }
+                Ok(outcome)
+            },
+            |_| Ok(()),
+        )?;
+        let (status, path, figures) = outcome;
+        let report = PyDict::new(py);
+        report.set_item("status", status)?;
+        for (name, value) in figures {
+            if matches!(name, "expanded" | "iterations" | "bytes") {
+                report.set_item(name, value as u64)?;
+            } else {
+                report.set_item(name, value)?;
+            }
+        }
+        let rows = path.len();
+        let flat: Vec<f64> = path.into_iter().flatten().collect();
+        let path = PyArray::from_vec(py, flat).reshape(vec![rows, n])?;
+        PyTuple::new(py, [report.into_any(), path.into_any()])
+    }
+
+    /// Replays `path` (an `(n, axes)` array, task units) with exact distances at most
+    /// `resolution` apart per axis (a tenth of each axis's step by default) and returns its
+    /// smallest clearance: a dict with "safe" (no pair within delta anywhere), "distance"
+    /// (m), "a" and "b" (the closest pair), "config", "along" (in path segments) and
+    /// "samples".
+    #[pyo3(signature = (path, method="point-cloud", solid=false, resolution=None))]
+    fn verify<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+        method: &str,
+        solid: bool,
+        resolution: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let method = parse_method(method, solid)?;
+        let path = self.path_of(py, path)?;
+        let resolution = self
+            .per_axis(resolution, "resolution")?
+            .unwrap_or_else(|| self.inner.axes.iter().map(|a| a.step / 10.0).collect());
+        let scene = &self.inner;
+        let cancel = AtomicBool::new(false);
+        let clearance = off_the_gil(
+            py,
+            &cancel,
+            || cspace::verify::verify(scene, &path, &resolution, method),
+            |_| Ok(()),
+        )?;
+        match clearance {
+            Some(c) => to_python(py, &c),
+            None => Err(raise(Error::Config {
+                location: "path".into(),
+                message: "no configuration of the path has a checked pair".into(),
+            })),
+        }
+    }
+
+    /// A time-parameterised motion along `path` (task units): trapezoidal speed profiles
+    /// per straight run, within `max_speed` and `max_accel` (one value or one per axis; by
+    /// default the description's velocity limits and the task's `joint_limits`
+    /// accelerations where every axis has one, else 2 and 4), sampled every `dt` seconds.
+    /// Circular axes are unwrapped. Returns `(times, positions)`: `(k,)` and `(k, axes)`.
+    #[pyo3(signature = (path, max_speed=None, max_accel=None, dt=0.05))]
+    fn profile<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+        max_speed: Option<Vec<f64>>,
+        max_accel: Option<Vec<f64>>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        use cspace::planning;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(PyValueError::new_err("dt must be positive seconds"));
+        }
+        let path = self.path_of(py, path)?;
+        let scene = &self.inner;
+        let n = scene.axes.len();
+        let speeds = self
+            .per_axis(max_speed, "max_speed")?
+            .or_else(|| planning::description_speeds(scene))
+            .unwrap_or_else(|| vec![planning::DEFAULT_SPEED; n]);
+        let accels = self
+            .per_axis(max_accel, "max_accel")?
+            .or_else(|| planning::description_accelerations(scene))
+            .unwrap_or_else(|| vec![planning::DEFAULT_ACCELERATION; n]);
+        let periods: Vec<Option<f64>> = scene.axes.iter().map(GridAxis::period).collect();
+        let unwrapped = cspace::profile::unwrap(&path, &periods);
+        let profile = cspace::profile::time_parameterize(&unwrapped, &speeds, &accels, dt);
+        let rows = profile.positions.len();
+        let times = PyArray::from_vec(py, profile.times);
+        let flat: Vec<f64> = profile.positions.into_iter().flatten().collect();
+        let positions = PyArray::from_vec(py, flat).reshape(vec![rows, n])?;
+        PyTuple::new(py, [times.into_any(), positions.into_any()])
     }
 
     fn __repr__(&self) -> String {

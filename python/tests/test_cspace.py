@@ -225,3 +225,66 @@ def test_bad_c_space_files_and_outputs_are_refused(task, computed, tmp_path):
         computed.save(task)
     with pytest.raises(cspace.OutputError):
         computed.save(tmp_path / "no such directory" / "dt.npz")
+
+
+START, GOAL = [40, -10, 160, 10], [260, 0, 10, -10]
+
+
+def test_grid_planners_find_a_path_that_verifies(scene, computed):
+    status, path = scene.plan(START, GOAL, cspace=computed)
+    assert status["status"] == "found" and status["expanded"] > 0
+    assert path.shape[1] == 4 and np.allclose(path[0], START) and np.allclose(path[-1], GOAL)
+    # Every cell of the path is free in the C-space it was planned on.
+    index = [[round((v - a["start"]) / a["step"]) for v, a in zip(row, scene.axes)] for row in path]
+    assert not computed.occupancy[tuple(np.array(index).T)].any()
+    status, decomposed = scene.plan(START, GOAL, cspace=computed, planner="astar-2d2d", order=[[0, 1], [2, 3]])
+    assert status["status"] in ("found", "infeasible")
+    clearance = scene.verify(path)
+    assert set(clearance) >= {"safe", "distance", "a", "b", "config", "samples"}
+    assert clearance["samples"] >= len(path)
+
+
+def test_a_continuous_planner_certifies_its_path(scene):
+    status, path = scene.plan(START, GOAL, planner="rrt-connect", method="surface", seed=3)
+    assert status["status"] == "found"
+    assert scene.verify(path, method="surface")["safe"]
+    times, positions = scene.profile(path, max_speed=[30.0], max_accel=[60.0])
+    assert times.shape == (len(positions),) and positions.shape[1] == 4
+    assert np.all(np.diff(times) > 0) and np.allclose(positions[0], START)
+
+
+def test_a_blocked_start_names_its_pairs(scene, computed):
+    occupied = np.argwhere(computed.occupancy == 1)[0]
+    config = [a["start"] + i * a["step"] for a, i in zip(scene.axes, occupied)]
+    with pytest.raises(cspace.ConfigError, match="in collision") as error:
+        scene.plan(config, GOAL, cspace=computed)
+    a, b = computed.blocking(config)[0]
+    assert f"{a}-{b}" in str(error.value)
+
+
+def test_bad_planning_input_is_refused(task, scene, computed):
+    with pytest.raises(ValueError, match="cspace"):
+        scene.plan(START, GOAL)
+    with pytest.raises(ValueError, match="planner"):
+        scene.plan(START, GOAL, planner="dijkstra", cspace=computed)
+    with pytest.raises(ValueError, match="order"):
+        scene.plan(START, GOAL, cspace=computed, planner="astar-2d2d", order=[[0, 1], [1, 3]])
+    with pytest.raises(ValueError, match="speeds"):
+        scene.plan(START, GOAL, cspace=computed, speeds=[1.0, -2.0, 1.0, 1.0])
+    with pytest.raises(cspace.ConfigError, match="start"):
+        scene.plan([1.5, -10, 160, 10], GOAL, cspace=computed)
+    with pytest.raises(cspace.ConfigError, match="goal"):
+        scene.plan(START, [0, 0, 0, 900], cspace=computed)
+    with pytest.raises(ValueError, match="dt"):
+        scene.profile([START, GOAL], dt=0)
+    with pytest.raises(cspace.ConfigError, match="path"):
+        scene.verify(np.zeros((3, 5)))
+    with pytest.raises(cspace.ConfigError, match="path row 2"):
+        scene.verify([START, [0, 0, 0, np.inf]])
+    # A C-space of another task is refused.
+    with open(task, "rb") as f:
+        data = tomllib.load(f)
+    other = cspace.Scene.from_dict({**data, "safe_distance": 0.02}, base_dir=os.path.dirname(task))
+    with pytest.raises(cspace.CSpaceFileError, match="another task"):
+        other.plan(START, GOAL, cspace=computed)
+

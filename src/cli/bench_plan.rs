@@ -6,7 +6,7 @@ use super::bench::peak_memory;
 use super::{MethodArgs, SceneArgs};
 use cspace::cspace::CSpace;
 use cspace::plan::{
-    astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost, Grid,
+    astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost,
     Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
 use cspace::scene::parse_config;
@@ -108,11 +108,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cspace.cell_of(&start, "--start")?,
         cspace.cell_of(&goal, "--goal")?,
     );
-    let grid = Grid {
-        shape: cspace.shape(),
-        wraps: cspace.meta.axes.iter().map(|a| a.wraps).collect(),
-        cells: &cspace.occupancy,
-    };
+    let grid = cspace::planning::grid(&cspace);
     let cost = Cost::Time {
         steps: cspace.meta.axes.iter().map(|a| a.step).collect(),
         speeds: vec![args.speed; n],

@@ -3,11 +3,9 @@ use anyhow::Context;
 use cspace::cspace::CSpace;
 use cspace::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, shortcut, ContinuousOptions, ContinuousStatus,
-    Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
+    Cost, Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
 use cspace::scene::{parse_config, GridAxis, Scene};
-use cspace::verify::Certifier;
-use cspace::Method;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -143,7 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let method = args.method.method()?;
     let n = scene.axes.len();
     let per_axis = |text: &str, what: &str| super::per_axis(text, what, n);
-    let from_description: Option<Vec<f64>> = scene.axis_velocities.iter().copied().collect();
+    let from_description = cspace::planning::description_speeds(&scene);
     let (speeds, speed_source) = match (&args.speed, from_description) {
         (Some(text), _) => (per_axis(text, "--speed")?, format!("--speed {text}")),
         (None, Some(v)) => {
@@ -154,8 +152,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             )
         }
         (None, None) => (
-            vec![2.0; n],
-            "2 task units/s (no velocity limit on every axis)".into(),
+            vec![cspace::planning::DEFAULT_SPEED; n],
+            format!(
+                "{} task units/s (no velocity limit on every axis)",
+                cspace::planning::DEFAULT_SPEED
+            ),
         ),
     };
     let (start, goal) = (
@@ -185,7 +186,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let path = match grid_path {
         Some(path) if rounds == 0 => path,
         grid_path => {
-            let planned = with_certifier(&scene, method, |space, queries| {
+            let planned = cspace::planning::with_certifier(&scene, method, |space, queries| {
                 let path = match grid_path {
                     Some(path) => path,
                     None => plan_continuous(&args, space, queries, &start, &goal)?,
@@ -236,11 +237,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Some(text) => per_axis(text, "--max-speed")?,
             None => speeds.clone(),
         };
-        let from_file: Option<Vec<f64>> = scene.axis_accelerations.iter().copied().collect();
-        let accels = match (&args.max_accel, from_file) {
+        let accels = match (
+            &args.max_accel,
+            cspace::planning::description_accelerations(&scene),
+        ) {
             (Some(text), _) => per_axis(text, "--max-accel")?,
             (None, Some(a)) => a,
-            (None, None) => vec![4.0; n],
+            (None, None) => vec![cspace::planning::DEFAULT_ACCELERATION; n],
         };
         let profile = cspace::profile::time_parameterize(&unwrapped, &max_speeds, &accels, args.dt);
         write(out, &profile.to_csv(&names))?;
@@ -338,24 +341,6 @@ fn plan_continuous(
     }
 }
 
-/// Runs `f` with the scene's certifier for `method`, and a count of its exact distances.
-fn with_certifier<R>(
-    scene: &Scene,
-    method: Method,
-    f: impl FnOnce(&dyn MotionSpace, &dyn Fn() -> u64) -> R,
-) -> R {
-    match method {
-        Method::PointCloud => {
-            let c = Certifier::point_cloud(scene);
-            f(&c, &|| c.distance_queries())
-        }
-        Method::Surface { solid } => {
-            let c = Certifier::surface(scene, solid);
-            f(&c, &|| c.distance_queries())
-        }
-    }
-}
-
 /// Runs a grid planner; `None` when it found nothing (and said so).
 fn plan_on_grid(
     args: &Args,
@@ -366,37 +351,11 @@ fn plan_on_grid(
     speeds: &[f64],
 ) -> anyhow::Result<Option<Vec<Vec<f64>>>> {
     let cspace = CSpace::read_npz(file)?;
-    if cspace.meta.axes != scene.axes || cspace.meta.input_hash != scene.input_hash {
-        anyhow::bail!(
-            "{} was computed for another task (or an earlier version of {}): compute it again \
-             with `cspace compute`",
-            file.display(),
-            args.task.display()
-        );
-    }
+    cspace::planning::check_cspace_matches(scene, &cspace, file)?;
     let axes = &cspace.meta.axes;
-    let end = |config: &[f64], text: &str, what: &str| -> anyhow::Result<Vec<usize>> {
-        let index = cspace.cell_of(config, what)?;
-        if cspace.occupancy[cspace.flat_index(&index)] == 1 {
-            let pairs: Vec<String> = cspace
-                .blocking(&index)
-                .iter()
-                .map(|f| format!("{}-{}", f.a, f.b))
-                .collect();
-            anyhow::bail!(
-                "{what}: {text} is in collision{}",
-                if pairs.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", pairs.join(", "))
-                }
-            );
-        }
-        Ok(index)
-    };
     let (start, goal) = (
-        end(start, &args.start, "--start")?,
-        end(goal, &args.goal, "--goal")?,
+        cspace::planning::free_cell(&cspace, start, "--start", &args.start)?,
+        cspace::planning::free_cell(&cspace, goal, "--goal", &args.goal)?,
     );
     let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
     let cost = match args.cost {
@@ -415,11 +374,7 @@ fn plan_on_grid(
     let mut cspace = cspace;
     cspace.factors = Vec::new();
     let axes = &cspace.meta.axes;
-    let grid = Grid {
-        shape: cspace.shape(),
-        wraps: axes.iter().map(|a| a.wraps).collect(),
-        cells: &cspace.occupancy,
-    };
+    let grid = cspace::planning::grid(&cspace);
     if let Some(t) = args.time_limit {
         anyhow::ensure!(
             t.is_finite() && t > 0.0,
@@ -464,11 +419,7 @@ fn plan_on_grid(
                 path.len(),
                 path.len() - 1
             );
-            Ok(Some(
-                path.iter()
-                    .map(|cell| cell.iter().zip(axes).map(|(&i, a)| a.value(i)).collect())
-                    .collect(),
-            ))
+            Ok(Some(cspace::planning::cell_values(axes, &path)))
         }
         PlanStatus::Infeasible { expanded } => {
             if let Planner::Astar2d2d = args.planner {

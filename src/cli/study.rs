@@ -5,7 +5,7 @@
 //! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
 
 use cspace::cspace::{compare, CSpace, Comparison};
-use cspace::plan::{astar, decomposed, Cost, Grid, Limits, Neighbourhood, PlanStatus};
+use cspace::plan::{astar, decomposed, Cost, Limits, Neighbourhood, PlanStatus};
 use cspace::profile::{path_csv, path_times, time_parameterize, unwrap, Profile};
 use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
@@ -455,11 +455,7 @@ fn plan_and_verify(
     let axes = &cspace.meta.axes;
     let cell = |c: &[f64]| cspace.cell_of(c, label);
     let (start, goal) = (cell(&START)?, cell(&GOAL)?);
-    let grid = Grid {
-        shape: cspace.shape(),
-        wraps: axes.iter().map(|a| a.wraps).collect(),
-        cells: &cspace.occupancy,
-    };
+    let grid = cspace::planning::grid(cspace);
     let cost = Cost::Time {
         steps: axes.iter().map(|a| a.step).collect(),
         speeds: vec![2.0; axes.len()],
