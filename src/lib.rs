@@ -148,6 +148,37 @@ impl Default for ComputeOptions<'_> {
     }
 }
 
+impl ComputeOptions<'_> {
+    /// Refuses combinations that cannot mean what they say, before any work: motion
+    /// certificates and reuse need the fast engine (its displacement bounds, its factors),
+    /// and the paper's CheckLap as printed is the point-cloud method's. [`compute`] checks
+    /// them itself.
+    pub fn check(&self) -> Result<()> {
+        let refuse = |location: &str, message: &str| {
+            Err(Error::Config {
+                location: location.into(),
+                message: message.into(),
+            })
+        };
+        match (self.engine, self.method) {
+            _ if self.certify_motion && self.engine != Engine::Fast => refuse(
+                "certify-motion",
+                "certifying motions needs the fast engine's displacement bounds",
+            ),
+            (Engine::Reference(_), _) if self.reuse.is_some() => refuse(
+                "reuse",
+                "reusing factors needs the fast engine: the reference engine computes no factors",
+            ),
+            (Engine::Reference(Variant::PaperLiteral), Method::Surface { .. }) => refuse(
+                "variant",
+                "the paper's CheckLap as printed belongs to the point-cloud method: the \
+                 surface method measures distances, not point boxes",
+            ),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// The payload that unwinds a cancelled computation out of its workers.
 struct Cancelled;
 
@@ -264,12 +295,7 @@ fn compute_here(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
     sweep::check_grid_fits(scene)?;
-    if options.certify_motion && options.engine != Engine::Fast {
-        return Err(Error::Config {
-            location: "certify-motion".into(),
-            message: "certifying motions needs the fast engine's displacement bounds".into(),
-        });
-    }
+    options.check()?;
     let started = std::time::Instant::now();
     let checkpoint = match options.checkpoint {
         Some(dir) => Some(checkpoint::Checkpoint::open(

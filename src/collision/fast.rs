@@ -311,6 +311,25 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
     }
 }
 
+/// Cell by cell, as every engine: each pair decided exactly (its factors and certified
+/// boxes are [`FastEngine::pair_factor`]'s, for whole grids).
+impl<P: Primitive> super::CollisionEngine for FastEngine<'_, P> {
+    type Scratch = Vec<f64>;
+
+    fn scratch(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
+    fn collides(&self, config: &[f64], q: &mut Vec<f64>) -> bool {
+        self.scene.joint_values(config, q);
+        (0..self.scene.pairs.len()).any(|pair| self.pair_collides_at(pair, q))
+    }
+
+    fn name(&self) -> &'static str {
+        "fast"
+    }
+}
+
 impl<P: Primitive> FastEngine<'_, P> {
     /// How far (m) the bodies of pair `pair` may come closer over a box of joint values
     /// around `q` (internal units, every joint), per pair axis, the box reaching `half[k]`

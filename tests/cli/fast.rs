@@ -787,3 +787,84 @@ fn a_cancelled_compute_returns_interrupted() {
         );
     }
 }
+
+/// Combinations that cannot mean what they say are refused by the library itself, before
+/// any work, naming the option at fault (the CLI refuses them too, with its flags).
+#[test]
+fn the_library_refuses_options_that_do_not_go_together() {
+    let f = Fixture::new();
+    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
+    let stored = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
+    let reference = Engine::Reference(Variant::Corrected);
+    let cases = [
+        (
+            ComputeOptions {
+                engine: reference,
+                certify_motion: true,
+                ..ComputeOptions::default()
+            },
+            "certify-motion",
+        ),
+        (
+            ComputeOptions {
+                engine: reference,
+                reuse: Some(&stored),
+                ..ComputeOptions::default()
+            },
+            "reuse",
+        ),
+        (
+            ComputeOptions {
+                engine: Engine::Reference(Variant::PaperLiteral),
+                method: Method::Surface { solid: false },
+                ..ComputeOptions::default()
+            },
+            "variant",
+        ),
+        (
+            ComputeOptions {
+                threads: Some(0),
+                ..ComputeOptions::default()
+            },
+            "threads",
+        ),
+    ];
+    for (options, field) in cases {
+        match compute(&scene, &options, &|_| panic!("work started for {field}")) {
+            Err(cspace::Error::Config { location, .. }) => assert_eq!(location, field),
+            other => panic!("{field}: {:?}", other.map(|c| c.meta.occupied_cells)),
+        }
+    }
+}
+
+/// The fast engine behind the engines' common trait, cell by cell through the sweep,
+/// answers as its factors do, both ways.
+#[test]
+fn the_fast_engine_cell_by_cell_equals_its_factors() {
+    let f = Fixture::new();
+    let options = LoadOptions {
+        steps: Some(vec![10.0]),
+        ..LoadOptions::default()
+    };
+    let scene = Scene::load(&f.double_turret(), &options).unwrap();
+    for method in [Method::PointCloud, Method::Surface { solid: false }] {
+        let options = ComputeOptions {
+            method,
+            ..ComputeOptions::default()
+        };
+        let factored = compute(&scene, &options, &|_| {}).unwrap();
+        let by_cell = match method {
+            Method::PointCloud => {
+                let engine = cspace::collision::FastEngine::new(&scene);
+                cspace::sweep::sweep(&scene, &engine, &|_| {}, None)
+            }
+            Method::Surface { solid } => {
+                let engine = cspace::collision::FastEngine::surface(&scene, solid);
+                cspace::sweep::sweep(&scene, &engine, &|_| {}, None)
+            }
+        }
+        .unwrap();
+        assert!(by_cell.contains(&1) && by_cell.contains(&0), "{method:?}");
+        assert_eq!(by_cell, factored.occupancy, "{method:?}");
+    }
+}
