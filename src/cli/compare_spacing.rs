@@ -45,7 +45,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Scene::load(&args.task, &load)?;
+    let scene = Scene::load(&args.task, &load).map_err(super::name_step_flag)?;
     let options = ComputeOptions {
         engine: Engine::Fast,
         method: Method::Surface { solid: args.solid },

@@ -14,6 +14,7 @@ mod plan;
 mod query;
 mod render;
 mod reproduce;
+mod section_args;
 mod study;
 mod sweep_profile;
 mod verify;
@@ -111,6 +112,29 @@ impl SceneArgs {
                 ..Default::default()
             },
         )
+    }
+}
+
+/// The library names a step override by its option, `LoadOptions::steps`; on the command
+/// line it is `--step`.
+fn name_step_flag(e: cspace::Error) -> cspace::Error {
+    match e {
+        cspace::Error::Config { location, message } if location == "steps" => {
+            cspace::Error::Config {
+                location: "--step".into(),
+                message,
+            }
+        }
+        cspace::Error::TaskField {
+            path,
+            field,
+            message,
+        } if field == "steps" => cspace::Error::TaskField {
+            path,
+            field: "--step".into(),
+            message,
+        },
+        e => e,
     }
 }
 

@@ -1,8 +1,9 @@
+use super::section_args::{parse_at, parse_axes};
 use super::{MethodArgs, SceneArgs};
 use cspace::cspace::CSpace;
 use cspace::render::{
-    parse_at, parse_axes, profile_plot, render_scene, render_slice, render_volume_sheet,
-    trace_plot, BodyStyle, Section, SliceOptions, SliceStyle, View, VolumeOptions,
+    profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
+    SliceOptions, SliceStyle, View, VolumeOptions,
 };
 use cspace::scene::{parse_config, read_path, read_rows};
 use std::path::PathBuf;

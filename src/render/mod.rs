@@ -17,7 +17,7 @@ mod volume;
 
 pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, BodyStyle, ClosestPair, View};
-pub use section::{parse_at, parse_axes, Section, UNKNOWN};
+pub use section::{Section, UNKNOWN};
 pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};
 pub use volume::{render_volume_sheet, VolumeOptions};
 

@@ -133,7 +133,7 @@ impl Checker<'_> {
         let span = axis.end - axis.start;
         let fitting_step = span / (span / axis.step).round().max(1.0);
         let field = if overridden {
-            "--step".to_string()
+            "steps".to_string()
         } else {
             format!("axis[{i}].step")
         };
@@ -221,7 +221,7 @@ impl Checker<'_> {
         if let Some(steps) = steps {
             if steps.len() != 1 && steps.len() != task.axis.len() {
                 return Err(Error::Config {
-                    location: "--step".into(),
+                    location: "steps".into(),
                     message: format!(
                         "give one step or {} (one per axis), not {}",
                         task.axis.len(),
