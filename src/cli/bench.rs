@@ -61,10 +61,7 @@ fn timed(
         engine,
         method,
         threads,
-        certify_motion: false,
-        reuse: None,
-        checkpoint: None,
-        cancel: None,
+        ..ComputeOptions::default()
     };
     let cspace = compute(scene, &options, &|_| {})?;
     Ok(Run {

@@ -3,7 +3,7 @@
 use super::study::spacing_rows;
 use super::SceneArgs;
 use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::{compute, ComputeOptions, Engine, Method};
+use cspace::{compute, ComputeOptions, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -47,13 +47,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let scene = Scene::load(&args.task, &load).map_err(super::name_step_flag)?;
     let options = ComputeOptions {
-        engine: Engine::Fast,
         method: Method::Surface { solid: args.solid },
         threads: args.threads,
-        certify_motion: false,
-        reuse: None,
-        checkpoint: None,
-        cancel: None,
+        ..ComputeOptions::default()
     };
     let started = Instant::now();
     let surface = compute(&scene, &options, &|_| {})?;

@@ -68,13 +68,9 @@ pub fn spacing_rows(
 
 fn fast(method: Method, threads: Option<usize>) -> ComputeOptions<'static> {
     ComputeOptions {
-        engine: Engine::Fast,
         method,
         threads,
-        certify_motion: false,
-        reuse: None,
-        checkpoint: None,
-        cancel: None,
+        ..ComputeOptions::default()
     }
 }
 
