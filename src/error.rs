@@ -121,6 +121,40 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A setting given to the library (a number of threads, a step override, a resolution,
+    /// speeds, a combination of options) has a value that cannot be used.
+    #[error("{setting}: {message}")]
+    Setting {
+        /// The setting, as the library names it (`threads`, `steps`, `dt`, `speeds of axis
+        /// j1`).
+        setting: String,
+        /// Why the value is refused.
+        message: String,
+    },
+    /// A configuration that must be free (a planner's start or goal) is in collision.
+    #[error("{location}: {shown} is in collision{}", blocked_by(pairs))]
+    Blocked {
+        /// Where the configuration came from (`start`, `--goal`).
+        location: String,
+        /// The configuration as its source wrote it.
+        shown: String,
+        /// The pairs that block it (`a-b`), when the C-space has their factors.
+        pairs: Vec<String>,
+    },
+    /// Two C-spaces that must share their grid do not.
+    #[error("{what}: the two C-spaces have different axes or grids")]
+    Mismatch {
+        /// What needed them alike (`compare`).
+        what: String,
+    },
+    /// A picture cannot be drawn as asked.
+    #[error("{}: {message}", path.display())]
+    Picture {
+        /// The picture's file.
+        path: PathBuf,
+        /// What is wrong (the format, or the drawing library's message).
+        message: String,
+    },
     /// A C-space file is not one this version can read.
     #[error("{}: {message}", path.display())]
     CSpaceFile {
@@ -132,6 +166,14 @@ pub enum Error {
     /// The work was cancelled through [`crate::ComputeOptions::cancel`] before it finished.
     #[error("interrupted")]
     Interrupted,
+}
+
+fn blocked_by(pairs: &[String]) -> String {
+    if pairs.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", pairs.join(", "))
+    }
 }
 
 /// Shorthand for results whose error is [`Error`].

@@ -13,8 +13,12 @@
 //! 3. [`collision`] decides whether a configuration collides: the
 //!    [`collision::ReferenceEngine`] is the paper's Algorithm 2; the
 //!    [`collision::FastEngine`] gives its answers from per-pair factors and certified boxes.
+//!    A [`collision::Oracle`], one per method, answers every later stage's questions
+//!    (distances, decisions, certified boxes, certified motions). Engines and oracles own
+//!    their scene through an [`std::sync::Arc`], so that long-lived objects can hold them.
 //! 4. [`sweep`] runs an engine over every cell of the grid (Algorithm 1), in parallel, or
 //!    combines pair factors into the grid.
+//!    [`grid::GridShape`] lays out every array of cells (C order, wrapping axes).
 //! 5. [`cspace`] holds the result, a [`cspace::CSpace`], and writes `.npz` / `.npy`.
 //! 6. [`plan`] finds paths: A* on the grid (n-D, or the paper's 2-D + 2-D), and RRT-Connect,
 //!    RRT*, PRM over the continuous ranges through a [`plan::MotionSpace`].
@@ -32,7 +36,8 @@
 //!
 //! ```no_run
 //! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Method};
-//! let scene = Scene::load("task.toml".as_ref(), &LoadOptions::default())?;
+//! use std::sync::Arc;
+//! let scene = Arc::new(Scene::load("task.toml".as_ref(), &LoadOptions::default())?);
 //! let options = ComputeOptions {
 //!     method: Method::Surface { solid: false },
 //!     ..ComputeOptions::default()
@@ -53,6 +58,7 @@ pub mod files;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod geometry;
+pub mod grid;
 pub mod kinematics;
 pub mod plan;
 pub mod planning;
@@ -68,12 +74,12 @@ pub mod verify;
 pub use error::{Error, Result};
 
 use collision::{
-    CollisionEngine, FastEngine, PairFactor, ReferenceEngine, Stats, SurfaceReference, Variant,
+    CollisionEngine, Oracle, PairFactor, ReferenceEngine, Stats, SurfaceReference, Variant,
 };
 use cspace::{BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
-use geometry::Primitive;
 use scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Which engine computes a C-space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -155,8 +161,8 @@ impl ComputeOptions<'_> {
     /// them itself.
     pub fn check(&self) -> Result<()> {
         let refuse = |location: &str, message: &str| {
-            Err(Error::Config {
-                location: location.into(),
+            Err(Error::Setting {
+                setting: location.into(),
                 message: message.into(),
             })
         };
@@ -205,7 +211,7 @@ pub fn work(scene: &Scene, engine: Engine) -> u64 {
 /// for `method` (point clouds with `variant`'s CheckLap, or surfaces). Stops with
 /// [`Error::Interrupted`] once `cancel` is set.
 pub fn query(
-    scene: &Scene,
+    scene: &Arc<Scene>,
     method: Method,
     variant: Variant,
     configs: &[Vec<f64>],
@@ -218,14 +224,14 @@ pub fn query(
     let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let answered: Option<Vec<_>> = match method {
         Method::PointCloud => {
-            let engine = ReferenceEngine::new(scene, variant);
+            let engine = ReferenceEngine::new(scene.clone(), variant);
             configs
                 .par_iter()
                 .map(|c| (!stopped()).then(|| engine.query(c)))
                 .collect()
         }
         Method::Surface { solid } => {
-            let engine = SurfaceReference::new(scene, solid);
+            let engine = SurfaceReference::new(scene.clone(), solid);
             configs
                 .par_iter()
                 .map(|c| (!stopped()).then(|| engine.query(c)))
@@ -242,7 +248,7 @@ pub const MAX_THREADS: usize = 1024;
 /// Computes the C-space of `scene` and records how it was made. `progress` is told how
 /// much work ([`work`]) was finished, piece by piece.
 pub fn compute(
-    scene: &Scene,
+    scene: &Arc<Scene>,
     options: &ComputeOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
@@ -268,20 +274,20 @@ pub fn compute(
 }
 
 fn compute_on_threads(
-    scene: &Scene,
+    scene: &Arc<Scene>,
     options: &ComputeOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
     match options.threads {
-        Some(n) if n == 0 || n > MAX_THREADS => Err(Error::Config {
-            location: "threads".into(),
+        Some(n) if n == 0 || n > MAX_THREADS => Err(Error::Setting {
+            setting: "threads".into(),
             message: format!("{n} threads: give 1 to {MAX_THREADS}"),
         }),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| Error::Config {
-                location: "threads".into(),
+            .map_err(|e| Error::Setting {
+                setting: "threads".into(),
                 message: e.to_string(),
             })?
             .install(|| compute_here(scene, options, progress)),
@@ -290,7 +296,7 @@ fn compute_on_threads(
 }
 
 fn compute_here(
-    scene: &Scene,
+    scene: &Arc<Scene>,
     options: &ComputeOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<CSpace> {
@@ -311,14 +317,14 @@ fn compute_here(
     };
     let (occupancy, factors, stats, engine_name, variant) = match (options.engine, options.method) {
         (Engine::Reference(variant), Method::PointCloud) => {
-            let engine = ReferenceEngine::new(scene, variant);
+            let engine = ReferenceEngine::new(scene.clone(), variant);
             let key = blocks(variant.name());
             let key = key.as_ref().map(|(c, k)| (*c, k.as_str()));
             let occupancy = sweep::sweep(scene, &engine, progress, key)?;
             (occupancy, Vec::new(), None, engine.name(), variant)
         }
         (Engine::Reference(_), Method::Surface { solid }) => {
-            let engine = SurfaceReference::new(scene, solid);
+            let engine = SurfaceReference::new(scene.clone(), solid);
             let key = blocks("surface-reference");
             let key = key.as_ref().map(|(c, k)| (*c, k.as_str()));
             let occupancy = sweep::sweep(scene, &engine, progress, key)?;
@@ -330,21 +336,13 @@ fn compute_here(
                 Variant::Corrected,
             )
         }
-        (Engine::Fast, Method::PointCloud) => {
-            let mut engine = FastEngine::new(scene);
+        (Engine::Fast, method) => {
+            let mut oracle = Oracle::new(scene.clone(), method);
             if options.certify_motion {
-                engine = engine.certify_motion();
+                oracle = oracle.certify_motion();
             }
-            let (o, f, s) = fast(scene, &engine, options, checkpoint.as_ref(), progress)?;
-            (o, f, Some(s), "fast", Variant::Corrected)
-        }
-        (Engine::Fast, Method::Surface { solid }) => {
-            let mut engine = FastEngine::surface(scene, solid);
-            if options.certify_motion {
-                engine = engine.certify_motion();
-            }
-            let (o, f, s) = fast(scene, &engine, options, checkpoint.as_ref(), progress)?;
-            (o, f, Some(s), "fast", Variant::Corrected)
+            let (o, f, s) = fast(scene, &oracle, options, checkpoint.as_ref(), progress)?;
+            (o, f, Some(s), oracle.name(), Variant::Corrected)
         }
     };
     let compute_seconds = started.elapsed().as_secs_f64();
@@ -422,9 +420,9 @@ fn checkpoint_method(options: &ComputeOptions) -> String {
 
 /// The fast engine's factors (taken from `options.reuse` or the checkpoint where possible,
 /// each new one saved to the checkpoint), the grid they give, and the work done.
-fn fast<P: Primitive>(
+fn fast(
     scene: &Scene,
-    engine: &FastEngine<P>,
+    oracle: &Oracle,
     options: &ComputeOptions,
     checkpoint: Option<&checkpoint::Checkpoint>,
     progress: &(dyn Fn(u64) + Sync),
@@ -476,7 +474,7 @@ fn fast<P: Primitive>(
             stats.exact_checks.load(Ordering::Relaxed),
             stats.certified_boxes.load(Ordering::Relaxed),
         );
-        let factor = engine.pair_factor(p, &stats, progress);
+        let factor = oracle.pair_factor(p, &stats, progress);
         if let Some(c) = checkpoint {
             let work = checkpoint::FactorWork {
                 exact_checks: stats.exact_checks.load(Ordering::Relaxed) - before.0,
@@ -488,7 +486,7 @@ fn fast<P: Primitive>(
     }
     let occupancy = sweep::combine(scene, &factors)?;
     let stats = EngineStats {
-        factor_cells: engine.factor_cells(),
+        factor_cells: oracle.factor_cells(),
         exact_checks: stats.exact_checks.load(Ordering::Relaxed),
         certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
         reused_factors: reused,

@@ -1,12 +1,17 @@
 //! Planning for a scene: what joins a stored C-space, the scene it was computed for and the
-//! planners of [`crate::plan`] (which know grids and motion spaces, not robots). The CLI's
-//! `plan` and the Python package's `Scene.plan` both stand on these.
+//! planners of [`crate::plan`] (which know grids and motion spaces, not robots), and what
+//! turns a planned path into a motion (unwrapped, timed, profiled). The CLI's `plan` and the
+//! Python package's `Scene.plan` both stand on these.
 
 use crate::cspace::CSpace;
-use crate::plan::{Grid, MotionSpace};
+use crate::plan::{
+    astar, decomposed, path_length, prm, rrt_connect, rrt_star, ContinuousOptions,
+    ContinuousStatus, Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
+};
+use crate::profile::{path_times, time_parameterize, unwrap, Profile};
 use crate::scene::{GridAxis, Scene};
-use crate::verify::Certifier;
-use crate::{Error, Method, Result};
+use crate::verify::axis_ranges;
+use crate::{Error, Result};
 use std::path::Path;
 
 /// Axis speed (task units per second) of the time cost where the description does not give
@@ -55,21 +60,14 @@ pub fn free_cell(
 ) -> Result<Vec<usize>> {
     let index = cspace.cell_of(config, location)?;
     if cspace.occupancy[cspace.flat_index(&index)] == 1 {
-        let pairs: Vec<String> = cspace
-            .blocking(&index)
-            .iter()
-            .map(|f| format!("{}-{}", f.a, f.b))
-            .collect();
-        return Err(Error::Config {
+        return Err(Error::Blocked {
             location: location.into(),
-            message: format!(
-                "{shown} is in collision{}",
-                if pairs.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", pairs.join(", "))
-                }
-            ),
+            shown: shown.into(),
+            pairs: cspace
+                .blocking(&index)
+                .iter()
+                .map(|f| format!("{}-{}", f.a, f.b))
+                .collect(),
         });
     }
     Ok(index)
@@ -78,8 +76,7 @@ pub fn free_cell(
 /// The planners' view of a C-space: its occupancy over the axes, wrapping where they do.
 pub fn grid(cspace: &CSpace) -> Grid<'_> {
     Grid {
-        shape: cspace.shape(),
-        wraps: cspace.meta.axes.iter().map(|a| a.wraps).collect(),
+        shape: cspace.grid_shape(),
         cells: &cspace.occupancy,
     }
 }
@@ -92,21 +89,154 @@ pub fn cell_values(axes: &[GridAxis], cells: &[Vec<usize>]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Runs `f` with the scene's motion certifier for `method` (the continuous planners' and
-/// shortcutting's motion space), and a count of the exact distances it has measured.
-pub fn with_certifier<R>(
+/// A search over a stored C-space's grid.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GridPlanner {
+    /// A* over all axes at once.
+    Astar,
+    /// The paper's decomposition: A* on sections over each group of axes (0-based) in turn.
+    Decomposed(Vec<Vec<usize>>),
+}
+
+/// What a grid search answered.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPlan {
+    /// The search's answer.
+    pub status: PlanStatus,
+    /// When the decomposition proved that it finds no path: the full search's answer, which
+    /// tells a closed section from a closed C-space.
+    pub full_search: Option<PlanStatus>,
+}
+
+/// Searches `cspace`'s grid from cell `start` to cell `goal` (see [`free_cell`]). When the
+/// 2-D + 2-D decomposition finds none, the full A* is run as well: the decomposition can
+/// miss a path that moves the axis groups together.
+pub fn search_grid(
+    cspace: &CSpace,
+    start: &[usize],
+    goal: &[usize],
+    planner: &GridPlanner,
+    neighbourhood: Neighbourhood,
+    cost: &Cost,
+    limits: Limits,
+) -> GridPlan {
+    let grid = grid(cspace);
+    let full = || astar(&grid, start, goal, neighbourhood, cost, limits);
+    match planner {
+        GridPlanner::Astar => GridPlan {
+            status: full(),
+            full_search: None,
+        },
+        GridPlanner::Decomposed(groups) => {
+            let status = decomposed(&grid, groups, start, goal, neighbourhood, cost, limits);
+            let full_search = matches!(status, PlanStatus::Infeasible { .. }).then(full);
+            GridPlan {
+                status,
+                full_search,
+            }
+        }
+    }
+}
+
+/// A sampling planner over the continuous ranges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContinuousPlanner {
+    /// Two random trees grown toward each other.
+    RrtConnect,
+    /// A random tree rewired toward shorter paths.
+    RrtStar,
+    /// A probabilistic roadmap.
+    Prm,
+}
+
+/// Runs `planner` from `start` to `goal` (task units) over `space` (a
+/// [`crate::verify::Certifier`] for a scene: every motion certified).
+pub fn search_continuous(
+    space: &dyn MotionSpace,
+    planner: ContinuousPlanner,
+    start: &[f64],
+    goal: &[f64],
+    options: &ContinuousOptions,
+) -> ContinuousStatus {
+    match planner {
+        ContinuousPlanner::RrtConnect => rrt_connect(space, start, goal, options),
+        ContinuousPlanner::RrtStar => rrt_star(space, start, goal, options),
+        ContinuousPlanner::Prm => prm(space, start, goal, options),
+    }
+}
+
+/// A path ready to be run: circular axes unwrapped so that no move jumps a period, and the
+/// time each configuration is reached.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimedPath {
+    /// The configurations, circular axes continued past their period where the path crosses
+    /// it.
+    pub unwrapped: Vec<Vec<f64>>,
+    /// Arrival times (s), each move at the speed of its slowest axis.
+    pub times: Vec<f64>,
+    /// Length in task units (Euclidean, the short way round on circular axes).
+    pub length: f64,
+}
+
+/// Unwraps `path` (task units) on the scene's circular axes and times it at `speeds` (task
+/// units per second, one per axis, each positive).
+pub fn time_path(scene: &Scene, path: &[Vec<f64>], speeds: &[f64]) -> Result<TimedPath> {
+    check_rates(scene, speeds, "speeds")?;
+    let unwrapped = unwrap(path, &periods(scene));
+    Ok(TimedPath {
+        times: path_times(&unwrapped, speeds),
+        length: path_length(&axis_ranges(&scene.axes), path),
+        unwrapped,
+    })
+}
+
+/// A time-parameterised motion along `path` (task units): trapezoidal speed profiles per
+/// straight run within `speeds` and `accelerations` (per axis, positive), sampled every `dt`
+/// seconds, circular axes unwrapped.
+pub fn motion_profile(
     scene: &Scene,
-    method: Method,
-    f: impl FnOnce(&dyn MotionSpace, &dyn Fn() -> u64) -> R,
-) -> R {
-    match method {
-        Method::PointCloud => {
-            let c = Certifier::point_cloud(scene);
-            f(&c, &|| c.distance_queries())
-        }
-        Method::Surface { solid } => {
-            let c = Certifier::surface(scene, solid);
-            f(&c, &|| c.distance_queries())
-        }
+    path: &[Vec<f64>],
+    speeds: &[f64],
+    accelerations: &[f64],
+    dt: f64,
+) -> Result<Profile> {
+    check_rates(scene, speeds, "speeds")?;
+    check_rates(scene, accelerations, "accelerations")?;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::Setting {
+            setting: "dt".into(),
+            message: format!("{dt} is not a positive number of seconds"),
+        });
+    }
+    Ok(time_parameterize(
+        &unwrap(path, &periods(scene)),
+        speeds,
+        accelerations,
+        dt,
+    ))
+}
+
+/// The period of each of the scene's axes (`None` for axes that do not wrap).
+pub fn periods(scene: &Scene) -> Vec<Option<f64>> {
+    scene.axes.iter().map(GridAxis::period).collect()
+}
+
+fn check_rates(scene: &Scene, rates: &[f64], setting: &str) -> Result<()> {
+    if rates.len() != scene.axes.len() {
+        return Err(Error::Setting {
+            setting: setting.into(),
+            message: format!("{} values for {} axes", rates.len(), scene.axes.len()),
+        });
+    }
+    match rates
+        .iter()
+        .zip(&scene.axes)
+        .find(|(r, _)| !(r.is_finite() && **r > 0.0))
+    {
+        Some((r, axis)) => Err(Error::Setting {
+            setting: format!("{setting} of axis {}", axis.joint),
+            message: format!("{r} is not positive"),
+        }),
+        None => Ok(()),
     }
 }

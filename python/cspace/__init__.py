@@ -14,15 +14,18 @@ Errors are subclasses of :class:`CspaceError`, one per kind, with the file, line
 at fault in the message. Long calls release the GIL and stop on Ctrl-C.
 """
 from ._cspace import (
+    BlockedError,
     CSpace,
     CSpaceFileError,
     ConfigError,
     CspaceError,
     FileError,
     MeshError,
+    MismatchError,
     OutputError,
     PackageNotFoundError,
     Scene,
+    SettingError,
     SrdfError,
     TaskError,
     TooLargeError,
@@ -34,15 +37,18 @@ from ._cspace import (
 )
 
 __all__ = [
+    "BlockedError",
     "CSpace",
     "CSpaceFileError",
     "ConfigError",
     "CspaceError",
     "FileError",
     "MeshError",
+    "MismatchError",
     "OutputError",
     "PackageNotFoundError",
     "Scene",
+    "SettingError",
     "SrdfError",
     "TaskError",
     "TooLargeError",

@@ -4,9 +4,9 @@
 //! progress) every 50 ms; errors become one Python exception class per kind of
 //! [`cspace::Error`].
 
-use cspace::collision::Variant;
+use cspace::collision::{Oracle, Variant};
 use cspace::cspace::CSpace as Stored;
-use cspace::scene::{GridAxis, LoadOptions, Scene as Loaded};
+use cspace::scene::{LoadOptions, Scene as Loaded};
 use cspace::{ComputeOptions, Engine, Error, Method};
 use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
@@ -15,7 +15,7 @@ use pyo3::types::{PyDict, PyTuple};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 pyo3::create_exception!(
@@ -86,6 +86,26 @@ pyo3::create_exception!(
 );
 pyo3::create_exception!(
     _cspace,
+    BlockedError,
+    ConfigError,
+    "A configuration that must be free (a start or goal) is in collision; `pairs` lists the \
+     pairs that block it."
+);
+pyo3::create_exception!(
+    _cspace,
+    SettingError,
+    CspaceError,
+    "A setting given to a call (threads, a resolution, speeds, a combination of options) \
+     cannot be used."
+);
+pyo3::create_exception!(
+    _cspace,
+    MismatchError,
+    CspaceError,
+    "Two C-spaces that must share their grid do not."
+);
+pyo3::create_exception!(
+    _cspace,
     CSpaceFileError,
     CspaceError,
     "A C-space file is not one this version can read."
@@ -105,10 +125,39 @@ fn raise(error: Error) -> PyErr {
         Error::Mesh { .. } => MeshError::new_err(message),
         Error::PackageNotFound { .. } => PackageNotFoundError::new_err(message),
         Error::Config { .. } => ConfigError::new_err(message),
+        Error::Blocked { pairs, .. } => Python::attach(|py| {
+            let error = BlockedError::new_err(message);
+            match error.value(py).setattr("pairs", pairs) {
+                Ok(()) => error,
+                Err(failed) => failed,
+            }
+        }),
+        Error::Setting { .. } => SettingError::new_err(message),
+        Error::Mismatch { .. } => MismatchError::new_err(message),
         Error::CSpaceFile { .. } => CSpaceFileError::new_err(message),
         Error::Interrupted => PyKeyboardInterrupt::new_err(message),
         _ => CspaceError::new_err(message),
     }
+}
+
+/// The pairs (`a-b`) within delta at `config`, for a start or goal a planner refused.
+fn blocking_names(
+    scene: &Loaded,
+    certifier: &cspace::verify::Certifier,
+    config: &[f64],
+) -> Vec<String> {
+    certifier
+        .oracle()
+        .blocking(config)
+        .into_iter()
+        .map(|p| {
+            let pair = &scene.pairs[p];
+            format!(
+                "{}-{}",
+                scene.bodies[pair.a].name, scene.bodies[pair.b].name
+            )
+        })
+        .collect()
 }
 
 /// Any serde value as the Python value `json.loads` makes of it (dicts, lists, numbers).
@@ -179,9 +228,31 @@ fn parse_method(method: &str, solid: bool) -> PyResult<Method> {
 #[pyclass(frozen, module = "cspace")]
 struct Scene {
     inner: Arc<Loaded>,
+    /// The oracles of the point-cloud, surface and solid-surface methods, each built the
+    /// first time a call needs it and kept: building samples the trees.
+    oracles: [OnceLock<Arc<Oracle>>; 3],
 }
 
 impl Scene {
+    fn new(scene: Loaded) -> Self {
+        Scene {
+            inner: Arc::new(scene),
+            oracles: Default::default(),
+        }
+    }
+
+    /// The scene's oracle for `method`, built on first use.
+    fn oracle(&self, method: Method) -> Arc<Oracle> {
+        let slot = match method {
+            Method::PointCloud => 0,
+            Method::Surface { solid: false } => 1,
+            Method::Surface { solid: true } => 2,
+        };
+        self.oracles[slot]
+            .get_or_init(|| Arc::new(Oracle::new(self.inner.clone(), method)))
+            .clone()
+    }
+
     /// An `(n, axes)` array (or one configuration of `axes` values) as configurations, and
     /// whether it was one. The values are checked where they are used.
     fn configs_of(
@@ -267,9 +338,7 @@ impl Scene {
         let options = load_options(package_paths, xacro_args);
         let cancel = AtomicBool::new(false);
         let scene = off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
-        Ok(Scene {
-            inner: Arc::new(scene),
-        })
+        Ok(Scene::new(scene))
     }
 
     /// Builds a scene from a task given as a dict (the task file's tables and arrays as
@@ -307,9 +376,7 @@ impl Scene {
             || Loaded::from_text(&text, &path, &options),
             |_| Ok(()),
         )?;
-        Ok(Scene {
-            inner: Arc::new(scene),
-        })
+        Ok(Scene::new(scene))
     }
 
     /// The grid's axes in task order: dicts with `joint`, `start`, `step`, `count`,
@@ -501,9 +568,11 @@ impl Scene {
         time_limit: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         use cspace::plan::{
-            self, ContinuousOptions, ContinuousStatus, Cost, Limits, Neighbourhood, PlanStatus,
+            self, ContinuousOptions, ContinuousStatus, Cost, Limits, MotionSpace, Neighbourhood,
+            PlanStatus,
         };
-        use cspace::planning;
+        use cspace::planning::{self, ContinuousPlanner, GridPlanner};
+        use cspace::verify::Certifier;
         let scene = &self.inner;
         let n = scene.axes.len();
         scene.check_config(&start, "start").map_err(raise)?;
@@ -581,32 +650,33 @@ impl Scene {
             py,
             &cancel,
             || {
+                let certifier = || Certifier::from_oracle(self.oracle(method));
                 let mut outcome: Outcome = match stored {
                     Some(c) => {
                         let file = std::path::Path::new("cspace");
                         planning::check_cspace_matches(scene, &c.inner, file)?;
                         let from = planning::free_cell(&c.inner, &start, "start", &shown(&start))?;
                         let to = planning::free_cell(&c.inner, &goal, "goal", &shown(&goal))?;
-                        let grid = planning::grid(&c.inner);
                         let limits = Limits {
                             cells: max_cells,
                             seconds: time_limit,
                             bytes: cspace::files::available_memory(),
                         };
-                        let status = if planner == "astar" {
-                            plan::astar(&grid, &from, &to, neighbourhood, &cost, limits)
+                        let planner = if planner == "astar" {
+                            GridPlanner::Astar
                         } else {
-                            plan::decomposed(
-                                &grid,
-                                &groups,
-                                &from,
-                                &to,
-                                neighbourhood,
-                                &cost,
-                                limits,
-                            )
+                            GridPlanner::Decomposed(groups)
                         };
-                        match status {
+                        let planned = planning::search_grid(
+                            &c.inner,
+                            &from,
+                            &to,
+                            &planner,
+                            neighbourhood,
+                            &cost,
+                            limits,
+                        );
+                        match planned.status {
                             PlanStatus::Found {
                                 path,
                                 cost,
@@ -616,11 +686,14 @@ impl Scene {
                                 planning::cell_values(&c.inner.meta.axes, &path),
                                 vec![("cost", cost), ("expanded", expanded as f64)],
                             ),
-                            PlanStatus::Infeasible { expanded } => (
-                                "infeasible",
-                                Vec::new(),
-                                vec![("expanded", expanded as f64)],
-                            ),
+                            PlanStatus::Infeasible { expanded } => {
+                                let mut figures = vec![("expanded", expanded as f64)];
+                                if let Some(full) = planned.full_search {
+                                    let found = matches!(full, PlanStatus::Found { .. });
+                                    figures.push(("full_search_found", f64::from(u8::from(found))));
+                                }
+                                ("infeasible", Vec::new(), figures)
+                            }
                             PlanStatus::LimitReached { expanded } => (
                                 "limit-reached",
                                 Vec::new(),
@@ -638,52 +711,60 @@ impl Scene {
                             }
                         }
                     }
-                    None => planning::with_certifier(scene, method, |space, _| {
+                    None => {
+                        let certifier = certifier();
+                        let space: &dyn MotionSpace = &certifier;
                         let options = ContinuousOptions {
                             seed,
                             max_iterations,
                             step: plan::default_step(space.ranges()),
                             ..ContinuousOptions::default()
                         };
-                        let status = match planner {
-                            "rrt-connect" => plan::rrt_connect(space, &start, &goal, &options),
-                            "rrt-star" => plan::rrt_star(space, &start, &goal, &options),
-                            _ => plan::prm(space, &start, &goal, &options),
+                        let planner = match planner {
+                            "rrt-connect" => ContinuousPlanner::RrtConnect,
+                            "rrt-star" => ContinuousPlanner::RrtStar,
+                            _ => ContinuousPlanner::Prm,
                         };
-                        match status {
+                        match planning::search_continuous(space, planner, &start, &goal, &options) {
                             ContinuousStatus::Found {
                                 path,
                                 length,
                                 iterations,
-                            } => Ok((
+                            } => (
                                 "found",
                                 path,
                                 vec![("length", length), ("iterations", iterations as f64)],
-                            )),
-                            ContinuousStatus::InvalidStart => Err(Error::Config {
-                                location: "start".into(),
-                                message: format!("{} is in collision", shown(&start)),
-                            }),
-                            ContinuousStatus::InvalidGoal => Err(Error::Config {
-                                location: "goal".into(),
-                                message: format!("{} is in collision", shown(&goal)),
-                            }),
-                            ContinuousStatus::InvalidOptions(why) => Err(Error::Config {
-                                location: "max_iterations".into(),
-                                message: why,
-                            }),
-                            ContinuousStatus::LimitReached { iterations } => Ok((
+                            ),
+                            ContinuousStatus::InvalidStart => {
+                                return Err(Error::Blocked {
+                                    location: "start".into(),
+                                    shown: shown(&start),
+                                    pairs: blocking_names(scene, &certifier, &start),
+                                })
+                            }
+                            ContinuousStatus::InvalidGoal => {
+                                return Err(Error::Blocked {
+                                    location: "goal".into(),
+                                    shown: shown(&goal),
+                                    pairs: blocking_names(scene, &certifier, &goal),
+                                })
+                            }
+                            ContinuousStatus::InvalidOptions(why) => {
+                                return Err(Error::Setting {
+                                    setting: "max_iterations".into(),
+                                    message: why,
+                                })
+                            }
+                            ContinuousStatus::LimitReached { iterations } => (
                                 "limit-reached",
                                 Vec::new(),
                                 vec![("iterations", iterations as f64)],
-                            )),
+                            ),
                         }
-                    })?,
+                    }
                 };
                 if rounds > 0 && outcome.0 == "found" {
-                    outcome.1 = planning::with_certifier(scene, method, |space, _| {
-                        plan::shortcut(space, &outcome.1, rounds, seed)
-                    });
+                    outcome.1 = plan::shortcut(&certifier(), &outcome.1, rounds, seed);
                 }
                 Ok(outcome)
             },
@@ -695,6 +776,8 @@ impl Scene {
         for (name, value) in figures {
             if matches!(name, "expanded" | "iterations" | "bytes") {
                 report.set_item(name, value as u64)?;
+            } else if name == "full_search_found" {
+                report.set_item(name, value == 1.0)?;
             } else {
                 report.set_item(name, value)?;
             }
@@ -724,12 +807,11 @@ impl Scene {
         let resolution = self
             .per_axis(resolution, "resolution")?
             .unwrap_or_else(|| self.inner.axes.iter().map(|a| a.step / 10.0).collect());
-        let scene = &self.inner;
         let cancel = AtomicBool::new(false);
         let clearance = off_the_gil(
             py,
             &cancel,
-            || cspace::verify::verify(scene, &path, &resolution, method),
+            || cspace::verify::verify(&self.oracle(method), &path, &resolution),
             |_| Ok(()),
         )?;
         match clearance {
@@ -770,9 +852,8 @@ impl Scene {
             .per_axis(max_accel, "max_accel")?
             .or_else(|| planning::description_accelerations(scene))
             .unwrap_or_else(|| vec![planning::DEFAULT_ACCELERATION; n]);
-        let periods: Vec<Option<f64>> = scene.axes.iter().map(GridAxis::period).collect();
-        let unwrapped = cspace::profile::unwrap(&path, &periods);
-        let profile = cspace::profile::time_parameterize(&unwrapped, &speeds, &accels, dt);
+        let profile =
+            planning::motion_profile(scene, &path, &speeds, &accels, dt).map_err(raise)?;
         let rows = profile.positions.len();
         let times = PyArray::from_vec(py, profile.times);
         let flat: Vec<f64> = profile.positions.into_iter().flatten().collect();
@@ -935,6 +1016,9 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
         py.get_type::<PackageNotFoundError>(),
     )?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("BlockedError", py.get_type::<BlockedError>())?;
+    m.add("SettingError", py.get_type::<SettingError>())?;
+    m.add("MismatchError", py.get_type::<MismatchError>())?;
     m.add("CSpaceFileError", py.get_type::<CSpaceFileError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

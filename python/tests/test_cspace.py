@@ -201,7 +201,7 @@ def test_bad_options_are_refused(scene):
         scene.compute(paper_literal=True)
     with pytest.raises(ValueError, match="solid"):
         scene.compute(solid=True)
-    with pytest.raises(cspace.ConfigError, match="threads"):
+    with pytest.raises(cspace.SettingError, match="threads"):
         scene.compute(threads=0)
 
 
@@ -256,10 +256,14 @@ def test_a_continuous_planner_certifies_its_path(scene):
 def test_a_blocked_start_names_its_pairs(scene, computed):
     occupied = np.argwhere(computed.occupancy == 1)[0]
     config = [a["start"] + i * a["step"] for a, i in zip(scene.axes, occupied)]
-    with pytest.raises(cspace.ConfigError, match="in collision") as error:
+    with pytest.raises(cspace.BlockedError, match="in collision") as error:
         scene.plan(config, GOAL, cspace=computed)
     a, b = computed.blocking(config)[0]
     assert f"{a}-{b}" in str(error.value)
+    assert f"{a}-{b}" in error.value.pairs
+    with pytest.raises(cspace.BlockedError, match="start") as error:
+        scene.plan(config, GOAL, planner="rrt-connect")
+    assert error.value.pairs, "a continuous planner's blocked start names its pairs too"
 
 
 def test_bad_planning_input_is_refused(task, scene, computed):

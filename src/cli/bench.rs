@@ -7,6 +7,7 @@ use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(clap::Args)]
@@ -51,7 +52,7 @@ struct Run {
 }
 
 fn timed(
-    scene: &Scene,
+    scene: &Arc<Scene>,
     engine: Engine,
     method: Method,
     threads: Option<usize>,
@@ -84,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Scene::load(&args.task, &coarse).map_err(super::name_step_flag)?;
+    let scene = Arc::new(Scene::load(&args.task, &coarse).map_err(super::name_step_flag)?);
     let cells = scene.cell_count();
     println!(
         "side by side at step {} ({} cells, {} pairs):",
@@ -133,7 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Scene::load(&args.task, &full)?;
+    let scene = Arc::new(Scene::load(&args.task, &full)?);
     let cells = scene.cell_count();
     let fast = timed(&scene, Engine::Fast, method, args.threads)?;
     let stats = fast

@@ -11,7 +11,7 @@ use cspace::plan::{
 };
 use cspace::scene::parse_config;
 use cspace::verify::Certifier;
-use cspace::{ComputeOptions, Engine, Method};
+use cspace::{ComputeOptions, Engine};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -156,12 +156,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     drop(cspace);
-    match method {
-        Method::PointCloud => continuous(&args, &Certifier::point_cloud(&scene), &start, &goal),
-        Method::Surface { solid } => {
-            continuous(&args, &Certifier::surface(&scene, solid), &start, &goal)
-        }
-    }
+    continuous(&args, &Certifier::new(scene, method), &start, &goal);
     Ok(ExitCode::SUCCESS)
 }
 

@@ -6,6 +6,7 @@ use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, ComputeOptions, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(clap::Args)]
@@ -45,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Scene::load(&args.task, &load).map_err(super::name_step_flag)?;
+    let scene = Arc::new(Scene::load(&args.task, &load).map_err(super::name_step_flag)?);
     let options = ComputeOptions {
         method: Method::Surface { solid: args.solid },
         threads: args.threads,

@@ -6,6 +6,7 @@ use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, work, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -81,7 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Scene::load(&args.task, &options).map_err(super::name_step_flag)?;
+    let scene = Arc::new(Scene::load(&args.task, &options).map_err(super::name_step_flag)?);
     let engine = match (args.engine, args.paper_literal) {
         (EngineArg::Reference, literal) => Engine::Reference(if literal {
             Variant::PaperLiteral

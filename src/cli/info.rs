@@ -34,7 +34,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let description = cspace::scene::describe::SceneDescription::of(&scene);
         println!("{}", serde_json::to_string(&description)?);
     } else {
-        print_task(&args.scene.load(&args.file)?);
+        print_task(&*args.scene.load(&args.file)?);
     }
     Ok(ExitCode::SUCCESS)
 }

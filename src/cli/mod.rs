@@ -23,6 +23,7 @@ mod xacro;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(Parser)]
 #[command(
@@ -101,8 +102,9 @@ fn parse_xacro_arg(text: &str) -> Result<(String, String), String> {
 }
 
 impl SceneArgs {
-    /// Loads `task` as written (its own steps and spacing).
-    fn load(&self, task: &std::path::Path) -> cspace::Result<cspace::scene::Scene> {
+    /// Loads `task` as written (its own steps and spacing), shared so that engines and
+    /// oracles can hold it.
+    fn load(&self, task: &std::path::Path) -> cspace::Result<Arc<cspace::scene::Scene>> {
         cspace::scene::Scene::load(
             task,
             &cspace::scene::LoadOptions {
@@ -112,6 +114,7 @@ impl SceneArgs {
                 ..Default::default()
             },
         )
+        .map(Arc::new)
     }
 }
 
@@ -119,9 +122,9 @@ impl SceneArgs {
 /// line it is `--step`.
 fn name_step_flag(e: cspace::Error) -> cspace::Error {
     match e {
-        cspace::Error::Config { location, message } if location == "steps" => {
-            cspace::Error::Config {
-                location: "--step".into(),
+        cspace::Error::Setting { setting, message } if setting == "steps" => {
+            cspace::Error::Setting {
+                setting: "--step".into(),
                 message,
             }
         }

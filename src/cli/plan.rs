@@ -2,10 +2,12 @@ use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
 use cspace::cspace::CSpace;
 use cspace::plan::{
-    astar, decomposed, prm, rrt_connect, rrt_star, shortcut, ContinuousOptions, ContinuousStatus,
-    Cost, Limits, MotionSpace, Neighbourhood, PlanStatus,
+    shortcut, ContinuousOptions, ContinuousStatus, Cost, Limits, MotionSpace, Neighbourhood,
+    PlanStatus,
 };
-use cspace::scene::{parse_config, GridAxis, Scene};
+use cspace::planning::{ContinuousPlanner, GridPlanner};
+use cspace::scene::{parse_config, Scene};
+use cspace::verify::Certifier;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -107,7 +109,16 @@ enum Planner {
 
 impl Planner {
     fn on_grid(self) -> bool {
-        matches!(self, Planner::Astar | Planner::Astar2d2d)
+        self.continuous().is_none()
+    }
+
+    fn continuous(self) -> Option<ContinuousPlanner> {
+        match self {
+            Planner::Astar | Planner::Astar2d2d => None,
+            Planner::RrtConnect => Some(ContinuousPlanner::RrtConnect),
+            Planner::RrtStar => Some(ContinuousPlanner::RrtStar),
+            Planner::Prm => Some(ContinuousPlanner::Prm),
+        }
     }
 }
 
@@ -186,33 +197,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let path = match grid_path {
         Some(path) if rounds == 0 => path,
         grid_path => {
-            let planned = cspace::planning::with_certifier(&scene, method, |space, queries| {
-                let path = match grid_path {
+            let certifier = Certifier::new(scene.clone(), method);
+            let path = match grid_path {
+                Some(path) => path,
+                None => match plan_continuous(&args, &certifier, &start, &goal) {
                     Some(path) => path,
-                    None => plan_continuous(&args, space, queries, &start, &goal)?,
-                };
-                if rounds == 0 {
-                    return Some(path);
-                }
-                let shorter = shortcut(space, &path, rounds, args.seed);
+                    None => return Ok(ExitCode::FAILURE),
+                },
+            };
+            if rounds == 0 {
+                path
+            } else {
+                let shorter = shortcut(&certifier, &path, rounds, args.seed);
                 println!(
                     "shortcut ({rounds} rounds, {} method): {} -> {} configurations",
                     method.name(),
                     path.len(),
                     shorter.len()
                 );
-                Some(shorter)
-            });
-            match planned {
-                Some(path) => path,
-                None => return Ok(ExitCode::FAILURE),
+                shorter
             }
         }
     };
-    let periods: Vec<Option<f64>> = scene.axes.iter().map(GridAxis::period).collect();
-    let unwrapped = cspace::profile::unwrap(&path, &periods);
-    let times = cspace::profile::path_times(&unwrapped, &speeds);
-    let length = cspace::plan::path_length(&cspace::verify::axis_ranges(&scene.axes), &path);
+    let cspace::planning::TimedPath {
+        unwrapped: _,
+        times,
+        length,
+    } = cspace::planning::time_path(&scene, &path, &speeds)?;
     println!(
         "path: {} configurations, {:.3} s at {} (each move at its slowest axis), \
          length {length:.3} (task units)",
@@ -224,7 +235,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(out) = &args.out {
         write(
             out,
-            &cspace::profile::path_csv(&names, &times, &path, &periods),
+            &cspace::profile::path_csv(&names, &times, &path, &cspace::planning::periods(&scene)),
         )?;
         println!("wrote {}", out.display());
     }
@@ -245,7 +256,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             (None, Some(a)) => a,
             (None, None) => vec![cspace::planning::DEFAULT_ACCELERATION; n],
         };
-        let profile = cspace::profile::time_parameterize(&unwrapped, &max_speeds, &accels, args.dt);
+        let profile =
+            cspace::planning::motion_profile(&scene, &path, &max_speeds, &accels, args.dt)?;
         write(out, &profile.to_csv(&names))?;
         let shown = |v: &[f64]| {
             v.iter()
@@ -281,11 +293,12 @@ fn planner_name(p: Planner) -> &'static str {
 /// Runs a continuous planner; `None` when it found nothing (and said so).
 fn plan_continuous(
     args: &Args,
-    space: &dyn MotionSpace,
-    queries: &dyn Fn() -> u64,
+    certifier: &Certifier,
     start: &[f64],
     goal: &[f64],
 ) -> Option<Vec<Vec<f64>>> {
+    let planner = args.planner.continuous()?;
+    let space: &dyn MotionSpace = certifier;
     let options = ContinuousOptions {
         seed: args.seed,
         max_iterations: args.max_iterations,
@@ -295,12 +308,7 @@ fn plan_continuous(
         ..ContinuousOptions::default()
     };
     let clock = Instant::now();
-    let status = match args.planner {
-        Planner::RrtConnect => rrt_connect(space, start, goal, &options),
-        Planner::RrtStar => rrt_star(space, start, goal, &options),
-        Planner::Prm => prm(space, start, goal, &options),
-        Planner::Astar | Planner::Astar2d2d => unreachable!("grid planners run on the grid"),
-    };
+    let status = cspace::planning::search_continuous(space, planner, start, goal, &options);
     let name = planner_name(args.planner);
     let seconds = clock.elapsed().as_secs_f64();
     match status {
@@ -314,7 +322,7 @@ fn plan_continuous(
                  samples, {} exact distances, {seconds:.2} s; every motion certified",
                 args.seed,
                 path.len(),
-                queries()
+                certifier.oracle().distance_queries()
             );
             Some(path)
         }
@@ -374,7 +382,6 @@ fn plan_on_grid(
     let mut cspace = cspace;
     cspace.factors = Vec::new();
     let axes = &cspace.meta.axes;
-    let grid = cspace::planning::grid(&cspace);
     if let Some(t) = args.time_limit {
         anyhow::ensure!(
             t.is_finite() && t > 0.0,
@@ -397,14 +404,20 @@ fn plan_on_grid(
             .map(|m| (m * 1048576.0) as u64)
             .or_else(cspace::files::available_memory),
     };
-    let status = match args.planner {
-        Planner::Astar2d2d => {
-            let groups = parse_groups(&args.order, axes.len())?;
-            decomposed(&grid, &groups, &start, &goal, neighbourhood, &cost, limits)
-        }
-        _ => astar(&grid, &start, &goal, neighbourhood, &cost, limits),
+    let planner = match args.planner {
+        Planner::Astar2d2d => GridPlanner::Decomposed(parse_groups(&args.order, axes.len())?),
+        _ => GridPlanner::Astar,
     };
-    match status {
+    let planned = cspace::planning::search_grid(
+        &cspace,
+        &start,
+        &goal,
+        &planner,
+        neighbourhood,
+        &cost,
+        limits,
+    );
+    match planned.status {
         PlanStatus::Found {
             path,
             cost: total,
@@ -422,12 +435,12 @@ fn plan_on_grid(
             Ok(Some(cspace::planning::cell_values(axes, &path)))
         }
         PlanStatus::Infeasible { expanded } => {
-            if let Planner::Astar2d2d = args.planner {
+            if let Some(full) = planned.full_search {
                 println!(
                     "the 2-D + 2-D decomposition finds no path: a section it must cross is closed \
                      ({expanded} cells searched)"
                 );
-                match astar(&grid, &start, &goal, neighbourhood, &cost, limits) {
+                match full {
                     PlanStatus::Found { path, cost, .. } => println!(
                         "the full {}-D search does find one: {} steps, cost {cost:.3} (--planner astar)",
                         axes.len(),

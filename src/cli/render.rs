@@ -1,11 +1,13 @@
 use super::section_args::{parse_at, parse_axes};
 use super::{MethodArgs, SceneArgs};
+use cspace::collision::Oracle;
 use cspace::cspace::CSpace;
 use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
 };
 use cspace::scene::{parse_config, read_path, read_rows};
+use cspace::Method;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -224,7 +226,8 @@ fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
     } else {
         BodyStyle::Points
     };
-    let closest = render_scene(&scene, &config, &View::STANDARD, style, &a.out)?;
+    let oracle = Oracle::new(scene, Method::PointCloud);
+    let closest = render_scene(&oracle, &config, &View::STANDARD, style, &a.out)?;
     match closest {
         Some(c) => println!(
             "wrote {}: closest pair {}-{} at {:.2} mm",
@@ -262,7 +265,7 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
         .iter()
         .map(|x| a.resolution.unwrap_or(x.step / 10.0))
         .collect();
-    let trace = cspace::verify::trace(&scene, &path, &resolution, method)?;
+    let trace = cspace::verify::trace(&Oracle::new(scene.clone(), method), &path, &resolution)?;
     trace_plot(&trace, times.as_deref(), scene.safe_distance, &a.out)?;
     println!(
         "wrote {}: {} samples, {} pairs ({} method)",

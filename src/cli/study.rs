@@ -4,9 +4,11 @@
 //! (`README.md` with the pictures and tables). Also the comparison of the two ways across
 //! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
 
+use cspace::collision::Oracle;
 use cspace::cspace::{compare, CSpace, Comparison};
-use cspace::plan::{astar, decomposed, Cost, Limits, Neighbourhood, PlanStatus};
-use cspace::profile::{path_csv, path_times, time_parameterize, unwrap, Profile};
+use cspace::plan::{Cost, Limits, Neighbourhood, PlanStatus};
+use cspace::planning::{self, GridPlanner};
+use cspace::profile::{path_csv, Profile};
 use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
@@ -15,11 +17,12 @@ use cspace::scene::example::{
     write_double_turret, GOAL, PAPER_HOURS_4D, PAPER_MINUTES_3D_POINTS, PAPER_MINUTES_3D_SURFACE,
     PAPER_POINTS, START,
 };
-use cspace::scene::{GridAxis, LoadOptions, Scene};
+use cspace::scene::{LoadOptions, Scene};
 use cspace::verify::{clearance, trace, Trace};
 use cspace::{compute, ComputeOptions, Engine, Error, Method, Result};
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// One point spacing against the surface C-space.
@@ -47,13 +50,13 @@ pub fn spacing_rows(
     spacings_mm
         .iter()
         .map(|&mm| {
-            let scene = Scene::load(
+            let scene = Arc::new(Scene::load(
                 task_path,
                 &LoadOptions {
                     point_spacing: Some(mm / 1e3),
                     ..load.clone()
                 },
-            )?;
+            )?);
             let started = Instant::now();
             let cloud = compute(&scene, &fast(Method::PointCloud, threads), &|_| {})?;
             Ok(SpacingRow {
@@ -129,7 +132,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     log("writing the example scene");
     let files = write_double_turret(&out.join("scene"))?;
     let load = LoadOptions::default();
-    let scene = Scene::load(&files.task, &load)?;
+    let scene = Arc::new(Scene::load(&files.task, &load)?);
     let _ = writeln!(
         md,
         "## Point clouds (Table II)\n\n| body | points here | the paper | ratio |\n|---|---|---|---|"
@@ -154,14 +157,17 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     log("computing one 3-D C-space (elevation2 = -10) with the reference and the fast engine");
     let slice_task = out.join("scene").join("slice3d.toml");
     let task_text = std::fs::read_to_string(&files.task).map_err(|e| io(&files.task, e))?;
-    let cut = task_text.rfind("[[axis]]").ok_or_else(|| Error::Config {
-        location: files.task.display().to_string(),
-        message: "the example task has no axes".into(),
-    })?;
+    let cut = task_text
+        .rfind("[[axis]]")
+        .ok_or_else(|| Error::TaskField {
+            path: files.task.clone(),
+            field: "axis".into(),
+            message: "the example task has no axes".into(),
+        })?;
     let slice_text = format!("{}[joints]\nelevation2 = -10\n", &task_text[..cut]);
     std::fs::write(&slice_task, slice_text).map_err(|e| io(&slice_task, e))?;
-    let slice_scene = Scene::load(&slice_task, &load)?;
-    let timed = |scene: &Scene, o: ComputeOptions| -> Result<(CSpace, f64)> {
+    let slice_scene = Arc::new(Scene::load(&slice_task, &load)?);
+    let timed = |scene: &Arc<Scene>, o: ComputeOptions| -> Result<(CSpace, f64)> {
         let clock = Instant::now();
         let c = compute(scene, &o, &|_| {})?;
         Ok((c, clock.elapsed().as_secs_f64()))
@@ -260,9 +266,10 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
 
     log("planning and verifying the paper's path");
     let mut planned = Vec::new();
+    let surfaces = Oracle::new(scene.clone(), Method::Surface { solid: false });
     for (cspace, name) in [(&points, "plain"), (&certified, "certified")] {
         for (planner, label, slug) in [(true, "2-D + 2-D", "2d2d"), (false, "n-D A*", "nd")] {
-            let mut p = plan_and_verify(&scene, cspace, planner, &format!("{name}, {label}"))?;
+            let mut p = plan_and_verify(&surfaces, cspace, planner, &format!("{name}, {label}"))?;
             p.file = format!("{name}_{slug}.csv");
             planned.push(p);
         }
@@ -271,7 +278,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         if !p.path.is_empty() {
             let file = out.join("paths").join(&p.file);
             let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
-            let csv = path_csv(&names, &p.times, &p.path, &periods(&scene));
+            let csv = path_csv(&names, &p.times, &p.path, &planning::periods(&scene));
             std::fs::write(&file, csv).map_err(|e| io(&file, e))?;
         }
     }
@@ -319,15 +326,16 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     let paper = &planned[0];
     let paper_path = &paper.path;
     let fig = |name: &str| figures.join(name);
+    let point_clouds = Oracle::new(scene.clone(), Method::PointCloud);
     render_scene(
-        &scene,
+        &point_clouds,
         &START,
         &View::STANDARD,
         BodyStyle::Meshes,
         &fig("fig15_scene_at_start.png"),
     )?;
     render_scene(
-        &scene,
+        &point_clouds,
         &START,
         &View::STANDARD,
         BodyStyle::Points,
@@ -436,46 +444,37 @@ fn join(v: &[f64]) -> String {
         .join(", ")
 }
 
-fn periods(scene: &Scene) -> Vec<Option<f64>> {
-    scene.axes.iter().map(GridAxis::period).collect()
-}
-
 /// Plans the paper's query on `cspace` (2-D + 2-D when `decompose`, else n-D A*) and
-/// verifies the path with the surface method.
+/// verifies the path with `surfaces`, the scene's surface oracle.
 fn plan_and_verify(
-    scene: &Scene,
+    surfaces: &Oracle,
     cspace: &CSpace,
     decompose: bool,
     label: &str,
 ) -> Result<Planned> {
+    let scene = surfaces.scene();
     let axes = &cspace.meta.axes;
     let cell = |c: &[f64]| cspace.cell_of(c, label);
     let (start, goal) = (cell(&START)?, cell(&GOAL)?);
-    let grid = cspace::planning::grid(cspace);
+    let speeds = vec![2.0; axes.len()];
     let cost = Cost::Time {
         steps: axes.iter().map(|a| a.step).collect(),
-        speeds: vec![2.0; axes.len()],
+        speeds: speeds.clone(),
     };
-    let status = if decompose {
-        decomposed(
-            &grid,
-            &[vec![0, 1], vec![2, 3]],
-            &start,
-            &goal,
-            Neighbourhood::Full,
-            &cost,
-            Limits::default(),
-        )
+    let planner = if decompose {
+        GridPlanner::Decomposed(vec![vec![0, 1], vec![2, 3]])
     } else {
-        astar(
-            &grid,
-            &start,
-            &goal,
-            Neighbourhood::Full,
-            &cost,
-            Limits::default(),
-        )
+        GridPlanner::Astar
     };
+    let planned = planning::search_grid(
+        cspace,
+        &start,
+        &goal,
+        &planner,
+        Neighbourhood::Full,
+        &cost,
+        Limits::default(),
+    );
     let empty = |found: String| Planned {
         label: label.into(),
         file: String::new(),
@@ -488,26 +487,18 @@ fn plan_and_verify(
         },
         trace: None,
     };
-    match status {
+    match planned.status {
         PlanStatus::Found { path, expanded, .. } => {
-            let path: Vec<Vec<f64>> = path
-                .iter()
-                .map(|c| c.iter().zip(axes).map(|(&i, a)| a.value(i)).collect())
-                .collect();
-            let unwrapped = unwrap(&path, &periods(scene));
+            let path = planning::cell_values(axes, &path);
             let resolution: Vec<f64> = axes.iter().map(|a| a.step / 10.0).collect();
+            let accelerations = vec![4.0; axes.len()];
             Ok(Planned {
                 label: label.into(),
                 file: String::new(),
                 found: format!("{} steps, {expanded} cells expanded", path.len() - 1),
-                times: path_times(&unwrapped, &[2.0; 4]),
-                profile: time_parameterize(&unwrapped, &[2.0; 4], &[4.0; 4], 0.05),
-                trace: Some(trace(
-                    scene,
-                    &path,
-                    &resolution,
-                    Method::Surface { solid: false },
-                )?),
+                times: planning::time_path(scene, &path, &speeds)?.times,
+                profile: planning::motion_profile(scene, &path, &speeds, &accelerations, 0.05)?,
+                trace: Some(trace(surfaces, &path, &resolution)?),
                 path,
             })
         }

@@ -1,4 +1,5 @@
 use super::{MethodArgs, SceneArgs};
+use cspace::collision::Oracle;
 use cspace::scene::read_path;
 use cspace::verify::verify;
 use std::path::PathBuf;
@@ -47,7 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         solid: args.solid,
     }
     .method()?;
-    let Some(c) = verify(&scene, &path, &resolution, method)? else {
+    let Some(c) = verify(&Oracle::new(scene.clone(), method), &path, &resolution)? else {
         anyhow::bail!(
             "{}: the path has no configuration with a checked pair",
             args.path.display()

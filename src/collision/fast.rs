@@ -26,12 +26,14 @@
 
 use super::surface::{body_pieces, Solids};
 use crate::geometry::{Piece, Primitive, Proximity, SphereTree};
+use crate::grid::GridShape;
 use crate::kinematics::JointKind;
 use crate::scene::{Pair, Scene};
 use glam::DAffine3;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
+use std::sync::Arc;
 
 /// Added to every bound (m): rounding in poses and distances is below 1e-14 m for scenes of
 /// metres, so a nanometre keeps certificates and candidate searches on the safe side.
@@ -72,8 +74,8 @@ pub struct PairFactor {
 
 /// The fast engine for one scene, over points (`P = DVec3`, the point-cloud method) or
 /// pieces (`P = Piece`, the surface method).
-pub struct FastEngine<'s, P = DVec3> {
-    scene: &'s Scene,
+pub struct FastEngine<P = DVec3> {
+    scene: Arc<Scene>,
     trees: Vec<SphereTree<P>>,
     /// Per pair, per pair axis: metres a point may move per radian (or metre) of that axis.
     gains: Vec<Vec<f64>>,
@@ -92,26 +94,26 @@ pub struct FastEngine<'s, P = DVec3> {
 /// The pair axis slot that drives a joint, and the factor on that axis through mimics.
 type Driver = (usize, f64);
 
-impl<'s> FastEngine<'s, DVec3> {
+impl FastEngine<DVec3> {
     /// The point-cloud method: trees over the bodies' point clouds.
-    pub fn new(scene: &'s Scene) -> Self {
+    pub fn new(scene: Arc<Scene>) -> Self {
         let clouds = scene.bodies.iter().map(|b| b.points.clone()).collect();
         Self::build(scene, clouds, None)
     }
 }
 
-impl<'s> FastEngine<'s, Piece> {
+impl FastEngine<Piece> {
     /// The surface method: trees over the bodies' pieces (mesh triangles, whole
     /// primitives); `solid` counts a shape inside another body's closed mesh as a collision.
-    pub fn surface(scene: &'s Scene, solid: bool) -> Self {
+    pub fn surface(scene: Arc<Scene>, solid: bool) -> Self {
         let pieces: Vec<Vec<Piece>> = scene.bodies.iter().map(body_pieces).collect();
         let solids = solid.then(|| Solids::new(&scene.bodies));
         Self::build(scene, pieces, solids)
     }
 }
 
-impl<'s, P: Primitive> FastEngine<'s, P> {
-    fn build(scene: &'s Scene, items: Vec<Vec<P>>, solids: Option<Solids>) -> Self {
+impl<P: Primitive> FastEngine<P> {
+    fn build(scene: Arc<Scene>, items: Vec<Vec<P>>, solids: Option<Solids>) -> Self {
         let trees: Vec<SphereTree<P>> = items.par_iter().map(|i| SphereTree::new(i)).collect();
         let radii: Vec<f64> = items
             .iter()
@@ -126,13 +128,13 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
                     .fold(0.0, f64::max)
             })
             .collect();
-        let extremes = prismatic_extremes(scene);
+        let extremes = prismatic_extremes(&scene);
         let gains = scene
             .pairs
             .iter()
             .map(|pair| {
                 let body_gain = |body: usize, path: &[usize]| {
-                    motion_gains(scene, pair, path, radii[body], &extremes)
+                    motion_gains(&scene, pair, path, radii[body], &extremes)
                 };
                 let (ga, gb) = (
                     body_gain(pair.a, &pair.path_a),
@@ -153,7 +155,7 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
                 [&pair.path_a, &pair.path_b].map(|path| {
                     path.iter()
                         .map(|&j| {
-                            let (driver, multiplier) = drive(scene, j);
+                            let (driver, multiplier) = drive(&scene, j);
                             let axis = scene.axis_joints.iter().position(|&a| a == driver)?;
                             let slot = pair.axes.iter().position(|&k| k == axis)?;
                             (scene.tree.joints[j].kind != JointKind::Fixed)
@@ -180,7 +182,7 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
     /// the whole motion then keeps delta. Grid paths on such a C-space are safe between
     /// cells as well as at them.
     pub fn certify_motion(mut self) -> Self {
-        let scene = self.scene;
+        let scene = &self.scene;
         self.margins = scene
             .pairs
             .iter()
@@ -217,16 +219,12 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
     ) -> PairFactor {
         let p = &self.scene.pairs[pair];
         let shape: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
-        let cells: usize = shape.iter().product();
-        let out: Vec<AtomicU8> = (0..cells).map(|_| AtomicU8::new(0)).collect();
-        let mut strides = vec![1; shape.len()];
-        for k in (0..shape.len().saturating_sub(1)).rev() {
-            strides[k] = strides[k + 1] * shape[k + 1];
-        }
+        let grid = GridShape::open(&shape);
+        let out: Vec<AtomicU8> = (0..grid.cells()).map(|_| AtomicU8::new(0)).collect();
         let job = Job {
             engine: self,
             pair,
-            strides,
+            grid,
             out: &out,
             stats,
             progress,
@@ -264,8 +262,8 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
     }
 
     /// The scene the engine was built for.
-    pub fn scene(&self) -> &'s Scene {
-        self.scene
+    pub fn scene(&self) -> &Arc<Scene> {
+        &self.scene
     }
 
     /// How far (m) the bodies of pair `pair` may come closer per unit (radian or metre) of
@@ -313,7 +311,7 @@ impl<'s, P: Primitive> FastEngine<'s, P> {
 
 /// Cell by cell, as every engine: each pair decided exactly (its factors and certified
 /// boxes are [`FastEngine::pair_factor`]'s, for whole grids).
-impl<P: Primitive> super::CollisionEngine for FastEngine<'_, P> {
+impl<P: Primitive> super::CollisionEngine for FastEngine<P> {
     type Scratch = Vec<f64>;
 
     fn scratch(&self) -> Vec<f64> {
@@ -330,7 +328,7 @@ impl<P: Primitive> super::CollisionEngine for FastEngine<'_, P> {
     }
 }
 
-impl<P: Primitive> FastEngine<'_, P> {
+impl<P: Primitive> FastEngine<P> {
     /// How far (m) the bodies of pair `pair` may come closer over a box of joint values
     /// around `q` (internal units, every joint), per pair axis, the box reaching `half[k]`
     /// (internal units) either side on pair axis `k`. Returns the two bodies' poses at `q`
@@ -349,7 +347,7 @@ impl<P: Primitive> FastEngine<'_, P> {
         half: &[f64],
         reach: &mut [f64],
     ) -> (DAffine3, DAffine3) {
-        let scene = self.scene;
+        let scene = &self.scene;
         let p = &scene.pairs[pair];
         reach.iter_mut().for_each(|r| *r = 0.0);
         let mut poses = [DAffine3::IDENTITY; 2];
@@ -465,18 +463,19 @@ fn drive(scene: &Scene, mut j: usize) -> (usize, f64) {
 }
 
 /// One pair's factor being filled.
-struct Job<'e, 's, P> {
-    engine: &'e FastEngine<'s, P>,
+struct Job<'e, P> {
+    engine: &'e FastEngine<P>,
     pair: usize,
-    strides: Vec<usize>,
+    /// The factor's own grid.
+    grid: GridShape,
     out: &'e [AtomicU8],
     stats: &'e Stats,
     progress: &'e (dyn Fn(u64) + Sync),
 }
 
-impl<P: Primitive> Job<'_, '_, P> {
+impl<P: Primitive> Job<'_, P> {
     fn scene(&self) -> &Scene {
-        self.engine.scene
+        &self.engine.scene
     }
 
     /// A full configuration (task units) with the pair's axes at `values`; other axes stay at
@@ -593,7 +592,7 @@ impl<P: Primitive> Job<'_, '_, P> {
     }
 
     fn flat(&self, index: &[usize]) -> usize {
-        index.iter().zip(&self.strides).map(|(i, s)| i * s).sum()
+        self.grid.flat(index)
     }
 
     /// Records a box decided whole; `value` is written to every cell (zeros are already there).

@@ -12,6 +12,7 @@ use crate::scene::{Pair, Scene};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Why a pair need not be checked, in MoveIt's words.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,7 +112,8 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
             });
         }
     }
-    let engine = FastEngine::new(&all);
+    let all = Arc::new(all);
+    let engine = FastEngine::new(all.clone());
     let default_pose = {
         let mut q: Vec<f64> = tree
             .joints

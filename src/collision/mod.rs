@@ -3,13 +3,18 @@
 //!
 //! Engines sit behind [`CollisionEngine`] so that the sweep runs any of them. The
 //! `reference` engine is the paper's Algorithm 2; later engines must give its answers.
+//! Every later stage asks its questions (distances, decisions, certified boxes and motions)
+//! of an [`Oracle`], the one place where the method picks an engine. Engines own their
+//! scene through an `Arc`.
 
 pub mod fast;
 pub mod matrix;
+mod oracle;
 pub mod reference;
 pub mod surface;
 
 pub use fast::{FastEngine, PairFactor, Stats};
+pub use oracle::{Oracle, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};
 

@@ -12,6 +12,7 @@ pub use crate::geometry::squared_distance;
 use crate::geometry::Aabb;
 use crate::scene::Scene;
 use glam::{DAffine3, DVec3};
+use std::sync::Arc;
 
 /// Which CheckLap the engine uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -218,8 +219,8 @@ pub fn min_distance(a: &Cloud, b: &Cloud) -> f64 {
 /// Each pair is checked in the frame of the two bodies' nearest common ancestor (the world,
 /// for bodies on separate branches), with poses composed from that frame down, so that the
 /// decision depends on the pair's own axes alone, to the last bit.
-pub struct ReferenceEngine<'s> {
-    scene: &'s Scene,
+pub struct ReferenceEngine {
+    scene: Arc<Scene>,
     variant: Variant,
     /// Every distinct (body, path from a pair's frame) the pairs need.
     placements: Vec<Placement>,
@@ -246,9 +247,9 @@ pub struct Scratch {
     kept_b: Vec<DVec3>,
 }
 
-impl<'s> ReferenceEngine<'s> {
+impl ReferenceEngine {
     /// An engine for `scene`.
-    pub fn new(scene: &'s Scene, variant: Variant) -> Self {
+    pub fn new(scene: Arc<Scene>, variant: Variant) -> Self {
         let mut q = Vec::new();
         scene.joint_values(&vec![0.0; scene.axes.len()], &mut q);
         let mut placements: Vec<Placement> = Vec::new();
@@ -351,7 +352,7 @@ impl<'s> ReferenceEngine<'s> {
     }
 }
 
-impl CollisionEngine for ReferenceEngine<'_> {
+impl CollisionEngine for ReferenceEngine {
     type Scratch = Scratch;
 
     fn scratch(&self) -> Scratch {

@@ -15,6 +15,7 @@ use crate::scene::{Body, Scene};
 use glam::{DAffine3, DVec3};
 use parry3d_f64::query::PointQuery;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// A body's collision surface as triangles in its link's frame, curved primitives by meshes
 /// that hold them: for pictures.
@@ -123,17 +124,17 @@ impl Solids {
 }
 
 /// Brute force over all pairs of pieces.
-pub struct SurfaceReference<'s> {
-    scene: &'s Scene,
+pub struct SurfaceReference {
+    scene: Arc<Scene>,
     pieces: Vec<Vec<Piece>>,
     solids: Option<Solids>,
     /// For queries: brute force over 6,400 x 6,400 triangles takes seconds.
     trees: Vec<PieceTree>,
 }
 
-impl<'s> SurfaceReference<'s> {
+impl SurfaceReference {
     /// An engine for `scene`; `solid` counts a body inside another as a collision.
-    pub fn new(scene: &'s Scene, solid: bool) -> Self {
+    pub fn new(scene: Arc<Scene>, solid: bool) -> Self {
         let pieces: Vec<_> = scene.bodies.iter().map(body_pieces).collect();
         let solids = solid.then(|| Solids::new(&scene.bodies));
         let trees = pieces.iter().map(|t| PieceTree::new(t)).collect();
@@ -222,7 +223,7 @@ impl<'s> SurfaceReference<'s> {
     }
 }
 
-impl CollisionEngine for SurfaceReference<'_> {
+impl CollisionEngine for SurfaceReference {
     type Scratch = Vec<f64>;
 
     fn scratch(&self) -> Vec<f64> {
@@ -277,10 +278,10 @@ mod tests {
             ));
         }
         std::fs::write(&task, text).unwrap();
-        let scene = Scene::load(&task, &Default::default()).unwrap();
+        let scene = std::sync::Arc::new(Scene::load(&task, &Default::default()).unwrap());
         let (mut colliding, mut free) = (0, 0);
         for solid in [false, true] {
-            let engine = SurfaceReference::new(&scene, solid);
+            let engine = SurfaceReference::new(scene.clone(), solid);
             let mut config = vec![0.0; scene.axes.len()];
             for cell in (0..scene.cell_count() as usize).step_by(5) {
                 scene.cell_config(cell, &mut config);

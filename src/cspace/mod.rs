@@ -7,6 +7,7 @@
 //! `meta.factors`), which says which pair blocks which cell. Files are written to a temporary
 //! name and renamed, so a crash never leaves half a file.
 
+use crate::grid::GridShape;
 use crate::scene::GridAxis;
 use crate::{Error, Result};
 use ndarray::{ArrayD, IxDyn};
@@ -149,6 +150,14 @@ impl CSpace {
         self.meta.axes.iter().map(|a| a.count).collect()
     }
 
+    /// How the occupancy is laid out: the axes' lengths, and which wrap.
+    pub fn grid_shape(&self) -> GridShape {
+        GridShape {
+            counts: self.shape(),
+            wraps: self.meta.axes.iter().map(|a| a.wraps).collect(),
+        }
+    }
+
     /// The occupancy as an n-dimensional array.
     pub fn array(&self) -> ArrayD<u8> {
         ArrayD::from_shape_vec(IxDyn(&self.shape()), self.occupancy.clone())
@@ -193,24 +202,14 @@ impl CSpace {
             .factors
             .iter()
             .zip(&self.factors)
-            .filter(|(f, cells)| {
-                let flat = f
-                    .axes
-                    .iter()
-                    .fold(0, |flat, &k| flat * self.meta.axes[k].count + index[k]);
-                cells[flat] == 1
-            })
+            .filter(|(f, cells)| cells[self.grid_shape().flat_over(&f.axes, index)] == 1)
             .map(|(f, _)| f)
             .collect()
     }
 
     /// The flat C-order index of a cell given per-axis indices.
     pub fn flat_index(&self, index: &[usize]) -> usize {
-        self.meta
-            .axes
-            .iter()
-            .zip(index)
-            .fold(0, |flat, (axis, &i)| flat * axis.count + i)
+        self.grid_shape().flat(index)
     }
 
     /// Writes the `.npz` (deflate-compressed) atomically.
@@ -276,52 +275,38 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// the factors: factors over the same axes are grouped so that each group's row is found
 /// once.
 struct FactorRows<'f> {
-    shape: Vec<usize>,
+    shape: GridShape,
     /// Per group: its strides over the grid's axes (0 for an axis it does not span), and
     /// its factors' cells.
     groups: Vec<(Vec<usize>, Vec<&'f [u8]>)>,
 }
 
 impl<'f> FactorRows<'f> {
-    fn new(shape: &[usize], factors: &[(&[usize], &'f [u8])]) -> Self {
-        let n = shape.len();
+    fn new(shape: GridShape, factors: &[(&[usize], &'f [u8])]) -> Self {
         let mut axes_of_groups: Vec<&[usize]> = Vec::new();
         let mut groups: Vec<(Vec<usize>, Vec<&'f [u8]>)> = Vec::new();
         for &(axes, cells) in factors {
             match axes_of_groups.iter().position(|a| *a == axes) {
                 Some(g) => groups[g].1.push(cells),
                 None => {
-                    let mut stride = vec![0; n];
-                    let mut s = 1;
-                    for &k in axes.iter().rev() {
-                        stride[k] = s;
-                        s *= shape[k];
-                    }
                     axes_of_groups.push(axes);
-                    groups.push((stride, vec![cells]));
+                    groups.push((shape.strides_over(axes), vec![cells]));
                 }
             }
         }
-        FactorRows {
-            shape: shape.to_vec(),
-            groups,
-        }
+        FactorRows { shape, groups }
     }
 
     fn row_len(&self) -> usize {
-        self.shape[self.shape.len() - 1]
+        self.shape.counts[self.shape.axes() - 1]
     }
 
     /// ORs row `r` of every factor into `out` (which the caller zeroes).
     fn fill(&self, r: usize, out: &mut [u8]) {
-        let n = self.shape.len();
+        let n = self.shape.axes();
         let row = self.row_len();
         let mut base_index = vec![0; n - 1];
-        let mut rest = r;
-        for k in (0..n - 1).rev() {
-            base_index[k] = rest % self.shape[k];
-            rest /= self.shape[k];
-        }
+        GridShape::open(&self.shape.counts[..n - 1]).unflat_into(r, &mut base_index);
         for (stride, members) in &self.groups {
             let base: usize = base_index.iter().zip(stride).map(|(i, s)| i * s).sum();
             for cells in members {
@@ -341,7 +326,7 @@ impl<'f> FactorRows<'f> {
 /// The grid of `shape` as the OR of factors, each `(axes, cells)` with cells in C order over
 /// its axes, broadcast along the axes it does not span.
 pub fn combine_factors(shape: &[usize], factors: &[(&[usize], &[u8])]) -> Vec<u8> {
-    let rows = FactorRows::new(shape, factors);
+    let rows = FactorRows::new(GridShape::open(shape), factors);
     let mut occupancy = vec![0u8; shape.iter().product()];
     occupancy
         .par_chunks_mut(rows.row_len())
@@ -358,7 +343,7 @@ pub fn first_difference_from_factors(
     factors: &[(&[usize], &[u8])],
     occupancy: &[u8],
 ) -> Option<usize> {
-    let rows = FactorRows::new(shape, factors);
+    let rows = FactorRows::new(GridShape::open(shape), factors);
     let row = rows.row_len();
     occupancy
         .par_chunks(row)
@@ -422,12 +407,11 @@ impl Comparison {
 /// Compares two C-spaces cell by cell; their axes must be the same.
 pub fn compare(first: &CSpace, second: &CSpace) -> Result<Comparison> {
     if first.meta.axes != second.meta.axes {
-        return Err(Error::Config {
-            location: "compare".into(),
-            message: "the two C-spaces have different axes or grids".into(),
+        return Err(Error::Mismatch {
+            what: "compare".into(),
         });
     }
-    let shape = first.shape();
+    let grid = first.grid_shape();
     let mut only_first = 0;
     let mut only_second = 0;
     let mut occupied_either = 0;
@@ -454,7 +438,7 @@ pub fn compare(first: &CSpace, second: &CSpace) -> Result<Comparison> {
             only_second: 0,
         })
         .collect();
-    let mut index = vec![0usize; shape.len()];
+    let mut index = vec![0usize; grid.axes()];
     for (flat, (&x, &y)) in first.occupancy.iter().zip(&second.occupancy).enumerate() {
         occupied_either += u64::from(x == 1 || y == 1);
         if x != y {
@@ -463,14 +447,9 @@ pub fn compare(first: &CSpace, second: &CSpace) -> Result<Comparison> {
             } else {
                 only_second += 1;
             }
-            let mut rest = flat;
-            for k in (0..shape.len()).rev() {
-                index[k] = rest % shape[k];
-                rest /= shape[k];
-            }
+            grid.unflat_into(flat, &mut index);
             for (d, &(i, j)) in pairs.iter_mut().zip(&common) {
-                let f = &first.meta.factors[i];
-                let at = f.axes.iter().fold(0, |acc, &k| acc * shape[k] + index[k]);
+                let at = grid.flat_over(&first.meta.factors[i].axes, &index);
                 let (p, q) = (first.factors[i][at], second.factors[j][at]);
                 if p == 1 && q == 0 {
                     d.only_first += 1;

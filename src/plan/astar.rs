@@ -4,7 +4,7 @@
 //! 42-million-cell example fits in a few hundred MiB (a general A* with hash maps took
 //! 1.8 GB on a flooded grid of that size).
 
-use super::Grid;
+use super::{Grid, GridShape};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -162,25 +162,15 @@ fn shifted(grid: &Grid, index: &[usize], d: &[i8], mask: usize) -> Option<Vec<us
         if m == 0 || mask & (1 << k) == 0 {
             continue;
         }
-        let n = grid.shape[k] as i64;
-        let v = index[k] as i64 + i64::from(m);
-        out[k] = if grid.wraps[k] {
-            v.rem_euclid(n) as usize
-        } else if (0..n).contains(&v) {
-            v as usize
-        } else {
-            return None;
-        };
+        out[k] = grid.shape.step(k, index[k], i64::from(m))?;
     }
     Some(out)
 }
 
 fn check_end(grid: &Grid, cell: &[usize], what: &str) -> Result<(), String> {
-    if cell.len() != grid.shape.len() || cell.iter().zip(&grid.shape).any(|(i, n)| i >= n) {
-        return Err(format!(
-            "the {what} {cell:?} is off the grid {:?}",
-            grid.shape
-        ));
+    let counts = &grid.shape.counts;
+    if cell.len() != counts.len() || cell.iter().zip(counts).any(|(i, n)| i >= n) {
+        return Err(format!("the {what} {cell:?} is off the grid {:?}", counts));
     }
     if !grid.free(cell) {
         return Err(format!("the {what} {cell:?} is occupied"));
@@ -307,7 +297,7 @@ pub fn astar(
     if let Err(e) = check_end(grid, goal, "goal") {
         return PlanStatus::InvalidGoal(e);
     }
-    let n = grid.shape.len();
+    let n = grid.shape.axes();
     let cells = grid.cells.len();
     let bytes = search_bytes(cells, n, neighbourhood);
     let move_limit = u32::MAX as usize - 1;
@@ -323,21 +313,14 @@ pub fn astar(
         index
             .iter()
             .zip(goal)
-            .zip(grid.shape.iter().zip(&grid.wraps))
-            .map(|((&a, &b), (&len, &wraps))| {
-                let d = a.abs_diff(b);
-                if wraps {
-                    d.min(len - d)
-                } else {
-                    d
-                }
-            })
+            .enumerate()
+            .map(|(k, (&a, &b))| grid.shape.separation(k, a, b))
             .collect()
     };
     let mut g = Costs::new(cells);
     let mut parent = Parents::new(cells, moves.len());
     let mut closed = vec![0u64; cells.div_ceil(64)];
-    let (start_flat, goal_flat) = (grid.flat(start), grid.flat(goal));
+    let (start_flat, goal_flat) = (grid.shape.flat(start), grid.shape.flat(goal));
     g.set(start_flat, 0.0);
     let mut open = BinaryHeap::new();
     open.push(Open {
@@ -368,7 +351,7 @@ pub fn astar(
         if limits.cells.is_some_and(|l| expanded >= l) || out_of_time() {
             return PlanStatus::LimitReached { expanded };
         }
-        let index = grid.unflat(cell);
+        let index = grid.shape.unflat(cell);
         'moves: for (m, d) in moves.iter().enumerate() {
             let Some(next) = shifted(grid, &index, d, usize::MAX) else {
                 continue;
@@ -389,7 +372,7 @@ pub fn astar(
                     _ => continue 'moves,
                 }
             }
-            let next_flat = grid.flat(&next);
+            let next_flat = grid.shape.flat(&next);
             let candidate = g.get(cell) + step_costs[m] as f32;
             if candidate < g.get(next_flat) {
                 g.set(next_flat, candidate);
@@ -412,14 +395,14 @@ fn trace(
     start: usize,
     goal: usize,
 ) -> Vec<Vec<usize>> {
-    let mut path = vec![grid.unflat(goal)];
+    let mut path = vec![grid.shape.unflat(goal)];
     let mut cell = goal;
     while cell != start {
         let m = parent.get(cell) - 1;
         let back: Vec<i8> = moves[m].iter().map(|v| -v).collect();
         let previous = shifted(grid, &path[path.len() - 1], &back, usize::MAX)
             .expect("a parent is on the grid");
-        cell = grid.flat(&previous);
+        cell = grid.shape.flat(&previous);
         path.push(previous);
     }
     path.reverse();
@@ -433,29 +416,22 @@ pub struct SectionGrid {
     /// Its cells.
     pub cells: Vec<u8>,
     /// Its shape.
-    pub shape: Vec<usize>,
-    /// Which of its axes wrap.
-    pub wraps: Vec<bool>,
+    pub shape: GridShape,
 }
 
 impl SectionGrid {
     /// The section of `grid` through `at` (a full cell) over `axes`.
     pub fn new(grid: &Grid, axes: &[usize], at: &[usize]) -> Self {
-        let shape: Vec<usize> = axes.iter().map(|&k| grid.shape[k]).collect();
-        let total: usize = shape.iter().product();
-        let mut cells = Vec::with_capacity(total);
+        let shape = grid.shape.over(axes);
         let mut index = at.to_vec();
-        for flat in 0..total {
-            let mut rest = flat;
-            for (pos, &k) in axes.iter().enumerate().rev() {
-                index[k] = rest % shape[pos];
-                rest /= shape[pos];
-            }
-            cells.push(grid.cells[grid.flat(&index)]);
-        }
+        let cells = (0..shape.cells())
+            .map(|flat| {
+                grid.shape.unflat_over(axes, flat, &mut index);
+                grid.cells[grid.shape.flat(&index)]
+            })
+            .collect();
         SectionGrid {
             axes: axes.to_vec(),
-            wraps: axes.iter().map(|&k| grid.wraps[k]).collect(),
             cells,
             shape,
         }
@@ -465,7 +441,6 @@ impl SectionGrid {
     pub fn grid(&self) -> Grid<'_> {
         Grid {
             shape: self.shape.clone(),
-            wraps: self.wraps.clone(),
             cells: &self.cells,
         }
     }
@@ -565,8 +540,10 @@ mod tests {
 
     fn grid(shape: &[usize], wraps: &[bool], cells: &[u8]) -> Grid<'static> {
         Grid {
-            shape: shape.to_vec(),
-            wraps: wraps.to_vec(),
+            shape: GridShape {
+                counts: shape.to_vec(),
+                wraps: wraps.to_vec(),
+            },
             cells: Box::leak(cells.to_vec().into_boxed_slice()),
         }
     }

@@ -13,6 +13,7 @@ mod continuous;
 mod prm;
 mod rrt;
 
+pub use crate::grid::GridShape;
 pub use astar::{
     astar, decomposed, move_count, path_cost, search_bytes, Cost, Limits, Neighbourhood,
     PlanStatus, SectionGrid,
@@ -24,38 +25,18 @@ pub use continuous::{
 pub use prm::{prm, shortcut};
 pub use rrt::{rrt_connect, rrt_star};
 
-/// A grid of cells, 1 = occupied, C order over `shape`.
+/// A grid of cells, 1 = occupied, laid out by `shape`.
 #[derive(Debug, Clone)]
 pub struct Grid<'a> {
-    /// Cells per axis.
-    pub shape: Vec<usize>,
-    /// Whether each axis is a full circle (its last cell neighbours its first).
-    pub wraps: Vec<bool>,
+    /// Cells per axis and the axes that wrap.
+    pub shape: GridShape,
     /// One byte per cell.
     pub cells: &'a [u8],
 }
 
 impl Grid<'_> {
-    /// The flat index of a cell.
-    pub fn flat(&self, index: &[usize]) -> usize {
-        index
-            .iter()
-            .zip(&self.shape)
-            .fold(0, |flat, (&i, &n)| flat * n + i)
-    }
-
-    /// The per-axis indices of a flat index.
-    pub fn unflat(&self, mut flat: usize) -> Vec<usize> {
-        let mut index = vec![0; self.shape.len()];
-        for k in (0..self.shape.len()).rev() {
-            index[k] = flat % self.shape[k];
-            flat /= self.shape[k];
-        }
-        index
-    }
-
     /// Whether the cell is free.
     pub fn free(&self, index: &[usize]) -> bool {
-        self.cells[self.flat(index)] == 0
+        self.cells[self.shape.flat(index)] == 0
     }
 }

@@ -107,8 +107,8 @@ impl Format {
         match path.extension().and_then(|e| e.to_str()) {
             Some(e) if e.eq_ignore_ascii_case("png") => Ok(Format::Png),
             Some(e) if e.eq_ignore_ascii_case("svg") => Ok(Format::Svg),
-            _ => Err(Error::Config {
-                location: path.display().to_string(),
+            _ => Err(Error::Picture {
+                path: path.into(),
                 message: "the picture's file name must end in .png or .svg".into(),
             }),
         }
@@ -116,8 +116,8 @@ impl Format {
 }
 
 fn draw_error(e: impl std::fmt::Display) -> Error {
-    Error::Config {
-        location: "render".into(),
+    Error::Picture {
+        path: "render".into(),
         message: format!("drawing failed: {e}"),
     }
 }

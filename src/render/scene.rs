@@ -3,8 +3,7 @@
 
 use super::raster::{shade, Camera, DepthCanvas, Viewport};
 use super::{colour, draw_error, text, Canvas, Format};
-use crate::collision::{body_triangles, FastEngine};
-use crate::scene::Scene;
+use crate::collision::{body_triangles, Oracle};
 use crate::{Error, Result};
 use glam::DVec3;
 use plotters::prelude::*;
@@ -74,20 +73,22 @@ pub enum BodyStyle {
     Meshes,
 }
 
-/// Renders the bodies of `scene` at `config` (task units) from `views` into `out` (PNG).
+/// Renders the bodies of the oracle's scene at `config` (task units) from `views` into `out`
+/// (PNG), with the closest pair by the oracle's method marked between its nearest points.
 pub fn render_scene(
-    scene: &Scene,
+    oracle: &Oracle,
     config: &[f64],
     views: &[View],
     style: BodyStyle,
     out: &Path,
 ) -> Result<Option<ClosestPair>> {
     if Format::of(out)? != Format::Png {
-        return Err(Error::Config {
-            location: out.display().to_string(),
+        return Err(Error::Picture {
+            path: out.into(),
             message: "scenes are raster pictures: write a .png".into(),
         });
     }
+    let scene = oracle.scene();
     let poses = scene.link_poses(config);
     let clouds: Vec<Vec<DVec3>> = scene
         .bodies
@@ -99,7 +100,7 @@ pub fn render_scene(
                 .collect()
         })
         .collect();
-    let closest = closest_pair(scene, config, &clouds);
+    let closest = closest_pair(oracle, config, &clouds);
     let columns = views.len().clamp(1, 2) as u32;
     let rows = (views.len() as u32).div_ceil(columns).max(1);
     let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
@@ -261,12 +262,11 @@ pub fn render_scene(
     Ok(closest)
 }
 
-/// The checked pair with the smallest point-cloud distance, and its two closest points.
-fn closest_pair(scene: &Scene, config: &[f64], clouds: &[Vec<DVec3>]) -> Option<ClosestPair> {
-    let engine = FastEngine::new(scene);
-    let mut q = Vec::new();
+/// The checked pair with the smallest distance, and its two closest points.
+fn closest_pair(oracle: &Oracle, config: &[f64], clouds: &[Vec<DVec3>]) -> Option<ClosestPair> {
+    let scene = oracle.scene();
     let (distance, p) = (0..scene.pairs.len())
-        .map(|p| (engine.pair_distance(p, config, &mut q), p))
+        .map(|p| (oracle.pair_distance(p, config), p))
         .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
     let pair = &scene.pairs[p];
     let (a, b) = (&clouds[pair.a], &clouds[pair.b]);

@@ -26,18 +26,13 @@ impl Section {
     /// The section of `cspace` over `axes` through the grid index `at` (its values on
     /// `axes` are ignored).
     pub fn new(cspace: &CSpace, axes: &[usize], at: &[usize]) -> Section {
-        let grid = &cspace.meta.axes;
-        let shape: Vec<usize> = axes.iter().map(|&k| grid[k].count).collect();
-        let cells: usize = shape.iter().product();
+        let grid = cspace.grid_shape();
+        let shape = grid.over(axes).counts;
         let mut index = at.to_vec();
-        let mut labels = vec![0u16; cells];
+        let mut labels = vec![0u16; shape.iter().product()];
         for (flat, label) in labels.iter_mut().enumerate() {
-            let mut rest = flat;
-            for (&k, &n) in axes.iter().zip(&shape).rev() {
-                index[k] = rest % n;
-                rest /= n;
-            }
-            if cspace.occupancy[cspace.flat_index(&index)] == 0 {
+            grid.unflat_over(axes, flat, &mut index);
+            if cspace.occupancy[grid.flat(&index)] == 0 {
                 continue;
             }
             *label = cspace
@@ -45,10 +40,7 @@ impl Section {
                 .factors
                 .iter()
                 .zip(&cspace.factors)
-                .position(|(f, cells)| {
-                    let i = f.axes.iter().fold(0, |i, &k| i * grid[k].count + index[k]);
-                    cells[i] == 1
-                })
+                .position(|(f, cells)| cells[grid.flat_over(&f.axes, &index)] == 1)
                 .map_or(UNKNOWN, |k| k as u16 + 1);
         }
         let mut at = at.to_vec();

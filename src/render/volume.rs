@@ -36,8 +36,8 @@ const LEGEND_WIDTH: u32 = 200;
 fn png_only(out: &Path) -> Result<()> {
     match Format::of(out)? {
         Format::Png => Ok(()),
-        Format::Svg => Err(Error::Config {
-            location: out.display().to_string(),
+        Format::Svg => Err(Error::Picture {
+            path: out.into(),
             message: "volumes are raster pictures: write a .png".into(),
         }),
     }

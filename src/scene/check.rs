@@ -220,8 +220,8 @@ impl Checker<'_> {
         }
         if let Some(steps) = steps {
             if steps.len() != 1 && steps.len() != task.axis.len() {
-                return Err(Error::Config {
-                    location: "steps".into(),
+                return Err(Error::Setting {
+                    setting: "steps".into(),
                     message: format!(
                         "give one step or {} (one per axis), not {}",
                         task.axis.len(),

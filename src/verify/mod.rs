@@ -8,13 +8,12 @@
 
 mod motion;
 
-pub use motion::{axis_ranges, Certifier, MOTION_FLOOR};
+pub use motion::{axis_ranges, Certifier};
 
-use crate::collision::FastEngine;
-use crate::geometry::Primitive;
+use crate::collision::Oracle;
 use crate::plan::interpolate;
 use crate::scene::Scene;
-use crate::{Error, Method, Result};
+use crate::{Error, Result};
 use rayon::prelude::*;
 
 /// The smallest clearance along a path.
@@ -84,22 +83,18 @@ fn pieces(ranges: &[crate::plan::Range], a: &[f64], b: &[f64], resolution: &[f64
 
 /// Replays `path` (configurations in task units) with each motion between neighbours cut
 /// into pieces no longer than `resolution[k]` (task units) on any axis `k`, and measures
-/// every checked pair's exact distance by `method` at every piece's end.
+/// every checked pair's exact distance by the oracle's method at every piece's end.
 /// Refuses a resolution that is not positive, and a replay of more than
 /// [`MAX_TRACE_DISTANCES`] distances, before measuring anything.
-pub fn trace(
-    scene: &Scene,
-    path: &[Vec<f64>],
-    resolution: &[f64],
-    method: Method,
-) -> Result<Trace> {
+pub fn trace(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<Trace> {
+    let scene = oracle.scene();
     if let Some((k, r)) = resolution
         .iter()
         .enumerate()
         .find(|(_, r)| !(r.is_finite() && **r > 0.0))
     {
-        return Err(Error::Config {
-            location: format!("resolution of axis {}", scene.axes[k].joint),
+        return Err(Error::Setting {
+            setting: format!("resolution of axis {}", scene.axes[k].joint),
             message: format!("{r} is not a positive step"),
         });
     }
@@ -125,10 +120,10 @@ pub fn trace(
     if let Some(last) = path.last() {
         samples.push(((path.len() - 1) as f64, last.clone()));
     }
-    let distances = match method {
-        Method::Surface { solid } => measure(&FastEngine::surface(scene, solid), &samples),
-        Method::PointCloud => measure(&FastEngine::new(scene), &samples),
-    };
+    let distances = samples
+        .par_iter()
+        .map(|(_, config)| oracle.distances(config))
+        .collect();
     let (along, configs) = samples.into_iter().unzip();
     Ok(Trace {
         along,
@@ -149,15 +144,10 @@ pub fn trace(
 
 /// The smallest clearance along `path`, replayed as [`trace`] replays it; `None` when no
 /// pair is checked.
-pub fn verify(
-    scene: &Scene,
-    path: &[Vec<f64>],
-    resolution: &[f64],
-    method: Method,
-) -> Result<Option<Clearance>> {
+pub fn verify(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<Option<Clearance>> {
     Ok(clearance(
-        &trace(scene, path, resolution, method)?,
-        scene.safe_distance,
+        &trace(oracle, path, resolution)?,
+        oracle.scene().safe_distance,
     ))
 }
 
@@ -181,20 +171,4 @@ pub fn clearance(t: &Trace, safe_distance: f64) -> Option<Clearance> {
         b,
         samples: t.along.len(),
     })
-}
-
-/// Exact distances from the fast engine's trees (point clouds or surfaces): the same
-/// distances as a brute-force search over all point or triangle pairs, found by branch and
-/// bound. Per sample, per pair.
-fn measure<P: Primitive>(engine: &FastEngine<P>, samples: &[(f64, Vec<f64>)]) -> Vec<Vec<f64>> {
-    let pairs = engine.scene().pairs.len();
-    samples
-        .par_iter()
-        .map(|(_, config)| {
-            let mut q = Vec::new();
-            (0..pairs)
-                .map(|p| engine.pair_distance(p, config, &mut q))
-                .collect()
-        })
-        .collect()
 }

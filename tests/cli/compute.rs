@@ -240,9 +240,9 @@ fn a_six_axis_sweep_fills_cells_in_task_order() {
         );
     }
     let task = f.write("task.toml", &task);
-    let scene = Scene::load(&task, &LoadOptions::default()).unwrap();
+    let scene = std::sync::Arc::new(Scene::load(&task, &LoadOptions::default()).unwrap());
     assert_eq!(scene.shape(), vec![3, 3, 3, 2, 3, 3]);
-    let engine = ReferenceEngine::new(&scene, Variant::Corrected);
+    let engine = ReferenceEngine::new(scene.clone(), Variant::Corrected);
     let occupancy = cspace::sweep::sweep(&scene, &engine, &|_| {}, None).unwrap();
     let mut index = [0usize; 6];
     let mut scratch = engine.scratch();

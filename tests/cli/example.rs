@@ -31,8 +31,9 @@ fn point_counts_are_within_ten_percent_of_table_two() {
 #[test]
 fn start_and_goal_are_joined_by_a_free_path() {
     let f = Fixture::new();
-    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
-    let engine = ReferenceEngine::new(&scene, Variant::Corrected);
+    let scene =
+        std::sync::Arc::new(Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap());
+    let engine = ReferenceEngine::new(scene.clone(), Variant::Corrected);
     let mut scratch = engine.scratch();
     let mut c = START;
     let mut path = vec![c];

@@ -169,7 +169,7 @@ fn both(task: &std::path::Path) -> (CSpace, CSpace) {
 
 /// The fast engine's and the reference's C-spaces of a task, by `method`.
 fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
-    let scene = Scene::load(task, &LoadOptions::default()).unwrap();
+    let scene = std::sync::Arc::new(Scene::load(task, &LoadOptions::default()).unwrap());
     let run = |engine| {
         let options = ComputeOptions {
             engine,
@@ -762,7 +762,8 @@ fn plan_and_verify_the_papers_path() {
 #[test]
 fn a_cancelled_compute_returns_interrupted() {
     let f = Fixture::new();
-    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
+    let scene =
+        std::sync::Arc::new(Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap());
     let cancel = std::sync::atomic::AtomicBool::new(true);
     for (engine, method) in [
         (Engine::Fast, Method::PointCloud),
@@ -793,7 +794,8 @@ fn a_cancelled_compute_returns_interrupted() {
 #[test]
 fn the_library_refuses_options_that_do_not_go_together() {
     let f = Fixture::new();
-    let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
+    let scene =
+        std::sync::Arc::new(Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap());
     let stored = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
     let reference = Engine::Reference(Variant::Corrected);
     let cases = [
@@ -831,7 +833,7 @@ fn the_library_refuses_options_that_do_not_go_together() {
     ];
     for (options, field) in cases {
         match compute(&scene, &options, &|_| panic!("work started for {field}")) {
-            Err(cspace::Error::Config { location, .. }) => assert_eq!(location, field),
+            Err(cspace::Error::Setting { setting, .. }) => assert_eq!(setting, field),
             other => panic!("{field}: {:?}", other.map(|c| c.meta.occupied_cells)),
         }
     }
@@ -846,7 +848,7 @@ fn the_fast_engine_cell_by_cell_equals_its_factors() {
         steps: Some(vec![10.0]),
         ..LoadOptions::default()
     };
-    let scene = Scene::load(&f.double_turret(), &options).unwrap();
+    let scene = std::sync::Arc::new(Scene::load(&f.double_turret(), &options).unwrap());
     for method in [Method::PointCloud, Method::Surface { solid: false }] {
         let options = ComputeOptions {
             method,
@@ -855,11 +857,11 @@ fn the_fast_engine_cell_by_cell_equals_its_factors() {
         let factored = compute(&scene, &options, &|_| {}).unwrap();
         let by_cell = match method {
             Method::PointCloud => {
-                let engine = cspace::collision::FastEngine::new(&scene);
+                let engine = cspace::collision::FastEngine::new(scene.clone());
                 cspace::sweep::sweep(&scene, &engine, &|_| {}, None)
             }
             Method::Surface { solid } => {
-                let engine = cspace::collision::FastEngine::surface(&scene, solid);
+                let engine = cspace::collision::FastEngine::surface(scene.clone(), solid);
                 cspace::sweep::sweep(&scene, &engine, &|_| {}, None)
             }
         }

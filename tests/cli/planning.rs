@@ -6,6 +6,7 @@ use crate::fixture::{cspace, run_err, run_ok, s, Fixture, BALL_AXES, BALL_URDF};
 use cspace::plan::MotionSpace;
 use cspace::scene::{LoadOptions, Scene};
 use cspace::verify::Certifier;
+use cspace::Method;
 use proptest::prelude::*;
 
 const START: &str = "-0.8,0.8,-0.8,-0.8";
@@ -201,10 +202,10 @@ fn planning_errors_are_clear() {
 }
 
 /// The ball-and-box scene, loaded through the library.
-fn ball_scene(f: &Fixture) -> Scene {
+fn ball_scene(f: &Fixture) -> std::sync::Arc<Scene> {
     f.write("ball.urdf", BALL_URDF);
     let task = f.write("task.toml", &format!("robot = \"ball.urdf\"\n{BALL_AXES}"));
-    Scene::load(&task, &LoadOptions::default()).unwrap()
+    std::sync::Arc::new(Scene::load(&task, &LoadOptions::default()).unwrap())
 }
 
 proptest! {
@@ -219,7 +220,10 @@ proptest! {
     ) {
         let f = Fixture::new();
         let scene = ball_scene(&f);
-        for certifier in [&Certifier::point_cloud(&scene) as &dyn MotionSpace, &Certifier::surface(&scene, true)] {
+        for certifier in [
+            &Certifier::new(scene.clone(), Method::PointCloud) as &dyn MotionSpace,
+            &Certifier::new(scene.clone(), Method::Surface { solid: true }),
+        ] {
             let (a, b) = ([a.0, a.1], [b.0, b.1]);
             if certifier.valid(&a) && certifier.valid(&b) && certifier.motion_valid(&a, &b) {
                 for k in 0..=1000 {
@@ -236,7 +240,7 @@ proptest! {
 fn a_motion_through_the_box_is_refused_though_both_ends_are_free() {
     let f = Fixture::new();
     let scene = ball_scene(&f);
-    let certifier = Certifier::point_cloud(&scene);
+    let certifier = Certifier::new(scene, Method::PointCloud);
     // The cube spans x 0.2..0.4; the ball (radius 0.05) passes straight through it.
     let (a, b) = ([0.1, 0.0], [0.1, 0.2]);
     assert!(certifier.valid(&a) && certifier.valid(&[0.38, 0.2]));

@@ -1,0 +1,193 @@
+//! One collision oracle per method: everything the later stages ask of a scene's bodies.
+//!
+//! An [`Oracle`] owns its scene (an `Arc`, so that a long-lived object such as a Python
+//! class, a server or a viewer holds it without borrowing) and the fast engine's trees for
+//! one [`Method`], built once. It answers the four questions that the sweep, the planners,
+//! the verifier and the renderer ask: a pair's exact distance, whether a pair is within the
+//! safe distance, a pair's occupancy over its axes with certified boxes, and whether a
+//! straight motion keeps the safe distance. The choice of method is made here, once: no
+//! other module matches on it to pick an engine.
+
+use super::fast::{FastEngine, PairFactor, Stats, SLACK};
+use super::CollisionEngine;
+use crate::geometry::Piece;
+use crate::scene::Scene;
+use crate::Method;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// A motion whose clearance above delta falls to this (m) is refused rather than advanced
+/// in ever smaller steps: near a graze the advancement's steps shrink with the clearance.
+pub const MOTION_FLOOR: f64 = 1e-4;
+
+/// The fast engine of one method.
+enum Trees {
+    PointCloud(FastEngine<DVec3>),
+    Surface(FastEngine<Piece>),
+}
+
+/// Runs `$body` with `$engine` bound to the oracle's fast engine, whichever method it has.
+macro_rules! with_engine {
+    ($oracle:expr, $engine:ident => $body:expr) => {
+        match &$oracle.trees {
+            Trees::PointCloud($engine) => $body,
+            Trees::Surface($engine) => $body,
+        }
+    };
+}
+
+/// A scene's exact answers by one method. Cheap to share between threads (`Sync`); build it
+/// once per scene and method, since building samples the trees.
+pub struct Oracle {
+    method: Method,
+    trees: Trees,
+    distance_queries: AtomicU64,
+}
+
+impl Oracle {
+    /// Builds the trees of `method` for `scene`: point clouds, or surfaces (mesh triangles,
+    /// whole primitives; with `solid`, a body inside another's closed mesh collides).
+    pub fn new(scene: Arc<Scene>, method: Method) -> Self {
+        let trees = match method {
+            Method::PointCloud => Trees::PointCloud(FastEngine::new(scene)),
+            Method::Surface { solid } => Trees::Surface(FastEngine::surface(scene, solid)),
+        };
+        Oracle {
+            method,
+            trees,
+            distance_queries: AtomicU64::new(0),
+        }
+    }
+
+    /// Widens every pair's safe distance by the displacement bound of half a grid step (see
+    /// [`FastEngine::certify_motion`]): grid paths on the C-space it computes are safe
+    /// between cells as well as at them.
+    pub fn certify_motion(self) -> Self {
+        let trees = match self.trees {
+            Trees::PointCloud(e) => Trees::PointCloud(e.certify_motion()),
+            Trees::Surface(e) => Trees::Surface(e.certify_motion()),
+        };
+        Oracle { trees, ..self }
+    }
+
+    /// The scene the oracle answers for.
+    pub fn scene(&self) -> &Arc<Scene> {
+        with_engine!(self, e => e.scene())
+    }
+
+    /// The method it answers by.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The exact distance (m) between the bodies of pair `pair` at `config` (task units,
+    /// one value per axis); 0 when, with `solid`, one body is inside the other.
+    pub fn pair_distance(&self, pair: usize, config: &[f64]) -> f64 {
+        self.distance_queries.fetch_add(1, Ordering::Relaxed);
+        let mut q = Vec::new();
+        with_engine!(self, e => e.pair_distance(pair, config, &mut q))
+    }
+
+    /// Every checked pair's exact distance (m) at `config`, in the scene's pair order.
+    pub fn distances(&self, config: &[f64]) -> Vec<f64> {
+        (0..self.scene().pairs.len())
+            .map(|p| self.pair_distance(p, config))
+            .collect()
+    }
+
+    /// Whether pair `pair` comes within the safe distance at `config`, decided as the
+    /// reference engine of the method decides it.
+    pub fn pair_within(&self, pair: usize, config: &[f64]) -> bool {
+        let mut q = Vec::new();
+        with_engine!(self, e => e.pair_collides(pair, config, &mut q))
+    }
+
+    /// The pairs (indices into [`Scene::pairs`]) within the safe distance at `config`.
+    pub fn blocking(&self, config: &[f64]) -> Vec<usize> {
+        (0..self.scene().pairs.len())
+            .filter(|&p| self.pair_within(p, config))
+            .collect()
+    }
+
+    /// The occupancy of pair `pair` over its own axes, boxes certified whole where the
+    /// displacement bounds allow. `progress` is told how many cells were decided.
+    pub fn pair_factor(
+        &self,
+        pair: usize,
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
+        with_engine!(self, e => e.pair_factor(pair, stats, progress))
+    }
+
+    /// The cells of all pair factors together: the work of a whole compute.
+    pub fn factor_cells(&self) -> u64 {
+        with_engine!(self, e => e.factor_cells())
+    }
+
+    /// Whether pair `pair` keeps the safe distance over the whole straight motion
+    /// `from + moves * t`, `t` in 0..=1 (task units). A pair's relative displacement is at
+    /// most `rate * dt` over a fraction `dt` of the motion (`rate` the displacement gains
+    /// times each axis's move), so a distance of delta plus `spare` frees the motion for
+    /// `spare / rate`; the check advances by that much and measures again (conservative
+    /// advancement) until it passes the end. Refused when the spare falls to
+    /// [`MOTION_FLOOR`]. The certificate covers every configuration, not samples.
+    pub fn pair_motion_free(&self, pair: usize, from: &[f64], moves: &[f64]) -> bool {
+        let scene = self.scene();
+        let p = &scene.pairs[pair];
+        let gains = with_engine!(self, e => e.pair_gains(pair));
+        let rate: f64 = p
+            .axes
+            .iter()
+            .zip(gains)
+            .map(|(&k, g)| g * scene.axes[k].to_internal(moves[k]).abs())
+            .sum();
+        let mut t: f64 = 0.0;
+        loop {
+            let config: Vec<f64> = from.iter().zip(moves).map(|(x, m)| x + m * t).collect();
+            let spare = self.pair_distance(pair, &config) - scene.safe_distance - SLACK;
+            if spare <= MOTION_FLOOR {
+                return false;
+            }
+            if rate == 0.0 {
+                return true;
+            }
+            t += spare / rate;
+            if t >= 1.0 {
+                return true;
+            }
+        }
+    }
+
+    /// Whether every pair keeps the safe distance over the straight motion
+    /// `from + moves * t` (see [`Oracle::pair_motion_free`]), pairs in parallel.
+    pub fn motion_free(&self, from: &[f64], moves: &[f64]) -> bool {
+        (0..self.scene().pairs.len())
+            .into_par_iter()
+            .all(|p| self.pair_motion_free(p, from, moves))
+    }
+
+    /// Exact pair distances measured so far, by every question.
+    pub fn distance_queries(&self) -> u64 {
+        self.distance_queries.load(Ordering::Relaxed)
+    }
+}
+
+/// Cell by cell, for the sweep: each pair decided exactly.
+impl CollisionEngine for Oracle {
+    type Scratch = Vec<f64>;
+
+    fn scratch(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
+    fn collides(&self, config: &[f64], q: &mut Vec<f64>) -> bool {
+        with_engine!(self, e => e.collides(config, q))
+    }
+
+    fn name(&self) -> &'static str {
+        "fast"
+    }
+}
