@@ -32,6 +32,7 @@ from ._cspace import (
     UrdfError,
     XacroError,
     __version__,
+    compare,
     load,
     write_example,
 )
@@ -55,6 +56,7 @@ __all__ = [
     "UrdfError",
     "XacroError",
     "__version__",
+    "compare",
     "load",
     "write_example",
 ]

@@ -62,6 +62,8 @@ class Scene:
         solid: bool = False,
         paper_literal: bool = False,
         progress: Optional[Callable[[int, int], Any]] = None,
+        reuse: Optional["CSpace"] = None,
+        checkpoint: Optional[_Path] = None,
     ) -> "CSpace":
         """Computes the C-space; progress(done, total) is called about every 50 ms."""
     def query(
@@ -125,11 +127,17 @@ class CSpace:
         """The occupancy grid's shape."""
     def blocking(self, config: Sequence[float]) -> list[tuple[str, str]]:
         """The pairs whose factors mark the cell at config (task units) occupied."""
+    def section(
+        self, axes: Sequence[int], at: Sequence[float]
+    ) -> tuple[npt.NDArray[np.uint16], list[str]]:
+        """The section over axes through at: labels (0 free, k + 1 blocked by names[k])."""
     def save(self, path: _Path) -> None:
         """Writes the C-space as an .npz, through a temporary file."""
 
 def load(path: _Path) -> CSpace:
     """Reads a C-space file (.npz) written by `cspace compute` or CSpace.save."""
 
+def compare(first: CSpace, second: CSpace) -> dict[str, Any]:
+    """Where two C-spaces over the same grid differ, cell counts and per pair."""
 def write_example(directory: _Path) -> str:
     """Writes the paper's double-turret example into directory; returns the task's path."""

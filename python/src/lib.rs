@@ -418,9 +418,13 @@ impl Scene {
     /// Algorithm 2 on every cell; `paper_literal=True` uses its CheckLap as printed).
     /// `threads`: worker threads (all cores by default). `certify_motion`: keep delta plus
     /// half a grid step's motion, so that moves between free neighbours are safe.
+    /// `reuse`: an earlier C-space of the fast engine whose unchanged pair factors are taken
+    /// instead of computed (matched by each pair's inputs). `checkpoint`: a directory where
+    /// finished factors are saved as they finish and from which an interrupted compute
+    /// resumes, to the same bytes.
     /// `progress(done, total)` is called about every 50 ms. Ctrl-C stops the work within a
     /// second (KeyboardInterrupt).
-    #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None))]
+    #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None, reuse=None, checkpoint=None))]
     #[allow(clippy::too_many_arguments)]
     fn compute(
         &self,
@@ -432,6 +436,8 @@ impl Scene {
         solid: bool,
         paper_literal: bool,
         progress: Option<Py<PyAny>>,
+        reuse: Option<Bound<'_, CSpace>>,
+        checkpoint: Option<PathBuf>,
     ) -> PyResult<CSpace> {
         let method = parse_method(method, solid)?;
         let engine = match (engine, paper_literal) {
@@ -459,7 +465,8 @@ impl Scene {
             threads,
             certify_motion,
             cancel: Some(&cancel),
-            ..ComputeOptions::default()
+            reuse: reuse.as_ref().map(|c| &c.get().inner),
+            checkpoint: checkpoint.as_deref(),
         };
         let scene = &self.inner;
         let stored = off_the_gil(
@@ -955,6 +962,46 @@ impl CSpace {
             .collect())
     }
 
+    /// The section over `axes` (0-based axis indices, in the order the section's array takes
+    /// them) through the grid cell of `at` (task units, one value per axis; the values on
+    /// `axes` are ignored). Returns `(labels, names)`: `labels` an array over the section's
+    /// axes, 0 for a free cell, `k + 1` for a cell blocked first by pair `names[k]`, 65535
+    /// for an occupied cell whose pair is unknown (a file without factors).
+    fn section<'py>(
+        &self,
+        py: Python<'py>,
+        axes: Vec<usize>,
+        at: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.inner.meta.axes.len();
+        let mut seen = axes.clone();
+        seen.sort_unstable();
+        seen.dedup();
+        if axes.is_empty() || seen.len() != axes.len() || seen.last().is_some_and(|&k| k >= n) {
+            return Err(raise(Error::Setting {
+                setting: "axes".into(),
+                message: format!("{axes:?}: give distinct axis indices from 0 to {}", n - 1),
+            }));
+        }
+        let mut config = at;
+        if config.len() == n {
+            // The section's own axes are free: any value on the grid stands for them.
+            for &k in &axes {
+                config[k] = self.inner.meta.axes[k].start;
+            }
+        }
+        let index = self.inner.cell_of(&config, "at").map_err(raise)?;
+        let section = cspace::cspace::section::Section::new(&self.inner, &axes, &index);
+        let labels = PyArray::from_vec(py, section.labels).reshape(section.shape)?;
+        PyTuple::new(
+            py,
+            [
+                labels.into_any(),
+                section.names.into_pyobject(py)?.into_any(),
+            ],
+        )
+    }
+
     /// Writes the C-space to `path` (`.npz`, as `cspace compute --out` writes it), through a
     /// temporary file: an existing file is replaced only once the new one is whole.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
@@ -989,6 +1036,21 @@ fn load(py: Python<'_>, path: PathBuf) -> PyResult<CSpace> {
 
 /// Writes the paper's double-turret example (URDF, meshes, `task.toml`) into `directory`
 /// and returns the task file's path.
+/// Where two C-spaces over the same grid differ: a dict with "cells", "occupied_either",
+/// "only_first", "only_second" and, per pair with factors in both, the differing cells its
+/// factors account for ("pairs").
+#[pyfunction]
+fn compare<'py>(
+    py: Python<'py>,
+    first: &Bound<'py, CSpace>,
+    second: &Bound<'py, CSpace>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (a, b) = (&first.get().inner, &second.get().inner);
+    let cancel = AtomicBool::new(false);
+    let comparison = off_the_gil(py, &cancel, || cspace::cspace::compare(a, b), |_| Ok(()))?;
+    to_python(py, &comparison)
+}
+
 #[pyfunction]
 fn write_example(directory: PathBuf) -> PyResult<PathBuf> {
     let files = cspace::scene::example::write_double_turret(&directory).map_err(raise)?;
@@ -999,6 +1061,7 @@ fn write_example(directory: PathBuf) -> PyResult<PathBuf> {
 fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scene>()?;
     m.add_class::<CSpace>()?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(write_example, m)?)?;
     let py = m.py();

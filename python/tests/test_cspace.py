@@ -292,3 +292,61 @@ def test_bad_planning_input_is_refused(task, scene, computed):
     with pytest.raises(cspace.CSpaceFileError, match="another task"):
         other.plan(START, GOAL, cspace=computed)
 
+
+
+def test_a_section_labels_each_cell_with_its_first_blocking_pair(scene, computed):
+    at = [a["start"] for a in scene.axes]
+    labels, names = computed.section([0, 2], at)
+    assert labels.shape == (36, 36) and labels.dtype == np.uint16
+    assert names == [f"{a}-{b}" for a, b in scene.pairs]
+    held = computed.occupancy[:, 0, :, 0]
+    assert np.array_equal(labels != 0, held == 1)
+    for i, j in np.argwhere(labels != 0)[:20]:
+        config = [scene.axes[0]["start"] + i * scene.axes[0]["step"], at[1],
+                  scene.axes[2]["start"] + j * scene.axes[2]["step"], at[3]]
+        a, b = computed.blocking(config)[0]
+        assert names[labels[i, j] - 1] == f"{a}-{b}"
+    # Axes in the order asked: the transpose.
+    swapped, _ = computed.section([2, 0], at)
+    assert np.array_equal(swapped, labels.T)
+    with pytest.raises(cspace.SettingError, match="axes"):
+        computed.section([0, 0], at)
+    with pytest.raises(cspace.SettingError, match="axes"):
+        computed.section([0, 7], at)
+    with pytest.raises(cspace.ConfigError, match="at"):
+        computed.section([0, 2], at[:3])
+    with pytest.raises(cspace.ConfigError, match="at"):
+        computed.section([0, 2], [at[0], 1.5, at[2], at[3]])
+
+
+def test_reuse_and_checkpoints_give_the_same_bytes(scene, computed, tmp_path):
+    reused = scene.compute(reuse=computed)
+    assert reused.meta["stats"]["reused_factors"], "every factor is unchanged"
+    assert np.array_equal(reused.occupancy, computed.occupancy)
+    checkpoint = tmp_path / "checkpoint"
+    first = scene.compute(checkpoint=checkpoint)
+    saved = [p for p in checkpoint.rglob("*") if p.is_file()]
+    assert len(saved) >= len(scene.pairs), "every finished factor is saved"
+    resumed = scene.compute(checkpoint=checkpoint)
+    assert np.array_equal(first.occupancy, computed.occupancy)
+    assert np.array_equal(resumed.occupancy, computed.occupancy)
+    first.save(tmp_path / "first.npz")
+    resumed.save(tmp_path / "resumed.npz")
+    assert (tmp_path / "first.npz").read_bytes() == (tmp_path / "resumed.npz").read_bytes()
+    with pytest.raises(cspace.SettingError, match="reuse"):
+        scene.compute(engine="reference", reuse=computed)
+
+
+def test_compare_counts_the_differing_cells(task, scene, computed):
+    surface = scene.compute(method="surface")
+    comparison = cspace.compare(computed, surface)
+    assert comparison["cells"] == computed.occupancy.size
+    assert comparison["only_first"] == int(np.sum((computed.occupancy == 1) & (surface.occupancy == 0)))
+    assert comparison["only_second"] == int(np.sum((computed.occupancy == 0) & (surface.occupancy == 1)))
+    assert cspace.compare(computed, computed)["only_first"] == 0
+    with open(task, "rb") as f:
+        data = tomllib.load(f)
+    data["axis"][0]["step"] = 20.0
+    coarse = cspace.Scene.from_dict(data, base_dir=os.path.dirname(task))
+    with pytest.raises(cspace.MismatchError, match="compare"):
+        cspace.compare(computed, coarse.compute())

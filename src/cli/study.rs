@@ -156,15 +156,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
 
     log("computing one 3-D C-space (elevation2 = -10) with the reference and the fast engine");
     let slice_task = out.join("scene").join("slice3d.toml");
-    let task_text = std::fs::read_to_string(&files.task).map_err(|e| io(&files.task, e))?;
-    let cut = task_text
-        .rfind("[[axis]]")
-        .ok_or_else(|| Error::TaskField {
-            path: files.task.clone(),
-            field: "axis".into(),
-            message: "the example task has no axes".into(),
-        })?;
-    let slice_text = format!("{}[joints]\nelevation2 = -10\n", &task_text[..cut]);
+    let slice_text = held_axis_task(&files.task, "elevation2", -10.0)?;
     std::fs::write(&slice_task, slice_text).map_err(|e| io(&slice_task, e))?;
     let slice_scene = Arc::new(Scene::load(&slice_task, &load)?);
     let timed = |scene: &Arc<Scene>, o: ComputeOptions| -> Result<(CSpace, f64)> {
@@ -444,6 +436,47 @@ fn join(v: &[f64]) -> String {
         .join(", ")
 }
 
+/// The task at `task` with the axis of `joint` taken out and the joint held at `value`
+/// (task units), edited as TOML: the other axes, tables and comments' meaning stay.
+fn held_axis_task(task: &Path, joint: &str, value: f64) -> Result<String> {
+    let text = std::fs::read_to_string(task).map_err(|cause| Error::Io {
+        path: task.into(),
+        cause,
+    })?;
+    let field = |message: String| Error::TaskField {
+        path: task.into(),
+        field: "axis".into(),
+        message,
+    };
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::TaskSyntax {
+            path: task.into(),
+            message: e.to_string(),
+        })?;
+    let axes = table
+        .get_mut("axis")
+        .and_then(toml::Value::as_array_mut)
+        .ok_or_else(|| field("the example task has no axes".into()))?;
+    let before = axes.len();
+    axes.retain(|a| a.get("joint").and_then(toml::Value::as_str) != Some(joint));
+    if axes.len() == before {
+        return Err(field(format!("no axis drives `{joint}`")));
+    }
+    let joints = table
+        .entry("joints")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(joints) = joints.as_table_mut() else {
+        return Err(Error::TaskField {
+            path: task.into(),
+            field: "joints".into(),
+            message: "is not a table".into(),
+        });
+    };
+    joints.insert(joint.into(), toml::Value::Float(value));
+    toml::to_string(&table).map_err(|e| field(e.to_string()))
+}
+
 /// Plans the paper's query on `cspace` (2-D + 2-D when `decompose`, else n-D A*) and
 /// verifies the path with `surfaces`, the scene's surface oracle.
 fn plan_and_verify(
@@ -515,6 +548,31 @@ fn plan_and_verify(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_axis_is_held_by_editing_the_task_as_toml() {
+        let dir = tempfile::tempdir().unwrap();
+        let files = write_double_turret(dir.path()).unwrap();
+        let text = held_axis_task(&files.task, "elevation2", -10.0).unwrap();
+        let table: toml::Table = text.parse().unwrap();
+        let joints: Vec<&str> = table["axis"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a["joint"].as_str().unwrap())
+            .collect();
+        assert_eq!(joints, ["traverse1", "elevation1", "traverse2"]);
+        assert_eq!(table["joints"]["elevation2"].as_float(), Some(-10.0));
+        let scene = Scene::from_text(&text, &files.task, &LoadOptions::default()).unwrap();
+        assert_eq!(scene.axes.len(), 3);
+        match held_axis_task(&files.task, "wrist", 0.0) {
+            Err(Error::TaskField { field, message, .. }) => {
+                assert_eq!(field, "axis");
+                assert!(message.contains("wrist"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn thousands_are_grouped() {

@@ -7,6 +7,8 @@
 //! `meta.factors`), which says which pair blocks which cell. Files are written to a temporary
 //! name and renamed, so a crash never leaves half a file.
 
+pub mod section;
+
 use crate::grid::GridShape;
 use crate::scene::GridAxis;
 use crate::{Error, Result};

@@ -11,13 +11,12 @@
 mod plots;
 mod raster;
 mod scene;
-mod section;
 mod slice;
 mod volume;
 
+pub use crate::cspace::section::{Section, UNKNOWN};
 pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, BodyStyle, ClosestPair, View};
-pub use section::{Section, UNKNOWN};
 pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};
 pub use volume::{render_volume_sheet, VolumeOptions};
 

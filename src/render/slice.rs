@@ -2,8 +2,8 @@
 //! the first axis, radius = the second, as the paper's Figs. 18–19), occupied cells coloured
 //! by the pair that blocks them, with a legend, and a path with its start and goal on top.
 
-use super::section::{Section, UNKNOWN};
 use super::{colour, draw_error, save_vector, text, tick, Vector, OCCUPIED};
+use crate::cspace::section::{Section, UNKNOWN};
 use crate::cspace::CSpace;
 use crate::scene::{GridAxis, Unit};
 use crate::Result;

@@ -3,9 +3,9 @@
 //! coloured by the pair that blocks them, in a unit cube per section.
 
 use super::raster::{shade, Camera, DepthCanvas, Viewport};
-use super::section::{Section, UNKNOWN};
 use super::slice::{axis_label, draw_legend, held};
 use super::{colour, draw_error, text, Canvas, Format, OCCUPIED};
+use crate::cspace::section::{Section, UNKNOWN};
 use crate::cspace::CSpace;
 use crate::{Error, Result};
 use glam::DVec3;

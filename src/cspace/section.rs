@@ -1,7 +1,9 @@
 //! A section of a C-space: some axes free, the others held at grid values, each cell
-//! labelled free or with the first pair (in pair order) whose factor blocks it.
+//! labelled free or with the first pair (in pair order) whose factor blocks it: what the
+//! pictures draw and what a program (or Python) reads of a section.
 
 use crate::cspace::CSpace;
+use crate::grid::GridShape;
 
 /// An occupied cell whose blocking pair is unknown (the file has no factors).
 pub const UNKNOWN: u16 = u16::MAX;
@@ -63,11 +65,7 @@ impl Section {
 
     /// The label of the cell with per-section-axis indices `index`.
     pub fn label(&self, index: &[usize]) -> u16 {
-        let flat = index
-            .iter()
-            .zip(&self.shape)
-            .fold(0, |flat, (&i, &n)| flat * n + i);
-        self.labels[flat]
+        self.labels[GridShape::open(&self.shape).flat(index)]
     }
 
     /// The labels that occur, ascending (0 excluded): the legend's entries.
