@@ -207,6 +207,16 @@ impl KinematicTree {
         }
     }
 
+    /// Joints ordered so that a parent's pose is known before its children's.
+    pub fn pose_order(&self) -> &[usize] {
+        &self.order
+    }
+
+    /// The root link.
+    pub fn root(&self) -> usize {
+        self.root
+    }
+
     /// The mimic joints in the order [`KinematicTree::apply_mimics`] sets them (leaders first).
     pub fn mimic_order(&self) -> &[usize] {
         &self.mimic_order

@@ -54,6 +54,7 @@ pub mod checkpoint;
 pub mod collision;
 pub mod cspace;
 mod error;
+pub mod explore;
 pub mod files;
 #[doc(hidden)]
 pub mod fuzzing;

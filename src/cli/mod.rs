@@ -18,6 +18,7 @@ mod section_args;
 mod study;
 mod sweep_profile;
 mod verify;
+mod view;
 mod xacro;
 
 use clap::{Parser, Subcommand};
@@ -55,6 +56,9 @@ enum Command {
     Verify(verify::Args),
     /// Pictures: C-space slices and volumes, the scene, clearance and profile plots.
     Render(render::Args),
+    /// Explore a C-space in the browser: sections, the robots posed, paths and their
+    /// clearance, served on this machine (or exported as one HTML file).
+    View(view::Args),
     /// The paper's case study end to end at full density, as a report with figures.
     Reproduce(reproduce::Args),
     /// Write the grid sweep (the paper's nested loops) as time-domain position profiles.
@@ -231,6 +235,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Verify(a) => verify::run(a),
         Command::SweepProfile(a) => sweep_profile::run(a),
         Command::Render(a) => render::run(a),
+        Command::View(a) => view::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Bench(a) => bench::run(a),
         Command::BenchPlan(a) => bench_plan::run(a),

@@ -7,7 +7,6 @@ use crate::collision::{body_triangles, Oracle};
 use crate::{Error, Result};
 use glam::DVec3;
 use plotters::prelude::*;
-use rayon::prelude::*;
 use std::path::Path;
 
 /// A viewpoint.
@@ -100,7 +99,7 @@ pub fn render_scene(
                 .collect()
         })
         .collect();
-    let closest = closest_pair(oracle, config, &clouds);
+    let closest = closest_pair(oracle, config);
     let columns = views.len().clamp(1, 2) as u32;
     let rows = (views.len() as u32).div_ceil(columns).max(1);
     let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
@@ -263,31 +262,17 @@ pub fn render_scene(
 }
 
 /// The checked pair with the smallest distance, and its two closest points.
-fn closest_pair(oracle: &Oracle, config: &[f64], clouds: &[Vec<DVec3>]) -> Option<ClosestPair> {
+fn closest_pair(oracle: &Oracle, config: &[f64]) -> Option<ClosestPair> {
     let scene = oracle.scene();
     let (distance, p) = (0..scene.pairs.len())
         .map(|p| (oracle.pair_distance(p, config), p))
         .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
     let pair = &scene.pairs[p];
-    let (a, b) = (&clouds[pair.a], &clouds[pair.b]);
-    // One pair, once: all point pairs in parallel are quick enough.
-    let (_, i, j) = a
-        .par_iter()
-        .enumerate()
-        .map(|(i, pa)| {
-            let (d, j) = b
-                .iter()
-                .enumerate()
-                .map(|(j, pb)| (pa.distance_squared(*pb), j))
-                .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
-                .unwrap_or((f64::INFINITY, 0));
-            (d, i, j)
-        })
-        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
+    let [a, b] = crate::explore::nearest_points(oracle, p, config);
     Some(ClosestPair {
         a: scene.bodies[pair.a].name.clone(),
         b: scene.bodies[pair.b].name.clone(),
         distance,
-        points: [a[i], b[j]],
+        points: [DVec3::from(a), DVec3::from(b)],
     })
 }

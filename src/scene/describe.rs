@@ -18,6 +18,11 @@ pub struct SceneDescription {
     pub joints: Vec<JointDescription>,
     /// Mimic joints in the order their values are set (leaders first).
     pub mimic_order: Vec<usize>,
+    /// Every joint in an order that places a parent link before its children: link poses
+    /// are `pose[child] = pose[parent] * origin * motion(value)` in this order.
+    pub pose_order: Vec<usize>,
+    /// The root link (at the identity).
+    pub root: usize,
     /// The grid's axes, in task order.
     pub axes: Vec<AxisDescription>,
     /// Every body with collision geometry.
@@ -215,6 +220,8 @@ impl SceneDescription {
             safe_distance: scene.safe_distance,
             joints,
             mimic_order: tree.mimic_order().to_vec(),
+            pose_order: tree.pose_order().to_vec(),
+            root: tree.root(),
             axes,
             bodies,
             pairs,

@@ -143,6 +143,17 @@ impl GridAxis {
         let i = k.round();
         ((k - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < self.count).then_some(i as usize)
     }
+
+    /// The index of the grid value nearest `v` (around the circle on a circular axis,
+    /// clamped to the ends on another).
+    pub fn nearest_index(&self, v: f64) -> usize {
+        let k = ((v - self.start) / self.step).round();
+        if self.wraps {
+            k.rem_euclid(self.count as f64) as usize % self.count
+        } else {
+            k.clamp(0.0, (self.count - 1) as f64) as usize
+        }
+    }
 }
 
 /// A link with collision geometry, sampled into a point cloud in the link's frame.

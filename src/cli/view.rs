@@ -1,0 +1,596 @@
+//! `cspace view`: a local web server for one page that explores a C-space (sections, the
+//! robots posed, paths and their clearance), or that page exported as one self-contained
+//! HTML file. The page (`viewer/`) and three.js are compiled into the binary: nothing is
+//! fetched at run time. The server answers a fixed set of routes and nothing else, so no
+//! request can reach a file; every answer to the page's questions comes from the library
+//! (`explore`, `cspace::section`, `planning`, `verify`).
+
+use super::{MethodArgs, SceneArgs};
+use anyhow::Context;
+use cspace::collision::Oracle;
+use cspace::cspace::section::Section;
+use cspace::cspace::CSpace;
+use cspace::plan::{ContinuousOptions, ContinuousStatus, Cost, Limits, Neighbourhood, PlanStatus};
+use cspace::planning::{self, ContinuousPlanner, GridPlanner};
+use cspace::scene::describe::SceneDescription;
+use cspace::scene::{parse_config, read_path, Scene};
+use cspace::verify::Certifier;
+use cspace::Method;
+use serde_json::{json, Value};
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+const PAGE: &str = include_str!("../../viewer/index.html");
+const SCRIPT: &str = include_str!("../../viewer/viewer.js");
+const THREE: &str = include_str!("../../viewer/three.min.js");
+const ORBIT: &str = include_str!("../../viewer/OrbitControls.js");
+
+/// The most cells a section answered on demand may have: its labels are sent as JSON.
+const MAX_SECTION_CELLS: usize = 1 << 20;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task file.
+    task: PathBuf,
+    /// A C-space computed for the task: sections are read from it (otherwise computed on
+    /// demand from the task).
+    #[arg(long)]
+    cspace: Option<PathBuf>,
+    /// A path (CSV, as `cspace plan --out` writes it) to draw and animate.
+    #[arg(long)]
+    path: Option<PathBuf>,
+    /// Port to serve on (0: any free port).
+    #[arg(long, default_value = "8000")]
+    port: u16,
+    /// Address to bind to. The default serves this machine only.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: IpAddr,
+    /// Open the page in the system's browser (xdg-open).
+    #[arg(long)]
+    open: bool,
+    /// Write the page as one self-contained HTML file (the sections of --sections, the
+    /// path and its clearance embedded; no server) instead of serving it.
+    #[arg(long)]
+    export: Option<PathBuf>,
+    /// For --export: the sections to embed, as pairs of 1-based axes separated by `:`,
+    /// e.g. 1,3:2,4. By default the first two axes.
+    #[arg(long)]
+    sections: Option<String>,
+    /// The configuration shown first (task units, on the grid). By default the path's
+    /// start, or every axis at its first value.
+    #[arg(long, allow_hyphen_values = true)]
+    at: Option<String>,
+    /// How distances are measured when no C-space is given (with --cspace, its method).
+    #[command(flatten)]
+    method: MethodArgs,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+/// Everything the server answers from, loaded and checked once.
+struct Viewer {
+    scene: Arc<Scene>,
+    oracle: Oracle,
+    stored: Option<CSpace>,
+    /// The page's data: the scene, the axes, the path with its clearance, the start cell.
+    data: Value,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scene = args.scene.load(&args.task)?;
+    let mut inputs = scene.input_files.clone();
+    inputs.extend(args.cspace.clone());
+    inputs.extend(args.path.clone());
+    super::check_outputs(&[(args.export.as_deref(), "--export")], &inputs)?;
+    let stored = match &args.cspace {
+        Some(file) => {
+            let c = CSpace::read_npz(file)?;
+            planning::check_cspace_matches(&scene, &c, file)?;
+            Some(c)
+        }
+        None => None,
+    };
+    let method = match &stored {
+        Some(c) => stored_method(c)?,
+        None => args.method.method()?,
+    };
+    let oracle = Oracle::new(scene.clone(), method);
+    let path = match &args.path {
+        Some(file) => {
+            let configs = read_path(file, &scene.axis_names())?.configs;
+            for (k, c) in configs.iter().enumerate() {
+                scene.check_config(c, &format!("{} row {}", file.display(), k + 1))?;
+            }
+            anyhow::ensure!(
+                !configs.is_empty(),
+                "{}: the path has no configuration",
+                file.display()
+            );
+            Some(configs)
+        }
+        None => None,
+    };
+    let at = match (&args.at, &path) {
+        (Some(text), _) => {
+            let config = parse_config(text, "--at")?;
+            scene.check_config(&config, "--at")?;
+            grid_cell(&scene, &config, "--at")?
+        }
+        (None, Some(path)) => nearest_cell(&scene, &path[0]),
+        (None, None) => vec![0; scene.axes.len()],
+    };
+    let path_data = match &path {
+        Some(p) => path_json(&oracle, p)?,
+        None => Value::Null,
+    };
+    let data = json!({
+        "title": args.task.display().to_string(),
+        "axes": scene.axes,
+        "description": SceneDescription::of(&scene),
+        "pairs": cspace::explore::pair_names(&oracle),
+        "moving": scene.bodies.iter().map(|b| b.is_moving()).collect::<Vec<_>>(),
+        "safe_distance": scene.safe_distance,
+        "method": method.name(),
+        "stored": stored.is_some(),
+        "at": at,
+        "path": path_data,
+    });
+    let viewer = Viewer {
+        scene,
+        oracle,
+        stored,
+        data,
+    };
+    if let Some(out) = &args.export {
+        return export(&viewer, &args, out);
+    }
+    serve(viewer, &args)
+}
+
+/// The method a stored C-space was computed by.
+fn stored_method(c: &CSpace) -> anyhow::Result<Method> {
+    Ok(match c.meta.method.as_str() {
+        "point-cloud" => Method::PointCloud,
+        "surface" => Method::Surface { solid: false },
+        "surface-solid" => Method::Surface { solid: true },
+        other => anyhow::bail!("the C-space's method `{other}` is not one this version knows"),
+    })
+}
+
+/// The grid cell of `config`, which must lie on the grid.
+fn grid_cell(scene: &Scene, config: &[f64], location: &str) -> anyhow::Result<Vec<usize>> {
+    config
+        .iter()
+        .zip(&scene.axes)
+        .map(|(&v, a)| {
+            let k = a.index_of(v).with_context(|| {
+                format!(
+                    "{location}: {v} is not on axis {}'s grid ({} to {} by {})",
+                    a.joint,
+                    a.start,
+                    a.value(a.count - 1),
+                    a.step
+                )
+            })?;
+            Ok(k)
+        })
+        .collect()
+}
+
+/// The grid cell nearest `config` (a path's configurations need not lie on the grid).
+fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
+    config
+        .iter()
+        .zip(&scene.axes)
+        .map(|(&v, a)| a.nearest_index(v))
+        .collect()
+}
+
+/// A path and its clearance replayed at a tenth of each step, for the page.
+fn path_json(oracle: &Oracle, path: &[Vec<f64>]) -> cspace::Result<Value> {
+    let scene = oracle.scene();
+    let resolution: Vec<f64> = scene.axes.iter().map(|a| a.step / 10.0).collect();
+    let trace = cspace::verify::trace(oracle, path, &resolution)?;
+    let (minimum, closest): (Vec<f64>, Vec<usize>) = trace
+        .distances
+        .iter()
+        .map(|row| {
+            row.iter()
+                .enumerate()
+                .map(|(p, &d)| (d, p))
+                .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
+                .map_or((f64::INFINITY, 0), |(d, p)| (d, p))
+        })
+        .unzip();
+    Ok(json!({
+        "configs": path,
+        "along": trace.along,
+        "samples": trace.configs,
+        "min_distance": minimum,
+        "min_pair": closest,
+    }))
+}
+
+fn serve(viewer: Viewer, args: &Args) -> anyhow::Result<ExitCode> {
+    let server = tiny_http::Server::http((args.bind, args.port))
+        .map_err(|e| anyhow::anyhow!("cannot serve on {}:{}: {e}", args.bind, args.port))?;
+    let address = server
+        .server_addr()
+        .to_ip()
+        .context("the server has no IP address")?;
+    let url = format!("http://{address}/");
+    println!("serving {} at {url} (Ctrl-C stops)", args.task.display());
+    if args.open {
+        if let Err(e) = std::process::Command::new("xdg-open").arg(&url).spawn() {
+            eprintln!("warning: could not open a browser ({e}); open {url} yourself");
+        }
+    }
+    let server = Arc::new(server);
+    let viewer = Arc::new(viewer);
+    // A few workers, so that a long section does not hold up a hover; the library's own
+    // work runs on rayon's pool.
+    let workers: Vec<_> = (0..4)
+        .map(|_| {
+            let (server, viewer) = (server.clone(), viewer.clone());
+            std::thread::spawn(move || {
+                for request in server.incoming_requests() {
+                    respond(&viewer, request);
+                }
+            })
+        })
+        .collect();
+    for w in workers {
+        let _ = w.join();
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An answer: status, content type, body.
+type Reply = (u16, &'static str, Vec<u8>);
+
+fn respond(viewer: &Viewer, request: tiny_http::Request) {
+    let (status, kind, body) = if *request.method() != tiny_http::Method::Get {
+        error(405, "only GET is served")
+    } else {
+        route(viewer, request.url())
+    };
+    let header = tiny_http::Header::from_bytes(&b"Content-Type"[..], kind.as_bytes())
+        .expect("a static header is valid");
+    let response = tiny_http::Response::from_data(body)
+        .with_status_code(status)
+        .with_header(header);
+    // A page closed mid-answer is not the server's failure.
+    let _ = request.respond(response);
+}
+
+fn route(viewer: &Viewer, url: &str) -> Reply {
+    let (path, query) = url.split_once('?').unwrap_or((url, ""));
+    let text = |kind, body: &str| (200, kind, body.as_bytes().to_vec());
+    match path {
+        "/" | "/index.html" => text("text/html; charset=utf-8", PAGE),
+        "/viewer.js" => text("text/javascript; charset=utf-8", SCRIPT),
+        "/three.min.js" => text("text/javascript; charset=utf-8", THREE),
+        "/OrbitControls.js" => text("text/javascript; charset=utf-8", ORBIT),
+        "/api/scene" => json_reply(Ok(viewer.data.clone())),
+        "/api/section" => json_reply(section(viewer, query)),
+        "/api/cell" => json_reply(cell(viewer, query)),
+        "/api/plan" => json_reply(plan(viewer, query)),
+        _ => error(404, &format!("{path}: not served here")),
+    }
+}
+
+fn json_reply(answer: anyhow::Result<Value>) -> Reply {
+    match answer {
+        Ok(v) => (200, "application/json", v.to_string().into_bytes()),
+        Err(e) => error(400, &format!("{e:#}")),
+    }
+}
+
+fn error(status: u16, message: &str) -> Reply {
+    (
+        status,
+        "application/json",
+        json!({ "error": message }).to_string().into_bytes(),
+    )
+}
+
+/// The value of `name` in a query string (`a=1&b=2`).
+fn parameter<'q>(query: &'q str, name: &str) -> anyhow::Result<&'q str> {
+    query
+        .split('&')
+        .filter_map(|kv| kv.split_once('='))
+        .find(|(k, _)| *k == name)
+        .map(|(_, v)| v)
+        .with_context(|| format!("the request gives no `{name}`"))
+}
+
+/// `1,2,3` into numbers.
+fn indices(text: &str, name: &str) -> anyhow::Result<Vec<usize>> {
+    text.split(',')
+        .map(|v| {
+            v.parse()
+                .with_context(|| format!("{name}: `{v}` is not a grid index"))
+        })
+        .collect()
+}
+
+/// A grid cell of the request, checked against the grid.
+fn cell_of(viewer: &Viewer, query: &str, name: &str) -> anyhow::Result<Vec<usize>> {
+    let cell = indices(parameter(query, name)?, name)?;
+    let axes = &viewer.scene.axes;
+    anyhow::ensure!(
+        cell.len() == axes.len() && cell.iter().zip(axes).all(|(&i, a)| i < a.count),
+        "{name}: cell {cell:?} is off the grid ({} axes of {:?} cells)",
+        axes.len(),
+        axes.iter().map(|a| a.count).collect::<Vec<_>>()
+    );
+    Ok(cell)
+}
+
+fn section(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
+    let axes = indices(parameter(query, "axes")?, "axes")?;
+    let at = cell_of(viewer, query, "at")?;
+    let clock = Instant::now();
+    let section = section_at(viewer, &axes, &at)?;
+    Ok(json!({
+        "axes": section.axes,
+        "shape": section.shape,
+        "labels": section.labels,
+        "names": section.names,
+        "seconds": clock.elapsed().as_secs_f64(),
+    }))
+}
+
+fn section_at(viewer: &Viewer, axes: &[usize], at: &[usize]) -> anyhow::Result<Section> {
+    let grid = cspace::grid::GridShape {
+        counts: viewer.scene.axes.iter().map(|a| a.count).collect(),
+        wraps: viewer.scene.axes.iter().map(|a| a.wraps).collect(),
+    };
+    cspace::explore::check_section(&grid, axes, at)?;
+    anyhow::ensure!(axes.len() == 2, "axes: a section has two axes");
+    let cells = grid.over(axes).cells();
+    anyhow::ensure!(
+        cells <= MAX_SECTION_CELLS,
+        "a section of {cells} cells is more than the {MAX_SECTION_CELLS} served"
+    );
+    Ok(match &viewer.stored {
+        Some(c) => Section::new(c, axes, at),
+        None => cspace::explore::section(&viewer.oracle, axes, at)?,
+    })
+}
+
+fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
+    let at = cell_of(viewer, query, "at")?;
+    let config: Vec<f64> = at
+        .iter()
+        .zip(&viewer.scene.axes)
+        .map(|(&i, a)| a.value(i))
+        .collect();
+    let clock = Instant::now();
+    let state = cspace::explore::config_state(&viewer.oracle, &config)?;
+    let occupied = match &viewer.stored {
+        Some(c) => c.occupancy[c.flat_index(&at)] == 1,
+        None => state.pairs.iter().any(|p| p.blocking),
+    };
+    let mut answer = serde_json::to_value(&state)?;
+    answer["occupied"] = json!(occupied);
+    // Each body's pose in the world (row-major 4 x 4), against which the page's own forward
+    // kinematics can be checked.
+    let poses = viewer.scene.link_poses(&config);
+    answer["poses"] = json!(viewer
+        .scene
+        .bodies
+        .iter()
+        .map(|b| glam::DMat4::from(poses[b.link])
+            .transpose()
+            .to_cols_array_2d())
+        .collect::<Vec<_>>());
+    answer["seconds"] = json!(clock.elapsed().as_secs_f64());
+    Ok(answer)
+}
+
+fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
+    let (start, goal) = (
+        cell_of(viewer, query, "start")?,
+        cell_of(viewer, query, "goal")?,
+    );
+    let planner = parameter(query, "planner").unwrap_or("astar");
+    let scene = &viewer.scene;
+    let values = |cell: &[usize]| -> Vec<f64> {
+        cell.iter()
+            .zip(&scene.axes)
+            .map(|(&i, a)| a.value(i))
+            .collect()
+    };
+    let speeds = planning::description_speeds(scene)
+        .unwrap_or(vec![planning::DEFAULT_SPEED; scene.axes.len()]);
+    let clock = Instant::now();
+    let path = match planner {
+        "astar" => {
+            let stored = viewer
+                .stored
+                .as_ref()
+                .context("planner astar searches a stored C-space: start the viewer with --cspace, or pick a sampling planner")?;
+            for (cell, name) in [(&start, "start"), (&goal, "goal")] {
+                if stored.occupancy[stored.flat_index(cell)] == 1 {
+                    let pairs: Vec<String> = stored
+                        .blocking(cell)
+                        .iter()
+                        .map(|f| format!("{}-{}", f.a, f.b))
+                        .collect();
+                    anyhow::bail!("the {name} cell is in collision ({})", pairs.join(", "));
+                }
+            }
+            let cost = Cost::Time {
+                steps: scene.axes.iter().map(|a| a.step).collect(),
+                speeds,
+            };
+            let limits = Limits {
+                bytes: cspace::files::available_memory(),
+                ..Limits::default()
+            };
+            let planned = planning::search_grid(
+                stored,
+                &start,
+                &goal,
+                &GridPlanner::Astar,
+                Neighbourhood::Full,
+                &cost,
+                limits,
+            );
+            match planned.status {
+                PlanStatus::Found { path, .. } => planning::cell_values(&scene.axes, &path),
+                other => anyhow::bail!("no path: {}", grid_status(&other)),
+            }
+        }
+        "rrt-connect" | "rrt-star" | "prm" => {
+            let planner = match planner {
+                "rrt-connect" => ContinuousPlanner::RrtConnect,
+                "rrt-star" => ContinuousPlanner::RrtStar,
+                _ => ContinuousPlanner::Prm,
+            };
+            let certifier = Certifier::new(scene.clone(), viewer.oracle.method());
+            let space: &dyn cspace::plan::MotionSpace = &certifier;
+            let options = ContinuousOptions {
+                step: cspace::plan::default_step(space.ranges()),
+                ..ContinuousOptions::default()
+            };
+            let (from, to) = (values(&start), values(&goal));
+            match planning::search_continuous(space, planner, &from, &to, &options) {
+                ContinuousStatus::Found { path, .. } => {
+                    cspace::plan::shortcut(space, &path, 200, options.seed)
+                }
+                ContinuousStatus::InvalidStart => anyhow::bail!("the start cell is in collision"),
+                ContinuousStatus::InvalidGoal => anyhow::bail!("the goal cell is in collision"),
+                ContinuousStatus::InvalidOptions(why) => anyhow::bail!("{why}"),
+                ContinuousStatus::LimitReached { iterations } => {
+                    anyhow::bail!("no path after {iterations} samples")
+                }
+            }
+        }
+        other => anyhow::bail!("planner `{other}`: give astar, rrt-connect, rrt-star or prm"),
+    };
+    let mut answer = path_json(&viewer.oracle, &path)?;
+    answer["seconds"] = json!(clock.elapsed().as_secs_f64());
+    Ok(answer)
+}
+
+fn grid_status(status: &PlanStatus) -> String {
+    match status {
+        PlanStatus::Infeasible { expanded } => {
+            format!("start and goal are in different free components ({expanded} cells searched)")
+        }
+        PlanStatus::LimitReached { expanded } => format!("gave up after {expanded} cells"),
+        PlanStatus::TooLarge { bytes } => {
+            format!("the search needs {:.0} MiB", *bytes as f64 / 1048576.0)
+        }
+        PlanStatus::InvalidStart(e) | PlanStatus::InvalidGoal(e) => e.clone(),
+        PlanStatus::Found { .. } => "found".into(),
+    }
+}
+
+/// `1,3:2,4` into 0-based axis pairs.
+fn parse_sections(text: &str, axes: usize) -> anyhow::Result<Vec<Vec<usize>>> {
+    text.split(':')
+        .map(|pair| {
+            let picked: Vec<usize> = pair
+                .split(',')
+                .map(|v| {
+                    let k: usize = v
+                        .trim()
+                        .parse()
+                        .with_context(|| format!("--sections: `{v}` is not an axis number"))?;
+                    anyhow::ensure!(
+                        (1..=axes).contains(&k),
+                        "--sections: axis {k} does not exist (1 to {axes})"
+                    );
+                    Ok(k - 1)
+                })
+                .collect::<anyhow::Result<_>>()?;
+            anyhow::ensure!(
+                picked.len() == 2 && picked[0] != picked[1],
+                "--sections: `{pair}`: give two different axes, e.g. 1,3"
+            );
+            Ok(picked)
+        })
+        .collect()
+}
+
+/// The page with its data and scripts inlined: it opens from a file, with no server and no
+/// network.
+fn export(viewer: &Viewer, args: &Args, out: &std::path::Path) -> anyhow::Result<ExitCode> {
+    let n = viewer.scene.axes.len();
+    anyhow::ensure!(n >= 2, "a section needs two axes; the task has {n}");
+    let sections = parse_sections(args.sections.as_deref().unwrap_or("1,2"), n)?;
+    let at: Vec<usize> = serde_json::from_value(viewer.data["at"].clone())?;
+    let embedded: Vec<Value> = sections
+        .iter()
+        .map(|axes| {
+            let s = section_at(viewer, axes, &at)?;
+            Ok(json!({
+                "axes": s.axes,
+                "shape": s.shape,
+                "labels": s.labels,
+                "names": s.names,
+                "at": at,
+            }))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut data = viewer.data.clone();
+    data["sections"] = json!(embedded);
+    // `</` cannot end the script element from inside the data.
+    let data = data.to_string().replace("</", "<\\/");
+    let inline = |code: &str| {
+        format!(
+            "<script>\n{}\n</script>",
+            code.replace("</script", "<\\/script")
+        )
+    };
+    let page = PAGE
+        .replace("<script src=\"three.min.js\"></script>", &inline(THREE))
+        .replace("<script src=\"OrbitControls.js\"></script>", &inline(ORBIT))
+        .replace(
+            "<script src=\"viewer.js\"></script>",
+            &format!(
+                "<script>window.CSPACE_DATA = {data};</script>\n{}",
+                inline(SCRIPT)
+            ),
+        );
+    std::fs::write(out, page).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "wrote {}: {} section(s), {}",
+        out.display(),
+        sections.len(),
+        if viewer.data["path"].is_null() {
+            "no path".to_string()
+        } else {
+            "the path and its clearance".to_string()
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sections_parse_into_axis_pairs() {
+        assert_eq!(parse_sections("1,3:2,4", 4).unwrap(), [[0, 2], [1, 3]]);
+        for bad in ["1", "1,1", "1,5", "a,2", "1,2,3"] {
+            assert!(parse_sections(bad, 4).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn parameters_are_found_by_name() {
+        assert_eq!(parameter("axes=0,2&at=1,2", "at").unwrap(), "1,2");
+        assert!(parameter("axes=0,2", "at").is_err());
+        assert_eq!(indices("3,4", "at").unwrap(), [3, 4]);
+        assert!(indices("3,-4", "at").is_err());
+        assert!(indices("", "at").is_err());
+    }
+}

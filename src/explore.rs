@@ -1,0 +1,266 @@
+//! Looking inside a C-space, one question at a time, for interactive tools (`cspace view`, a
+//! notebook): a section computed on demand from the scene when no C-space is stored, and one
+//! configuration's pairs (distances, the blocking ones, the closest pair's nearest points).
+//! Answers are plain data; what draws them is the caller's business.
+
+use crate::collision::Oracle;
+use crate::cspace::section::Section;
+use crate::grid::GridShape;
+use crate::{Error, Result};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// The section over `axes` through grid cell `at` (its values on `axes` ignored), decided
+/// by `oracle` from the scene: each cell labelled 0 when free, else `k + 1` for the first
+/// pair `k` (in pair order) within delta, as [`Section::new`] labels a stored C-space. Each
+/// pair is decided only over the section axes it depends on (once for the whole section
+/// when it depends on neither), as the fast engine factors pairs over their axes.
+pub fn section(oracle: &Oracle, axes: &[usize], at: &[usize]) -> Result<Section> {
+    let scene = oracle.scene();
+    let grid = GridShape {
+        counts: scene.axes.iter().map(|a| a.count).collect(),
+        wraps: scene.axes.iter().map(|a| a.wraps).collect(),
+    };
+    check_section(&grid, axes, at)?;
+    let shape = grid.over(axes).counts;
+    let cells: usize = shape.iter().product();
+    // Per pair, its occupancy over the section axes it depends on (C order over them).
+    let factors: Vec<(Vec<usize>, Vec<bool>)> = scene
+        .pairs
+        .par_iter()
+        .enumerate()
+        .map(|(p, pair)| {
+            let own: Vec<usize> = axes
+                .iter()
+                .copied()
+                .filter(|k| pair.axes.contains(k))
+                .collect();
+            let sub = grid.over(&own);
+            let occupied = (0..sub.cells())
+                .into_par_iter()
+                .map(|flat| {
+                    let mut index = at.to_vec();
+                    grid.unflat_over(&own, flat, &mut index);
+                    oracle.pair_within(p, &values(scene, &index))
+                })
+                .collect();
+            (own, occupied)
+        })
+        .collect();
+    let mut index = at.to_vec();
+    let labels = (0..cells)
+        .map(|flat| {
+            grid.unflat_over(axes, flat, &mut index);
+            factors
+                .iter()
+                .position(|(own, occupied)| occupied[grid.flat_over(own, &index)])
+                .map_or(0, |p| p as u16 + 1)
+        })
+        .collect();
+    let mut at = at.to_vec();
+    for &k in axes {
+        at[k] = 0;
+    }
+    Ok(Section {
+        axes: axes.to_vec(),
+        shape,
+        labels,
+        names: pair_names(oracle),
+        at,
+    })
+}
+
+/// Refuses a section whose axes repeat or lie off the grid, or whose held cell is off it.
+pub fn check_section(grid: &GridShape, axes: &[usize], at: &[usize]) -> Result<()> {
+    let n = grid.axes();
+    let mut seen = axes.to_vec();
+    seen.sort_unstable();
+    seen.dedup();
+    if axes.is_empty() || seen.len() != axes.len() || seen.last().is_some_and(|&k| k >= n) {
+        return Err(Error::Setting {
+            setting: "axes".into(),
+            message: format!(
+                "{axes:?}: give distinct axis indices from 0 to {}",
+                n.saturating_sub(1)
+            ),
+        });
+    }
+    if at.len() != n || at.iter().zip(&grid.counts).any(|(&i, &c)| i >= c) {
+        return Err(Error::Config {
+            location: "at".into(),
+            message: format!("cell {at:?} is off the grid {:?}", grid.counts),
+        });
+    }
+    Ok(())
+}
+
+/// One checked pair at a configuration.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PairState {
+    /// `a-b`.
+    pub name: String,
+    /// The exact distance (m) by the oracle's method.
+    pub distance: f64,
+    /// Whether it is within delta (decided as the reference decides).
+    pub blocking: bool,
+}
+
+/// Every checked pair at one configuration, and the closest pair's nearest points.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ConfigState {
+    /// The configuration (task units).
+    pub config: Vec<f64>,
+    /// Each pair, in pair order.
+    pub pairs: Vec<PairState>,
+    /// The closest pair (index into `pairs`) and its two nearest points (world frame, m):
+    /// between the bodies' point clouds, which stand for their surfaces to within the
+    /// spacing. `None` when no pair is checked.
+    pub closest: Option<(usize, [[f64; 3]; 2])>,
+}
+
+/// The pairs of the oracle's scene at `config` (task units, checked first).
+pub fn config_state(oracle: &Oracle, config: &[f64]) -> Result<ConfigState> {
+    let scene = oracle.scene();
+    scene.check_config(config, "config")?;
+    let names = pair_names(oracle);
+    let pairs: Vec<PairState> = (0..scene.pairs.len())
+        .into_par_iter()
+        .map(|p| PairState {
+            name: names[p].clone(),
+            distance: oracle.pair_distance(p, config),
+            blocking: oracle.pair_within(p, config),
+        })
+        .collect();
+    let closest = pairs
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.distance.total_cmp(&y.1.distance).then(x.0.cmp(&y.0)))
+        .map(|(p, _)| (p, nearest_points(oracle, p, config)));
+    Ok(ConfigState {
+        config: config.to_vec(),
+        pairs,
+        closest,
+    })
+}
+
+/// The nearest two points of pair `p`'s point clouds at `config`, placed in the world.
+pub fn nearest_points(oracle: &Oracle, p: usize, config: &[f64]) -> [[f64; 3]; 2] {
+    let scene = oracle.scene();
+    let poses = scene.link_poses(config);
+    let pair = &scene.pairs[p];
+    let place = |body: usize| -> Vec<DVec3> {
+        let b = &scene.bodies[body];
+        b.points
+            .iter()
+            .map(|&q| poses[b.link].transform_point3(q))
+            .collect()
+    };
+    let (a, b) = (place(pair.a), place(pair.b));
+    // One pair, once: all point pairs in parallel are quick enough.
+    let best = a
+        .par_iter()
+        .enumerate()
+        .map(|(i, pa)| {
+            let (d, j) = b
+                .iter()
+                .enumerate()
+                .map(|(j, pb)| (pa.distance_squared(*pb), j))
+                .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
+                .unwrap_or((f64::INFINITY, 0));
+            (d, i, j)
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    match best {
+        Some((_, i, j)) if j < b.len() => [a[i].to_array(), b[j].to_array()],
+        _ => [[0.0; 3]; 2],
+    }
+}
+
+/// The task values of grid cell `index`.
+fn values(scene: &crate::scene::Scene, index: &[usize]) -> Vec<f64> {
+    index
+        .iter()
+        .zip(&scene.axes)
+        .map(|(&i, a)| a.value(i))
+        .collect()
+}
+
+/// Each checked pair's name, `a-b`, in pair order.
+pub fn pair_names(oracle: &Oracle) -> Vec<String> {
+    let scene = oracle.scene();
+    scene
+        .pairs
+        .iter()
+        .map(|p| format!("{}-{}", scene.bodies[p.a].name, scene.bodies[p.b].name))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{LoadOptions, Scene};
+    use crate::{compute, ComputeOptions, Method};
+    use std::sync::Arc;
+
+    fn example(steps: &[f64]) -> (tempfile::TempDir, Arc<Scene>) {
+        let dir = tempfile::tempdir().unwrap();
+        let files = crate::scene::example::write_double_turret(dir.path()).unwrap();
+        let scene = Scene::load(
+            &files.task,
+            &LoadOptions {
+                steps: Some(steps.to_vec()),
+                ..LoadOptions::default()
+            },
+        )
+        .unwrap();
+        (dir, Arc::new(scene))
+    }
+
+    #[test]
+    fn a_section_on_demand_equals_the_stored_c_space_section() {
+        let (_dir, scene) = example(&[12.0, 10.0, 12.0, 10.0]);
+        let stored = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
+        let oracle = Oracle::new(scene.clone(), Method::PointCloud);
+        for (axes, at) in [
+            (vec![0, 2], vec![0, 3, 0, 2]),
+            (vec![2, 1], vec![5, 0, 0, 1]),
+            (vec![1, 3], vec![7, 0, 11, 0]),
+        ] {
+            let fresh = section(&oracle, &axes, &at).unwrap();
+            let from_file = Section::new(&stored, &axes, &at);
+            assert_eq!(fresh, from_file, "section over {axes:?} at {at:?}");
+            assert!(fresh.labels.iter().any(|&l| l != 0) || axes == [1, 3]);
+        }
+    }
+
+    #[test]
+    fn bad_sections_are_refused() {
+        let (_dir, scene) = example(&[30.0, 35.0, 30.0, 35.0]);
+        let oracle = Oracle::new(scene, Method::PointCloud);
+        for axes in [vec![], vec![0, 0], vec![0, 4]] {
+            assert!(matches!(
+                section(&oracle, &axes, &[0, 0, 0, 0]),
+                Err(Error::Setting { .. })
+            ));
+        }
+        for at in [vec![0, 0, 0], vec![0, 99, 0, 0]] {
+            assert!(matches!(
+                section(&oracle, &[0, 2], &at),
+                Err(Error::Config { .. })
+            ));
+        }
+    }
+
+    #[test]
+    fn a_configuration_names_its_blocking_pairs_and_closest_points() {
+        let (_dir, scene) = example(&[30.0, 35.0, 30.0, 35.0]);
+        let oracle = Oracle::new(scene.clone(), Method::PointCloud);
+        let free = config_state(&oracle, &[40.0, -10.0, 150.0, 20.0]).unwrap();
+        assert!(free.pairs.iter().all(|p| !p.blocking));
+        let (p, [a, b]) = free.closest.unwrap();
+        let gap = DVec3::from(a).distance(DVec3::from(b));
+        assert!((gap - free.pairs[p].distance).abs() < 1e-12, "{gap}");
+        assert!(config_state(&oracle, &[40.0, -10.0, 150.0]).is_err());
+        assert!(config_state(&oracle, &[40.0, f64::NAN, 150.0, 20.0]).is_err());
+    }
+}

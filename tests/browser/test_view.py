@@ -1,0 +1,226 @@
+"""`cspace view` in a real headless Chromium (Debian's, driven by Playwright through the
+DevTools protocol): the page loads without console errors, a click on an occupied cell names
+its blocking pair and poses the robots, a slider changes the section, the path animation
+reaches the goal, and the exported page works from a file:// URL with the network off.
+
+Needs the `cspace` binary (CSPACE_CLI, default target/debug/cspace), the Python package
+(for the expected answers) and /usr/bin/chromium (CHROMIUM to override); `.ci/run`
+installs them.
+"""
+import json
+import os
+import re
+import socket
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+playwright = pytest.importorskip("playwright.sync_api")
+import cspace  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CLI = os.environ.get("CSPACE_CLI", os.path.join(ROOT, "target", "debug", "cspace"))
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+# Without the background-networking flags Chromium keeps trying the closed network; WebGL
+# runs on SwiftShader, which newer Chromium enables only when asked.
+FLAGS = [
+    "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+]
+START = "40,-10,160,16"
+GOAL = "264,0,10,-10"
+
+
+def run(*args):
+    result = subprocess.run([CLI, *args], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    return result.stdout
+
+
+@pytest.fixture(scope="module")
+def example(tmp_path_factory):
+    """The double turret at full density, its C-space and the paper's path planned on it."""
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"{CHROMIUM} is missing: install Debian's chromium package")
+    d = tmp_path_factory.mktemp("view")
+    run("example", "double-turret", "--out", str(d / "dt"))
+    run("compute", str(d / "dt" / "task.toml"), "--out", str(d / "dt.npz"))
+    run("plan", str(d / "dt" / "task.toml"), "--cspace", str(d / "dt.npz"),
+        "--start", START, "--goal", GOAL, "--out", str(d / "path.csv"))
+    return d
+
+
+@pytest.fixture(scope="module")
+def server(example):
+    process = subprocess.Popen(
+        [CLI, "view", str(example / "dt" / "task.toml"), "--cspace", str(example / "dt.npz"),
+         "--path", str(example / "path.csv"), "--port", "0"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = process.stdout.readline()
+    match = re.search(r"(http://127\.0\.0\.1:\d+/)", line)
+    assert match, line + process.stderr.read()
+    yield match.group(1)
+    process.terminate()
+    process.wait(10)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with playwright.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        yield b
+        b.close()
+
+
+def open_page(browser, url, offline=False):
+    context = browser.new_context(viewport={"width": 1400, "height": 1100}, offline=offline)
+    page = context.new_page()
+    problems = []
+    page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: problems.append(str(e)))
+    page.goto(url)
+    page.wait_for_selector("body[data-ready='1']", timeout=60000)
+    return page, problems
+
+
+def section_pixel(page, i, j):
+    """The page coordinates of section cell (i, j) on the rectangular section."""
+    box = page.locator("#section").bounding_box()
+    nx, ny = page.evaluate("window.cspaceViewer.state.section.shape")
+    return box["x"] + (i + 0.5) / nx * box["width"], box["y"] + box["height"] - (j + 0.5) / ny * box["height"]
+
+
+def red_pixels(page):
+    """Pixels of the scene's canvas in the blocking pair's red (0xd62828, lit)."""
+    png = page.locator("#scene canvas").screenshot()
+    from io import BytesIO
+    try:
+        from PIL import Image
+    except ImportError:
+        pytest.skip("Pillow is needed for the pixel checks")
+    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return int(np.sum((r > 120) & (r > 2.2 * g) & (r > 2.2 * b)))
+
+
+def test_the_page_loads_without_console_errors(server, browser):
+    page, problems = open_page(browser, server)
+    assert problems == []
+    assert page.inner_text("#status") == "ready"
+    assert page.locator("#error").is_hidden()
+    # The section is drawn: some cells coloured by a pair.
+    assert page.locator("#legend span").count() > 0
+    page.context.close()
+
+
+def test_clicking_an_occupied_cell_names_its_blocking_pair_and_poses_the_robots(example, server, browser):
+    page, problems = open_page(browser, server)
+    stored = cspace.load(example / "dt.npz")
+    at = page.evaluate("window.cspaceViewer.state.cell")
+    axes = [a for a in stored.meta["axes"]]
+    value = lambda k, i: axes[k]["start"] + i * axes[k]["step"]
+    # The section is over axes 1 and 2 through the path's start; pick occupied and free cells.
+    occupied = np.argwhere(stored.occupancy[:, :, at[2], at[3]] == 1)
+    free = np.argwhere(stored.occupancy[:, :, at[2], at[3]] == 0)
+    i, j = occupied[len(occupied) // 2]
+    fi, fj = free[len(free) // 3]
+    page.mouse.click(*section_pixel(page, fi, fj))
+    page.wait_for_function(f"document.getElementById('cell-info').innerText.includes('[{fi}, {fj}')"
+                           " && document.getElementById('cell-info').innerText.includes('nearest pairs')")
+    assert "free" in page.inner_text("#cell-info")
+    assert red_pixels(page) == 0
+    page.mouse.click(*section_pixel(page, i, j))
+    page.wait_for_function(f"document.getElementById('cell-info').innerText.includes('[{i}, {j}')"
+                           " && document.getElementById('cell-info').innerText.includes('nearest pairs')")
+    config = [value(0, i), value(1, j), value(2, at[2]), value(3, at[3])]
+    a, b = stored.blocking(config)[0]
+    info = page.inner_text("#cell-info")
+    assert f"blocked by {a}-{b}" in info and "occupied" in info
+    assert page.evaluate("window.cspaceViewer.state.cell") == [int(i), int(j), at[2], at[3]]
+    # The blocking pair's bodies are drawn red.
+    assert red_pixels(page) > 50
+    # The page's forward kinematics poses each body where the library does.
+    served = page.evaluate("window.cspaceViewer.state.info.poses")
+    computed = page.evaluate(
+        "(() => { const s = window.cspaceViewer.state; const p = window.cspaceViewer.linkPoses(s.cell.map((i, k) => s.data.axes[k].start + i * s.data.axes[k].step));"
+        " return s.data.description.bodies.map(b => { const e = p[b.link].elements; return [0,1,2,3].map(r => [0,1,2,3].map(c => e[c * 4 + r])); }); })()")
+    assert np.allclose(served, computed, atol=1e-6)
+    assert problems == []
+    page.context.close()
+
+
+def test_moving_a_slider_changes_the_section(server, browser):
+    page, problems = open_page(browser, server)
+    before = page.evaluate("window.cspaceViewer.state.section.labels.join()")
+    picture = page.locator("#section").screenshot()
+    slider = page.locator("#slider-3")
+    slider.evaluate("(s) => { s.value = 30; s.dispatchEvent(new Event('input')); }")
+    page.wait_for_function(f"window.cspaceViewer.state.section.labels.join() !== {json.dumps(before)}")
+    assert page.evaluate("window.cspaceViewer.state.cell[3]") == 30
+    assert page.locator("#section").screenshot() != picture
+    assert problems == []
+    page.context.close()
+
+
+def test_the_path_animation_reaches_the_goal(example, server, browser):
+    page, problems = open_page(browser, server)
+    page.click("#play")
+    page.wait_for_selector("#time[data-done='1']", timeout=60000)
+    state = page.evaluate("({sample: window.cspaceViewer.state.sample, n: window.cspaceViewer.state.path.samples.length, posed: window.cspaceViewer.state.posed})")
+    assert state["sample"] == state["n"] - 1
+    goal = [float(v) for v in GOAL.split(",")]
+    assert np.allclose(np.mod(np.array(state["posed"]) - goal + 180, 360) - 180, 0, atol=1e-9)
+    assert problems == []
+    page.context.close()
+
+
+def test_errors_show_in_the_page_and_the_server_serves_no_files(server, browser):
+    page, problems = open_page(browser, server)
+    page.evaluate("window.cspaceViewer.setCell([999, 0, 0, 0], 'bad').catch(e => {})")
+    page.wait_for_selector("#error:not([hidden])")
+    assert "off the grid" in page.inner_text("#error")
+    for url in ["../../etc/passwd", "api/../../Cargo.toml", "viewer.js/../../src/main.rs", "api/section?axes=0,0&at=0,0,0,0"]:
+        status = page.evaluate(f"fetch({json.dumps(server + url)}).then(r => r.status)")
+        assert status in (400, 404), url
+    status = page.evaluate(f"fetch({json.dumps(server + 'api/scene')}, {{method: 'POST'}}).then(r => r.status)")
+    assert status == 405
+    page.context.close()
+    # A browser folds `..` away before sending; a raw request does not.
+    host, port = re.match(r"http://([\d.]+):(\d+)/", server).groups()
+    for target in ["/../../etc/passwd", "/viewer.js/../Cargo.toml", "/%2e%2e/%2e%2e/etc/passwd"]:
+        with socket.create_connection((host, int(port)), timeout=10) as s:
+            s.sendall(f"GET {target} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".encode())
+            reply = b""
+            while chunk := s.recv(65536):
+                reply += chunk
+        assert reply.startswith(b"HTTP/1.1 404"), (target, reply[:80])
+        assert b"root:" not in reply and b"[package]" not in reply
+
+
+def test_the_exported_page_works_from_a_file_with_the_network_off(example, browser):
+    out = example / "page.html"
+    run("view", str(example / "dt" / "task.toml"), "--cspace", str(example / "dt.npz"),
+        "--path", str(example / "path.csv"), "--export", str(out), "--sections", "1,2:1,3")
+    page, problems = open_page(browser, out.as_uri(), offline=True)
+    assert problems == []
+    assert page.inner_text("#status") == "exported page (no server)"
+    stored = cspace.load(example / "dt.npz")
+    at = page.evaluate("window.cspaceViewer.state.cell")
+    occupied = np.argwhere(stored.occupancy[:, :, at[2], at[3]] == 1)
+    i, j = occupied[0]
+    page.mouse.click(*section_pixel(page, i, j))
+    page.wait_for_function(f"document.getElementById('cell-info').innerText.includes('[{i}, {j}')")
+    assert "blocked by" in page.inner_text("#cell-info")
+    page.click("#play")
+    page.wait_for_selector("#time[data-done='1']", timeout=60000)
+    # The second embedded section, and a section not embedded says so.
+    page.select_option("#axis-y", "2")
+    page.wait_for_function("window.cspaceViewer.state.section.axes.join() === '0,2'")
+    page.select_option("#axis-y", "3")
+    page.wait_for_selector("#error:not([hidden])")
+    assert "this export holds" in page.inner_text("#error")
+    assert problems == []
+    page.context.close()

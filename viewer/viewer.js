@@ -1,0 +1,526 @@
+// cspace view: the page. It asks the server (`cspace view`) for sections, a cell's pairs and
+// plans, or, exported, reads everything from window.CSPACE_DATA. The robots are posed here,
+// by forward kinematics over the scene's joints, so that a pose follows the mouse at once.
+"use strict";
+(function () {
+  const UNKNOWN = 65535;
+  const offline = typeof window.CSPACE_DATA === "object";
+  const $ = (id) => document.getElementById(id);
+  const state = {
+    data: null, axes: [0, 1], cell: [], section: null, path: null, sample: 0,
+    playing: false, start: null, goal: null, info: null, requests: 0,
+  };
+
+  // ---- errors: shown in the page, never a blank screen --------------------------------
+  function showError(message) {
+    const box = $("error");
+    box.textContent = message;
+    box.hidden = false;
+  }
+  function clearError() { $("error").hidden = true; }
+  window.addEventListener("error", (e) => showError("error: " + e.message));
+  window.addEventListener("unhandledrejection", (e) => showError(String(e.reason && e.reason.message || e.reason)));
+
+  async function api(path) {
+    if (offline) throw new Error("this exported page has no server: run `cspace view` for " + path.split("?")[0]);
+    state.requests += 1;
+    const response = await fetch(path);
+    let body;
+    try { body = await response.json(); } catch (e) { throw new Error(path + ": " + response.status + " " + response.statusText); }
+    if (!response.ok || body.error) throw new Error(body.error || response.statusText);
+    return body;
+  }
+
+  // ---- units and values ---------------------------------------------------------------
+  const axis = (k) => state.data.axes[k];
+  const value = (k, i) => axis(k).start + i * axis(k).step;
+  const unit = (k) => (axis(k).unit === "deg" ? "°" : axis(k).unit === "rad" ? " rad" : " m");
+  const internal = (k, v) => (axis(k).unit === "deg" ? (v * Math.PI) / 180 : v);
+  const cellValues = (cell) => cell.map((i, k) => value(k, i));
+  const fmt = (v) => (Math.abs(v) >= 100 ? v.toFixed(1) : Math.abs(v) >= 1 ? v.toFixed(2) : v.toFixed(4));
+  const pairName = (p) => state.data.pairs[p];
+  function colour(k) {
+    const hue = (k * 137.508) % 360;
+    return `hsl(${hue.toFixed(1)}, 62%, 52%)`;
+  }
+  const rgbCache = new Map();
+  function rgb(label) {
+    if (rgbCache.has(label)) return rgbCache.get(label);
+    const c = document.createElement("canvas").getContext("2d");
+    c.fillStyle = label === 0 ? "#ffffff" : label === UNKNOWN ? "#777777" : colour(label - 1);
+    c.fillRect(0, 0, 1, 1);
+    const px = Array.from(c.getImageData(0, 0, 1, 1).data.slice(0, 3));
+    rgbCache.set(label, px);
+    return px;
+  }
+
+  // ---- forward kinematics (the scene description's joints) ----------------------------
+  let linkCount = 0;
+  function matrixOf(rows) {
+    const m = new THREE.Matrix4();
+    m.set(...rows[0], ...rows[1], ...rows[2], ...rows[3]);
+    return m;
+  }
+  function linkPoses(values) {
+    const d = state.data.description;
+    const q = d.joints.map((j) => j.value);
+    d.axes.forEach((a, k) => { q[a.joint] = internal(k, values[k]); });
+    for (const j of d.mimic_order) {
+      const [leader, multiplier, offset] = d.joints[j].mimic;
+      q[j] = multiplier * q[leader] + offset;
+    }
+    const poses = new Array(linkCount);
+    poses[d.root] = new THREE.Matrix4();
+    for (const j of d.pose_order) {
+      const joint = d.joints[j];
+      const motion = new THREE.Matrix4();
+      const ax = new THREE.Vector3(...joint.axis);
+      if (joint.kind === "revolute" || joint.kind === "continuous") motion.makeRotationAxis(ax.normalize(), q[j]);
+      else if (joint.kind === "prismatic") motion.makeTranslation(ax.x * q[j], ax.y * q[j], ax.z * q[j]);
+      poses[joint.child] = poses[joint.parent].clone().multiply(joint._origin).multiply(motion);
+    }
+    return poses;
+  }
+
+  // ---- the 3-D scene --------------------------------------------------------------------
+  const view = { renderer: null, scene: null, camera: null, controls: null, bodies: [], line: null };
+  const bodyColour = (b) => (state.data.moving[b] ? 0x5a7fb5 : 0xa8a8a0);
+  function buildScene() {
+    const host = $("scene");
+    const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer.setPixelRatio(1);
+    renderer.setSize(host.clientWidth, host.clientHeight);
+    host.appendChild(renderer.domElement);
+    const scene = new THREE.Scene();
+    scene.background = new THREE.Color(0xeef1f4);
+    scene.add(new THREE.AmbientLight(0xffffff, 0.55));
+    const sun = new THREE.DirectionalLight(0xffffff, 0.7);
+    sun.position.set(3, -4, 6);
+    scene.add(sun);
+    const camera = new THREE.PerspectiveCamera(40, host.clientWidth / host.clientHeight, 0.01, 1000);
+    camera.up.set(0, 0, 1);
+    const d = state.data.description;
+    linkCount = 1 + Math.max(d.root, ...d.joints.map((j) => Math.max(j.parent, j.child)));
+    for (const j of d.joints) j._origin = matrixOf(j.origin);
+    view.bodies = d.bodies.map((body, b) => {
+      const group = new THREE.Group();
+      group.matrixAutoUpdate = false;
+      const material = new THREE.MeshLambertMaterial({ color: bodyColour(b) });
+      for (const shape of body.shapes) {
+        let geometry;
+        if (shape.type === "box") {
+          const h = shape.half_extents;
+          geometry = new THREE.BoxGeometry(2 * h[0], 2 * h[1], 2 * h[2]);
+        } else if (shape.type === "cylinder") {
+          geometry = new THREE.CylinderGeometry(shape.radius, shape.radius, 2 * shape.half_length, 32);
+          geometry.rotateX(Math.PI / 2);
+        } else if (shape.type === "sphere") {
+          geometry = new THREE.SphereGeometry(shape.radius, 32, 16);
+        } else {
+          geometry = new THREE.BufferGeometry();
+          geometry.setAttribute("position", new THREE.Float32BufferAttribute(shape.vertices.flat(), 3));
+          geometry.setIndex(shape.triangles.flat());
+          geometry.computeVertexNormals();
+        }
+        const mesh = new THREE.Mesh(geometry, material);
+        mesh.matrixAutoUpdate = false;
+        mesh.matrix.copy(matrixOf(shape.origin));
+        group.add(mesh);
+      }
+      scene.add(group);
+      return { group, material, base: bodyColour(b) };
+    });
+    const lineGeometry = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]);
+    view.line = new THREE.Line(lineGeometry, new THREE.LineBasicMaterial({ color: 0xff8800, linewidth: 2 }));
+    view.line.visible = false;
+    scene.add(view.line);
+    view.ends = [0, 1].map(() => {
+      const end = new THREE.Mesh(new THREE.SphereGeometry(1, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff8800 }));
+      end.visible = false;
+      scene.add(end);
+      return end;
+    });
+    Object.assign(view, { renderer, scene, camera });
+    poseBodies(cellValues(state.cell));
+    const box = new THREE.Box3().setFromObject(scene);
+    const centre = box.getCenter(new THREE.Vector3());
+    const size = box.getSize(new THREE.Vector3()).length() || 1;
+    view.size = size;
+    camera.position.copy(centre).add(new THREE.Vector3(0.9, -1.3, 0.8).multiplyScalar(size * 0.9));
+    camera.lookAt(centre);
+    view.controls = new THREE.OrbitControls(camera, renderer.domElement);
+    view.controls.target.copy(centre);
+    view.controls.addEventListener("change", draw3d);
+    view.controls.update();
+    window.addEventListener("resize", () => {
+      renderer.setSize(host.clientWidth, host.clientHeight);
+      camera.aspect = host.clientWidth / host.clientHeight;
+      camera.updateProjectionMatrix();
+      draw3d();
+    });
+  }
+  function draw3d() { view.renderer.render(view.scene, view.camera); }
+  function poseBodies(values) {
+    const started = performance.now();
+    const poses = linkPoses(values);
+    state.data.description.bodies.forEach((body, b) => {
+      view.bodies[b].group.matrix.copy(poses[body.link]);
+      view.bodies[b].group.matrixWorldNeedsUpdate = true;
+    });
+    draw3d();
+    state.poseMs = performance.now() - started;
+    return poses;
+  }
+  function highlight(blocking, closest) {
+    const marked = new Set();
+    for (const p of blocking) {
+      const pair = state.data.description.pairs[p];
+      marked.add(pair.a); marked.add(pair.b);
+    }
+    view.bodies.forEach((b, k) => b.material.color.setHex(marked.has(k) ? 0xd62828 : b.base));
+    if (closest) {
+      const [a, b] = closest;
+      view.line.geometry.setFromPoints([new THREE.Vector3(...a), new THREE.Vector3(...b)]);
+      view.line.visible = true;
+      const radius = Math.max(0.004, view.size * 0.006);
+      [a, b].forEach((p, k) => { view.ends[k].position.set(...p); view.ends[k].scale.setScalar(radius); view.ends[k].visible = true; });
+    } else {
+      view.line.visible = false;
+      view.ends.forEach((e) => { e.visible = false; });
+    }
+    draw3d();
+  }
+
+  // ---- the section ----------------------------------------------------------------------
+  const canvas = $("section");
+  function sectionGeometry() {
+    const [nx, ny] = state.section.shape;
+    const circular = $("circular").checked;
+    return { nx, ny, circular, w: canvas.width, h: canvas.height };
+  }
+  // Canvas pixel -> fractional cell coordinates, or null outside.
+  function toCell(px, py) {
+    const g = sectionGeometry();
+    if (!g.circular) {
+      const x = (px / g.w) * g.nx, y = ((g.h - py) / g.h) * g.ny;
+      return x >= 0 && y >= 0 && x < g.nx && y < g.ny ? [x, y] : null;
+    }
+    const cx = g.w / 2, cy = g.h / 2, outer = g.w / 2 - 4, inner = outer * 0.18;
+    const dx = px - cx, dy = cy - py, r = Math.hypot(dx, dy);
+    if (r < inner || r >= outer) return null;
+    let angle = Math.atan2(dy, dx);
+    if (angle < 0) angle += 2 * Math.PI;
+    return [(angle / (2 * Math.PI)) * g.nx, ((r - inner) / (outer - inner)) * g.ny];
+  }
+  function toPixel(x, y) {
+    const g = sectionGeometry();
+    if (!g.circular) return [(x / g.nx) * g.w, g.h - (y / g.ny) * g.h];
+    const cx = g.w / 2, cy = g.h / 2, outer = g.w / 2 - 4, inner = outer * 0.18;
+    const angle = (x / g.nx) * 2 * Math.PI, r = inner + (y / g.ny) * (outer - inner);
+    return [cx + r * Math.cos(angle), cy - r * Math.sin(angle)];
+  }
+  function label(i, j) { return state.section.labels[i * state.section.shape[1] + j]; }
+  let sectionImage = null;
+  function paintSection() {
+    const g = sectionGeometry();
+    const ctx = canvas.getContext("2d");
+    const image = ctx.createImageData(g.w, g.h);
+    for (let py = 0; py < g.h; py++) {
+      for (let px = 0; px < g.w; px++) {
+        const at = toCell(px + 0.5, py + 0.5);
+        const o = 4 * (py * g.w + px);
+        if (!at) { image.data[o] = image.data[o + 1] = image.data[o + 2] = 246; image.data[o + 3] = 255; continue; }
+        const c = rgb(label(Math.floor(at[0]), Math.floor(at[1])));
+        image.data[o] = c[0]; image.data[o + 1] = c[1]; image.data[o + 2] = c[2]; image.data[o + 3] = 255;
+      }
+    }
+    sectionImage = image;
+    drawOverlay();
+    const legend = $("legend");
+    legend.innerHTML = "";
+    const present = [...new Set(state.section.labels)].filter((l) => l !== 0).sort((a, b) => a - b);
+    for (const l of present) {
+      const item = document.createElement("span");
+      item.innerHTML = `<i style="background:${l === UNKNOWN ? "#777" : colour(l - 1)}"></i>${l === UNKNOWN ? "occupied" : state.section.names[l - 1]}`;
+      legend.appendChild(item);
+    }
+    if (present.length === 0) legend.textContent = "every cell of this section is free";
+  }
+  // Where the current configuration and the path lie on the section (fractional cells).
+  function fractional(values, k) { return (values[k] - axis(k).start) / axis(k).step + 0.5; }
+  function drawOverlay() {
+    if (!sectionImage) return;
+    const ctx = canvas.getContext("2d");
+    ctx.putImageData(sectionImage, 0, 0);
+    const [ax, ay] = state.section.axes;
+    const g = sectionGeometry();
+    if (state.path) {
+      ctx.strokeStyle = "#111"; ctx.lineWidth = 2; ctx.beginPath();
+      let previous = null;
+      for (const s of state.path.samples) {
+        let x = fractional(s, ax), y = fractional(s, ay);
+        if (axis(ax).wraps) x = ((x % g.nx) + g.nx) % g.nx;
+        if (axis(ay).wraps) y = ((y % g.ny) + g.ny) % g.ny;
+        const [px, py] = toPixel(x, y);
+        const jump = previous && (Math.abs(x - previous[0]) > g.nx / 2 || Math.abs(y - previous[1]) > g.ny / 2);
+        if (!previous || jump) ctx.moveTo(px, py); else ctx.lineTo(px, py);
+        previous = [x, y];
+      }
+      ctx.stroke();
+    }
+    const dot = (cell, colourName, radius) => {
+      if (!cell) return;
+      const [px, py] = toPixel(cell[ax] + 0.5, cell[ay] + 0.5);
+      ctx.beginPath(); ctx.arc(px, py, radius, 0, 2 * Math.PI);
+      ctx.strokeStyle = colourName; ctx.lineWidth = 3; ctx.stroke();
+    };
+    dot(state.start, "#1b8a3a", 7);
+    dot(state.goal, "#b5179e", 7);
+    const current = state.posed || cellValues(state.cell);
+    const [px, py] = toPixel(fractional(current, ax), fractional(current, ay));
+    ctx.beginPath(); ctx.arc(px, py, 5, 0, 2 * Math.PI);
+    ctx.fillStyle = "#000"; ctx.fill(); ctx.strokeStyle = "#fff"; ctx.lineWidth = 2; ctx.stroke();
+  }
+  async function loadSection() {
+    const [ax, ay] = state.axes;
+    const started = performance.now();
+    if (offline) {
+      const found = state.data.sections.find((s) => s.axes[0] === ax && s.axes[1] === ay);
+      if (!found) {
+        showError(`this export holds the sections over ${state.data.sections.map((s) => s.axes.map((k) => axis(k).joint).join(" × ")).join(", ")}`);
+        return;
+      }
+      state.section = found;
+    } else {
+      const at = state.cell.join(",");
+      const answer = await api(`/api/section?axes=${ax},${ay}&at=${at}`);
+      state.section = answer;
+      $("section-time").textContent = `${answer.shape[0]}×${answer.shape[1]} cells in ${(answer.seconds * 1000).toFixed(0)} ms (server)`;
+    }
+    state.sectionMs = performance.now() - started;
+    $("circular").disabled = !axis(ax).wraps;
+    if (!axis(ax).wraps) $("circular").checked = false;
+    paintSection();
+  }
+
+  // ---- a cell ---------------------------------------------------------------------------
+  function describeCell(cell) {
+    const values = cellValues(cell);
+    return state.data.axes.map((a, k) => `${a.joint} = ${fmt(values[k])}${unit(k)}`).join(", ");
+  }
+  async function setCell(cell, why) {
+    try {
+      const counts = state.data.axes.map((a) => a.count);
+      if (cell.length !== counts.length || cell.some((i, k) => !(Number.isInteger(i) && i >= 0 && i < counts[k]))) {
+        throw new Error(`cell [${cell.join(", ")}] is off the grid (${counts.join(" × ")} cells)`);
+      }
+      const sectionChanged = state.cell.some((i, k) => i !== cell[k] && !state.axes.includes(k));
+      state.cell = cell.slice();
+      state.posed = null;
+      updateSliders();
+      poseBodies(cellValues(cell));
+      if (sectionChanged) await loadSection(); else drawOverlay();
+      await showCell(cell, why);
+      clearError();
+    } catch (e) {
+      showError(e.message);
+      throw e;
+    }
+  }
+  async function showCell(cell, why) {
+    const info = $("cell-info");
+    const inSection = state.section && state.section.axes.every((k, n) => true);
+    const l = inSection ? label(cell[state.section.axes[0]], cell[state.section.axes[1]]) : 0;
+    const labelText = l === 0 ? "free" : l === UNKNOWN ? "occupied" : `occupied, blocked by ${state.section.names[l - 1]}`;
+    info.textContent = `${why || "cell"} [${cell.join(", ")}]: ${describeCell(cell)}\n${labelText}`;
+    if (offline) {
+      const blocking = l > 0 && l !== UNKNOWN ? [l - 1] : [];
+      highlight(blocking, null);
+      info.textContent += "\n(distances need the server: run `cspace view`)";
+      return;
+    }
+    const requested = cell.join(",");
+    const answer = await api(`/api/cell?at=${requested}`);
+    if (state.cell.join(",") !== requested) return;
+    state.info = answer;
+    const blocking = answer.pairs.map((p, k) => (p.blocking ? k : -1)).filter((k) => k >= 0);
+    const closest = answer.closest;
+    highlight(blocking, closest ? closest[1] : null);
+    const lines = [
+      `${answer.occupied ? "occupied" : "free"}` + (blocking.length ? `, blocked by ${blocking.map(pairName).join(", ")}` : ""),
+    ];
+    if (closest) lines.push(`closest pair ${pairName(closest[0])}: ${(answer.pairs[closest[0]].distance * 1000).toFixed(2)} mm (delta ${(state.data.safe_distance * 1000).toFixed(2)} mm)`);
+    const nearest = answer.pairs.map((p, k) => [p.distance, k]).sort((a, b) => a[0] - b[0]).slice(0, 6);
+    lines.push("nearest pairs: " + nearest.map(([d, k]) => `${pairName(k)} ${(d * 1000).toFixed(1)} mm`).join(", "));
+    lines.push(`(${state.data.method} distances in ${(answer.seconds * 1000).toFixed(1)} ms)`);
+    info.textContent = `${why || "cell"} [${cell.join(", ")}]: ${describeCell(cell)}\n` + lines.join("\n");
+    $("scene-info").textContent = closest
+      ? `closest: ${pairName(closest[0])} at ${(answer.pairs[closest[0]].distance * 1000).toFixed(2)} mm` + (blocking.length ? `; blocking (red): ${blocking.map(pairName).join(", ")}` : "")
+      : "";
+  }
+
+  // ---- sliders (one per axis) -------------------------------------------------------------
+  function buildSliders() {
+    const host = $("sliders");
+    host.innerHTML = "";
+    state.data.axes.forEach((a, k) => {
+      const name = document.createElement("label");
+      name.textContent = a.joint;
+      const input = document.createElement("input");
+      input.type = "range"; input.min = 0; input.max = a.count - 1; input.step = 1; input.id = `slider-${k}`;
+      const shown = document.createElement("span");
+      shown.id = `slider-value-${k}`;
+      input.addEventListener("input", () => {
+        const cell = state.cell.slice();
+        cell[k] = Number(input.value);
+        setCell(cell, "slider").catch((e) => showError(e.message));
+      });
+      host.append(name, input, shown);
+    });
+    updateSliders();
+  }
+  function updateSliders() {
+    state.data.axes.forEach((a, k) => {
+      const input = $(`slider-${k}`);
+      if (!input) return;
+      input.value = state.cell[k];
+      input.disabled = offline && !state.axes.includes(k);
+      input.title = input.disabled ? "an export holds its sections at fixed values" : "";
+      $(`slider-value-${k}`).textContent = `${fmt(value(k, state.cell[k]))}${unit(k)}`;
+    });
+  }
+
+  // ---- the path -------------------------------------------------------------------------
+  function setPath(path) {
+    state.path = path;
+    state.sample = 0;
+    const t = $("timeline");
+    t.max = Math.max(0, path.samples.length - 1);
+    t.value = 0;
+    showSample(0);
+    drawClearance();
+  }
+  function showSample(s) {
+    const p = state.path;
+    state.sample = s;
+    const values = p.samples[s];
+    state.posed = values;
+    const poses = poseBodies(values);
+    drawOverlay();
+    const pair = p.min_pair[s];
+    $("time").textContent = `sample ${s + 1}/${p.samples.length}, segment ${p.along[s].toFixed(2)}: ` +
+      `clearance ${(p.min_distance[s] * 1000).toFixed(2)} mm (${pairName(pair)})`;
+    highlight(p.min_distance[s] <= state.data.safe_distance ? [pair] : [], null);
+    drawClearance();
+    return poses;
+  }
+  function drawClearance() {
+    const c = $("clearance"), ctx = c.getContext("2d");
+    ctx.clearRect(0, 0, c.width, c.height);
+    const p = state.path;
+    ctx.fillStyle = "#555"; ctx.font = "12px sans-serif";
+    if (!p) { ctx.fillText("no path: give --path, or set a start and a goal and plan", 10, 20); return; }
+    const left = 60, right = c.width - 10, top = 14, bottom = c.height - 22;
+    const finite = p.min_distance.filter(Number.isFinite);
+    const high = Math.max(state.data.safe_distance * 2, ...finite) * 1.05;
+    const end = p.along[p.along.length - 1] || 1;
+    const X = (a) => left + (a / end) * (right - left), Y = (d) => bottom - (d / high) * (bottom - top);
+    ctx.strokeStyle = "#ccc"; ctx.strokeRect(left, top, right - left, bottom - top);
+    ctx.fillText(`${(high * 1000).toFixed(0)} mm`, 4, top + 8); ctx.fillText("0", 40, bottom);
+    ctx.fillText("clearance (smallest pair distance) along the path", left + 6, top + 12);
+    ctx.strokeStyle = "#d62828"; ctx.setLineDash([6, 4]); ctx.beginPath();
+    ctx.moveTo(left, Y(state.data.safe_distance)); ctx.lineTo(right, Y(state.data.safe_distance)); ctx.stroke();
+    ctx.setLineDash([]); ctx.fillStyle = "#d62828"; ctx.fillText("delta", right - 40, Y(state.data.safe_distance) - 4);
+    ctx.strokeStyle = "#2d5aa0"; ctx.lineWidth = 1.5; ctx.beginPath();
+    p.along.forEach((a, k) => { const d = Math.min(p.min_distance[k], high); if (k === 0) ctx.moveTo(X(a), Y(d)); else ctx.lineTo(X(a), Y(d)); });
+    ctx.stroke(); ctx.lineWidth = 1;
+    ctx.strokeStyle = "#000"; ctx.beginPath();
+    ctx.moveTo(X(p.along[state.sample]), top); ctx.lineTo(X(p.along[state.sample]), bottom); ctx.stroke();
+  }
+  function play() {
+    if (!state.path) { showError("no path to play: give --path, or plan one"); return; }
+    state.playing = !state.playing;
+    $("play").textContent = state.playing ? "pause" : "play";
+    if (state.sample >= state.path.samples.length - 1) state.sample = 0;
+    const steps = state.path.samples.length;
+    const perFrame = Math.max(1, Math.round(steps / 240));
+    const tick = () => {
+      if (!state.playing) return;
+      const next = Math.min(steps - 1, state.sample + perFrame);
+      $("timeline").value = next;
+      showSample(next);
+      if (next >= steps - 1) { state.playing = false; $("play").textContent = "play"; $("time").dataset.done = "1"; return; }
+      requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  }
+  async function planHere() {
+    if (!state.start || !state.goal) { showError("set a start and a goal first (the buttons use the current cell)"); return; }
+    const planner = $("planner").value;
+    $("plan-info").textContent = `planning with ${planner}…`;
+    const answer = await api(`/api/plan?start=${state.start.join(",")}&goal=${state.goal.join(",")}&planner=${planner}`);
+    $("plan-info").textContent = `${planner}: ${answer.configs.length} configurations in ${(answer.seconds * 1000).toFixed(0)} ms; every sample's clearance below`;
+    clearError();
+    setPath(answer);
+  }
+
+  // ---- wiring ---------------------------------------------------------------------------
+  function cellUnder(event) {
+    const r = canvas.getBoundingClientRect();
+    const at = toCell(((event.clientX - r.left) / r.width) * canvas.width, ((event.clientY - r.top) / r.height) * canvas.height);
+    if (!at || !state.section) return null;
+    const cell = state.cell.slice();
+    cell[state.section.axes[0]] = Math.floor(at[0]);
+    cell[state.section.axes[1]] = Math.floor(at[1]);
+    return cell;
+  }
+  function hover(event) {
+    const cell = cellUnder(event);
+    if (!cell) return;
+    const l = label(cell[state.section.axes[0]], cell[state.section.axes[1]]);
+    $("hover-info").textContent = `${describeCell(cell)}: ` + (l === 0 ? "free" : l === UNKNOWN ? "occupied" : `blocked by ${state.section.names[l - 1]}`);
+  }
+  function fillAxisSelects() {
+    for (const [id, n] of [["axis-x", 0], ["axis-y", 1]]) {
+      const select = $(id);
+      select.innerHTML = "";
+      state.data.axes.forEach((a, k) => select.add(new Option(`${k + 1}: ${a.joint}`, k)));
+      select.value = state.axes[n];
+      select.addEventListener("change", () => {
+        const chosen = [Number($("axis-x").value), Number($("axis-y").value)];
+        if (chosen[0] === chosen[1]) { showError("pick two different axes"); return; }
+        clearError();
+        state.axes = chosen;
+        updateSliders();
+        loadSection().catch((e) => showError(e.message));
+      });
+    }
+  }
+  async function start() {
+    state.data = offline ? window.CSPACE_DATA : await api("/api/scene");
+    const d = state.data;
+    $("title").textContent = `${d.title}: ${d.axes.length} axes, ${d.description.bodies.length} bodies, ${d.pairs.length} pairs, ${d.stored ? "stored C-space" : d.method + " sections on demand"}${offline ? " (exported)" : ""}`;
+    state.cell = d.at.slice();
+    if (offline && d.sections.length) state.axes = d.sections[0].axes.slice();
+    else if (d.axes.length < 2) throw new Error("a section needs two axes");
+    fillAxisSelects();
+    buildSliders();
+    buildScene();
+    await loadSection();
+    canvas.addEventListener("mousemove", hover);
+    canvas.addEventListener("click", (e) => { const cell = cellUnder(e); if (cell) setCell(cell, "clicked").catch((err) => showError(err.message)); });
+    $("circular").addEventListener("change", paintSection);
+    $("play").addEventListener("click", play);
+    $("timeline").addEventListener("input", (e) => { if (state.path) showSample(Number(e.target.value)); });
+    $("set-start").addEventListener("click", () => { state.start = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `start [${state.start}]`; });
+    $("set-goal").addEventListener("click", () => { state.goal = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `goal [${state.goal}]`; });
+    $("plan").addEventListener("click", () => planHere().catch((e) => { $("plan-info").textContent = ""; showError(e.message); }));
+    for (const id of ["set-start", "set-goal", "plan", "planner"]) $(id).disabled = offline;
+    if (d.path) setPath(d.path); else drawClearance();
+    await showCell(state.cell, "shown");
+    $("status").textContent = offline ? "exported page (no server)" : "ready";
+    document.body.dataset.ready = "1";
+  }
+  window.cspaceViewer = { state, setCell, linkPoses, play, showSample, loadSection };
+  start().catch((e) => { showError(e.message); $("status").textContent = "failed"; });
+})();
