@@ -37,7 +37,7 @@
   const unit = (k) => (axis(k).unit === "deg" ? "°" : axis(k).unit === "rad" ? " rad" : " m");
   const internal = (k, v) => (axis(k).unit === "deg" ? (v * Math.PI) / 180 : v);
   const cellValues = (cell) => cell.map((i, k) => value(k, i));
-  const fmt = (v) => (Math.abs(v) >= 100 ? v.toFixed(1) : Math.abs(v) >= 1 ? v.toFixed(2) : v.toFixed(4));
+  const fmt = (v) => (Number.isInteger(v) ? String(v) : Math.abs(v) >= 100 ? v.toFixed(1) : Math.abs(v) >= 1 ? v.toFixed(2) : v.toFixed(4));
   const pairName = (p) => state.data.pairs[p];
   function colour(k) {
     const hue = (k * 137.508) % 360;
@@ -146,7 +146,7 @@
     const centre = box.getCenter(new THREE.Vector3());
     const size = box.getSize(new THREE.Vector3()).length() || 1;
     view.size = size;
-    camera.position.copy(centre).add(new THREE.Vector3(0.9, -1.3, 0.8).multiplyScalar(size * 0.9));
+    camera.position.copy(centre).add(new THREE.Vector3(0.9, -1.3, 0.8).multiplyScalar(size * 0.5));
     camera.lookAt(centre);
     view.controls = new THREE.OrbitControls(camera, renderer.domElement);
     view.controls.target.copy(centre);
@@ -403,6 +403,7 @@
   function showSample(s) {
     const p = state.path;
     state.sample = s;
+    $("timeline").value = s;
     const values = p.samples[s];
     state.posed = values;
     const poses = poseBodies(values);
@@ -521,6 +522,6 @@
     $("status").textContent = offline ? "exported page (no server)" : "ready";
     document.body.dataset.ready = "1";
   }
-  window.cspaceViewer = { state, setCell, linkPoses, play, showSample, loadSection };
+  window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection };
   start().catch((e) => { showError(e.message); $("status").textContent = "failed"; });
 })();

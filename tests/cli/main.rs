@@ -13,3 +13,4 @@ mod planning;
 mod render;
 mod ros;
 mod scene_input;
+mod view;
