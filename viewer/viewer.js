@@ -409,9 +409,11 @@
     const poses = poseBodies(values);
     drawOverlay();
     const pair = p.min_pair[s];
-    $("time").textContent = `sample ${s + 1}/${p.samples.length}, segment ${p.along[s].toFixed(2)}: ` +
+    $("time").textContent = `t = ${p.times[s].toFixed(2)} s (sample ${s + 1}/${p.samples.length}): ` +
       `clearance ${(p.min_distance[s] * 1000).toFixed(2)} mm (${pairName(pair)})`;
-    highlight(p.min_distance[s] <= state.data.safe_distance ? [pair] : [], null);
+    const below = p.min_distance[s] <= state.data.safe_distance;
+    highlight(below ? [pair] : [], null);
+    $("scene-info").textContent = `path at t = ${p.times[s].toFixed(2)} s: closest ${pairName(pair)} at ${(p.min_distance[s] * 1000).toFixed(2)} mm` + (below ? " (below delta: red)" : "");
     drawClearance();
     return poses;
   }
@@ -424,19 +426,20 @@
     const left = 60, right = c.width - 10, top = 14, bottom = c.height - 22;
     const finite = p.min_distance.filter(Number.isFinite);
     const high = Math.max(state.data.safe_distance * 2, ...finite) * 1.05;
-    const end = p.along[p.along.length - 1] || 1;
-    const X = (a) => left + (a / end) * (right - left), Y = (d) => bottom - (d / high) * (bottom - top);
+    const end = p.times[p.times.length - 1] || 1;
+    const X = (t) => left + (t / end) * (right - left), Y = (d) => bottom - (d / high) * (bottom - top);
     ctx.strokeStyle = "#ccc"; ctx.strokeRect(left, top, right - left, bottom - top);
     ctx.fillText(`${(high * 1000).toFixed(0)} mm`, 4, top + 8); ctx.fillText("0", 40, bottom);
-    ctx.fillText("clearance (smallest pair distance) along the path", left + 6, top + 12);
+    ctx.fillText("clearance (smallest pair distance) over time, each move at the axis speeds", left + 6, top + 12);
+    ctx.fillText(`${end.toFixed(1)} s`, right - 34, bottom + 14); ctx.fillText("0 s", left, bottom + 14);
     ctx.strokeStyle = "#d62828"; ctx.setLineDash([6, 4]); ctx.beginPath();
     ctx.moveTo(left, Y(state.data.safe_distance)); ctx.lineTo(right, Y(state.data.safe_distance)); ctx.stroke();
     ctx.setLineDash([]); ctx.fillStyle = "#d62828"; ctx.fillText("delta", right - 40, Y(state.data.safe_distance) - 4);
     ctx.strokeStyle = "#2d5aa0"; ctx.lineWidth = 1.5; ctx.beginPath();
-    p.along.forEach((a, k) => { const d = Math.min(p.min_distance[k], high); if (k === 0) ctx.moveTo(X(a), Y(d)); else ctx.lineTo(X(a), Y(d)); });
+    p.times.forEach((t, k) => { const d = Math.min(p.min_distance[k], high); if (k === 0) ctx.moveTo(X(t), Y(d)); else ctx.lineTo(X(t), Y(d)); });
     ctx.stroke(); ctx.lineWidth = 1;
     ctx.strokeStyle = "#000"; ctx.beginPath();
-    ctx.moveTo(X(p.along[state.sample]), top); ctx.lineTo(X(p.along[state.sample]), bottom); ctx.stroke();
+    ctx.moveTo(X(p.times[state.sample]), top); ctx.lineTo(X(p.times[state.sample]), bottom); ctx.stroke();
   }
   function play() {
     if (!state.path) { showError("no path to play: give --path, or plan one"); return; }
@@ -475,11 +478,24 @@
     cell[state.section.axes[1]] = Math.floor(at[1]);
     return cell;
   }
+  let hoverTimer = null;
   function hover(event) {
     const cell = cellUnder(event);
     if (!cell) return;
     const l = label(cell[state.section.axes[0]], cell[state.section.axes[1]]);
-    $("hover-info").textContent = `${describeCell(cell)}: ` + (l === 0 ? "free" : l === UNKNOWN ? "occupied" : `blocked by ${state.section.names[l - 1]}`);
+    const text = `${describeCell(cell)}: ` + (l === 0 ? "free" : l === UNKNOWN ? "occupied" : `blocked by ${state.section.names[l - 1]}`);
+    $("hover-info").textContent = text;
+    clearTimeout(hoverTimer);
+    if (offline) return;
+    // Each pair's distance, asked once the mouse rests on a cell.
+    hoverTimer = setTimeout(async () => {
+      try {
+        const answer = await api(`/api/cell?at=${cell.join(",")}`);
+        if ($("hover-info").textContent !== text) return;
+        const nearest = answer.pairs.map((p, k) => [p.distance, k]).sort((a, b) => a[0] - b[0]).slice(0, 4);
+        $("hover-info").textContent = text + "\n" + nearest.map(([d, k]) => `${pairName(k)} ${(d * 1000).toFixed(1)} mm`).join(", ");
+      } catch (e) { showError(e.message); }
+    }, 200);
   }
   function fillAxisSelects() {
     for (const [id, n] of [["axis-x", 0], ["axis-y", 1]]) {

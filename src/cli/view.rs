@@ -189,11 +189,25 @@ fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
         .collect()
 }
 
-/// A path and its clearance replayed at a tenth of each step, for the page.
+/// A path and its clearance replayed at a tenth of each step, for the page, with the time
+/// of every replayed sample at the axis speeds (the description's velocity limits when every
+/// axis has one, else `plan`'s default), each move at its slowest axis.
 fn path_json(oracle: &Oracle, path: &[Vec<f64>]) -> cspace::Result<Value> {
     let scene = oracle.scene();
     let resolution: Vec<f64> = scene.axes.iter().map(|a| a.step / 10.0).collect();
     let trace = cspace::verify::trace(oracle, path, &resolution)?;
+    let speeds = planning::description_speeds(scene)
+        .unwrap_or(vec![planning::DEFAULT_SPEED; scene.axes.len()]);
+    let times = planning::time_path(scene, path, &speeds)?.times;
+    let at_time = |along: f64| {
+        let k = (along.floor() as usize).min(times.len().saturating_sub(2));
+        match (times.get(k), times.get(k + 1)) {
+            (Some(a), Some(b)) => a + (b - a) * (along - k as f64),
+            (Some(a), None) => *a,
+            _ => 0.0,
+        }
+    };
+    let sample_times: Vec<f64> = trace.along.iter().map(|&a| at_time(a)).collect();
     let (minimum, closest): (Vec<f64>, Vec<usize>) = trace
         .distances
         .iter()
@@ -208,6 +222,7 @@ fn path_json(oracle: &Oracle, path: &[Vec<f64>]) -> cspace::Result<Value> {
     Ok(json!({
         "configs": path,
         "along": trace.along,
+        "times": sample_times,
         "samples": trace.configs,
         "min_distance": minimum,
         "min_pair": closest,

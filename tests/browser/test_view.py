@@ -152,6 +152,16 @@ def test_clicking_an_occupied_cell_names_its_blocking_pair_and_poses_the_robots(
     page.context.close()
 
 
+def test_hovering_a_cell_shows_its_values_and_then_its_distances(server, browser):
+    page, problems = open_page(browser, server)
+    page.mouse.move(*section_pixel(page, 10, 5))
+    page.wait_for_function("document.getElementById('hover-info').innerText.includes(' mm')")
+    info = page.inner_text("#hover-info")
+    assert "traverse1 = 20" in info and "elevation1 = 0" in info, info
+    assert problems == []
+    page.context.close()
+
+
 def test_moving_a_slider_changes_the_section(server, browser):
     page, problems = open_page(browser, server)
     before = page.evaluate("window.cspaceViewer.state.section.labels.join()")
