@@ -132,7 +132,16 @@ pub fn check_output(path: &Path, flag: &str, inputs: &[PathBuf]) -> Result<()> {
             input.display()
         )));
     }
-    if path.is_dir() {
+    // A Zarr store is a directory that a computation resumes into.
+    let store = path.extension().is_some_and(|e| e == "zarr");
+    if store {
+        if let Some(input) = inputs.iter().find(|i| i.starts_with(path)) {
+            return Err(refuse(format!(
+                "holds an input of this command ({}); choose another store",
+                input.display()
+            )));
+        }
+    } else if path.is_dir() {
         return Err(refuse("is a directory: give a file name".into()));
     }
     let dir = parent_dir(path);

@@ -67,6 +67,8 @@ pub mod profile;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod scene;
+#[cfg(feature = "zarr")]
+pub mod store;
 pub mod sweep;
 #[cfg(test)]
 mod testutil;
@@ -347,8 +349,42 @@ fn compute_here(
         }
     };
     let compute_seconds = started.elapsed().as_secs_f64();
+    let factor_counts: Vec<(usize, u64)> = factors
+        .iter()
+        .map(|f| (f.pair, f.cells.iter().filter(|&&c| c == 1).count() as u64))
+        .collect();
+    let mut meta = meta_of(
+        scene,
+        options.method,
+        options.certify_motion,
+        (engine_name, variant),
+        occupancy.iter().filter(|&&c| c == 1).count() as u64,
+        &factor_counts,
+        stats,
+    );
+    meta.compute_seconds = compute_seconds;
+    let mut cspace = CSpace {
+        meta,
+        occupancy,
+        factors: factors.into_iter().map(|f| f.cells).collect(),
+    };
+    cspace.seal();
+    Ok(cspace)
+}
+
+/// How a C-space of `scene` was made: `factors` lists each factor's pair and occupied
+/// cells, in file order. Hashes are left to [`CSpace::seal`] and the time to the caller.
+pub(crate) fn meta_of(
+    scene: &Scene,
+    method: Method,
+    certify_motion: bool,
+    (engine, variant): (&str, Variant),
+    occupied_cells: u64,
+    factors: &[(usize, u64)],
+    stats: Option<EngineStats>,
+) -> Meta {
     let name = |i: usize| scene.bodies[i].name.clone();
-    let meta = Meta {
+    Meta {
         format: FORMAT_VERSION,
         cspace_version: env!("CARGO_PKG_VERSION").into(),
         task: scene.task_path.display().to_string(),
@@ -357,8 +393,8 @@ fn compute_here(
         safe_distance: scene.safe_distance,
         point_spacing: scene.point_spacing,
         sampling: scene.sampling.name().into(),
-        method: options.method.name().into(),
-        engine: engine_name.into(),
+        method: method.name().into(),
+        engine: engine.into(),
         variant: variant.name().into(),
         input_hash: scene.input_hash.clone(),
         bodies: scene
@@ -371,33 +407,26 @@ fn compute_here(
             })
             .collect(),
         pairs: scene.pairs.iter().map(|p| [name(p.a), name(p.b)]).collect(),
-        occupied_cells: occupancy.iter().filter(|&&c| c == 1).count() as u64,
+        occupied_cells,
         occupancy_sha256: None,
-        compute_seconds,
-        certify_motion: options.certify_motion,
+        compute_seconds: 0.0,
+        certify_motion,
         factors: factors
             .iter()
-            .map(|f| {
-                let p = &scene.pairs[f.pair];
+            .map(|&(pair, occupied_cells)| {
+                let p = &scene.pairs[pair];
                 FactorMeta {
                     a: name(p.a),
                     b: name(p.b),
-                    axes: f.axes.clone(),
-                    occupied_cells: f.cells.iter().filter(|&&c| c == 1).count() as u64,
+                    axes: p.axes.clone(),
+                    occupied_cells,
                     hash: p.hash.clone(),
                     sha256: None,
                 }
             })
             .collect(),
         stats,
-    };
-    let mut cspace = CSpace {
-        meta,
-        occupancy,
-        factors: factors.into_iter().map(|f| f.cells).collect(),
-    };
-    cspace.seal();
-    Ok(cspace)
+    }
 }
 
 /// What a checkpoint's pieces were computed by, besides the scene.

@@ -868,6 +868,117 @@ impl Scene {
         PyTuple::new(py, [times.into_any(), positions.into_any()])
     }
 
+    /// Opens (creating it when new) the Zarr store at `store` for this scene by `method`,
+    /// and returns its units' names: `(factor_units, occupancy_units)`. The occupancy units
+    /// need every factor unit done. `chunks`: the occupancy's chunk shape (default about
+    /// 4 MiB per chunk). What `cspace.distributed.compute` submits to a cluster.
+    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false, chunks=None))]
+    fn store_units(
+        &self,
+        py: Python<'_>,
+        store: PathBuf,
+        method: &str,
+        solid: bool,
+        certify_motion: bool,
+        chunks: Option<Vec<usize>>,
+    ) -> PyResult<(Vec<String>, Vec<String>)> {
+        let method = parse_method(method, solid)?;
+        let cancel = AtomicBool::new(false);
+        let opened = off_the_gil(
+            py,
+            &cancel,
+            || {
+                cspace::store::Store::open(
+                    &store,
+                    self.inner.clone(),
+                    method,
+                    certify_motion,
+                    chunks,
+                )
+            },
+            |_| Ok(()),
+        )?;
+        let names = |units: Vec<cspace::store::Unit>| units.iter().map(|u| u.name()).collect();
+        Ok((names(opened.factor_units()), names(opened.or_units())))
+    }
+
+    /// Runs the unit called `unit` of the store at `store` (see `store_units`): writes its
+    /// chunks, then its marker. Running a unit twice writes the same bytes. Returns False
+    /// when the unit was done already (nothing is run).
+    #[pyo3(signature = (store, unit, method="point-cloud", solid=false, certify_motion=false))]
+    fn run_unit(
+        &self,
+        py: Python<'_>,
+        store: PathBuf,
+        unit: &str,
+        method: &str,
+        solid: bool,
+        certify_motion: bool,
+    ) -> PyResult<bool> {
+        let method = parse_method(method, solid)?;
+        let cancel = AtomicBool::new(false);
+        off_the_gil(
+            py,
+            &cancel,
+            || {
+                let opened = cspace::store::Store::open(
+                    &store,
+                    self.inner.clone(),
+                    method,
+                    certify_motion,
+                    None,
+                )?;
+                let found = opened.unit(unit).ok_or_else(|| Error::Setting {
+                    setting: "unit".into(),
+                    message: format!("the store has no unit `{unit}`"),
+                })?;
+                if opened.is_done(found) {
+                    return Ok(false);
+                }
+                if certify_motion {
+                    let oracle = Oracle::new(self.inner.clone(), method).certify_motion();
+                    opened.run(&oracle, found)?;
+                } else {
+                    opened.run(&self.oracle(method), found)?;
+                }
+                Ok(true)
+            },
+            |_| Ok(()),
+        )
+    }
+
+    /// Checks that every unit of the store at `store` is done (raising CSpaceFileError
+    /// naming the missing ones) and writes its metadata; returns it as a dict. The store
+    /// then opens with `cspace.load`, zarr-python or `dask.array.from_zarr`.
+    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false))]
+    fn finish_store<'py>(
+        &self,
+        py: Python<'py>,
+        store: PathBuf,
+        method: &str,
+        solid: bool,
+        certify_motion: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let method = parse_method(method, solid)?;
+        let cancel = AtomicBool::new(false);
+        let meta = off_the_gil(
+            py,
+            &cancel,
+            || {
+                cspace::store::Store::open(
+                    &store,
+                    self.inner.clone(),
+                    method,
+                    certify_motion,
+                    None,
+                )?
+                .finish()
+            },
+            |_| Ok(()),
+        )?;
+        to_python(py, &meta)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<cspace.Scene {}: {} axes ({}), {} bodies, {} pairs, {} cells>",
@@ -1030,7 +1141,7 @@ impl CSpace {
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> PyResult<CSpace> {
     let cancel = AtomicBool::new(false);
-    let inner = off_the_gil(py, &cancel, || Stored::read_npz(&path), |_| Ok(()))?;
+    let inner = off_the_gil(py, &cancel, || cspace::store::read(&path), |_| Ok(()))?;
     Ok(CSpace { inner })
 }
 

@@ -4,7 +4,6 @@
 
 use super::bench::peak_memory;
 use super::{MethodArgs, SceneArgs};
-use cspace::cspace::CSpace;
 use cspace::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost,
     Limits, MotionSpace, Neighbourhood, PlanStatus,
@@ -73,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     scene.check_config(&start, "--start")?;
     scene.check_config(&goal, "--goal")?;
     let cspace = match &args.cspace {
-        Some(path) => CSpace::read_npz(path)?,
+        Some(path) => cspace::store::read(path)?,
         None => {
             let options = ComputeOptions {
                 engine: Engine::Fast,

@@ -1,4 +1,4 @@
-use cspace::cspace::{compare, CSpace};
+use cspace::cspace::compare;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -21,8 +21,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let (a, b) = (
-        CSpace::read_npz(&args.first)?,
-        CSpace::read_npz(&args.second)?,
+        cspace::store::read(&args.first)?,
+        cspace::store::read(&args.second)?,
     );
     let c = compare(&a, &b)?;
     let describe = |m: &cspace::cspace::Meta| {

@@ -1,7 +1,6 @@
 use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
 use cspace::collision::Variant;
-use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, work, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
@@ -12,9 +11,22 @@ use std::sync::Arc;
 pub struct Args {
     /// The task file.
     task: PathBuf,
-    /// The .npz file to write.
+    /// The .npz file to write, or a Zarr store (a directory named `*.zarr`), computed unit
+    /// by unit and resumed where a run stopped.
     #[arg(long)]
     out: PathBuf,
+    /// With a .zarr output: run only the K-th of N slices of the factor units (K from 0 to
+    /// N - 1; a Slurm array task, a Kubernetes indexed Job); then `--finish`.
+    #[arg(long, value_name = "K/N", conflicts_with = "finish")]
+    shard: Option<String>,
+    /// With a .zarr output: check that every factor unit is done (listing those that are
+    /// not), form the occupancy chunk by chunk and write the metadata.
+    #[arg(long)]
+    finish: bool,
+    /// With a .zarr output: the occupancy's chunk shape, one length per axis (by default the
+    /// trailing axes whole, about 4 MiB per chunk).
+    #[arg(long, value_name = "C,C,...")]
+    chunks: Option<String>,
     /// Collision engine.
     #[arg(long, value_enum, default_value = "fast")]
     engine: EngineArg,
@@ -115,10 +127,42 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let old = match &args.reuse {
         Some(_) if engine != Engine::Fast => anyhow::bail!("--reuse needs the fast engine"),
-        Some(path) => Some(CSpace::read_npz(path)?),
+        Some(path) => Some(cspace::store::read(path)?),
         None => None,
     };
     let cells = scene.cell_count();
+    let method = args.method.method()?;
+    if args.paper_literal && method != Method::PointCloud {
+        anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");
+    }
+    if cspace::store::is_zarr(&args.out) {
+        anyhow::ensure!(
+            engine == Engine::Fast,
+            "--out {}: a store is computed in units of the fast engine's factors; use --engine fast",
+            args.out.display()
+        );
+        anyhow::ensure!(
+            old.is_none(),
+            "--reuse writes .npz files; a store resumes by itself (run the same command again)"
+        );
+        return super::store::run(
+            &args.out,
+            scene,
+            method,
+            args.certify_motion,
+            super::store::Plan {
+                shard: args.shard.as_deref(),
+                finish: args.finish,
+                chunks: args.chunks.as_deref(),
+                threads: args.threads,
+                quiet: args.quiet,
+            },
+        );
+    }
+    anyhow::ensure!(
+        args.shard.is_none() && !args.finish && args.chunks.is_none(),
+        "--shard, --finish and --chunks go with a Zarr store: --out NAME.zarr"
+    );
     let bar = super::progress_bar(
         work(&scene, engine),
         args.quiet,
@@ -127,10 +171,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Engine::Reference(_) => "cells",
         },
     );
-    let method = args.method.method()?;
-    if args.paper_literal && method != Method::PointCloud {
-        anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");
-    }
     let options = ComputeOptions {
         engine,
         method,

@@ -1,5 +1,4 @@
 use anyhow::Context;
-use cspace::cspace::CSpace;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,7 +16,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &[(Some(&args.npy), "--npy")],
         std::slice::from_ref(&args.file),
     )?;
-    let cspace = CSpace::read_npz(&args.file)?;
+    let cspace = cspace::store::read(&args.file)?;
     cspace
         .write_npy(&args.npy)
         .with_context(|| format!("writing {}", args.npy.display()))?;

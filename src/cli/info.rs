@@ -20,7 +20,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let is_npz = args
         .file
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("npz"));
+        .is_some_and(|e| e.eq_ignore_ascii_case("npz"))
+        || cspace::store::is_zarr(&args.file);
     if is_npz {
         if args.json {
             anyhow::bail!(
@@ -28,7 +29,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 args.file.display()
             );
         }
-        print_cspace(&CSpace::read_npz(&args.file)?);
+        print_cspace(&cspace::store::read(&args.file)?);
     } else if args.json {
         let scene = args.scene.load(&args.file)?;
         let description = cspace::scene::describe::SceneDescription::of(&scene);

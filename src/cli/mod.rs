@@ -15,6 +15,7 @@ mod query;
 mod render;
 mod reproduce;
 mod section_args;
+mod store;
 mod study;
 mod sweep_profile;
 mod verify;

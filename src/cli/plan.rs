@@ -1,6 +1,5 @@
 use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
-use cspace::cspace::CSpace;
 use cspace::plan::{
     shortcut, ContinuousOptions, ContinuousStatus, Cost, Limits, MotionSpace, Neighbourhood,
     PlanStatus,
@@ -358,7 +357,7 @@ fn plan_on_grid(
     goal: &[f64],
     speeds: &[f64],
 ) -> anyhow::Result<Option<Vec<Vec<f64>>>> {
-    let cspace = CSpace::read_npz(file)?;
+    let cspace = cspace::store::read(file)?;
     cspace::planning::check_cspace_matches(scene, &cspace, file)?;
     let axes = &cspace.meta.axes;
     let (start, goal) = (

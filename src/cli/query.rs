@@ -1,6 +1,5 @@
 use super::{MethodArgs, SceneArgs};
 use cspace::collision::{QueryReport, Variant};
-use cspace::cspace::CSpace;
 use cspace::scene::{parse_config, read_configs};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -43,6 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .file
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("npz"))
+        || cspace::store::is_zarr(&args.file)
     {
         return stored(&args, single);
     }
@@ -97,7 +97,7 @@ fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
 }
 
 fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
-    let cspace = CSpace::read_npz(&args.file)?;
+    let cspace = cspace::store::read(&args.file)?;
     let names: Vec<&str> = cspace.meta.axes.iter().map(|a| a.joint.as_str()).collect();
     let configs = configurations(args, &names)?;
     if args.blocking && cspace.meta.factors.is_empty() {

@@ -1,7 +1,6 @@
 use super::section_args::{parse_at, parse_axes};
 use super::{MethodArgs, SceneArgs};
 use cspace::collision::Oracle;
-use cspace::cspace::CSpace;
 use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
@@ -146,7 +145,7 @@ fn slice(a: SliceArgs) -> anyhow::Result<()> {
     let mut inputs = vec![a.cspace.clone()];
     inputs.extend(a.path.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
-    let cspace = CSpace::read_npz(&a.cspace)?;
+    let cspace = cspace::store::read(&a.cspace)?;
     let axes = &cspace.meta.axes;
     let free = parse_axes(&a.axes, axes, 2)?;
     let at = parse_at(&a.at, axes, &free)?;
@@ -182,7 +181,7 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
         );
     }
     super::check_outputs(&[(Some(&a.out), "--out")], std::slice::from_ref(&a.cspace))?;
-    let cspace = CSpace::read_npz(&a.cspace)?;
+    let cspace = cspace::store::read(&a.cspace)?;
     let axes = &cspace.meta.axes;
     let free = parse_axes(&a.axes, axes, 3)?;
     let ats: Vec<String> = match &a.grid {

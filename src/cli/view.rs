@@ -87,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     super::check_outputs(&[(args.export.as_deref(), "--export")], &inputs)?;
     let stored = match &args.cspace {
         Some(file) => {
-            let c = CSpace::read_npz(file)?;
+            let c = cspace::store::read(file)?;
             planning::check_cspace_matches(&scene, &c, file)?;
             Some(c)
         }

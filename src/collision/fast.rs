@@ -217,20 +217,44 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
+        let first = self.scene.axes[self.scene.pairs[pair].axes[0]].count;
+        self.pair_factor_slab(pair, 0..first, stats, progress)
+    }
+
+    /// The cells of pair `pair`'s factor whose index on the pair's first axis lies in
+    /// `first`, C order over the slab: the same bytes as that slab of
+    /// [`FastEngine::pair_factor`], since every cell is decided exactly whichever boxes hold
+    /// it. A unit of work that a shard or a cluster worker computes on its own.
+    pub fn pair_factor_slab(
+        &self,
+        pair: usize,
+        first: std::ops::Range<usize>,
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
         let p = &self.scene.pairs[pair];
-        let shape: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
+        let mut shape: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
+        assert!(
+            first.start < first.end && first.end <= shape[0],
+            "slab {first:?} of a first axis of {} cells",
+            shape[0]
+        );
+        shape[0] = first.len();
         let grid = GridShape::open(&shape);
         let out: Vec<AtomicU8> = (0..grid.cells()).map(|_| AtomicU8::new(0)).collect();
         let job = Job {
             engine: self,
             pair,
             grid,
+            origin: first.start,
             out: &out,
             stats,
             progress,
         };
-        let lo = vec![0; shape.len()];
-        let hi: Vec<usize> = shape.iter().map(|n| n - 1).collect();
+        let mut lo = vec![0; shape.len()];
+        let mut hi: Vec<usize> = shape.iter().map(|n| n - 1).collect();
+        lo[0] = first.start;
+        hi[0] = first.end - 1;
         job.solve(&lo, &hi, f64::INFINITY);
         PairFactor {
             pair,
@@ -466,8 +490,10 @@ fn drive(scene: &Scene, mut j: usize) -> (usize, f64) {
 struct Job<'e, P> {
     engine: &'e FastEngine<P>,
     pair: usize,
-    /// The factor's own grid.
+    /// The grid of the slab being filled.
     grid: GridShape,
+    /// The slab's first index on the pair's first axis.
+    origin: usize,
     out: &'e [AtomicU8],
     stats: &'e Stats,
     progress: &'e (dyn Fn(u64) + Sync),
@@ -592,7 +618,8 @@ impl<P: Primitive> Job<'_, P> {
     }
 
     fn flat(&self, index: &[usize]) -> usize {
-        self.grid.flat(index)
+        let stride: usize = self.grid.counts[1..].iter().product();
+        self.grid.flat(index) - self.origin * stride
     }
 
     /// Records a box decided whole; `value` is written to every cell (zeros are already there).

@@ -122,6 +122,18 @@ impl Oracle {
         with_engine!(self, e => e.pair_factor(pair, stats, progress))
     }
 
+    /// The slab of pair `pair`'s factor over indices `first` of the pair's first axis (see
+    /// [`FastEngine::pair_factor_slab`]): a unit of work on its own.
+    pub fn pair_factor_slab(
+        &self,
+        pair: usize,
+        first: std::ops::Range<usize>,
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
+        with_engine!(self, e => e.pair_factor_slab(pair, first.clone(), stats, progress))
+    }
+
     /// The cells of all pair factors together: the work of a whole compute.
     pub fn factor_cells(&self) -> u64 {
         with_engine!(self, e => e.factor_cells())

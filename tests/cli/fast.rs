@@ -855,18 +855,38 @@ fn the_fast_engine_cell_by_cell_equals_its_factors() {
             ..ComputeOptions::default()
         };
         let factored = compute(&scene, &options, &|_| {}).unwrap();
-        let by_cell = match method {
-            Method::PointCloud => {
-                let engine = cspace::collision::FastEngine::new(scene.clone());
-                cspace::sweep::sweep(&scene, &engine, &|_| {}, None)
-            }
-            Method::Surface { solid } => {
-                let engine = cspace::collision::FastEngine::surface(scene.clone(), solid);
-                cspace::sweep::sweep(&scene, &engine, &|_| {}, None)
-            }
-        }
-        .unwrap();
+        let oracle = cspace::collision::Oracle::new(scene.clone(), method);
+        let by_cell = cspace::sweep::sweep(&scene, &oracle, &|_| {}, None).unwrap();
         assert!(by_cell.contains(&1) && by_cell.contains(&0), "{method:?}");
         assert_eq!(by_cell, factored.occupancy, "{method:?}");
+    }
+}
+
+/// A factor computed in slabs of its first axis, as shards and cluster workers compute it,
+/// is the whole factor's bytes, however the slabs are cut.
+#[test]
+fn factor_slabs_put_together_equal_the_whole_factor() {
+    let f = Fixture::new();
+    let options = LoadOptions {
+        steps: Some(vec![10.0]),
+        ..LoadOptions::default()
+    };
+    let scene = std::sync::Arc::new(Scene::load(&f.double_turret(), &options).unwrap());
+    for method in [Method::PointCloud, Method::Surface { solid: false }] {
+        let oracle = cspace::collision::Oracle::new(scene.clone(), method);
+        let stats = cspace::collision::Stats::default();
+        for pair in 0..scene.pairs.len() {
+            let whole = oracle.pair_factor(pair, &stats, &|_| {});
+            let n = whole.shape[0];
+            for cuts in [vec![0, n], vec![0, 1, n], vec![0, n / 3, n / 2, n - 1, n]] {
+                let mut cells = Vec::new();
+                for w in cuts.windows(2).filter(|w| w[0] < w[1]) {
+                    let slab = oracle.pair_factor_slab(pair, w[0]..w[1], &stats, &|_| {});
+                    assert_eq!(slab.shape[0], w[1] - w[0]);
+                    cells.extend(slab.cells);
+                }
+                assert_eq!(cells, whole.cells, "{method:?} pair {pair} cut at {cuts:?}");
+            }
+        }
     }
 }

@@ -13,4 +13,5 @@ mod planning;
 mod render;
 mod ros;
 mod scene_input;
+mod store;
 mod view;

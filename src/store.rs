@@ -1,0 +1,693 @@
+//! C-spaces in Zarr (v3) stores, chunked and compressed, computed in independent units of
+//! work so that shards of a batch job or the workers of a cluster can share one computation.
+//!
+//! A store `cs.zarr` holds `occupancy` (uint8 over the task's axes) and one array per pair
+//! factor, `factor/<a>--<b>` (uint8 over the pair's axes), each compressed with zstd, and the
+//! C-space's [`Meta`] as the root group's `cspace_meta` attribute once it is finished;
+//! zarr-python, xarray and `dask.array.from_zarr` read them. The work is cut into units:
+//! a slab of a pair factor (a range of its first axis, one chunk of the factor's array), then
+//! a chunk of the occupancy (the OR of the factors over the chunk's cells). A unit is a pure
+//! function of the task's inputs and its name: it writes whole chunks, then a marker under
+//! `.cspace/done/` (written last, atomically), so a unit run twice writes the same bytes,
+//! units run in any order on any machine, and a rerun does only the units without markers.
+//! `.cspace/plan.json` records what the store computes (input hash, method, layout); a store
+//! is refused for another task.
+
+use crate::collision::{Oracle, Stats};
+use crate::cspace::{combine_factors, first_difference_from_factors, CSpace, EngineStats, Meta};
+use crate::files::available_memory;
+use crate::grid::GridShape;
+use crate::scene::Scene;
+use crate::{Error, Method, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use zarrs::array::{Array, ArrayBuilder, ArraySubset};
+use zarrs::filesystem::FilesystemStore;
+use zarrs::group::{Group, GroupBuilder};
+
+/// Cells a chunk aims at (4 MiB of uint8 before compression): large enough that a store of
+/// 10^9 cells has a few hundred chunks, small enough that a unit's memory stays far below
+/// a worker's.
+const TARGET_CHUNK_CELLS: usize = 1 << 22;
+
+/// zstd level of every chunk: fast, and occupancy compresses well at any level.
+const ZSTD_LEVEL: i32 = 3;
+
+/// Version of the store's plan and markers.
+const STORE_FORMAT: u32 = 1;
+
+/// A unit of work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Unit {
+    /// Slab `slab` (a chunk along the first axis) of pair `pair`'s factor.
+    Factor {
+        /// The pair (index into [`Scene::pairs`]).
+        pair: usize,
+        /// The slab.
+        slab: usize,
+    },
+    /// Chunk `chunk` (flat index over the occupancy's chunk grid) of the occupancy.
+    Or {
+        /// The chunk.
+        chunk: usize,
+    },
+}
+
+impl Unit {
+    /// The unit's name, as markers, shards and cluster tasks refer to it.
+    pub fn name(&self) -> String {
+        match self {
+            Unit::Factor { pair, slab } => format!("factor-{pair}-{slab}"),
+            Unit::Or { chunk } => format!("or-{chunk}"),
+        }
+    }
+}
+
+/// What a store computes, recorded when it is created.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Plan {
+    format: u32,
+    input_hash: String,
+    method: String,
+    certify_motion: bool,
+    /// The occupancy's chunk shape.
+    chunks: Vec<usize>,
+    /// Per pair, its factor's slab length along its first axis.
+    slabs: Vec<usize>,
+}
+
+/// What a finished unit recorded.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct Done {
+    occupied_cells: u64,
+    exact_checks: u64,
+    certified_boxes: u64,
+}
+
+/// A store being computed (or finished) for one scene and method.
+pub struct Store {
+    path: PathBuf,
+    storage: Arc<FilesystemStore>,
+    scene: Arc<Scene>,
+    method: Method,
+    plan: Plan,
+}
+
+/// The occupancy's default chunk shape over `counts`: the trailing axes whole while they fit
+/// [`TARGET_CHUNK_CELLS`], the next one cut to fit, the leading ones a cell thick.
+pub fn default_chunks(counts: &[usize]) -> Vec<usize> {
+    let mut chunks = vec![1; counts.len()];
+    let mut cells = 1usize;
+    for k in (0..counts.len()).rev() {
+        if cells.saturating_mul(counts[k]) <= TARGET_CHUNK_CELLS {
+            chunks[k] = counts[k];
+            cells *= counts[k];
+        } else {
+            chunks[k] = (TARGET_CHUNK_CELLS / cells).clamp(1, counts[k]);
+            break;
+        }
+    }
+    chunks
+}
+
+fn slab_length(counts: &[usize]) -> usize {
+    let rest: usize = counts[1..].iter().product::<usize>().max(1);
+    (TARGET_CHUNK_CELLS / rest).clamp(1, counts[0])
+}
+
+fn bad(path: &Path, message: impl Into<String>) -> Error {
+    Error::CSpaceFile {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+fn zarr_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    bad(path, format!("zarr: {e}"))
+}
+
+fn factor_name(scene: &Scene, pair: usize) -> String {
+    let p = &scene.pairs[pair];
+    format!(
+        "/factor/{}--{}",
+        scene.bodies[p.a].name, scene.bodies[p.b].name
+    )
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so that a reader sees
+/// the whole file or none.
+/// Temporaries left by processes that were killed are removed by the next writer of the
+/// same file.
+fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let mut temporary = crate::files::Temporary::create(path, "tmp")?;
+    temporary
+        .file()
+        .write_all(bytes)
+        .map_err(|e| Error::io(path, e))?;
+    temporary.commit_unsynced()
+}
+
+impl Store {
+    /// Opens the store at `path` for `scene` by `method`, creating it when it does not exist.
+    /// `chunks` overrides the occupancy's chunk shape (it must match an existing store's).
+    /// Several processes may open one new store at once: one creates it, the others wait for
+    /// its plan. Refuses a store made for other inputs, another method or another layout.
+    pub fn open(
+        path: &Path,
+        scene: Arc<Scene>,
+        method: Method,
+        certify_motion: bool,
+        chunks: Option<Vec<usize>>,
+    ) -> Result<Store> {
+        let counts: Vec<usize> = scene.axes.iter().map(|a| a.count).collect();
+        if let Some(c) = &chunks {
+            if c.len() != counts.len() || c.iter().zip(&counts).any(|(&c, &n)| c == 0 || c > n) {
+                return Err(Error::Setting {
+                    setting: "chunks".into(),
+                    message: format!(
+                        "{c:?}: give one chunk length per axis, each from 1 to the axis's {counts:?} cells"
+                    ),
+                });
+            }
+        }
+        let wanted = Plan {
+            format: STORE_FORMAT,
+            input_hash: scene.input_hash.clone(),
+            method: method.name().into(),
+            certify_motion,
+            chunks: chunks.clone().unwrap_or_else(|| default_chunks(&counts)),
+            slabs: scene
+                .pairs
+                .iter()
+                .map(|p| slab_length(&p.axes.iter().map(|&k| counts[k]).collect::<Vec<_>>()))
+                .collect(),
+        };
+        let control = path.join(".cspace");
+        let plan_file = control.join("plan.json");
+        if path.exists() && !path.is_dir() {
+            return Err(bad(path, "is not a directory: a Zarr store is one"));
+        }
+        std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
+        let creator = match std::fs::create_dir(&control) {
+            Ok(()) => true,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => false,
+            Err(e) => return Err(Error::io(&control, e)),
+        };
+        let storage = Arc::new(FilesystemStore::new(path).map_err(|e| zarr_error(path, e))?);
+        let mut store = Store {
+            path: path.into(),
+            storage,
+            scene,
+            method,
+            plan: wanted.clone(),
+        };
+        if creator {
+            store.create_arrays()?;
+            std::fs::create_dir_all(control.join("done")).map_err(|e| Error::io(&control, e))?;
+            let text = serde_json::to_vec_pretty(&wanted).expect("the plan serialises");
+            write_whole(&plan_file, &text)?;
+            return Ok(store);
+        }
+        // Another process creates it, or did: wait for its plan (written last).
+        let clock = std::time::Instant::now();
+        while !plan_file.exists() {
+            if clock.elapsed().as_secs() > 120 {
+                return Err(bad(
+                    path,
+                    "has no plan after 2 minutes: its creation was interrupted; remove the store and start again",
+                ));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        let text = std::fs::read(&plan_file).map_err(|e| Error::io(&plan_file, e))?;
+        let found: Plan = serde_json::from_slice(&text)
+            .map_err(|e| bad(&plan_file, format!("not a store plan: {e}")))?;
+        let chunks_differ = chunks.is_some() && found.chunks != wanted.chunks;
+        if found.format != wanted.format
+            || found.input_hash != wanted.input_hash
+            || found.method != wanted.method
+            || found.certify_motion != wanted.certify_motion
+            || found.slabs != wanted.slabs
+            || chunks_differ
+        {
+            return Err(bad(
+                path,
+                format!(
+                    "holds another computation (method {}, certify-motion {}, chunks {:?}, inputs {}): \
+                     remove it or write to another store",
+                    found.method,
+                    found.certify_motion,
+                    found.chunks,
+                    &found.input_hash[..found.input_hash.len().min(12)]
+                ),
+            ));
+        }
+        store.plan = found;
+        Ok(store)
+    }
+
+    fn create_arrays(&self) -> Result<()> {
+        let scene = &self.scene;
+        let path = &self.path;
+        let root = GroupBuilder::new()
+            .build(self.storage.clone(), "/")
+            .map_err(|e| zarr_error(path, e))?;
+        root.store_metadata().map_err(|e| zarr_error(path, e))?;
+        GroupBuilder::new()
+            .build(self.storage.clone(), "/factor")
+            .map_err(|e| zarr_error(path, e))?
+            .store_metadata()
+            .map_err(|e| zarr_error(path, e))?;
+        let counts: Vec<u64> = scene.axes.iter().map(|a| a.count as u64).collect();
+        let names: Vec<String> = scene.axes.iter().map(|a| a.joint.clone()).collect();
+        self.create_array("/occupancy", counts, &self.plan.chunks, names)?;
+        for (p, pair) in scene.pairs.iter().enumerate() {
+            let counts: Vec<u64> = pair
+                .axes
+                .iter()
+                .map(|&k| scene.axes[k].count as u64)
+                .collect();
+            let mut chunks: Vec<usize> = counts.iter().map(|&n| n as usize).collect();
+            chunks[0] = self.plan.slabs[p];
+            let names = pair
+                .axes
+                .iter()
+                .map(|&k| scene.axes[k].joint.clone())
+                .collect();
+            self.create_array(&factor_name(scene, p), counts, &chunks, names)?;
+        }
+        Ok(())
+    }
+
+    fn create_array(
+        &self,
+        name: &str,
+        shape: Vec<u64>,
+        chunks: &[usize],
+        dimensions: Vec<String>,
+    ) -> Result<()> {
+        let chunks: Vec<u64> = chunks.iter().map(|&c| c as u64).collect();
+        let array = ArrayBuilder::new(shape, chunks, zarrs::array::data_type::uint8(), 0u8)
+            .bytes_to_bytes_codecs(vec![Arc::new(zarrs::array::codec::ZstdCodec::new(
+                ZSTD_LEVEL, false,
+            ))])
+            .dimension_names(Some(dimensions))
+            .build(self.storage.clone(), name)
+            .map_err(|e| zarr_error(&self.path, e))?;
+        array
+            .store_metadata()
+            .map_err(|e| zarr_error(&self.path, e))
+    }
+
+    fn array(&self, name: &str) -> Result<Array<FilesystemStore>> {
+        Array::open(self.storage.clone(), name).map_err(|e| zarr_error(&self.path, e))
+    }
+
+    /// The store's directory.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The occupancy's chunk shape.
+    pub fn chunks(&self) -> &[usize] {
+        &self.plan.chunks
+    }
+
+    fn occupancy_chunk_grid(&self) -> GridShape {
+        GridShape::open(
+            &self
+                .scene
+                .axes
+                .iter()
+                .zip(&self.plan.chunks)
+                .map(|(a, &c)| a.count.div_ceil(c))
+                .collect::<Vec<_>>(),
+        )
+    }
+
+    /// The factor units, pair by pair: they depend on nothing.
+    pub fn factor_units(&self) -> Vec<Unit> {
+        self.scene
+            .pairs
+            .iter()
+            .enumerate()
+            .flat_map(|(pair, p)| {
+                let n = self.scene.axes[p.axes[0]].count;
+                (0..n.div_ceil(self.plan.slabs[pair])).map(move |slab| Unit::Factor { pair, slab })
+            })
+            .collect()
+    }
+
+    /// The occupancy units: each needs every factor unit done.
+    pub fn or_units(&self) -> Vec<Unit> {
+        (0..self.occupancy_chunk_grid().cells())
+            .map(|chunk| Unit::Or { chunk })
+            .collect()
+    }
+
+    /// Every unit, factor units first.
+    pub fn units(&self) -> Vec<Unit> {
+        let mut all = self.factor_units();
+        all.extend(self.or_units());
+        all
+    }
+
+    /// The unit called `name`, if the store has one.
+    pub fn unit(&self, name: &str) -> Option<Unit> {
+        self.units().into_iter().find(|u| u.name() == name)
+    }
+
+    fn marker(&self, unit: Unit) -> PathBuf {
+        self.path
+            .join(".cspace")
+            .join("done")
+            .join(format!("{}.json", unit.name()))
+    }
+
+    /// Whether `unit`'s data and marker are written.
+    pub fn is_done(&self, unit: Unit) -> bool {
+        self.marker(unit).exists()
+    }
+
+    fn done(&self, unit: Unit) -> Result<Done> {
+        let file = self.marker(unit);
+        let text = std::fs::read(&file).map_err(|e| Error::io(&file, e))?;
+        serde_json::from_slice(&text).map_err(|e| bad(&file, format!("not a unit marker: {e}")))
+    }
+
+    /// The units of `units` without markers.
+    pub fn missing(&self, units: &[Unit]) -> Vec<Unit> {
+        units
+            .iter()
+            .copied()
+            .filter(|&u| !self.is_done(u))
+            .collect()
+    }
+
+    /// Runs `unit` (whatever its marker says) with `oracle`, built for the store's scene and
+    /// method: writes its chunks, then its marker. An occupancy unit refuses to run before
+    /// every factor unit is done.
+    pub fn run(&self, oracle: &Oracle, unit: Unit) -> Result<()> {
+        if oracle.method() != self.method || oracle.scene().input_hash != self.scene.input_hash {
+            return Err(bad(
+                &self.path,
+                "the oracle is not the store's scene and method",
+            ));
+        }
+        let done = match unit {
+            Unit::Factor { pair, slab } => self.run_factor(oracle, pair, slab)?,
+            Unit::Or { chunk } => self.run_or(chunk)?,
+        };
+        let text = serde_json::to_vec(&done).expect("a marker serialises");
+        write_whole(&self.marker(unit), &text)
+    }
+
+    fn run_factor(&self, oracle: &Oracle, pair: usize, slab: usize) -> Result<Done> {
+        let scene = &self.scene;
+        let p = &scene.pairs[pair];
+        let counts: Vec<usize> = p.axes.iter().map(|&k| scene.axes[k].count).collect();
+        let length = self.plan.slabs[pair];
+        let start = slab * length;
+        if start >= counts[0] {
+            return Err(bad(&self.path, format!("factor {pair} has no slab {slab}")));
+        }
+        let end = (start + length).min(counts[0]);
+        let stats = Stats::default();
+        let factor = oracle.pair_factor_slab(pair, start..end, &stats, &|_| {});
+        let occupied = factor.cells.iter().filter(|&&c| c == 1).count() as u64;
+        // Edge chunks of a regular grid are whole chunks, padded beyond the array.
+        let mut cells = factor.cells;
+        cells.resize(length * counts[1..].iter().product::<usize>(), 0);
+        let mut index = vec![0u64; counts.len()];
+        index[0] = slab as u64;
+        self.array(&factor_name(scene, pair))?
+            .store_chunk(&index, cells)
+            .map_err(|e| zarr_error(&self.path, e))?;
+        Ok(Done {
+            occupied_cells: occupied,
+            exact_checks: stats.exact_checks.load(Ordering::Relaxed),
+            certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
+        })
+    }
+
+    fn run_or(&self, chunk: usize) -> Result<Done> {
+        let factor_units = self.factor_units();
+        let missing = self.missing(&factor_units);
+        if !missing.is_empty() {
+            return Err(bad(
+                &self.path,
+                format!(
+                    "occupancy chunk {chunk} needs every factor unit; {} are missing, e.g. {}",
+                    missing.len(),
+                    missing[0].name()
+                ),
+            ));
+        }
+        let scene = &self.scene;
+        let grid = self.occupancy_chunk_grid();
+        if chunk >= grid.cells() {
+            return Err(bad(
+                &self.path,
+                format!("the occupancy has no chunk {chunk}"),
+            ));
+        }
+        let at = grid.unflat(chunk);
+        let ranges: Vec<std::ops::Range<usize>> = at
+            .iter()
+            .zip(&self.plan.chunks)
+            .zip(&scene.axes)
+            .map(|((&i, &c), a)| i * c..((i + 1) * c).min(a.count))
+            .collect();
+        let extent: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
+        let mut parts = Vec::with_capacity(scene.pairs.len());
+        for (p, pair) in scene.pairs.iter().enumerate() {
+            let subset: Vec<std::ops::Range<u64>> = pair
+                .axes
+                .iter()
+                .map(|&k| ranges[k].start as u64..ranges[k].end as u64)
+                .collect();
+            let cells: Vec<u8> = self
+                .array(&factor_name(scene, p))?
+                .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&subset))
+                .map_err(|e| zarr_error(&self.path, e))?;
+            parts.push((pair.axes.clone(), cells));
+        }
+        let views: Vec<(&[usize], &[u8])> = parts
+            .iter()
+            .map(|(a, c)| (a.as_slice(), c.as_slice()))
+            .collect();
+        let combined = combine_factors(&extent, &views);
+        let occupied = combined.iter().filter(|&&c| c == 1).count() as u64;
+        // Place the chunk's cells into a whole (padded) chunk.
+        let full = GridShape::open(&self.plan.chunks);
+        let mut cells = vec![0u8; full.cells()];
+        let inner = GridShape::open(&extent);
+        let mut index = vec![0; extent.len()];
+        for (flat, &v) in combined.iter().enumerate() {
+            if v == 1 {
+                inner.unflat_into(flat, &mut index);
+                cells[full.flat(&index)] = 1;
+            }
+        }
+        let at: Vec<u64> = at.iter().map(|&i| i as u64).collect();
+        self.array("/occupancy")?
+            .store_chunk(&at, cells)
+            .map_err(|e| zarr_error(&self.path, e))?;
+        Ok(Done {
+            occupied_cells: occupied,
+            ..Done::default()
+        })
+    }
+
+    /// Forms the C-space's metadata from the units' markers and writes it as the root
+    /// group's `cspace_meta` attribute. Refuses, listing them, while units are missing.
+    pub fn finish(&self) -> Result<Meta> {
+        let units = self.units();
+        let missing = self.missing(&units);
+        if !missing.is_empty() {
+            let names: Vec<String> = missing.iter().take(10).map(Unit::name).collect();
+            return Err(bad(
+                &self.path,
+                format!(
+                    "{} of {} units are not done: {}{}",
+                    missing.len(),
+                    units.len(),
+                    names.join(", "),
+                    if missing.len() > 10 { ", ..." } else { "" }
+                ),
+            ));
+        }
+        let scene = &self.scene;
+        let mut per_pair = vec![0u64; scene.pairs.len()];
+        let mut stats = EngineStats {
+            factor_cells: 0,
+            exact_checks: 0,
+            certified_boxes: 0,
+            reused_factors: Vec::new(),
+            resumed_factors: Vec::new(),
+        };
+        let mut occupied = 0;
+        for unit in &units {
+            let done = self.done(*unit)?;
+            match unit {
+                Unit::Factor { pair, .. } => {
+                    per_pair[*pair] += done.occupied_cells;
+                    stats.exact_checks += done.exact_checks;
+                    stats.certified_boxes += done.certified_boxes;
+                }
+                Unit::Or { .. } => occupied += done.occupied_cells,
+            }
+        }
+        stats.factor_cells = scene
+            .pairs
+            .iter()
+            .map(|p| {
+                p.axes
+                    .iter()
+                    .map(|&k| scene.axes[k].count as u64)
+                    .product::<u64>()
+            })
+            .sum();
+        let factors: Vec<(usize, u64)> = per_pair.into_iter().enumerate().collect();
+        let meta = crate::meta_of(
+            scene,
+            self.method,
+            self.plan.certify_motion,
+            ("fast", crate::collision::Variant::Corrected),
+            occupied,
+            &factors,
+            Some(stats),
+        );
+        let mut root =
+            Group::open(self.storage.clone(), "/").map_err(|e| zarr_error(&self.path, e))?;
+        root.attributes_mut().insert(
+            "cspace_meta".into(),
+            serde_json::to_value(&meta).expect("metadata serialises"),
+        );
+        root.store_metadata()
+            .map_err(|e| zarr_error(&self.path, e))?;
+        Ok(meta)
+    }
+}
+
+/// Whether `path` names a Zarr store (a `.zarr` name, or a directory holding `zarr.json`).
+pub fn is_zarr(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "zarr") || path.join("zarr.json").is_file()
+}
+
+/// Reads a C-space from a `.npz` file or a finished Zarr store, checking either whole (the
+/// store's occupancy against the OR of its factors, and its counts against its metadata).
+/// A store is read into memory: refused up front when it would not fit.
+pub fn read(path: &Path) -> Result<CSpace> {
+    if !is_zarr(path) {
+        return CSpace::read_npz(path);
+    }
+    if !path.is_dir() {
+        return Err(bad(path, "is not a Zarr store (no such directory)"));
+    }
+    let storage = Arc::new(FilesystemStore::new(path).map_err(|e| zarr_error(path, e))?);
+    let root = Group::open(storage.clone(), "/").map_err(|e| zarr_error(path, e))?;
+    let meta: Meta = match root.attributes().get("cspace_meta") {
+        Some(v) => serde_json::from_value(v.clone())
+            .map_err(|e| bad(path, format!("cspace_meta is not C-space metadata: {e}")))?,
+        None => {
+            return Err(bad(
+                path,
+                "is not finished (no cspace_meta): run `cspace compute TASK --out STORE --finish` once every unit is done",
+            ))
+        }
+    };
+    let cells: u64 = meta.axes.iter().map(|a| a.count as u64).product();
+    let factor_cells: u64 = meta
+        .factors
+        .iter()
+        .map(|f| {
+            f.axes
+                .iter()
+                .map(|&k| meta.axes.get(k).map_or(0, |a| a.count as u64))
+                .product::<u64>()
+        })
+        .sum();
+    let bytes = cells.saturating_add(factor_cells);
+    if let Some(free) = available_memory() {
+        if bytes > free {
+            return Err(Error::TooLarge {
+                what: format!("reading {}", path.display()),
+                estimate: format!("{bytes} bytes"),
+                limit: format!("{free} bytes of free memory"),
+                advice: "read it chunk by chunk (zarr-python, dask.array.from_zarr)".into(),
+            });
+        }
+    }
+    let whole = |name: &str, counts: Vec<u64>| -> Result<Vec<u8>> {
+        let array = Array::open(storage.clone(), name).map_err(|e| zarr_error(path, e))?;
+        if array.shape() != counts.as_slice() {
+            return Err(bad(
+                path,
+                format!(
+                    "{name} has shape {:?}, the metadata says {counts:?}",
+                    array.shape()
+                ),
+            ));
+        }
+        let ranges: Vec<std::ops::Range<u64>> = counts.iter().map(|&n| 0..n).collect();
+        array
+            .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&ranges))
+            .map_err(|e| zarr_error(path, e))
+    };
+    let counts: Vec<u64> = meta.axes.iter().map(|a| a.count as u64).collect();
+    let occupancy = whole("/occupancy", counts)?;
+    let mut factors = Vec::with_capacity(meta.factors.len());
+    for f in &meta.factors {
+        if f.axes.iter().any(|&k| k >= meta.axes.len()) {
+            return Err(bad(
+                path,
+                format!("factor {}--{} names an axis off the grid", f.a, f.b),
+            ));
+        }
+        let counts = f.axes.iter().map(|&k| meta.axes[k].count as u64).collect();
+        factors.push(whole(&format!("/{}", f.array_name()), counts)?);
+    }
+    let count = |cells: &[u8]| cells.iter().filter(|&&c| c == 1).count() as u64;
+    if occupancy
+        .iter()
+        .chain(factors.iter().flatten())
+        .any(|&c| c > 1)
+    {
+        return Err(bad(path, "holds cells other than 0 and 1"));
+    }
+    if count(&occupancy) != meta.occupied_cells
+        || meta
+            .factors
+            .iter()
+            .zip(&factors)
+            .any(|(f, c)| count(c) != f.occupied_cells)
+    {
+        return Err(bad(path, "its occupied cells do not match its metadata"));
+    }
+    let shape: Vec<usize> = meta.axes.iter().map(|a| a.count).collect();
+    let views: Vec<(&[usize], &[u8])> = meta
+        .factors
+        .iter()
+        .zip(&factors)
+        .map(|(f, c)| (f.axes.as_slice(), c.as_slice()))
+        .collect();
+    if !views.is_empty() {
+        if let Some(at) = first_difference_from_factors(&shape, &views, &occupancy) {
+            return Err(bad(
+                path,
+                format!("its occupancy differs from the OR of its factors at cell {at}"),
+            ));
+        }
+    }
+    let mut cspace = CSpace {
+        meta,
+        occupancy,
+        factors,
+    };
+    cspace.seal();
+    Ok(cspace)
+}

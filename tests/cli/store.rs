@@ -1,0 +1,236 @@
+//! Zarr stores: one process, shards run as separate processes in any order, a shard killed
+//! with SIGKILL and run again — the same bytes as the `.npz` path, file for file.
+
+use crate::fixture::{cspace, run_err, run_ok, s, Fixture};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The example at traverses of 6° and elevations of 5° (60 x 15 x 60 x 15 cells).
+fn example(f: &Fixture) -> String {
+    let task = f.double_turret();
+    let text = std::fs::read_to_string(&task)
+        .unwrap()
+        .replace("end = 358\nstep = 2", "end = 354\nstep = 6")
+        .replace("end = 60\nstep = 2", "end = 60\nstep = 5");
+    std::fs::write(&task, text).unwrap();
+    s(&task).to_string()
+}
+
+/// Every file of a store, by its path inside it, with its bytes.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let name = path.strip_prefix(dir).unwrap().display().to_string();
+                out.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// Fails, naming the first file that differs, unless the two stores hold the same files
+/// with the same bytes.
+fn assert_same_files(a: &Path, b: &Path) {
+    let (fa, fb) = (files(a), files(b));
+    let (ka, kb): (Vec<&String>, Vec<&String>) = (fa.keys().collect(), fb.keys().collect());
+    assert_eq!(
+        ka,
+        kb,
+        "{} and {} hold different files",
+        a.display(),
+        b.display()
+    );
+    if let Some(k) = ka.iter().find(|k| fa[**k] != fb[**k]) {
+        panic!("{k} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+fn occupancy(path: &Path) -> Vec<u8> {
+    cspace::store::read(path).unwrap().occupancy
+}
+
+#[test]
+fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() {
+    let f = Fixture::new();
+    let task = example(&f);
+    let npz = f.path("dt.npz");
+    run_ok(&["compute", &task, "--out", s(&npz), "--quiet"]);
+    let one = f.path("one.zarr");
+    let said = run_ok(&["compute", &task, "--out", s(&one), "--quiet"]);
+    assert!(said.contains("wrote"), "{said}");
+    let expected = cspace::store::read(&npz).unwrap();
+    let stored = cspace::store::read(&one).unwrap();
+    assert_eq!(stored.occupancy, expected.occupancy);
+    assert_eq!(stored.factors, expected.factors);
+    assert_eq!(stored.meta.occupied_cells, expected.meta.occupied_cells);
+    // Three shards as separate processes, in shuffled order, then --finish.
+    let sharded = f.path("sharded.zarr");
+    for k in [2, 0, 1] {
+        let said = run_ok(&[
+            "compute",
+            &task,
+            "--out",
+            s(&sharded),
+            "--shard",
+            &format!("{k}/3"),
+            "--quiet",
+        ]);
+        assert!(said.contains(&format!("shard {k}/3")), "{said}");
+    }
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&sharded),
+        "--finish",
+        "--quiet",
+    ]);
+    assert_same_files(&sharded, &one);
+    // A rerun of a finished store does nothing and changes nothing.
+    let said = run_ok(&["compute", &task, "--out", s(&one), "--quiet"]);
+    assert!(said.contains("ran 0 of"), "{said}");
+    assert_same_files(&sharded, &one);
+    // The commands that read a C-space read the store as they read the .npz.
+    let info = run_ok(&["info", s(&one)]);
+    assert_eq!(info, run_ok(&["info", s(&npz)]).replace(s(&npz), s(&one)));
+    let q = ["--config", "42,-10,162,15", "--blocking"];
+    assert_eq!(
+        run_ok(&[&["query", s(&one)][..], &q[..]].concat()),
+        run_ok(&[&["query", s(&npz)][..], &q[..]].concat())
+    );
+    let compared = run_ok(&["compare", s(&one), s(&npz)]);
+    assert!(
+        compared.contains("\n0 of 810000 cells differ"),
+        "{compared}"
+    );
+}
+
+#[test]
+fn a_shard_killed_mid_run_resumes_to_the_same_bytes() {
+    let f = Fixture::new();
+    let task = example(&f);
+    let whole = f.path("whole.zarr");
+    let chunks = "1,5,60,15";
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&whole),
+        "--chunks",
+        chunks,
+        "--quiet",
+    ]);
+    let killed = f.path("killed.zarr");
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&killed),
+        "--chunks",
+        chunks,
+        "--shard",
+        "0/1",
+        "--quiet",
+    ]);
+    let markers = killed.join(".cspace").join("done");
+    let factor_markers = std::fs::read_dir(&markers).unwrap().count();
+    let mut child = cspace()
+        .args(["compute", &task, "--out", s(&killed), "--finish", "--quiet"])
+        .spawn()
+        .unwrap();
+    // Kill it once it has written some of the 180 occupancy chunks.
+    let clock = std::time::Instant::now();
+    while std::fs::read_dir(&markers).unwrap().count() < factor_markers + 3 {
+        assert!(clock.elapsed().as_secs() < 60, "no occupancy unit finished");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    // SAFETY: kill(2) on a child this test owns.
+    unsafe { libc_kill(child.id() as i32, 9) };
+    child.wait().unwrap();
+    let at_kill = std::fs::read_dir(&markers).unwrap().count();
+    assert!(
+        at_kill < factor_markers + 180,
+        "the run finished before it was killed; the test proves nothing"
+    );
+    let unfinished = run_err(&["info", s(&killed)]);
+    assert!(unfinished.contains("not finished"), "{unfinished}");
+    let said = run_ok(&["compute", &task, "--out", s(&killed), "--finish", "--quiet"]);
+    assert!(said.contains("were done already"), "{said}");
+    assert_same_files(&killed, &whole);
+    assert_eq!(occupancy(&killed), occupancy(&whole));
+}
+
+extern "C" {
+    #[link_name = "kill"]
+    fn libc_kill(pid: i32, signal: i32) -> i32;
+}
+
+#[test]
+fn bad_store_input_is_refused() {
+    let f = Fixture::new();
+    let task = example(&f);
+    let store = f.path("s.zarr");
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&store),
+        "--shard",
+        "0/2",
+        "--quiet",
+    ]);
+    let other = f.write(
+        "dt/other.toml",
+        &std::fs::read_to_string(&task)
+            .unwrap()
+            .replace("safe_distance = 0.005", "safe_distance = 0.006"),
+    );
+    let npz = f.path("dt.npz");
+    for (args, says) in [
+        (vec!["--shard", "2/2"], "--shard"),
+        (vec!["--shard", "1"], "--shard"),
+        (vec!["--chunks", "1,2"], "chunk"),
+        (vec!["--chunks", "1,2,0,4"], "chunk"),
+        (vec!["--engine", "reference"], "fast engine"),
+        (vec!["--finish"], "factor units are not done"),
+    ] {
+        let mut full = vec!["compute", task.as_str(), "--out", s(&store), "--quiet"];
+        full.extend(args.iter().copied());
+        let err = run_err(&full);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    let err = run_err(&["compute", s(&other), "--out", s(&store), "--quiet"]);
+    assert!(err.contains("another computation"), "{err}");
+    let err = run_err(&[
+        "compute",
+        &task,
+        "--out",
+        s(&store),
+        "--method",
+        "surface",
+        "--quiet",
+    ]);
+    assert!(err.contains("another computation"), "{err}");
+    let err = run_err(&["compute", &task, "--out", s(&npz), "--shard", "0/2"]);
+    assert!(err.contains("Zarr store"), "{err}");
+    let err = run_err(&["info", s(&store)]);
+    assert!(err.contains("not finished"), "{err}");
+    let err = run_err(&["info", s(&f.path("missing.zarr"))]);
+    assert!(err.contains("missing.zarr"), "{err}");
+    // A damaged chunk is found when the store is read, not trusted.
+    run_ok(&["compute", &task, "--out", s(&store), "--quiet"]);
+    let chunk = files(&store)
+        .keys()
+        .find(|k| k.starts_with("occupancy/c"))
+        .cloned()
+        .unwrap();
+    std::fs::write(store.join(&chunk), b"not zstd").unwrap();
+    let err = run_err(&["info", s(&store)]);
+    assert!(err.contains("s.zarr"), "{err}");
+}
