@@ -20,6 +20,8 @@
 //!    combines pair factors into the grid.
 //!    [`grid::GridShape`] lays out every array of cells (C order, wrapping axes).
 //! 5. [`cspace`] holds the result, a [`cspace::CSpace`], and writes `.npz` / `.npy`.
+//!    `store` (feature `zarr`) holds it in a chunked Zarr store instead, computed in units
+//!    that shards of a batch job or the workers of a Dask cluster run independently.
 //! 6. [`plan`] finds paths: A* on the grid (n-D, or the paper's 2-D + 2-D), and RRT-Connect,
 //!    RRT*, PRM over the continuous ranges through a [`plan::MotionSpace`].
 //! 7. [`profile`] turns paths (and the grid sweep) into time-domain motion profiles.

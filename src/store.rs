@@ -96,7 +96,7 @@ pub struct Store {
 }
 
 /// The occupancy's default chunk shape over `counts`: the trailing axes whole while they fit
-/// [`TARGET_CHUNK_CELLS`], the next one cut to fit, the leading ones a cell thick.
+/// about 4 MiB of cells, the next one cut to fit, the leading ones a cell thick.
 pub fn default_chunks(counts: &[usize]) -> Vec<usize> {
     let mut chunks = vec![1; counts.len()];
     let mut cells = 1usize;

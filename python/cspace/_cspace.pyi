@@ -101,6 +101,32 @@ class Scene:
         resolution: Optional[Sequence[float]] = None,
     ) -> dict[str, Any]:
         """Replays path with exact distances: its smallest clearance."""
+    def store_units(
+        self,
+        store: _Path,
+        method: str = "point-cloud",
+        solid: bool = False,
+        certify_motion: bool = False,
+        chunks: Optional[Sequence[int]] = None,
+    ) -> tuple[list[str], list[str]]:
+        """Opens (or creates) a Zarr store: (factor units, occupancy units)."""
+    def run_unit(
+        self,
+        store: _Path,
+        unit: str,
+        method: str = "point-cloud",
+        solid: bool = False,
+        certify_motion: bool = False,
+    ) -> bool:
+        """Runs one unit of a store; False when it was done already."""
+    def finish_store(
+        self,
+        store: _Path,
+        method: str = "point-cloud",
+        solid: bool = False,
+        certify_motion: bool = False,
+    ) -> dict[str, Any]:
+        """Checks every unit is done and writes the store's metadata."""
     def profile(
         self,
         path: npt.ArrayLike,
