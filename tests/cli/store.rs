@@ -104,6 +104,38 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
         run_ok(&[&["query", s(&one)][..], &q[..]].concat()),
         run_ok(&[&["query", s(&npz)][..], &q[..]].concat())
     );
+    let plan = |c: &Path| {
+        run_ok(&[
+            "plan",
+            &task,
+            "--cspace",
+            s(c),
+            "--start",
+            "42,-10,162,15",
+            "--goal",
+            "264,0,12,-10",
+        ])
+    };
+    assert_eq!(plan(&one), plan(&npz));
+    let (from_store, from_npz) = (f.path("store.npy"), f.path("npz.npy"));
+    run_ok(&["export", s(&one), "--npy", s(&from_store)]);
+    run_ok(&["export", s(&npz), "--npy", s(&from_npz)]);
+    assert_eq!(
+        std::fs::read(&from_store).unwrap(),
+        std::fs::read(&from_npz).unwrap()
+    );
+    let reused = f.path("reused.npz");
+    let said = run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&reused),
+        "--reuse",
+        s(&one),
+        "--quiet",
+    ]);
+    assert!(said.contains("reused") || said.contains("took"), "{said}");
+    assert_eq!(occupancy(&reused), expected.occupancy);
     let compared = run_ok(&["compare", s(&one), s(&npz)]);
     assert!(
         compared.contains("\n0 of 810000 cells differ"),
