@@ -541,16 +541,7 @@ impl Store {
                 Unit::Or { .. } => occupied += done.occupied_cells,
             }
         }
-        stats.factor_cells = scene
-            .pairs
-            .iter()
-            .map(|p| {
-                p.axes
-                    .iter()
-                    .map(|&k| scene.axes[k].count as u64)
-                    .product::<u64>()
-            })
-            .sum();
+        stats.factor_cells = crate::work(scene, crate::Engine::Fast);
         let factors: Vec<(usize, u64)> = per_pair.into_iter().enumerate().collect();
         let meta = crate::meta_of(
             scene,

@@ -241,6 +241,17 @@ impl Scene {
         }
     }
 
+    /// The Zarr store at `store` for this scene, created when new.
+    fn open_store(
+        &self,
+        store: &std::path::Path,
+        method: Method,
+        certify_motion: bool,
+        chunks: Option<Vec<usize>>,
+    ) -> Result<cspace::store::Store, Error> {
+        cspace::store::Store::open(store, self.inner.clone(), method, certify_motion, chunks)
+    }
+
     /// The scene's oracle for `method`, built on first use.
     fn oracle(&self, method: Method) -> Arc<Oracle> {
         let slot = match method {
@@ -887,15 +898,7 @@ impl Scene {
         let opened = off_the_gil(
             py,
             &cancel,
-            || {
-                cspace::store::Store::open(
-                    &store,
-                    self.inner.clone(),
-                    method,
-                    certify_motion,
-                    chunks,
-                )
-            },
+            || self.open_store(&store, method, certify_motion, chunks),
             |_| Ok(()),
         )?;
         let names = |units: Vec<cspace::store::Unit>| units.iter().map(|u| u.name()).collect();
@@ -921,13 +924,7 @@ impl Scene {
             py,
             &cancel,
             || {
-                let opened = cspace::store::Store::open(
-                    &store,
-                    self.inner.clone(),
-                    method,
-                    certify_motion,
-                    None,
-                )?;
+                let opened = self.open_store(&store, method, certify_motion, None)?;
                 let found = opened.unit(unit).ok_or_else(|| Error::Setting {
                     setting: "unit".into(),
                     message: format!("the store has no unit `{unit}`"),
@@ -965,14 +962,8 @@ impl Scene {
             py,
             &cancel,
             || {
-                cspace::store::Store::open(
-                    &store,
-                    self.inner.clone(),
-                    method,
-                    certify_motion,
-                    None,
-                )?
-                .finish()
+                self.open_store(&store, method, certify_motion, None)?
+                    .finish()
             },
             |_| Ok(()),
         )?;

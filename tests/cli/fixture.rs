@@ -34,6 +34,24 @@ impl Fixture {
         dir.join("task.toml")
     }
 
+    /// The built-in double turret with its traverses at `traverse` degrees (ending at
+    /// `360 - traverse`, so that they wrap) and its elevations at `elevation` degrees.
+    pub fn double_turret_at(&self, traverse: u32, elevation: u32) -> PathBuf {
+        let task = self.double_turret();
+        let text = std::fs::read_to_string(&task)
+            .unwrap()
+            .replace(
+                "end = 358\nstep = 2",
+                &format!("end = {}\nstep = {traverse}", 360 - traverse),
+            )
+            .replace(
+                "end = 60\nstep = 2",
+                &format!("end = 60\nstep = {elevation}"),
+            );
+        std::fs::write(&task, text).unwrap();
+        task
+    }
+
     /// Writes the built-in narrow passage with `cspace example` and returns its task file.
     pub fn narrow_passage(&self) -> PathBuf {
         let dir = self.path("np");

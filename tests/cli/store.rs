@@ -7,12 +7,7 @@ use std::path::Path;
 
 /// The example at traverses of 6° and elevations of 5° (60 x 15 x 60 x 15 cells).
 fn example(f: &Fixture) -> String {
-    let task = f.double_turret();
-    let text = std::fs::read_to_string(&task)
-        .unwrap()
-        .replace("end = 358\nstep = 2", "end = 354\nstep = 6")
-        .replace("end = 60\nstep = 2", "end = 60\nstep = 5");
-    std::fs::write(&task, text).unwrap();
+    let task = f.double_turret_at(6, 5);
     s(&task).to_string()
 }
 

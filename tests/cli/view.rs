@@ -9,12 +9,7 @@ use std::process::{Child, Stdio};
 /// The example at a coarse grid (30 x 8 x 30 x 8 cells: traverses by 12°, elevations by
 /// 10°), its C-space and a path on it.
 fn example(f: &Fixture) -> (String, String, String) {
-    let task = f.double_turret();
-    let text = std::fs::read_to_string(&task)
-        .unwrap()
-        .replace("end = 358\nstep = 2", "end = 348\nstep = 12")
-        .replace("end = 60\nstep = 2", "end = 60\nstep = 10");
-    std::fs::write(&task, text).unwrap();
+    let task = f.double_turret_at(12, 10);
     let npz = f.path("dt.npz");
     run_ok(&["compute", s(&task), "--out", s(&npz)]);
     let path = f.write(
