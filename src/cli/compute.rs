@@ -145,6 +145,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             old.is_none(),
             "--reuse writes .npz files; a store resumes by itself (run the same command again)"
         );
+        anyhow::ensure!(
+            args.checkpoint.is_none(),
+            "--checkpoint goes with .npz outputs: a store keeps its own record of finished units"
+        );
         return super::store::run(
             &args.out,
             scene,

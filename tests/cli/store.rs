@@ -226,6 +226,7 @@ fn bad_store_input_is_refused() {
         (vec!["--chunks", "1,2,0,4"], "chunk"),
         (vec!["--engine", "reference"], "fast engine"),
         (vec!["--finish"], "factor units are not done"),
+        (vec!["--checkpoint", "cp"], "--checkpoint"),
     ] {
         let mut full = vec!["compute", task.as_str(), "--out", s(&store), "--quiet"];
         full.extend(args.iter().copied());
