@@ -569,13 +569,8 @@ pub fn is_zarr(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "zarr") || path.join("zarr.json").is_file()
 }
 
-/// Reads a C-space from a `.npz` file or a finished Zarr store, checking either whole (the
-/// store's occupancy against the OR of its factors, and its counts against its metadata).
-/// A store is read into memory: refused up front when it would not fit.
-pub fn read(path: &Path) -> Result<CSpace> {
-    if !is_zarr(path) {
-        return CSpace::read_npz(path);
-    }
+/// The metadata of the finished store at `path` and its storage.
+fn open_finished(path: &Path) -> Result<(Arc<FilesystemStore>, Meta)> {
     if !path.is_dir() {
         return Err(bad(path, "is not a Zarr store (no such directory)"));
     }
@@ -591,6 +586,97 @@ pub fn read(path: &Path) -> Result<CSpace> {
             ))
         }
     };
+    Ok((storage, meta))
+}
+
+fn refuse_beyond_memory(path: &Path, bytes: u64, advice: &str) -> Result<()> {
+    match available_memory() {
+        Some(free) if bytes > free => Err(Error::TooLarge {
+            what: format!("reading {}", path.display()),
+            estimate: format!("{bytes} bytes"),
+            limit: format!("{free} bytes of free memory"),
+            advice: advice.into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+fn read_whole(
+    storage: &Arc<FilesystemStore>,
+    path: &Path,
+    name: &str,
+    counts: Vec<u64>,
+) -> Result<Vec<u8>> {
+    let array = Array::open(storage.clone(), name).map_err(|e| zarr_error(path, e))?;
+    if array.shape() != counts.as_slice() {
+        return Err(bad(
+            path,
+            format!(
+                "{name} has shape {:?}, the metadata says {counts:?}",
+                array.shape()
+            ),
+        ));
+    }
+    let ranges: Vec<std::ops::Range<u64>> = counts.iter().map(|&n| 0..n).collect();
+    array
+        .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&ranges))
+        .map_err(|e| zarr_error(path, e))
+}
+
+/// The occupancy of the finished store at `path` alone, with its metadata, for a search that
+/// needs no factors: they stay on disk (`factors` is empty; [`blocking_at`] reads them at
+/// one cell), so a store whose factors would not fit in memory can still be searched. The
+/// occupancy is checked for 0/1 cells and against the metadata's count; the cross-check
+/// against the factors is [`read`]'s.
+pub fn read_occupancy(path: &Path) -> Result<CSpace> {
+    let (storage, meta) = open_finished(path)?;
+    let counts: Vec<u64> = meta.axes.iter().map(|a| a.count as u64).collect();
+    refuse_beyond_memory(path, counts.iter().product(), "use a coarser grid")?;
+    let occupancy = read_whole(&storage, path, "/occupancy", counts)?;
+    if occupancy.iter().any(|&c| c > 1) {
+        return Err(bad(path, "holds cells other than 0 and 1"));
+    }
+    if occupancy.iter().filter(|&&c| c == 1).count() as u64 != meta.occupied_cells {
+        return Err(bad(path, "its occupied cells do not match its metadata"));
+    }
+    Ok(CSpace {
+        meta,
+        occupancy,
+        factors: Vec::new(),
+    })
+}
+
+/// The pairs (`a-b`) whose factors in the store at `path` mark the cell at `index` (one
+/// grid index per axis), each read as one cell of its array.
+pub fn blocking_at(path: &Path, meta: &Meta, index: &[usize]) -> Result<Vec<String>> {
+    let storage = Arc::new(FilesystemStore::new(path).map_err(|e| zarr_error(path, e))?);
+    let mut pairs = Vec::new();
+    for f in &meta.factors {
+        let at: Vec<std::ops::Range<u64>> = f
+            .axes
+            .iter()
+            .map(|&k| index[k] as u64..index[k] as u64 + 1)
+            .collect();
+        let array = Array::open(storage.clone(), &format!("/{}", f.array_name()))
+            .map_err(|e| zarr_error(path, e))?;
+        let cell = array
+            .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&at))
+            .map_err(|e| zarr_error(path, e))?;
+        if cell.first() == Some(&1) {
+            pairs.push(format!("{}-{}", f.a, f.b));
+        }
+    }
+    Ok(pairs)
+}
+
+/// Reads a C-space from a `.npz` file or a finished Zarr store, checking either whole (the
+/// store's occupancy against the OR of its factors, and its counts against its metadata).
+/// A store is read into memory: refused up front when it would not fit.
+pub fn read(path: &Path) -> Result<CSpace> {
+    if !is_zarr(path) {
+        return CSpace::read_npz(path);
+    }
+    let (storage, meta) = open_finished(path)?;
     let cells: u64 = meta.axes.iter().map(|a| a.count as u64).product();
     let factor_cells: u64 = meta
         .factors
@@ -602,35 +688,13 @@ pub fn read(path: &Path) -> Result<CSpace> {
                 .product::<u64>()
         })
         .sum();
-    let bytes = cells.saturating_add(factor_cells);
-    if let Some(free) = available_memory() {
-        if bytes > free {
-            return Err(Error::TooLarge {
-                what: format!("reading {}", path.display()),
-                estimate: format!("{bytes} bytes"),
-                limit: format!("{free} bytes of free memory"),
-                advice: "read it chunk by chunk (zarr-python, dask.array.from_zarr)".into(),
-            });
-        }
-    }
-    let whole = |name: &str, counts: Vec<u64>| -> Result<Vec<u8>> {
-        let array = Array::open(storage.clone(), name).map_err(|e| zarr_error(path, e))?;
-        if array.shape() != counts.as_slice() {
-            return Err(bad(
-                path,
-                format!(
-                    "{name} has shape {:?}, the metadata says {counts:?}",
-                    array.shape()
-                ),
-            ));
-        }
-        let ranges: Vec<std::ops::Range<u64>> = counts.iter().map(|&n| 0..n).collect();
-        array
-            .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&ranges))
-            .map_err(|e| zarr_error(path, e))
-    };
+    refuse_beyond_memory(
+        path,
+        cells.saturating_add(factor_cells),
+        "read it chunk by chunk (zarr-python, dask.array.from_zarr), or plan on it (which reads the occupancy alone)",
+    )?;
     let counts: Vec<u64> = meta.axes.iter().map(|a| a.count as u64).collect();
-    let occupancy = whole("/occupancy", counts)?;
+    let occupancy = read_whole(&storage, path, "/occupancy", counts)?;
     let mut factors = Vec::with_capacity(meta.factors.len());
     for f in &meta.factors {
         if f.axes.iter().any(|&k| k >= meta.axes.len()) {
@@ -640,7 +704,12 @@ pub fn read(path: &Path) -> Result<CSpace> {
             ));
         }
         let counts = f.axes.iter().map(|&k| meta.axes[k].count as u64).collect();
-        factors.push(whole(&format!("/{}", f.array_name()), counts)?);
+        factors.push(read_whole(
+            &storage,
+            path,
+            &format!("/{}", f.array_name()),
+            counts,
+        )?);
     }
     let count = |cells: &[u8]| cells.iter().filter(|&&c| c == 1).count() as u64;
     if occupancy

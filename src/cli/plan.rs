@@ -357,12 +357,36 @@ fn plan_on_grid(
     goal: &[f64],
     speeds: &[f64],
 ) -> anyhow::Result<Option<Vec<Vec<f64>>>> {
-    let cspace = cspace::store::read(file)?;
+    // A store's factors stay on disk: the search needs the occupancy alone, and the pairs
+    // that block an end are read at that cell.
+    let store = cspace::store::is_zarr(file);
+    let cspace = if store {
+        cspace::store::read_occupancy(file)?
+    } else {
+        cspace::store::read(file)?
+    };
     cspace::planning::check_cspace_matches(scene, &cspace, file)?;
     let axes = &cspace.meta.axes;
+    let free = |config: &[f64], flag: &str, shown: &str| {
+        cspace::planning::free_cell(&cspace, config, flag, shown).or_else(|e| match e {
+            cspace::Error::Blocked {
+                location,
+                shown,
+                pairs,
+            } if store && pairs.is_empty() => {
+                let cell = cspace.cell_of(config, flag)?;
+                Err(cspace::Error::Blocked {
+                    location,
+                    shown,
+                    pairs: cspace::store::blocking_at(file, &cspace.meta, &cell)?,
+                })
+            }
+            other => Err(other),
+        })
+    };
     let (start, goal) = (
-        cspace::planning::free_cell(&cspace, start, "--start", &args.start)?,
-        cspace::planning::free_cell(&cspace, goal, "--goal", &args.goal)?,
+        free(start, "--start", &args.start)?,
+        free(goal, "--goal", &args.goal)?,
     );
     let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
     let cost = match args.cost {

@@ -112,6 +112,22 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
         ])
     };
     assert_eq!(plan(&one), plan(&npz));
+    // A blocked start names the same pairs, read from the store's factors at that cell.
+    let blocked = |c: &Path| {
+        run_err(&[
+            "plan",
+            &task,
+            "--cspace",
+            s(c),
+            "--start",
+            "0,-10,0,-10",
+            "--goal",
+            "264,0,12,-10",
+        ])
+    };
+    let (from_store, from_npz) = (blocked(&one), blocked(&npz));
+    assert!(from_store.contains("in collision ("), "{from_store}");
+    assert_eq!(from_store.replace(s(&one), s(&npz)), from_npz);
     let (from_store, from_npz) = (f.path("store.npy"), f.path("npz.npy"));
     run_ok(&["export", s(&one), "--npy", s(&from_store)]);
     run_ok(&["export", s(&npz), "--npy", s(&from_npz)]);
