@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import cspace
+from conftest import coarse_example
 
 COARSE = {"step = 2": "step = 10", "end = 358": "end = 350"}
 
@@ -21,13 +22,7 @@ COARSE = {"step = 2": "step = 10", "end = 358": "end = 350"}
 @pytest.fixture(scope="module")
 def task(tmp_path_factory):
     """The double-turret example, its axes at 10 degrees (36 x 8 x 36 x 8 cells)."""
-    path = cspace.write_example(tmp_path_factory.mktemp("example"))
-    text = open(path).read()
-    for old, new in COARSE.items():
-        text = text.replace(old, new)
-    with open(path, "w") as f:
-        f.write(text)
-    return str(path)
+    return coarse_example(tmp_path_factory.mktemp("example"), COARSE)
 
 
 @pytest.fixture(scope="module")

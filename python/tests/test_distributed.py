@@ -11,6 +11,7 @@ import pytest
 distributed = pytest.importorskip("dask.distributed")
 zarr = pytest.importorskip("zarr")
 import cspace  # noqa: E402
+from conftest import coarse_example  # noqa: E402
 import cspace.distributed  # noqa: E402
 
 
@@ -20,13 +21,7 @@ COARSE = {"end = 358\nstep = 2": "end = 354\nstep = 6", "end = 60\nstep = 2": "e
 @pytest.fixture(scope="module")
 def task(tmp_path_factory):
     """The double turret at traverses of 6 degrees and elevations of 5 (60 x 15 x 60 x 15)."""
-    path = cspace.write_example(tmp_path_factory.mktemp("example"))
-    text = open(path).read()
-    for old, new in COARSE.items():
-        text = text.replace(old, new)
-    with open(path, "w") as f:
-        f.write(text)
-    return str(path)
+    return coarse_example(tmp_path_factory.mktemp("example"), COARSE)
 
 
 @pytest.fixture(scope="module")

@@ -839,16 +839,21 @@ fn the_library_refuses_options_that_do_not_go_together() {
     }
 }
 
+/// The built-in double turret with every axis at 10 degrees, loaded.
+fn double_turret_at_ten_degrees(f: &Fixture) -> std::sync::Arc<Scene> {
+    let options = LoadOptions {
+        steps: Some(vec![10.0]),
+        ..LoadOptions::default()
+    };
+    std::sync::Arc::new(Scene::load(&f.double_turret(), &options).unwrap())
+}
+
 /// The fast engine behind the engines' common trait, cell by cell through the sweep,
 /// answers as its factors do, both ways.
 #[test]
 fn the_fast_engine_cell_by_cell_equals_its_factors() {
     let f = Fixture::new();
-    let options = LoadOptions {
-        steps: Some(vec![10.0]),
-        ..LoadOptions::default()
-    };
-    let scene = std::sync::Arc::new(Scene::load(&f.double_turret(), &options).unwrap());
+    let scene = double_turret_at_ten_degrees(&f);
     for method in [Method::PointCloud, Method::Surface { solid: false }] {
         let options = ComputeOptions {
             method,
@@ -867,11 +872,7 @@ fn the_fast_engine_cell_by_cell_equals_its_factors() {
 #[test]
 fn factor_slabs_put_together_equal_the_whole_factor() {
     let f = Fixture::new();
-    let options = LoadOptions {
-        steps: Some(vec![10.0]),
-        ..LoadOptions::default()
-    };
-    let scene = std::sync::Arc::new(Scene::load(&f.double_turret(), &options).unwrap());
+    let scene = double_turret_at_ten_degrees(&f);
     for method in [Method::PointCloud, Method::Surface { solid: false }] {
         let oracle = cspace::collision::Oracle::new(scene.clone(), method);
         let stats = cspace::collision::Stats::default();
