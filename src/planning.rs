@@ -3,7 +3,7 @@
 //! turns a planned path into a motion (unwrapped, timed, profiled). The CLI's `plan` and the
 //! Python package's `Scene.plan` both stand on these.
 
-use crate::cspace::CSpace;
+use crate::cspace::{regions, CSpace, Meta, Regions};
 use crate::plan::{
     astar, decomposed, path_length, prm, rrt_connect, rrt_star, ContinuousOptions,
     ContinuousStatus, Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
@@ -35,8 +35,8 @@ pub fn description_accelerations(scene: &Scene) -> Option<Vec<f64>> {
 /// Refuses a C-space computed for another task (other axes, or other inputs behind the same
 /// axes): planning on it would answer for another robot or another workspace. `file` names
 /// the C-space in the message.
-pub fn check_cspace_matches(scene: &Scene, cspace: &CSpace, file: &Path) -> Result<()> {
-    if cspace.meta.axes != scene.axes || cspace.meta.input_hash != scene.input_hash {
+pub fn check_cspace_matches(scene: &Scene, meta: &Meta, file: &Path) -> Result<()> {
+    if meta.axes != scene.axes || meta.input_hash != scene.input_hash {
         return Err(Error::CSpaceFile {
             path: file.into(),
             message: format!(
@@ -51,22 +51,23 @@ pub fn check_cspace_matches(scene: &Scene, cspace: &CSpace, file: &Path) -> Resu
 
 /// The grid cell of `config` (task units), refused when it is off the grid or occupied; an
 /// occupied cell's message names the pairs whose factors block it. `location` says where
-/// the configuration came from (`--start`), `shown` how the user wrote it.
+/// the configuration came from (`--start`), `shown` how the user wrote it. Reads the cell
+/// alone (and the factors there when it is occupied).
 pub fn free_cell(
-    cspace: &CSpace,
+    cspace: &dyn Regions,
     config: &[f64],
     location: &str,
     shown: &str,
 ) -> Result<Vec<usize>> {
-    let index = cspace.cell_of(config, location)?;
-    if cspace.occupancy[cspace.flat_index(&index)] == 1 {
+    let index = cspace.meta().cell_of(config, location)?;
+    if regions::occupied(cspace, &index)? {
+        let factors = &cspace.meta().factors;
         return Err(Error::Blocked {
             location: location.into(),
             shown: shown.into(),
-            pairs: cspace
-                .blocking(&index)
-                .iter()
-                .map(|f| format!("{}-{}", f.a, f.b))
+            pairs: regions::blocking(cspace, &index)?
+                .into_iter()
+                .map(|k| format!("{}-{}", factors[k].a, factors[k].b))
                 .collect(),
         });
     }
@@ -75,10 +76,7 @@ pub fn free_cell(
 
 /// The planners' view of a C-space: its occupancy over the axes, wrapping where they do.
 pub fn grid(cspace: &CSpace) -> Grid<'_> {
-    Grid {
-        shape: cspace.grid_shape(),
-        cells: &cspace.occupancy,
-    }
+    Grid::dense(cspace.grid_shape(), &cspace.occupancy)
 }
 
 /// A path of cells as configurations (task units).
@@ -108,11 +106,11 @@ pub struct GridPlan {
     pub full_search: Option<PlanStatus>,
 }
 
-/// Searches `cspace`'s grid from cell `start` to cell `goal` (see [`free_cell`]). When the
-/// 2-D + 2-D decomposition finds none, the full A* is run as well: the decomposition can
-/// miss a path that moves the axis groups together.
+/// Searches `grid` (a C-space's, see [`grid`]) from cell `start` to cell `goal` (see
+/// [`free_cell`]). When the 2-D + 2-D decomposition finds none, the full A* is run as well:
+/// the decomposition can miss a path that moves the axis groups together.
 pub fn search_grid(
-    cspace: &CSpace,
+    grid: &Grid,
     start: &[usize],
     goal: &[usize],
     planner: &GridPlanner,
@@ -120,15 +118,14 @@ pub fn search_grid(
     cost: &Cost,
     limits: Limits,
 ) -> GridPlan {
-    let grid = grid(cspace);
-    let full = || astar(&grid, start, goal, neighbourhood, cost, limits);
+    let full = || astar(grid, start, goal, neighbourhood, cost, limits);
     match planner {
         GridPlanner::Astar => GridPlan {
             status: full(),
             full_search: None,
         },
         GridPlanner::Decomposed(groups) => {
-            let status = decomposed(&grid, groups, start, goal, neighbourhood, cost, limits);
+            let status = decomposed(grid, groups, start, goal, neighbourhood, cost, limits);
             let full_search = matches!(status, PlanStatus::Infeasible { .. }).then(full);
             GridPlan {
                 status,

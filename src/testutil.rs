@@ -19,3 +19,40 @@ impl Rng {
         DVec3::new(self.next(), self.next(), self.next())
     }
 }
+
+/// A C-space of free cells over prismatic axes of `counts` values (0 to count - 1 m), with
+/// no bodies, pairs or factors: for tests of what reads cells.
+pub fn cspace_of(counts: &[usize]) -> crate::cspace::CSpace {
+    use crate::scene::{GridAxis, Unit};
+    let axes = counts
+        .iter()
+        .enumerate()
+        .map(|(k, &n)| GridAxis::new(&format!("j{k}"), Unit::Metre, 0.0, n as f64 - 1.0, 1.0))
+        .collect();
+    crate::cspace::CSpace {
+        meta: crate::cspace::Meta {
+            format: crate::cspace::FORMAT_VERSION,
+            cspace_version: String::new(),
+            task: String::new(),
+            robot: String::new(),
+            axes,
+            safe_distance: 0.0,
+            point_spacing: 0.0,
+            sampling: String::new(),
+            method: String::new(),
+            engine: String::new(),
+            variant: String::new(),
+            input_hash: String::new(),
+            bodies: Vec::new(),
+            pairs: Vec::new(),
+            occupied_cells: 0,
+            occupancy_sha256: None,
+            compute_seconds: 0.0,
+            certify_motion: false,
+            factors: Vec::new(),
+            stats: None,
+        },
+        occupancy: vec![0; counts.iter().product()],
+        factors: Vec::new(),
+    }
+}

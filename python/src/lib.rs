@@ -672,7 +672,7 @@ impl Scene {
                 let mut outcome: Outcome = match stored {
                     Some(c) => {
                         let file = std::path::Path::new("cspace");
-                        planning::check_cspace_matches(scene, &c.inner, file)?;
+                        planning::check_cspace_matches(scene, &c.inner.meta, file)?;
                         let from = planning::free_cell(&c.inner, &start, "start", &shown(&start))?;
                         let to = planning::free_cell(&c.inner, &goal, "goal", &shown(&goal))?;
                         let limits = Limits {
@@ -686,7 +686,7 @@ impl Scene {
                             GridPlanner::Decomposed(groups)
                         };
                         let planned = planning::search_grid(
-                            &c.inner,
+                            &planning::grid(&c.inner),
                             &from,
                             &to,
                             &planner,

@@ -1,10 +1,11 @@
 use cspace::cspace::compare;
+use cspace::cspace::Regions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The first C-space file.
+    /// The first C-space file (.npz or Zarr store; a store is read a chunk at a time).
     first: PathBuf,
     /// The second, over the same grid.
     second: PathBuf,
@@ -21,8 +22,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let (a, b) = (
-        cspace::store::read(&args.first)?,
-        cspace::store::read(&args.second)?,
+        cspace::store::open(&args.first)?,
+        cspace::store::open(&args.second)?,
     );
     let c = compare(&a, &b)?;
     let describe = |m: &cspace::cspace::Meta| {
@@ -31,8 +32,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             m.method, m.engine, m.point_spacing
         )
     };
-    println!("first:  {} ({})", args.first.display(), describe(&a.meta));
-    println!("second: {} ({})", args.second.display(), describe(&b.meta));
+    println!("first:  {} ({})", args.first.display(), describe(a.meta()));
+    println!("second: {} ({})", args.second.display(), describe(b.meta()));
     println!(
         "{} of {} cells differ ({:.4}% of all cells, {:.3}% of the {} occupied in either): {} occupied in the first only, {} in the second only",
         c.differing(),

@@ -1,10 +1,11 @@
 use anyhow::Context;
+use cspace::cspace::Regions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The C-space file (.npz).
+    /// The C-space file (.npz, or a Zarr store: written a slab at a time, never whole).
     file: PathBuf,
     /// Write the occupancy grid as .npy here.
     #[arg(long)]
@@ -16,14 +17,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &[(Some(&args.npy), "--npy")],
         std::slice::from_ref(&args.file),
     )?;
-    let cspace = cspace::store::read(&args.file)?;
-    cspace
-        .write_npy(&args.npy)
+    let source = cspace::store::open(&args.file)?;
+    cspace::cspace::regions::write_npy(&source, &args.npy)
         .with_context(|| format!("writing {}", args.npy.display()))?;
     println!(
         "wrote {}: uint8 array of shape {:?}",
         args.npy.display(),
-        cspace.shape()
+        source.meta().grid_shape().counts
     );
     Ok(ExitCode::SUCCESS)
 }

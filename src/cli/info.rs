@@ -1,12 +1,15 @@
 use super::SceneArgs;
-use cspace::cspace::CSpace;
+use cspace::cspace::regions::Checked;
+use cspace::cspace::Meta;
+use cspace::cspace::Regions;
 use cspace::scene::{Scene, SkipReason};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// A C-space file (.npz) or a task file (.toml).
+    /// A C-space file (.npz or a Zarr store, read a chunk at a time and checked) or a task
+    /// file (.toml).
     file: PathBuf,
     /// With a task: print the scene as JSON (joints, axes' grid values, every body's shapes,
     /// the checked pairs; metres and radians), for other programs.
@@ -29,7 +32,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 args.file.display()
             );
         }
-        print_cspace(&cspace::store::read(&args.file)?);
+        let source = cspace::store::open(&args.file)?;
+        let bar = super::progress_bar(0, source.blocks().len() < 64, "checking");
+        let checked = cspace::cspace::regions::check(&source, &args.file, &|done, of| {
+            bar.set_length(of as u64);
+            bar.set_position(done as u64)
+        })?;
+        bar.finish_and_clear();
+        print_cspace(source.meta(), checked);
     } else if args.json {
         let scene = args.scene.load(&args.file)?;
         let description = cspace::scene::describe::SceneDescription::of(&scene);
@@ -57,16 +67,16 @@ fn print_axes<'a>(axes: impl Iterator<Item = &'a cspace::scene::GridAxis>) {
     }
 }
 
-fn print_cspace(c: &CSpace) {
-    let m = &c.meta;
-    let cells = c.occupancy.len();
-    let occupied = c.occupancy.iter().filter(|&&v| v == 1).count();
+/// Prints a C-space's metadata and what reading it all counted.
+fn print_cspace(m: &Meta, checked: Checked) {
+    let Checked { cells, occupied } = checked;
     println!("C-space of `{}` from {}", m.robot, m.task);
     print_axes(m.axes.iter());
     println!(
         "cells: {cells} ({}), occupied {occupied} ({:.2}%)",
-        c.shape()
+        m.axes
             .iter()
+            .map(|a| a.count)
             .map(|n| n.to_string())
             .collect::<Vec<_>>()
             .join(" x "),

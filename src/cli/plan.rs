@@ -1,11 +1,13 @@
 use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
+use cspace::cspace::Regions;
 use cspace::plan::{
     shortcut, ContinuousOptions, ContinuousStatus, Cost, Limits, MotionSpace, Neighbourhood,
     PlanStatus,
 };
 use cspace::planning::{ContinuousPlanner, GridPlanner};
 use cspace::scene::{parse_config, Scene};
+use cspace::store::Opened;
 use cspace::verify::Certifier;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -66,9 +68,14 @@ pub struct Args {
     /// Grid planners: give up after this many seconds.
     #[arg(long)]
     time_limit: Option<f64>,
-    /// Grid planners: refuse a search whose arrays would take more than this (MiB).
+    /// Grid planners: refuse a search whose arrays would take more than this (MiB), the
+    /// chunk cache included.
     #[arg(long)]
     memory_limit: Option<f64>,
+    /// Grid planners on a Zarr store: memory for the store's chunks read so far (MiB); the
+    /// occupancy is read a chunk at a time, never whole.
+    #[arg(long, default_value = "256")]
+    chunk_cache: f64,
     /// Continuous planners: the seed of their samples (the same seed, the same path).
     #[arg(long, default_value = "1")]
     seed: u64,
@@ -357,37 +364,26 @@ fn plan_on_grid(
     goal: &[f64],
     speeds: &[f64],
 ) -> anyhow::Result<Option<Vec<Vec<f64>>>> {
-    // A store's factors stay on disk: the search needs the occupancy alone, and the pairs
-    // that block an end are read at that cell.
-    let store = cspace::store::is_zarr(file);
-    let cspace = if store {
-        cspace::store::read_occupancy(file)?
-    } else {
-        cspace::store::read(file)?
-    };
-    cspace::planning::check_cspace_matches(scene, &cspace, file)?;
-    let axes = &cspace.meta.axes;
-    let free = |config: &[f64], flag: &str, shown: &str| {
-        cspace::planning::free_cell(&cspace, config, flag, shown).or_else(|e| match e {
-            cspace::Error::Blocked {
-                location,
-                shown,
-                pairs,
-            } if store && pairs.is_empty() => {
-                let cell = cspace.cell_of(config, flag)?;
-                Err(cspace::Error::Blocked {
-                    location,
-                    shown,
-                    pairs: cspace::store::blocking_at(file, &cspace.meta, &cell)?,
-                })
-            }
-            other => Err(other),
-        })
-    };
-    let (start, goal) = (
-        free(start, "--start", &args.start)?,
-        free(goal, "--goal", &args.goal)?,
+    anyhow::ensure!(
+        args.chunk_cache.is_finite() && args.chunk_cache > 0.0,
+        "--chunk-cache must be positive MiB"
     );
+    // A store stays on disk: the search reads its occupancy a chunk at a time through a
+    // bounded cache, and the pairs that block an end are read at that cell.
+    let mut opened = cspace::store::open(file)?;
+    cspace::planning::check_cspace_matches(scene, opened.meta(), file)?;
+    let (start, goal) = (
+        cspace::planning::free_cell(&opened, start, "--start", &args.start)?,
+        cspace::planning::free_cell(&opened, goal, "--goal", &args.goal)?,
+    );
+    // The factors served only to name the pairs blocking an end: the search needs the
+    // occupancy alone, and on the example they are half the file's memory.
+    if let Opened::Memory(c) = &mut opened {
+        c.factors = Vec::new();
+    }
+    let searched = opened.searched((args.chunk_cache * 1048576.0) as u64);
+    let grid = searched.grid();
+    let axes = &opened.meta().axes;
     let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
     let cost = match args.cost {
         CostArg::Time => Cost::Time {
@@ -400,11 +396,6 @@ fn plan_on_grid(
         NeighbourhoodArg::Full => Neighbourhood::Full,
         NeighbourhoodArg::Axis => Neighbourhood::AxisAligned,
     };
-    // The factors served only to name the pairs blocking an end: the search needs the
-    // occupancy alone, and on the example they are half the file's memory.
-    let mut cspace = cspace;
-    cspace.factors = Vec::new();
-    let axes = &cspace.meta.axes;
     if let Some(t) = args.time_limit {
         anyhow::ensure!(
             t.is_finite() && t > 0.0,
@@ -417,29 +408,33 @@ fn plan_on_grid(
             "--memory-limit must be positive MiB"
         );
     }
+    // Without --memory-limit, the free memory: a search that cannot fit is a status, not an
+    // abort (a full neighbourhood over many axes lists 3^n - 1 moves).
+    let budget = args
+        .memory_limit
+        .map(|m| (m * 1048576.0) as u64)
+        .or_else(cspace::files::available_memory);
     let limits = Limits {
         cells: args.max_cells,
         seconds: args.time_limit,
-        // Without --memory-limit, the free memory: a search that cannot fit is a status,
-        // not an abort (a full neighbourhood over many axes lists 3^n - 1 moves).
-        bytes: args
-            .memory_limit
-            .map(|m| (m * 1048576.0) as u64)
-            .or_else(cspace::files::available_memory),
+        bytes: budget.map(|b| b.saturating_sub(searched.cache_bytes())),
     };
     let planner = match args.planner {
         Planner::Astar2d2d => GridPlanner::Decomposed(parse_groups(&args.order, axes.len())?),
         _ => GridPlanner::Astar,
     };
-    let planned = cspace::planning::search_grid(
-        &cspace,
-        &start,
-        &goal,
-        &planner,
-        neighbourhood,
-        &cost,
-        limits,
-    );
+    let planned =
+        cspace::planning::search_grid(&grid, &start, &goal, &planner, neighbourhood, &cost, limits);
+    searched.check()?;
+    if let cspace::store::Searched::Store(cache) = &searched {
+        eprintln!(
+            "read {} chunks of {} into a cache of {} ({:.0} MiB at a bit a cell)",
+            cache.loads(),
+            file.display(),
+            cache.capacity(),
+            cache.bytes() as f64 / 1048576.0
+        );
+    }
     match planned.status {
         PlanStatus::Found {
             path,

@@ -1,5 +1,7 @@
 use super::{MethodArgs, SceneArgs};
+use anyhow::Context;
 use cspace::collision::{QueryReport, Variant};
+use cspace::cspace::Regions;
 use cspace::scene::{parse_config, read_configs};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -21,7 +23,9 @@ pub struct Args {
     /// Flag collisions with the paper's CheckLap as printed.
     #[arg(long)]
     paper_literal: bool,
-    /// List only the pairs that collide (with an .npz: from its factors).
+    /// List only the pairs that collide (with a stored C-space: from its factors; a Zarr
+    /// store's are read only with this flag, a chunk of every factor per configuration, and
+    /// are otherwise `null`).
     #[arg(long)]
     blocking: bool,
     #[command(flatten)]
@@ -97,15 +101,16 @@ fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
 }
 
 fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
-    let cspace = cspace::store::read(&args.file)?;
-    let names: Vec<&str> = cspace.meta.axes.iter().map(|a| a.joint.as_str()).collect();
+    let source = cspace::store::open(&args.file)?;
+    let meta = source.meta();
+    let names: Vec<&str> = meta.axes.iter().map(|a| a.joint.as_str()).collect();
     let configs = configurations(args, &names)?;
-    if args.blocking && cspace.meta.factors.is_empty() {
+    if args.blocking && meta.factors.is_empty() {
         anyhow::bail!(
             "{} holds no pair factors (engine `{}`): compute it with the fast engine, or query \
              the task file",
             args.file.display(),
-            cspace.meta.engine
+            meta.engine
         );
     }
     let mut rows = Vec::new();
@@ -117,15 +122,22 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
         for v in c {
             anyhow::ensure!(v.is_finite(), "{location}: {v} is not a finite number");
         }
-        let index = cspace.cell_of(c, &location)?;
-        let blocking: Vec<serde_json::Value> = cspace
-            .blocking(&index)
-            .iter()
-            .map(|f| serde_json::json!({"a": f.a, "b": f.b}))
-            .collect();
+        let index = meta.cell_of(c, &location)?;
+        let store = matches!(source, cspace::store::Opened::Store(_));
+        let (collision, blocking) = if store && !args.blocking {
+            (cspace::cspace::regions::occupied(&source, &index)?, None)
+        } else {
+            let (collision, by) = cspace::cspace::regions::cell_state(&source, &index)
+                .with_context(|| format!("reading {}", args.file.display()))?;
+            let pairs: Vec<serde_json::Value> = by
+                .iter()
+                .map(|&k| serde_json::json!({"a": meta.factors[k].a, "b": meta.factors[k].b}))
+                .collect();
+            (collision, Some(pairs))
+        };
         rows.push(serde_json::json!({
             "config": c,
-            "collision": cspace.occupancy[cspace.flat_index(&index)] == 1,
+            "collision": collision,
             "blocking": blocking,
         }));
     }

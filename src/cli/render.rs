@@ -1,6 +1,7 @@
 use super::section_args::{parse_at, parse_axes};
 use super::{MethodArgs, SceneArgs};
 use cspace::collision::Oracle;
+use cspace::cspace::Regions;
 use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
@@ -145,11 +146,11 @@ fn slice(a: SliceArgs) -> anyhow::Result<()> {
     let mut inputs = vec![a.cspace.clone()];
     inputs.extend(a.path.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
-    let cspace = cspace::store::read(&a.cspace)?;
-    let axes = &cspace.meta.axes;
+    let source = cspace::store::open(&a.cspace)?;
+    let axes = &source.meta().axes;
     let free = parse_axes(&a.axes, axes, 2)?;
     let at = parse_at(&a.at, axes, &free)?;
-    let section = Section::new(&cspace, &free, &at);
+    let section = Section::read(&source, &free, &at)?;
     let path = match &a.path {
         Some(p) => {
             let names: Vec<&str> = axes.iter().map(|a| a.joint.as_str()).collect();
@@ -163,7 +164,7 @@ fn slice(a: SliceArgs) -> anyhow::Result<()> {
         StyleArg::Circular => SliceStyle::Circular,
     };
     render_slice(
-        &cspace,
+        source.meta(),
         &section,
         style,
         &SliceOptions { path, title: None },
@@ -181,8 +182,8 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
         );
     }
     super::check_outputs(&[(Some(&a.out), "--out")], std::slice::from_ref(&a.cspace))?;
-    let cspace = cspace::store::read(&a.cspace)?;
-    let axes = &cspace.meta.axes;
+    let source = cspace::store::open(&a.cspace)?;
+    let axes = &source.meta().axes;
     let free = parse_axes(&a.axes, axes, 3)?;
     let ats: Vec<String> = match &a.grid {
         None => vec![a.at.clone()],
@@ -204,13 +205,13 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
     };
     let sections = ats
         .iter()
-        .map(|at| Ok(Section::new(&cspace, &free, &parse_at(at, axes, &free)?)))
+        .map(|at| Section::read(&source, &free, &parse_at(at, axes, &free)?))
         .collect::<cspace::Result<Vec<_>>>()?;
     let options = VolumeOptions {
         azimuth: a.azimuth,
         elevation: a.elevation,
     };
-    render_volume_sheet(&cspace, &sections, &options, &a.out)?;
+    render_volume_sheet(source.meta(), &sections, &options, &a.out)?;
     println!("wrote {}", a.out.display());
     Ok(())
 }

@@ -344,7 +344,12 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
                 Section::new(&points, &[0, 2, 1], &at)
             })
             .collect();
-        render_volume_sheet(&points, &sections, &VolumeOptions::default(), &fig(name))?;
+        render_volume_sheet(
+            &points.meta,
+            &sections,
+            &VolumeOptions::default(),
+            &fig(name),
+        )?;
     }
     let index = |k: usize, v: f64| points.meta.axes[k].index_of(v).unwrap_or(0);
     let first = Section::new(
@@ -363,7 +368,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
             (SliceStyle::Rectangular, "_rect"),
         ] {
             render_slice(
-                &points,
+                &points.meta,
                 section,
                 style,
                 &SliceOptions {
@@ -500,7 +505,7 @@ fn plan_and_verify(
         GridPlanner::Astar
     };
     let planned = planning::search_grid(
-        cspace,
+        &planning::grid(cspace),
         &start,
         &goal,
         &planner,

@@ -9,7 +9,7 @@ use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
 use cspace::collision::Oracle;
 use cspace::cspace::section::Section;
-use cspace::cspace::CSpace;
+use cspace::cspace::{Meta, Regions};
 use cspace::plan::{ContinuousOptions, ContinuousStatus, Cost, Limits, Neighbourhood, PlanStatus};
 use cspace::planning::{self, ContinuousPlanner, GridPlanner};
 use cspace::scene::describe::SceneDescription;
@@ -30,6 +30,9 @@ const ORBIT: &str = include_str!("../../viewer/OrbitControls.js");
 
 /// The most cells a section answered on demand may have: its labels are sent as JSON.
 const MAX_SECTION_CELLS: usize = 1 << 20;
+
+/// Memory for a store's chunks during one A* request (bytes): the viewer serves a few at once.
+const VIEW_CHUNK_CACHE: u64 = 128 << 20;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -74,7 +77,7 @@ pub struct Args {
 struct Viewer {
     scene: Arc<Scene>,
     oracle: Oracle,
-    stored: Option<CSpace>,
+    stored: Option<cspace::store::Opened>,
     /// The page's data: the scene, the axes, the path with its clearance, the start cell.
     data: Value,
 }
@@ -87,14 +90,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     super::check_outputs(&[(args.export.as_deref(), "--export")], &inputs)?;
     let stored = match &args.cspace {
         Some(file) => {
-            let c = cspace::store::read(file)?;
-            planning::check_cspace_matches(&scene, &c, file)?;
+            let c = cspace::store::open(file)?;
+            planning::check_cspace_matches(&scene, c.meta(), file)?;
             Some(c)
         }
         None => None,
     };
     let method = match &stored {
-        Some(c) => stored_method(c)?,
+        Some(c) => stored_method(c.meta())?,
         None => args.method.method()?,
     };
     let oracle = Oracle::new(scene.clone(), method);
@@ -151,8 +154,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// The method a stored C-space was computed by.
-fn stored_method(c: &CSpace) -> anyhow::Result<Method> {
-    Ok(match c.meta.method.as_str() {
+fn stored_method(meta: &Meta) -> anyhow::Result<Method> {
+    Ok(match meta.method.as_str() {
         "point-cloud" => Method::PointCloud,
         "surface" => Method::Surface { solid: false },
         "surface-solid" => Method::Surface { solid: true },
@@ -372,7 +375,7 @@ fn section_at(viewer: &Viewer, axes: &[usize], at: &[usize]) -> anyhow::Result<S
         "a section of {cells} cells is more than the {MAX_SECTION_CELLS} served"
     );
     Ok(match &viewer.stored {
-        Some(c) => Section::new(c, axes, at),
+        Some(c) => Section::read(c, axes, at)?,
         None => cspace::explore::section(&viewer.oracle, axes, at)?,
     })
 }
@@ -387,7 +390,7 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
     let clock = Instant::now();
     let state = cspace::explore::config_state(&viewer.oracle, &config)?;
     let occupied = match &viewer.stored {
-        Some(c) => c.occupancy[c.flat_index(&at)] == 1,
+        Some(c) => cspace::cspace::regions::occupied(c, &at)?,
         None => state.pairs.iter().any(|p| p.blocking),
     };
     let mut answer = serde_json::to_value(&state)?;
@@ -430,11 +433,12 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
                 .as_ref()
                 .context("planner astar searches a stored C-space: start the viewer with --cspace, or pick a sampling planner")?;
             for (cell, name) in [(&start, "start"), (&goal, "goal")] {
-                if stored.occupancy[stored.flat_index(cell)] == 1 {
-                    let pairs: Vec<String> = stored
-                        .blocking(cell)
+                let (occupied, by) = cspace::cspace::regions::cell_state(stored, cell)?;
+                if occupied {
+                    let factors = &stored.meta().factors;
+                    let pairs: Vec<String> = by
                         .iter()
-                        .map(|f| format!("{}-{}", f.a, f.b))
+                        .map(|&k| format!("{}-{}", factors[k].a, factors[k].b))
                         .collect();
                     anyhow::bail!("the {name} cell is in collision ({})", pairs.join(", "));
                 }
@@ -443,12 +447,14 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
                 steps: scene.axes.iter().map(|a| a.step).collect(),
                 speeds,
             };
+            let searched = stored.searched(VIEW_CHUNK_CACHE);
             let limits = Limits {
-                bytes: cspace::files::available_memory(),
+                bytes: cspace::files::available_memory()
+                    .map(|b| b.saturating_sub(searched.cache_bytes())),
                 ..Limits::default()
             };
             let planned = planning::search_grid(
-                stored,
+                &searched.grid(),
                 &start,
                 &goal,
                 &GridPlanner::Astar,
@@ -456,6 +462,7 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
                 &cost,
                 limits,
             );
+            searched.check()?;
             match planned.status {
                 PlanStatus::Found { path, .. } => planning::cell_values(&scene.axes, &path),
                 other => anyhow::bail!("no path: {}", grid_status(&other)),

@@ -7,7 +7,10 @@
 //! `meta.factors`), which says which pair blocks which cell. Files are written to a temporary
 //! name and renamed, so a crash never leaves half a file.
 
+pub mod regions;
 pub mod section;
+
+pub use regions::{compare, Regions};
 
 use crate::grid::GridShape;
 use crate::scene::GridAxis;
@@ -18,7 +21,7 @@ mod npz;
 pub use npz::read_npz_bytes;
 
 use crate::files::write_atomically;
-use ndarray_npy::{NpzWriter, WriteNpyExt};
+use ndarray_npy::NpzWriter;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -135,6 +138,47 @@ pub struct Meta {
     pub stats: Option<EngineStats>,
 }
 
+impl Meta {
+    /// How the occupancy is laid out: the axes' lengths, and which wrap.
+    pub fn grid_shape(&self) -> GridShape {
+        GridShape {
+            counts: self.axes.iter().map(|a| a.count).collect(),
+            wraps: self.axes.iter().map(|a| a.wraps).collect(),
+        }
+    }
+
+    /// The per-axis indices of the grid cell at `config` (task units), or an error naming the
+    /// value that is off the grid.
+    pub fn cell_of(&self, config: &[f64], location: &str) -> Result<Vec<usize>> {
+        let err = |message: String| Error::Config {
+            location: location.into(),
+            message,
+        };
+        if config.len() != self.axes.len() {
+            return Err(err(format!(
+                "{} values given, the C-space has {} axes",
+                config.len(),
+                self.axes.len()
+            )));
+        }
+        self.axes
+            .iter()
+            .zip(config)
+            .map(|(a, &v)| {
+                a.index_of(v).ok_or_else(|| {
+                    err(format!(
+                        "{}: {v} is not on the grid {}:{}:{}",
+                        a.joint,
+                        a.start,
+                        a.step,
+                        a.value(a.count - 1)
+                    ))
+                })
+            })
+            .collect()
+    }
+}
+
 /// An occupancy grid with its metadata.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CSpace {
@@ -154,10 +198,7 @@ impl CSpace {
 
     /// How the occupancy is laid out: the axes' lengths, and which wrap.
     pub fn grid_shape(&self) -> GridShape {
-        GridShape {
-            counts: self.shape(),
-            wraps: self.meta.axes.iter().map(|a| a.wraps).collect(),
-        }
+        self.meta.grid_shape()
     }
 
     /// The occupancy as an n-dimensional array.
@@ -169,33 +210,7 @@ impl CSpace {
     /// The per-axis indices of the grid cell at `config` (task units), or an error naming the
     /// value that is off the grid.
     pub fn cell_of(&self, config: &[f64], location: &str) -> Result<Vec<usize>> {
-        let err = |message: String| Error::Config {
-            location: location.into(),
-            message,
-        };
-        if config.len() != self.meta.axes.len() {
-            return Err(err(format!(
-                "{} values given, the C-space has {} axes",
-                config.len(),
-                self.meta.axes.len()
-            )));
-        }
-        self.meta
-            .axes
-            .iter()
-            .zip(config)
-            .map(|(a, &v)| {
-                a.index_of(v).ok_or_else(|| {
-                    err(format!(
-                        "{}: {v} is not on the grid {}:{}:{}",
-                        a.joint,
-                        a.start,
-                        a.step,
-                        a.value(a.count - 1)
-                    ))
-                })
-            })
-            .collect()
+        self.meta.cell_of(config, location)
     }
 
     /// The pairs whose factor marks the cell with per-axis indices `index` (all axes).
@@ -241,12 +256,7 @@ impl CSpace {
 
     /// Writes the occupancy alone as `.npy`, atomically.
     pub fn write_npy(&self, path: &Path) -> Result<()> {
-        let occupancy = self.array();
-        write_atomically(path, |file| {
-            occupancy
-                .write_npy(std::io::BufWriter::new(file))
-                .map_err(std::io::Error::other)
-        })
+        regions::write_npy(self, path)
     }
 
     /// Reads a `.npz` written by [`CSpace::write_npz`], refusing one whose arrays disagree
@@ -404,69 +414,4 @@ impl Comparison {
     pub fn percent_of_occupied(&self) -> f64 {
         100.0 * self.differing() as f64 / self.occupied_either.max(1) as f64
     }
-}
-
-/// Compares two C-spaces cell by cell; their axes must be the same.
-pub fn compare(first: &CSpace, second: &CSpace) -> Result<Comparison> {
-    if first.meta.axes != second.meta.axes {
-        return Err(Error::Mismatch {
-            what: "compare".into(),
-        });
-    }
-    let grid = first.grid_shape();
-    let mut only_first = 0;
-    let mut only_second = 0;
-    let mut occupied_either = 0;
-    let common: Vec<(usize, usize)> = first
-        .meta
-        .factors
-        .iter()
-        .enumerate()
-        .filter_map(|(i, f)| {
-            second
-                .meta
-                .factors
-                .iter()
-                .position(|g| g.a == f.a && g.b == f.b && g.axes == f.axes)
-                .map(|j| (i, j))
-        })
-        .collect();
-    let mut pairs: Vec<PairDifference> = common
-        .iter()
-        .map(|&(i, _)| PairDifference {
-            a: first.meta.factors[i].a.clone(),
-            b: first.meta.factors[i].b.clone(),
-            only_first: 0,
-            only_second: 0,
-        })
-        .collect();
-    let mut index = vec![0usize; grid.axes()];
-    for (flat, (&x, &y)) in first.occupancy.iter().zip(&second.occupancy).enumerate() {
-        occupied_either += u64::from(x == 1 || y == 1);
-        if x != y {
-            if x == 1 {
-                only_first += 1;
-            } else {
-                only_second += 1;
-            }
-            grid.unflat_into(flat, &mut index);
-            for (d, &(i, j)) in pairs.iter_mut().zip(&common) {
-                let at = grid.flat_over(&first.meta.factors[i].axes, &index);
-                let (p, q) = (first.factors[i][at], second.factors[j][at]);
-                if p == 1 && q == 0 {
-                    d.only_first += 1;
-                } else if p == 0 && q == 1 {
-                    d.only_second += 1;
-                }
-            }
-        }
-    }
-    pairs.retain(|d| d.only_first + d.only_second > 0);
-    Ok(Comparison {
-        cells: first.occupancy.len() as u64,
-        occupied_either,
-        only_first,
-        only_second,
-        pairs,
-    })
 }

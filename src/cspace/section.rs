@@ -2,8 +2,11 @@
 //! labelled free or with the first pair (in pair order) whose factor blocks it: what the
 //! pictures draw and what a program (or Python) reads of a section.
 
+use crate::cspace::regions::{check_index, project, Regions};
 use crate::cspace::CSpace;
 use crate::grid::GridShape;
+use crate::{Error, Result};
+use std::ops::Range;
 
 /// An occupied cell whose blocking pair is unknown (the file has no factors).
 pub const UNKNOWN: u16 = u16::MAX;
@@ -28,39 +31,76 @@ impl Section {
     /// The section of `cspace` over `axes` through the grid index `at` (its values on
     /// `axes` are ignored).
     pub fn new(cspace: &CSpace, axes: &[usize], at: &[usize]) -> Section {
-        let grid = cspace.grid_shape();
+        Section::read(cspace, axes, at).expect("a C-space in memory reads any section of it")
+    }
+
+    /// The section over `axes` (distinct axes, in the order the section's array takes them)
+    /// through the grid index `at` of a C-space read a region at a time: only the section's
+    /// cells, and its factors' cells there, are read.
+    pub fn read(source: &dyn Regions, axes: &[usize], at: &[usize]) -> Result<Section> {
+        let meta = source.meta();
+        let grid = meta.grid_shape();
+        check_index(meta, at)?;
+        let mut seen = vec![false; grid.axes()];
+        for &k in axes {
+            if k >= grid.axes() || std::mem::replace(&mut seen[k], true) {
+                return Err(Error::Setting {
+                    setting: "section".into(),
+                    message: format!("axes {axes:?}: give distinct axes of the {}", grid.axes()),
+                });
+            }
+        }
+        let ranges: Vec<Range<usize>> = (0..grid.axes())
+            .map(|k| {
+                if seen[k] {
+                    0..grid.counts[k]
+                } else {
+                    at[k]..at[k] + 1
+                }
+            })
+            .collect();
+        let occupancy = source.occupancy(&ranges)?;
+        let factors = meta
+            .factors
+            .iter()
+            .enumerate()
+            .map(|(k, f)| source.factor(k, &project(f, &ranges)))
+            .collect::<Result<Vec<_>>>()?;
+        let local = GridShape::open(&ranges.iter().map(|r| r.len()).collect::<Vec<_>>());
         let shape = grid.over(axes).counts;
         let mut index = at.to_vec();
+        let mut within = vec![0; grid.axes()];
         let mut labels = vec![0u16; shape.iter().product()];
         for (flat, label) in labels.iter_mut().enumerate() {
             grid.unflat_over(axes, flat, &mut index);
-            if cspace.occupancy[grid.flat(&index)] == 0 {
+            for ((w, &i), r) in within.iter_mut().zip(&index).zip(&ranges) {
+                *w = i - r.start;
+            }
+            if occupancy[local.flat(&within)] == 0 {
                 continue;
             }
-            *label = cspace
-                .meta
+            *label = meta
                 .factors
                 .iter()
-                .zip(&cspace.factors)
-                .position(|(f, cells)| cells[grid.flat_over(&f.axes, &index)] == 1)
+                .zip(&factors)
+                .position(|(f, cells)| cells[local.flat_over(&f.axes, &within)] == 1)
                 .map_or(UNKNOWN, |k| k as u16 + 1);
         }
         let mut at = at.to_vec();
         for &k in axes {
             at[k] = 0;
         }
-        Section {
+        Ok(Section {
             axes: axes.to_vec(),
             shape,
             labels,
-            names: cspace
-                .meta
+            names: meta
                 .factors
                 .iter()
                 .map(|f| format!("{}-{}", f.a, f.b))
                 .collect(),
             at,
-        }
+        })
     }
 
     /// The label of the cell with per-section-axis indices `index`.

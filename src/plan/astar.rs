@@ -298,7 +298,7 @@ pub fn astar(
         return PlanStatus::InvalidGoal(e);
     }
     let n = grid.shape.axes();
-    let cells = grid.cells.len();
+    let cells = grid.shape.cells();
     let bytes = search_bytes(cells, n, neighbourhood);
     let move_limit = u32::MAX as usize - 1;
     if limits.bytes.is_some_and(|b| bytes > b)
@@ -427,7 +427,7 @@ impl SectionGrid {
         let cells = (0..shape.cells())
             .map(|flat| {
                 grid.shape.unflat_over(axes, flat, &mut index);
-                grid.cells[grid.shape.flat(&index)]
+                u8::from(!grid.free(&index))
             })
             .collect();
         SectionGrid {
@@ -439,10 +439,7 @@ impl SectionGrid {
 
     /// The section as a grid.
     pub fn grid(&self) -> Grid<'_> {
-        Grid {
-            shape: self.shape.clone(),
-            cells: &self.cells,
-        }
+        Grid::dense(self.shape.clone(), &self.cells)
     }
 }
 
@@ -539,13 +536,13 @@ mod tests {
     use super::*;
 
     fn grid(shape: &[usize], wraps: &[bool], cells: &[u8]) -> Grid<'static> {
-        Grid {
-            shape: GridShape {
+        Grid::dense(
+            GridShape {
                 counts: shape.to_vec(),
                 wraps: wraps.to_vec(),
             },
-            cells: Box::leak(cells.to_vec().into_boxed_slice()),
-        }
+            Box::leak(cells.to_vec().into_boxed_slice()),
+        )
     }
 
     fn unit_time(n: usize) -> Cost {

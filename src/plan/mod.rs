@@ -25,18 +25,46 @@ pub use continuous::{
 pub use prm::{prm, shortcut};
 pub use rrt::{rrt_connect, rrt_star};
 
-/// A grid of cells, 1 = occupied, laid out by `shape`.
-#[derive(Debug, Clone)]
+/// Answers whether a cell is occupied without the grid in memory (a store read a chunk at
+/// a time). A cell it cannot read must answer occupied: a planner never crosses a cell it
+/// has not seen free.
+pub trait CellLookup {
+    /// Whether the cell at `index` (one grid index per axis) is occupied.
+    fn occupied(&self, index: &[usize]) -> bool;
+}
+
+/// Where a grid's cells come from.
+#[derive(Clone, Copy)]
+pub enum Cells<'a> {
+    /// One byte per cell in memory, C order, 1 = occupied.
+    Dense(&'a [u8]),
+    /// Cells looked up one at a time.
+    Lookup(&'a dyn CellLookup),
+}
+
+/// A grid of cells laid out by `shape`.
+#[derive(Clone)]
 pub struct Grid<'a> {
     /// Cells per axis and the axes that wrap.
     pub shape: GridShape,
-    /// One byte per cell.
-    pub cells: &'a [u8],
+    /// The cells.
+    pub cells: Cells<'a>,
 }
 
-impl Grid<'_> {
+impl<'a> Grid<'a> {
+    /// A grid of `cells` in memory (one byte per cell, C order over `shape`, 1 = occupied).
+    pub fn dense(shape: GridShape, cells: &'a [u8]) -> Self {
+        Grid {
+            shape,
+            cells: Cells::Dense(cells),
+        }
+    }
+
     /// Whether the cell is free.
     pub fn free(&self, index: &[usize]) -> bool {
-        self.cells[self.shape.flat(index)] == 0
+        match self.cells {
+            Cells::Dense(cells) => cells[self.shape.flat(index)] == 0,
+            Cells::Lookup(lookup) => !lookup.occupied(index),
+        }
     }
 }

@@ -4,7 +4,7 @@
 
 use super::{colour, draw_error, save_vector, text, tick, Vector, OCCUPIED};
 use crate::cspace::section::{Section, UNKNOWN};
-use crate::cspace::CSpace;
+use crate::cspace::Meta;
 use crate::scene::{GridAxis, Unit};
 use crate::Result;
 use plotters::coord::Shift;
@@ -115,16 +115,16 @@ impl Placement {
 const SIZE: (u32, u32) = (1000, 760);
 const LEGEND_WIDTH: u32 = 200;
 
-/// Renders the 2-D `section` of `cspace` into `out` (PNG or SVG by extension), and says
+/// Renders the 2-D `section` of the C-space `meta` describes into `out` (PNG or SVG by extension), and says
 /// where the cells went.
 pub fn render_slice(
-    cspace: &CSpace,
+    meta: &Meta,
     section: &Section,
     style: SliceStyle,
     options: &SliceOptions,
     out: &Path,
 ) -> Result<Placement> {
-    let axes = &cspace.meta.axes;
+    let axes = &meta.axes;
     let circular = match style {
         SliceStyle::Auto => axes[section.axes[0]].wraps,
         SliceStyle::Rectangular => false,

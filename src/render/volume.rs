@@ -6,7 +6,7 @@ use super::raster::{shade, Camera, DepthCanvas, Viewport};
 use super::slice::{axis_label, draw_legend, held};
 use super::{colour, draw_error, text, Canvas, Format, OCCUPIED};
 use crate::cspace::section::{Section, UNKNOWN};
-use crate::cspace::CSpace;
+use crate::cspace::Meta;
 use crate::{Error, Result};
 use glam::DVec3;
 use plotters::prelude::*;
@@ -46,7 +46,7 @@ fn png_only(out: &Path) -> Result<()> {
 /// Renders 3-D sections side by side (two per row up to four, then four per row) into
 /// `out` (PNG), with one legend.
 pub fn render_volume_sheet(
-    cspace: &CSpace,
+    meta: &Meta,
     sections: &[Section],
     options: &VolumeOptions,
     out: &Path,
@@ -74,7 +74,7 @@ pub fn render_volume_sheet(
             labels.push(voxels(&mut depth, section, &camera, rect));
         }
     }
-    let axes = &cspace.meta.axes;
+    let axes = &meta.axes;
     canvas.draw(|root| {
         for (k, (section, corners)) in sections.iter().zip(&labels).enumerate() {
             let (c, r) = (k as i32 % columns as i32, k as i32 / columns as i32);

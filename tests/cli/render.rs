@@ -30,8 +30,14 @@ fn slice_cells_land_on_pixels_of_their_pairs_colour() {
     assert!(section.labels.contains(&0));
     for style in [SliceStyle::Circular, SliceStyle::Rectangular] {
         let out = f.path("slice.png");
-        let placement =
-            render_slice(&cspace, &section, style, &SliceOptions::default(), &out).unwrap();
+        let placement = render_slice(
+            &cspace.meta,
+            &section,
+            style,
+            &SliceOptions::default(),
+            &out,
+        )
+        .unwrap();
         let image = rgb(&out);
         assert_eq!(image.dimensions(), (1000, 760));
         let (mut occupied, mut free) = (0, 0);

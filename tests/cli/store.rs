@@ -46,6 +46,22 @@ fn assert_same_files(a: &Path, b: &Path) {
     }
 }
 
+/// `cspace plan` of the example's query on the C-space `c`, with `extra` flags.
+fn plan(task: &str, c: &Path, extra: &[&str]) -> String {
+    let mut args = vec![
+        "plan",
+        task,
+        "--cspace",
+        s(c),
+        "--start",
+        "42,-10,162,15",
+        "--goal",
+        "264,0,12,-10",
+    ];
+    args.extend(extra);
+    run_ok(&args)
+}
+
 fn occupancy(path: &Path) -> Vec<u8> {
     cspace::store::read(path).unwrap().occupancy
 }
@@ -99,19 +115,7 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
         run_ok(&[&["query", s(&one)][..], &q[..]].concat()),
         run_ok(&[&["query", s(&npz)][..], &q[..]].concat())
     );
-    let plan = |c: &Path| {
-        run_ok(&[
-            "plan",
-            &task,
-            "--cspace",
-            s(c),
-            "--start",
-            "42,-10,162,15",
-            "--goal",
-            "264,0,12,-10",
-        ])
-    };
-    assert_eq!(plan(&one), plan(&npz));
+    assert_eq!(plan(&task, &one, &[]), plan(&task, &npz, &[]));
     // A blocked start names the same pairs, read from the store's factors at that cell.
     let blocked = |c: &Path| {
         run_err(&[
@@ -277,4 +281,190 @@ fn bad_store_input_is_refused() {
     std::fs::write(store.join(&chunk), b"not zstd").unwrap();
     let err = run_err(&["info", s(&store)]);
     assert!(err.contains("s.zarr"), "{err}");
+}
+
+/// The example computed into a store of 180 small chunks (1 x 5 x 60 x 15 cells), and as
+/// a `.npz`.
+fn small_chunks(f: &Fixture) -> (String, std::path::PathBuf, std::path::PathBuf) {
+    let task = example(f);
+    let npz = f.path("dt.npz");
+    run_ok(&["compute", &task, "--out", s(&npz), "--quiet"]);
+    let store = f.path("small.zarr");
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&store),
+        "--chunks",
+        "1,5,60,15",
+        "--quiet",
+    ]);
+    (task, npz, store)
+}
+
+#[test]
+fn a_store_read_a_few_chunks_at_a_time_answers_as_the_npz() {
+    let f = Fixture::new();
+    let (task, npz, store) = small_chunks(&f);
+    // Caches of 3 chunks and of 1 (4,500 cells, 568 bytes as bits) for a search that
+    // crosses many of them.
+    let from_npz = plan(&task, &npz, &[]);
+    assert!(from_npz.contains("found:"), "{from_npz}");
+    assert_eq!(plan(&task, &store, &["--chunk-cache", "0.002"]), from_npz);
+    assert_eq!(plan(&task, &store, &["--chunk-cache", "0.0001"]), from_npz);
+    for (kind, axes, at) in [("slice", "1,3", "2=0,4=5"), ("volume", "1,2,3", "4=5")] {
+        let picture = |c: &Path, name: &str| {
+            let out = f.path(name);
+            run_ok(&[
+                "render",
+                kind,
+                s(c),
+                "--axes",
+                axes,
+                "--at",
+                at,
+                "--out",
+                s(&out),
+            ]);
+            std::fs::read(out).unwrap()
+        };
+        assert!(
+            picture(&store, &format!("{kind}-store.png"))
+                == picture(&npz, &format!("{kind}-npz.png")),
+            "render {kind} of the store differs from the .npz's"
+        );
+    }
+    let info = run_ok(&["info", s(&store)]);
+    assert_eq!(info, run_ok(&["info", s(&npz)]).replace(s(&npz), s(&store)));
+    let other = f.path("other.zarr");
+    run_ok(&["compute", &task, "--out", s(&other), "--quiet"]);
+    let compared = run_ok(&["compare", s(&store), s(&other)]);
+    assert!(
+        compared.contains("\n0 of 810000 cells differ"),
+        "{compared}"
+    );
+    let compared = run_ok(&["compare", s(&npz), s(&store)]);
+    assert!(
+        compared.contains("\n0 of 810000 cells differ"),
+        "{compared}"
+    );
+    let (a, b) = (f.path("store.npy"), f.path("npz.npy"));
+    run_ok(&["export", s(&store), "--npy", s(&a)]);
+    run_ok(&["export", s(&npz), "--npy", s(&b)]);
+    assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
+    let page = |c: &Path, name: &str| {
+        let out = f.path(name);
+        run_ok(&[
+            "view",
+            &task,
+            "--cspace",
+            s(c),
+            "--export",
+            s(&out),
+            "--sections",
+            "1,3:2,4",
+        ]);
+        std::fs::read(out).unwrap()
+    };
+    assert!(
+        page(&store, "store.html") == page(&npz, "npz.html"),
+        "the viewer's page of the store differs from the .npz's"
+    );
+}
+
+/// The occupancy chunk file of the store's occupancy unit `or-<chunk>` (chunk grid 60 x 3).
+fn chunk_file(store: &Path, chunk: usize) -> std::path::PathBuf {
+    store
+        .join("occupancy")
+        .join("c")
+        .join((chunk / 3).to_string())
+        .join((chunk % 3).to_string())
+        .join("0")
+        .join("0")
+}
+
+/// The first occupancy unit whose chunk holds occupied cells.
+fn occupied_chunk(store: &Path) -> usize {
+    (0..180)
+        .find(|k| {
+            let marker = store
+                .join(".cspace")
+                .join("done")
+                .join(format!("or-{k}.json"));
+            let done: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(marker).unwrap()).unwrap();
+            done["occupied_cells"].as_u64().unwrap() > 0
+        })
+        .expect("the example has occupied cells")
+}
+
+#[test]
+fn an_altered_store_is_refused_wherever_it_is_read() {
+    let f = Fixture::new();
+    let (task, npz, store) = small_chunks(&f);
+    let chunk = occupied_chunk(&store);
+    // A config in that chunk: traverse 1 at index chunk / 3, elevation 1 at 5 * (chunk % 3).
+    let axes = cspace::store::read(&npz).unwrap().meta.axes;
+    let config = format!(
+        "{},{},0,-10",
+        axes[0].value(chunk / 3),
+        axes[1].value(5 * (chunk % 3))
+    );
+    for bad in ["--chunk-cache=0", "--chunk-cache=-1", "--chunk-cache=nan"] {
+        let err = run_err(&[
+            "plan",
+            &task,
+            "--cspace",
+            s(&store),
+            "--start",
+            "42,-10,162,15",
+            "--goal",
+            "264,0,12,-10",
+            bad,
+        ]);
+        assert!(err.contains("--chunk-cache"), "{bad}: {err}");
+    }
+    // A chunk file gone reads as Zarr's fill value, all free: its unit's record refuses it.
+    let file = chunk_file(&store, chunk);
+    let kept = std::fs::read(&file).unwrap();
+    std::fs::remove_file(&file).unwrap();
+    let readers: Vec<Vec<String>> = vec![
+        vec!["info".into(), s(&store).into()],
+        vec![
+            "query".into(),
+            s(&store).into(),
+            "--config".into(),
+            config.clone(),
+        ],
+        vec![
+            "export".into(),
+            s(&store).into(),
+            "--npy".into(),
+            s(&f.path("o.npy")).into(),
+        ],
+        vec!["compare".into(), s(&npz).into(), s(&store).into()],
+        vec![
+            "plan".into(),
+            task.clone(),
+            "--cspace".into(),
+            s(&store).into(),
+            "--start".into(),
+            config.clone(),
+            "--goal".into(),
+            "264,0,12,-10".into(),
+        ],
+    ];
+    for args in &readers {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let err = run_err(&args);
+        assert!(err.contains("was altered"), "{args:?}: {err}");
+    }
+    std::fs::write(&file, &kept).unwrap();
+    run_ok(&["info", s(&store)]);
+    // A store copied without its unit records cannot have its chunks checked.
+    let bare = f.path("bare.zarr");
+    run_ok(&["compute", &task, "--out", s(&bare), "--quiet"]);
+    std::fs::remove_dir_all(bare.join(".cspace")).unwrap();
+    let err = run_err(&["info", s(&bare)]);
+    assert!(err.contains("no unit records"), "{err}");
 }

@@ -12,11 +12,18 @@
 //! units run in any order on any machine, and a rerun does only the units without markers.
 //! `.cspace/plan.json` records what the store computes (input hash, method, layout); a store
 //! is refused for another task.
+//!
+//! A finished store is read without loading it ([`open`], [`StoredCSpace`]): boxes of cells
+//! are assembled from chunks, each checked against its unit's marker as it is read, and a
+//! planner looks cells up through a bounded [`ChunkCache`].
 
 use crate::collision::{Oracle, Stats};
-use crate::cspace::{combine_factors, first_difference_from_factors, CSpace, EngineStats, Meta};
+use crate::cspace::{
+    combine_factors, first_difference_from_factors, CSpace, EngineStats, Meta, Regions,
+};
 use crate::files::available_memory;
 use crate::grid::GridShape;
+use crate::plan::{Cells, Grid};
 use crate::scene::Scene;
 use crate::{Error, Method, Result};
 use serde::{Deserialize, Serialize};
@@ -26,6 +33,10 @@ use std::sync::Arc;
 use zarrs::array::{Array, ArrayBuilder, ArraySubset};
 use zarrs::filesystem::FilesystemStore;
 use zarrs::group::{Group, GroupBuilder};
+
+mod stored;
+
+pub use stored::{ChunkCache, StoredCSpace};
 
 /// Cells a chunk aims at (4 MiB of uint8 before compression): large enough that a store of
 /// 10^9 cells has a few hundred chunks, small enough that a unit's memory stays far below
@@ -292,7 +303,7 @@ impl Store {
         let chunks: Vec<u64> = chunks.iter().map(|&c| c as u64).collect();
         let array = ArrayBuilder::new(shape, chunks, zarrs::array::data_type::uint8(), 0u8)
             .bytes_to_bytes_codecs(vec![Arc::new(zarrs::array::codec::ZstdCodec::new(
-                ZSTD_LEVEL, false,
+                ZSTD_LEVEL, true,
             ))])
             .dimension_names(Some(dimensions))
             .build(self.storage.clone(), name)
@@ -601,72 +612,102 @@ fn refuse_beyond_memory(path: &Path, bytes: u64, advice: &str) -> Result<()> {
     }
 }
 
-fn read_whole(
-    storage: &Arc<FilesystemStore>,
-    path: &Path,
-    name: &str,
-    counts: Vec<u64>,
-) -> Result<Vec<u8>> {
-    let array = Array::open(storage.clone(), name).map_err(|e| zarr_error(path, e))?;
-    if array.shape() != counts.as_slice() {
-        return Err(bad(
-            path,
-            format!(
-                "{name} has shape {:?}, the metadata says {counts:?}",
-                array.shape()
-            ),
-        ));
-    }
-    let ranges: Vec<std::ops::Range<u64>> = counts.iter().map(|&n| 0..n).collect();
-    array
-        .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&ranges))
-        .map_err(|e| zarr_error(path, e))
+/// A C-space opened to be read a region at a time ([`Regions`]) and searched: a finished
+/// Zarr store stays on disk (its chunks are read and checked as they are needed), a `.npz`
+/// (one compressed archive) is read and checked whole.
+pub enum Opened {
+    /// A `.npz`, in memory.
+    Memory(Box<CSpace>),
+    /// A finished store, on disk.
+    Store(Arc<StoredCSpace>),
 }
 
-/// The occupancy of the finished store at `path` alone, with its metadata, for a search that
-/// needs no factors: they stay on disk (`factors` is empty; [`blocking_at`] reads them at
-/// one cell), so a store whose factors would not fit in memory can still be searched. The
-/// occupancy is checked for 0/1 cells and against the metadata's count; the cross-check
-/// against the factors is [`read`]'s.
-pub fn read_occupancy(path: &Path) -> Result<CSpace> {
-    let (storage, meta) = open_finished(path)?;
-    let counts: Vec<u64> = meta.axes.iter().map(|a| a.count as u64).collect();
-    refuse_beyond_memory(path, counts.iter().product(), "use a coarser grid")?;
-    let occupancy = read_whole(&storage, path, "/occupancy", counts)?;
-    if occupancy.iter().any(|&c| c > 1) {
-        return Err(bad(path, "holds cells other than 0 and 1"));
+/// Opens the `.npz` or finished Zarr store at `path`.
+pub fn open(path: &Path) -> Result<Opened> {
+    if is_zarr(path) {
+        Ok(Opened::Store(Arc::new(StoredCSpace::open(path)?)))
+    } else {
+        Ok(Opened::Memory(Box::new(CSpace::read_npz(path)?)))
     }
-    if occupancy.iter().filter(|&&c| c == 1).count() as u64 != meta.occupied_cells {
-        return Err(bad(path, "its occupied cells do not match its metadata"));
-    }
-    Ok(CSpace {
-        meta,
-        occupancy,
-        factors: Vec::new(),
-    })
 }
 
-/// The pairs (`a-b`) whose factors in the store at `path` mark the cell at `index` (one
-/// grid index per axis), each read as one cell of its array.
-pub fn blocking_at(path: &Path, meta: &Meta, index: &[usize]) -> Result<Vec<String>> {
-    let storage = Arc::new(FilesystemStore::new(path).map_err(|e| zarr_error(path, e))?);
-    let mut pairs = Vec::new();
-    for f in &meta.factors {
-        let at: Vec<std::ops::Range<u64>> = f
-            .axes
-            .iter()
-            .map(|&k| index[k] as u64..index[k] as u64 + 1)
-            .collect();
-        let array = Array::open(storage.clone(), &format!("/{}", f.array_name()))
-            .map_err(|e| zarr_error(path, e))?;
-        let cell = array
-            .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&at))
-            .map_err(|e| zarr_error(path, e))?;
-        if cell.first() == Some(&1) {
-            pairs.push(format!("{}-{}", f.a, f.b));
+impl Opened {
+    /// What a grid planner searches: the occupancy in memory, or the store's occupancy
+    /// through a cache of about `cache_bytes` of chunks.
+    pub fn searched(&self, cache_bytes: u64) -> Searched<'_> {
+        match self {
+            Opened::Memory(c) => Searched::Memory(c),
+            Opened::Store(s) => Searched::Store(Box::new(ChunkCache::new(s.clone(), cache_bytes))),
         }
     }
-    Ok(pairs)
+}
+
+impl Regions for Opened {
+    fn meta(&self) -> &Meta {
+        match self {
+            Opened::Memory(c) => &c.meta,
+            Opened::Store(s) => s.meta(),
+        }
+    }
+
+    fn occupancy(&self, ranges: &[std::ops::Range<usize>]) -> Result<Vec<u8>> {
+        match self {
+            Opened::Memory(c) => c.occupancy(ranges),
+            Opened::Store(s) => s.occupancy(ranges),
+        }
+    }
+
+    fn factor(&self, k: usize, ranges: &[std::ops::Range<usize>]) -> Result<Vec<u8>> {
+        match self {
+            Opened::Memory(c) => c.factor(k, ranges),
+            Opened::Store(s) => s.factor(k, ranges),
+        }
+    }
+
+    fn blocks(&self) -> Vec<Vec<std::ops::Range<usize>>> {
+        match self {
+            Opened::Memory(c) => c.blocks(),
+            Opened::Store(s) => s.blocks(),
+        }
+    }
+}
+
+/// The grid a planner searches over an [`Opened`] C-space.
+pub enum Searched<'a> {
+    /// The occupancy in memory.
+    Memory(&'a CSpace),
+    /// A store's occupancy, a chunk at a time.
+    Store(Box<ChunkCache>),
+}
+
+impl Searched<'_> {
+    /// The planners' grid.
+    pub fn grid(&self) -> Grid<'_> {
+        match self {
+            Searched::Memory(c) => crate::planning::grid(c),
+            Searched::Store(cache) => Grid {
+                shape: cache.store().meta().grid_shape(),
+                cells: Cells::Lookup(cache.as_ref()),
+            },
+        }
+    }
+
+    /// Bytes held beside the search's own arrays: the chunk cache's at most.
+    pub fn cache_bytes(&self) -> u64 {
+        match self {
+            Searched::Memory(_) => 0,
+            Searched::Store(cache) => cache.bytes(),
+        }
+    }
+
+    /// Refuses a search's answer when a chunk could not be read during it (its cells were
+    /// taken as occupied, so a path found is still free; "no path" may be wrong).
+    pub fn check(&self) -> Result<()> {
+        match self {
+            Searched::Store(cache) => cache.error().map_or(Ok(()), Err),
+            Searched::Memory(_) => Ok(()),
+        }
+    }
 }
 
 /// Reads a C-space from a `.npz` file or a finished Zarr store, checking either whole (the
@@ -676,7 +717,7 @@ pub fn read(path: &Path) -> Result<CSpace> {
     if !is_zarr(path) {
         return CSpace::read_npz(path);
     }
-    let (storage, meta) = open_finished(path)?;
+    let (_, meta) = open_finished(path)?;
     let cells: u64 = meta.axes.iter().map(|a| a.count as u64).product();
     let factor_cells: u64 = meta
         .factors
@@ -691,34 +732,14 @@ pub fn read(path: &Path) -> Result<CSpace> {
     refuse_beyond_memory(
         path,
         cells.saturating_add(factor_cells),
-        "read it chunk by chunk (zarr-python, dask.array.from_zarr), or plan on it (which reads the occupancy alone)",
+        "the CLI's commands read a store chunk by chunk; from Python, read it with zarr-python or dask.array.from_zarr",
     )?;
-    let counts: Vec<u64> = meta.axes.iter().map(|a| a.count as u64).collect();
-    let occupancy = read_whole(&storage, path, "/occupancy", counts)?;
-    let mut factors = Vec::with_capacity(meta.factors.len());
-    for f in &meta.factors {
-        if f.axes.iter().any(|&k| k >= meta.axes.len()) {
-            return Err(bad(
-                path,
-                format!("factor {}--{} names an axis off the grid", f.a, f.b),
-            ));
-        }
-        let counts = f.axes.iter().map(|&k| meta.axes[k].count as u64).collect();
-        factors.push(read_whole(
-            &storage,
-            path,
-            &format!("/{}", f.array_name()),
-            counts,
-        )?);
-    }
+    let CSpace {
+        meta,
+        occupancy,
+        factors,
+    } = StoredCSpace::open(path)?.read()?;
     let count = |cells: &[u8]| cells.iter().filter(|&&c| c == 1).count() as u64;
-    if occupancy
-        .iter()
-        .chain(factors.iter().flatten())
-        .any(|&c| c > 1)
-    {
-        return Err(bad(path, "holds cells other than 0 and 1"));
-    }
     if count(&occupancy) != meta.occupied_cells
         || meta
             .factors
