@@ -2,16 +2,19 @@
 over a table, from ../shared/robots, three joints of each swept with N values per axis
 (N = 32: 32^6 = 1.07e9 cells, whose dense grid alone is 1 GiB).
 
-    python3 bench/store_scale.py [--values 32] [--workers 2] [--cspace target/release/cspace] [--out DIR]
+    python3 bench/store_scale.py [--values 32] [--workers 2] [--memory-limit MIB] [--cspace target/release/cspace] [--out DIR]
 
 Each worker is a separate `cspace compute --shard K/W --threads 1` process; then one
 `--finish` (with W threads) forms the occupancy chunk by chunk. Prints the wall time of each
 stage, cells/s, the number of units, the bytes written and every process's peak memory
-(GNU time). Needs /usr/bin/time and ROS_PACKAGE_PATH pointing at ../shared/robots (set here).
+(GNU time). `--memory-limit` caps every process's address space (RLIMIT_AS): at 32 values
+and 768 MiB the dense grid (1 GiB) cannot be held by any of them, and the run must complete.
+Needs /usr/bin/time and ROS_PACKAGE_PATH pointing at ../shared/robots (set here).
 """
 import argparse
 import os
 import re
+import resource
 import subprocess
 import sys
 import time
@@ -47,10 +50,20 @@ JOINTS = [("ur_shoulder_pan_joint", -180, 180), ("ur_shoulder_lift_joint", -180,
           ("fr_panda_joint2", -100, 100), ("fr_panda_joint4", -170, -10)]
 
 
+LIMIT = {"bytes": None}
+
+
+def limited():
+    """In a child before exec: caps its address space at --memory-limit."""
+    if LIMIT["bytes"]:
+        resource.setrlimit(resource.RLIMIT_AS, (LIMIT["bytes"], LIMIT["bytes"]))
+
+
 def timed(cmd, env):
     """Runs `cmd` under GNU time: (wall seconds, peak KiB, stdout)."""
     start = time.time()
-    p = subprocess.run(["/usr/bin/time", "-f", "PEAK %M", *cmd], capture_output=True, text=True, env=env)
+    p = subprocess.run(["/usr/bin/time", "-f", "PEAK %M", *cmd], capture_output=True, text=True, env=env,
+                       preexec_fn=limited)
     if p.returncode != 0:
         sys.exit(p.stderr)
     peak = int(re.search(r"PEAK (\d+)", p.stderr).group(1))
@@ -63,7 +76,10 @@ def main():
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--cspace", default=os.path.join(HERE, "..", "target", "release", "cspace"))
     parser.add_argument("--out", default="/tmp/cspace-store-scale")
+    parser.add_argument("--memory-limit", type=float, help="MiB of address space per process")
     args = parser.parse_args()
+    if args.memory_limit:
+        LIMIT["bytes"] = int(args.memory_limit * 2**20)
     if not os.path.isdir(ROBOTS):
         sys.exit(f"{ROBOTS} is missing: this benchmark needs ../shared/robots")
     os.makedirs(args.out, exist_ok=True)
@@ -79,7 +95,8 @@ def main():
     start = time.time()
     shards = [subprocess.Popen(["/usr/bin/time", "-f", "PEAK %M", args.cspace, "compute", task, "--out", store,
                                 "--shard", f"{k}/{args.workers}", "--threads", "1", "--quiet"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                               preexec_fn=limited)
               for k in range(args.workers)]
     peaks = []
     for s in shards:
@@ -95,7 +112,8 @@ def main():
     files = [os.path.join(d, f) for d, _, fs in os.walk(store) for f in fs]
     chunks = [os.path.getsize(f) for f in files if "/c/" in f]
     print(said.strip())
-    print(f"cells {cells:,}; dense grid {cells / 2**20:.0f} MiB")
+    print(f"cells {cells:,}; dense grid {cells / 2**20:.0f} MiB"
+          + (f"; every process limited to {args.memory_limit:.0f} MiB of address space" if args.memory_limit else ""))
     print(f"units: {sum(u.startswith('factor') for u in done)} factor slabs, {sum(u.startswith('or') for u in done)} occupancy chunks")
     print(f"factor stage {factors:.1f} s on {args.workers} worker processes, peak {max(peaks) / 1024:.0f} MiB per worker")
     print(f"finish {finish:.1f} s ({args.workers} threads), peak {finish_peak / 1024:.0f} MiB")
