@@ -60,12 +60,16 @@ impl Section {
             })
             .collect();
         let occupancy = source.occupancy(&ranges)?;
-        let factors = meta
-            .factors
-            .iter()
-            .enumerate()
-            .map(|(k, f)| source.factor(k, &project(f, &ranges)))
-            .collect::<Result<Vec<_>>>()?;
+        // A free section needs no factor read (a store's factor chunks can be large).
+        let factors = if occupancy.contains(&1) {
+            meta.factors
+                .iter()
+                .enumerate()
+                .map(|(k, f)| source.factor(k, &project(f, &ranges)))
+                .collect::<Result<Vec<_>>>()?
+        } else {
+            Vec::new()
+        };
         let local = GridShape::open(&ranges.iter().map(|r| r.len()).collect::<Vec<_>>());
         let shape = grid.over(axes).counts;
         let mut index = at.to_vec();
