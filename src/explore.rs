@@ -4,9 +4,10 @@
 //! Answers are plain data; what draws them is the caller's business.
 
 use crate::collision::Oracle;
+pub use crate::cspace::section::check_section;
 use crate::cspace::section::Section;
 use crate::grid::GridShape;
-use crate::{Error, Result};
+use crate::Result;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -57,41 +58,13 @@ pub fn section(oracle: &Oracle, axes: &[usize], at: &[usize]) -> Result<Section>
                 .map_or(0, |p| p as u16 + 1)
         })
         .collect();
-    let mut at = at.to_vec();
-    for &k in axes {
-        at[k] = 0;
-    }
-    Ok(Section {
-        axes: axes.to_vec(),
+    Ok(Section::labelled(
+        axes,
         shape,
         labels,
-        names: pair_names(oracle),
+        pair_names(oracle),
         at,
-    })
-}
-
-/// Refuses a section whose axes repeat or lie off the grid, or whose held cell is off it.
-pub fn check_section(grid: &GridShape, axes: &[usize], at: &[usize]) -> Result<()> {
-    let n = grid.axes();
-    let mut seen = axes.to_vec();
-    seen.sort_unstable();
-    seen.dedup();
-    if axes.is_empty() || seen.len() != axes.len() || seen.last().is_some_and(|&k| k >= n) {
-        return Err(Error::Setting {
-            setting: "axes".into(),
-            message: format!(
-                "{axes:?}: give distinct axis indices from 0 to {}",
-                n.saturating_sub(1)
-            ),
-        });
-    }
-    if at.len() != n || at.iter().zip(&grid.counts).any(|(&i, &c)| i >= c) {
-        return Err(Error::Config {
-            location: "at".into(),
-            message: format!("cell {at:?} is off the grid {:?}", grid.counts),
-        });
-    }
-    Ok(())
+    ))
 }
 
 /// One checked pair at a configuration.
@@ -199,7 +172,7 @@ pub fn pair_names(oracle: &Oracle) -> Vec<String> {
 mod tests {
     use super::*;
     use crate::scene::{LoadOptions, Scene};
-    use crate::{compute, ComputeOptions, Method};
+    use crate::{compute, ComputeOptions, Error, Method};
     use std::sync::Arc;
 
     fn example(steps: &[f64]) -> (tempfile::TempDir, Arc<Scene>) {

@@ -2,7 +2,7 @@
 //! labelled free or with the first pair (in pair order) whose factor blocks it: what the
 //! pictures draw and what a program (or Python) reads of a section.
 
-use crate::cspace::regions::{check_index, project, Regions};
+use crate::cspace::regions::{project, Regions};
 use crate::cspace::CSpace;
 use crate::grid::GridShape;
 use crate::{Error, Result};
@@ -40,19 +40,10 @@ impl Section {
     pub fn read(source: &dyn Regions, axes: &[usize], at: &[usize]) -> Result<Section> {
         let meta = source.meta();
         let grid = meta.grid_shape();
-        check_index(meta, at)?;
-        let mut seen = vec![false; grid.axes()];
-        for &k in axes {
-            if k >= grid.axes() || std::mem::replace(&mut seen[k], true) {
-                return Err(Error::Setting {
-                    setting: "section".into(),
-                    message: format!("axes {axes:?}: give distinct axes of the {}", grid.axes()),
-                });
-            }
-        }
+        check_section(&grid, axes, at)?;
         let ranges: Vec<Range<usize>> = (0..grid.axes())
             .map(|k| {
-                if seen[k] {
+                if axes.contains(&k) {
                     0..grid.counts[k]
                 } else {
                     at[k]..at[k] + 1
@@ -90,21 +81,34 @@ impl Section {
                 .position(|(f, cells)| cells[local.flat_over(&f.axes, &within)] == 1)
                 .map_or(UNKNOWN, |k| k as u16 + 1);
         }
+        let names = meta
+            .factors
+            .iter()
+            .map(|f| format!("{}-{}", f.a, f.b))
+            .collect();
+        Ok(Section::labelled(axes, shape, labels, names, at))
+    }
+
+    /// A section from its labels, its pairs' names and a held cell `at` (its values on
+    /// `axes` are set to 0).
+    pub fn labelled(
+        axes: &[usize],
+        shape: Vec<usize>,
+        labels: Vec<u16>,
+        names: Vec<String>,
+        at: &[usize],
+    ) -> Section {
         let mut at = at.to_vec();
         for &k in axes {
             at[k] = 0;
         }
-        Ok(Section {
+        Section {
             axes: axes.to_vec(),
             shape,
             labels,
-            names: meta
-                .factors
-                .iter()
-                .map(|f| format!("{}-{}", f.a, f.b))
-                .collect(),
+            names,
             at,
-        })
+        }
     }
 
     /// The label of the cell with per-section-axis indices `index`.
@@ -128,4 +132,28 @@ impl Section {
             &self.names[l as usize - 1]
         }
     }
+}
+
+/// Refuses a section whose axes repeat or lie off the grid, or whose held cell is off it.
+pub fn check_section(grid: &GridShape, axes: &[usize], at: &[usize]) -> Result<()> {
+    let n = grid.axes();
+    let mut seen = axes.to_vec();
+    seen.sort_unstable();
+    seen.dedup();
+    if axes.is_empty() || seen.len() != axes.len() || seen.last().is_some_and(|&k| k >= n) {
+        return Err(Error::Setting {
+            setting: "axes".into(),
+            message: format!(
+                "{axes:?}: give distinct axis indices from 0 to {}",
+                n.saturating_sub(1)
+            ),
+        });
+    }
+    if at.len() != n || at.iter().zip(&grid.counts).any(|(&i, &c)| i >= c) {
+        return Err(Error::Config {
+            location: "at".into(),
+            message: format!("cell {at:?} is off the grid {:?}", grid.counts),
+        });
+    }
+    Ok(())
 }
