@@ -2,8 +2,10 @@
 
     python3 bench/surface_vs_coal.py [--cspace target/release/cspace] [--robots ../shared/robots]
                                      [--scenes arms,primitives,turrets] [--turret-step 2]
+                                     [--arms-refine 1] [--exact-only]
 
-Needs numpy and coal (pip install numpy coal); coal is not a dependency of cspace. The scenes:
+Needs numpy and coal (pip install numpy coal; `--exact-only` needs numpy alone); coal is not a
+dependency of cspace. The scenes:
 
 - arms: a UR5 and a Panda (with its hand and its MoveIt capsules) from ../shared/robots facing
   each other over a table, four joints (skipped with a message without ../shared/robots);
@@ -26,6 +28,21 @@ surface` process, loading included), their ratio, and how the C-spaces differ: e
 differing cell's coal distance is measured, and the script reports how many lie within 1e-4 m
 of delta and fails if cspace calls a cell free whose coal distance is below delta by more than
 1e-4 m (cspace's stated error is GJK's 1e-6 m; coal's own tolerance is of the same order).
+
+Then, for both methods, how many exact single-cell checks cspace made, beside two counts of
+pair cells (the cells of each pair's factor, which must be exact for its blocking reports)
+that no certificate from a displacement bound can decide in bulk:
+- *boundary*: pair cells with a neighbour along some axis in the other state (wrapping axes
+  are not wrapped). The distance crosses delta within one grid step there, so a certificate
+  decides such a cell only where its bound is close to exact. This count falls with the step.
+- *occupied*: pair cells in collision. A box is certified occupied only when the distance at
+  its centre is below delta minus the box's displacement bound, and distances are never
+  negative: only boxes that move the bodies less than delta can be, and where one grid step
+  moves a link farther than delta (the arms scenes, but for bodies near their own axis) no box
+  of two cells or more is, so this count grows with the grid's cells, not with its boundary.
+`--arms-refine K` divides the arms scene's steps by K (2, 4 or 5 keep them dividing the
+ranges), to show how the counts move with the step; `--exact-only` skips coal and prints that
+report alone.
 """
 import argparse
 import json
@@ -38,7 +55,10 @@ import time
 
 import numpy as np
 
-import coal
+try:
+    import coal
+except ImportError:
+    coal = None
 
 BAND = 1e-4
 CHUNK = 1 << 20
@@ -47,9 +67,9 @@ CHUNK = 1 << 20
 # ---------------------------------------------------------------- scenes
 
 
-def arms_task(robots):
+def arms_task(robots, refine=1):
     r = os.path.abspath(robots)
-    return f"""safe_distance = 0.01
+    text = f"""safe_distance = 0.01
 point_spacing = 0.01
 
 [[robot]]
@@ -95,6 +115,9 @@ start = -170
 end = -10
 step = 8
 """
+    for step in ("7.5", "12.5", "8"):
+        text = text.replace(f"step = {step}\n", f"step = {float(step) / refine:g}\n")
+    return text
 
 
 def primitives_urdf():
@@ -166,7 +189,7 @@ step = 10
 """
 
 
-def make_scenes(cspace, robots, work, which, turret_step):
+def make_scenes(cspace, robots, work, which, turret_step, arms_refine):
     scenes = []
     if "arms" in which:
         if os.path.isdir(os.path.join(robots, "ur_description")) and os.path.isdir(
@@ -174,8 +197,9 @@ def make_scenes(cspace, robots, work, which, turret_step):
         ):
             path = os.path.join(work, "arms.toml")
             with open(path, "w") as f:
-                f.write(arms_task(robots))
-            scenes.append(("arms (UR5 + Panda + table)", path, ["--package-path", robots]))
+                f.write(arms_task(robots, arms_refine))
+            name = "arms (UR5 + Panda + table)" if arms_refine == 1 else f"arms, steps / {arms_refine}"
+            scenes.append((name, path, ["--package-path", robots]))
         else:
             print(f"skipping the arms scene: no ur_description and franka_description under {robots}")
     if "primitives" in which:
@@ -372,6 +396,38 @@ def coal_grid(desc, pool_size=2):
     return occupancy, exact, bodies
 
 
+# ---------------------------------------------------------------- exact checks
+
+
+def boundary(cells):
+    """Cells with a neighbour along some axis in the other state."""
+    out = np.zeros(cells.shape, dtype=bool)
+    for axis in range(cells.ndim):
+        change = np.diff(cells, axis=axis) != 0
+        before = [slice(None)] * cells.ndim
+        after = list(before)
+        before[axis], after[axis] = slice(0, -1), slice(1, None)
+        out[tuple(before)] |= change
+        out[tuple(after)] |= change
+    return out
+
+
+def exact_checks(cspace, task, extra, work, method):
+    """cspace's exact checks and certified boxes for `method`, and the floor from the factors."""
+    out = os.path.join(work, "exact.npz")
+    subprocess.run(
+        [cspace, "compute", task, "--method", method, "--out", out, "--quiet", "--no-checkpoint", *extra],
+        check=True,
+        capture_output=True,
+    )
+    with np.load(out) as z:
+        stats = json.loads(bytes(z["meta"]))["stats"]
+        factors = [z[k] for k in z.files if k.startswith("factor/")]
+        edge = sum(int(boundary(f).sum()) for f in factors)
+        occupied = sum(int(f.sum()) for f in factors)
+    return stats, edge, occupied
+
+
 # ---------------------------------------------------------------- run
 
 
@@ -382,16 +438,32 @@ def main():
     parser.add_argument("--robots", default=os.path.join(here, "..", "..", "shared", "robots"))
     parser.add_argument("--scenes", default="arms,primitives,turrets")
     parser.add_argument("--turret-step", type=int, default=2)
+    parser.add_argument("--arms-refine", type=int, default=1)
+    parser.add_argument("--exact-only", action="store_true")
     args = parser.parse_args()
+    if args.arms_refine < 1:
+        parser.error("--arms-refine must be a whole number of at least 1")
+    if coal is None and not args.exact_only:
+        sys.exit("coal is missing: pip install coal (or pass --exact-only)")
     which = args.scenes.split(",")
-    rows, failed = [], False
+    rows, exact_rows, failed = [], [], False
     with tempfile.TemporaryDirectory() as work:
-        for name, task, extra in make_scenes(args.cspace, args.robots, work, which, args.turret_step):
+        for name, task, extra in make_scenes(args.cspace, args.robots, work, which, args.turret_step, args.arms_refine):
             desc = json.loads(
                 subprocess.run([args.cspace, "info", task, "--json", *extra], check=True, capture_output=True).stdout
             )
             cells = int(np.prod([len(a["values"]) for a in desc["axes"]]))
             print(f"\n{name}: {cells} cells, {len(desc['pairs'])} pairs, delta {desc['safe_distance']} m", flush=True)
+            for method in ("surface", "point-cloud"):
+                stats, edge, occupied = exact_checks(args.cspace, task, extra, work, method)
+                exact_rows.append((name, method, cells, stats, edge, occupied))
+                print(
+                    f"  {method}: {stats['exact_checks']} exact checks over {stats['factor_cells']} pair cells, "
+                    f"{stats['certified_boxes']} boxes certified; {edge} boundary and {occupied} occupied pair cells",
+                    flush=True,
+                )
+            if args.exact_only:
+                continue
 
             out = os.path.join(work, "c.npz")
             started = time.perf_counter()
@@ -429,6 +501,19 @@ def main():
                 f"  ratio {coal_time / ours:.1f}x; {len(differ)} cells differ, {near_delta} of them within {BAND} m of delta",
                 flush=True,
             )
+    print(
+        "\n| scene | method | cells | pair cells | exact checks | % of cells | % of pair cells "
+        "| boundary pair cells (% of cells) | occupied pair cells (% of cells) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, method, cells, st, edge, occupied in exact_rows:
+        e, f = st["exact_checks"], st["factor_cells"]
+        print(
+            f"| {name} | {method} | {cells:,} | {f:,} | {e:,} | {100 * e / cells:.1f} | {100 * e / f:.2f} "
+            f"| {edge:,} ({100 * edge / cells:.1f}) | {occupied:,} ({100 * occupied / cells:.1f}) |"
+        )
+    if args.exact_only:
+        return
     print("\n| scene | cells | coal grid (s) | cspace surface (s) | coal / cspace | cells differing | of them within 1e-4 m of delta |")
     print("|---|---|---|---|---|---|---|")
     for name, cells, c, o, d, n, _ in rows:

@@ -195,7 +195,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let seconds = cspace.meta.compute_seconds;
     println!(
-        "wrote {}: {} cells ({}), {} occupied ({:.2}%), {} engine, {:.1} s on {} threads \
+        "wrote {}: {} cells ({}), {} occupied ({:.2}%), {} engine, {:.1} s on {} thread{} \
          ({:.0} cells/s, {:.3} µs per cell per thread)",
         args.out.display(),
         cells,
@@ -210,6 +210,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cspace.meta.engine,
         seconds,
         threads,
+        if threads == 1 { "" } else { "s" },
         cells as f64 / seconds,
         1e6 * seconds * threads as f64 / cells as f64,
     );

@@ -13,7 +13,10 @@
 //!    cell of the box is free; if closer than delta minus it, every cell collides. Other
 //!    boxes are halved, each half told the closest pair found (which can rule Apart out
 //!    without a query), down to boxes of `SMALL_BOX_CELLS` cells, whose cells get the
-//!    exact check. Work grows with the C-obstacle's boundary, not with the number of cells.
+//!    exact check. Work grows with the C-obstacle's boundary, not with the number of cells,
+//!    where a grid step moves the bodies less than delta. Distances are never negative, so
+//!    on coarser grids (arms at steps of several degrees) no box of two cells is certified
+//!    colliding and every colliding cell of a factor gets its own check.
 //! 3. **Exact checks** walk two sphere trees ([`SphereTree`]) to find candidate point pairs
 //!    and decide each with the reference's formula on the reference's placed points, so a
 //!    single cell's answer is the reference's to the last bit.
@@ -42,9 +45,9 @@ pub(crate) const SLACK: f64 = 1e-9;
 /// Boxes of at most this many cells are decided cell by cell. Proving a box apart walks
 /// every node pair within delta plus the box's bound, while most exact checks stop at once
 /// (a colliding pair found, or the trees apart at the top); near the boundary small boxes
-/// are seldom certified anyway. Measured (surface / point cloud, 2 threads): 1 gives 6.4 s /
-/// 1.3 s on two arms (`bench/surface_vs_coal.py`'s scene a) and 2.5 s / 1.9 s on the
-/// example, 16 gives 3.5 s / 0.9 s and 1.9 s / 1.4 s; 64 is no better.
+/// are seldom certified anyway. Measured (surface / point cloud, 2 threads) on two arms
+/// (`bench/surface_vs_coal.py`'s scene a): 1 gives 3.7 s / 1.3 s with 189k exact checks,
+/// 4 gives 2.6 s / 1.1 s, 16 gives 2.1 s / 0.9 s with 920k, 32 is no better.
 const SMALL_BOX_CELLS: usize = 16;
 
 /// Boxes with at least this many cells are split across threads.
