@@ -2,7 +2,7 @@
 
     python3 bench/surface_vs_coal.py [--cspace target/release/cspace] [--robots ../shared/robots]
                                      [--scenes arms,primitives,turrets] [--turret-step 2]
-                                     [--arms-refine 1] [--exact-only]
+                                     [--refine 1] [--exact-only]
 
 Needs numpy and coal (pip install numpy coal; `--exact-only` needs numpy alone); coal is not a
 dependency of cspace. The scenes:
@@ -40,8 +40,8 @@ that no certificate from a displacement bound can decide in bulk:
   negative: only boxes that move the bodies less than delta can be, and where one grid step
   moves a link farther than delta (the arms scenes, but for bodies near their own axis) no box
   of two cells or more is, so this count grows with the grid's cells, not with its boundary.
-`--arms-refine K` divides the arms scene's steps by K (2, 4 or 5 keep them dividing the
-ranges), to show how the counts move with the step; `--exact-only` skips coal and prints that
+`--refine K` divides the arms' and the primitives' steps by K (2, 4 or 5 keep them dividing
+the ranges), to show how the counts move with the step; `--exact-only` skips coal and prints that
 report alone.
 """
 import argparse
@@ -189,7 +189,7 @@ step = 10
 """
 
 
-def make_scenes(cspace, robots, work, which, turret_step, arms_refine):
+def make_scenes(cspace, robots, work, which, turret_step, refine):
     scenes = []
     if "arms" in which:
         if os.path.isdir(os.path.join(robots, "ur_description")) and os.path.isdir(
@@ -197,8 +197,8 @@ def make_scenes(cspace, robots, work, which, turret_step, arms_refine):
         ):
             path = os.path.join(work, "arms.toml")
             with open(path, "w") as f:
-                f.write(arms_task(robots, arms_refine))
-            name = "arms (UR5 + Panda + table)" if arms_refine == 1 else f"arms, steps / {arms_refine}"
+                f.write(arms_task(robots, refine))
+            name = "arms (UR5 + Panda + table)" if refine == 1 else f"arms, steps / {refine}"
             scenes.append((name, path, ["--package-path", robots]))
         else:
             print(f"skipping the arms scene: no ur_description and franka_description under {robots}")
@@ -207,9 +207,13 @@ def make_scenes(cspace, robots, work, which, turret_step, arms_refine):
         os.makedirs(d, exist_ok=True)
         with open(os.path.join(d, "primitives.urdf"), "w") as f:
             f.write(primitives_urdf())
+        task = PRIMITIVES_TASK
+        for step in ("5", "10"):
+            task = task.replace(f"step = {step}\n", f"step = {float(step) / refine:g}\n")
         with open(os.path.join(d, "task.toml"), "w") as f:
-            f.write(PRIMITIVES_TASK)
-        scenes.append(("primitives (two arms)", os.path.join(d, "task.toml"), []))
+            f.write(task)
+        name = "primitives (two arms)" if refine == 1 else f"primitives, steps / {refine}"
+        scenes.append((name, os.path.join(d, "task.toml"), []))
     if "turrets" in which:
         d = os.path.join(work, "turrets")
         subprocess.run([cspace, "example", "double-turret", "--out", d], check=True, capture_output=True)
@@ -438,17 +442,17 @@ def main():
     parser.add_argument("--robots", default=os.path.join(here, "..", "..", "shared", "robots"))
     parser.add_argument("--scenes", default="arms,primitives,turrets")
     parser.add_argument("--turret-step", type=int, default=2)
-    parser.add_argument("--arms-refine", type=int, default=1)
+    parser.add_argument("--refine", type=int, default=1)
     parser.add_argument("--exact-only", action="store_true")
     args = parser.parse_args()
-    if args.arms_refine < 1:
-        parser.error("--arms-refine must be a whole number of at least 1")
+    if args.refine < 1:
+        parser.error("--refine must be a whole number of at least 1")
     if coal is None and not args.exact_only:
         sys.exit("coal is missing: pip install coal (or pass --exact-only)")
     which = args.scenes.split(",")
     rows, exact_rows, failed = [], [], False
     with tempfile.TemporaryDirectory() as work:
-        for name, task, extra in make_scenes(args.cspace, args.robots, work, which, args.turret_step, args.arms_refine):
+        for name, task, extra in make_scenes(args.cspace, args.robots, work, which, args.turret_step, args.refine):
             desc = json.loads(
                 subprocess.run([args.cspace, "info", task, "--json", *extra], check=True, capture_output=True).stdout
             )

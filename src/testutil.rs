@@ -20,6 +20,39 @@ impl Rng {
     }
 }
 
+/// A random piece near the origin, any of the four kinds, 2-22 cm across.
+pub fn random_piece(rng: &mut Rng) -> crate::geometry::Piece {
+    use crate::geometry::Piece;
+    let c = (rng.point() - DVec3::splat(0.5)) * 0.8;
+    let size = 0.02 + 0.2 * rng.next();
+    let turn = glam::DQuat::from_axis_angle(
+        (rng.point() - DVec3::splat(0.5)).normalize(),
+        rng.next() * 6.0,
+    );
+    match (rng.next() * 4.0) as u32 {
+        0 => Piece::Triangle([0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * size)),
+        1 => Piece::Sphere {
+            centre: c,
+            radius: size / 2.0,
+        },
+        2 => Piece::Cylinder {
+            ends: [c, c + turn * DVec3::X * size],
+            radius: size / 3.0,
+        },
+        _ => {
+            let half = DVec3::new(size, size / 2.0, size / 5.0);
+            Piece::Cuboid {
+                centre: c,
+                half_axes: [
+                    turn * DVec3::X * half.x,
+                    turn * DVec3::Y * half.y,
+                    turn * DVec3::Z * half.z,
+                ],
+            }
+        }
+    }
+}
+
 /// A C-space of free cells over prismatic axes of `counts` values (0 to count - 1 m), with
 /// no bodies, pairs or factors: for tests of what reads cells.
 pub fn cspace_of(counts: &[usize]) -> crate::cspace::CSpace {

@@ -15,8 +15,10 @@
 //!    without a query), down to boxes of `SMALL_BOX_CELLS` cells, whose cells get the
 //!    exact check. Work grows with the C-obstacle's boundary, not with the number of cells,
 //!    where a grid step moves the bodies less than delta. Distances are never negative, so
-//!    on coarser grids (arms at steps of several degrees) no box of two cells is certified
-//!    colliding and every colliding cell of a factor gets its own check.
+//!    on coarser grids (arms at steps of several degrees) a box of two cells is certified
+//!    colliding only where solid primitives sink into each other, or into a surface, deeper
+//!    than its bound beyond delta ([`Piece::core_gap`]); every other colliding cell of a
+//!    factor gets its own check.
 //! 3. **Exact checks** walk two sphere trees ([`SphereTree`]) to find candidate point pairs
 //!    and decide each with the reference's formula on the reference's placed points, so a
 //!    single cell's answer is the reference's to the last bit.
@@ -60,6 +62,9 @@ pub struct Stats {
     pub exact_checks: AtomicU64,
     /// Boxes decided whole by a certificate.
     pub certified_boxes: AtomicU64,
+    /// Of those, boxes proven colliding by solids sunk into each other
+    /// ([`Piece::core_gap`]), where the displacement bound exceeds delta.
+    pub sunk_boxes: AtomicU64,
 }
 
 /// One pair's occupancy over its own axes.
@@ -526,16 +531,10 @@ impl<P: Primitive> Job<'_, P> {
         let pair = &scene.pairs[self.pair];
         let cells: usize = lo.iter().zip(hi).map(|(l, h)| h - l + 1).product();
         let mut q = Vec::new();
-        if cells > 1 && cells <= SMALL_BOX_CELLS {
-            let mut index = lo.to_vec();
-            loop {
-                self.solve(&index, &index, hint);
-                let Some(k) = (0..index.len()).rev().find(|&k| index[k] < hi[k]) else {
-                    break;
-                };
-                index[k] += 1;
-                index[k + 1..].copy_from_slice(&lo[k + 1..]);
-            }
+        let trees = (&self.engine.trees[pair.a], &self.engine.trees[pair.b]);
+        let cores = trees.0.core_reach() + trees.1.core_reach();
+        if cells > 1 && cells <= SMALL_BOX_CELLS && cores == 0.0 {
+            self.cell_by_cell(lo, hi, hint);
             return;
         }
         if cells == 1 {
@@ -571,7 +570,26 @@ impl<P: Primitive> Job<'_, P> {
         let delta = scene.safe_distance + self.engine.margins[self.pair];
         let (lower, upper) = (delta - bound - 2.0 * SLACK, delta + bound + 2.0 * SLACK);
         let a_to_b = pose_b.inverse() * pose_a;
-        let trees = (&self.engine.trees[pair.a], &self.engine.trees[pair.b]);
+        // Distances are never negative, so when the bound exceeds delta they prove no box
+        // colliding. Solid primitives sunk into each other (or into a surface) deeper than
+        // the bound beyond delta do, through their cores' gap: on two arms of primitives at
+        // 2.5-5 degree steps, 10% fewer exact checks and 10% less time, small boxes included
+        // (they cost one core test each before going cell by cell).
+        let cores_collide = || {
+            let sunk = lower <= 0.0 && trees.0.cores_within(trees.1, &a_to_b, lower);
+            if sunk {
+                self.stats.sunk_boxes.fetch_add(1, Ordering::Relaxed);
+            }
+            sunk
+        };
+        if cells <= SMALL_BOX_CELLS {
+            if cores_collide() {
+                self.certify(lo, hi, cells, Some(1));
+            } else {
+                self.cell_by_cell(lo, hi, hint);
+            }
+            return;
+        }
         // A pair known within `upper` rules Apart out. Then when `lower` is negative nothing
         // is left to test (Within needs a distance below it), and otherwise only Within is:
         // a search at the tight threshold `lower`, far cheaper than one at `upper`.
@@ -585,6 +603,10 @@ impl<P: Primitive> Job<'_, P> {
                 Proximity::Between(w) => Proximity::Between(w.min(hint)),
                 Proximity::Apart => Proximity::Between(hint),
             }
+        };
+        let verdict = match verdict {
+            Proximity::Between(_) if cores_collide() => Proximity::Within,
+            verdict => verdict,
         };
         match verdict {
             // The surfaces stay apart over the whole box, so whether one body is inside the
@@ -617,6 +639,19 @@ impl<P: Primitive> Job<'_, P> {
                     self.solve(&right_lo, hi, hint);
                 }
             }
+        }
+    }
+
+    /// Decides every cell of the box `lo..=hi` on its own.
+    fn cell_by_cell(&self, lo: &[usize], hi: &[usize], hint: f64) {
+        let mut index = lo.to_vec();
+        loop {
+            self.solve(&index, &index, hint);
+            let Some(k) = (0..index.len()).rev().find(|&k| index[k] < hi[k]) else {
+                break;
+            };
+            index[k] += 1;
+            index[k + 1..].copy_from_slice(&lo[k + 1..]);
         }
     }
 

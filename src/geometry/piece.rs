@@ -10,7 +10,10 @@
 //! distances computed by parry's GJK, which stops within [`GJK_TOLERANCE`] of the true
 //! distance.
 
-use super::triangle::{closest_point_on_triangle, triangle_squared_distance_below};
+use super::triangle::{
+    closest_point_on_triangle, segment_segment_squared, segment_triangle_squared,
+    triangle_squared_distance_below,
+};
 use glam::{DAffine3, DMat3, DQuat, DVec3};
 use parry3d_f64::math::Pose;
 use parry3d_f64::query::details::distance_support_map_support_map;
@@ -153,6 +156,56 @@ impl Piece {
                 d.max(0.0).powi(2)
             }
         }
+    }
+
+    /// A segment (a point when both ends agree) and a radius such that the piece holds every
+    /// point within the radius of the segment: a sphere's centre; a cylinder's axis shortened
+    /// at each end by the radius, or its middle point with half its length when it is
+    /// shorter than it is wide. Triangles and boxes have none.
+    fn core(&self) -> Option<(DVec3, DVec3, f64)> {
+        match *self {
+            Piece::Sphere { centre, radius } => Some((centre, centre, radius)),
+            Piece::Cylinder { ends, radius } => {
+                let axis = ends[1] - ends[0];
+                let length = axis.length();
+                (length > 0.0).then(|| {
+                    let inner = radius.min(length / 2.0);
+                    let step = axis * (inner / length);
+                    (ends[0] + step, ends[1] - step, inner)
+                })
+            }
+            Piece::Triangle(_) | Piece::Cuboid { .. } => None,
+        }
+    }
+
+    /// A bound that, unlike a distance, goes below zero as solids sink into each other:
+    /// the distance between the pieces' cores (a sphere's centre, a cylinder's axis
+    /// shortened at each end by its radius; a triangle, or a box against a sphere, counts
+    /// whole) less the cores' radii. The pieces' distance is at most
+    /// `max(0, core_gap)`, and a motion that moves no point more than `m` changes it by at
+    /// most `m`, so a pair whose core gap stays below delta minus a box's bound collides
+    /// over the whole box even when the bound exceeds delta. Infinite for the pairs without a
+    /// closed form (no cores, or a cylinder's core against a box).
+    pub fn core_gap(&self, other: &Piece) -> f64 {
+        let against_whole = |(p, q, r): (DVec3, DVec3, f64), whole: &Piece| match *whole {
+            Piece::Triangle(t) => segment_triangle_squared(p, q, &t).sqrt() - r,
+            Piece::Cuboid { .. } if p == q => whole.point_distance(p) - r,
+            _ => f64::INFINITY,
+        };
+        match (self.core(), other.core()) {
+            (Some((p1, q1, r1)), Some((p2, q2, r2))) => {
+                segment_segment_squared(p1, q1, p2, q2).sqrt() - r1 - r2
+            }
+            (Some(core), None) => against_whole(core, other),
+            (None, Some(core)) => against_whole(core, self),
+            (None, None) => f64::INFINITY,
+        }
+    }
+
+    /// The radius of the piece's core (0 for triangles and boxes): how far below zero its
+    /// core gaps ([`Piece::core_gap`]) can go.
+    pub fn core_radius(&self) -> f64 {
+        self.core().map_or(0.0, |(_, _, r)| r)
     }
 
     /// A point of the piece farthest along `u` (any, for ties): what GJK asks of a shape.
@@ -354,29 +407,8 @@ mod tests {
     /// The cheap separation bound never exceeds the distance, for every kind of piece.
     #[test]
     fn separation_is_a_lower_bound() {
+        use crate::testutil::random_piece;
         let mut rng = crate::testutil::Rng(0x5E9A_0001);
-        let random_piece = |rng: &mut crate::testutil::Rng| {
-            let c = (rng.point() - DVec3::splat(0.5)) * 0.8;
-            let size = 0.02 + 0.2 * rng.next();
-            let turn = DQuat::from_axis_angle(
-                (rng.point() - DVec3::splat(0.5)).normalize(),
-                rng.next() * 6.0,
-            );
-            match (rng.next() * 4.0) as u32 {
-                0 => {
-                    Piece::Triangle([0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * size))
-                }
-                1 => Piece::Sphere {
-                    centre: c,
-                    radius: size / 2.0,
-                },
-                2 => Piece::Cylinder {
-                    ends: [c, c + turn * DVec3::X * size],
-                    radius: size / 3.0,
-                },
-                _ => cuboid(c, turn, DVec3::new(size, size / 2.0, size / 5.0)),
-            }
-        };
         let mut useful = 0;
         for _ in 0..2000 {
             let (a, b) = (random_piece(&mut rng), random_piece(&mut rng));
@@ -503,5 +535,74 @@ mod tests {
             outside += usize::from(by_faces > 0.0 && !inside);
         }
         assert!(outside > 50, "{outside} triangles apart from the box");
+    }
+
+    /// The core gap bounds the distance from above (when positive), goes no lower than
+    /// minus the two core radii, changes by no more than the motion of the pieces' points,
+    /// and matches the closed forms of spheres and capsules.
+    #[test]
+    fn core_gap_bounds_the_distance_and_moves_no_faster_than_the_pieces() {
+        use crate::testutil::random_piece;
+        let mut rng = crate::testutil::Rng(0xC0FE_0001);
+        let (mut sunk, mut finite) = (0, 0);
+        for _ in 0..4000 {
+            let (a, b) = (random_piece(&mut rng), random_piece(&mut rng));
+            let gap = a.core_gap(&b);
+            let distance = a.squared_distance(&b).sqrt();
+            assert!(
+                distance <= gap.max(0.0) + GJK_TOLERANCE,
+                "{a:?} {b:?}: distance {distance} > core gap {gap}"
+            );
+            assert!(gap >= -(a.core_radius() + b.core_radius()) - 1e-12);
+            if !gap.is_finite() {
+                continue;
+            }
+            finite += 1;
+            sunk += usize::from(gap < 0.0);
+            // A small rigid motion of `a` about a point within a metre: no point of the
+            // pieces' region moves more than `moved`.
+            let axis = (rng.point() - DVec3::splat(0.5)).normalize();
+            let (turn, shift) = (0.05 * rng.next(), (rng.point() - DVec3::splat(0.5)) * 0.02);
+            let pose = DAffine3::from_translation(shift) * DAffine3::from_axis_angle(axis, turn);
+            let moved = shift.length() + turn * 1.5;
+            let after = a.placed(&pose).core_gap(&b);
+            assert!(
+                (after - gap).abs() <= moved + 1e-12,
+                "{a:?} {b:?}: {gap} -> {after} for a motion of {moved}"
+            );
+        }
+        assert!(finite > 1500 && sunk > 20, "{finite} finite, {sunk} sunk");
+
+        let ball = |x: f64, radius: f64| Piece::Sphere {
+            centre: DVec3::X * x,
+            radius,
+        };
+        assert!((ball(0.0, 0.1).core_gap(&ball(0.15, 0.1)) + 0.05).abs() < 1e-15);
+        let rod = Piece::Cylinder {
+            ends: [DVec3::ZERO, DVec3::Z],
+            radius: 0.1,
+        };
+        // Beside the axis, and below its end: the core is the axis less 0.1 at each end.
+        let beside = Piece::Sphere {
+            centre: DVec3::new(0.15, 0.0, 0.5),
+            radius: 0.1,
+        };
+        assert!((rod.core_gap(&beside) + 0.05).abs() < 1e-15);
+        assert!((rod.core_gap(&ball(0.0, 0.1)) + 0.1).abs() < 1e-15);
+        assert_eq!(rod.core_radius(), 0.1);
+        let coin = Piece::Cylinder {
+            ends: [DVec3::ZERO, DVec3::Z * 0.05],
+            radius: 0.1,
+        };
+        assert_eq!(coin.core_radius(), 0.025);
+        let floor = Piece::Triangle([
+            DVec3::new(-1.0, -1.0, 0.5),
+            DVec3::new(1.0, -1.0, 0.5),
+            DVec3::new(0.0, 1.0, 0.5),
+        ]);
+        assert!(
+            (rod.core_gap(&floor) + 0.1).abs() < 1e-15,
+            "a triangle across the core"
+        );
     }
 }

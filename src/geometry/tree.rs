@@ -234,6 +234,16 @@ pub trait Primitive: Copy + Send + Sync {
     fn separation(&self, other: &Self) -> f64 {
         self.squared_distance(other).sqrt()
     }
+    /// A value the distance to `other` is at most (when positive) that goes below zero as
+    /// solids overlap ([`Piece::core_gap`]); infinite where there is none (points).
+    fn core_gap(&self, other: &Self) -> f64 {
+        let _ = other;
+        f64::INFINITY
+    }
+    /// How far below zero [`Primitive::core_gap`] can go for this item.
+    fn core_radius(&self) -> f64 {
+        0.0
+    }
     /// The distance from `point` to the item.
     fn point_distance(&self, point: DVec3) -> f64;
     /// `max u . x` over the item's points.
@@ -308,6 +318,12 @@ impl Primitive for Piece {
     fn point_distance(&self, point: DVec3) -> f64 {
         Piece::point_distance(self, point)
     }
+    fn core_gap(&self, other: &Self) -> f64 {
+        Piece::core_gap(self, other)
+    }
+    fn core_radius(&self) -> f64 {
+        Piece::core_radius(self)
+    }
     fn support(&self, u: DVec3) -> f64 {
         Piece::support(self, u)
     }
@@ -326,6 +342,8 @@ pub struct SphereTree<P> {
     spheres: Vec<ItemBound>,
     nodes: Vec<Node>,
     hull: Option<Hull>,
+    /// The largest [`Primitive::core_radius`] of the items.
+    core_reach: f64,
 }
 
 /// An item's bounding sphere and, for items in a slab (triangles, boxes), the slab, on which
@@ -356,7 +374,7 @@ impl ItemBound {
             + item.inflation();
         let (normal, shift, thickness) = match item.slab() {
             Some((normal, point, thickness)) => (normal, normal.dot(point - centre), thickness),
-            None => (DVec3::ZERO, 0.0, 0.0),
+            None => (DVec3::ZERO, 0.0, f64::INFINITY),
         };
         let inflation = vec![item.inflation(); hull.len()];
         let (ends, capsule_radius) = capsule(&hull, &inflation, DVec3::X);
@@ -380,9 +398,11 @@ impl ItemBound {
         }
     }
 
-    /// A lower bound on the distance between the two items (both in one frame): the
-    /// spheres' gap, and each sphere's distance from the other's slab. (An item without a
-    /// slab has a zero normal: its bound is then `-radius`, which never wins.)
+    /// A lower bound on the distance between the two items (both in one frame), and on
+    /// their core gap ([`Primitive::core_gap`]) when it is negative: the spheres' gap, and
+    /// each sphere's distance from the other's slab. (An item without a slab has a zero
+    /// normal and an infinite thickness: its slab's bound is minus infinity, which never
+    /// wins.)
     #[inline]
     fn gap<P: Primitive>(&self, other: &ItemBound, threshold: f64) -> f64 {
         let spheres = (self.centre - other.centre).length() - self.radius - other.radius;
@@ -433,6 +453,7 @@ impl<P: Primitive> SphereTree<P> {
             spheres: Vec::new(),
             nodes: Vec::with_capacity(2 * items.len() / P::LEAF + 1),
             hull: (!items.is_empty()).then(|| P::hull(items)).flatten(),
+            core_reach: items.iter().map(P::core_radius).fold(0.0, f64::max),
         };
         if !items.is_empty() {
             tree.build(0, items.len());
@@ -792,36 +813,74 @@ impl<P: Primitive> SphereTree<P> {
         if self.apart_beyond(other, &self_to_other, reach) {
             return false;
         }
+        self.any_pair(other, &self_to_other, reach, |p, moved, q| {
+            !(P::PLANAR && moved.separation(q) > reach)
+                && moved.squared_distance_below(q, reach2) <= reach2
+                && p.placed(self_pose).squared_distance(&q.placed(other_pose)) <= delta2
+        })
+    }
+
+    /// Whether `found(item, item placed in other's frame, other's item)` holds for some
+    /// pair of items whose bounds come within `threshold`, walking both trees depth first.
+    fn any_pair(
+        &self,
+        other: &SphereTree<P>,
+        self_to_other: &DAffine3,
+        threshold: f64,
+        found: impl Fn(&P, &P, &P) -> bool,
+    ) -> bool {
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            if gap > reach {
+            if gap > threshold {
                 continue;
             }
             if a.leaf && b.leaf {
                 for (p, pb) in self.leaf_items(a) {
-                    let pb = pb.moved(&self_to_other);
+                    let pb = pb.moved(self_to_other);
                     let mut moved = None;
                     for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb, reach) > reach {
+                        if pb.gap::<P>(qb, threshold) > threshold {
                             continue;
                         }
-                        let moved = moved.get_or_insert_with(|| p.placed(&self_to_other));
-                        if P::PLANAR && moved.separation(q) > reach {
-                            continue;
-                        }
-                        if moved.squared_distance_below(q, reach2) <= reach2
-                            && p.placed(self_pose).squared_distance(&q.placed(other_pose)) <= delta2
-                        {
+                        if found(p, moved.get_or_insert_with(|| p.placed(self_to_other)), q) {
                             return true;
                         }
                     }
                 }
             } else {
-                self.descend(other, &self_to_other, (i, j), reach, &mut stack);
+                self.descend(other, self_to_other, (i, j), threshold, &mut stack);
             }
         }
         false
+    }
+}
+
+impl<P: Primitive> SphereTree<P> {
+    /// How far below zero the items' core gaps ([`Primitive::core_gap`]) can go: the
+    /// largest core radius.
+    pub fn core_reach(&self) -> f64 {
+        self.core_reach
+    }
+
+    /// Whether some item of `self`, placed by `self_to_other` (in `other`'s frame), and some
+    /// item of `other` have a core gap below `threshold`. The nodes' and items' bounds hold
+    /// each item whole, so their gaps bound the core gaps from below, negative ones too.
+    pub fn cores_within(
+        &self,
+        other: &SphereTree<P>,
+        self_to_other: &DAffine3,
+        threshold: f64,
+    ) -> bool {
+        if self.nodes.is_empty()
+            || other.nodes.is_empty()
+            || threshold <= -(self.core_reach + other.core_reach)
+        {
+            return false;
+        }
+        self.any_pair(other, self_to_other, threshold, |_, moved, q| {
+            moved.core_gap(q) < threshold
+        })
     }
 }
 
@@ -842,6 +901,49 @@ mod tests {
             }
         }
         best
+    }
+
+    /// Trees of mixed pieces find a pair of core gap below a threshold exactly when brute
+    /// force over all pairs does, negative thresholds (sunk solids) included.
+    #[test]
+    fn cores_within_agrees_with_brute_force() {
+        let mut rng = Rng(0xC0FE_7E57_0001);
+        let (mut found, mut missed) = (0, 0);
+        for _ in 0..200 {
+            let a: Vec<Piece> = (0..30)
+                .map(|_| crate::testutil::random_piece(&mut rng))
+                .collect();
+            let b: Vec<Piece> = (0..20)
+                .map(|_| crate::testutil::random_piece(&mut rng))
+                .collect();
+            let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
+            let a_to_b = DAffine3::from_translation((rng.point() - DVec3::splat(0.5)) * 0.5)
+                * DAffine3::from_axis_angle(
+                    DVec3::new(0.3, -1.0, 0.2).normalize(),
+                    rng.next() * 6.0,
+                );
+            let least = a
+                .iter()
+                .flat_map(|p| {
+                    let p = p.placed(&a_to_b);
+                    b.iter().map(move |q| p.core_gap(q))
+                })
+                .fold(f64::INFINITY, f64::min);
+            for threshold in [-0.1, -0.03, -0.01, 0.0, 0.02] {
+                let truth = least < threshold;
+                assert_eq!(
+                    ta.cores_within(&tb, &a_to_b, threshold),
+                    truth,
+                    "{least} against {threshold}"
+                );
+                if truth {
+                    found += 1;
+                } else {
+                    missed += 1;
+                }
+            }
+        }
+        assert!(found > 100 && missed > 100, "{found} found, {missed} not");
     }
 
     /// Triangle trees against brute force over all triangle pairs, on random small meshes

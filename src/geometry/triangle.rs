@@ -101,6 +101,18 @@ pub fn segment_segment_squared(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> f6
     ((p1 + d1 * s) - (p2 + d2 * t)).length_squared()
 }
 
+/// Squared distance between segment `p q` and triangle `t` (0 when it meets the triangle):
+/// otherwise the closest points are an end and the triangle, or the segment and an edge.
+pub fn segment_triangle_squared(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> f64 {
+    if segment_meets_triangle(p, q, t) {
+        return 0.0;
+    }
+    let ends = [p, q].map(|e| (closest_point_on_triangle(e, t) - e).length_squared());
+    (0..3).fold(ends[0].min(ends[1]), |best, i| {
+        best.min(segment_segment_squared(p, q, t[i], t[(i + 1) % 3]))
+    })
+}
+
 /// Whether segment `p q` meets triangle `t` (boundary included).
 fn segment_meets_triangle(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
     let [a, b, c] = *t;
@@ -241,6 +253,35 @@ mod tests {
         }
         assert!(
             touching > 10 && apart > 100,
+            "{touching} touching, {apart} apart"
+        );
+    }
+
+    /// Segments against triangles: never above dense sampling, and within its spacing.
+    #[test]
+    fn segment_triangle_distance_matches_dense_sampling() {
+        let mut rng = Rng(0x5E67_0001);
+        let (mut touching, mut apart) = (0, 0);
+        for _ in 0..400 {
+            let t = [0, 1, 2].map(|_| rng.point() - 0.5);
+            let (p, q) = (rng.point() - 0.5, rng.point() - 0.5);
+            let exact = segment_triangle_squared(p, q, &t).sqrt();
+            let sampled = (0..=400)
+                .map(|k| {
+                    let x = p + (q - p) * (k as f64 / 400.0);
+                    (closest_point_on_triangle(x, &t) - x).length()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(exact <= sampled + 1e-12, "{exact} > {sampled}");
+            assert!(sampled - exact < (q - p).length() / 400.0 + 1e-12);
+            if exact == 0.0 {
+                touching += 1;
+            } else {
+                apart += 1;
+            }
+        }
+        assert!(
+            touching > 20 && apart > 100,
             "{touching} touching, {apart} apart"
         );
     }

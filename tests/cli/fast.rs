@@ -891,3 +891,61 @@ fn factor_slabs_put_together_equal_the_whole_factor() {
         }
     }
 }
+
+/// Two arms of capsules (cylinders capped by spheres) that cross: at 5-degree steps a box
+/// of two cells moves a link farther than delta, so only the solids' cores prove boxes
+/// colliding. Some are, and the C-space is still brute force's, hollow and solid.
+#[test]
+fn sunk_capsules_certify_colliding_boxes_and_agree_with_brute_force() {
+    let f = Fixture::new();
+    let limit = "<limit lower=\"-3.2\" upper=\"3.2\" effort=\"1\" velocity=\"1\"/>";
+    let capsule = |length: f64, radius: f64| {
+        format!(
+            "<collision><origin xyz=\"{} 0 0\" rpy=\"0 1.5707963 0\"/><geometry>\
+             <cylinder radius=\"{radius}\" length=\"{length}\"/></geometry></collision>\
+             <collision><origin xyz=\"{length} 0 0\"/><geometry><sphere radius=\"{radius}\"/>\
+             </geometry></collision>",
+            length / 2.0
+        )
+    };
+    let mut urdf = String::from("<robot name=\"capsules\"><link name=\"world\"/>\n");
+    let mut axes = String::new();
+    for (side, x, yaw) in [("L", 0.0, 0.0), ("R", 0.6, std::f64::consts::PI)] {
+        urdf += &format!(
+            "<link name=\"{side}_base\"/><joint name=\"{side}_mount\" type=\"fixed\">\
+             <parent link=\"world\"/><child link=\"{side}_base\"/>\
+             <origin xyz=\"{x} 0 0\" rpy=\"0 0 {yaw}\"/></joint>\n\
+             <link name=\"{side}_1\">{}</link><joint name=\"{side}_j1\" type=\"revolute\">\
+             <parent link=\"{side}_base\"/><child link=\"{side}_1\"/><axis xyz=\"0 0 1\"/>{limit}</joint>\n\
+             <link name=\"{side}_2\">{}</link><joint name=\"{side}_j2\" type=\"revolute\">\
+             <parent link=\"{side}_1\"/><child link=\"{side}_2\"/><origin xyz=\"0.4 0 0\"/>\
+             <axis xyz=\"0 0 1\"/>{limit}</joint>\n",
+            capsule(0.4, 0.05),
+            capsule(0.3, 0.04)
+        );
+        for j in ["j1", "j2"] {
+            axes += &format!("[[axis]]\njoint = \"{side}_{j}\"\nstart = -30\nend = 30\nstep = 5\n");
+        }
+    }
+    urdf += "</robot>\n";
+    f.write("capsules.urdf", &urdf);
+    let task = f.write(
+        "task.toml",
+        &format!("robot = \"capsules.urdf\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n{axes}"),
+    );
+    let scene = std::sync::Arc::new(Scene::load(&task, &LoadOptions::default()).unwrap());
+    for solid in [false, true] {
+        let method = Method::Surface { solid };
+        let oracle = cspace::collision::Oracle::new(scene.clone(), method);
+        let stats = cspace::collision::Stats::default();
+        for pair in 0..scene.pairs.len() {
+            oracle.pair_factor(pair, &stats, &|_| {});
+        }
+        let sunk = stats.sunk_boxes.into_inner();
+        assert!(sunk > 20, "{sunk} boxes proven colliding by the cores");
+        let (fast, reference) = both_with(&task, method);
+        assert_eq!(reference.meta.engine, "surface-reference");
+        assert!(fast.occupancy.contains(&0) && fast.occupancy.contains(&1));
+        assert!(fast.occupancy == reference.occupancy, "solid {solid}");
+    }
+}
