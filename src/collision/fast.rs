@@ -21,7 +21,9 @@
 //!    factor gets its own check.
 //! 3. **Exact checks** walk two sphere trees ([`SphereTree`]) to find candidate point pairs
 //!    and decide each with the reference's formula on the reference's placed points, so a
-//!    single cell's answer is the reference's to the last bit.
+//!    single cell's answer is the reference's to the last bit. A small box's cells are
+//!    checked in a row, each trying first the pair that put the previous cell within delta
+//!    (neighbouring cells mostly collide by the same pair): the same answers, sooner.
 //!
 //! The same machinery serves the surface method ([`FastEngine::surface`]): trees of
 //! pieces (mesh triangles, whole primitives) instead of points, decisions as
@@ -328,15 +330,28 @@ impl<P: Primitive> FastEngine<P> {
     /// The exact decision for one pair at the joint values `q` (internal units, every
     /// joint, mimics applied).
     pub fn pair_collides_at(&self, pair: usize, q: &[f64]) -> bool {
+        self.pair_collides_after(pair, q, &mut None)
+    }
+
+    /// [`FastEngine::pair_collides_at`], trying first the pair of items `witness` found
+    /// within delta at a neighbouring cell, and leaving it holding this cell's
+    /// ([`SphereTree::any_within_after`]): the same answer, sooner.
+    fn pair_collides_after(
+        &self,
+        pair: usize,
+        q: &[f64],
+        witness: &mut Option<(u32, u32)>,
+    ) -> bool {
         let p = &self.scene.pairs[pair];
         let tree = &self.scene.tree;
         let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
-        self.trees[p.a].any_within(
+        self.trees[p.a].any_within_after(
             &pose_a,
             &self.trees[p.b],
             &pose_b,
             self.scene.safe_distance + self.margins[pair],
             SLACK,
+            witness,
         ) || self.inside(p, &pose_a, &pose_b)
     }
 }
@@ -534,22 +549,11 @@ impl<P: Primitive> Job<'_, P> {
         let trees = (&self.engine.trees[pair.a], &self.engine.trees[pair.b]);
         let cores = trees.0.core_reach() + trees.1.core_reach();
         if cells > 1 && cells <= SMALL_BOX_CELLS && cores == 0.0 {
-            self.cell_by_cell(lo, hi, hint);
+            self.cell_by_cell(lo, hi);
             return;
         }
         if cells == 1 {
-            let config = self.config(
-                pair.axes
-                    .iter()
-                    .zip(lo)
-                    .map(|(&k, &i)| scene.axes[k].value(i)),
-            );
-            let hit = self.engine.pair_collides(self.pair, &config, &mut q);
-            if hit {
-                self.out[self.flat(lo)].store(1, Ordering::Relaxed);
-            }
-            self.stats.exact_checks.fetch_add(1, Ordering::Relaxed);
-            (self.progress)(1);
+            self.check_cell(lo, &mut q, &mut None);
             return;
         }
         let axes: Vec<_> = pair.axes.iter().map(|&k| &scene.axes[k]).collect();
@@ -586,7 +590,7 @@ impl<P: Primitive> Job<'_, P> {
             if cores_collide() {
                 self.certify(lo, hi, cells, Some(1));
             } else {
-                self.cell_by_cell(lo, hi, hint);
+                self.cell_by_cell(lo, hi);
             }
             return;
         }
@@ -642,17 +646,37 @@ impl<P: Primitive> Job<'_, P> {
         }
     }
 
-    /// Decides every cell of the box `lo..=hi` on its own.
-    fn cell_by_cell(&self, lo: &[usize], hi: &[usize], hint: f64) {
+    /// Decides every cell of the box `lo..=hi` on its own, each trying first the pair of
+    /// items that put the previous one within delta.
+    fn cell_by_cell(&self, lo: &[usize], hi: &[usize]) {
+        let (mut q, mut witness) = (Vec::new(), None);
         let mut index = lo.to_vec();
         loop {
-            self.solve(&index, &index, hint);
+            self.check_cell(&index, &mut q, &mut witness);
             let Some(k) = (0..index.len()).rev().find(|&k| index[k] < hi[k]) else {
                 break;
             };
             index[k] += 1;
             index[k + 1..].copy_from_slice(&lo[k + 1..]);
         }
+    }
+
+    /// The exact check of one cell.
+    fn check_cell(&self, index: &[usize], q: &mut Vec<f64>, witness: &mut Option<(u32, u32)>) {
+        let scene = self.scene();
+        let pair = &scene.pairs[self.pair];
+        let config = self.config(
+            pair.axes
+                .iter()
+                .zip(index)
+                .map(|(&k, &i)| scene.axes[k].value(i)),
+        );
+        scene.joint_values(&config, q);
+        if self.engine.pair_collides_after(self.pair, q, witness) {
+            self.out[self.flat(index)].store(1, Ordering::Relaxed);
+        }
+        self.stats.exact_checks.fetch_add(1, Ordering::Relaxed);
+        (self.progress)(1);
     }
 
     fn flat(&self, index: &[usize]) -> usize {

@@ -804,31 +804,67 @@ impl<P: Primitive> SphereTree<P> {
         delta: f64,
         slack: f64,
     ) -> bool {
+        self.any_within_after(self_pose, other, other_pose, delta, slack, &mut None)
+    }
+
+    /// [`SphereTree::any_within`], trying first the pair `witness` found within delta at a
+    /// neighbouring cell (item indices of `self` and `other`): neighbouring cells mostly
+    /// collide by the same pair, and one pair costs far less than a search. `witness` is
+    /// left holding the pair found, or `None` when there is none. The answer is the same
+    /// whatever `witness` holds (indices out of range are ignored).
+    pub fn any_within_after(
+        &self,
+        self_pose: &DAffine3,
+        other: &SphereTree<P>,
+        other_pose: &DAffine3,
+        delta: f64,
+        slack: f64,
+        witness: &mut Option<(u32, u32)>,
+    ) -> bool {
+        let delta2 = delta * delta;
+        let within = |i: usize, j: usize| {
+            self.items[i]
+                .placed(self_pose)
+                .squared_distance(&other.items[j].placed(other_pose))
+                <= delta2
+        };
+        if let Some((i, j)) = *witness {
+            if (i as usize) < self.items.len()
+                && (j as usize) < other.items.len()
+                && within(i as usize, j as usize)
+            {
+                return true;
+            }
+        }
+        *witness = None;
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return false;
         }
         let self_to_other = other_pose.inverse() * *self_pose;
         let reach = delta + slack;
-        let (reach2, delta2) = (reach * reach, delta * delta);
+        let reach2 = reach * reach;
         if self.apart_beyond(other, &self_to_other, reach) {
             return false;
         }
-        self.any_pair(other, &self_to_other, reach, |p, moved, q| {
+        *witness = self.any_pair(other, &self_to_other, reach, |i, moved, j| {
+            let q = &other.items[j];
             !(P::PLANAR && moved.separation(q) > reach)
                 && moved.squared_distance_below(q, reach2) <= reach2
-                && p.placed(self_pose).squared_distance(&q.placed(other_pose)) <= delta2
-        })
+                && within(i, j)
+        });
+        witness.is_some()
     }
 
-    /// Whether `found(item, item placed in other's frame, other's item)` holds for some
-    /// pair of items whose bounds come within `threshold`, walking both trees depth first.
+    /// The first pair (item indices) for which `found(index in self, that item placed in
+    /// other's frame, index in other)` holds among the pairs whose bounds come within
+    /// `threshold`, walking both trees depth first.
     fn any_pair(
         &self,
         other: &SphereTree<P>,
         self_to_other: &DAffine3,
         threshold: f64,
-        found: impl Fn(&P, &P, &P) -> bool,
-    ) -> bool {
+        found: impl Fn(usize, &P, usize) -> bool,
+    ) -> Option<(u32, u32)> {
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
@@ -836,15 +872,16 @@ impl<P: Primitive> SphereTree<P> {
                 continue;
             }
             if a.leaf && b.leaf {
-                for (p, pb) in self.leaf_items(a) {
-                    let pb = pb.moved(self_to_other);
+                for ia in a.first as usize..a.second as usize {
+                    let pb = self.spheres[ia].moved(self_to_other);
                     let mut moved = None;
-                    for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb, threshold) > threshold {
+                    for ib in b.first as usize..b.second as usize {
+                        if pb.gap::<P>(&other.spheres[ib], threshold) > threshold {
                             continue;
                         }
-                        if found(p, moved.get_or_insert_with(|| p.placed(self_to_other)), q) {
-                            return true;
+                        let p = moved.get_or_insert_with(|| self.items[ia].placed(self_to_other));
+                        if found(ia, p, ib) {
+                            return Some((ia as u32, ib as u32));
                         }
                     }
                 }
@@ -852,7 +889,7 @@ impl<P: Primitive> SphereTree<P> {
                 self.descend(other, self_to_other, (i, j), threshold, &mut stack);
             }
         }
-        false
+        None
     }
 }
 
@@ -878,9 +915,10 @@ impl<P: Primitive> SphereTree<P> {
         {
             return false;
         }
-        self.any_pair(other, self_to_other, threshold, |_, moved, q| {
-            moved.core_gap(q) < threshold
+        self.any_pair(other, self_to_other, threshold, |_, moved, j| {
+            moved.core_gap(&other.items[j]) < threshold
         })
+        .is_some()
     }
 }
 
@@ -989,6 +1027,21 @@ mod tests {
                 ta.any_within(&pose_a, &tb, &pose_b, delta, 1e-9),
                 truth2 <= delta * delta
             );
+            // Whatever pair is tried first, the same answer, and the pair left behind is
+            // within delta.
+            let tried = (rng.next() * 40.0) as u32;
+            let mut witness = Some((tried, (rng.next() * 30.0) as u32));
+            let found = ta.any_within_after(&pose_a, &tb, &pose_b, delta, 1e-9, &mut witness);
+            assert_eq!(found, truth2 <= delta * delta);
+            assert_eq!(witness.is_some(), found);
+            if let Some((i, j)) = witness {
+                let (p, q) = (ta.items[i as usize], tb.items[j as usize]);
+                assert!(p.placed(&pose_a).squared_distance(&q.placed(&pose_b)) <= delta * delta);
+                // Tried first next time, it decides at once.
+                let kept = witness;
+                assert!(ta.any_within_after(&pose_a, &tb, &pose_b, delta, 1e-9, &mut witness));
+                assert_eq!(witness, kept);
+            }
             if truth > 0.011 {
                 let verdict = ta.proximity(&tb, &a_to_b, truth - 0.01, truth + 0.01);
                 assert!(
