@@ -115,9 +115,14 @@ start = -170
 end = -10
 step = 8
 """
-    for step in ("7.5", "12.5", "8"):
-        text = text.replace(f"step = {step}\n", f"step = {float(step) / refine:g}\n")
-    return text
+    return refined(text, ("7.5", "12.5", "8"), refine)
+
+
+def refined(task, steps, refine):
+    """The task with each of `steps` (as written in it) divided by `refine`."""
+    for step in steps:
+        task = task.replace(f"step = {step}\n", f"step = {float(step) / refine:g}\n")
+    return task
 
 
 def primitives_urdf():
@@ -207,9 +212,7 @@ def make_scenes(cspace, robots, work, which, turret_step, refine):
         os.makedirs(d, exist_ok=True)
         with open(os.path.join(d, "primitives.urdf"), "w") as f:
             f.write(primitives_urdf())
-        task = PRIMITIVES_TASK
-        for step in ("5", "10"):
-            task = task.replace(f"step = {step}\n", f"step = {float(step) / refine:g}\n")
+        task = refined(PRIMITIVES_TASK, ("5", "10"), refine)
         with open(os.path.join(d, "task.toml"), "w") as f:
             f.write(task)
         name = "primitives (two arms)" if refine == 1 else f"primitives, steps / {refine}"
