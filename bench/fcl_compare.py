@@ -24,6 +24,7 @@ import fcl
 import numpy as np
 
 DELTA = 0.01  # the decision's threshold (m), inside the poses' 2-30 mm gaps
+ROUNDS = 5  # alternating rounds per scene; each side reports its fastest
 
 
 def uv_sphere(radius, seg=80, rings=40):
@@ -120,14 +121,6 @@ def compare(name, a, b, poses, workdir):
             m = np.hstack([rot, t[:, None]])
             f.write(" ".join(f"{x:.17g}" for x in m.ravel()) + "\n")
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    out = subprocess.run(
-        ["cargo", "run", "--quiet", "--release", "--example", "mesh_distance", "--", a_stl, b_stl, pose_file, str(DELTA)],
-        cwd=root, check=True, capture_output=True, text=True,
-    ).stdout.splitlines()
-    ours = [float(x) for x in out[:-3]]
-    ours_ms = float(out[-3].split(":")[1])
-    decision_ms = float(out[-2].split(":")[1])
-    within = int(out[-1].split(":")[1])
 
     def model(v, t):
         m = fcl.BVHModel()
@@ -138,15 +131,27 @@ def compare(name, a, b, poses, workdir):
 
     ma, mb = model(va, ta), model(vb, tb)
     ob = fcl.CollisionObject(mb, fcl.Transform())
-    theirs, started, repeats = [], time.perf_counter(), 5
-    for _ in range(repeats):
-        theirs = []
-        for rot, t in poses:
-            oa = fcl.CollisionObject(ma, fcl.Transform(rot, t))
-            theirs.append(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult()))
-    fcl_ms = (time.perf_counter() - started) / (repeats * len(poses)) * 1e3
+    # Rounds alternate the two libraries, and each side keeps its fastest round: the machine
+    # is shared, and a burst of other work would otherwise land on one side only.
+    ours_ms = decision_ms = fcl_ms = float("inf")
+    for _ in range(ROUNDS):
+        out = subprocess.run(
+            ["cargo", "run", "--quiet", "--release", "--example", "mesh_distance", "--", a_stl, b_stl, pose_file, str(DELTA)],
+            cwd=root, check=True, capture_output=True, text=True,
+        ).stdout.splitlines()
+        ours = [float(x) for x in out[:-3]]
+        ours_ms = min(ours_ms, float(out[-3].split(":")[1]))
+        decision_ms = min(decision_ms, float(out[-2].split(":")[1]))
+        within = int(out[-1].split(":")[1])
+        theirs, started, repeats = [], time.perf_counter(), 5
+        for _ in range(repeats):
+            theirs = []
+            for rot, t in poses:
+                oa = fcl.CollisionObject(ma, fcl.Transform(rot, t))
+                theirs.append(fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult()))
+        fcl_ms = min(fcl_ms, (time.perf_counter() - started) / (repeats * len(poses)) * 1e3)
     worst = max(abs(x - y) for x, y in zip(ours, theirs))
-    print(f"[{name}] meshes: {len(ta)} and {len(tb)} triangles, {len(poses)} poses, gaps 2-30 mm")
+    print(f"[{name}] meshes: {len(ta)} and {len(tb)} triangles, {len(poses)} poses, gaps 2-30 mm; fastest of {ROUNDS} rounds each")
     print(f"[{name}] cspace piece trees: {ours_ms:.4f} ms per distance")
     print(f"[{name}] FCL (python-fcl {fcl.__version__}, OBBRSS): {fcl_ms:.4f} ms per distance")
     print(f"[{name}] ratio cspace / FCL: {ours_ms / fcl_ms:.2f}; largest disagreement {worst:.2e} m")

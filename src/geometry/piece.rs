@@ -234,6 +234,7 @@ impl Piece {
     }
 
     /// The largest extent of the piece along `u`: `max u . x` over its points.
+    #[inline]
     pub(crate) fn support(&self, u: DVec3) -> f64 {
         match *self {
             Piece::Triangle([a, b, c]) => u.dot(a).max(u.dot(b)).max(u.dot(c)),
@@ -250,7 +251,13 @@ impl Piece {
     /// by at least that much). Tight for small pieces far apart, where spheres are loose by
     /// their radii.
     pub fn separation(&self, other: &Piece) -> f64 {
-        let u = (other.anchor() - self.anchor()).normalize_or_zero();
+        self.separation_along(other, (other.anchor() - self.anchor()).normalize_or_zero())
+    }
+
+    /// The gap between the two pieces' projections on the unit vector `u` (or zero), from
+    /// `self` towards `other`: a lower bound on their distance whatever `u` is.
+    #[inline]
+    pub fn separation_along(&self, other: &Piece, u: DVec3) -> f64 {
         -other.support(-u) - self.support(u)
     }
 

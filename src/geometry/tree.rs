@@ -66,10 +66,11 @@ impl Stack {
     }
 }
 
-/// A node's bounds and either its two children or its range of items. Two bounds: a sphere
-/// (cheap, and the only one that bounds the farthest pair from above), and a capsule along
-/// the node's principal axis, which holds a long link or a long thin triangle far more
-/// tightly (a 1 m gun barrel's node sphere is 0.5 m, its capsule 2 cm).
+/// A node's bounds and either its two children or its range of items. Three bounds: a
+/// sphere (cheap, and the only one that bounds the farthest pair from above), a capsule
+/// along the node's principal axis, which holds a long link or a long thin triangle far
+/// more tightly (a 1 m gun barrel's node sphere is 0.5 m, its capsule 2 cm), and a box
+/// along its principal axes, which holds a curved patch tightly along its normal.
 #[derive(Debug, Clone, Copy)]
 struct Node {
     centre: DVec3,
@@ -82,45 +83,113 @@ struct Node {
     /// along the line between them, where a sphere or capsule is as thick as it is wide.
     box_centre: DVec3,
     half_axes: [DVec3; 3],
+    /// The box's thinnest axis (unit) and its half extent along it.
+    normal: DVec3,
+    depth: f64,
     /// Children (`left`, `right`) for inner nodes; item range (`start`, `end`) for leaves.
     first: u32,
     second: u32,
     leaf: bool,
 }
 
-impl Node {
-    /// A lower bound on the distance between the contents of `self`, moved by
-    /// `self_to_other`, and of `other`. The boxes are measured only when the spheres do not
-    /// already exceed `threshold`, the capsules only when the boxes do not either (boxes
-    /// first: 5% faster on `bench/fcl_compare.py`'s hole scene, the same elsewhere).
+/// Where a node's geometry goes before two nodes are compared: a rigid transform, or
+/// nowhere (a node already moved into the other's frame).
+trait Placement {
+    fn point(&self, p: DVec3) -> DVec3;
+    fn vector(&self, v: DVec3) -> DVec3;
+}
+
+impl Placement for DAffine3 {
     #[inline]
-    fn gap<P: Primitive>(&self, other: &Node, self_to_other: &DAffine3, threshold: f64) -> f64 {
-        let spheres = (self_to_other.transform_point3(self.centre) - other.centre).length()
-            - self.radius
-            - other.radius;
+    fn point(&self, p: DVec3) -> DVec3 {
+        self.transform_point3(p)
+    }
+    #[inline]
+    fn vector(&self, v: DVec3) -> DVec3 {
+        self.transform_vector3(v)
+    }
+}
+
+/// The identity placement.
+struct InPlace;
+
+impl Placement for InPlace {
+    #[inline]
+    fn point(&self, p: DVec3) -> DVec3 {
+        p
+    }
+    #[inline]
+    fn vector(&self, v: DVec3) -> DVec3 {
+        v
+    }
+}
+
+impl Node {
+    /// The node moved by `pose`.
+    fn placed(&self, pose: &DAffine3) -> Node {
+        Node {
+            centre: pose.transform_point3(self.centre),
+            ends: self.ends.map(|e| pose.transform_point3(e)),
+            box_centre: pose.transform_point3(self.box_centre),
+            half_axes: self.half_axes.map(|h| pose.transform_vector3(h)),
+            normal: pose.transform_vector3(self.normal),
+            ..*self
+        }
+    }
+
+    /// A lower bound on the distance between the contents of `self`, moved by
+    /// `self_to_other`, and of `other`. Each bound is measured only when the ones before it
+    /// do not already exceed `threshold`: spheres, boxes, capsules (boxes before capsules:
+    /// 5% faster on `bench/fcl_compare.py`'s hole scene, the same elsewhere).
+    #[inline]
+    fn gap<P: Primitive>(
+        &self,
+        other: &Node,
+        self_to_other: &impl Placement,
+        threshold: f64,
+    ) -> f64 {
+        let spheres =
+            (self_to_other.point(self.centre) - other.centre).length() - self.radius - other.radius;
         if spheres > threshold || !P::CAPSULES {
             return spheres;
         }
-        // The two boxes projected on the line between their centres: any axis separates the
-        // contents by at least the gap between their projections.
-        let between = other.box_centre - self_to_other.transform_point3(self.box_centre);
-        let length = between.length();
+        // Any direction separates the contents by at least the gap between the boxes'
+        // projections on it: the line between their centres, and each box's thinnest axis
+        // (a patch's normal, along which it is far thinner than wide: the hole scene's
+        // distance 1.2 -> 0.9x FCL's time; all six face axes visit 2% fewer nodes but take
+        // 15% longer).
+        let moved_axes = self.half_axes.map(|h| self_to_other.vector(h));
+        let extent = |half_axes: &[DVec3; 3], u: DVec3| -> f64 {
+            half_axes.iter().map(|h| h.dot(u).abs()).sum()
+        };
+        let between = other.box_centre - self_to_other.point(self.box_centre);
         let mut bound = spheres;
+        let length = between.length();
         if length > 0.0 {
             let u = between / length;
-            let extent =
-                |half_axes: [DVec3; 3]| -> f64 { half_axes.iter().map(|h| h.dot(u).abs()).sum() };
-            let boxes = length
-                - extent(self.half_axes.map(|h| self_to_other.transform_vector3(h)))
-                - extent(other.half_axes);
-            bound = bound.max(boxes);
+            bound = bound.max(length - extent(&moved_axes, u) - extent(&other.half_axes, u));
             if bound > threshold {
                 return bound;
             }
         }
+        let moved_normal = self_to_other.vector(self.normal);
+        let mine =
+            between.dot(moved_normal).abs() - self.depth - extent(&other.half_axes, moved_normal);
+        let theirs =
+            between.dot(other.normal).abs() - other.depth - extent(&moved_axes, other.normal);
+        bound = bound.max(mine).max(theirs);
+        // Capsules pay where the nodes are slender (the example's gun barrels: without them
+        // its surface C-space takes 2.0 s instead of 1.5); about patches they are as thick
+        // as the patch is wide and only cost time (the hole scene's distance 20% faster
+        // without them; factors 0.3 and 0.5 alike, 0.7 10% slower).
+        if bound > threshold
+            || self.thickness + other.thickness >= 0.5 * (self.radius + other.radius)
+        {
+            return bound;
+        }
         let capsules = segment_segment_squared(
-            self_to_other.transform_point3(self.ends[0]),
-            self_to_other.transform_point3(self.ends[1]),
+            self_to_other.point(self.ends[0]),
+            self_to_other.point(self.ends[1]),
             other.ends[0],
             other.ends[1],
         )
@@ -231,8 +300,11 @@ pub trait Primitive: Copy + Send + Sync {
         self.squared_distance(other)
     }
     /// A lower bound on the distance to `other` (both in one frame), cheaper than the
-    /// distance: for points the distance itself.
-    fn separation(&self, other: &Self) -> f64 {
+    /// distance, from the two items' extents along the unit vector `towards` (from `self`
+    /// to `other`; any direction gives a bound, the line between them a tight one): for
+    /// points the distance itself.
+    fn separation(&self, other: &Self, towards: DVec3) -> f64 {
+        let _ = towards;
         self.squared_distance(other).sqrt()
     }
     /// A value the distance to `other` is at most (when positive) that goes below zero as
@@ -313,8 +385,8 @@ impl Primitive for Piece {
     fn squared_distance_below(&self, other: &Self, limit2: f64) -> f64 {
         Piece::squared_distance_below(self, other, limit2)
     }
-    fn separation(&self, other: &Self) -> f64 {
-        Piece::separation(self, other)
+    fn separation(&self, other: &Self, towards: DVec3) -> f64 {
+        self.separation_along(other, towards)
     }
     fn point_distance(&self, point: DVec3) -> f64 {
         Piece::point_distance(self, point)
@@ -387,6 +459,16 @@ impl ItemBound {
             thickness,
             ends,
             capsule_radius,
+        }
+    }
+
+    /// The unit vector from this item's sphere centre to `other`'s, `apart` away (zero when
+    /// the centres meet): the separation bound's direction, without a second square root.
+    fn towards(&self, other: &ItemBound, apart: f64) -> DVec3 {
+        if apart > 0.0 {
+            (other.centre - self.centre) / apart
+        } else {
+            DVec3::ZERO
         }
     }
 
@@ -494,6 +576,12 @@ impl<P: Primitive> SphereTree<P> {
             DVec3::AXES[longest(bounds.max - bounds.min)],
         );
         let (box_centre, half_axes) = oriented_box(&hull, &inflation);
+        let thinnest = half_axes
+            .iter()
+            .copied()
+            .min_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+            .expect("three axes");
+        let (normal, depth) = (thinnest.normalize_or_zero(), thinnest.length());
         let index = self.nodes.len();
         self.nodes.push(Node {
             centre,
@@ -502,6 +590,8 @@ impl<P: Primitive> SphereTree<P> {
             thickness,
             box_centre,
             half_axes,
+            normal,
+            depth,
             first: start as u32,
             second: end as u32,
             leaf: true,
@@ -547,11 +637,26 @@ impl<P: Primitive> SphereTree<P> {
         } else {
             ((i, b.first), (i, b.second))
         };
-        let bound = |(i, j): (u32, u32)| {
-            let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-            (i, j, a.gap::<P>(b, self_to_other, threshold))
+        let (x, y) = if split_self || !P::CAPSULES {
+            let bound = |(i, j): (u32, u32)| {
+                let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+                (i, j, a.gap::<P>(b, self_to_other, threshold))
+            };
+            (bound(x), bound(y))
+        } else {
+            // One node of pieces against both halves of the other: moved once (9% faster on
+            // the hole scene than moving it for each half). Points' nodes are compared by
+            // their centres alone, and moving the rest of the node slowed their C-spaces 4%.
+            let a = a.placed(self_to_other);
+            let bound = |(i, j): (u32, u32)| {
+                (
+                    i,
+                    j,
+                    a.gap::<P>(&other.nodes[j as usize], &InPlace, threshold),
+                )
+            };
+            (bound(x), bound(y))
         };
-        let (x, y) = (bound(x), bound(y));
         let (first, later) = if x.2 <= y.2 { (x, y) } else { (y, x) };
         for item in [later, first] {
             if item.2 <= threshold {
@@ -689,14 +794,18 @@ impl<P: Primitive> SphereTree<P> {
                     let pb = pb.moved(self_to_other);
                     let mut moved = None;
                     for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb, upper) > upper {
+                        let apart = (pb.centre - qb.centre).length();
+                        if apart - pb.radius - qb.radius > upper {
                             continue;
                         }
-                        if (pb.centre - qb.centre).length() + pb.radius + qb.radius < lower {
+                        if apart + pb.radius + qb.radius < lower {
                             return Proximity::Within;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
-                        if P::PLANAR && p.separation(q) > upper {
+                        if P::PLANAR && p.separation(q, pb.towards(qb, apart)) > upper {
+                            continue;
+                        }
+                        if pb.gap::<P>(qb, upper) > upper {
                             continue;
                         }
                         let d = p.squared_distance_below(q, upper * upper).sqrt();
@@ -739,20 +848,32 @@ impl<P: Primitive> SphereTree<P> {
         let found = self.floor(other, self_to_other);
         let floor = found.map_or(f64::NEG_INFINITY, |f| f.bound);
         // The pieces under GJK's closest points: when the floor is tight, they are the
-        // closest pair (or as close), and the search ends at its first leaf.
-        let mut best = found.map_or(f64::INFINITY, |f| {
-            let near_self =
-                self.nearest_leaf(self_to_other.inverse().transform_point3(f.closest.on_self));
-            let near_other = other.nearest_leaf(f.closest.on_other);
-            let mut best = f64::INFINITY;
-            for (p, _) in self.leaf_items(near_self) {
-                let p = p.placed(self_to_other);
-                for (q, _) in other.leaf_items(near_other) {
-                    best = best.min(p.squared_distance_below(q, best * best).sqrt());
-                }
+        // closest pair (or as close), and the search ends at its first leaf. Without a
+        // floor (overlapping hulls: a ball in a torus's hole), the leaves nearest each
+        // other's centre give a first distance near the answer: starting from the answer
+        // itself would save only 3% more.
+        let to_self = self_to_other.inverse();
+        let (near_self, near_other) = match found {
+            Some(f) => (
+                self.nearest_leaf(to_self.transform_point3(f.closest.on_self)),
+                other.nearest_leaf(f.closest.on_other),
+            ),
+            None => {
+                let near_other =
+                    other.nearest_leaf(self_to_other.transform_point3(self.nodes[0].centre));
+                (
+                    self.nearest_leaf(to_self.transform_point3(near_other.centre)),
+                    near_other,
+                )
             }
-            best
-        });
+        };
+        let mut best = f64::INFINITY;
+        for (p, _) in self.leaf_items(near_self) {
+            let p = p.placed(self_to_other);
+            for (q, _) in other.leaf_items(near_other) {
+                best = best.min(p.squared_distance_below(q, best * best).sqrt());
+            }
+        }
         if best <= floor + HULL_TOLERANCE {
             return floor.min(best);
         }
@@ -767,11 +888,15 @@ impl<P: Primitive> SphereTree<P> {
                     let pb = pb.moved(self_to_other);
                     let mut moved = None;
                     for (q, qb) in other.leaf_items(b) {
-                        if pb.gap::<P>(qb, best) >= best {
+                        let apart = (qb.centre - pb.centre).length();
+                        if apart - pb.radius - qb.radius >= best {
                             continue;
                         }
                         let p = moved.get_or_insert_with(|| p.placed(self_to_other));
-                        if P::PLANAR && p.separation(q) >= best {
+                        if P::PLANAR && p.separation(q, pb.towards(qb, apart)) >= best {
+                            continue;
+                        }
+                        if pb.gap::<P>(qb, best) >= best {
                             continue;
                         }
                         best = best.min(p.squared_distance_below(q, best * best).sqrt());
@@ -849,7 +974,8 @@ impl<P: Primitive> SphereTree<P> {
         }
         *witness = self.any_pair(other, &self_to_other, reach, |i, moved, j| {
             let q = &other.items[j];
-            !(P::PLANAR && moved.separation(q) > reach)
+            !(P::PLANAR
+                && moved.separation(q, (q.anchor() - moved.anchor()).normalize_or_zero()) > reach)
                 && moved.squared_distance_below(q, reach2) <= reach2
                 && within(i, j)
         });
@@ -1092,6 +1218,12 @@ mod tests {
                     let along = (*p - centre).dot(h.normalize()).abs() + grow;
                     assert!(along <= h.length(), "{along} > {}", h.length());
                 }
+            }
+            // Orthogonal axes: a node's extent along its own thinnest axis is that half axis
+            // alone, which its distance bound along the axis assumes.
+            for (i, j) in [(0, 1), (1, 2), (0, 2)] {
+                let cosine = half_axes[i].normalize().dot(half_axes[j].normalize());
+                assert!(cosine.abs() < 1e-12, "axes {i} and {j}: cosine {cosine}");
             }
             // The box is flat where the points are: the thinnest half axis is about the
             // points' own half thickness (0.25) plus the largest inflation (0.1).
