@@ -303,8 +303,7 @@ pub trait Primitive: Copy + Send + Sync {
     /// distance, from the two items' extents along the unit vector `towards` (from `self`
     /// to `other`; any direction gives a bound, the line between them a tight one): for
     /// points the distance itself.
-    fn separation(&self, other: &Self, towards: DVec3) -> f64 {
-        let _ = towards;
+    fn separation(&self, other: &Self, _towards: DVec3) -> f64 {
         self.squared_distance(other).sqrt()
     }
     /// A value the distance to `other` is at most (when positive) that goes below zero as
