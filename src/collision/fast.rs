@@ -51,7 +51,8 @@ pub(crate) const SLACK: f64 = 1e-9;
 /// (a colliding pair found, or the trees apart at the top); near the boundary small boxes
 /// are seldom certified anyway. Measured (surface / point cloud, 2 threads) on two arms
 /// (`bench/surface_vs_coal.py`'s scene a): 1 gives 3.7 s / 1.3 s with 189k exact checks,
-/// 4 gives 2.6 s / 1.1 s, 16 gives 2.1 s / 0.9 s with 920k, 32 is no better.
+/// 4 gives 2.6 s / 1.1 s, 16 gives 2.1 s / 0.9 s with 920k, 32 is no better; with the trees'
+/// later, cheaper node bounds 4 gives 2.2 s, 8 gives 2.0 s and 16 still 1.8 s (surface).
 const SMALL_BOX_CELLS: usize = 16;
 
 /// Boxes with at least this many cells are split across threads.
