@@ -180,7 +180,7 @@ impl Node {
         bound = bound.max(mine).max(theirs);
         // Capsules pay where the nodes are slender (the example's gun barrels: without them
         // its surface C-space takes 2.0 s instead of 1.5); about patches they are as thick
-        // as the patch is wide and only cost time (the hole scene's distance 20% faster
+        // as the patch is wide and only cost time (the hole scene's distance in 16% less time
         // without them; factors 0.3 and 0.5 alike, 0.7 10% slower).
         if bound > threshold
             || self.thickness + other.thickness >= 0.5 * (self.radius + other.radius)
