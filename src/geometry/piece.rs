@@ -247,17 +247,11 @@ impl Piece {
     }
 
     /// A lower bound on the distance to `other`, far cheaper than it: the gap between the
-    /// two pieces' projections on the line through their anchors (any line separates them
-    /// by at least that much). Tight for small pieces far apart, where spheres are loose by
-    /// their radii.
-    pub fn separation(&self, other: &Piece) -> f64 {
-        self.separation_along(other, (other.anchor() - self.anchor()).normalize_or_zero())
-    }
-
-    /// The gap between the two pieces' projections on the unit vector `u` (or zero), from
-    /// `self` towards `other`: a lower bound on their distance whatever `u` is.
+    /// two pieces' projections on the unit vector `u` (or zero), from `self` towards `other`
+    /// (any line separates them by at least that much). Along the line between the pieces
+    /// it is tight for small pieces far apart, where spheres are loose by their radii.
     #[inline]
-    pub fn separation_along(&self, other: &Piece, u: DVec3) -> f64 {
+    pub fn separation(&self, other: &Piece, u: DVec3) -> f64 {
         -other.support(-u) - self.support(u)
     }
 
@@ -419,11 +413,17 @@ mod tests {
         let mut useful = 0;
         for _ in 0..2000 {
             let (a, b) = (random_piece(&mut rng), random_piece(&mut rng));
-            let (bound, distance) = (a.separation(&b), a.squared_distance(&b).sqrt());
-            assert!(
-                bound <= distance + GJK_TOLERANCE,
-                "{a:?} {b:?}: {bound} > {distance}"
-            );
+            let distance = a.squared_distance(&b).sqrt();
+            let between = (b.anchor() - a.anchor()).normalize_or_zero();
+            let anywhere = (rng.point() - DVec3::splat(0.5)).normalize_or_zero();
+            for u in [between, anywhere, DVec3::ZERO] {
+                let bound = a.separation(&b, u);
+                assert!(
+                    bound <= distance + GJK_TOLERANCE,
+                    "{a:?} {b:?} along {u}: {bound} > {distance}"
+                );
+            }
+            let bound = a.separation(&b, between);
             useful += usize::from(bound > 0.5 * distance && distance > 0.0);
         }
         assert!(useful > 200, "{useful} tight bounds");

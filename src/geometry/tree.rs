@@ -385,7 +385,7 @@ impl Primitive for Piece {
         Piece::squared_distance_below(self, other, limit2)
     }
     fn separation(&self, other: &Self, towards: DVec3) -> f64 {
-        self.separation_along(other, towards)
+        Piece::separation(self, other, towards)
     }
     fn point_distance(&self, point: DVec3) -> f64 {
         Piece::point_distance(self, point)
