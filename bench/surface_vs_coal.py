@@ -29,9 +29,19 @@ differing cell's coal distance is measured, and the script reports how many lie 
 of delta and fails if cspace calls a cell free whose coal distance is below delta by more than
 1e-4 m (cspace's stated error is GJK's 1e-6 m; coal's own tolerance is of the same order).
 
-Then, for both methods, how many exact single-cell checks cspace made, beside two counts of
-pair cells (the cells of each pair's factor, which must be exact for its blocking reports)
-that no certificate from a displacement bound can decide in bulk:
+The coal grid stops a cell at its first colliding pair, as `cspace compute --occupancy-only`
+does (pairs of fewer axes first, each deciding only the cells the ones before it left free);
+both cspace runs are timed, and must give the same occupancy.
+
+Then, for both methods, how many exact single-cell checks cspace made, with factors and with
+`--occupancy-only`, beside counts of cells that no certificate from a displacement bound can
+decide in bulk:
+- *free cells next to a colliding one* (of the C-space): every pair near such a cell must be
+  proven apart at it, and a box holding it is proven free only where its bound is close to
+  exact: roughly the floor of `--occupancy-only`'s exact checks.
+
+With factors, each pair's factor must be exact for its blocking reports, so two counts of
+pair cells (the cells of each pair's factor) bound the work instead:
 - *boundary*: pair cells with a neighbour along some axis in the other state (wrapping axes
   are not wrapped). The distance crosses delta within one grid step there, so a certificate
   decides such a cell only where its bound is close to exact. This count falls with the step.
@@ -420,19 +430,31 @@ def boundary(cells):
 
 
 def exact_checks(cspace, task, extra, work, method):
-    """cspace's exact checks and certified boxes for `method`, and the floor from the factors."""
+    """cspace's work for `method`, with factors and with `--occupancy-only`, and the floors:
+    (stats, occupancy-only stats, boundary pair cells, occupied pair cells, free cells next
+    to a colliding one)."""
     out = os.path.join(work, "exact.npz")
-    subprocess.run(
-        [cspace, "compute", task, "--method", method, "--out", out, "--quiet", "--no-checkpoint", *extra],
-        check=True,
-        capture_output=True,
-    )
-    with np.load(out) as z:
+
+    def run(*flags):
+        subprocess.run(
+            [cspace, "compute", task, "--method", method, "--out", out, "--quiet", "--no-checkpoint", *flags, *extra],
+            check=True,
+            capture_output=True,
+        )
+        return np.load(out)
+
+    with run() as z:
         stats = json.loads(bytes(z["meta"]))["stats"]
         factors = [z[k] for k in z.files if k.startswith("factor/")]
         edge = sum(int(boundary(f).sum()) for f in factors)
         occupied = sum(int(f.sum()) for f in factors)
-    return stats, edge, occupied
+        grid = z["occupancy"].astype(bool)
+    with run("--occupancy-only") as z:
+        alone = json.loads(bytes(z["meta"]))["stats"]
+        if not np.array_equal(z["occupancy"].astype(bool), grid):
+            sys.exit(f"{task}: --method {method} --occupancy-only gave another occupancy")
+    free_edge = int((boundary(grid) & ~grid).sum())
+    return stats, alone, edge, occupied, free_edge
 
 
 # ---------------------------------------------------------------- run
@@ -462,29 +484,38 @@ def main():
             cells = int(np.prod([len(a["values"]) for a in desc["axes"]]))
             print(f"\n{name}: {cells} cells, {len(desc['pairs'])} pairs, delta {desc['safe_distance']} m", flush=True)
             for method in ("surface", "point-cloud"):
-                stats, edge, occupied = exact_checks(args.cspace, task, extra, work, method)
-                exact_rows.append((name, method, cells, stats, edge, occupied))
+                stats, alone, edge, occupied, free_edge = exact_checks(args.cspace, task, extra, work, method)
+                exact_rows.append((name, method, cells, stats, alone, edge, occupied, free_edge))
                 print(
                     f"  {method}: {stats['exact_checks']} exact checks over {stats['factor_cells']} pair cells, "
-                    f"{stats['certified_boxes']} boxes certified; {edge} boundary and {occupied} occupied pair cells",
+                    f"{stats['certified_boxes']} boxes certified; {edge} boundary and {occupied} occupied pair cells; "
+                    f"--occupancy-only: {alone['exact_checks']} exact checks, {free_edge} free cells next to a colliding one",
                     flush=True,
                 )
             if args.exact_only:
                 continue
 
-            out = os.path.join(work, "c.npz")
-            started = time.perf_counter()
-            run = subprocess.run(
-                [args.cspace, "compute", task, "--method", "surface", "--out", out, "--quiet", "--no-checkpoint", *extra],
-                capture_output=True,
-                text=True,
-            )
-            ours = time.perf_counter() - started
-            if run.returncode != 0:
-                sys.exit(f"cspace failed: {run.stderr}")
-            with np.load(out) as z:
-                mine = z["occupancy"].astype(bool)
+            def timed(*flags):
+                out = os.path.join(work, "c.npz")
+                started = time.perf_counter()
+                run = subprocess.run(
+                    [args.cspace, "compute", task, "--method", "surface", "--out", out, "--quiet", "--no-checkpoint",
+                     *flags, *extra],
+                    capture_output=True,
+                    text=True,
+                )
+                seconds = time.perf_counter() - started
+                if run.returncode != 0:
+                    sys.exit(f"cspace failed: {run.stderr}")
+                with np.load(out) as z:
+                    return seconds, z["occupancy"].astype(bool)
+
+            ours, mine = timed()
             print(f"  cspace --method surface: {ours:.2f} s, {mine.sum()} occupied", flush=True)
+            alone, occupancy = timed("--occupancy-only")
+            if not np.array_equal(occupancy, mine):
+                sys.exit("cspace --occupancy-only gave another occupancy")
+            print(f"  cspace --method surface --occupancy-only: {alone:.2f} s, the same occupancy", flush=True)
 
             started = time.perf_counter()
             theirs, exact, bodies = coal_grid(desc)
@@ -503,28 +534,34 @@ def main():
                     unsafe += 1
                     print(f"  UNSAFE: cspace free at {values}, coal distance {d:.6f} m < delta", flush=True)
             failed |= unsafe > 0
-            rows.append((name, cells, coal_time, ours, len(differ), near_delta, unsafe))
+            rows.append((name, cells, coal_time, ours, alone, len(differ), near_delta, unsafe))
             print(
-                f"  ratio {coal_time / ours:.1f}x; {len(differ)} cells differ, {near_delta} of them within {BAND} m of delta",
+                f"  ratio {coal_time / ours:.1f}x ({coal_time / alone:.1f}x occupancy only); {len(differ)} cells differ, "
+                f"{near_delta} of them within {BAND} m of delta",
                 flush=True,
             )
     print(
-        "\n| scene | method | cells | pair cells | exact checks | % of cells | % of pair cells "
-        "| boundary pair cells (% of cells) | occupied pair cells (% of cells) |"
+        "\n| scene | method | cells | pair cells | exact checks (% of cells) | occupancy only (% of cells) "
+        "| free cells next to a colliding one (% of cells) | boundary pair cells (% of cells) "
+        "| occupied pair cells (% of cells) |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
-    for name, method, cells, st, edge, occupied in exact_rows:
-        e, f = st["exact_checks"], st["factor_cells"]
+    pct = lambda n, cells: f"{n:,} ({100 * n / cells:.1f})"
+    for name, method, cells, st, alone, edge, occupied, free_edge in exact_rows:
         print(
-            f"| {name} | {method} | {cells:,} | {f:,} | {e:,} | {100 * e / cells:.1f} | {100 * e / f:.2f} "
-            f"| {edge:,} ({100 * edge / cells:.1f}) | {occupied:,} ({100 * occupied / cells:.1f}) |"
+            f"| {name} | {method} | {cells:,} | {st['factor_cells']:,} | {pct(st['exact_checks'], cells)} "
+            f"| {pct(alone['exact_checks'], cells)} | {pct(free_edge, cells)} | {pct(edge, cells)} "
+            f"| {pct(occupied, cells)} |"
         )
     if args.exact_only:
         return
-    print("\n| scene | cells | coal grid (s) | cspace surface (s) | coal / cspace | cells differing | of them within 1e-4 m of delta |")
-    print("|---|---|---|---|---|---|---|")
-    for name, cells, c, o, d, n, _ in rows:
-        print(f"| {name} | {cells:,} | {c:.1f} | {o:.2f} | {c / o:.1f}x | {d} | {n} |")
+    print(
+        "\n| scene | cells | coal grid (s) | cspace surface (s) | coal / cspace | --occupancy-only (s) | coal / it "
+        "| cells differing | of them within 1e-4 m of delta |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, cells, c, o, a, d, n, _ in rows:
+        print(f"| {name} | {cells:,} | {c:.1f} | {o:.2f} | {c / o:.1f}x | {a:.2f} | {c / a:.1f}x | {d} | {n} |")
     sys.exit(1 if failed else 0)
 
 

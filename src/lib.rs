@@ -83,7 +83,7 @@ use collision::{
 };
 use cspace::{BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
 use scene::Scene;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::Arc;
 
 /// Which engine computes a C-space.
@@ -142,6 +142,12 @@ pub struct ComputeOptions<'a> {
     /// the next progress report: [`compute`] then returns [`Error::Interrupted`], with the
     /// checkpoint's finished pieces kept.
     pub cancel: Option<&'a AtomicBool>,
+    /// Fast engine: the occupancy alone, without pair factors. Pairs are taken from the
+    /// fewest axes up, and each decides only the cells that the pairs before it have not
+    /// already marked colliding: far fewer exact checks on arms, where the C-obstacles of
+    /// many pairs overlap. The occupancy is the same bytes; the file then holds no factors,
+    /// so it names no blocking pairs and gives `reuse` nothing.
+    pub occupancy_only: bool,
 }
 
 impl Default for ComputeOptions<'_> {
@@ -155,6 +161,7 @@ impl Default for ComputeOptions<'_> {
             reuse: None,
             checkpoint: None,
             cancel: None,
+            occupancy_only: false,
         }
     }
 }
@@ -175,6 +182,10 @@ impl ComputeOptions<'_> {
             _ if self.certify_motion && self.engine != Engine::Fast => refuse(
                 "certify-motion",
                 "certifying motions needs the fast engine's displacement bounds",
+            ),
+            (Engine::Reference(_), _) if self.occupancy_only => refuse(
+                "occupancy-only",
+                "the reference engine computes no factors: its output is the occupancy alone",
             ),
             (Engine::Reference(_), _) if self.reuse.is_some() => refuse(
                 "reuse",
@@ -434,7 +445,7 @@ pub(crate) fn meta_of(
 /// What a checkpoint's pieces were computed by, besides the scene.
 fn checkpoint_method(options: &ComputeOptions) -> String {
     format!(
-        "{}{}{}",
+        "{}{}{}{}",
         options.method.name(),
         // Surface pieces saved before primitives were solids are not resumed.
         if options.method == Method::PointCloud {
@@ -444,6 +455,13 @@ fn checkpoint_method(options: &ComputeOptions) -> String {
         },
         if options.certify_motion {
             "+certify-motion"
+        } else {
+            ""
+        },
+        // Factors left undecided where earlier pairs collide are resumed only by a run
+        // that leaves the same cells undecided.
+        if options.occupancy_only {
+            "+occupancy-only"
         } else {
             ""
         }
@@ -469,7 +487,24 @@ fn fast(
                 || old.meta.format >= cspace::SURFACE_PIECES_FORMAT)
     });
     let mut factors = Vec::with_capacity(scene.pairs.len());
-    for p in 0..scene.pairs.len() {
+    // The C-space so far, with the occupancy alone wanted.
+    let known: Option<Vec<AtomicU8>> = options.occupancy_only.then(|| {
+        let cells = usize::try_from(scene.cell_count()).expect("the grid fits (checked)");
+        (0..cells).map(|_| AtomicU8::new(0)).collect()
+    });
+    let mut order: Vec<usize> = (0..scene.pairs.len()).collect();
+    if known.is_some() {
+        // Pairs of few axes first: their factors are small, and their collisions cover many
+        // cells of the pairs after them (on scene (a) of bench/surface_vs_coal.py, ordering
+        // pairs of equal axes by size as well saved 3% of the exact checks and no time).
+        order.sort_by_key(|&p| scene.pairs[p].axes.len());
+    }
+    let mark = |factor: &PairFactor| {
+        if let Some(known) = &known {
+            sweep::mark_factor(scene, factor, known);
+        }
+    };
+    for p in order {
         let axes = scene.pairs[p].axes.clone();
         let shape: Vec<usize> = axes.iter().map(|&k| scene.axes[k].count).collect();
         let cells: usize = shape.iter().product();
@@ -494,19 +529,24 @@ fn fast(
         };
         if let Some(cells) = taken {
             progress(cells.len() as u64);
-            factors.push(PairFactor {
+            let factor = PairFactor {
                 pair: p,
                 shape,
                 axes,
                 cells,
-            });
+            };
+            mark(&factor);
+            factors.push(factor);
             continue;
         }
         let before = (
             stats.exact_checks.load(Ordering::Relaxed),
             stats.certified_boxes.load(Ordering::Relaxed),
         );
-        let factor = oracle.pair_factor(p, &stats, progress);
+        let factor = match &known {
+            Some(known) => oracle.pair_factor_unknown(p, known, &stats, progress),
+            None => oracle.pair_factor(p, &stats, progress),
+        };
         if let Some(c) = checkpoint {
             let work = checkpoint::FactorWork {
                 exact_checks: stats.exact_checks.load(Ordering::Relaxed) - before.0,
@@ -514,9 +554,16 @@ fn fast(
             };
             c.save(hash, &factor.cells, work)?;
         }
+        mark(&factor);
         factors.push(factor);
     }
-    let occupancy = sweep::combine(scene, &factors)?;
+    let (occupancy, factors) = match known {
+        Some(known) => (
+            known.into_iter().map(AtomicU8::into_inner).collect(),
+            Vec::new(),
+        ),
+        None => (sweep::combine(scene, &factors)?, factors),
+    };
     let stats = EngineStats {
         factor_cells: oracle.factor_cells(),
         exact_checks: stats.exact_checks.load(Ordering::Relaxed),

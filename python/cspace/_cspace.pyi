@@ -64,6 +64,7 @@ class Scene:
         progress: Optional[Callable[[int, int], Any]] = None,
         reuse: Optional["CSpace"] = None,
         checkpoint: Optional[_Path] = None,
+        occupancy_only: bool = False,
     ) -> "CSpace":
         """Computes the C-space; progress(done, total) is called about every 50 ms."""
     def query(

@@ -432,10 +432,12 @@ impl Scene {
     /// `reuse`: an earlier C-space of the fast engine whose unchanged pair factors are taken
     /// instead of computed (matched by each pair's inputs). `checkpoint`: a directory where
     /// finished factors are saved as they finish and from which an interrupted compute
-    /// resumes, to the same bytes.
+    /// resumes, to the same bytes. `occupancy_only`: the fast engine keeps no pair factors
+    /// and each pair decides only the cells the pairs before it left free: the same
+    /// occupancy, far fewer exact checks on arms, but no blocking pairs and nothing to reuse.
     /// `progress(done, total)` is called about every 50 ms. Ctrl-C stops the work within a
     /// second (KeyboardInterrupt).
-    #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None, reuse=None, checkpoint=None))]
+    #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None, reuse=None, checkpoint=None, occupancy_only=false))]
     #[allow(clippy::too_many_arguments)]
     fn compute(
         &self,
@@ -449,6 +451,7 @@ impl Scene {
         progress: Option<Py<PyAny>>,
         reuse: Option<Bound<'_, CSpace>>,
         checkpoint: Option<PathBuf>,
+        occupancy_only: bool,
     ) -> PyResult<CSpace> {
         let method = parse_method(method, solid)?;
         let engine = match (engine, paper_literal) {
@@ -478,6 +481,7 @@ impl Scene {
             cancel: Some(&cancel),
             reuse: reuse.as_ref().map(|c| &c.get().inner),
             checkpoint: checkpoint.as_deref(),
+            occupancy_only,
         };
         let scene = &self.inner;
         let stored = off_the_gil(

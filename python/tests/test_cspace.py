@@ -332,6 +332,15 @@ def test_reuse_and_checkpoints_give_the_same_bytes(scene, computed, tmp_path):
         scene.compute(engine="reference", reuse=computed)
 
 
+def test_occupancy_only_gives_the_same_occupancy_without_factors(scene, computed):
+    alone = scene.compute(occupancy_only=True)
+    assert np.array_equal(alone.occupancy, computed.occupancy)
+    assert alone.meta["factors"] == [] and computed.meta["factors"]
+    assert alone.meta["stats"]["exact_checks"] < computed.meta["stats"]["exact_checks"]
+    with pytest.raises(cspace.SettingError, match="occupancy-only"):
+        scene.compute(engine="reference", occupancy_only=True)
+
+
 def test_compare_counts_the_differing_cells(task, scene, computed):
     surface = scene.compute(method="surface")
     comparison = cspace.compare(computed, surface)

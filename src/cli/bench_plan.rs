@@ -82,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 reuse: None,
                 checkpoint: None,
                 cancel: None,
+                occupancy_only: false,
             };
             cspace::compute(&scene, &options, &|_| {})?
         }

@@ -60,6 +60,12 @@ pub struct Args {
     /// Save no checkpoint.
     #[arg(long, conflicts_with = "checkpoint")]
     no_checkpoint: bool,
+    /// Fast engine: write the occupancy alone, without pair factors. Each pair (fewest axes
+    /// first) decides only cells that the pairs before it left free: the same occupancy
+    /// with far fewer exact checks on arms, but the file then names no blocking pairs and
+    /// gives `--reuse` nothing.
+    #[arg(long)]
+    occupancy_only: bool,
     #[command(flatten)]
     method: MethodArgs,
     #[command(flatten)]
@@ -146,6 +152,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "--reuse writes .npz files; a store resumes by itself (run the same command again)"
         );
         anyhow::ensure!(
+            !args.occupancy_only,
+            "--occupancy-only writes .npz files: a store is computed in units of pair factors"
+        );
+        anyhow::ensure!(
             args.checkpoint.is_none(),
             "--checkpoint goes with .npz outputs: a store keeps its own record of finished units"
         );
@@ -183,6 +193,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         reuse: old.as_ref(),
         checkpoint: checkpoint.as_deref(),
         cancel: None,
+        occupancy_only: args.occupancy_only,
     };
     let cspace = compute(&scene, &options, &|n| bar.inc(n))?;
     bar.finish_and_clear();
@@ -230,11 +241,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         }
     }
+    if args.occupancy_only && cspace.meta.occupied_cells == cells {
+        eprintln!(
+            "warning: every cell collides; without --occupancy-only the run names the pairs \
+             that collide in every cell of their factor (probably touching by design)"
+        );
+    }
     if let Some(stats) = &cspace.meta.stats {
         println!(
-            "fast engine: {} factors over {} cells, {} exact checks ({:.3}% of the grid's cells), \
+            "fast engine: {} {} over {} cells, {} exact checks ({:.3}% of the grid's cells), \
              {} boxes certified",
-            cspace.meta.factors.len(),
+            scene.pairs.len(),
+            if args.occupancy_only {
+                "pairs (occupancy only)"
+            } else {
+                "factors"
+            },
             stats.factor_cells,
             stats.exact_checks,
             100.0 * stats.exact_checks as f64 / cells as f64,
@@ -244,15 +266,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             println!(
                 "resumed {} of {} factors from the checkpoint of an interrupted run",
                 stats.resumed_factors.len(),
-                cspace.meta.factors.len()
+                scene.pairs.len()
             );
         }
         if args.reuse.is_some() {
-            let fresh: Vec<String> = cspace
-                .meta
-                .factors
+            let fresh: Vec<String> = scene
+                .pairs
                 .iter()
-                .map(|f| format!("{}--{}", f.a, f.b))
+                .map(|p| format!("{}--{}", scene.bodies[p.a].name, scene.bodies[p.b].name))
                 .filter(|n| !stats.reused_factors.contains(n))
                 .collect();
             println!(

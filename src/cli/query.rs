@@ -107,8 +107,8 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
     let configs = configurations(args, &names)?;
     if args.blocking && meta.factors.is_empty() {
         anyhow::bail!(
-            "{} holds no pair factors (engine `{}`): compute it with the fast engine, or query \
-             the task file",
+            "{} holds no pair factors (engine `{}`): compute it with the fast engine and without \
+             --occupancy-only, or query the task file",
             args.file.display(),
             meta.engine
         );

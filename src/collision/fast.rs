@@ -24,6 +24,9 @@
 //!    single cell's answer is the reference's to the last bit. A small box's cells are
 //!    checked in a row, each trying first the pair that put the previous cell within delta
 //!    (neighbouring cells mostly collide by the same pair): the same answers, sooner.
+//! 4. **The occupancy alone** ([`FastEngine::pair_factor_unknown`]): given the C-space so
+//!    far, a box whose every C-space cell is already known colliding is left undecided, so
+//!    a pair spends no work where another one has already decided the C-space.
 //!
 //! The same machinery serves the surface method ([`FastEngine::surface`]): trees of
 //! pieces (mesh triangles, whole primitives) instead of points, decisions as
@@ -243,6 +246,32 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
+        self.pair_factor_within(pair, first, None, stats, progress)
+    }
+
+    /// Pair `pair`'s factor where it can still change the C-space: cells whose every
+    /// C-space cell `known` (one byte per C-space cell, C order) already marks colliding are
+    /// left undecided (0), and the others are decided exactly. The OR of such factors,
+    /// each computed against the OR of those before it, is the C-space.
+    pub fn pair_factor_unknown(
+        &self,
+        pair: usize,
+        known: &[AtomicU8],
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
+        let first = self.scene.axes[self.scene.pairs[pair].axes[0]].count;
+        self.pair_factor_within(pair, 0..first, Some(known), stats, progress)
+    }
+
+    fn pair_factor_within(
+        &self,
+        pair: usize,
+        first: std::ops::Range<usize>,
+        known: Option<&[AtomicU8]>,
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
         let p = &self.scene.pairs[pair];
         let mut shape: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
         assert!(
@@ -261,6 +290,10 @@ impl<P: Primitive> FastEngine<P> {
             out: &out,
             stats,
             progress,
+            known: known.map(|cells| Known {
+                cells,
+                grid: GridShape::open(&self.scene.shape()),
+            }),
         };
         let mut lo = vec![0; shape.len()];
         let mut hi: Vec<usize> = shape.iter().map(|n| n - 1).collect();
@@ -521,6 +554,15 @@ struct Job<'e, P> {
     out: &'e [AtomicU8],
     stats: &'e Stats,
     progress: &'e (dyn Fn(u64) + Sync),
+    /// The C-space's cells known colliding so far, with occupancy alone wanted: a factor
+    /// cell whose every cell of the C-space is among them is left undecided.
+    known: Option<Known<'e>>,
+}
+
+/// The C-space so far (1 = known colliding), one byte per cell in C order over `grid`.
+struct Known<'e> {
+    cells: &'e [AtomicU8],
+    grid: GridShape,
 }
 
 impl<P: Primitive> Job<'_, P> {
@@ -549,6 +591,10 @@ impl<P: Primitive> Job<'_, P> {
         let mut q = Vec::new();
         let trees = (&self.engine.trees[pair.a], &self.engine.trees[pair.b]);
         let cores = trees.0.core_reach() + trees.1.core_reach();
+        if self.known_colliding(lo, hi) {
+            (self.progress)(cells as u64);
+            return;
+        }
         if cells > 1 && cells <= SMALL_BOX_CELLS && cores == 0.0 {
             self.cell_by_cell(lo, hi);
             return;
@@ -664,6 +710,10 @@ impl<P: Primitive> Job<'_, P> {
 
     /// The exact check of one cell.
     fn check_cell(&self, index: &[usize], q: &mut Vec<f64>, witness: &mut Option<(u32, u32)>) {
+        if self.known_colliding(index, index) {
+            (self.progress)(1);
+            return;
+        }
         let scene = self.scene();
         let pair = &scene.pairs[self.pair];
         let config = self.config(
@@ -678,6 +728,29 @@ impl<P: Primitive> Job<'_, P> {
         }
         self.stats.exact_checks.fetch_add(1, Ordering::Relaxed);
         (self.progress)(1);
+    }
+
+    /// Whether every C-space cell of the factor's box `lo..=hi` is known colliding.
+    fn known_colliding(&self, lo: &[usize], hi: &[usize]) -> bool {
+        let Some(known) = &self.known else {
+            return false;
+        };
+        let mut from = vec![0; known.grid.axes()];
+        let mut to: Vec<usize> = known.grid.counts.iter().map(|n| n - 1).collect();
+        for (slot, &k) in self.scene().pairs[self.pair].axes.iter().enumerate() {
+            (from[k], to[k]) = (lo[slot], hi[slot]);
+        }
+        let mut index = from.clone();
+        loop {
+            if known.cells[known.grid.flat(&index)].load(Ordering::Relaxed) == 0 {
+                return false;
+            }
+            let Some(k) = (0..index.len()).rev().find(|&k| index[k] < to[k]) else {
+                return true;
+            };
+            index[k] += 1;
+            index[k + 1..].copy_from_slice(&from[k + 1..]);
+        }
     }
 
     fn flat(&self, index: &[usize]) -> usize {

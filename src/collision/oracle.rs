@@ -134,6 +134,18 @@ impl Oracle {
         with_engine!(self, e => e.pair_factor_slab(pair, first.clone(), stats, progress))
     }
 
+    /// Pair `pair`'s factor where `known` (the C-space so far) does not already mark every
+    /// cell it would decide (see [`FastEngine::pair_factor_unknown`]).
+    pub fn pair_factor_unknown(
+        &self,
+        pair: usize,
+        known: &[std::sync::atomic::AtomicU8],
+        stats: &Stats,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> PairFactor {
+        with_engine!(self, e => e.pair_factor_unknown(pair, known, stats, progress))
+    }
+
     /// The cells of all pair factors together: the work of a whole compute.
     pub fn factor_cells(&self) -> u64 {
         with_engine!(self, e => e.factor_cells())

@@ -1,7 +1,7 @@
 //! The fast engine against the reference, cell for cell: random scenes with random joint
 //! layouts, and the double turret at a coarse step.
 
-use crate::fixture::{run_ok, s, Fixture};
+use crate::fixture::{run_err, run_ok, s, Fixture};
 use cspace::collision::Variant;
 use cspace::cspace::CSpace;
 use cspace::scene::{LoadOptions, Scene};
@@ -179,6 +179,7 @@ fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
             reuse: None,
             checkpoint: None,
             cancel: None,
+            occupancy_only: false,
         };
         compute(&scene, &options, &|_| {}).unwrap()
     };
@@ -186,6 +187,25 @@ fn both_with(task: &std::path::Path, method: Method) -> (CSpace, CSpace) {
         run(Engine::Fast),
         run(Engine::Reference(Variant::Corrected)),
     )
+}
+
+/// The fast engine's occupancy alone ([`ComputeOptions::occupancy_only`]) on 1 and 2
+/// threads: the same bytes, and no factors.
+fn occupancy_only(task: &std::path::Path, method: Method) -> CSpace {
+    let scene = std::sync::Arc::new(Scene::load(task, &LoadOptions::default()).unwrap());
+    let run = |threads| {
+        let options = ComputeOptions {
+            method,
+            threads: Some(threads),
+            occupancy_only: true,
+            ..ComputeOptions::default()
+        };
+        compute(&scene, &options, &|_| {}).unwrap()
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.occupancy, two.occupancy);
+    assert!(one.factors.is_empty() && one.meta.factors.is_empty());
+    one
 }
 
 proptest! {
@@ -205,6 +225,7 @@ proptest! {
         let task = write_scene(&f, &arms, obstacle);
         let (fast, reference) = both(&task);
         prop_assert_eq!(&fast.occupancy, &reference.occupancy);
+        prop_assert_eq!(&occupancy_only(&task, Method::PointCloud).occupancy, &reference.occupancy);
         for (meta, cells) in fast.meta.factors.iter().zip(&fast.factors) {
             prop_assert_eq!(meta.occupied_cells, cells.iter().filter(|&&c| c == 1).count() as u64);
         }
@@ -233,6 +254,10 @@ proptest! {
         let (fast, reference) = both_with(&task, Method::Surface { solid });
         prop_assert_eq!(reference.meta.engine.as_str(), "surface-reference");
         prop_assert_eq!(&fast.occupancy, &reference.occupancy);
+        prop_assert_eq!(
+            &occupancy_only(&task, Method::Surface { solid }).occupancy,
+            &reference.occupancy
+        );
     }
 }
 
@@ -353,6 +378,110 @@ fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
     // Certified boxes decide most cells. (Boxes of up to 16 cells are checked cell by cell,
     // which costs less than proving them apart: a fifth of the cells at this coarse step.)
     assert!(stats.exact_checks < stats.factor_cells / 4, "{stats:?}");
+}
+
+/// `--occupancy-only`: the reference's occupancy with fewer exact checks and no factors in
+/// the file; its flags refused where they cannot work.
+#[test]
+fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
+    let f = Fixture::new();
+    let task = f.double_turret();
+    let (full, alone, reference) = (f.path("full.npz"), f.path("alone.npz"), f.path("ref.npz"));
+    let common = ["--step", "10", "--quiet", "--no-checkpoint"];
+    run_ok(&[&["compute", s(&task), "--out", s(&full)], &common[..]].concat());
+    let out = run_ok(
+        &[
+            &["compute", s(&task), "--out", s(&alone), "--occupancy-only"],
+            &common[..],
+        ]
+        .concat(),
+    );
+    assert!(out.contains("pairs (occupancy only)"), "{out}");
+    run_ok(
+        &[
+            &[
+                "compute",
+                s(&task),
+                "--out",
+                s(&reference),
+                "--engine",
+                "reference",
+            ],
+            &common[..],
+        ]
+        .concat(),
+    );
+    let (full, alone, reference) = (
+        CSpace::read_npz(&full).unwrap(),
+        CSpace::read_npz(&alone).unwrap(),
+        CSpace::read_npz(&reference).unwrap(),
+    );
+    assert_eq!(alone.occupancy, reference.occupancy);
+    assert!(alone.factors.is_empty() && alone.meta.factors.is_empty());
+    let checks = |c: &CSpace| c.meta.stats.as_ref().unwrap().exact_checks;
+    assert!(
+        checks(&alone) < checks(&full),
+        "{} >= {}",
+        checks(&alone),
+        checks(&full)
+    );
+    let refused = run_err(&[
+        "query",
+        s(&f.path("alone.npz")),
+        "--config",
+        "0,0,0,0",
+        "--blocking",
+    ]);
+    assert!(refused.contains("without --occupancy-only"), "{refused}");
+    let refused = run_err(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&f.path("r.npz")),
+        "--engine",
+        "reference",
+        "--occupancy-only",
+        "--step",
+        "10",
+    ]);
+    assert!(refused.contains("occupancy"), "{refused}");
+    let refused = run_err(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&f.path("c.zarr")),
+        "--occupancy-only",
+        "--step",
+        "10",
+    ]);
+    assert!(refused.contains("--occupancy-only"), "{refused}");
+}
+
+/// Factors an occupancy-only run saves are left undecided where earlier pairs collide: a
+/// run that keeps factors must not resume them (it would read those cells as free), and an
+/// occupancy-only run resumes them to the same bytes.
+#[test]
+fn checkpoints_of_occupancy_only_runs_are_resumed_only_by_such_runs() {
+    let f = Fixture::new();
+    let scene = double_turret_at_ten_degrees(&f);
+    let dir = f.path("checkpoint");
+    let run = |occupancy_only| {
+        let options = ComputeOptions {
+            checkpoint: Some(&dir),
+            occupancy_only,
+            ..ComputeOptions::default()
+        };
+        compute(&scene, &options, &|_| {}).unwrap()
+    };
+    let resumed = |c: &CSpace| c.meta.stats.as_ref().unwrap().resumed_factors.len();
+    let first = run(true);
+    assert_eq!(resumed(&first), 0);
+    let full = run(false);
+    assert_eq!(resumed(&full), 0, "a full run took partial factors");
+    assert_eq!(full.occupancy, first.occupancy);
+    let again = run(true);
+    assert_eq!(resumed(&again), scene.pairs.len());
+    assert_eq!(again.occupancy, first.occupancy);
 }
 
 /// The paper's on-line case: one obstacle moves; only its four pairs are recomputed, and the
@@ -829,6 +958,14 @@ fn the_library_refuses_options_that_do_not_go_together() {
                 ..ComputeOptions::default()
             },
             "threads",
+        ),
+        (
+            ComputeOptions {
+                engine: reference,
+                occupancy_only: true,
+                ..ComputeOptions::default()
+            },
+            "occupancy-only",
         ),
     ];
     for (options, field) in cases {

@@ -275,6 +275,15 @@ fn a_pair_touching_in_every_cell_is_warned_about() {
             || stderr.contains("base and skirt collide in every cell"),
         "{stderr}"
     );
+    // Without factors the pair cannot be named, but the run still says what it sees.
+    let out = cspace()
+        .args(["compute", s(&task), "--out", s(&f.path("d.npz")), "--quiet"])
+        .arg("--occupancy-only")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("every cell collides"), "{stderr}");
 }
 
 /// `../shared/robots`, or `None` with a message when this clone does not have it.
