@@ -122,6 +122,11 @@ fn print_cspace(m: &Meta, checked: Checked) {
                 cells
             );
         }
+    } else if m.stats.is_some() && !m.pairs.is_empty() {
+        println!(
+            "no pair factors (computed with --occupancy-only): no blocking pairs, nothing for \
+             --reuse"
+        );
     }
     if let Some(s) = &m.stats {
         println!(

@@ -425,6 +425,10 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         checks(&alone),
         checks(&full)
     );
+    let info = run_ok(&["info", s(&f.path("alone.npz"))]);
+    assert!(info.contains("computed with --occupancy-only"), "{info}");
+    let info = run_ok(&["info", s(&f.path("full.npz"))]);
+    assert!(!info.contains("--occupancy-only"), "{info}");
     let refused = run_err(&[
         "query",
         s(&f.path("alone.npz")),
