@@ -30,6 +30,11 @@ const HULL_FROM: usize = 16;
 /// distance: sums of products of coordinates of a few metres are off by about 1e-15.
 const ROUNDING: f64 = 1e-12;
 
+/// How far (m) below GJK's closest point on a hull [`SphereTree::floor`] starts its support
+/// searches: GJK's points are convex combinations of a body's corners up to rounding, so
+/// the exact support lies above the start and the searches return it.
+const SUPPORT_MARGIN: f64 = 1e-9;
+
 /// A lower bound on two bodies' distance from their hulls, and GJK's closest points on the
 /// hulls (in the second body's frame), near which the closest pieces are when it is tight.
 #[derive(Debug, Clone, Copy)]
@@ -665,19 +670,21 @@ impl<P: Primitive> SphereTree<P> {
     }
 
     /// `max u . x` over every item, exactly (the items' own supports), by branch and bound
-    /// on the nodes' boxes.
-    fn support(&self, u: DVec3) -> f64 {
+    /// on the nodes' boxes; or `at_least` when no item reaches it. A height some point of
+    /// the body is known to reach, given as `at_least`, prunes every node below it from the
+    /// start, and the answer stays the exact one.
+    fn support(&self, u: DVec3, at_least: f64) -> f64 {
         let bound = |k: u32| {
             let n = &self.nodes[k as usize];
             let reach: f64 = n.half_axes.iter().map(|h| h.dot(u).abs()).sum();
             (k, 0, n.box_centre.dot(u) + reach)
         };
-        let mut best = f64::NEG_INFINITY;
+        let mut best = at_least;
         let mut stack = Stack::new();
         while let Some((i, _, height)) = stack.pop() {
             let node = &self.nodes[i as usize];
             // (The roots come with no bound: minus infinity.)
-            if height < best {
+            if height < best && i != 0 {
                 continue;
             }
             if node.leaf {
@@ -704,11 +711,18 @@ impl<P: Primitive> SphereTree<P> {
             .closest(other.hull.as_ref()?, self_to_other)?;
         let u = closest.direction;
         // Along u (from `other` towards `self`): the nearest extent of `self`, moved, minus
-        // the farthest of `other`.
-        let near_self = -(self.support(self_to_other.matrix3.transpose() * -u)
-            + (-u).dot(self_to_other.translation));
+        // the farthest of `other`. GJK's closest points lie on the hulls, between corners of
+        // the bodies, so each body reaches at least as far as its point does (less a margin
+        // far above rounding, so that the exact supports are what the searches return):
+        // the searches start there and skip the nodes below (the convex scene of
+        // bench/fcl_compare.py's distance 5% faster, C-spaces 0-3%, the same bytes).
+        let reached = |point: DVec3, along: DVec3| point.dot(along) - SUPPORT_MARGIN;
+        let near_self = -(self.support(
+            self_to_other.matrix3.transpose() * -u,
+            reached(closest.on_self - self_to_other.translation, -u),
+        ) + (-u).dot(self_to_other.translation));
         Some(Floor {
-            bound: near_self - other.support(u) - ROUNDING,
+            bound: near_self - other.support(u, reached(closest.on_other, u)) - ROUNDING,
             closest,
         })
     }
@@ -1340,7 +1354,9 @@ mod tests {
             let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
             let u = (rng.point() - DVec3::splat(0.5)).normalize();
             let highest = a.iter().map(|p| p.support(u)).fold(f64::NEG_INFINITY, f64::max);
-            prop_assert_eq!(ta.support(u), highest);
+            prop_assert_eq!(ta.support(u, f64::NEG_INFINITY), highest);
+            prop_assert_eq!(ta.support(u, highest - 1e-6), highest);
+            prop_assert_eq!(ta.support(u, highest + 1.0), highest + 1.0);
             let a_to_b = pose(&mut rng, reach);
             let truth = brute(&a, &a_to_b, &b);
             if let Some(floor) = ta.floor(&tb, &a_to_b) {
