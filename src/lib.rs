@@ -117,6 +117,18 @@ impl Method {
             Method::Surface { solid: true } => "surface-solid",
         }
     }
+
+    /// The method a C-space file names ([`Method::name`]); `None` for a name this version
+    /// does not know.
+    pub fn from_name(name: &str) -> Option<Method> {
+        [
+            Method::PointCloud,
+            Method::Surface { solid: false },
+            Method::Surface { solid: true },
+        ]
+        .into_iter()
+        .find(|m| m.name() == name)
+    }
 }
 
 /// Options for [`compute`].
@@ -146,7 +158,8 @@ pub struct ComputeOptions<'a> {
     /// fewest axes up, and each decides only the cells that the pairs before it have not
     /// already marked colliding: far fewer exact checks on arms, where the C-obstacles of
     /// many pairs overlap. The occupancy is the same bytes; the file then holds no factors,
-    /// so it names no blocking pairs and gives `reuse` nothing.
+    /// so [`CSpace::blocking`] and [`cspace::regions::compare`] get no pairs from it and
+    /// `reuse` nothing (planning still names a blocked end's pairs, from the scene).
     pub occupancy_only: bool,
 }
 

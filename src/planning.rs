@@ -3,6 +3,7 @@
 //! turns a planned path into a motion (unwrapped, timed, profiled). The CLI's `plan` and the
 //! Python package's `Scene.plan` both stand on these.
 
+use crate::collision::{Oracle, Variant};
 use crate::cspace::{regions, CSpace, Meta, Regions};
 use crate::plan::{
     astar, decomposed, path_length, prm, rrt_connect, rrt_star, ContinuousOptions,
@@ -11,8 +12,9 @@ use crate::plan::{
 use crate::profile::{path_times, time_parameterize, unwrap, Profile};
 use crate::scene::{GridAxis, Scene};
 use crate::verify::axis_ranges;
-use crate::{Error, Result};
+use crate::{Error, Method, Result};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Axis speed (task units per second) of the time cost where the description does not give
 /// every axis a velocity limit.
@@ -52,23 +54,58 @@ pub fn check_cspace_matches(scene: &Scene, meta: &Meta, file: &Path) -> Result<(
 /// The grid cell of `config` (task units), refused when it is off the grid or occupied; an
 /// occupied cell's message names the pairs whose factors block it. `location` says where
 /// the configuration came from (`--start`), `shown` how the user wrote it. Reads the cell
-/// alone (and the factors there when it is occupied).
+/// alone (and the factors there when it is occupied). A C-space without factors
+/// (`--occupancy-only`, the reference engine) has its blocking pairs found at the cell by
+/// the fast engine on `scene`, the task it was computed for, when one is given (not for the
+/// paper's CheckLap as printed, which the fast engine does not reproduce).
 pub fn free_cell(
     cspace: &dyn Regions,
     config: &[f64],
     location: &str,
     shown: &str,
+    scene: Option<&Arc<Scene>>,
 ) -> Result<Vec<usize>> {
-    let index = cspace.meta().cell_of(config, location)?;
+    let meta = cspace.meta();
+    let index = meta.cell_of(config, location)?;
     if regions::occupied(cspace, &index)? {
-        let factors = &cspace.meta().factors;
+        let factors = &meta.factors;
+        let mut pairs: Vec<String> = regions::blocking(cspace, &index)?
+            .into_iter()
+            .map(|k| format!("{}-{}", factors[k].a, factors[k].b))
+            .collect();
+        let method = Method::from_name(&meta.method);
+        if let (true, Some(scene), Some(method), true) = (
+            factors.is_empty(),
+            scene,
+            method,
+            meta.variant != Variant::PaperLiteral.name(),
+        ) {
+            let mut oracle = Oracle::new(scene.clone(), method);
+            if meta.certify_motion {
+                oracle = oracle.certify_motion();
+            }
+            let at: Vec<f64> = meta
+                .axes
+                .iter()
+                .zip(&index)
+                .map(|(a, &i)| a.value(i))
+                .collect();
+            pairs = oracle
+                .blocking(&at)
+                .into_iter()
+                .map(|p| {
+                    let pair = &scene.pairs[p];
+                    format!(
+                        "{}-{}",
+                        scene.bodies[pair.a].name, scene.bodies[pair.b].name
+                    )
+                })
+                .collect();
+        }
         return Err(Error::Blocked {
             location: location.into(),
             shown: shown.into(),
-            pairs: regions::blocking(cspace, &index)?
-                .into_iter()
-                .map(|k| format!("{}-{}", factors[k].a, factors[k].b))
-                .collect(),
+            pairs,
         });
     }
     Ok(index)

@@ -434,7 +434,8 @@ impl Scene {
     /// finished factors are saved as they finish and from which an interrupted compute
     /// resumes, to the same bytes. `occupancy_only`: the fast engine keeps no pair factors
     /// and each pair decides only the cells the pairs before it left free: the same
-    /// occupancy, far fewer exact checks on arms, but no blocking pairs and nothing to reuse.
+    /// occupancy, far fewer exact checks on arms, but `blocking` and `compare` get no pairs
+    /// from it and `reuse` nothing.
     /// `progress(done, total)` is called about every 50 ms. Ctrl-C stops the work within a
     /// second (KeyboardInterrupt).
     #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None, reuse=None, checkpoint=None, occupancy_only=false))]
@@ -677,8 +678,20 @@ impl Scene {
                     Some(c) => {
                         let file = std::path::Path::new("cspace");
                         planning::check_cspace_matches(scene, &c.inner.meta, file)?;
-                        let from = planning::free_cell(&c.inner, &start, "start", &shown(&start))?;
-                        let to = planning::free_cell(&c.inner, &goal, "goal", &shown(&goal))?;
+                        let from = planning::free_cell(
+                            &c.inner,
+                            &start,
+                            "start",
+                            &shown(&start),
+                            Some(&self.inner),
+                        )?;
+                        let to = planning::free_cell(
+                            &c.inner,
+                            &goal,
+                            "goal",
+                            &shown(&goal),
+                            Some(&self.inner),
+                        )?;
                         let limits = Limits {
                             cells: max_cells,
                             seconds: time_limit,

@@ -259,6 +259,11 @@ def test_a_blocked_start_names_its_pairs(scene, computed):
     with pytest.raises(cspace.BlockedError, match="start") as error:
         scene.plan(config, GOAL, planner="rrt-connect")
     assert error.value.pairs, "a continuous planner's blocked start names its pairs too"
+    # A C-space without factors: the pairs are found at the cell from the scene.
+    alone = scene.compute(occupancy_only=True)
+    with pytest.raises(cspace.BlockedError, match="in collision") as error:
+        scene.plan(config, GOAL, cspace=alone)
+    assert error.value.pairs == [f"{a}-{b}" for a, b in computed.blocking(config)]
 
 
 def test_bad_planning_input_is_refused(task, scene, computed):

@@ -62,8 +62,8 @@ pub struct Args {
     no_checkpoint: bool,
     /// Fast engine: write the occupancy alone, without pair factors. Each pair (fewest axes
     /// first) decides only cells that the pairs before it left free: the same occupancy
-    /// with far fewer exact checks on arms, but the file then names no blocking pairs and
-    /// gives `--reuse` nothing.
+    /// with far fewer exact checks on arms, but `query --blocking` and `compare` then get no
+    /// pairs from the file, and `--reuse` nothing.
     #[arg(long)]
     occupancy_only: bool,
     #[command(flatten)]

@@ -124,8 +124,8 @@ fn print_cspace(m: &Meta, checked: Checked) {
         }
     } else if m.stats.is_some() && !m.pairs.is_empty() {
         println!(
-            "no pair factors (computed with --occupancy-only): no blocking pairs, nothing for \
-             --reuse"
+            "no pair factors (computed with --occupancy-only): `query --blocking` and `compare` \
+             get no pairs from it, --reuse nothing"
         );
     }
     if let Some(s) = &m.stats {

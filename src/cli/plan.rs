@@ -11,6 +11,7 @@ use cspace::store::Opened;
 use cspace::verify::Certifier;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(clap::Args)]
@@ -358,7 +359,7 @@ fn plan_continuous(
 /// Runs a grid planner; `None` when it found nothing (and said so).
 fn plan_on_grid(
     args: &Args,
-    scene: &Scene,
+    scene: &Arc<Scene>,
     file: &Path,
     start: &[f64],
     goal: &[f64],
@@ -373,8 +374,8 @@ fn plan_on_grid(
     let mut opened = cspace::store::open(file)?;
     cspace::planning::check_cspace_matches(scene, opened.meta(), file)?;
     let (start, goal) = (
-        cspace::planning::free_cell(&opened, start, "--start", &args.start)?,
-        cspace::planning::free_cell(&opened, goal, "--goal", &args.goal)?,
+        cspace::planning::free_cell(&opened, start, "--start", &args.start, Some(scene))?,
+        cspace::planning::free_cell(&opened, goal, "--goal", &args.goal, Some(scene))?,
     );
     // The factors served only to name the pairs blocking an end: the search needs the
     // occupancy alone, and on the example they are half the file's memory.

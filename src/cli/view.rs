@@ -155,11 +155,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// The method a stored C-space was computed by.
 fn stored_method(meta: &Meta) -> anyhow::Result<Method> {
-    Ok(match meta.method.as_str() {
-        "point-cloud" => Method::PointCloud,
-        "surface" => Method::Surface { solid: false },
-        "surface-solid" => Method::Surface { solid: true },
-        other => anyhow::bail!("the C-space's method `{other}` is not one this version knows"),
+    Method::from_name(&meta.method).ok_or_else(|| {
+        anyhow::anyhow!(
+            "the C-space's method `{}` is not one this version knows",
+            meta.method
+        )
     })
 }
 
@@ -433,15 +433,9 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
                 .as_ref()
                 .context("planner astar searches a stored C-space: start the viewer with --cspace, or pick a sampling planner")?;
             for (cell, name) in [(&start, "start"), (&goal, "goal")] {
-                let (occupied, by) = cspace::cspace::regions::cell_state(stored, cell)?;
-                if occupied {
-                    let factors = &stored.meta().factors;
-                    let pairs: Vec<String> = by
-                        .iter()
-                        .map(|&k| format!("{}-{}", factors[k].a, factors[k].b))
-                        .collect();
-                    anyhow::bail!("the {name} cell is in collision ({})", pairs.join(", "));
-                }
+                let config = values(cell);
+                let shown: Vec<String> = config.iter().map(f64::to_string).collect();
+                planning::free_cell(stored, &config, name, &shown.join(","), Some(scene))?;
             }
             let cost = Cost::Time {
                 steps: scene.axes.iter().map(|a| a.step).collect(),

@@ -425,6 +425,25 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         checks(&alone),
         checks(&full)
     );
+    // A blocked start is named from the task when the file has no factors: the same pairs.
+    let g = Fixture::new();
+    let coarse = g.double_turret_at(10, 10);
+    let blocked = |file: &str, extra: &[&str]| {
+        let out = g.path(file);
+        run_ok(&[&["compute", s(&coarse), "--out", s(&out), "--quiet"], extra].concat());
+        run_err(&[
+            "plan",
+            s(&coarse),
+            "--cspace",
+            s(&out),
+            "--start=0,-10,0,-10",
+            "--goal=180,10,180,10",
+        ])
+    };
+    let named = blocked("named.npz", &[]);
+    assert!(named.contains("in collision (g1-h2"), "{named}");
+    assert_eq!(blocked("unnamed.npz", &["--occupancy-only"]), named);
+    assert_eq!(blocked("reference.npz", &["--engine", "reference"]), named);
     let info = run_ok(&["info", s(&f.path("alone.npz"))]);
     assert!(info.contains("computed with --occupancy-only"), "{info}");
     let info = run_ok(&["info", s(&f.path("full.npz"))]);
