@@ -161,10 +161,8 @@ fn values(scene: &crate::scene::Scene, index: &[usize]) -> Vec<f64> {
 /// Each checked pair's name, `a-b`, in pair order.
 pub fn pair_names(oracle: &Oracle) -> Vec<String> {
     let scene = oracle.scene();
-    scene
-        .pairs
-        .iter()
-        .map(|p| format!("{}-{}", scene.bodies[p.a].name, scene.bodies[p.b].name))
+    (0..scene.pairs.len())
+        .map(|p| scene.pair_label(p))
         .collect()
 }
 

@@ -93,13 +93,7 @@ pub fn free_cell(
             pairs = oracle
                 .blocking(&at)
                 .into_iter()
-                .map(|p| {
-                    let pair = &scene.pairs[p];
-                    format!(
-                        "{}-{}",
-                        scene.bodies[pair.a].name, scene.bodies[pair.b].name
-                    )
-                })
+                .map(|p| scene.pair_label(p))
                 .collect();
         }
         return Err(Error::Blocked {

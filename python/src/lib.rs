@@ -150,13 +150,7 @@ fn blocking_names(
         .oracle()
         .blocking(config)
         .into_iter()
-        .map(|p| {
-            let pair = &scene.pairs[p];
-            format!(
-                "{}-{}",
-                scene.bodies[pair.a].name, scene.bodies[pair.b].name
-            )
-        })
+        .map(|p| scene.pair_label(p))
         .collect()
 }
 

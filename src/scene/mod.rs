@@ -485,6 +485,12 @@ impl Scene {
         hex(h)
     }
 
+    /// Pair `p`'s bodies as messages name them: `a-b`.
+    pub fn pair_label(&self, p: usize) -> String {
+        let pair = &self.pairs[p];
+        format!("{}-{}", self.bodies[pair.a].name, self.bodies[pair.b].name)
+    }
+
     /// The axes' joint names, in task order.
     pub fn axis_names(&self) -> Vec<&str> {
         self.axes.iter().map(|a| a.joint.as_str()).collect()
