@@ -73,13 +73,10 @@ pub fn free_cell(
             .into_iter()
             .map(|k| format!("{}-{}", factors[k].a, factors[k].b))
             .collect();
-        let method = Method::from_name(&meta.method);
-        if let (true, Some(scene), Some(method), true) = (
-            factors.is_empty(),
-            scene,
-            method,
-            meta.variant != Variant::PaperLiteral.name(),
-        ) {
+        let named_by_oracle = factors.is_empty() && meta.variant != Variant::PaperLiteral.name();
+        if let (true, Some(scene), Some(method)) =
+            (named_by_oracle, scene, Method::from_name(&meta.method))
+        {
             let mut oracle = Oracle::new(scene.clone(), method);
             if meta.certify_motion {
                 oracle = oracle.certify_motion();
