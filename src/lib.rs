@@ -512,10 +512,11 @@ fn fast(
         // pairs of equal axes by size as well saved 3% of the exact checks and no time).
         order.sort_by_key(|&p| scene.pairs[p].axes.len());
     }
-    let mark = |factor: &PairFactor| {
-        if let Some(known) = &known {
-            sweep::mark_factor(scene, factor, known);
-        }
+    // A finished factor: kept, or with the occupancy alone wanted, marked and dropped (the
+    // example's surface peak, about 93 MiB, is set by its largest factor either way).
+    let mut keep = |factor: PairFactor| match &known {
+        Some(known) => sweep::mark_factor(scene, &factor, known),
+        None => factors.push(factor),
     };
     for p in order {
         let axes = scene.pairs[p].axes.clone();
@@ -542,14 +543,12 @@ fn fast(
         };
         if let Some(cells) = taken {
             progress(cells.len() as u64);
-            let factor = PairFactor {
+            keep(PairFactor {
                 pair: p,
                 shape,
                 axes,
                 cells,
-            };
-            mark(&factor);
-            factors.push(factor);
+            });
             continue;
         }
         let before = (
@@ -567,13 +566,12 @@ fn fast(
             };
             c.save(hash, &factor.cells, work)?;
         }
-        mark(&factor);
-        factors.push(factor);
+        keep(factor);
     }
     let (occupancy, factors) = match known {
         Some(known) => (
             known.into_iter().map(AtomicU8::into_inner).collect(),
-            Vec::new(),
+            factors,
         ),
         None => (sweep::combine(scene, &factors)?, factors),
     };
