@@ -10,7 +10,7 @@ use crate::plan::{
     ContinuousStatus, Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
 use crate::profile::{path_times, time_parameterize, unwrap, Profile};
-use crate::scene::{GridAxis, Scene};
+use crate::scene::{GridAxis, LoadOptions, Scene};
 use crate::verify::axis_ranges;
 use crate::{Error, Method, Result};
 use std::path::Path;
@@ -51,13 +51,125 @@ pub fn check_cspace_matches(scene: &Scene, meta: &Meta, file: &Path) -> Result<(
     Ok(())
 }
 
+/// Loads `task` for the C-space `meta` describes (`file` names it in messages): as written,
+/// or, when the C-space was computed over other steps or another point spacing than the
+/// task's (`cspace compute --step`, `--point-spacing`), at the C-space's. Refused unless the
+/// scene is then the one the C-space was computed for (see [`check_cspace_matches`]): every
+/// other input must be the same.
+pub fn load_for_cspace(
+    task: &Path,
+    options: &LoadOptions,
+    meta: &Meta,
+    file: &Path,
+) -> Result<Scene> {
+    let scene = Scene::load(task, options)?;
+    let matched = check_cspace_matches(&scene, meta, file);
+    let steps: Vec<f64> = meta.axes.iter().map(|a| a.step).collect();
+    let regridded = scene.axes.len() == steps.len()
+        && (scene.axes.iter().zip(&steps).any(|(a, &s)| a.step != s)
+            || scene.point_spacing != meta.point_spacing);
+    if matched.is_ok() || !regridded {
+        return matched.map(|()| scene);
+    }
+    let options = LoadOptions {
+        steps: Some(steps),
+        point_spacing: Some(meta.point_spacing),
+        ..options.clone()
+    };
+    match Scene::load(task, &options) {
+        Ok(again) if check_cspace_matches(&again, meta, file).is_ok() => Ok(again),
+        _ => matched.map(|()| scene),
+    }
+}
+
+/// Names the pairs that block cells of a stored C-space. A C-space with factors names them
+/// from its factors. One without (`--occupancy-only`, the reference engine) has them found at
+/// the cell by the fast engine of its method on `scene`, the task it was computed for (see
+/// [`check_cspace_matches`]), with `certify_motion` when the file has it; not for the paper's
+/// CheckLap as printed, which the fast engine does not reproduce. Build it once for many
+/// cells: the oracle samples the scene's trees.
+pub struct BlockingPairs<'a> {
+    cspace: &'a dyn Regions,
+    oracle: Option<Oracle>,
+}
+
+impl<'a> BlockingPairs<'a> {
+    /// Names `cspace`'s blocking pairs, from `scene` where its factors cannot.
+    pub fn new(cspace: &'a dyn Regions, scene: Option<&Arc<Scene>>) -> Self {
+        let meta = cspace.meta();
+        let by_oracle = meta.factors.is_empty() && meta.variant != Variant::PaperLiteral.name();
+        let oracle = match (by_oracle, scene, Method::from_name(&meta.method)) {
+            (true, Some(scene), Some(method)) => {
+                let oracle = Oracle::new(scene.clone(), method);
+                Some(if meta.certify_motion {
+                    oracle.certify_motion()
+                } else {
+                    oracle
+                })
+            }
+            _ => None,
+        };
+        BlockingPairs { cspace, oracle }
+    }
+
+    /// Whether the pairs can be named: the C-space has factors, or a scene was given.
+    pub fn can_name(&self) -> bool {
+        !self.cspace.meta().factors.is_empty() || self.oracle.is_some()
+    }
+
+    /// Whether cell `index` is occupied, and the pairs (first and second body) that block
+    /// it; none when they cannot be named (see [`BlockingPairs::can_name`]). A cell whose
+    /// occupancy and pairs disagree is refused: the C-space or its task is inconsistent.
+    pub fn at(&self, index: &[usize]) -> Result<(bool, Vec<[String; 2]>)> {
+        let meta = self.cspace.meta();
+        let Some(oracle) = &self.oracle else {
+            let (occupied, by) = regions::cell_state(self.cspace, index)?;
+            let pairs = by
+                .into_iter()
+                .map(|k| [meta.factors[k].a.clone(), meta.factors[k].b.clone()])
+                .collect();
+            return Ok((occupied, pairs));
+        };
+        let occupied = regions::occupied(self.cspace, index)?;
+        let at: Vec<f64> = meta
+            .axes
+            .iter()
+            .zip(index)
+            .map(|(a, &i)| a.value(i))
+            .collect();
+        let scene = oracle.scene();
+        let pairs: Vec<[String; 2]> = oracle
+            .blocking(&at)
+            .into_iter()
+            .map(|p| {
+                let pair = &scene.pairs[p];
+                [pair.a, pair.b].map(|b| scene.bodies[b].name.clone())
+            })
+            .collect();
+        if occupied == pairs.is_empty() {
+            return Err(Error::Setting {
+                setting: "C-space".into(),
+                message: format!(
+                    "cell {index:?} is {} while the {} engine finds {} there: the C-space was \
+                     not computed for this task",
+                    if occupied { "occupied" } else { "free" },
+                    meta.method,
+                    if pairs.is_empty() {
+                        "no pair within the safe distance".to_string()
+                    } else {
+                        format!("{} pairs within the safe distance", pairs.len())
+                    }
+                ),
+            });
+        }
+        Ok((occupied, pairs))
+    }
+}
+
 /// The grid cell of `config` (task units), refused when it is off the grid or occupied; an
-/// occupied cell's message names the pairs whose factors block it. `location` says where
-/// the configuration came from (`--start`), `shown` how the user wrote it. Reads the cell
-/// alone (and the factors there when it is occupied). A C-space without factors
-/// (`--occupancy-only`, the reference engine) has its blocking pairs found at the cell by
-/// the fast engine on `scene`, the task it was computed for, when one is given (not for the
-/// paper's CheckLap as printed, which the fast engine does not reproduce).
+/// occupied cell's message names the pairs that block it (see [`BlockingPairs`], which
+/// `scene` serves). `location` says where the configuration came from (`--start`), `shown`
+/// how the user wrote it. Reads the cell alone (and the factors there when it is occupied).
 pub fn free_cell(
     cspace: &dyn Regions,
     config: &[f64],
@@ -65,38 +177,13 @@ pub fn free_cell(
     shown: &str,
     scene: Option<&Arc<Scene>>,
 ) -> Result<Vec<usize>> {
-    let meta = cspace.meta();
-    let index = meta.cell_of(config, location)?;
+    let index = cspace.meta().cell_of(config, location)?;
     if regions::occupied(cspace, &index)? {
-        let factors = &meta.factors;
-        let mut pairs: Vec<String> = regions::blocking(cspace, &index)?
-            .into_iter()
-            .map(|k| format!("{}-{}", factors[k].a, factors[k].b))
-            .collect();
-        let named_by_oracle = factors.is_empty() && meta.variant != Variant::PaperLiteral.name();
-        if let (true, Some(scene), Some(method)) =
-            (named_by_oracle, scene, Method::from_name(&meta.method))
-        {
-            let mut oracle = Oracle::new(scene.clone(), method);
-            if meta.certify_motion {
-                oracle = oracle.certify_motion();
-            }
-            let at: Vec<f64> = meta
-                .axes
-                .iter()
-                .zip(&index)
-                .map(|(a, &i)| a.value(i))
-                .collect();
-            pairs = oracle
-                .blocking(&at)
-                .into_iter()
-                .map(|p| scene.pair_label(p))
-                .collect();
-        }
+        let (_, pairs) = BlockingPairs::new(cspace, scene).at(&index)?;
         return Err(Error::Blocked {
             location: location.into(),
             shown: shown.into(),
-            pairs,
+            pairs: pairs.into_iter().map(|[a, b]| format!("{a}-{b}")).collect(),
         });
     }
     Ok(index)

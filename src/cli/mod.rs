@@ -110,16 +110,27 @@ impl SceneArgs {
     /// Loads `task` as written (its own steps and spacing), shared so that engines and
     /// oracles can hold it.
     fn load(&self, task: &std::path::Path) -> cspace::Result<Arc<cspace::scene::Scene>> {
-        cspace::scene::Scene::load(
-            task,
-            &cspace::scene::LoadOptions {
-                package_paths: self.package_paths.clone(),
-                max_points: self.max_points,
-                xacro_args: self.xacro_args.clone(),
-                ..Default::default()
-            },
-        )
-        .map(Arc::new)
+        cspace::scene::Scene::load(task, &self.options()).map(Arc::new)
+    }
+
+    /// Loads `task` for the C-space `file` whose metadata is `meta`, at its steps and point
+    /// spacing (see [`cspace::planning::load_for_cspace`]).
+    fn load_for(
+        &self,
+        task: &std::path::Path,
+        meta: &cspace::cspace::Meta,
+        file: &std::path::Path,
+    ) -> cspace::Result<Arc<cspace::scene::Scene>> {
+        cspace::planning::load_for_cspace(task, &self.options(), meta, file).map(Arc::new)
+    }
+
+    fn options(&self) -> cspace::scene::LoadOptions {
+        cspace::scene::LoadOptions {
+            package_paths: self.package_paths.clone(),
+            max_points: self.max_points,
+            xacro_args: self.xacro_args.clone(),
+            ..Default::default()
+        }
     }
 }
 

@@ -146,7 +146,14 @@ enum CostArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scene = args.scene.load(&args.task)?;
+    let grid_cspace = match (&args.cspace, args.planner.on_grid()) {
+        (Some(file), true) => Some((cspace::store::open(file)?, file.as_path())),
+        _ => None,
+    };
+    let scene = match &grid_cspace {
+        Some((opened, file)) => args.scene.load_for(&args.task, opened.meta(), file)?,
+        None => args.scene.load(&args.task)?,
+    };
     let mut inputs = scene.input_files.clone();
     inputs.extend(args.cspace.clone());
     super::check_outputs(
@@ -187,14 +194,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .shortcut
         .unwrap_or(if args.planner.on_grid() { 0 } else { 200 });
     let grid_path = if args.planner.on_grid() {
-        let Some(file) = &args.cspace else {
+        let Some((opened, file)) = grid_cspace else {
             anyhow::bail!(
                 "--planner {}: give the C-space to plan on with --cspace (compute it with \
                  `cspace compute`), or use a continuous planner (rrt-connect, rrt-star, prm)",
                 planner_name(args.planner)
             );
         };
-        match plan_on_grid(&args, &scene, file, &start, &goal, &speeds)? {
+        match plan_on_grid(&args, &scene, opened, file, &start, &goal, &speeds)? {
             Some(path) => Some(path),
             None => return Ok(ExitCode::FAILURE),
         }
@@ -360,6 +367,7 @@ fn plan_continuous(
 fn plan_on_grid(
     args: &Args,
     scene: &Arc<Scene>,
+    mut opened: Opened,
     file: &Path,
     start: &[f64],
     goal: &[f64],
@@ -371,8 +379,6 @@ fn plan_on_grid(
     );
     // A store stays on disk: the search reads its occupancy a chunk at a time through a
     // bounded cache, and the pairs that block an end are read at that cell.
-    let mut opened = cspace::store::open(file)?;
-    cspace::planning::check_cspace_matches(scene, opened.meta(), file)?;
     let (start, goal) = (
         cspace::planning::free_cell(&opened, start, "--start", &args.start, Some(scene))?,
         cspace::planning::free_cell(&opened, goal, "--goal", &args.goal, Some(scene))?,

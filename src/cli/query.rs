@@ -2,6 +2,7 @@ use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
 use cspace::collision::{QueryReport, Variant};
 use cspace::cspace::Regions;
+use cspace::planning::BlockingPairs;
 use cspace::scene::{parse_config, read_configs};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,6 +29,10 @@ pub struct Args {
     /// are otherwise `null`).
     #[arg(long)]
     blocking: bool,
+    /// With a stored C-space without factors (`--occupancy-only`, the reference engine): the
+    /// task it was computed for, on which the fast engine names the pairs of `--blocking`.
+    #[arg(long, value_name = "TASK", requires = "blocking")]
+    task: Option<PathBuf>,
     #[command(flatten)]
     method: MethodArgs,
     #[command(flatten)]
@@ -49,6 +54,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         || cspace::store::is_zarr(&args.file)
     {
         return stored(&args, single);
+    }
+    if args.task.is_some() {
+        anyhow::bail!(
+            "--task names the task of a stored C-space; {} is read as a task file already",
+            args.file.display()
+        );
     }
     let scene = args.scene.load(&args.file)?;
     let configs = configurations(&args, &scene.axis_names())?;
@@ -89,8 +100,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Reads cells of a stored C-space: whether each configuration's cell is occupied and which
-/// pairs' factors block it.
 /// The configurations asked for, over the axes named `axes`.
 fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
     match (&args.config, &args.configs) {
@@ -100,19 +109,40 @@ fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
     }
 }
 
+/// Reads cells of a stored C-space: whether each configuration's cell is occupied and which
+/// pairs block it.
 fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
     let source = cspace::store::open(&args.file)?;
     let meta = source.meta();
     let names: Vec<&str> = meta.axes.iter().map(|a| a.joint.as_str()).collect();
     let configs = configurations(args, &names)?;
-    if args.blocking && meta.factors.is_empty() {
+    let scene = match &args.task {
+        Some(task) => Some(args.scene.load_for(task, meta, &args.file)?),
+        None => None,
+    };
+    let namer = BlockingPairs::new(&source, scene.as_ref());
+    if args.blocking && !namer.can_name() {
+        if meta.variant == Variant::PaperLiteral.name() {
+            anyhow::bail!(
+                "{} holds no pair factors and was computed with the paper's CheckLap as \
+                 printed, which the fast engine does not reproduce: query the task file with \
+                 --paper-literal",
+                args.file.display()
+            );
+        }
         anyhow::bail!(
-            "{} holds no pair factors (engine `{}`): compute it with the fast engine and without \
-             --occupancy-only, or query the task file",
+            "{} holds no pair factors (engine `{}`{}): give --task TASK, the task it was \
+             computed for, to have the fast engine name the pairs, or query the task file",
             args.file.display(),
-            meta.engine
+            meta.engine,
+            if meta.engine == "fast" {
+                ", --occupancy-only"
+            } else {
+                ""
+            }
         );
     }
+    let store = matches!(source, cspace::store::Opened::Store(_));
     let mut rows = Vec::new();
     for (k, c) in configs.iter().enumerate() {
         let location = match &args.configs {
@@ -123,15 +153,15 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
             anyhow::ensure!(v.is_finite(), "{location}: {v} is not a finite number");
         }
         let index = meta.cell_of(c, &location)?;
-        let store = matches!(source, cspace::store::Opened::Store(_));
-        let (collision, blocking) = if store && !args.blocking {
+        let (collision, blocking) = if (store && !args.blocking) || !namer.can_name() {
             (cspace::cspace::regions::occupied(&source, &index)?, None)
         } else {
-            let (collision, by) = cspace::cspace::regions::cell_state(&source, &index)
-                .with_context(|| format!("reading {}", args.file.display()))?;
+            let (collision, by) = namer
+                .at(&index)
+                .with_context(|| format!("reading {} at {location}", args.file.display()))?;
             let pairs: Vec<serde_json::Value> = by
                 .iter()
-                .map(|&k| serde_json::json!({"a": meta.factors[k].a, "b": meta.factors[k].b}))
+                .map(|[a, b]| serde_json::json!({"a": a, "b": b}))
                 .collect();
             (collision, Some(pairs))
         };

@@ -83,19 +83,18 @@ struct Viewer {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scene = args.scene.load(&args.task)?;
+    let stored = match &args.cspace {
+        Some(file) => Some(cspace::store::open(file)?),
+        None => None,
+    };
+    let scene = match (&stored, &args.cspace) {
+        (Some(c), Some(file)) => args.scene.load_for(&args.task, c.meta(), file)?,
+        _ => args.scene.load(&args.task)?,
+    };
     let mut inputs = scene.input_files.clone();
     inputs.extend(args.cspace.clone());
     inputs.extend(args.path.clone());
     super::check_outputs(&[(args.export.as_deref(), "--export")], &inputs)?;
-    let stored = match &args.cspace {
-        Some(file) => {
-            let c = cspace::store::open(file)?;
-            planning::check_cspace_matches(&scene, c.meta(), file)?;
-            Some(c)
-        }
-        None => None,
-    };
     let method = match &stored {
         Some(c) => stored_method(c.meta())?,
         None => args.method.method()?,

@@ -1,12 +1,13 @@
 //! The fast engine against the reference, cell for cell: random scenes with random joint
 //! layouts, and the double turret at a coarse step.
 
-use crate::fixture::{run_err, run_ok, s, Fixture};
+use crate::fixture::{cspace, run_err, run_ok, s, Fixture};
 use cspace::collision::Variant;
 use cspace::cspace::CSpace;
 use cspace::scene::{LoadOptions, Scene};
 use cspace::{compute, ComputeOptions, Engine, Method};
 use proptest::prelude::*;
+use std::path::Path;
 
 #[derive(Debug, Clone)]
 struct JointSpec {
@@ -448,6 +449,28 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
     assert!(info.contains("computed with --occupancy-only"), "{info}");
     let info = run_ok(&["info", s(&f.path("full.npz"))]);
     assert!(!info.contains("--occupancy-only"), "{info}");
+    // `query --blocking` names them too, given the task: the factors' answer, cell by cell.
+    let configs = g.path("configs.csv");
+    std::fs::write(&configs, "0,-10,0,-10\n180,10,180,10\n90,0,270,0\n").unwrap();
+    let query = |file: &str, extra: &[&str]| {
+        let file = g.path(file);
+        run_ok(
+            &[
+                &["query", s(&file), "--configs", s(&configs), "--blocking"],
+                extra,
+            ]
+            .concat(),
+        )
+    };
+    let from_factors = query("named.npz", &[]);
+    assert!(from_factors.contains("\"g1\""), "{from_factors}");
+    assert!(
+        from_factors.contains("\"collision\": false"),
+        "{from_factors}"
+    );
+    for file in ["unnamed.npz", "reference.npz"] {
+        assert_eq!(query(file, &["--task", s(&coarse)]), from_factors, "{file}");
+    }
     let refused = run_err(&[
         "query",
         s(&f.path("alone.npz")),
@@ -455,7 +478,54 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         "0,0,0,0",
         "--blocking",
     ]);
-    assert!(refused.contains("without --occupancy-only"), "{refused}");
+    assert!(refused.contains("holds no pair factors"), "{refused}");
+    assert!(refused.contains("--task TASK"), "{refused}");
+    // `alone.npz` was computed with `--step 10` over `task`'s finer steps: the task is read
+    // at the file's steps. Another safe distance is another task.
+    let at_origin = |task: &Path| {
+        let alone = f.path("alone.npz");
+        let args = [
+            "query",
+            s(&alone),
+            "--config",
+            "0,0,0,0",
+            "--blocking",
+            "--task",
+        ];
+        cspace().args(args).arg(task).output().unwrap()
+    };
+    let out = at_origin(&task);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let wider = task.with_file_name("wider.toml");
+    let text = std::fs::read_to_string(&task).unwrap();
+    let widened = text.replace("safe_distance = 0.005", "safe_distance = 0.006");
+    assert_ne!(widened, text);
+    std::fs::write(&wider, widened).unwrap();
+    let refused = String::from_utf8_lossy(&at_origin(&wider).stderr).into_owned();
+    assert!(refused.contains("computed for another task"), "{refused}");
+    let refused = run_err(&[
+        "query",
+        s(&coarse),
+        "--config",
+        "0,0,0,0",
+        "--blocking",
+        "--task",
+        s(&coarse),
+    ]);
+    assert!(refused.contains("read as a task file already"), "{refused}");
+    let refused = run_err(&[
+        "query",
+        s(&f.path("alone.npz")),
+        "--config",
+        "0,0,0,0",
+        "--task",
+        s(&task),
+    ]);
+    assert!(refused.contains("--blocking"), "{refused}");
     let refused = run_err(&[
         "compute",
         s(&task),
@@ -886,26 +956,55 @@ fn plan_and_verify_the_papers_path() {
     run_ok(&args);
     let out = run_ok(&["verify", s(&task), s(&safe), "--method", "point-cloud"]);
     assert!(out.contains("safe:"), "{out}");
-    let other = f.path("other.npz");
+    // A C-space computed with `--step` over the task is planned on at its own steps.
+    let coarse = f.path("coarse.npz");
     run_ok(&[
         "compute",
         s(&task),
         "--out",
-        s(&other),
+        s(&coarse),
         "--step",
         "10",
         "--quiet",
     ]);
-    let err = crate::fixture::run_err(&[
-        "plan",
-        s(&task),
-        "--cspace",
-        s(&other),
-        "--start",
-        "40,-10,160,20",
-        "--goal",
-        "260,0,10,-10",
-    ]);
+    let coarse_path = f.path("coarse.csv");
+    let plan_coarse = |task: &Path| {
+        let args = [
+            "plan",
+            s(task),
+            "--cspace",
+            s(&coarse),
+            "--start",
+            "40,-10,160,20",
+            "--goal",
+            "260,0,10,-10",
+            "--out",
+            s(&coarse_path),
+        ];
+        crate::fixture::cspace().args(args).output().unwrap()
+    };
+    let out = plan_coarse(&task);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = std::fs::read_to_string(&coarse_path).unwrap();
+    for row in rows.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        for v in row.split(',').skip(1) {
+            let v: f64 = v.parse().unwrap();
+            assert_eq!(v.rem_euclid(10.0), 0.0, "{row}: off the 10-degree grid");
+        }
+    }
+    // Another safe distance is another task.
+    let wider = task.with_file_name("wider.toml");
+    let text = std::fs::read_to_string(&task).unwrap();
+    std::fs::write(
+        &wider,
+        text.replace("safe_distance = 0.005", "safe_distance = 0.006"),
+    )
+    .unwrap();
+    let err = String::from_utf8_lossy(&plan_coarse(&wider).stderr).into_owned();
     assert!(err.contains("computed for another task"), "{err}");
 }
 
