@@ -507,6 +507,28 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
     std::fs::write(&wider, widened).unwrap();
     let refused = String::from_utf8_lossy(&at_origin(&wider).stderr).into_owned();
     assert!(refused.contains("computed for another task"), "{refused}");
+    // The paper's CheckLap as printed has no fast engine to name its pairs.
+    let literal = g.path("literal.npz");
+    run_ok(&[
+        "compute",
+        s(&coarse),
+        "--out",
+        s(&literal),
+        "--engine",
+        "reference",
+        "--paper-literal",
+        "--quiet",
+    ]);
+    let refused = run_err(&[
+        "query",
+        s(&literal),
+        "--config",
+        "0,0,0,0",
+        "--blocking",
+        "--task",
+        s(&coarse),
+    ]);
+    assert!(refused.contains("with --paper-literal"), "{refused}");
     let refused = run_err(&[
         "query",
         s(&coarse),
@@ -1206,5 +1228,47 @@ fn sunk_capsules_certify_colliding_boxes_and_agree_with_brute_force() {
         assert_eq!(reference.meta.engine, "surface-reference");
         assert!(fast.occupancy.contains(&0) && fast.occupancy.contains(&1));
         assert!(fast.occupancy == reference.occupancy, "solid {solid}");
+    }
+}
+
+/// The pairs of a file without factors are found at the cell from the task, and a cell whose
+/// stored state the engine contradicts is refused, not reported with no pair.
+#[test]
+fn blocking_pairs_without_factors_come_from_the_task_and_must_agree_with_it() {
+    use cspace::planning::BlockingPairs;
+    let f = Fixture::new();
+    let scene = std::sync::Arc::new(
+        Scene::load(&f.double_turret_at(20, 10), &LoadOptions::default()).unwrap(),
+    );
+    let options = ComputeOptions {
+        occupancy_only: true,
+        ..ComputeOptions::default()
+    };
+    let mut alone = compute(&scene, &options, &|_| {}).unwrap();
+    let full = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
+    let shape = full.grid_shape();
+    let occupied = full.occupancy.iter().position(|&c| c == 1).unwrap();
+    let free = full.occupancy.iter().position(|&c| c == 0).unwrap();
+    let [occupied, free] = [occupied, free].map(|k| shape.unflat(k));
+    let from_factors = BlockingPairs::new(&full, None);
+    let from_task = BlockingPairs::new(&alone, Some(&scene));
+    assert!(!BlockingPairs::new(&alone, None).can_name());
+    for cell in [&occupied, &free] {
+        assert_eq!(
+            from_task.at(cell).unwrap(),
+            from_factors.at(cell).unwrap(),
+            "{cell:?}"
+        );
+    }
+    assert!(!from_task.at(&occupied).unwrap().1.is_empty());
+    for cell in [&occupied, &free] {
+        let k = shape.flat(cell);
+        alone.occupancy[k] ^= 1;
+        let err = BlockingPairs::new(&alone, Some(&scene))
+            .at(cell)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not computed for this task"), "{err}");
+        alone.occupancy[k] ^= 1;
     }
 }
