@@ -90,23 +90,32 @@ pub fn load_for_cspace(
 /// cells: the oracle samples the scene's trees.
 pub struct BlockingPairs<'a> {
     cspace: &'a dyn Regions,
-    oracle: Option<Oracle>,
+    oracle: Option<Arc<Oracle>>,
 }
 
 impl<'a> BlockingPairs<'a> {
     /// Names `cspace`'s blocking pairs, from `scene` where its factors cannot.
     pub fn new(cspace: &'a dyn Regions, scene: Option<&Arc<Scene>>) -> Self {
+        Self::with_oracles(cspace, scene, |scene, method| {
+            Arc::new(Oracle::new(scene.clone(), method))
+        })
+    }
+
+    /// As [`BlockingPairs::new`], taking the oracle of a method from `oracle` (a cache that
+    /// keeps them, built on `scene`) rather than building one; a C-space computed with
+    /// `certify_motion` still has its own built, with the widened safe distance.
+    pub fn with_oracles(
+        cspace: &'a dyn Regions,
+        scene: Option<&Arc<Scene>>,
+        oracle: impl FnOnce(&Arc<Scene>, Method) -> Arc<Oracle>,
+    ) -> Self {
         let meta = cspace.meta();
         let by_oracle = meta.factors.is_empty() && meta.variant != Variant::PaperLiteral.name();
         let oracle = match (by_oracle, scene, Method::from_name(&meta.method)) {
-            (true, Some(scene), Some(method)) => {
-                let oracle = Oracle::new(scene.clone(), method);
-                Some(if meta.certify_motion {
-                    oracle.certify_motion()
-                } else {
-                    oracle
-                })
-            }
+            (true, Some(scene), Some(method)) if meta.certify_motion => Some(Arc::new(
+                Oracle::new(scene.clone(), method).certify_motion(),
+            )),
+            (true, Some(scene), Some(method)) => Some(oracle(scene, method)),
             _ => None,
         };
         BlockingPairs { cspace, oracle }

@@ -152,8 +152,11 @@ class CSpace:
     @property
     def shape(self) -> list[int]:
         """The occupancy grid's shape."""
-    def blocking(self, config: Sequence[float]) -> list[tuple[str, str]]:
-        """The pairs whose factors mark the cell at config (task units) occupied."""
+    def blocking(
+        self, config: Sequence[float], scene: Optional[Scene] = None
+    ) -> list[tuple[str, str]]:
+        """The pairs blocking the cell at config (task units): from the factors, or, for a
+        C-space without them, found by the fast engine on scene (the one it was computed for)."""
     def section(
         self, axes: Sequence[int], at: Sequence[float]
     ) -> tuple[npt.NDArray[np.uint16], list[str]]:

@@ -1063,16 +1063,52 @@ impl CSpace {
         self.inner.shape()
     }
 
-    /// The pairs `(a, b)` whose factors mark the cell at `config` (task units, on the grid)
-    /// occupied; empty for a free cell. Needs factors (the fast engine).
-    fn blocking(&self, config: Vec<f64>) -> PyResult<Vec<(String, String)>> {
+    /// The pairs `(a, b)` that block the cell at `config` (task units, on the grid); empty
+    /// for a free cell. From the factors; a C-space without them (`occupancy_only=True`, the
+    /// reference engine) needs `scene`, the scene it was computed for, at whose cell the
+    /// fast engine finds them.
+    #[pyo3(signature = (config, scene=None))]
+    fn blocking(&self, config: Vec<f64>, scene: Option<&Scene>) -> PyResult<Vec<(String, String)>> {
         let index = self.inner.cell_of(&config, "config").map_err(raise)?;
-        Ok(self
-            .inner
-            .blocking(&index)
-            .into_iter()
-            .map(|f| (f.a.clone(), f.b.clone()))
-            .collect())
+        if let Some(scene) = scene {
+            cspace::planning::check_cspace_matches(
+                &scene.inner,
+                &self.inner.meta,
+                "cspace".as_ref(),
+            )
+            .map_err(raise)?;
+        }
+        let namer = cspace::planning::BlockingPairs::with_oracles(
+            &self.inner,
+            scene.map(|s| &s.inner),
+            |_, method| {
+                scene
+                    .expect("an oracle is asked for with a scene")
+                    .oracle(method)
+            },
+        );
+        if !namer.can_name() {
+            return Err(SettingError::new_err(format!(
+                "this C-space holds no pair factors (engine `{}`{}): pass scene=, the Scene it \
+                 was computed for, to have the fast engine name the pairs{}",
+                self.inner.meta.engine,
+                if self.inner.meta.engine == "fast" {
+                    ", occupancy_only=True"
+                } else {
+                    ""
+                },
+                if self.inner.meta.variant == Variant::PaperLiteral.name() {
+                    " (not for the paper's CheckLap as printed, which it does not reproduce: \
+                     use Scene.query(config, paper_literal=True))"
+                } else {
+                    ""
+                }
+            )));
+        }
+        // One cell: milliseconds, under the GIL (the oracle was built, or taken from the
+        // scene's, above).
+        let (_, pairs) = namer.at(&index).map_err(raise)?;
+        Ok(pairs.into_iter().map(|[a, b]| (a, b)).collect())
     }
 
     /// The section over `axes` (0-based axis indices, in the order the section's array takes

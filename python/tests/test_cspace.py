@@ -344,6 +344,14 @@ def test_occupancy_only_gives_the_same_occupancy_without_factors(scene, computed
     assert alone.meta["stats"]["exact_checks"] < computed.meta["stats"]["exact_checks"]
     with pytest.raises(cspace.SettingError, match="occupancy-only"):
         scene.compute(engine="reference", occupancy_only=True)
+    # Its blocking pairs come from the scene, cell for cell those of the factors.
+    value = lambda index: [a["start"] + i * a["step"] for a, i in zip(scene.axes, index)]
+    cells = [np.argwhere(computed.occupancy == v)[0] for v in (1, 0)]
+    for config in map(value, cells):
+        assert alone.blocking(config, scene=scene) == computed.blocking(config)
+    assert computed.blocking(value(cells[0]))
+    with pytest.raises(cspace.SettingError, match="scene="):
+        alone.blocking(value(cells[0]))
 
 
 def test_compare_counts_the_differing_cells(task, scene, computed):
