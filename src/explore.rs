@@ -6,8 +6,9 @@
 use crate::collision::Oracle;
 pub use crate::cspace::section::check_section;
 use crate::cspace::section::Section;
+use crate::cspace::Regions;
 use crate::grid::GridShape;
-use crate::Result;
+use crate::{Error, Result};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -65,6 +66,52 @@ pub fn section(oracle: &Oracle, axes: &[usize], at: &[usize]) -> Result<Section>
         pair_names(oracle),
         at,
     ))
+}
+
+/// The section of a stored C-space over `axes` through grid cell `at` (see
+/// [`Section::read`]), each occupied cell labelled by its first blocking pair: from the
+/// factors, or, for a C-space without them, by `naming` (its
+/// [`BlockingPairs::naming_oracle`](crate::planning::BlockingPairs::naming_oracle)), as
+/// [`section`] labels them, names then being the scene's pairs. Refused where that oracle
+/// contradicts the stored occupancy; without factors or oracle, occupied cells stay
+/// [`UNKNOWN`](crate::cspace::section::UNKNOWN).
+pub fn stored_section(
+    cspace: &dyn Regions,
+    naming: Option<&Oracle>,
+    axes: &[usize],
+    at: &[usize],
+) -> Result<Section> {
+    let mut stored = Section::read(cspace, axes, at)?;
+    let Some(oracle) = naming.filter(|_| cspace.meta().factors.is_empty()) else {
+        return Ok(stored);
+    };
+    let named = section(oracle, axes, at)?;
+    for (flat, (label, &by_oracle)) in stored.labels.iter_mut().zip(&named.labels).enumerate() {
+        if (*label == 0) != (by_oracle == 0) {
+            let mut index = at.to_vec();
+            cspace
+                .meta()
+                .grid_shape()
+                .unflat_over(axes, flat, &mut index);
+            return Err(Error::Setting {
+                setting: "C-space".into(),
+                message: format!(
+                    "cell {index:?} is {} while the {} engine finds {} there: the C-space was \
+                     not computed for this task",
+                    if *label == 0 { "free" } else { "occupied" },
+                    cspace.meta().method,
+                    if by_oracle == 0 {
+                        "no pair within the safe distance"
+                    } else {
+                        "a pair within the safe distance"
+                    }
+                ),
+            });
+        }
+        *label = by_oracle;
+    }
+    stored.names = named.names;
+    Ok(stored)
 }
 
 /// One checked pair at a configuration.

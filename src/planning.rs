@@ -121,6 +121,12 @@ impl<'a> BlockingPairs<'a> {
         BlockingPairs { cspace, oracle }
     }
 
+    /// The oracle that names the pairs of a C-space without factors; `None` when it has
+    /// factors, or when they cannot be named.
+    pub fn naming_oracle(&self) -> Option<&Arc<Oracle>> {
+        self.oracle.as_ref()
+    }
+
     /// Whether the pairs can be named: the C-space has factors, or a scene was given.
     pub fn can_name(&self) -> bool {
         !self.cspace.meta().factors.is_empty() || self.oracle.is_some()

@@ -158,9 +158,10 @@ class CSpace:
         """The pairs blocking the cell at config (task units): from the factors, or, for a
         C-space without them, found by the fast engine on scene (the one it was computed for)."""
     def section(
-        self, axes: Sequence[int], at: Sequence[float]
+        self, axes: Sequence[int], at: Sequence[float], scene: Optional[Scene] = None
     ) -> tuple[npt.NDArray[np.uint16], list[str]]:
-        """The section over axes through at: labels (0 free, k + 1 blocked by names[k])."""
+        """The section over axes through at: labels (0 free, k + 1 blocked by names[k]);
+        a C-space without factors has its pairs found from scene when it is given."""
     def save(self, path: _Path) -> None:
         """Writes the C-space as an .npz, through a temporary file."""
 

@@ -1115,12 +1115,16 @@ impl CSpace {
     /// them) through the grid cell of `at` (task units, one value per axis; the values on
     /// `axes` are ignored). Returns `(labels, names)`: `labels` an array over the section's
     /// axes, 0 for a free cell, `k + 1` for a cell blocked first by pair `names[k]`, 65535
-    /// for an occupied cell whose pair is unknown (a file without factors).
+    /// for an occupied cell whose pair is unknown (a file without factors, unless `scene`,
+    /// the scene it was computed for, is given: the fast engine then finds the pairs, and
+    /// `names` are the scene's pairs).
+    #[pyo3(signature = (axes, at, scene=None))]
     fn section<'py>(
         &self,
         py: Python<'py>,
         axes: Vec<usize>,
         at: Vec<f64>,
+        scene: Option<&Scene>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let n = self.inner.meta.axes.len();
         let mut seen = axes.clone();
@@ -1140,7 +1144,32 @@ impl CSpace {
             }
         }
         let index = self.inner.cell_of(&config, "at").map_err(raise)?;
-        let section = cspace::cspace::section::Section::new(&self.inner, &axes, &index);
+        let naming = match scene {
+            Some(scene) => {
+                cspace::planning::check_cspace_matches(
+                    &scene.inner,
+                    &self.inner.meta,
+                    "cspace".as_ref(),
+                )
+                .map_err(raise)?;
+                cspace::planning::BlockingPairs::with_oracles(
+                    &self.inner,
+                    Some(&scene.inner),
+                    |_, method| scene.oracle(method),
+                )
+                .naming_oracle()
+                .cloned()
+            }
+            None => None,
+        };
+        let cancel = AtomicBool::new(false);
+        let stored = &self.inner;
+        let section = off_the_gil(
+            py,
+            &cancel,
+            || cspace::explore::stored_section(stored, naming.as_deref(), &axes, &index),
+            |_| Ok(()),
+        )?;
         let labels = PyArray::from_vec(py, section.labels).reshape(section.shape)?;
         PyTuple::new(
             py,

@@ -352,6 +352,13 @@ def test_occupancy_only_gives_the_same_occupancy_without_factors(scene, computed
     assert computed.blocking(value(cells[0]))
     with pytest.raises(cspace.SettingError, match="scene="):
         alone.blocking(value(cells[0]))
+    # Its sections too, given the scene; without it the pairs are unknown.
+    for axes in ([0, 2], [1, 3]):
+        labels, names = alone.section(axes, value(cells[0]), scene=scene)
+        want_labels, want_names = computed.section(axes, value(cells[0]))
+        assert np.array_equal(labels, want_labels) and names == want_names
+    labels, _ = alone.section([0, 2], value(cells[0]))
+    assert (labels == 65535).any()
 
 
 def test_compare_counts_the_differing_cells(task, scene, computed):

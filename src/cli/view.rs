@@ -76,8 +76,10 @@ pub struct Args {
 /// Everything the server answers from, loaded and checked once.
 struct Viewer {
     scene: Arc<Scene>,
-    oracle: Oracle,
+    oracle: Arc<Oracle>,
     stored: Option<cspace::store::Opened>,
+    /// Names the pairs blocking the cells of a stored C-space without factors.
+    naming: Option<Arc<Oracle>>,
     /// The page's data: the scene, the axes, the path with its clearance, the start cell.
     data: Value,
 }
@@ -99,7 +101,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(c) => stored_method(c.meta())?,
         None => args.method.method()?,
     };
-    let oracle = Oracle::new(scene.clone(), method);
+    let oracle = Arc::new(Oracle::new(scene.clone(), method));
+    let naming = stored.as_ref().and_then(|c| {
+        planning::BlockingPairs::with_oracles(c, Some(&scene), |_, _| oracle.clone())
+            .naming_oracle()
+            .cloned()
+    });
     let path = match &args.path {
         Some(file) => {
             let configs = read_path(file, &scene.axis_names())?.configs;
@@ -144,6 +151,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         scene,
         oracle,
         stored,
+        naming,
         data,
     };
     if let Some(out) = &args.export {
@@ -374,7 +382,7 @@ fn section_at(viewer: &Viewer, axes: &[usize], at: &[usize]) -> anyhow::Result<S
         "a section of {cells} cells is more than the {MAX_SECTION_CELLS} served"
     );
     Ok(match &viewer.stored {
-        Some(c) => Section::read(c, axes, at)?,
+        Some(c) => cspace::explore::stored_section(c, viewer.naming.as_deref(), axes, at)?,
         None => cspace::explore::section(&viewer.oracle, axes, at)?,
     })
 }

@@ -1235,6 +1235,8 @@ fn sunk_capsules_certify_colliding_boxes_and_agree_with_brute_force() {
 /// stored state the engine contradicts is refused, not reported with no pair.
 #[test]
 fn blocking_pairs_without_factors_come_from_the_task_and_must_agree_with_it() {
+    use cspace::cspace::section::{Section, UNKNOWN};
+    use cspace::explore::stored_section;
     use cspace::planning::BlockingPairs;
     let f = Fixture::new();
     let scene = std::sync::Arc::new(
@@ -1261,11 +1263,28 @@ fn blocking_pairs_without_factors_come_from_the_task_and_must_agree_with_it() {
         );
     }
     assert!(!from_task.at(&occupied).unwrap().1.is_empty());
+    // Sections through both cells, each of the two pairs of axes: the factors' labels.
+    let naming = from_task.naming_oracle().cloned();
+    assert!(naming.is_some() && from_factors.naming_oracle().is_none());
+    let sections = [[0, 2], [1, 3]];
+    for (axes, cell) in sections.iter().flat_map(|a| [(a, &occupied), (a, &free)]) {
+        assert_eq!(
+            stored_section(&alone, naming.as_deref(), axes, cell).unwrap(),
+            Section::new(&full, axes, cell),
+            "{axes:?} {cell:?}"
+        );
+    }
+    let unnamed = stored_section(&alone, None, &[0, 2], &occupied).unwrap();
+    assert!(unnamed.labels.contains(&UNKNOWN));
     for cell in [&occupied, &free] {
         let k = shape.flat(cell);
         alone.occupancy[k] ^= 1;
         let err = BlockingPairs::new(&alone, Some(&scene))
             .at(cell)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not computed for this task"), "{err}");
+        let err = stored_section(&alone, naming.as_deref(), &[0, 2], cell)
             .unwrap_err()
             .to_string();
         assert!(err.contains("not computed for this task"), "{err}");

@@ -148,6 +148,10 @@ fn without_a_c_space_sections_are_computed_as_the_stored_one() {
     let (task, npz, _) = example(&f);
     let stored = serve(&[&task, "--cspace", &npz]);
     let fresh = serve(&[&task]);
+    // A file without factors has its sections' pairs found from the task.
+    let alone = f.path("alone.npz");
+    run_ok(&["compute", &task, "--out", s(&alone), "--occupancy-only"]);
+    let unnamed = serve(&[&task, "--cspace", s(&alone)]);
     for query in [
         "/api/section?axes=0,2&at=3,0,13,2",
         "/api/section?axes=1,3&at=3,0,13,2",
@@ -156,9 +160,15 @@ fn without_a_c_space_sections_are_computed_as_the_stored_one() {
             let (status, body) = get(server, query);
             assert_eq!(status, 200, "{body}");
             let v: serde_json::Value = serde_json::from_str(&body).unwrap();
-            v["labels"].clone()
+            (v["labels"].clone(), v["names"].clone())
         };
-        assert_eq!(labels(&stored), labels(&fresh), "{query}");
+        let from_factors = labels(&stored);
+        assert!(
+            from_factors.0.as_array().unwrap().iter().any(|l| l != 0),
+            "{query}: an occupied cell"
+        );
+        assert_eq!(labels(&fresh), from_factors, "{query}");
+        assert_eq!(labels(&unnamed), from_factors, "{query}");
     }
 }
 
