@@ -890,6 +890,12 @@ impl<P: Primitive> SphereTree<P> {
         if best <= floor + HULL_TOLERANCE {
             return floor.min(best);
         }
+        // The items of each of `self`'s leaves moved into `other`'s frame once, however many
+        // of `other`'s leaves they meet (dozens each, in the hole scene of
+        // bench/fcl_compare.py): `first_moved[leaf]` indexes their bounds in `moved`, and
+        // their placed pieces, placed when first needed.
+        let mut first_moved: Vec<u32> = Vec::new();
+        let mut moved: Vec<(ItemBound, Option<P>)> = Vec::new();
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
@@ -897,15 +903,25 @@ impl<P: Primitive> SphereTree<P> {
                 continue;
             }
             if a.leaf && b.leaf {
-                for (p, pb) in self.leaf_items(a) {
-                    let pb = pb.moved(self_to_other);
-                    let mut moved = None;
+                if first_moved.is_empty() {
+                    first_moved = vec![u32::MAX; self.nodes.len()];
+                }
+                if first_moved[i as usize] == u32::MAX {
+                    first_moved[i as usize] = moved.len() as u32;
+                    moved.extend(
+                        self.leaf_items(a)
+                            .map(|(_, pb)| (pb.moved(self_to_other), None)),
+                    );
+                }
+                let first = first_moved[i as usize] as usize;
+                let items = &self.items[a.first as usize..a.second as usize];
+                for (p, (pb, placed)) in items.iter().zip(&mut moved[first..]) {
                     for (q, qb) in other.leaf_items(b) {
                         let apart = (qb.centre - pb.centre).length();
                         if apart - pb.radius - qb.radius >= best {
                             continue;
                         }
-                        let p = moved.get_or_insert_with(|| p.placed(self_to_other));
+                        let p = placed.get_or_insert_with(|| p.placed(self_to_other));
                         if P::PLANAR && p.separation(q, pb.towards(qb, apart)) >= best {
                             continue;
                         }
