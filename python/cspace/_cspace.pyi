@@ -34,14 +34,17 @@ class Scene:
         path: _Path,
         package_paths: Optional[Sequence[_Path]] = None,
         xacro_args: Optional[Mapping[str, str]] = None,
+        steps: Optional[Union[float, Sequence[float]]] = None,
     ) -> "Scene":
-        """Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs."""
+        """Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs; steps
+        replaces the task's steps (one for every axis, or one per axis), as --step."""
     @staticmethod
     def from_dict(
         task: Mapping[str, Any],
         base_dir: Optional[_Path] = None,
         package_paths: Optional[Sequence[_Path]] = None,
         xacro_args: Optional[Mapping[str, str]] = None,
+        steps: Optional[Union[float, Sequence[float]]] = None,
     ) -> "Scene":
         """Builds a scene from a task given as a dict; relative paths start at base_dir."""
     @property

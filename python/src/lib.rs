@@ -192,13 +192,25 @@ fn off_the_gil<T: Send>(
     })
 }
 
+/// A step for every axis (one number) or one per axis, as `cspace compute --step` takes them.
+#[derive(FromPyObject)]
+enum Steps {
+    One(f64),
+    PerAxis(Vec<f64>),
+}
+
 fn load_options(
     package_paths: Option<Vec<PathBuf>>,
     xacro_args: Option<BTreeMap<String, String>>,
+    steps: Option<Steps>,
 ) -> LoadOptions {
     LoadOptions {
         package_paths: package_paths.unwrap_or_default(),
         xacro_args: xacro_args.unwrap_or_default().into_iter().collect(),
+        steps: steps.map(|s| match s {
+            Steps::One(step) => vec![step],
+            Steps::PerAxis(steps) => steps,
+        }),
         ..LoadOptions::default()
     }
 }
@@ -330,17 +342,20 @@ impl Scene {
     /// Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs.
     ///
     /// `package_paths` are searched for `package://` URIs before `ROS_PACKAGE_PATH`;
-    /// `xacro_args` override the task's. Raises a `CspaceError` subclass naming the file,
-    /// line or field at fault.
+    /// `xacro_args` override the task's; `steps` replaces the task's steps (one for every
+    /// axis or one per axis, in task units, as `cspace compute --step`: a C-space computed
+    /// that way is the scene's at the same steps). Raises a `CspaceError` subclass naming
+    /// the file, line or field at fault.
     #[staticmethod]
-    #[pyo3(signature = (path, package_paths=None, xacro_args=None))]
+    #[pyo3(signature = (path, package_paths=None, xacro_args=None, steps=None))]
     fn load(
         py: Python<'_>,
         path: PathBuf,
         package_paths: Option<Vec<PathBuf>>,
         xacro_args: Option<BTreeMap<String, String>>,
+        steps: Option<Steps>,
     ) -> PyResult<Scene> {
-        let options = load_options(package_paths, xacro_args);
+        let options = load_options(package_paths, xacro_args, steps);
         let cancel = AtomicBool::new(false);
         let scene = off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
         Ok(Scene::new(scene))
@@ -350,13 +365,14 @@ impl Scene {
     /// dicts and lists), so that a notebook needs no file. Relative paths in it start at
     /// `base_dir` (the current directory by default); messages name the task `<dict>`.
     #[staticmethod]
-    #[pyo3(signature = (task, base_dir=None, package_paths=None, xacro_args=None))]
+    #[pyo3(signature = (task, base_dir=None, package_paths=None, xacro_args=None, steps=None))]
     fn from_dict(
         py: Python<'_>,
         task: &Bound<'_, PyDict>,
         base_dir: Option<PathBuf>,
         package_paths: Option<Vec<PathBuf>>,
         xacro_args: Option<BTreeMap<String, String>>,
+        steps: Option<Steps>,
     ) -> PyResult<Scene> {
         let path = base_dir
             .unwrap_or_else(|| PathBuf::from("."))
@@ -373,7 +389,7 @@ impl Scene {
         };
         let value: toml::Value = serde_json::from_str(&json).map_err(|e| syntax(e.to_string()))?;
         let text = toml::to_string(&value).map_err(|e| syntax(e.to_string()))?;
-        let options = load_options(package_paths, xacro_args);
+        let options = load_options(package_paths, xacro_args, steps);
         let cancel = AtomicBool::new(false);
         let scene = off_the_gil(
             py,

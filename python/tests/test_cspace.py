@@ -374,3 +374,29 @@ def test_compare_counts_the_differing_cells(task, scene, computed):
     coarse = cspace.Scene.from_dict(data, base_dir=os.path.dirname(task))
     with pytest.raises(cspace.MismatchError, match="compare"):
         cspace.compare(computed, coarse.compute())
+
+
+def test_steps_load_the_task_at_the_grid_of_compute_step(tmp_path):
+    full = cspace.write_example(tmp_path / "full")
+    steps = [20, 10, 20, 10]
+    coarse = cspace.Scene.load(full, steps=steps)
+    assert [a["step"] for a in coarse.axes] == steps
+    assert [a["count"] for a in coarse.axes] == [18, 8, 18, 8]
+    assert [a["count"] for a in cspace.Scene.load(full, steps=10).axes] == [36, 8, 36, 8]
+    c = coarse.compute()
+    ends = [40, -10, 160, 10], [260, 0, 0, -10]
+    status, path = coarse.plan(*ends, cspace=c)
+    assert status["status"] == "found" and len(path) > 1
+    # The C-space is refused by the task at its own steps: another grid.
+    with pytest.raises(cspace.CSpaceFileError, match="another task"):
+        cspace.Scene.load(full).plan(*ends, cspace=c)
+    # One computed by the command line with --step is this scene's, byte for byte.
+    cli = os.environ.get("CSPACE_CLI")
+    if cli:
+        out = tmp_path / "cli.npz"
+        subprocess.run([cli, "compute", str(full), "--step", "20,10,20,10", "--out", str(out), "--quiet"], check=True)
+        assert np.array_equal(cspace.load(out).occupancy, c.occupancy)
+        assert coarse.plan(*ends, cspace=cspace.load(out))[0]["status"] == "found"
+    for bad, says in ((0, "positive"), ([20, 10], "steps"), (float("nan"), "step"), (7, "steps")):
+        with pytest.raises(cspace.CspaceError, match=says):
+            cspace.Scene.load(full, steps=bad)

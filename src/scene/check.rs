@@ -268,11 +268,21 @@ impl Checker<'_> {
                 (None, Some((_, hi))) => hi,
                 (None, None) => start + self.angles.turn().unwrap_or(360.0) - step,
             };
-            for (name, v) in [("start", start), ("end", end), ("step", step)] {
-                self.task_value(&field(name), j, v)?;
+            // An overriding step is the caller's, not the task file's.
+            let step_field = if steps.is_some() {
+                "steps".to_string()
+            } else {
+                field("step")
+            };
+            for (name, v) in [
+                (field("start"), start),
+                (field("end"), end),
+                (step_field.clone(), step),
+            ] {
+                self.task_value(&name, j, v)?;
             }
             if step <= 0.0 {
-                return Err(self.field_error(&field("step"), format!("{step} must be positive")));
+                return Err(self.field_error(&step_field, format!("{step} must be positive")));
             }
             if end < start {
                 return Err(
@@ -285,7 +295,7 @@ impl Checker<'_> {
             let values = ((end - start) / step).floor() + 1.0;
             if values > MAX_AXIS_VALUES as f64 {
                 return Err(self.field_error(
-                    &field("step"),
+                    &step_field,
                     format!(
                         "{step} over {}..{} gives {values:.3e} values, more than the \
                          {MAX_AXIS_VALUES} an axis may have",

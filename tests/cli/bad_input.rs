@@ -1649,6 +1649,14 @@ fn cases() -> Vec<Case> {
             },
             &["--step", "give one step or 2"],
         ),
+        case(
+            "a --step of zero, named as the flag and not as the task's step",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&["compute", s(&task), "--out", &p(f, "c.npz"), "--step", "0"])
+            },
+            &["field `--step`", "0 must be positive"],
+        ),
         Case {
             name: "an unknown flag",
             setup: |f| {
