@@ -44,6 +44,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         c.only_first,
         c.only_second
     );
+    let without_factors: Vec<String> = [(&args.first, a.meta()), (&args.second, b.meta())]
+        .iter()
+        .filter(|(_, m)| m.factors.is_empty())
+        .map(|(path, _)| path.display().to_string())
+        .collect();
+    if c.differing() > 0 && !without_factors.is_empty() {
+        println!(
+            "no pair is named: {} holds no pair factors (--occupancy-only, or the reference \
+             engine); `query --blocking --task TASK` names the pairs at a cell",
+            without_factors.join(" and ")
+        );
+    }
     if !c.pairs.is_empty() {
         println!("by the pair whose factors differ there:");
         for p in &c.pairs {

@@ -803,6 +803,24 @@ fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
     assert!(!status.status.success());
     assert!(String::from_utf8_lossy(&status.stderr).contains("more than --max-diff 0%"));
     run_ok(&["compare", s(&cloud), s(&surface), "--max-diff", "1"]);
+    // Without factors on one side, the pairs go unnamed, and the output says so.
+    assert!(!out.contains("no pair is named"), "{out}");
+    let alone = f.path("alone.npz");
+    let step = [
+        "--step",
+        "10",
+        "--quiet",
+        "--method",
+        "surface",
+        "--occupancy-only",
+    ];
+    run_ok(&[&["compute", s(&task), "--out", s(&alone)], &step[..]].concat());
+    let out = run_ok(&["compare", s(&cloud), s(&alone)]);
+    assert!(
+        out.contains("no pair is named") && out.contains("alone.npz holds no pair factors"),
+        "{out}"
+    );
+    assert!(!out.contains("by the pair"), "{out}");
     let table = run_ok(&[
         "compare-spacing",
         s(&task),
