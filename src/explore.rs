@@ -8,7 +8,8 @@ pub use crate::cspace::section::check_section;
 use crate::cspace::section::Section;
 use crate::cspace::Regions;
 use crate::grid::GridShape;
-use crate::{Error, Result};
+use crate::planning::contradicted;
+use crate::Result;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -93,20 +94,7 @@ pub fn stored_section(
                 .meta()
                 .grid_shape()
                 .unflat_over(axes, flat, &mut index);
-            return Err(Error::Setting {
-                setting: "C-space".into(),
-                message: format!(
-                    "cell {index:?} is {} while the {} engine finds {} there: the C-space was \
-                     not computed for this task",
-                    if *label == 0 { "free" } else { "occupied" },
-                    cspace.meta().method,
-                    if by_oracle == 0 {
-                        "no pair within the safe distance"
-                    } else {
-                        "a pair within the safe distance"
-                    }
-                ),
-            });
+            return Err(contradicted(cspace.meta(), &index, *label != 0));
         }
         *label = by_oracle;
     }

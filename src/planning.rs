@@ -162,22 +162,28 @@ impl<'a> BlockingPairs<'a> {
             })
             .collect();
         if occupied == pairs.is_empty() {
-            return Err(Error::Setting {
-                setting: "C-space".into(),
-                message: format!(
-                    "cell {index:?} is {} while the {} engine finds {} there: the C-space was \
-                     not computed for this task",
-                    if occupied { "occupied" } else { "free" },
-                    meta.method,
-                    if pairs.is_empty() {
-                        "no pair within the safe distance".to_string()
-                    } else {
-                        format!("{} pairs within the safe distance", pairs.len())
-                    }
-                ),
-            });
+            return Err(contradicted(meta, index, occupied));
         }
         Ok((occupied, pairs))
+    }
+}
+
+/// The error for cell `index` of a C-space without factors, stored `occupied` or not, where
+/// the fast engine on the task finds the other state.
+pub(crate) fn contradicted(meta: &Meta, index: &[usize], occupied: bool) -> Error {
+    Error::Setting {
+        setting: "C-space".into(),
+        message: format!(
+            "cell {index:?} is {} while the {} engine finds {} there: the C-space was not \
+             computed for this task",
+            if occupied { "occupied" } else { "free" },
+            meta.method,
+            if occupied {
+                "no pair within the safe distance"
+            } else {
+                "a pair within the safe distance"
+            }
+        ),
     }
 }
 

@@ -122,6 +122,13 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
     };
     let namer = BlockingPairs::new(&source, scene.as_ref());
     if args.blocking && !namer.can_name() {
+        if args.task.is_some() && cspace::Method::from_name(&meta.method).is_none() {
+            anyhow::bail!(
+                "{}: its method `{}` is not one this version knows",
+                args.file.display(),
+                meta.method
+            );
+        }
         if meta.variant == Variant::PaperLiteral.name() {
             anyhow::bail!(
                 "{} holds no pair factors and was computed with the paper's CheckLap as \
