@@ -2,14 +2,18 @@ use super::section_args::{parse_at, parse_axes};
 use super::{MethodArgs, SceneArgs};
 use cspace::collision::Oracle;
 use cspace::cspace::Regions;
+use cspace::explore::stored_section;
+use cspace::planning::BlockingPairs;
 use cspace::render::{
-    profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
+    profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle,
     SliceOptions, SliceStyle, View, VolumeOptions,
 };
 use cspace::scene::{parse_config, read_path, read_rows};
+use cspace::store::Opened;
 use cspace::Method;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -50,6 +54,34 @@ struct SliceArgs {
     /// The picture (.png or .svg).
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    naming: Naming,
+}
+
+/// How the cells of a C-space without factors get their pairs.
+#[derive(clap::Args)]
+struct Naming {
+    /// With a C-space without factors (`--occupancy-only`, the reference engine): the task
+    /// it was computed for, on which the fast engine finds the pair blocking each cell
+    /// (otherwise such cells are drawn occupied, without a pair).
+    #[arg(long, value_name = "TASK")]
+    task: Option<PathBuf>,
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+impl Naming {
+    /// The oracle naming the pairs of `source` (the C-space `file`), when a task is given
+    /// and the file has no factors.
+    fn oracle(&self, source: &Opened, file: &Path) -> anyhow::Result<Option<Arc<Oracle>>> {
+        let Some(task) = &self.task else {
+            return Ok(None);
+        };
+        let scene = self.scene.load_for(task, source.meta(), file)?;
+        Ok(BlockingPairs::new(source, Some(&scene))
+            .naming_oracle()
+            .cloned())
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -81,6 +113,8 @@ struct VolumeArgs {
     /// The picture (.png).
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    naming: Naming,
 }
 
 #[derive(clap::Args)]
@@ -145,12 +179,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 fn slice(a: SliceArgs) -> anyhow::Result<()> {
     let mut inputs = vec![a.cspace.clone()];
     inputs.extend(a.path.clone());
+    inputs.extend(a.naming.task.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
     let source = cspace::store::open(&a.cspace)?;
     let axes = &source.meta().axes;
     let free = parse_axes(&a.axes, axes, 2)?;
     let at = parse_at(&a.at, axes, &free)?;
-    let section = Section::read(&source, &free, &at)?;
+    let naming = a.naming.oracle(&source, &a.cspace)?;
+    let section = stored_section(&source, naming.as_deref(), &free, &at)?;
     let path = match &a.path {
         Some(p) => {
             let names: Vec<&str> = axes.iter().map(|a| a.joint.as_str()).collect();
@@ -181,10 +217,13 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
             "{flag} {v}: give an angle in degrees within ±360"
         );
     }
-    super::check_outputs(&[(Some(&a.out), "--out")], std::slice::from_ref(&a.cspace))?;
+    let mut inputs = vec![a.cspace.clone()];
+    inputs.extend(a.naming.task.clone());
+    super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
     let source = cspace::store::open(&a.cspace)?;
     let axes = &source.meta().axes;
     let free = parse_axes(&a.axes, axes, 3)?;
+    let naming = a.naming.oracle(&source, &a.cspace)?;
     let ats: Vec<String> = match &a.grid {
         None => vec![a.at.clone()],
         Some(grid) => {
@@ -205,7 +244,14 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
     };
     let sections = ats
         .iter()
-        .map(|at| Section::read(&source, &free, &parse_at(at, axes, &free)?))
+        .map(|at| {
+            stored_section(
+                &source,
+                naming.as_deref(),
+                &free,
+                &parse_at(at, axes, &free)?,
+            )
+        })
         .collect::<cspace::Result<Vec<_>>>()?;
     let options = VolumeOptions {
         azimuth: a.azimuth,

@@ -280,6 +280,79 @@ fn render_errors_name_what_is_wrong() {
     assert!(!out.exists());
 }
 
+/// A C-space without factors is drawn with its pairs when given its task: the same picture
+/// as the file with factors; without the task, its occupied cells have no pair.
+#[test]
+fn a_file_without_factors_is_drawn_with_its_pairs_from_the_task() {
+    let f = Fixture::new();
+    let (task, npz) = coarse_turret(&f);
+    let alone = f.path("alone.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--out",
+        s(&alone),
+        "--occupancy-only",
+        "--quiet",
+    ]);
+    let draw = |file: &std::path::Path, what: &str, extra: &[&str]| {
+        let (axes, at, name) = match what {
+            "slice" => ("1,3", "2=0,4=20", "s.svg"),
+            _ => ("1,2,3", "4=20", "v.png"),
+        };
+        let out = f.path(&format!(
+            "{}-{name}",
+            file.file_stem().unwrap().to_str().unwrap()
+        ));
+        let args = [
+            "render",
+            what,
+            s(file),
+            "--axes",
+            axes,
+            "--at",
+            at,
+            "--out",
+            s(&out),
+        ];
+        run_ok(&[&args[..], extra].concat());
+        let bytes = std::fs::read(&out).unwrap();
+        std::fs::remove_file(&out).unwrap();
+        bytes
+    };
+    for what in ["slice", "volume"] {
+        let with_factors = draw(&npz, what, &[]);
+        assert_eq!(
+            draw(&alone, what, &["--task", s(&task)]),
+            with_factors,
+            "{what}"
+        );
+        assert_ne!(draw(&alone, what, &[]), with_factors, "{what}");
+    }
+    let other = f.write(
+        "dt/other.toml",
+        &std::fs::read_to_string(&task)
+            .unwrap()
+            .replace("safe_distance = 0.005", "safe_distance = 0.006"),
+    );
+    let out = f.path("o.svg");
+    let err = run_err(&[
+        "render",
+        "slice",
+        s(&alone),
+        "--axes",
+        "1,3",
+        "--at",
+        "2=0,4=20",
+        "--out",
+        s(&out),
+        "--task",
+        s(&other),
+    ]);
+    assert!(err.contains("computed for another task"), "{err}");
+    assert!(!out.exists());
+}
+
 /// The whole case study at full density: about two minutes on 2 cores, so it runs with
 /// `cargo test -- --ignored` rather than in every test run.
 #[test]
