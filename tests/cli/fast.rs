@@ -500,11 +500,7 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let wider = task.with_file_name("wider.toml");
-    let text = std::fs::read_to_string(&task).unwrap();
-    let widened = text.replace("safe_distance = 0.005", "safe_distance = 0.006");
-    assert_ne!(widened, text);
-    std::fs::write(&wider, widened).unwrap();
+    let wider = f.wider_task(&task);
     let refused = String::from_utf8_lossy(&at_origin(&wider).stderr).into_owned();
     assert!(refused.contains("computed for another task"), "{refused}");
     // The paper's CheckLap as printed has no fast engine to name its pairs.
@@ -1037,13 +1033,7 @@ fn plan_and_verify_the_papers_path() {
         }
     }
     // Another safe distance is another task.
-    let wider = task.with_file_name("wider.toml");
-    let text = std::fs::read_to_string(&task).unwrap();
-    std::fs::write(
-        &wider,
-        text.replace("safe_distance = 0.005", "safe_distance = 0.006"),
-    )
-    .unwrap();
+    let wider = f.wider_task(&task);
     let err = String::from_utf8_lossy(&plan_coarse(&wider).stderr).into_owned();
     assert!(err.contains("computed for another task"), "{err}");
 }

@@ -52,6 +52,22 @@ impl Fixture {
         task
     }
 
+    /// A copy of the double turret's `task` beside it (as `other.toml`) with a wider safe
+    /// distance: another task over the same robot and grid, whose C-spaces must be refused.
+    pub fn wider_task(&self, task: &Path) -> PathBuf {
+        let text = std::fs::read_to_string(task).unwrap();
+        let wider = text.replace("safe_distance = 0.005", "safe_distance = 0.006");
+        assert_ne!(
+            wider,
+            text,
+            "{} has the example's safe distance",
+            task.display()
+        );
+        let path = task.with_file_name("other.toml");
+        std::fs::write(&path, wider).unwrap();
+        path
+    }
+
     /// Writes the built-in narrow passage with `cspace example` and returns its task file.
     pub fn narrow_passage(&self) -> PathBuf {
         let dir = self.path("np");

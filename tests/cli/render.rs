@@ -329,12 +329,7 @@ fn a_file_without_factors_is_drawn_with_its_pairs_from_the_task() {
         );
         assert_ne!(draw(&alone, what, &[]), with_factors, "{what}");
     }
-    let other = f.write(
-        "dt/other.toml",
-        &std::fs::read_to_string(&task)
-            .unwrap()
-            .replace("safe_distance = 0.005", "safe_distance = 0.006"),
-    );
+    let other = f.wider_task(&task);
     let out = f.path("o.svg");
     let err = run_err(&[
         "render",

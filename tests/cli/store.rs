@@ -232,12 +232,7 @@ fn bad_store_input_is_refused() {
         "0/2",
         "--quiet",
     ]);
-    let other = f.write(
-        "dt/other.toml",
-        &std::fs::read_to_string(&task)
-            .unwrap()
-            .replace("safe_distance = 0.005", "safe_distance = 0.006"),
-    );
+    let other = f.wider_task(std::path::Path::new(&task));
     let npz = f.path("dt.npz");
     for (args, says) in [
         (vec!["--shard", "2/2"], "--shard"),

@@ -211,12 +211,7 @@ fn bad_viewer_input_is_refused() {
     let f = Fixture::new();
     let (task, npz, path) = example(&f);
     let other = f.path("other.npz");
-    let coarser = f.write(
-        "dt/other.toml",
-        &std::fs::read_to_string(&task)
-            .unwrap()
-            .replace("safe_distance = 0.005", "safe_distance = 0.006"),
-    );
+    let coarser = f.wider_task(std::path::Path::new(&task));
     run_ok(&["compute", s(&coarser), "--out", s(&other)]);
     let bad_path = f.write(
         "bad.csv",
