@@ -337,7 +337,7 @@ def test_reuse_and_checkpoints_give_the_same_bytes(scene, computed, tmp_path):
         scene.compute(engine="reference", reuse=computed)
 
 
-def test_occupancy_only_gives_the_same_occupancy_without_factors(scene, computed):
+def test_occupancy_only_gives_the_same_occupancy_without_factors(task, scene, computed):
     alone = scene.compute(occupancy_only=True)
     assert np.array_equal(alone.occupancy, computed.occupancy)
     assert alone.meta["factors"] == [] and computed.meta["factors"]
@@ -359,6 +359,12 @@ def test_occupancy_only_gives_the_same_occupancy_without_factors(scene, computed
         assert np.array_equal(labels, want_labels) and names == want_names
     labels, _ = alone.section([0, 2], value(cells[0]))
     assert (labels == 65535).any()
+    # The scene must be the one it was computed for: another grid is refused.
+    other = cspace.Scene.load(task, steps=[20, 10, 20, 10])
+    with pytest.raises(cspace.CSpaceFileError, match="another task"):
+        alone.blocking(value(cells[0]), scene=other)
+    with pytest.raises(cspace.CSpaceFileError, match="another task"):
+        alone.section([0, 2], value(cells[0]), scene=other)
 
 
 def test_compare_counts_the_differing_cells(task, scene, computed):
