@@ -79,7 +79,7 @@ pub mod verify;
 pub use error::{Error, Result};
 
 use collision::{
-    CollisionEngine, Oracle, PairFactor, ReferenceEngine, Stats, SurfaceReference, Variant,
+    CollisionEngine, Known, Oracle, PairFactor, ReferenceEngine, Stats, SurfaceReference, Variant,
 };
 use cspace::{BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
 use scene::Scene;
@@ -514,8 +514,9 @@ fn fast(
     }
     // A finished factor: kept, or with the occupancy alone wanted, marked and dropped (the
     // example's surface peak, about 93 MiB, is set by its largest factor either way).
-    let mut keep = |factor: PairFactor| match &known {
-        Some(known) => sweep::mark_factor(scene, &factor, known),
+    let whole = known.as_deref().map(|cells| Known::whole(scene, cells));
+    let mut keep = |factor: PairFactor| match &whole {
+        Some(known) => known.mark(&factor),
         None => factors.push(factor),
     };
     for p in order {
@@ -555,7 +556,7 @@ fn fast(
             stats.exact_checks.load(Ordering::Relaxed),
             stats.certified_boxes.load(Ordering::Relaxed),
         );
-        let factor = match &known {
+        let factor = match &whole {
             Some(known) => oracle.pair_factor_unknown(p, known, &stats, progress),
             None => oracle.pair_factor(p, &stats, progress),
         };

@@ -112,6 +112,7 @@ class Scene:
         solid: bool = False,
         certify_motion: bool = False,
         chunks: Optional[Sequence[int]] = None,
+        occupancy_only: bool = False,
     ) -> tuple[list[str], list[str]]:
         """Opens (or creates) a Zarr store: (factor units, occupancy units)."""
     def run_unit(
@@ -121,6 +122,7 @@ class Scene:
         method: str = "point-cloud",
         solid: bool = False,
         certify_motion: bool = False,
+        occupancy_only: bool = False,
     ) -> bool:
         """Runs one unit of a store; False when it was done already."""
     def finish_store(
@@ -129,6 +131,7 @@ class Scene:
         method: str = "point-cloud",
         solid: bool = False,
         certify_motion: bool = False,
+        occupancy_only: bool = False,
     ) -> dict[str, Any]:
         """Checks every unit is done and writes the store's metadata."""
     def profile(

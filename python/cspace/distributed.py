@@ -33,10 +33,11 @@ def _scene(task, package_paths):
     return _scenes[key]
 
 
-def _run_unit(task, store, unit, method, solid, certify_motion, package_paths):
+def _run_unit(task, store, unit, method, solid, certify_motion, occupancy_only, package_paths):
     """One unit on a worker: True when it ran, False when it was done already."""
     scene = _scene(task, package_paths)
-    return scene.run_unit(store, unit, method=method, solid=solid, certify_motion=certify_motion)
+    return scene.run_unit(store, unit, method=method, solid=solid, certify_motion=certify_motion,
+                          occupancy_only=occupancy_only)
 
 
 def _wait(client, futures, label, progress):
@@ -53,17 +54,19 @@ def _wait(client, futures, label, progress):
 
 
 def compute(task, store, client, *, method="point-cloud", solid=False, certify_motion=False,
-            chunks=None, package_paths=None, retries=3, progress=True):
+            occupancy_only=False, chunks=None, package_paths=None, retries=3, progress=True):
     """Computes the C-space of ``task`` into the Zarr store ``store`` on ``client``'s cluster
-    and returns its metadata (a dict). ``method``, ``solid`` and ``certify_motion`` as for
-    ``Scene.compute``; ``chunks`` the occupancy's chunk shape; ``retries`` how often Dask
-    retries a unit that raised. Resumes a store left unfinished by any earlier run."""
+    and returns its metadata (a dict). ``method``, ``solid``, ``certify_motion`` and
+    ``occupancy_only`` as for ``Scene.compute``; ``chunks`` the occupancy's chunk shape;
+    ``retries`` how often Dask retries a unit that raised. Resumes a store left unfinished by
+    any earlier run."""
     task = os.path.abspath(os.fspath(task))
     store = os.path.abspath(os.fspath(store))
     scene = _scene(task, package_paths)
     factors, occupancy = scene.store_units(
-        store, method=method, solid=solid, certify_motion=certify_motion, chunks=chunks)
-    args = (method, solid, certify_motion, package_paths)
+        store, method=method, solid=solid, certify_motion=certify_motion, chunks=chunks,
+        occupancy_only=occupancy_only)
+    args = (method, solid, certify_motion, occupancy_only, package_paths)
     for label, units in (("factors", factors), ("occupancy", occupancy)):
         futures = [
             client.submit(_run_unit, task, store, unit, *args, key=f"cspace-{unit}-{abs(hash(store)):x}",
@@ -71,4 +74,5 @@ def compute(task, store, client, *, method="point-cloud", solid=False, certify_m
             for unit in units
         ]
         _wait(client, futures, label, progress)
-    return scene.finish_store(store, method=method, solid=solid, certify_motion=certify_motion)
+    return scene.finish_store(store, method=method, solid=solid, certify_motion=certify_motion,
+                              occupancy_only=occupancy_only)

@@ -252,10 +252,10 @@ impl Scene {
         &self,
         store: &std::path::Path,
         method: Method,
-        certify_motion: bool,
+        options: cspace::store::StoreOptions,
         chunks: Option<Vec<usize>>,
     ) -> Result<cspace::store::Store, Error> {
-        cspace::store::Store::open(store, self.inner.clone(), method, certify_motion, chunks)
+        cspace::store::Store::open(store, self.inner.clone(), method, options, chunks)
     }
 
     /// The scene's oracle for `method`, built on first use.
@@ -909,8 +909,11 @@ impl Scene {
     /// Opens (creating it when new) the Zarr store at `store` for this scene by `method`,
     /// and returns its units' names: `(factor_units, occupancy_units)`. The occupancy units
     /// need every factor unit done. `chunks`: the occupancy's chunk shape (default about
-    /// 4 MiB per chunk). What `cspace.distributed.compute` submits to a cluster.
-    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false, chunks=None))]
+    /// 4 MiB per chunk). `occupancy_only`: as for `compute`; the pairs spanning every axis
+    /// the chunks cut are then decided in the occupancy units, and the finished store names
+    /// no factors. What `cspace.distributed.compute` submits to a cluster.
+    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false, chunks=None, occupancy_only=false))]
+    #[allow(clippy::too_many_arguments)]
     fn store_units(
         &self,
         py: Python<'_>,
@@ -919,13 +922,18 @@ impl Scene {
         solid: bool,
         certify_motion: bool,
         chunks: Option<Vec<usize>>,
+        occupancy_only: bool,
     ) -> PyResult<(Vec<String>, Vec<String>)> {
         let method = parse_method(method, solid)?;
+        let options = cspace::store::StoreOptions {
+            certify_motion,
+            occupancy_only,
+        };
         let cancel = AtomicBool::new(false);
         let opened = off_the_gil(
             py,
             &cancel,
-            || self.open_store(&store, method, certify_motion, chunks),
+            || self.open_store(&store, method, options, chunks),
             |_| Ok(()),
         )?;
         let names = |units: Vec<cspace::store::Unit>| units.iter().map(|u| u.name()).collect();
@@ -935,7 +943,8 @@ impl Scene {
     /// Runs the unit called `unit` of the store at `store` (see `store_units`): writes its
     /// chunks, then its marker. Running a unit twice writes the same bytes. Returns False
     /// when the unit was done already (nothing is run).
-    #[pyo3(signature = (store, unit, method="point-cloud", solid=false, certify_motion=false))]
+    #[pyo3(signature = (store, unit, method="point-cloud", solid=false, certify_motion=false, occupancy_only=false))]
+    #[allow(clippy::too_many_arguments)]
     fn run_unit(
         &self,
         py: Python<'_>,
@@ -944,14 +953,19 @@ impl Scene {
         method: &str,
         solid: bool,
         certify_motion: bool,
+        occupancy_only: bool,
     ) -> PyResult<bool> {
         let method = parse_method(method, solid)?;
+        let options = cspace::store::StoreOptions {
+            certify_motion,
+            occupancy_only,
+        };
         let cancel = AtomicBool::new(false);
         off_the_gil(
             py,
             &cancel,
             || {
-                let opened = self.open_store(&store, method, certify_motion, None)?;
+                let opened = self.open_store(&store, method, options, None)?;
                 let found = opened.unit(unit).ok_or_else(|| Error::Setting {
                     setting: "unit".into(),
                     message: format!("the store has no unit `{unit}`"),
@@ -974,7 +988,7 @@ impl Scene {
     /// Checks that every unit of the store at `store` is done (raising CSpaceFileError
     /// naming the missing ones) and writes its metadata; returns it as a dict. The store
     /// then opens with `cspace.load`, zarr-python or `dask.array.from_zarr`.
-    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false))]
+    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false, occupancy_only=false))]
     fn finish_store<'py>(
         &self,
         py: Python<'py>,
@@ -982,16 +996,18 @@ impl Scene {
         method: &str,
         solid: bool,
         certify_motion: bool,
+        occupancy_only: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let method = parse_method(method, solid)?;
+        let options = cspace::store::StoreOptions {
+            certify_motion,
+            occupancy_only,
+        };
         let cancel = AtomicBool::new(false);
         let meta = off_the_gil(
             py,
             &cancel,
-            || {
-                self.open_store(&store, method, certify_motion, None)?
-                    .finish()
-            },
+            || self.open_store(&store, method, options, None)?.finish(),
             |_| Ok(()),
         )?;
         to_python(py, &meta)

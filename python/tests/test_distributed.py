@@ -57,6 +57,20 @@ def test_a_store_computed_on_a_cluster_equals_the_npz(task, expected, client, tm
     assert before == after
 
 
+def test_an_occupancy_only_store_computed_on_a_cluster_equals_the_npz(task, expected, client,
+                                                                      tmp_path):
+    store = tmp_path / "alone.zarr"
+    meta = cspace.distributed.compute(task, store, client, chunks=[1, 15, 60, 15],
+                                      occupancy_only=True, progress=False)
+    assert meta["occupied_cells"] == expected.meta["occupied_cells"]
+    assert meta["factors"] == []
+    loaded = cspace.load(store)
+    assert np.array_equal(loaded.occupancy, expected.occupancy)
+    assert loaded.factors == {}
+    with pytest.raises(cspace.CSpaceFileError, match="another computation"):
+        cspace.distributed.compute(task, store, client, chunks=[1, 15, 60, 15], progress=False)
+
+
 def test_a_worker_killed_mid_run_changes_nothing(task, expected, client, tmp_path):
     store = tmp_path / "killed.zarr"
     markers = store / ".cspace" / "done"
@@ -102,6 +116,8 @@ def test_units_run_by_hand_refuse_bad_input(task, tmp_path):
         scene.finish_store(store)
     with pytest.raises(cspace.CSpaceFileError, match="another computation"):
         scene.store_units(store, method="surface")
+    with pytest.raises(cspace.CSpaceFileError, match="another computation"):
+        scene.store_units(store, occupancy_only=True)
     with pytest.raises(cspace.SettingError, match="chunks"):
         scene.store_units(tmp_path / "t.zarr", chunks=[1, 2])
     with pytest.raises(cspace.CSpaceFileError, match="not finished"):

@@ -16,11 +16,13 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// With a .zarr output: run only the K-th of N slices of the factor units (K from 0 to
-    /// N - 1; a Slurm array task, a Kubernetes indexed Job); then `--finish`.
+    /// N - 1; a Slurm array task, a Kubernetes indexed Job), or once they are all done, of
+    /// the occupancy units; then `--finish`.
     #[arg(long, value_name = "K/N", conflicts_with = "finish")]
     shard: Option<String>,
     /// With a .zarr output: check that every factor unit is done (listing those that are
-    /// not), form the occupancy chunk by chunk and write the metadata.
+    /// not), run the occupancy units left (forming the occupancy chunk by chunk) and write
+    /// the metadata.
     #[arg(long)]
     finish: bool,
     /// With a .zarr output: the occupancy's chunk shape, one length per axis (by default the
@@ -63,7 +65,8 @@ pub struct Args {
     /// Fast engine: write the occupancy alone, without pair factors. Each pair (fewest axes
     /// first) decides only cells that the pairs before it left free: the same occupancy
     /// with far fewer exact checks on arms, but `query --blocking` and `compare` then get no
-    /// pairs from the file, and `--reuse` nothing.
+    /// pairs from the file, and `--reuse` nothing. In a .zarr store, the pairs spanning
+    /// every axis the chunks cut are decided so, chunk by chunk, in the occupancy units.
     #[arg(long)]
     occupancy_only: bool,
     #[command(flatten)]
@@ -152,10 +155,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "--reuse writes .npz files; a store resumes by itself (run the same command again)"
         );
         anyhow::ensure!(
-            !args.occupancy_only,
-            "--occupancy-only writes .npz files: a store is computed in units of pair factors"
-        );
-        anyhow::ensure!(
             args.checkpoint.is_none(),
             "--checkpoint goes with .npz outputs: a store keeps its own record of finished units"
         );
@@ -163,7 +162,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             &args.out,
             scene,
             method,
-            args.certify_motion,
+            cspace::store::StoreOptions {
+                certify_motion: args.certify_motion,
+                occupancy_only: args.occupancy_only,
+            },
             super::store::Plan {
                 shard: args.shard.as_deref(),
                 finish: args.finish,

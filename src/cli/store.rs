@@ -4,7 +4,7 @@
 use anyhow::Context;
 use cspace::collision::Oracle;
 use cspace::scene::Scene;
-use cspace::store::{Store, Unit};
+use cspace::store::{Store, StoreOptions, Unit};
 use cspace::Method;
 use std::path::Path;
 use std::process::ExitCode;
@@ -54,12 +54,12 @@ pub fn run(
     out: &Path,
     scene: Arc<Scene>,
     method: Method,
-    certify_motion: bool,
+    options: StoreOptions,
     plan: Plan,
 ) -> anyhow::Result<ExitCode> {
     let shard = plan.shard.map(parse_shard).transpose()?;
     let chunks = plan.chunks.map(parse_chunks).transpose()?;
-    let store = Store::open(out, scene.clone(), method, certify_motion, chunks)?;
+    let store = Store::open(out, scene.clone(), method, options, chunks)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(plan.threads.unwrap_or(0))
         .build()
@@ -67,17 +67,25 @@ pub fn run(
     pool.install(|| {
         let clock = Instant::now();
         let mut oracle = Oracle::new(scene.clone(), method);
-        if certify_motion {
+        if options.certify_motion {
             oracle = oracle.certify_motion();
         }
         let factor_units = store.factor_units();
+        let factors_left = !store.missing(&factor_units).is_empty();
         let todo: Vec<Unit> = match (shard, plan.finish) {
-            (Some((k, n)), _) => factor_units
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| i % n == k)
-                .map(|(_, u)| *u)
-                .collect(),
+            // The occupancy units need every factor unit: a shard runs its slice of them once
+            // the factor units are all done (its second run), so that no single process is
+            // left the occupancy units, which decide pairs with the occupancy alone wanted.
+            (Some((k, n)), _) => (if factors_left {
+                factor_units.clone()
+            } else {
+                store.or_units()
+            })
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % n == k)
+            .map(|(_, u)| u)
+            .collect(),
             (None, true) => {
                 let missing = store.missing(&factor_units);
                 if !missing.is_empty() {
@@ -105,7 +113,8 @@ pub fn run(
         }
         bar.finish_and_clear();
         let what = match shard {
-            Some((k, n)) => format!("shard {k}/{n}"),
+            Some((k, n)) if factors_left => format!("shard {k}/{n} of the factor units"),
+            Some((k, n)) => format!("shard {k}/{n} of the occupancy units"),
             None => "store".into(),
         };
         println!(
@@ -117,6 +126,13 @@ pub fn run(
             todo.len() - missing.len()
         );
         if shard.is_some() {
+            if factors_left && store.missing(&factor_units).is_empty() {
+                println!(
+                    "every factor unit is done: the same shards run again take the {} occupancy \
+                     units, or --finish runs them here",
+                    store.or_units().len()
+                );
+            }
             return Ok(ExitCode::SUCCESS);
         }
         let meta = store.finish()?;

@@ -246,59 +246,76 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
-        self.pair_factor_within(pair, first, None, stats, progress)
+        let p = &self.scene.pairs[pair];
+        let first_count = self.scene.axes[p.axes[0]].count;
+        assert!(
+            first.start < first.end && first.end <= first_count,
+            "slab {first:?} of a first axis of {first_count} cells"
+        );
+        let mut lo = vec![0; p.axes.len()];
+        let mut hi: Vec<usize> = p
+            .axes
+            .iter()
+            .map(|&k| self.scene.axes[k].count - 1)
+            .collect();
+        (lo[0], hi[0]) = (first.start, first.end - 1);
+        self.pair_factor_within(pair, lo, hi, None, stats, progress)
     }
 
-    /// Pair `pair`'s factor where it can still change the C-space: cells whose every
-    /// C-space cell `known` (one byte per C-space cell, C order) already marks colliding are
-    /// left undecided (0), and the others are decided exactly. The OR of such factors,
-    /// each computed against the OR of those before it, is the C-space.
+    /// Pair `pair`'s factor over `known`'s box (its ranges on the pair's axes), where it can
+    /// still change the C-space: cells whose every C-space cell of the box `known` already
+    /// marks colliding are left undecided (0), and the others are decided exactly. The OR of
+    /// such factors, each computed against the OR of those before it (marked with
+    /// [`Known::mark`]), is the box's C-space.
     pub fn pair_factor_unknown(
         &self,
         pair: usize,
-        known: &[AtomicU8],
+        known: &Known,
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
-        let first = self.scene.axes[self.scene.pairs[pair].axes[0]].count;
-        self.pair_factor_within(pair, 0..first, Some(known), stats, progress)
+        let axes = &self.scene.pairs[pair].axes;
+        let lo: Vec<usize> = axes.iter().map(|&k| known.origin[k]).collect();
+        let hi: Vec<usize> = axes
+            .iter()
+            .map(|&k| known.origin[k] + known.grid.counts[k] - 1)
+            .collect();
+        self.pair_factor_within(pair, lo, hi, Some(known), stats, progress)
     }
 
+    /// Pair `pair`'s factor over the box `lo..=hi` (indices per pair axis), C order over
+    /// the box.
     fn pair_factor_within(
         &self,
         pair: usize,
-        first: std::ops::Range<usize>,
-        known: Option<&[AtomicU8]>,
+        lo: Vec<usize>,
+        hi: Vec<usize>,
+        known: Option<&Known>,
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
         let p = &self.scene.pairs[pair];
-        let mut shape: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
+        let counts: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
         assert!(
-            first.start < first.end && first.end <= shape[0],
-            "slab {first:?} of a first axis of {} cells",
-            shape[0]
+            lo.iter()
+                .zip(&hi)
+                .zip(&counts)
+                .all(|((l, h), n)| l <= h && h < n),
+            "box {lo:?}..={hi:?} of a factor of {counts:?} cells"
         );
-        shape[0] = first.len();
+        let shape: Vec<usize> = lo.iter().zip(&hi).map(|(l, h)| h - l + 1).collect();
         let grid = GridShape::open(&shape);
         let out: Vec<AtomicU8> = (0..grid.cells()).map(|_| AtomicU8::new(0)).collect();
         let job = Job {
             engine: self,
             pair,
             grid,
-            origin: first.start,
+            origin: lo.clone(),
             out: &out,
             stats,
             progress,
-            known: known.map(|cells| Known {
-                cells,
-                grid: GridShape::open(&self.scene.shape()),
-            }),
+            known,
         };
-        let mut lo = vec![0; shape.len()];
-        let mut hi: Vec<usize> = shape.iter().map(|n| n - 1).collect();
-        lo[0] = first.start;
-        hi[0] = first.end - 1;
         job.solve(&lo, &hi, f64::INFINITY);
         PairFactor {
             pair,
@@ -547,22 +564,81 @@ fn drive(scene: &Scene, mut j: usize) -> (usize, f64) {
 struct Job<'e, P> {
     engine: &'e FastEngine<P>,
     pair: usize,
-    /// The grid of the slab being filled.
+    /// The grid of the box being filled.
     grid: GridShape,
-    /// The slab's first index on the pair's first axis.
-    origin: usize,
+    /// The box's first cell, per pair axis.
+    origin: Vec<usize>,
     out: &'e [AtomicU8],
     stats: &'e Stats,
     progress: &'e (dyn Fn(u64) + Sync),
     /// The C-space's cells known colliding so far, with occupancy alone wanted: a factor
     /// cell whose every cell of the C-space is among them is left undecided.
-    known: Option<Known<'e>>,
+    known: Option<&'e Known<'e>>,
 }
 
-/// The C-space so far (1 = known colliding), one byte per cell in C order over `grid`.
-struct Known<'e> {
-    cells: &'e [AtomicU8],
+/// A box of the C-space's cells with the occupancy so far (1 = known colliding), when the
+/// occupancy alone is wanted: the whole grid for one file, one chunk for a store's unit.
+pub struct Known<'a> {
+    /// One byte per cell of the box, C order.
+    cells: &'a [AtomicU8],
+    /// The box's first cell, per task axis.
+    origin: Vec<usize>,
+    /// The box's extents.
     grid: GridShape,
+}
+
+impl<'a> Known<'a> {
+    /// The whole grid of `scene`, `cells` one byte per cell.
+    pub fn whole(scene: &Scene, cells: &'a [AtomicU8]) -> Self {
+        Known::of_box(cells, vec![0; scene.axes.len()], &scene.shape())
+    }
+
+    /// The box of `counts` cells per axis from `origin`, `cells` one byte per cell.
+    pub fn of_box(cells: &'a [AtomicU8], origin: Vec<usize>, counts: &[usize]) -> Self {
+        let grid = GridShape::open(counts);
+        assert_eq!(origin.len(), counts.len(), "an origin per axis");
+        assert_eq!(cells.len(), grid.cells(), "one byte per cell of the box");
+        Known {
+            cells,
+            origin,
+            grid,
+        }
+    }
+
+    /// Marks every cell of the box where `factor` (over this box's ranges on its axes, as
+    /// [`FastEngine::pair_factor_unknown`] gives it) collides, broadcast along the axes it
+    /// does not depend on.
+    pub fn mark(&self, factor: &PairFactor) {
+        let grid = &self.grid;
+        let own: Vec<usize> = factor.axes.iter().map(|&k| grid.counts[k]).collect();
+        assert_eq!(factor.shape, own, "the factor covers the box's ranges");
+        let factor_grid = GridShape::open(&factor.shape);
+        let others: Vec<usize> = (0..grid.axes())
+            .filter(|k| !factor.axes.contains(k))
+            .collect();
+        factor
+            .cells
+            .par_iter()
+            .enumerate()
+            .filter(|(_, &c)| c == 1)
+            .for_each(|(flat, _)| {
+                let mut index = vec![0; grid.axes()];
+                for (&k, i) in factor.axes.iter().zip(factor_grid.unflat(flat)) {
+                    index[k] = i;
+                }
+                loop {
+                    self.cells[grid.flat(&index)].store(1, Ordering::Relaxed);
+                    let Some(slot) = others.iter().rposition(|&k| index[k] + 1 < grid.counts[k])
+                    else {
+                        break;
+                    };
+                    index[others[slot]] += 1;
+                    for &k in &others[slot + 1..] {
+                        index[k] = 0;
+                    }
+                }
+            });
+    }
 }
 
 impl<P: Primitive> Job<'_, P> {
@@ -732,13 +808,13 @@ impl<P: Primitive> Job<'_, P> {
 
     /// Whether every C-space cell of the factor's box `lo..=hi` is known colliding.
     fn known_colliding(&self, lo: &[usize], hi: &[usize]) -> bool {
-        let Some(known) = &self.known else {
+        let Some(known) = self.known else {
             return false;
         };
         let mut from = vec![0; known.grid.axes()];
         let mut to: Vec<usize> = known.grid.counts.iter().map(|n| n - 1).collect();
         for (slot, &k) in self.scene().pairs[self.pair].axes.iter().enumerate() {
-            (from[k], to[k]) = (lo[slot], hi[slot]);
+            (from[k], to[k]) = (lo[slot] - known.origin[k], hi[slot] - known.origin[k]);
         }
         let mut index = from.clone();
         loop {
@@ -754,8 +830,11 @@ impl<P: Primitive> Job<'_, P> {
     }
 
     fn flat(&self, index: &[usize]) -> usize {
-        let stride: usize = self.grid.counts[1..].iter().product();
-        self.grid.flat(index) - self.origin * stride
+        index
+            .iter()
+            .zip(&self.origin)
+            .zip(&self.grid.counts)
+            .fold(0, |flat, ((&i, &o), &n)| flat * n + (i - o))
     }
 
     /// Records a box decided whole; `value` is written to every cell (zeros are already there).

@@ -13,7 +13,7 @@ mod oracle;
 pub mod reference;
 pub mod surface;
 
-pub use fast::{FastEngine, PairFactor, Stats};
+pub use fast::{FastEngine, Known, PairFactor, Stats};
 pub use oracle::{Oracle, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};

@@ -8,7 +8,7 @@
 //! straight motion keeps the safe distance. The choice of method is made here, once: no
 //! other module matches on it to pick an engine.
 
-use super::fast::{FastEngine, PairFactor, Stats, SLACK};
+use super::fast::{FastEngine, Known, PairFactor, Stats, SLACK};
 use super::CollisionEngine;
 use crate::geometry::Piece;
 use crate::scene::Scene;
@@ -134,12 +134,13 @@ impl Oracle {
         with_engine!(self, e => e.pair_factor_slab(pair, first.clone(), stats, progress))
     }
 
-    /// Pair `pair`'s factor where `known` (the C-space so far) does not already mark every
-    /// cell it would decide (see [`FastEngine::pair_factor_unknown`]).
+    /// Pair `pair`'s factor over `known`'s box where `known` (the box's C-space so far)
+    /// does not already mark every cell it would decide (see
+    /// [`FastEngine::pair_factor_unknown`]).
     pub fn pair_factor_unknown(
         &self,
         pair: usize,
-        known: &[std::sync::atomic::AtomicU8],
+        known: &Known,
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {

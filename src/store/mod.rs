@@ -17,7 +17,7 @@
 //! are assembled from chunks, each checked against its unit's marker as it is read, and a
 //! planner looks cells up through a bounded [`ChunkCache`].
 
-use crate::collision::{Oracle, Stats};
+use crate::collision::{Known, Oracle, Stats};
 use crate::cspace::{
     combine_factors, first_difference_from_factors, CSpace, EngineStats, Meta, Regions,
 };
@@ -28,7 +28,7 @@ use crate::scene::Scene;
 use crate::{Error, Method, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::Arc;
 use zarrs::array::{Array, ArrayBuilder, ArraySubset};
 use zarrs::filesystem::FilesystemStore;
@@ -48,6 +48,10 @@ const ZSTD_LEVEL: i32 = 3;
 
 /// Version of the store's plan and markers.
 const STORE_FORMAT: u32 = 1;
+
+/// The plan's version with the occupancy alone wanted: versions before it know no such
+/// stores, and refuse the plan rather than look for the factor units it does not have.
+const OCCUPANCY_ONLY_FORMAT: u32 = 2;
 
 /// A unit of work.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -87,6 +91,10 @@ struct Plan {
     chunks: Vec<usize>,
     /// Per pair, its factor's slab length along its first axis.
     slabs: Vec<usize>,
+    /// The occupancy alone: pairs spanning every axis the chunks cut are decided in the
+    /// occupancy's units, against the chunk's cells known colliding, and store no factor.
+    #[serde(default)]
+    occupancy_only: bool,
 }
 
 /// What a finished unit recorded.
@@ -95,6 +103,19 @@ struct Done {
     occupied_cells: u64,
     exact_checks: u64,
     certified_boxes: u64,
+}
+
+/// How a store's cells are computed, besides its scene and method.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StoreOptions {
+    /// Cells keep delta plus half a grid step's motion (`--certify-motion`).
+    pub certify_motion: bool,
+    /// The occupancy alone (`--occupancy-only`): a pair spanning every axis the occupancy's
+    /// chunks cut is decided in the occupancy's units, chunk by chunk, only where the pairs
+    /// before it left the chunk's cells free, and stores no factor; the others are computed
+    /// as factor units, as without it. The same occupancy, with far fewer exact checks on
+    /// arms; the finished store names no factors.
+    pub occupancy_only: bool,
 }
 
 /// A store being computed (or finished) for one scene and method.
@@ -170,7 +191,7 @@ impl Store {
         path: &Path,
         scene: Arc<Scene>,
         method: Method,
-        certify_motion: bool,
+        options: StoreOptions,
         chunks: Option<Vec<usize>>,
     ) -> Result<Store> {
         let counts: Vec<usize> = scene.axes.iter().map(|a| a.count).collect();
@@ -185,16 +206,21 @@ impl Store {
             }
         }
         let wanted = Plan {
-            format: STORE_FORMAT,
+            format: if options.occupancy_only {
+                OCCUPANCY_ONLY_FORMAT
+            } else {
+                STORE_FORMAT
+            },
             input_hash: scene.input_hash.clone(),
             method: method.name().into(),
-            certify_motion,
+            certify_motion: options.certify_motion,
             chunks: chunks.clone().unwrap_or_else(|| default_chunks(&counts)),
             slabs: scene
                 .pairs
                 .iter()
                 .map(|p| slab_length(&p.axes.iter().map(|&k| counts[k]).collect::<Vec<_>>()))
                 .collect(),
+            occupancy_only: options.occupancy_only,
         };
         let control = path.join(".cspace");
         let plan_file = control.join("plan.json");
@@ -241,16 +267,18 @@ impl Store {
             || found.input_hash != wanted.input_hash
             || found.method != wanted.method
             || found.certify_motion != wanted.certify_motion
+            || found.occupancy_only != wanted.occupancy_only
             || found.slabs != wanted.slabs
             || chunks_differ
         {
             return Err(bad(
                 path,
                 format!(
-                    "holds another computation (method {}, certify-motion {}, chunks {:?}, inputs {}): \
-                     remove it or write to another store",
+                    "holds another computation (method {}, certify-motion {}, occupancy-only {}, \
+                     chunks {:?}, inputs {}): remove it or write to another store",
                     found.method,
                     found.certify_motion,
+                    found.occupancy_only,
                     found.chunks,
                     &found.input_hash[..found.input_hash.len().min(12)]
                 ),
@@ -276,6 +304,9 @@ impl Store {
         let names: Vec<String> = scene.axes.iter().map(|a| a.joint.clone()).collect();
         self.create_array("/occupancy", counts, &self.plan.chunks, names)?;
         for (p, pair) in scene.pairs.iter().enumerate() {
+            if self.decided_in_occupancy(p) {
+                continue;
+            }
             let counts: Vec<u64> = pair
                 .axes
                 .iter()
@@ -339,12 +370,29 @@ impl Store {
         )
     }
 
+    /// Whether pair `pair` is decided in the occupancy's units, with the occupancy alone
+    /// wanted: when the chunks cut only axes the pair spans, each of the pair's cells lies in
+    /// one chunk, so no cell is decided twice. A pair missing a cut axis would be decided
+    /// again in every chunk along it, and is computed once, as factor units.
+    fn decided_in_occupancy(&self, pair: usize) -> bool {
+        let axes = &self.scene.pairs[pair].axes;
+        self.plan.occupancy_only
+            && self
+                .scene
+                .axes
+                .iter()
+                .zip(&self.plan.chunks)
+                .enumerate()
+                .all(|(k, (a, &c))| c >= a.count || axes.contains(&k))
+    }
+
     /// The factor units, pair by pair: they depend on nothing.
     pub fn factor_units(&self) -> Vec<Unit> {
         self.scene
             .pairs
             .iter()
             .enumerate()
+            .filter(|&(pair, _)| !self.decided_in_occupancy(pair))
             .flat_map(|(pair, p)| {
                 let n = self.scene.axes[p.axes[0]].count;
                 (0..n.div_ceil(self.plan.slabs[pair])).map(move |slab| Unit::Factor { pair, slab })
@@ -352,7 +400,8 @@ impl Store {
             .collect()
     }
 
-    /// The occupancy units: each needs every factor unit done.
+    /// The occupancy units: each needs every factor unit done (and with the occupancy alone
+    /// wanted, decides the pairs that store no factor over its chunk).
     pub fn or_units(&self) -> Vec<Unit> {
         (0..self.occupancy_chunk_grid().cells())
             .map(|chunk| Unit::Or { chunk })
@@ -410,7 +459,7 @@ impl Store {
         }
         let done = match unit {
             Unit::Factor { pair, slab } => self.run_factor(oracle, pair, slab)?,
-            Unit::Or { chunk } => self.run_or(chunk)?,
+            Unit::Or { chunk } => self.run_or(oracle, chunk)?,
         };
         let text = serde_json::to_vec(&done).expect("a marker serialises");
         write_whole(&self.marker(unit), &text)
@@ -444,7 +493,7 @@ impl Store {
         })
     }
 
-    fn run_or(&self, chunk: usize) -> Result<Done> {
+    fn run_or(&self, oracle: &Oracle, chunk: usize) -> Result<Done> {
         let factor_units = self.factor_units();
         let missing = self.missing(&factor_units);
         if !missing.is_empty() {
@@ -475,6 +524,9 @@ impl Store {
         let extent: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
         let mut parts = Vec::with_capacity(scene.pairs.len());
         for (p, pair) in scene.pairs.iter().enumerate() {
+            if self.decided_in_occupancy(p) {
+                continue;
+            }
             let subset: Vec<std::ops::Range<u64>> = pair
                 .axes
                 .iter()
@@ -490,7 +542,22 @@ impl Store {
             .iter()
             .map(|(a, c)| (a.as_slice(), c.as_slice()))
             .collect();
-        let combined = combine_factors(&extent, &views);
+        let mut combined = combine_factors(&extent, &views);
+        let stats = Stats::default();
+        let mut decided: Vec<usize> = (0..scene.pairs.len())
+            .filter(|&p| self.decided_in_occupancy(p))
+            .collect();
+        if !decided.is_empty() {
+            // As for one file: pairs of few axes first, each against the cells before it.
+            decided.sort_by_key(|&p| scene.pairs[p].axes.len());
+            let cells: Vec<AtomicU8> = combined.into_iter().map(AtomicU8::new).collect();
+            let origin = ranges.iter().map(|r| r.start).collect();
+            let known = Known::of_box(&cells, origin, &extent);
+            for p in decided {
+                known.mark(&oracle.pair_factor_unknown(p, &known, &stats, &|_| {}));
+            }
+            combined = cells.into_iter().map(AtomicU8::into_inner).collect();
+        }
         let occupied = combined.iter().filter(|&&c| c == 1).count() as u64;
         // Place the chunk's cells into a whole (padded) chunk.
         let full = GridShape::open(&self.plan.chunks);
@@ -509,7 +576,8 @@ impl Store {
             .map_err(|e| zarr_error(&self.path, e))?;
         Ok(Done {
             occupied_cells: occupied,
-            ..Done::default()
+            exact_checks: stats.exact_checks.load(Ordering::Relaxed),
+            certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
         })
     }
 
@@ -549,11 +617,21 @@ impl Store {
                     stats.exact_checks += done.exact_checks;
                     stats.certified_boxes += done.certified_boxes;
                 }
-                Unit::Or { .. } => occupied += done.occupied_cells,
+                Unit::Or { .. } => {
+                    occupied += done.occupied_cells;
+                    stats.exact_checks += done.exact_checks;
+                    stats.certified_boxes += done.certified_boxes;
+                }
             }
         }
         stats.factor_cells = crate::work(scene, crate::Engine::Fast);
-        let factors: Vec<(usize, u64)> = per_pair.into_iter().enumerate().collect();
+        // The factors stored beside an occupancy alone are some pairs' only: it names none,
+        // as a file computed with the occupancy alone does.
+        let factors: Vec<(usize, u64)> = if self.plan.occupancy_only {
+            Vec::new()
+        } else {
+            per_pair.into_iter().enumerate().collect()
+        };
         let meta = crate::meta_of(
             scene,
             self.method,

@@ -6,11 +6,9 @@
 use crate::checkpoint::{Checkpoint, FactorWork};
 use crate::collision::{CollisionEngine, PairFactor};
 use crate::files::available_memory;
-use crate::grid::GridShape;
 use crate::scene::Scene;
 use crate::{Error, Result};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Cells handed to a thread at a time: large enough to amortise scheduling, small enough to
 /// keep the progress bar moving.
@@ -89,35 +87,4 @@ pub fn combine(scene: &Scene, factors: &[PairFactor]) -> Result<Vec<u8>> {
     let occupancy = crate::cspace::combine_factors(&scene.shape(), &factors);
     debug_assert_eq!(occupancy.len(), cells);
     Ok(occupancy)
-}
-
-/// Marks in `known` (one byte per cell of `scene`'s grid, C order) every cell where
-/// `factor` collides, broadcast along the axes it does not depend on.
-pub fn mark_factor(scene: &Scene, factor: &PairFactor, known: &[AtomicU8]) {
-    let grid = GridShape::open(&scene.shape());
-    let factor_grid = GridShape::open(&factor.shape);
-    let others: Vec<usize> = (0..grid.axes())
-        .filter(|k| !factor.axes.contains(k))
-        .collect();
-    factor
-        .cells
-        .par_iter()
-        .enumerate()
-        .filter(|(_, &c)| c == 1)
-        .for_each(|(flat, _)| {
-            let mut index = vec![0; grid.axes()];
-            for (&k, i) in factor.axes.iter().zip(factor_grid.unflat(flat)) {
-                index[k] = i;
-            }
-            loop {
-                known[grid.flat(&index)].store(1, Ordering::Relaxed);
-                let Some(slot) = others.iter().rposition(|&k| index[k] + 1 < grid.counts[k]) else {
-                    break;
-                };
-                index[others[slot]] += 1;
-                for &k in &others[slot + 1..] {
-                    index[k] = 0;
-                }
-            }
-        });
 }

@@ -206,7 +206,29 @@ fn occupancy_only(task: &std::path::Path, method: Method) -> CSpace {
     let (one, two) = (run(1), run(2));
     assert_eq!(one.occupancy, two.occupancy);
     assert!(one.factors.is_empty() && one.meta.factors.is_empty());
+    assert_eq!(stored_occupancy_only(&scene, method), one.occupancy);
     one
+}
+
+/// The occupancy alone computed into a Zarr store whose chunks halve the first axis: pairs
+/// spanning it decided chunk by chunk in the occupancy units, the others as factor units.
+fn stored_occupancy_only(scene: &std::sync::Arc<Scene>, method: Method) -> Vec<u8> {
+    use cspace::store::{Store, StoreOptions};
+    let f = Fixture::new();
+    let path = f.path("alone.zarr");
+    let mut chunks: Vec<usize> = scene.axes.iter().map(|a| a.count).collect();
+    chunks[0] = chunks[0].div_ceil(2);
+    let options = StoreOptions {
+        occupancy_only: true,
+        ..StoreOptions::default()
+    };
+    let store = Store::open(&path, scene.clone(), method, options, Some(chunks)).unwrap();
+    let oracle = cspace::collision::Oracle::new(scene.clone(), method);
+    for unit in store.units() {
+        store.run(&oracle, unit).unwrap();
+    }
+    store.finish().unwrap();
+    cspace::store::read(&path).unwrap().occupancy
 }
 
 proptest! {
@@ -556,16 +578,6 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         "10",
     ]);
     assert!(refused.contains("occupancy"), "{refused}");
-    let refused = run_err(&[
-        "compute",
-        s(&task),
-        "--out",
-        s(&f.path("c.zarr")),
-        "--occupancy-only",
-        "--step",
-        "10",
-    ]);
-    assert!(refused.contains("--occupancy-only"), "{refused}");
 }
 
 /// Factors an occupancy-only run saves are left undecided where earlier pairs collide: a

@@ -158,6 +158,126 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
     );
 }
 
+/// With the occupancy alone wanted, chunks cutting the first two axes: the pairs spanning
+/// them are decided in the occupancy units and store no factor, turret 2's pairs (axes 3
+/// and 4) are factor units. One process, shards run twice, and the `.npz` agree.
+#[test]
+fn an_occupancy_only_store_holds_the_npz_occupancy_and_shards_write_the_same_bytes() {
+    let f = Fixture::new();
+    let task = example(&f);
+    let npz = f.path("alone.npz");
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&npz),
+        "--occupancy-only",
+        "--quiet",
+    ]);
+    let with_factors = f.path("dt.npz");
+    run_ok(&["compute", &task, "--out", s(&with_factors), "--quiet"]);
+    let compute = |store: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "compute",
+            task.as_str(),
+            "--out",
+            s(store),
+            "--occupancy-only",
+            "--chunks",
+            "1,5,60,15",
+            "--quiet",
+        ];
+        args.extend(extra);
+        run_ok(&args)
+    };
+    let one = f.path("one.zarr");
+    let said = compute(&one, &[]);
+    assert!(said.contains("wrote"), "{said}");
+    let stored = cspace::store::read(&one).unwrap();
+    assert_eq!(stored.occupancy, occupancy(&npz));
+    assert_eq!(stored.occupancy, occupancy(&with_factors));
+    assert!(stored.factors.is_empty() && stored.meta.factors.is_empty());
+    let mut factor_arrays: Vec<String> = std::fs::read_dir(one.join("factor"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name != "zarr.json")
+        .collect();
+    factor_arrays.sort();
+    let mut not_spanning_the_cut: Vec<String> = cspace::store::read(&with_factors)
+        .unwrap()
+        .meta
+        .factors
+        .iter()
+        .filter(|f| !(f.axes.contains(&0) && f.axes.contains(&1)))
+        .map(|f| format!("{}--{}", f.a, f.b))
+        .collect();
+    not_spanning_the_cut.sort();
+    assert!(
+        !factor_arrays.is_empty() && factor_arrays.len() < stored.meta.pairs.len(),
+        "{factor_arrays:?}"
+    );
+    assert_eq!(factor_arrays, not_spanning_the_cut);
+    // Shards in shuffled order: the factor units, then run again, the occupancy units.
+    let sharded = f.path("sharded.zarr");
+    for k in [1, 0] {
+        let said = compute(&sharded, &["--shard", &format!("{k}/2")]);
+        assert!(
+            said.contains(&format!("shard {k}/2 of the factor units")),
+            "{said}"
+        );
+        if k == 0 {
+            assert!(said.contains("the same shards run again"), "{said}");
+        }
+    }
+    for k in [0, 1] {
+        let said = compute(&sharded, &["--shard", &format!("{k}/2")]);
+        assert!(
+            said.contains(&format!("shard {k}/2 of the occupancy units")),
+            "{said}"
+        );
+        assert!(said.contains("ran 90 of its 90 units"), "{said}");
+    }
+    let said = compute(&sharded, &["--finish"]);
+    assert!(said.contains("ran 0 of its 180 units"), "{said}");
+    assert_same_files(&sharded, &one);
+    let info = run_ok(&["info", s(&one)]);
+    assert!(info.contains("computed with --occupancy-only"), "{info}");
+    assert_eq!(
+        plan(&task, &one, &[]),
+        plan(&task, &npz, &[]).replace(s(&npz), s(&one))
+    );
+    let q = ["--config", "0,-10,0,-10", "--blocking", "--task", &task];
+    assert_eq!(
+        run_ok(&[&["query", s(&one)][..], &q[..]].concat()),
+        run_ok(&[&["query", s(&with_factors)][..], &q[..]].concat())
+    );
+    // A store is one computation: with and without the occupancy alone are two.
+    let err = run_err(&["compute", &task, "--out", s(&one), "--chunks", "1,5,60,15"]);
+    assert!(
+        err.contains("another computation") && err.contains("occupancy-only true"),
+        "{err}"
+    );
+    let factored = f.path("factored.zarr");
+    run_ok(&[
+        "compute",
+        &task,
+        "--out",
+        s(&factored),
+        "--shard",
+        "0/2",
+        "--quiet",
+    ]);
+    let err = run_err(&[
+        "compute",
+        &task,
+        "--out",
+        s(&factored),
+        "--occupancy-only",
+        "--quiet",
+    ]);
+    assert!(err.contains("occupancy-only false"), "{err}");
+}
+
 #[test]
 fn a_shard_killed_mid_run_resumes_to_the_same_bytes() {
     let f = Fixture::new();
