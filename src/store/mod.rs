@@ -186,7 +186,8 @@ impl Store {
     /// Opens the store at `path` for `scene` by `method`, creating it when it does not exist.
     /// `chunks` overrides the occupancy's chunk shape (it must match an existing store's).
     /// Several processes may open one new store at once: one creates it, the others wait for
-    /// its plan. Refuses a store made for other inputs, another method or another layout.
+    /// its plan. Refuses a store made for other inputs, another method, another layout, or
+    /// with or without the occupancy alone where it was made otherwise.
     pub fn open(
         path: &Path,
         scene: Arc<Scene>,
