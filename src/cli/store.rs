@@ -70,6 +70,30 @@ pub fn run(
         if options.certify_motion {
             oracle = oracle.certify_motion();
         }
+        if options.occupancy_only {
+            let decided = store.pairs_in_occupancy_units().len();
+            let pairs = scene.pairs.len();
+            println!(
+                "{}: occupancy only: {decided} of {pairs} pairs are decided in the occupancy \
+                 units; {}",
+                out.display(),
+                if decided == pairs {
+                    "no factor is stored".to_string()
+                } else {
+                    format!(
+                        "the {} others miss an axis that the chunks {:?} cut and are \
+                         computed whole, as factor units{}",
+                        pairs - decided,
+                        store.chunks(),
+                        if decided == 0 {
+                            " (chunks cutting fewer axes let pairs be decided chunk by chunk)"
+                        } else {
+                            ""
+                        }
+                    )
+                }
+            );
+        }
         let factor_units = store.factor_units();
         let factors_left = !store.missing(&factor_units).is_empty();
         let todo: Vec<Unit> = match (shard, plan.finish) {

@@ -387,6 +387,13 @@ impl Store {
                 .all(|(k, (a, &c))| c >= a.count || axes.contains(&k))
     }
 
+    /// The pairs decided in the occupancy units (none without the occupancy alone wanted).
+    pub fn pairs_in_occupancy_units(&self) -> Vec<usize> {
+        (0..self.scene.pairs.len())
+            .filter(|&p| self.decided_in_occupancy(p))
+            .collect()
+    }
+
     /// The factor units, pair by pair: they depend on nothing.
     pub fn factor_units(&self) -> Vec<Unit> {
         self.scene
@@ -545,9 +552,7 @@ impl Store {
             .collect();
         let mut combined = combine_factors(&extent, &views);
         let stats = Stats::default();
-        let mut decided: Vec<usize> = (0..scene.pairs.len())
-            .filter(|&p| self.decided_in_occupancy(p))
-            .collect();
+        let mut decided = self.pairs_in_occupancy_units();
         if !decided.is_empty() {
             // As for one file: pairs of few axes first, each against the cells before it.
             decided.sort_by_key(|&p| scene.pairs[p].axes.len());

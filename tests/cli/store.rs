@@ -158,6 +158,21 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
     );
 }
 
+/// The factors (`a--b`, sorted) of the C-space with factors at `path` whose pairs miss one
+/// of the first two axes.
+fn not_spanning_the_cut(path: &Path) -> Vec<String> {
+    let mut names: Vec<String> = cspace::store::read(path)
+        .unwrap()
+        .meta
+        .factors
+        .iter()
+        .filter(|f| !(f.axes.contains(&0) && f.axes.contains(&1)))
+        .map(|f| format!("{}--{}", f.a, f.b))
+        .collect();
+    names.sort();
+    names
+}
+
 /// With the occupancy alone wanted, chunks cutting the first two axes: the pairs spanning
 /// them are decided in the occupancy units and store no factor, turret 2's pairs (axes 3
 /// and 4) are factor units. One process, shards run twice, and the `.npz` agree.
@@ -194,6 +209,16 @@ fn an_occupancy_only_store_holds_the_npz_occupancy_and_shards_write_the_same_byt
     let said = compute(&one, &[]);
     assert!(said.contains("wrote"), "{said}");
     let stored = cspace::store::read(&one).unwrap();
+    let decided = stored.meta.pairs.len() - not_spanning_the_cut(&with_factors).len();
+    assert!(
+        said.contains(&format!(
+            "occupancy only: {decided} of {} pairs are decided in the occupancy units; the {} \
+             others miss an axis that the chunks [1, 5, 60, 15] cut",
+            stored.meta.pairs.len(),
+            stored.meta.pairs.len() - decided
+        )),
+        "{said}"
+    );
     assert_eq!(stored.occupancy, occupancy(&npz));
     assert_eq!(stored.occupancy, occupancy(&with_factors));
     assert!(stored.factors.is_empty() && stored.meta.factors.is_empty());
@@ -203,20 +228,11 @@ fn an_occupancy_only_store_holds_the_npz_occupancy_and_shards_write_the_same_byt
         .filter(|name| name != "zarr.json")
         .collect();
     factor_arrays.sort();
-    let mut not_spanning_the_cut: Vec<String> = cspace::store::read(&with_factors)
-        .unwrap()
-        .meta
-        .factors
-        .iter()
-        .filter(|f| !(f.axes.contains(&0) && f.axes.contains(&1)))
-        .map(|f| format!("{}--{}", f.a, f.b))
-        .collect();
-    not_spanning_the_cut.sort();
     assert!(
         !factor_arrays.is_empty() && factor_arrays.len() < stored.meta.pairs.len(),
         "{factor_arrays:?}"
     );
-    assert_eq!(factor_arrays, not_spanning_the_cut);
+    assert_eq!(factor_arrays, not_spanning_the_cut(&with_factors));
     // Shards in shuffled order: the factor units, then run again, the occupancy units.
     let sharded = f.path("sharded.zarr");
     for k in [1, 0] {
