@@ -13,8 +13,11 @@
 //!    cell of the box is free; if closer than delta minus it, every cell collides. Other
 //!    boxes are halved, each half told the closest pair found (which can rule Apart out
 //!    without a query), down to boxes of `SMALL_BOX_CELLS` cells, whose cells get the
-//!    exact check. Work grows with the C-obstacle's boundary, not with the number of cells,
-//!    where a grid step moves the bodies less than delta. Distances are never negative, so
+//!    exact check, unless (surface method) a plane between the bodies at the box's centre
+//!    proves the small box apart, bounding each body's motion along the plane's normal
+//!    alone (`FastEngine::apart_across_plane`): on two real arms, a third of the exact
+//!    checks in the same time. Work grows with the C-obstacle's boundary, not with the
+//!    number of cells, where a grid step moves the bodies less than delta. Distances are never negative, so
 //!    on coarser grids (arms at steps of several degrees) a box of two cells is certified
 //!    colliding only where solid primitives sink into each other, or into a surface, deeper
 //!    than its bound beyond delta ([`Piece::core_gap`]); every other colliding cell of a
@@ -58,6 +61,16 @@ pub(crate) const SLACK: f64 = 1e-9;
 /// later, cheaper node bounds 4 gives 2.2 s, 8 gives 2.0 s and 16 still 1.8 s (surface).
 const SMALL_BOX_CELLS: usize = 16;
 
+/// How far (m) above a body's true extent along a direction the plane certificate may take
+/// it ([`SphereTree::plane_gap`]): a tenth of a millimetre, against grid steps that move
+/// links centimetres.
+const EXTENT_TOLERANCE: f64 = 1e-4;
+
+/// How many levels of a body's tree bound its extent along each joint's direction in the
+/// plane certificate ([`SphereTree::box_extent`]): the top boxes of a link are tight across
+/// it, and walking the tree for each joint doubled the certificate's cost.
+const BOX_LEVELS: u32 = 2;
+
 /// Boxes with at least this many cells are split across threads.
 const PARALLEL_CELLS: usize = 4096;
 
@@ -71,6 +84,8 @@ pub struct Stats {
     /// Of those, boxes proven colliding by solids sunk into each other
     /// ([`Piece::core_gap`]), where the displacement bound exceeds delta.
     pub sunk_boxes: AtomicU64,
+    /// Of those, boxes proven apart across a plane ([`FastEngine::apart_across_plane`]).
+    pub plane_boxes: AtomicU64,
 }
 
 /// One pair's occupancy over its own axes.
@@ -487,6 +502,97 @@ impl<P: Primitive> FastEngine<P> {
     }
 }
 
+impl<P: Primitive> FastEngine<P> {
+    /// Whether the bodies of pair `pair` stay farther apart than `delta` over the box of
+    /// joint values around `q` reaching `half` either side (as [`FastEngine::box_reach`]
+    /// takes them), proven across one plane: the one GJK finds between the bodies' outlines
+    /// at the centre ([`SphereTree::plane_gap`]), on which the bodies' projections are `gap`
+    /// apart.
+    ///
+    /// [`FastEngine::box_reach`] bounds how far a point moves in any direction; across a
+    /// plane only the motion along its normal `n` counts. Take the box's joints one at a
+    /// time, each path from the body up: each joint then turns about its axis as placed at
+    /// the centre (the joints above it have not moved yet), carrying points that the joints
+    /// below have moved by at most `carried`. Turning by `a <= t` about a unit axis `w`
+    /// through `o` moves a point `p` along `n` by `sin a (p - o).(n x w) + (1 - cos a)
+    /// (w x (w x (p - o))).n`: at most `t (s + carried |n x w|) + t^2 / 2 r`, with `s` the
+    /// largest `|(x - o).(n x w)|` over the body at the centre (from its top boxes) and `r` the
+    /// bound on the distance from the axis that `box_reach` uses. A link reaching towards
+    /// the other body, turning about an axis across the plane, moves along `n` by its
+    /// width, not by its length. A slide by `t` along `w` moves points by `t |w.n|`.
+    fn apart_across_plane(&self, pair: usize, q: &[f64], half: &[f64], delta: f64) -> bool {
+        let scene = &self.scene;
+        let p = &scene.pairs[pair];
+        let mut placed = Vec::with_capacity(2);
+        for path in [&p.path_a, &p.path_b] {
+            let mut frames = Vec::with_capacity(path.len());
+            let mut pose = DAffine3::IDENTITY;
+            for &j in path.iter() {
+                let joint = &scene.tree.joints[j];
+                frames.push(pose * joint.origin);
+                pose *= joint.transform(q[j]);
+            }
+            placed.push((frames, pose));
+        }
+        let (pose_a, pose_b) = (placed[0].1, placed[1].1);
+        let (tree_a, tree_b) = (&self.trees[p.a], &self.trees[p.b]);
+        let enough = delta + 2.0 * SLACK;
+        let Some((gap, towards_a)) =
+            tree_a.plane_gap(tree_b, &(pose_b.inverse() * pose_a), EXTENT_TOLERANCE)
+        else {
+            return false;
+        };
+        if gap <= enough {
+            return false;
+        }
+        let normal = pose_b.transform_vector3(towards_a);
+        let mut motion = 0.0;
+        for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
+            let (frames, pose) = &placed[side];
+            let tree = &self.trees[body];
+            // At least `max |(x - o).u|` over the body placed at the centre, from its extents
+            // along `u` and `-u` in its own frame.
+            let reach_along = |o: DVec3, u: DVec3| {
+                let local = pose.matrix3.transpose() * u;
+                let offset = (pose.translation - o).dot(u);
+                (tree.box_extent(local, BOX_LEVELS) + offset)
+                    .max(tree.box_extent(-local, BOX_LEVELS) - offset)
+            };
+            let (centre, radius) = self.spheres[body];
+            let centre = pose.transform_point3(centre);
+            let mut carried = 0.0;
+            for i in (0..path.len()).rev() {
+                let Some((slot, multiplier)) = self.drivers[pair][side][i] else {
+                    continue;
+                };
+                let joint = &scene.tree.joints[path[i]];
+                let turn = half[slot] * multiplier;
+                let frame = &frames[i];
+                let axis = frame.transform_vector3(joint.axis).normalize();
+                let (moved, along) = if joint.kind.is_rotation() {
+                    let from_axis = (centre - frame.translation).cross(axis).length();
+                    let r = from_axis + radius + carried;
+                    let u = normal.cross(axis);
+                    let s = reach_along(frame.translation, u);
+                    (
+                        turn * r,
+                        turn * (s + carried * u.length()) + turn * turn / 2.0 * r,
+                    )
+                } else {
+                    (turn, turn * axis.dot(normal).abs())
+                };
+                let moved = moved * (1.0 + 1e-12);
+                motion += along.min(moved) * (1.0 + 1e-12);
+                if gap - motion <= enough {
+                    return false;
+                }
+                carried += moved;
+            }
+        }
+        true
+    }
+}
+
 /// For each prismatic joint, the largest |value| it takes on the grid (0 for others): values
 /// are linear in one axis, so the grid's ends bound them.
 fn prismatic_extremes(scene: &Scene) -> Vec<f64> {
@@ -671,7 +777,8 @@ impl<P: Primitive> Job<'_, P> {
             (self.progress)(cells as u64);
             return;
         }
-        if cells > 1 && cells <= SMALL_BOX_CELLS && cores == 0.0 {
+        let small = cells <= SMALL_BOX_CELLS;
+        if small && cells > 1 && cores == 0.0 && !P::PLANE_BOXES {
             self.cell_by_cell(lo, hi);
             return;
         }
@@ -691,10 +798,25 @@ impl<P: Primitive> Job<'_, P> {
             .map(|(a, (&l, &h))| a.to_internal((a.value(h) - a.value(l)) / 2.0))
             .collect();
         scene.joint_values(&centre, &mut q);
+        let delta = scene.safe_distance + self.engine.margins[self.pair];
         let mut reach = vec![0.0; half.len()];
         let (pose_a, pose_b) = self.engine.box_reach(self.pair, &q, &half, &mut reach);
         let bound: f64 = reach.iter().sum();
-        let delta = scene.safe_distance + self.engine.margins[self.pair];
+        if small && P::PLANE_BOXES {
+            // Projections on a line are never farther apart than the bodies, and the plane
+            // allows each joint at least about `h^2 / 2 r` of motion: a box whose centre may
+            // be closer than that beyond delta is not worth the plane's GJK.
+            let bent: f64 = reach.iter().zip(&half).map(|(r, h)| r * h / 2.0).sum();
+            if hint - delta > bent && self.engine.apart_across_plane(self.pair, &q, &half, delta) {
+                self.stats.plane_boxes.fetch_add(1, Ordering::Relaxed);
+                self.certify(lo, hi, cells, None);
+                return;
+            }
+            if cores == 0.0 {
+                self.cell_by_cell(lo, hi);
+                return;
+            }
+        }
         let (lower, upper) = (delta - bound - 2.0 * SLACK, delta + bound + 2.0 * SLACK);
         let a_to_b = pose_b.inverse() * pose_a;
         // Distances are never negative, so when the bound exceeds delta they prove no box
@@ -743,29 +865,32 @@ impl<P: Primitive> Job<'_, P> {
             }
             Proximity::Apart => self.certify(lo, hi, cells, None),
             Proximity::Within => self.certify(lo, hi, cells, Some(1)),
-            Proximity::Between(witness) => {
-                // Halve the axis that contributes most to the bound.
-                let split = (0..lo.len())
-                    .filter(|&k| hi[k] > lo[k])
-                    .max_by(|&x, &y| reach[x].total_cmp(&reach[y]).then(y.cmp(&x)))
-                    .expect("a box of several cells has a long axis");
-                let mid = (lo[split] + hi[split]) / 2;
-                let (mut left_hi, mut right_lo) = (hi.to_vec(), lo.to_vec());
-                left_hi[split] = mid;
-                right_lo[split] = mid + 1;
-                // Each half's centre lies within half this box's width along `split` of this
-                // centre, so the pair's distance there exceeds this one by at most that reach.
-                let hint = witness.min(hint) + reach[split] + 2.0 * SLACK;
-                if cells >= PARALLEL_CELLS {
-                    rayon::join(
-                        || self.solve(lo, &left_hi, hint),
-                        || self.solve(&right_lo, hi, hint),
-                    );
-                } else {
-                    self.solve(lo, &left_hi, hint);
-                    self.solve(&right_lo, hi, hint);
-                }
-            }
+            Proximity::Between(witness) => self.halve(lo, hi, cells, &reach, witness.min(hint)),
+        }
+    }
+
+    /// Solves the two halves of the box `lo..=hi`, split across the axis that contributes
+    /// most to the bound, `hint` bounding the pair's distance at its centre from above.
+    fn halve(&self, lo: &[usize], hi: &[usize], cells: usize, reach: &[f64], hint: f64) {
+        let split = (0..lo.len())
+            .filter(|&k| hi[k] > lo[k])
+            .max_by(|&x, &y| reach[x].total_cmp(&reach[y]).then(y.cmp(&x)))
+            .expect("a box of several cells has a long axis");
+        let mid = (lo[split] + hi[split]) / 2;
+        let (mut left_hi, mut right_lo) = (hi.to_vec(), lo.to_vec());
+        left_hi[split] = mid;
+        right_lo[split] = mid + 1;
+        // Each half's centre lies within half this box's width along `split` of this
+        // centre, so the pair's distance there exceeds this one by at most that reach.
+        let hint = hint + reach[split] + 2.0 * SLACK;
+        if cells >= PARALLEL_CELLS {
+            rayon::join(
+                || self.solve(lo, &left_hi, hint),
+                || self.solve(&right_lo, hi, hint),
+            );
+        } else {
+            self.solve(lo, &left_hi, hint);
+            self.solve(&right_lo, hi, hint);
         }
     }
 

@@ -60,6 +60,15 @@ impl Hull {
                 Piece::Sphere { .. } | Piece::Cylinder { .. } => round.push(*piece),
             }
         }
+        Self::of(corners, round)
+    }
+
+    /// The hull of a point cloud (in the body's frame).
+    pub fn of_points(points: &[DVec3]) -> Self {
+        Self::of(points.to_vec(), Vec::new())
+    }
+
+    fn of(mut corners: Vec<DVec3>, round: Vec<Piece>) -> Self {
         let key = |p: &DVec3| p.to_array().map(f64::to_bits);
         corners.sort_unstable_by_key(key);
         corners.dedup_by_key(|p| key(p));

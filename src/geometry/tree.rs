@@ -286,6 +286,12 @@ pub trait Primitive: Copy + Send + Sync {
     /// Whether nodes are worth bounding by capsules too: yes for pieces (4-7x faster on the
     /// example and on two arms); no for points, whose clouds' dense sphere trees it slowed.
     const CAPSULES: bool;
+    /// Whether a small box of cells is worth trying across a plane before its cells are
+    /// checked one by one (`FastEngine::apart_across_plane`): yes for pieces, whose exact
+    /// checks cost about what the plane costs; no for points, whose checks cost less (on
+    /// two arms the point clouds took 1.4 s instead of 1.0 with it, the surfaces the same
+    /// time with a third of the checks).
+    const PLANE_BOXES: bool;
     /// Points whose convex hull, grown by [`Primitive::inflation`], holds the item.
     fn hull_points(&self, out: &mut Vec<DVec3>);
     /// How far the item reaches beyond the hull of its hull points.
@@ -338,6 +344,7 @@ impl Primitive for DVec3 {
     const LEAF: usize = 8;
     const PLANAR: bool = false;
     const CAPSULES: bool = false;
+    const PLANE_BOXES: bool = false;
     fn hull_points(&self, out: &mut Vec<DVec3>) {
         out.push(*self)
     }
@@ -368,6 +375,7 @@ impl Primitive for Piece {
     const LEAF: usize = 4;
     const PLANAR: bool = true;
     const CAPSULES: bool = true;
+    const PLANE_BOXES: bool = true;
     fn hull_points(&self, out: &mut Vec<DVec3>) {
         Piece::hull_points(self, out)
     }
@@ -409,6 +417,41 @@ impl Primitive for Piece {
     }
 }
 
+/// The farthest of the items' hull points, each grown by its inflation, along each of 26
+/// directions (the faces, edges and corners of a cube): a polytope inside the body's hull
+/// whose vertices the body reaches, where GJK finds a direction between two bodies in a few
+/// dozen products instead of climbing hulls of hundreds of vertices (the exact hull of a
+/// point cloud holds thousands).
+fn outline<P: Primitive>(items: &[P]) -> Option<Hull> {
+    let mut points = Vec::new();
+    let mut grown = Vec::new();
+    for item in items {
+        let before = points.len();
+        item.hull_points(&mut points);
+        grown.extend(std::iter::repeat_n(item.inflation(), points.len() - before));
+    }
+    let mut outline: Vec<DVec3> = (0..27)
+        .filter(|&k| k != 13)
+        .filter_map(|k| {
+            let d = DVec3::new(
+                (k / 9) as f64 - 1.0,
+                (k / 3 % 3) as f64 - 1.0,
+                (k % 3) as f64 - 1.0,
+            )
+            .normalize();
+            points
+                .iter()
+                .zip(&grown)
+                .map(|(p, g)| *p + d * *g)
+                .max_by(|a, b| a.dot(d).total_cmp(&b.dot(d)))
+        })
+        .collect();
+    let key = |p: &DVec3| p.to_array().map(f64::to_bits);
+    outline.sort_unstable_by_key(key);
+    outline.dedup_by_key(|p| key(p));
+    (!outline.is_empty()).then(|| Hull::of_points(&outline))
+}
+
 /// Primitives, reordered so that each node's are contiguous, under a tree of bounding
 /// spheres.
 #[derive(Debug, Clone)]
@@ -419,6 +462,9 @@ pub struct SphereTree<P> {
     spheres: Vec<ItemBound>,
     nodes: Vec<Node>,
     hull: Option<Hull>,
+    /// The body's farthest points along a few fixed directions, for
+    /// [`SphereTree::plane_gap`]'s direction.
+    outline: Option<Hull>,
     /// The largest [`Primitive::core_radius`] of the items.
     core_reach: f64,
 }
@@ -535,11 +581,13 @@ impl<P: Primitive> SphereTree<P> {
     /// Builds the tree (deterministically: median splits of the primitives' anchors
     /// along the longest box side).
     pub fn new(items: &[P]) -> Self {
+        let hull = (!items.is_empty()).then(|| P::hull(items)).flatten();
         let mut tree = SphereTree {
             items: items.to_vec(),
             spheres: Vec::new(),
             nodes: Vec::with_capacity(2 * items.len() / P::LEAF + 1),
-            hull: (!items.is_empty()).then(|| P::hull(items)).flatten(),
+            outline: outline(items),
+            hull,
             core_reach: items.iter().map(P::core_radius).fold(0.0, f64::max),
         };
         if !items.is_empty() {
@@ -709,6 +757,45 @@ impl<P: Primitive> SphereTree<P> {
             .hull
             .as_ref()?
             .closest(other.hull.as_ref()?, self_to_other)?;
+        Some(Floor {
+            bound: self.gap_along(other, self_to_other, &closest),
+            closest,
+        })
+    }
+
+    /// The gap between the bodies' projections on GJK's direction between their hulls, or
+    /// their outlines ([`Primitive::outline`]) where they have none (m; a lower bound on
+    /// their distance, at most `2 tolerance` below the gap: see [`SphereTree::extent`]),
+    /// and that direction (unit, in `other`'s frame, from `other` towards
+    /// `self`): a plane across which [`crate::collision::FastEngine`] bounds each body's
+    /// motion over a box of joint values. `None` for an empty body, or when the hulls
+    /// overlap.
+    pub fn plane_gap(
+        &self,
+        other: &SphereTree<P>,
+        self_to_other: &DAffine3,
+        tolerance: f64,
+    ) -> Option<(f64, DVec3)> {
+        let closest = self
+            .outline
+            .as_ref()?
+            .closest(other.outline.as_ref()?, self_to_other)?;
+        let u = closest.direction;
+        // GJK's closest points lie between corners of the bodies, so each body reaches as far
+        // as its point (see `floor`): the searches start there.
+        let reached = |point: DVec3, along: DVec3| point.dot(along) - SUPPORT_MARGIN;
+        let near_self = -(self.extent_above(
+            self_to_other.matrix3.transpose() * -u,
+            reached(closest.on_self - self_to_other.translation, -u),
+            tolerance,
+        ) + (-u).dot(self_to_other.translation));
+        let far_other = other.extent_above(u, reached(closest.on_other, u), tolerance);
+        Some((near_self - far_other, u))
+    }
+
+    /// The gap between the bodies' projections on `closest.direction` (see
+    /// [`SphereTree::floor`]), less rounding.
+    fn gap_along(&self, other: &SphereTree<P>, self_to_other: &DAffine3, closest: &Closest) -> f64 {
         let u = closest.direction;
         // Along u (from `other` towards `self`): the nearest extent of `self`, moved, minus
         // the farthest of `other`. GJK's closest points lie on the hulls, between corners of
@@ -721,10 +808,69 @@ impl<P: Primitive> SphereTree<P> {
             self_to_other.matrix3.transpose() * -u,
             reached(closest.on_self - self_to_other.translation, -u),
         ) + (-u).dot(self_to_other.translation));
-        Some(Floor {
-            bound: near_self - other.support(u, reached(closest.on_other, u)) - ROUNDING,
-            closest,
-        })
+        near_self - other.support(u, reached(closest.on_other, u)) - ROUNDING
+    }
+
+    /// A height no item reaches above along `u`, from the boxes of the tree's top `levels`
+    /// levels (minus infinity for an empty body): a few products, where an exact extent
+    /// walks the tree.
+    pub fn box_extent(&self, u: DVec3, levels: u32) -> f64 {
+        if self.nodes.is_empty() {
+            return f64::NEG_INFINITY;
+        }
+        self.box_height(0, u, levels) + ROUNDING
+    }
+
+    fn box_height(&self, index: u32, u: DVec3, levels: u32) -> f64 {
+        let node = &self.nodes[index as usize];
+        if node.leaf || levels == 0 {
+            let reach: f64 = node.half_axes.iter().map(|h| h.dot(u).abs()).sum();
+            return node.box_centre.dot(u) + reach;
+        }
+        self.box_height(node.first, u, levels - 1)
+            .max(self.box_height(node.second, u, levels - 1))
+    }
+
+    /// A height no item reaches above along `u`, at most `tolerance` (m) above the highest
+    /// item or above `reached`, a height that some point of the body is known to reach
+    /// (minus infinity for an empty body). Only nodes reaching above the highest found are
+    /// opened, and a node whose box reaches less than `tolerance` above it is taken at its
+    /// box's height: the flat faces of real meshes hold hundreds of items within rounding
+    /// of their height, which an exact search must each visit.
+    fn extent_above(&self, u: DVec3, reached: f64, tolerance: f64) -> f64 {
+        if self.nodes.is_empty() {
+            return f64::NEG_INFINITY;
+        }
+        let mut best = reached;
+        let mut above = f64::NEG_INFINITY;
+        let bound = |k: u32| {
+            let n = &self.nodes[k as usize];
+            let reach: f64 = n.half_axes.iter().map(|h| h.dot(u).abs()).sum();
+            (k, 0, n.box_centre.dot(u) + reach)
+        };
+        let mut stack = Stack::new();
+        stack.items[0] = bound(0);
+        while let Some((i, _, height)) = stack.pop() {
+            if height <= best {
+                continue;
+            }
+            if height <= best + tolerance {
+                above = above.max(height);
+                continue;
+            }
+            let node = &self.nodes[i as usize];
+            if node.leaf {
+                for (item, _) in self.leaf_items(node) {
+                    best = best.max(item.support(u));
+                }
+                continue;
+            }
+            let (x, y) = (bound(node.first), bound(node.second));
+            let (first, later) = if x.2 >= y.2 { (x, y) } else { (y, x) };
+            stack.push(later);
+            stack.push(first);
+        }
+        best.max(above) + ROUNDING
     }
 
     /// Whether the bodies are proven farther apart than `threshold`: by the roots' bounds,
@@ -1095,6 +1241,47 @@ mod tests {
             }
         }
         best
+    }
+
+    /// The plane certificate's heights ([`SphereTree::box_extent`],
+    /// [`SphereTree::extent_above`]) never fall below the items' highest, the walked one
+    /// stays within its tolerance of it, and the gap across the outlines' plane is never
+    /// above the bodies' distance.
+    #[test]
+    fn extents_bound_the_items_and_plane_gaps_bound_the_distance() {
+        let mut rng = Rng(0x91A4_E000_0001);
+        let mut gaps = 0;
+        for _ in 0..200 {
+            let a: Vec<Piece> = (0..30)
+                .map(|_| crate::testutil::random_piece(&mut rng))
+                .collect();
+            let b: Vec<Piece> = (0..20)
+                .map(|_| crate::testutil::random_piece(&mut rng))
+                .collect();
+            let (tree_a, tree_b) = (PieceTree::new(&a), PieceTree::new(&b));
+            let u = (rng.point() - DVec3::splat(0.5)).normalize();
+            let highest = a.iter().map(|p| p.support(u)).fold(f64::MIN, f64::max);
+            for levels in 0..4 {
+                assert!(tree_a.box_extent(u, levels) >= highest, "{levels} levels");
+            }
+            let walked = tree_a.extent_above(u, f64::NEG_INFINITY, 1e-3);
+            assert!(walked >= highest && walked <= highest + 1e-3 + 1e-9);
+            let axis = (rng.point() - DVec3::splat(0.5)).normalize();
+            let offset = (rng.point() - DVec3::splat(0.5)).normalize() * (0.4 + rng.next());
+            let pose =
+                DAffine3::from_rotation_translation(DQuat::from_axis_angle(axis, 3.0), offset);
+            if let Some((gap, towards)) = tree_a.plane_gap(&tree_b, &pose, 1e-3) {
+                let distance = a
+                    .iter()
+                    .flat_map(|p| b.iter().map(move |q| p.placed(&pose).squared_distance(q)))
+                    .fold(f64::INFINITY, f64::min)
+                    .sqrt();
+                assert!(gap <= distance, "gap {gap} above the distance {distance}");
+                assert!((towards.length() - 1.0).abs() < 1e-12);
+                gaps += 1;
+            }
+        }
+        assert!(gaps > 50, "{gaps} plane gaps");
     }
 
     /// Trees of mixed pieces find a pair of core gap below a threshold exactly when brute

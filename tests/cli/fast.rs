@@ -365,6 +365,45 @@ fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
     assert_eq!(fast.occupancy, reference.occupancy);
 }
 
+/// Small boxes of the surface method are proven apart across a plane on two-arm scenes (so
+/// the random-scene proptest above holds that certificate against brute force too), and
+/// the C-space stays brute force's, hollow and solid.
+#[test]
+fn plane_certificates_decide_boxes_and_agree_with_brute_force() {
+    let arm = |shape| ArmSpec {
+        joints: vec![
+            JointSpec {
+                revolute: true,
+                axis: [0.0, 0.0, 1.0],
+                origin: [0.0, 0.0, 0.05],
+            },
+            JointSpec {
+                revolute: true,
+                axis: [0.0, 1.0, 0.0],
+                origin: [0.1, 0.0, 0.0],
+            },
+        ],
+        shape,
+        size: 0.08,
+        first_link_body: true,
+    };
+    let f = Fixture::new();
+    let task = write_scene(&f, &[arm(3), arm(2)], 0.03);
+    let scene = std::sync::Arc::new(Scene::load(&task, &LoadOptions::default()).unwrap());
+    for solid in [false, true] {
+        let engine = cspace::collision::FastEngine::surface(scene.clone(), solid);
+        let stats = cspace::collision::Stats::default();
+        engine.factors(&stats, &|_| {});
+        let planes = stats.plane_boxes.load(std::sync::atomic::Ordering::Relaxed);
+        assert!(
+            planes > 0,
+            "no box proven apart across a plane (solid {solid})"
+        );
+        let (fast, reference) = both_with(&task, Method::Surface { solid });
+        assert_eq!(fast.occupancy, reference.occupancy, "solid {solid}");
+    }
+}
+
 #[test]
 fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
     let f = Fixture::new();
