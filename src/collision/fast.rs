@@ -468,13 +468,7 @@ impl<P: Primitive> FastEngine<P> {
             let drivers = &self.drivers[pair][side];
             // Each joint's frame (its axis through the frame's origin) and the body's centre,
             // in the pair's frame, at the box's centre.
-            let mut frames = Vec::with_capacity(path.len());
-            let mut pose = DAffine3::IDENTITY;
-            for &j in path.iter() {
-                let joint = &scene.tree.joints[j];
-                frames.push(pose * joint.origin);
-                pose *= joint.transform(q[j]);
-            }
+            let (frames, pose) = joint_frames(scene, path, q);
             let (centre, radius) = self.spheres[body];
             let centre = pose.transform_point3(centre);
             // How far the joints below the current one carry the body over the box.
@@ -523,17 +517,7 @@ impl<P: Primitive> FastEngine<P> {
     fn apart_across_plane(&self, pair: usize, q: &[f64], half: &[f64], delta: f64) -> bool {
         let scene = &self.scene;
         let p = &scene.pairs[pair];
-        let mut placed = Vec::with_capacity(2);
-        for path in [&p.path_a, &p.path_b] {
-            let mut frames = Vec::with_capacity(path.len());
-            let mut pose = DAffine3::IDENTITY;
-            for &j in path.iter() {
-                let joint = &scene.tree.joints[j];
-                frames.push(pose * joint.origin);
-                pose *= joint.transform(q[j]);
-            }
-            placed.push((frames, pose));
-        }
+        let placed = [&p.path_a, &p.path_b].map(|path| joint_frames(scene, path, q));
         let (pose_a, pose_b) = (placed[0].1, placed[1].1);
         let (tree_a, tree_b) = (&self.trees[p.a], &self.trees[p.b]);
         let enough = delta + 2.0 * SLACK;
@@ -591,6 +575,19 @@ impl<P: Primitive> FastEngine<P> {
         }
         true
     }
+}
+
+/// Each joint's frame along `path` (its axis through the frame's origin) and the body's
+/// pose at its end, in the frame the path starts from, at the joint values `q`.
+fn joint_frames(scene: &Scene, path: &[usize], q: &[f64]) -> (Vec<DAffine3>, DAffine3) {
+    let mut frames = Vec::with_capacity(path.len());
+    let mut pose = DAffine3::IDENTITY;
+    for &j in path {
+        let joint = &scene.tree.joints[j];
+        frames.push(pose * joint.origin);
+        pose *= joint.transform(q[j]);
+    }
+    (frames, pose)
 }
 
 /// For each prismatic joint, the largest |value| it takes on the grid (0 for others): values

@@ -722,31 +722,7 @@ impl<P: Primitive> SphereTree<P> {
     /// the body is known to reach, given as `at_least`, prunes every node below it from the
     /// start, and the answer stays the exact one.
     fn support(&self, u: DVec3, at_least: f64) -> f64 {
-        let bound = |k: u32| {
-            let n = &self.nodes[k as usize];
-            let reach: f64 = n.half_axes.iter().map(|h| h.dot(u).abs()).sum();
-            (k, 0, n.box_centre.dot(u) + reach)
-        };
-        let mut best = at_least;
-        let mut stack = Stack::new();
-        while let Some((i, _, height)) = stack.pop() {
-            let node = &self.nodes[i as usize];
-            // (The roots come with no bound: minus infinity.)
-            if height < best && i != 0 {
-                continue;
-            }
-            if node.leaf {
-                for (item, _) in self.leaf_items(node) {
-                    best = best.max(item.support(u));
-                }
-                continue;
-            }
-            let (x, y) = (bound(node.first), bound(node.second));
-            let (first, later) = if x.2 >= y.2 { (x, y) } else { (y, x) };
-            stack.push(later);
-            stack.push(first);
-        }
-        best
+        self.highest(u, at_least, 0.0)
     }
 
     /// The hulls' lower bound on the distance between `self` placed by `self_to_other` (in
@@ -841,13 +817,18 @@ impl<P: Primitive> SphereTree<P> {
         if self.nodes.is_empty() {
             return f64::NEG_INFINITY;
         }
-        let mut best = reached;
-        let mut above = f64::NEG_INFINITY;
+        self.highest(u, reached, tolerance) + ROUNDING
+    }
+
+    /// The branch and bound behind [`SphereTree::support`] (`tolerance` 0) and
+    /// [`SphereTree::extent_above`].
+    fn highest(&self, u: DVec3, at_least: f64, tolerance: f64) -> f64 {
         let bound = |k: u32| {
             let n = &self.nodes[k as usize];
             let reach: f64 = n.half_axes.iter().map(|h| h.dot(u).abs()).sum();
             (k, 0, n.box_centre.dot(u) + reach)
         };
+        let (mut best, mut above) = (at_least, f64::NEG_INFINITY);
         let mut stack = Stack::new();
         stack.items[0] = bound(0);
         while let Some((i, _, height)) = stack.pop() {
@@ -870,7 +851,7 @@ impl<P: Primitive> SphereTree<P> {
             stack.push(later);
             stack.push(first);
         }
-        best.max(above) + ROUNDING
+        best.max(above)
     }
 
     /// Whether the bodies are proven farther apart than `threshold`: by the roots' bounds,
