@@ -84,7 +84,7 @@ pub struct Stats {
     /// Of those, boxes proven colliding by solids sunk into each other
     /// ([`Piece::core_gap`]), where the displacement bound exceeds delta.
     pub sunk_boxes: AtomicU64,
-    /// Of those, boxes proven apart across a plane ([`FastEngine::apart_across_plane`]).
+    /// Of those, boxes proven apart across a plane (`FastEngine::apart_across_plane`).
     pub plane_boxes: AtomicU64,
 }
 

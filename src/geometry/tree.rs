@@ -418,10 +418,9 @@ impl Primitive for Piece {
 }
 
 /// The farthest of the items' hull points, each grown by its inflation, along each of 26
-/// directions (the faces, edges and corners of a cube): a polytope inside the body's hull
-/// whose vertices the body reaches, where GJK finds a direction between two bodies in a few
-/// dozen products instead of climbing hulls of hundreds of vertices (the exact hull of a
-/// point cloud holds thousands).
+/// directions (the faces, edges and corners of a cube): a polytope close to the body's hull,
+/// where GJK finds a direction between two bodies in a few dozen products instead of
+/// climbing hulls of hundreds of vertices. Only for [`Primitive::PLANE_BOXES`].
 fn outline<P: Primitive>(items: &[P]) -> Option<Hull> {
     let mut points = Vec::new();
     let mut grown = Vec::new();
@@ -581,13 +580,12 @@ impl<P: Primitive> SphereTree<P> {
     /// Builds the tree (deterministically: median splits of the primitives' anchors
     /// along the longest box side).
     pub fn new(items: &[P]) -> Self {
-        let hull = (!items.is_empty()).then(|| P::hull(items)).flatten();
         let mut tree = SphereTree {
             items: items.to_vec(),
             spheres: Vec::new(),
             nodes: Vec::with_capacity(2 * items.len() / P::LEAF + 1),
-            outline: outline(items),
-            hull,
+            hull: (!items.is_empty()).then(|| P::hull(items)).flatten(),
+            outline: P::PLANE_BOXES.then(|| outline(items)).flatten(),
             core_reach: items.iter().map(P::core_radius).fold(0.0, f64::max),
         };
         if !items.is_empty() {
@@ -739,13 +737,12 @@ impl<P: Primitive> SphereTree<P> {
         })
     }
 
-    /// The gap between the bodies' projections on GJK's direction between their hulls, or
-    /// their outlines ([`Primitive::outline`]) where they have none (m; a lower bound on
-    /// their distance, at most `2 tolerance` below the gap: see [`SphereTree::extent`]),
-    /// and that direction (unit, in `other`'s frame, from `other` towards
-    /// `self`): a plane across which [`crate::collision::FastEngine`] bounds each body's
-    /// motion over a box of joint values. `None` for an empty body, or when the hulls
-    /// overlap.
+    /// The gap between the bodies' projections on GJK's direction between their outlines
+    /// (m; a lower bound on their distance, up to `2 tolerance` below the projections' true
+    /// gap: see `extent_above`), and that direction (unit, in `other`'s frame,
+    /// from `other` towards `self`): a plane across which [`crate::collision::FastEngine`]
+    /// bounds each body's motion over a box of joint values. `None` without outlines
+    /// (points, empty bodies), or when the outlines overlap.
     pub fn plane_gap(
         &self,
         other: &SphereTree<P>,
