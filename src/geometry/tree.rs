@@ -289,7 +289,7 @@ pub trait Primitive: Copy + Send + Sync {
     /// Whether a small box of cells is worth trying across a plane before its cells are
     /// checked one by one (`FastEngine::apart_across_plane`): yes for pieces, whose exact
     /// checks cost about what the plane costs; no for points, whose checks cost less (on
-    /// two arms the point clouds took 1.4 s instead of 1.0 with it, the surfaces the same
+    /// two arms the point clouds took 2.0 s instead of 1.4 with it, the surfaces the same
     /// time with a third of the checks).
     const PLANE_BOXES: bool;
     /// Points whose convex hull, grown by [`Primitive::inflation`], holds the item.
