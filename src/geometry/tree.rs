@@ -1221,6 +1221,12 @@ mod tests {
         best
     }
 
+    fn random_pieces(rng: &mut Rng, count: usize) -> Vec<Piece> {
+        (0..count)
+            .map(|_| crate::testutil::random_piece(rng))
+            .collect()
+    }
+
     /// The plane certificate's heights ([`SphereTree::box_extent`],
     /// [`SphereTree::extent_above`]) never fall below the items' highest, the walked one
     /// stays within its tolerance of it, and the gap across the outlines' plane is never
@@ -1230,12 +1236,7 @@ mod tests {
         let mut rng = Rng(0x91A4_E000_0001);
         let mut gaps = 0;
         for _ in 0..200 {
-            let a: Vec<Piece> = (0..30)
-                .map(|_| crate::testutil::random_piece(&mut rng))
-                .collect();
-            let b: Vec<Piece> = (0..20)
-                .map(|_| crate::testutil::random_piece(&mut rng))
-                .collect();
+            let (a, b) = (random_pieces(&mut rng, 30), random_pieces(&mut rng, 20));
             let (tree_a, tree_b) = (PieceTree::new(&a), PieceTree::new(&b));
             let u = (rng.point() - DVec3::splat(0.5)).normalize();
             let highest = a.iter().map(|p| p.support(u)).fold(f64::MIN, f64::max);
@@ -1269,12 +1270,7 @@ mod tests {
         let mut rng = Rng(0xC0FE_7E57_0001);
         let (mut found, mut missed) = (0, 0);
         for _ in 0..200 {
-            let a: Vec<Piece> = (0..30)
-                .map(|_| crate::testutil::random_piece(&mut rng))
-                .collect();
-            let b: Vec<Piece> = (0..20)
-                .map(|_| crate::testutil::random_piece(&mut rng))
-                .collect();
+            let (a, b) = (random_pieces(&mut rng, 30), random_pieces(&mut rng, 20));
             let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
             let a_to_b = DAffine3::from_translation((rng.point() - DVec3::splat(0.5)) * 0.5)
                 * DAffine3::from_axis_angle(
