@@ -15,8 +15,9 @@
 //!    without a query), down to boxes of `SMALL_BOX_CELLS` cells, whose cells get the
 //!    exact check, unless (surface method) a plane between the bodies at the box's centre
 //!    proves the small box apart, bounding each body's motion along the plane's normal
-//!    alone (`FastEngine::apart_across_plane`): on two real arms, a third of the exact
-//!    checks in the same time. Work grows with the C-obstacle's boundary, not with the
+//!    alone (`FastEngine::apart_across_plane`), and where the bound came close, halved
+//!    and tried again across the same plane: on two real arms, a fifth to a half of the
+//!    exact checks in the same time. Work grows with the C-obstacle's boundary, not with the
 //!    number of cells, where a grid step moves the bodies less than delta. Distances are never negative, so
 //!    on coarser grids (arms at steps of several degrees) a box of two cells is certified
 //!    colliding only where solid primitives sink into each other, or into a surface, deeper
@@ -71,6 +72,18 @@ const EXTENT_TOLERANCE: f64 = 1e-4;
 /// it, and walking the tree for each joint doubled the certificate's cost.
 const BOX_LEVELS: u32 = 2;
 
+/// A small box not proven across a plane is halved, each half tried across the same plane,
+/// when the bodies' motion along its normal came to less than this many times what the gap
+/// allows (halves move them about half as far, less where the quadratic terms count), and
+/// otherwise checked cell by cell. Measured on scene (a) of `bench/surface_vs_coal.py` with
+/// `--occupancy-only`: 95,865 exact checks without halving, 50,495 at 2, 38,905 at 4,
+/// 35,269 at 8, 32,903 at any motion, all in the same time within the machine's noise; with
+/// factors 418,032, 274,043, 232,360, 218,351 and 208,532, and on the paper's example 623,824
+/// to 497,034, the times again within noise but for 8 and beyond on the example (up to 25%
+/// longer). Halving every failed box, the plane's gap below delta included, made 30,515
+/// exact checks on scene (a) but took 60% longer on the example.
+const HALVING_REACH: f64 = 4.0;
+
 /// Boxes with at least this many cells are split across threads.
 const PARALLEL_CELLS: usize = 4096;
 
@@ -86,6 +99,8 @@ pub struct Stats {
     pub sunk_boxes: AtomicU64,
     /// Of those, boxes proven apart across a plane (`FastEngine::apart_across_plane`).
     pub plane_boxes: AtomicU64,
+    /// Of those, boxes proven across the plane found for a larger box around them.
+    pub inherited_plane_boxes: AtomicU64,
 }
 
 /// One pair's occupancy over its own axes.
@@ -331,7 +346,7 @@ impl<P: Primitive> FastEngine<P> {
             progress,
             known,
         };
-        job.solve(&lo, &hi, f64::INFINITY);
+        job.solve(&lo, &hi, f64::INFINITY, None);
         PairFactor {
             pair,
             axes: p.axes.clone(),
@@ -443,9 +458,8 @@ impl<P: Primitive> super::CollisionEngine for FastEngine<P> {
 
 impl<P: Primitive> FastEngine<P> {
     /// How far (m) the bodies of pair `pair` may come closer over a box of joint values
-    /// around `q` (internal units, every joint), per pair axis, the box reaching `half[k]`
-    /// (internal units) either side on pair axis `k`. Returns the two bodies' poses at `q`
-    /// in the pair's frame, which the walk computes on its way.
+    /// around the centre its paths are `placed` at ([`joint_frames`]), per pair axis, the
+    /// box reaching `half[k]` (internal units) either side on pair axis `k`.
     ///
     /// A rotation by at most `h` about an axis moves a point at most `r h`, `r` its largest
     /// distance from the axis over the box. That distance is bounded at the box's centre
@@ -453,22 +467,13 @@ impl<P: Primitive> FastEngine<P> {
     /// within the box (joints above move axis and body together). Walking each path from the
     /// body up gives every joint's bound from those below: far tighter on an arm than one
     /// radius for the whole chain.
-    fn box_reach(
-        &self,
-        pair: usize,
-        q: &[f64],
-        half: &[f64],
-        reach: &mut [f64],
-    ) -> (DAffine3, DAffine3) {
+    fn box_reach(&self, pair: usize, placed: &Placed, half: &[f64], reach: &mut [f64]) {
         let scene = &self.scene;
         let p = &scene.pairs[pair];
         reach.iter_mut().for_each(|r| *r = 0.0);
-        let mut poses = [DAffine3::IDENTITY; 2];
         for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
             let drivers = &self.drivers[pair][side];
-            // Each joint's frame (its axis through the frame's origin) and the body's centre,
-            // in the pair's frame, at the box's centre.
-            let (frames, pose) = joint_frames(scene, path, q);
+            let (frames, pose) = &placed[side];
             let (centre, radius) = self.spheres[body];
             let centre = pose.transform_point3(centre);
             // How far the joints below the current one carry the body over the box.
@@ -490,18 +495,19 @@ impl<P: Primitive> FastEngine<P> {
                 reach[slot] += moved;
                 carried += moved;
             }
-            poses[side] = pose;
         }
-        (poses[0], poses[1])
     }
 }
 
 impl<P: Primitive> FastEngine<P> {
     /// Whether the bodies of pair `pair` stay farther apart than `delta` over the box of
-    /// joint values around `q` reaching `half` either side (as [`FastEngine::box_reach`]
-    /// takes them), proven across one plane: the one GJK finds between the bodies' outlines
-    /// at the centre ([`SphereTree::plane_gap`]), on which the bodies' projections are `gap`
-    /// apart.
+    /// joint values reaching `half` either side of the centre they are `placed` at ([`Across`]; as
+    /// [`FastEngine::box_reach`] takes them), proven across one plane, on whose normal the
+    /// bodies' projections are `gap` apart at the centre ([`SphereTree::plane_gap`]). The
+    /// normal (in the pair's frame) is `normal` where given, a larger box's around this one
+    /// (the bodies move little between their centres, and GJK costs more than the rest of the
+    /// certificate), else GJK's between the bodies' outlines; it is left in `normal` for
+    /// the smaller boxes.
     ///
     /// [`FastEngine::box_reach`] bounds how far a point moves in any direction; across a
     /// plane only the motion along its normal `n` counts. Take the box's joints one at a
@@ -514,22 +520,36 @@ impl<P: Primitive> FastEngine<P> {
     /// bound on the distance from the axis that `box_reach` uses. A link reaching towards
     /// the other body, turning about an axis across the plane, moves along `n` by its
     /// width, not by its length. A slide by `t` along `w` moves points by `t |w.n|`.
-    fn apart_across_plane(&self, pair: usize, q: &[f64], half: &[f64], delta: f64) -> bool {
+    fn apart_across_plane(
+        &self,
+        pair: usize,
+        placed: &Placed,
+        half: &[f64],
+        delta: f64,
+        normal: &mut Option<DVec3>,
+    ) -> Across {
         let scene = &self.scene;
         let p = &scene.pairs[pair];
-        let placed = [&p.path_a, &p.path_b].map(|path| joint_frames(scene, path, q));
         let (pose_a, pose_b) = (placed[0].1, placed[1].1);
         let (tree_a, tree_b) = (&self.trees[p.a], &self.trees[p.b]);
         let enough = delta + 2.0 * SLACK;
-        let Some((gap, towards_a)) =
-            tree_a.plane_gap(tree_b, &(pose_b.inverse() * pose_a), EXTENT_TOLERANCE)
-        else {
-            return false;
+        let along = normal.map(|n| pose_b.matrix3.transpose() * n);
+        let Some((gap, towards_a)) = tree_a.plane_gap(
+            tree_b,
+            &(pose_b.inverse() * pose_a),
+            EXTENT_TOLERANCE,
+            along,
+        ) else {
+            return Across::Fails {
+                halves_may_pass: false,
+            };
         };
+        let normal = *normal.insert(pose_b.transform_vector3(towards_a));
         if gap <= enough {
-            return false;
+            return Across::Fails {
+                halves_may_pass: false,
+            };
         }
-        let normal = pose_b.transform_vector3(towards_a);
         let mut motion = 0.0;
         for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
             let (frames, pose) = &placed[side];
@@ -567,15 +587,39 @@ impl<P: Primitive> FastEngine<P> {
                 };
                 let moved = moved * (1.0 + 1e-12);
                 motion += along.min(moved) * (1.0 + 1e-12);
-                if gap - motion <= enough {
-                    return false;
+                if gap - motion / HALVING_REACH <= enough {
+                    return Across::Fails {
+                        halves_may_pass: false,
+                    };
                 }
                 carried += moved;
             }
         }
-        true
+        if gap - motion > enough {
+            Across::Apart
+        } else {
+            Across::Fails {
+                halves_may_pass: true,
+            }
+        }
     }
 }
+
+/// What [`FastEngine::apart_across_plane`] proves of a box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Across {
+    Apart,
+    /// Not proven; `halves_may_pass` when the bodies' motion along the normal came to less
+    /// than [`HALVING_REACH`] times what the gap allows, so that smaller boxes may be proven
+    /// across the same plane.
+    Fails {
+        halves_may_pass: bool,
+    },
+}
+
+/// Each joint's frame along a pair's paths and the body's pose at their end ([`joint_frames`]),
+/// at a box's centre.
+type Placed = [(Vec<DAffine3>, DAffine3); 2];
 
 /// Each joint's frame along `path` (its axis through the frame's origin) and the body's
 /// pose at its end, in the frame the path starts from, at the joint values `q`.
@@ -762,8 +806,9 @@ impl<P: Primitive> Job<'_, P> {
 
     /// Decides every cell of the box `lo..=hi` (indices per pair axis). `hint` bounds the
     /// pair's distance at the box's centre from above (from the parent box's closest pair
-    /// found, moved by at most the parent's bound along the split), or is infinite.
-    fn solve(&self, lo: &[usize], hi: &[usize], hint: f64) {
+    /// found, moved by at most the parent's bound along the split), or is infinite;
+    /// `normal` is the plane a larger small box around this one was tried across.
+    fn solve(&self, lo: &[usize], hi: &[usize], hint: f64, mut normal: Option<DVec3>) {
         let scene = self.scene();
         let pair = &scene.pairs[self.pair];
         let cells: usize = lo.iter().zip(hi).map(|(l, h)| h - l + 1).product();
@@ -797,21 +842,49 @@ impl<P: Primitive> Job<'_, P> {
         scene.joint_values(&centre, &mut q);
         let delta = scene.safe_distance + self.engine.margins[self.pair];
         let mut reach = vec![0.0; half.len()];
-        let (pose_a, pose_b) = self.engine.box_reach(self.pair, &q, &half, &mut reach);
+        let placed = [&pair.path_a, &pair.path_b].map(|path| joint_frames(scene, path, &q));
+        self.engine.box_reach(self.pair, &placed, &half, &mut reach);
+        let (pose_a, pose_b) = (placed[0].1, placed[1].1);
         let bound: f64 = reach.iter().sum();
         if small && P::PLANE_BOXES {
             // Projections on a line are never farther apart than the bodies, and the plane
             // allows each joint at least about `h^2 / 2 r` of motion: a box whose centre may
             // be closer than that beyond delta is not worth the plane's GJK.
             let bent: f64 = reach.iter().zip(&half).map(|(r, h)| r * h / 2.0).sum();
-            if hint - delta > bent && self.engine.apart_across_plane(self.pair, &q, &half, delta) {
-                self.stats.plane_boxes.fetch_add(1, Ordering::Relaxed);
-                self.certify(lo, hi, cells, None);
-                return;
-            }
-            if cores == 0.0 {
-                self.cell_by_cell(lo, hi);
-                return;
+            let inherited = normal.is_some();
+            let across = if hint - delta > bent {
+                self.engine
+                    .apart_across_plane(self.pair, &placed, &half, delta, &mut normal)
+            } else {
+                Across::Fails {
+                    halves_may_pass: false,
+                }
+            };
+            match across {
+                Across::Apart => {
+                    self.stats.plane_boxes.fetch_add(1, Ordering::Relaxed);
+                    if inherited {
+                        self.stats
+                            .inherited_plane_boxes
+                            .fetch_add(1, Ordering::Relaxed);
+                    }
+                    self.certify(lo, hi, cells, None);
+                    return;
+                }
+                // The halves reuse this box's normal: finding each its own by GJK cut 15%
+                // more exact checks on scene (a) of bench/surface_vs_coal.py but took up to
+                // 20% longer.
+                Across::Fails {
+                    halves_may_pass: true,
+                } if cores == 0.0 => {
+                    self.halve(lo, hi, cells, &reach, hint, normal);
+                    return;
+                }
+                Across::Fails { .. } if cores == 0.0 => {
+                    self.cell_by_cell(lo, hi);
+                    return;
+                }
+                Across::Fails { .. } => {}
             }
         }
         let (lower, upper) = (delta - bound - 2.0 * SLACK, delta + bound + 2.0 * SLACK);
@@ -862,13 +935,24 @@ impl<P: Primitive> Job<'_, P> {
             }
             Proximity::Apart => self.certify(lo, hi, cells, None),
             Proximity::Within => self.certify(lo, hi, cells, Some(1)),
-            Proximity::Between(witness) => self.halve(lo, hi, cells, &reach, witness.min(hint)),
+            Proximity::Between(witness) => {
+                self.halve(lo, hi, cells, &reach, witness.min(hint), None)
+            }
         }
     }
 
     /// Solves the two halves of the box `lo..=hi`, split across the axis that contributes
-    /// most to the bound, `hint` bounding the pair's distance at its centre from above.
-    fn halve(&self, lo: &[usize], hi: &[usize], cells: usize, reach: &[f64], hint: f64) {
+    /// most to the bound, `hint` bounding the pair's distance at its centre from above and
+    /// `normal` the plane it was tried across, if any.
+    fn halve(
+        &self,
+        lo: &[usize],
+        hi: &[usize],
+        cells: usize,
+        reach: &[f64],
+        hint: f64,
+        normal: Option<DVec3>,
+    ) {
         let split = (0..lo.len())
             .filter(|&k| hi[k] > lo[k])
             .max_by(|&x, &y| reach[x].total_cmp(&reach[y]).then(y.cmp(&x)))
@@ -882,12 +966,12 @@ impl<P: Primitive> Job<'_, P> {
         let hint = hint + reach[split] + 2.0 * SLACK;
         if cells >= PARALLEL_CELLS {
             rayon::join(
-                || self.solve(lo, &left_hi, hint),
-                || self.solve(&right_lo, hi, hint),
+                || self.solve(lo, &left_hi, hint, normal),
+                || self.solve(&right_lo, hi, hint, normal),
             );
         } else {
-            self.solve(lo, &left_hi, hint);
-            self.solve(&right_lo, hi, hint);
+            self.solve(lo, &left_hi, hint, normal);
+            self.solve(&right_lo, hi, hint, normal);
         }
     }
 

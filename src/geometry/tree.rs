@@ -737,32 +737,42 @@ impl<P: Primitive> SphereTree<P> {
         })
     }
 
-    /// The gap between the bodies' projections on GJK's direction between their outlines
-    /// (m; a lower bound on their distance, up to `2 tolerance` below the projections' true
-    /// gap: see `extent_above`), and that direction (unit, in `other`'s frame,
-    /// from `other` towards `self`): a plane across which [`crate::collision::FastEngine`]
-    /// bounds each body's motion over a box of joint values. `None` without outlines
-    /// (points, empty bodies), or when the outlines overlap.
+    /// The gap between the bodies' projections on a direction (m; a lower bound on their
+    /// distance, up to `2 tolerance` below the projections' true gap: see `extent_above`),
+    /// and that direction (unit, in `other`'s frame, from `other` towards `self`): a plane
+    /// across which [`crate::collision::FastEngine`] bounds each body's motion over a box of
+    /// joint values. The direction is `along` where given (a neighbouring box's, which spares
+    /// the GJK), else GJK's between the bodies' outlines. `None` without outlines (points
+    /// without `along`, empty bodies), or when the outlines overlap.
     pub fn plane_gap(
         &self,
         other: &SphereTree<P>,
         self_to_other: &DAffine3,
         tolerance: f64,
+        along: Option<DVec3>,
     ) -> Option<(f64, DVec3)> {
-        let closest = self
-            .outline
-            .as_ref()?
-            .closest(other.outline.as_ref()?, self_to_other)?;
-        let u = closest.direction;
-        // GJK's closest points lie between corners of the bodies, so each body reaches as far
-        // as its point (see `floor`): the searches start there.
-        let reached = |point: DVec3, along: DVec3| point.dot(along) - SUPPORT_MARGIN;
-        let near_self = -(self.extent_above(
-            self_to_other.matrix3.transpose() * -u,
-            reached(closest.on_self - self_to_other.translation, -u),
-            tolerance,
-        ) + (-u).dot(self_to_other.translation));
-        let far_other = other.extent_above(u, reached(closest.on_other, u), tolerance);
+        let (u, from_self, from_other) = match along {
+            Some(u) => (u, f64::NEG_INFINITY, f64::NEG_INFINITY),
+            None => {
+                let closest = self
+                    .outline
+                    .as_ref()?
+                    .closest(other.outline.as_ref()?, self_to_other)?;
+                let u = closest.direction;
+                // GJK's closest points lie between corners of the bodies, so each body reaches
+                // as far as its point (see `floor`): the searches start there.
+                let reached = |point: DVec3, along: DVec3| point.dot(along) - SUPPORT_MARGIN;
+                (
+                    u,
+                    reached(closest.on_self - self_to_other.translation, -u),
+                    reached(closest.on_other, u),
+                )
+            }
+        };
+        let near_self =
+            -(self.extent_above(self_to_other.matrix3.transpose() * -u, from_self, tolerance)
+                + (-u).dot(self_to_other.translation));
+        let far_other = other.extent_above(u, from_other, tolerance);
         Some((near_self - far_other, u))
     }
 
@@ -1249,16 +1259,30 @@ mod tests {
             let offset = (rng.point() - DVec3::splat(0.5)).normalize() * (0.4 + rng.next());
             let pose =
                 DAffine3::from_rotation_translation(DQuat::from_axis_angle(axis, 3.0), offset);
-            if let Some((gap, towards)) = tree_a.plane_gap(&tree_b, &pose, 1e-3) {
-                let distance = a
-                    .iter()
-                    .flat_map(|p| b.iter().map(move |q| p.placed(&pose).squared_distance(q)))
-                    .fold(f64::INFINITY, f64::min)
-                    .sqrt();
+            let distance = a
+                .iter()
+                .flat_map(|p| b.iter().map(move |q| p.placed(&pose).squared_distance(q)))
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            if let Some((gap, towards)) = tree_a.plane_gap(&tree_b, &pose, 1e-3, None) {
                 assert!(gap <= distance, "gap {gap} above the distance {distance}");
                 assert!((towards.length() - 1.0).abs() < 1e-12);
+                // Along a given direction the walks start from nothing known, and land
+                // within their tolerance of the same heights.
+                let (given, along) = tree_a
+                    .plane_gap(&tree_b, &pose, 1e-3, Some(towards))
+                    .expect("a direction given");
+                assert_eq!(along, towards);
+                assert!((given - gap).abs() <= 2e-3 + 1e-9, "{given} against {gap}");
                 gaps += 1;
             }
+            let (given, _) = tree_a
+                .plane_gap(&tree_b, &pose, 1e-3, Some(u))
+                .expect("a direction given");
+            assert!(
+                given <= distance,
+                "gap {given} along u above the distance {distance}"
+            );
         }
         assert!(gaps > 50, "{gaps} plane gaps");
     }

@@ -365,9 +365,10 @@ fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
     assert_eq!(fast.occupancy, reference.occupancy);
 }
 
-/// Small boxes of the surface method are proven apart across a plane on two-arm scenes (so
-/// the random-scene proptest above holds that certificate against brute force too), and
-/// the C-space stays brute force's, hollow and solid.
+/// Small boxes of the surface method are proven apart across a plane on two-arm scenes, some
+/// of them halves of a larger box tried across its plane (so the random-scene proptest above
+/// holds both against brute force too), and the C-space stays brute force's, hollow and
+/// solid.
 #[test]
 fn plane_certificates_decide_boxes_and_agree_with_brute_force() {
     let arm = |shape| ArmSpec {
@@ -398,6 +399,13 @@ fn plane_certificates_decide_boxes_and_agree_with_brute_force() {
         assert!(
             planes > 0,
             "no box proven apart across a plane (solid {solid})"
+        );
+        let inherited = stats
+            .inherited_plane_boxes
+            .load(std::sync::atomic::Ordering::Relaxed);
+        assert!(
+            inherited > 0,
+            "no half of a box proven across its plane (solid {solid})"
         );
         let (fast, reference) = both_with(&task, Method::Surface { solid });
         assert_eq!(fast.occupancy, reference.occupancy, "solid {solid}");
