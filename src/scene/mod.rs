@@ -430,15 +430,27 @@ impl Scene {
             .map(|(a, l)| l.acceleration.map(|v| a.unit.from_internal(v)))
             .collect();
         scene.input_hash = scene.hash(&srdf_bytes);
+        // Each cloud hashed once, not once per pair: on two real arms (109 pairs) hashing
+        // every pair's clouds took 0.2 s, three quarters of loading the scene.
+        let clouds: Vec<[u8; 32]> = scene
+            .bodies
+            .iter()
+            .map(|b| {
+                let mut h = Sha256::new();
+                hash_points(&mut h, &b.points);
+                h.finalize().into()
+            })
+            .collect();
         for k in 0..scene.pairs.len() {
-            scene.pairs[k].hash = scene.pair_hash(&scene.pairs[k]);
+            scene.pairs[k].hash = scene.pair_hash(&scene.pairs[k], &clouds);
         }
         Ok(scene)
     }
 
-    /// Hash of what pair `pair`'s decision depends on: delta, its axes, the two clouds and
-    /// the joints on its paths with their fixed values and drivers.
-    fn pair_hash(&self, pair: &Pair) -> String {
+    /// Hash of what pair `pair`'s decision depends on: delta, its axes, the two clouds (by
+    /// their hashes, `clouds`, per body) and the joints on its paths with their fixed values
+    /// and drivers.
+    fn pair_hash(&self, pair: &Pair, clouds: &[[u8; 32]]) -> String {
         let mut h = Sha256::new();
         h.update(self.safe_distance.to_le_bytes());
         for &k in &pair.axes {
@@ -446,7 +458,7 @@ impl Scene {
         }
         for (body, path) in [(pair.a, &pair.path_a), (pair.b, &pair.path_b)] {
             h.update(b"body");
-            hash_points(&mut h, &self.bodies[body].points);
+            h.update(clouds[body]);
             for &j in path.iter() {
                 hash_joint(&mut h, &self.tree.joints[j]);
                 h.update(self.base_joint_values[j].to_le_bytes());

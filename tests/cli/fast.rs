@@ -709,6 +709,44 @@ fn reuse_recomputes_only_the_moved_obstacles_factors() {
     assert_ne!(a.occupancy, CSpace::read_npz(&old).unwrap().occupancy);
 }
 
+/// A body whose mesh changes (here its scale, its placement unchanged) has every pair
+/// recomputed: a factor's hash holds each body's cloud, by the cloud's own hash.
+#[test]
+fn reuse_recomputes_the_pairs_of_a_changed_mesh() {
+    let f = Fixture::new();
+    let task = f.double_turret();
+    let old = f.path("old.npz");
+    let compute = |out: &std::path::Path, reuse: Option<&std::path::Path>| {
+        let mut args = vec![
+            "compute",
+            s(&task),
+            "--out",
+            s(out),
+            "--step",
+            "10",
+            "--quiet",
+        ];
+        if let Some(r) = reuse {
+            args.extend(["--reuse", s(r)]);
+        }
+        run_ok(&args)
+    };
+    compute(&old, None);
+    let urdf = task.with_file_name("double_turret.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let scaled = text.replace(
+        "<mesh filename=\"meshes/o3.stl\"/>",
+        "<mesh filename=\"meshes/o3.stl\" scale=\"1.2 1.2 1.2\"/>",
+    );
+    assert_ne!(text, scaled);
+    std::fs::write(&urdf, scaled).unwrap();
+    let out = compute(&f.path("reused.npz"), Some(&old));
+    assert!(
+        out.contains("reused 20 factors; recomputed 4: h1--o3 g1--o3 h2--o3 g2--o3"),
+        "{out}"
+    );
+}
+
 /// Surface factors are reused from files that measured primitives as solids (format 3) and
 /// recomputed from older ones, which meshed them.
 #[test]
