@@ -16,8 +16,8 @@
 //!    exact check, unless (surface method) a plane between the bodies at the box's centre
 //!    proves the small box apart, bounding each body's motion along the plane's normal
 //!    alone (`FastEngine::apart_across_plane`), and where the bound came close, halved
-//!    and tried again across the same plane: on two real arms, a fifth to a half of the
-//!    exact checks in the same time. Work grows with the C-obstacle's boundary, not with the
+//!    and tried again across the same plane: on two real arms, a quarter of the exact
+//!    checks with factors (a seventh with the occupancy alone) in the same time. Work grows with the C-obstacle's boundary, not with the
 //!    number of cells, where a grid step moves the bodies less than delta. Distances are never negative, so
 //!    on coarser grids (arms at steps of several degrees) a box of two cells is certified
 //!    colliding only where solid primitives sink into each other, or into a surface, deeper
@@ -540,15 +540,11 @@ impl<P: Primitive> FastEngine<P> {
             EXTENT_TOLERANCE,
             along,
         ) else {
-            return Across::Fails {
-                halves_may_pass: false,
-            };
+            return Across::Fails;
         };
         let normal = *normal.insert(pose_b.transform_vector3(towards_a));
         if gap <= enough {
-            return Across::Fails {
-                halves_may_pass: false,
-            };
+            return Across::Fails;
         }
         let mut motion = 0.0;
         for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
@@ -588,9 +584,7 @@ impl<P: Primitive> FastEngine<P> {
                 let moved = moved * (1.0 + 1e-12);
                 motion += along.min(moved) * (1.0 + 1e-12);
                 if gap - motion / HALVING_REACH <= enough {
-                    return Across::Fails {
-                        halves_may_pass: false,
-                    };
+                    return Across::Fails;
                 }
                 carried += moved;
             }
@@ -598,23 +592,21 @@ impl<P: Primitive> FastEngine<P> {
         if gap - motion > enough {
             Across::Apart
         } else {
-            Across::Fails {
-                halves_may_pass: true,
-            }
+            Across::Close
         }
     }
 }
 
 /// What [`FastEngine::apart_across_plane`] proves of a box.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 enum Across {
     Apart,
-    /// Not proven; `halves_may_pass` when the bodies' motion along the normal came to less
-    /// than [`HALVING_REACH`] times what the gap allows, so that smaller boxes may be proven
-    /// across the same plane.
-    Fails {
-        halves_may_pass: bool,
-    },
+    /// Not proven, but the bodies' motion along the normal came to less than
+    /// [`HALVING_REACH`] times what the gap allows: smaller boxes may be proven across the
+    /// same plane.
+    Close,
+    /// Not proven, and not worth halving.
+    Fails,
 }
 
 /// Each joint's frame along a pair's paths and the body's pose at their end ([`joint_frames`]),
@@ -856,9 +848,7 @@ impl<P: Primitive> Job<'_, P> {
                 self.engine
                     .apart_across_plane(self.pair, &placed, &half, delta, &mut normal)
             } else {
-                Across::Fails {
-                    halves_may_pass: false,
-                }
+                Across::Fails
             };
             match across {
                 Across::Apart => {
@@ -874,17 +864,15 @@ impl<P: Primitive> Job<'_, P> {
                 // The halves reuse this box's normal: finding each its own by GJK cut 15%
                 // more exact checks on scene (a) of bench/surface_vs_coal.py but took up to
                 // 20% longer.
-                Across::Fails {
-                    halves_may_pass: true,
-                } if cores == 0.0 => {
+                Across::Close if cores == 0.0 => {
                     self.halve(lo, hi, cells, &reach, hint, normal);
                     return;
                 }
-                Across::Fails { .. } if cores == 0.0 => {
+                Across::Close | Across::Fails if cores == 0.0 => {
                     self.cell_by_cell(lo, hi);
                     return;
                 }
-                Across::Fails { .. } => {}
+                Across::Close | Across::Fails => {}
             }
         }
         let (lower, upper) = (delta - bound - 2.0 * SLACK, delta + bound + 2.0 * SLACK);
