@@ -35,6 +35,9 @@ pub struct Hull {
     /// empty when the vertices are scanned instead.
     offsets: Vec<u32>,
     neighbours: Vec<u32>,
+    /// The mean of the vertices and of the round pieces' centres: GJK starts along the line
+    /// between two hulls' centres.
+    centre: DVec3,
 }
 
 /// Where GJK finds two hulls closest: a point on each (in the second body's frame) and the
@@ -96,11 +99,18 @@ impl Hull {
             }
             None => (corners, Vec::new(), Vec::new()),
         };
+        let anchors = vertices
+            .iter()
+            .copied()
+            .chain(round.iter().map(Piece::anchor));
+        let count = vertices.len() + round.len();
+        let centre = anchors.sum::<DVec3>() / count.max(1) as f64;
         Hull {
             round,
             vertices,
             offsets,
             neighbours,
+            centre,
         }
     }
 
@@ -118,7 +128,11 @@ impl Hull {
                 &moving,
                 f64::MAX,
                 &mut VoronoiSimplex::new(),
-                None,
+                // From `other`'s centre towards `self`'s. Parry's default, the way from
+                // `self`'s origin to `other`'s, starts GJK at the far side of the bodies'
+                // difference: bench/fcl_compare.py's convex distance 0.033 -> 0.027 ms and
+                // its decision 0.022 -> 0.017 ms, the hole scene and C-spaces unchanged.
+                Some(self_to_other.transform_point3(self.centre) - other.centre),
             )
         else {
             return None;
