@@ -84,13 +84,14 @@ struct Node {
     ends: [DVec3; 2],
     thickness: f64,
     /// An oriented box along the principal axes: its centre and its three half axes
-    /// (directions scaled by the half extents). A flat patch facing another body is thin
-    /// along the line between them, where a sphere or capsule is as thick as it is wide.
+    /// (directions scaled by the half extents), widest first. A flat patch facing another
+    /// body is thin along the line between them, where a sphere or capsule is as thick as
+    /// it is wide.
     box_centre: DVec3,
     half_axes: [DVec3; 3],
-    /// The box's thinnest axis (unit) and its half extent along it.
-    normal: DVec3,
-    depth: f64,
+    /// `1 / |h|^2` for the two widest half axes `h` (0 for a zero one): the box's middle
+    /// rectangle, onto which [`Node::gap`] projects points.
+    rect_inverse: [f64; 2],
     /// Children (`left`, `right`) for inner nodes; item range (`start`, `end`) for leaves.
     first: u32,
     second: u32,
@@ -137,7 +138,6 @@ impl Node {
             ends: self.ends.map(|e| pose.transform_point3(e)),
             box_centre: pose.transform_point3(self.box_centre),
             half_axes: self.half_axes.map(|h| pose.transform_vector3(h)),
-            normal: pose.transform_vector3(self.normal),
             ..*self
         }
     }
@@ -158,31 +158,45 @@ impl Node {
         if spheres > threshold || !P::CAPSULES {
             return spheres;
         }
-        // Any direction separates the contents by at least the gap between the boxes'
-        // projections on it: the line between their centres, and each box's thinnest axis
-        // (a patch's normal, along which it is far thinner than wide: the hole scene's
-        // distance 1.2 -> 0.9x FCL's time; all six face axes visit 2% fewer nodes but take
-        // 15% longer).
+        // Any direction separates the boxes by at least the gap between their projections
+        // on it. The direction taken is the one between the boxes' middle rectangles where
+        // they come closest, found by projecting onto each in turn three times (alternating
+        // projections converge to the closest points of two convex sets): close to the
+        // boxes' own distance for two patches side by side, where the line between their
+        // centres and their normals bound it poorly. On bench/fcl_compare.py's hole scene
+        // it visits 35% fewer node pairs than those three directions did (the in-hole
+        // distance 0.55 -> 0.44 ms), and they prune almost nothing once it is measured (16
+        // of 1,800 node pairs per pose), so they are no longer tried.
         let moved_axes = self.half_axes.map(|h| self_to_other.vector(h));
         let extent = |half_axes: &[DVec3; 3], u: DVec3| -> f64 {
             half_axes.iter().map(|h| h.dot(u).abs()).sum()
         };
-        let between = other.box_centre - self_to_other.point(self.box_centre);
+        let mine = self_to_other.point(self.box_centre);
+        let onto = |centre: DVec3, axes: &[DVec3; 3], inverse: &[f64; 2], x: DVec3| {
+            let d = x - centre;
+            centre
+                + axes[0] * (d.dot(axes[0]) * inverse[0]).clamp(-1.0, 1.0)
+                + axes[1] * (d.dot(axes[1]) * inverse[1]).clamp(-1.0, 1.0)
+        };
+        let near_mine = onto(mine, &moved_axes, &self.rect_inverse, other.box_centre);
+        let near_theirs = onto(
+            other.box_centre,
+            &other.half_axes,
+            &other.rect_inverse,
+            near_mine,
+        );
+        let near_mine = onto(mine, &moved_axes, &self.rect_inverse, near_theirs);
         let mut bound = spheres;
-        let length = between.length();
+        let way = near_theirs - near_mine;
+        let length = way.length();
         if length > 0.0 {
-            let u = between / length;
-            bound = bound.max(length - extent(&moved_axes, u) - extent(&other.half_axes, u));
-            if bound > threshold {
-                return bound;
-            }
+            let u = way / length;
+            bound = bound.max(
+                (other.box_centre - mine).dot(u)
+                    - extent(&moved_axes, u)
+                    - extent(&other.half_axes, u),
+            );
         }
-        let moved_normal = self_to_other.vector(self.normal);
-        let mine =
-            between.dot(moved_normal).abs() - self.depth - extent(&other.half_axes, moved_normal);
-        let theirs =
-            between.dot(other.normal).abs() - other.depth - extent(&moved_axes, other.normal);
-        bound = bound.max(mine).max(theirs);
         // Capsules pay where the nodes are slender (the example's gun barrels: without them
         // its surface C-space takes 2.0 s instead of 1.5); about patches they are as thick
         // as the patch is wide and only cost time (the hole scene's distance in 16% less time
@@ -625,13 +639,16 @@ impl<P: Primitive> SphereTree<P> {
             &inflation,
             DVec3::AXES[longest(bounds.max - bounds.min)],
         );
-        let (box_centre, half_axes) = oriented_box(&hull, &inflation);
-        let thinnest = half_axes
-            .iter()
-            .copied()
-            .min_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
-            .expect("three axes");
-        let (normal, depth) = (thinnest.normalize_or_zero(), thinnest.length());
+        let (box_centre, mut half_axes) = oriented_box(&hull, &inflation);
+        half_axes.sort_by(|a, b| b.length_squared().total_cmp(&a.length_squared()));
+        let rect_inverse = [0, 1].map(|k| {
+            let squared = half_axes[k].length_squared();
+            if squared > 0.0 {
+                1.0 / squared
+            } else {
+                0.0
+            }
+        });
         let index = self.nodes.len();
         self.nodes.push(Node {
             centre,
@@ -640,8 +657,7 @@ impl<P: Primitive> SphereTree<P> {
             thickness,
             box_centre,
             half_axes,
-            normal,
-            depth,
+            rect_inverse,
             first: start as u32,
             second: end as u32,
             leaf: true,
@@ -1325,19 +1341,23 @@ mod tests {
         assert!(found > 100 && missed > 100, "{found} found, {missed} not");
     }
 
+    /// `n` random triangles of about `size`, their centres spread over a box of `spread`
+    /// about the origin.
+    fn triangle_soup(rng: &mut Rng, n: usize, spread: DVec3, size: f64) -> Vec<Piece> {
+        (0..n)
+            .map(|_| {
+                let c = (rng.point() - DVec3::splat(0.5)) * spread;
+                Piece::Triangle([0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * size))
+            })
+            .collect()
+    }
+
     /// Triangle trees against brute force over all triangle pairs, on random small meshes
     /// (triangle soups) placed near, apart and crossing.
     #[test]
     fn triangle_queries_agree_with_brute_force() {
         let mut rng = Rng(0x7E57_7E57_0000_0001);
-        let soup = |rng: &mut Rng, n: usize| -> Vec<Piece> {
-            (0..n)
-                .map(|_| {
-                    let c = (rng.point() - DVec3::splat(0.5)) * 0.3;
-                    Piece::Triangle([0, 1, 2].map(|_| c + (rng.point() - DVec3::splat(0.5)) * 0.05))
-                })
-                .collect()
-        };
+        let soup = |rng: &mut Rng, n| triangle_soup(rng, n, DVec3::splat(0.3), 0.05);
         let (mut within, mut apart) = (0, 0);
         for _ in 0..150 {
             let (a, b) = (soup(&mut rng, 40), soup(&mut rng, 30));
@@ -1404,6 +1424,77 @@ mod tests {
         assert!(within > 10 && apart > 10, "{within} within, {apart} apart");
     }
 
+    /// Every node pair's gap is at most the distance between the pieces under the two
+    /// nodes, at every level: on flat patches side by side, offset and tilted (where the
+    /// direction between the boxes' middle rectangles does the work), and on random pieces.
+    #[test]
+    fn node_gaps_bound_their_contents() {
+        let mut rng = Rng(0x6A95_0001);
+        let patch = |rng: &mut Rng, n| triangle_soup(rng, n, DVec3::new(0.3, 0.3, 0.004), 0.03);
+        let under = |tree: &PieceTree, k: u32| -> Vec<Piece> {
+            let mut stack = vec![k];
+            let mut found = Vec::new();
+            while let Some(k) = stack.pop() {
+                let node = &tree.nodes[k as usize];
+                if node.leaf {
+                    found.extend_from_slice(&tree.items[node.first as usize..node.second as usize]);
+                } else {
+                    stack.extend([node.first, node.second]);
+                }
+            }
+            found
+        };
+        let (mut pairs, mut tight) = (0, 0);
+        for round in 0..40 {
+            let (a, b) = if round % 2 == 0 {
+                (patch(&mut rng, 24), patch(&mut rng, 24))
+            } else {
+                let mut random = |n| {
+                    (0..n)
+                        .map(|_| crate::testutil::random_piece(&mut rng))
+                        .collect::<Vec<_>>()
+                };
+                (random(12), random(12))
+            };
+            let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
+            let a_to_b = DAffine3::from_translation(DVec3::new(
+                0.2 * rng.next(),
+                0.2 * rng.next(),
+                0.02 + 0.1 * rng.next(),
+            )) * DAffine3::from_axis_angle(
+                (rng.point() - DVec3::splat(0.5)).normalize(),
+                0.5 * rng.next(),
+            );
+            for i in 0..ta.nodes.len() as u32 {
+                let mine: Vec<Piece> = under(&ta, i).iter().map(|p| p.placed(&a_to_b)).collect();
+                for j in 0..tb.nodes.len() as u32 {
+                    let theirs = under(&tb, j);
+                    let truth = mine
+                        .iter()
+                        .flat_map(|p| theirs.iter().map(move |q| p.squared_distance(q)))
+                        .fold(f64::INFINITY, f64::min)
+                        .sqrt();
+                    let (x, y) = (&ta.nodes[i as usize], &tb.nodes[j as usize]);
+                    for placed in [true, false] {
+                        let gap = if placed {
+                            x.gap::<Piece>(y, &a_to_b, f64::INFINITY)
+                        } else {
+                            x.placed(&a_to_b).gap::<Piece>(y, &InPlace, f64::INFINITY)
+                        };
+                        assert!(gap <= truth + 1e-12, "nodes {i}, {j}: {gap} > {truth}");
+                    }
+                    let gap = x.gap::<Piece>(y, &a_to_b, f64::INFINITY);
+                    pairs += 1;
+                    tight += usize::from(truth > 0.0 && gap > 0.5 * truth);
+                }
+            }
+        }
+        assert!(
+            tight > pairs / 4,
+            "{tight} of {pairs} node gaps within half the distance"
+        );
+    }
+
     /// A node's capsule and box hold every point of its items, grown by their inflation; the
     /// capsule is far thinner than its sphere for a long set, the box for a flat one.
     #[test]
@@ -1433,8 +1524,8 @@ mod tests {
                     assert!(along <= h.length(), "{along} > {}", h.length());
                 }
             }
-            // Orthogonal axes: a node's extent along its own thinnest axis is that half axis
-            // alone, which its distance bound along the axis assumes.
+            // Orthogonal axes: a point is projected onto a node's middle rectangle by clamping
+            // its coordinate along each axis on its own, which is the projection only then.
             for (i, j) in [(0, 1), (1, 2), (0, 2)] {
                 let cosine = half_axes[i].normalize().dot(half_axes[j].normalize());
                 assert!(cosine.abs() < 1e-12, "axes {i} and {j}: cosine {cosine}");
