@@ -1487,15 +1487,11 @@ mod tests {
                         .fold(f64::INFINITY, f64::min)
                         .sqrt();
                     let (x, y) = (&ta.nodes[i as usize], &tb.nodes[j as usize]);
-                    for placed in [true, false] {
-                        let gap = if placed {
-                            x.gap::<Piece>(y, &a_to_b, f64::INFINITY)
-                        } else {
-                            x.placed(&a_to_b).gap::<Piece>(y, &InPlace, f64::INFINITY)
-                        };
-                        assert!(gap <= truth + 1e-12, "nodes {i}, {j}: {gap} > {truth}");
-                    }
                     let gap = x.gap::<Piece>(y, &a_to_b, f64::INFINITY);
+                    let moved_first = x.placed(&a_to_b).gap::<Piece>(y, &InPlace, f64::INFINITY);
+                    for bound in [gap, moved_first] {
+                        assert!(bound <= truth + 1e-12, "nodes {i}, {j}: {bound} > {truth}");
+                    }
                     pairs += 1;
                     tight += usize::from(truth > 0.0 && gap > 0.5 * truth);
                 }
