@@ -2,7 +2,7 @@
 
     python3 bench/surface_vs_coal.py [--cspace target/release/cspace] [--robots ../shared/robots]
                                      [--scenes arms,primitives,turrets] [--turret-step 2]
-                                     [--refine 1] [--exact-only]
+                                     [--refine 1] [--exact-only] [--query N]
 
 Needs numpy and coal (pip install numpy coal; `--exact-only` needs numpy alone); coal is not a
 dependency of cspace. The scenes:
@@ -53,6 +53,13 @@ pair cells (the cells of each pair's factor) bound the work instead:
 `--refine K` divides the arms' and the primitives' steps by K (2, 4 or 5 keep them dividing
 the ranges), to show how the counts move with the step; `--exact-only` skips coal and prints that
 report alone.
+
+`--query N` (N = 200 on the arms scene is what the README quotes) times instead `cspace query
+--configs C.csv --method surface` on N random configurations (seeded, uniform over the axes'
+ranges), fastest of three runs, less the fastest of three runs on one configuration (loading),
+against coal's distance for every checked pair at each of them (2 worker processes), and prints
+the time per configuration, the ratio and the largest disagreement between the two libraries'
+distances; it fails if they disagree by more than 1e-6 m or on any pair's collision flag.
 """
 import argparse
 import json
@@ -413,6 +420,72 @@ def coal_grid(desc, pool_size=2):
     return occupancy, exact, bodies
 
 
+# ---------------------------------------------------------------- query
+
+
+def pair_distances(configs):
+    """Worker: coal's distance for every checked pair at each of the joint-value rows."""
+    desc, bodies = G["desc"], G["bodies"]
+    return np.array([[distance_at(desc, bodies, pair, q) for pair in desc["pairs"]] for q in configs])
+
+
+def query_side_by_side(cspace, task, extra, desc, count, work):
+    """cspace's query against coal's distances on `count` random configurations: the times
+    per configuration, and whether the distances and flags agree."""
+    rng = np.random.default_rng(1)
+    ranges = [(min(a["values"]), max(a["values"])) for a in desc["axes"]]
+    values = np.stack([rng.uniform(lo, hi, count) for lo, hi in ranges], -1)
+    names = [desc["joints"][a["joint"]]["name"] for a in desc["axes"]]
+    csv, one = os.path.join(work, "configs.csv"), os.path.join(work, "one.csv")
+    for path, rows in ((csv, values), (one, values[:1])):
+        with open(path, "w") as f:
+            f.write(",".join(names) + "\n")
+            for row in np.degrees(rows):
+                f.write(",".join(f"{x:.17g}" for x in row) + "\n")
+
+    def run(path):
+        best, out = np.inf, None
+        for _ in range(3):
+            started = time.perf_counter()
+            out = subprocess.run(
+                [cspace, "query", task, "--configs", path, "--method", "surface", "--format", "csv", *extra],
+                check=True, capture_output=True, text=True,
+            ).stdout
+            best = min(best, time.perf_counter() - started)
+        return best, out
+
+    loading, _ = run(one)
+    total, out = run(csv)
+    ours_ms = (total - loading) / max(count - 1, 1) * 1e3
+    lines = out.strip().splitlines()
+    header = lines[0].split(",")
+    rows = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    bodies = build_geometry(desc)
+    G["desc"], G["bodies"] = desc, bodies
+    q = joint_values(desc, range(len(ranges)), values)
+    started = time.perf_counter()
+    with mp.get_context("fork").Pool(2) as pool:
+        theirs = np.concatenate(pool.map(pair_distances, np.array_split(q, 16)))
+    coal_ms = (time.perf_counter() - started) / count * 1e3
+    # coal signs the distance of overlapping shapes (minus the depth); cspace's is 0 there.
+    theirs = np.maximum(theirs, 0.0)
+    delta = desc["safe_distance"]
+    worst, flags = 0.0, 0
+    for k, pair in enumerate(desc["pairs"]):
+        a, b = desc["bodies"][pair["a"]]["name"], desc["bodies"][pair["b"]]["name"]
+        column = header.index(f"distance:{a}:{b}")
+        worst = max(worst, np.abs(rows[:, column] - theirs[:, k]).max())
+        flags += int(((rows[:, column] <= delta) != (theirs[:, k] <= delta)).sum())
+    print(
+        f"  query, {count} configurations, {len(desc['pairs'])} pairs each: cspace {ours_ms:.2f} ms per "
+        f"configuration (loading {loading:.2f} s, {total:.2f} s in all), coal {coal_ms:.2f} ms "
+        f"(2 processes): {coal_ms / ours_ms:.1f}x; distances agree to {worst:.1e} m, "
+        f"{flags} pair flags differ",
+        flush=True,
+    )
+    return worst <= 1e-6 and flags == 0
+
+
 # ---------------------------------------------------------------- exact checks
 
 
@@ -469,11 +542,14 @@ def main():
     parser.add_argument("--turret-step", type=int, default=2)
     parser.add_argument("--refine", type=int, default=1)
     parser.add_argument("--exact-only", action="store_true")
+    parser.add_argument("--query", type=int, default=0, metavar="N")
     args = parser.parse_args()
     if args.refine < 1:
         parser.error("--refine must be a whole number of at least 1")
     if coal is None and not args.exact_only:
         sys.exit("coal is missing: pip install coal (or pass --exact-only)")
+    if args.query < 0 or (args.query and args.exact_only):
+        parser.error("--query takes a number of configurations, and needs coal (not --exact-only)")
     which = args.scenes.split(",")
     rows, exact_rows, failed = [], [], False
     with tempfile.TemporaryDirectory() as work:
@@ -483,6 +559,9 @@ def main():
             )
             cells = int(np.prod([len(a["values"]) for a in desc["axes"]]))
             print(f"\n{name}: {cells} cells, {len(desc['pairs'])} pairs, delta {desc['safe_distance']} m", flush=True)
+            if args.query:
+                failed |= not query_side_by_side(args.cspace, task, extra, desc, args.query, work)
+                continue
             for method in ("surface", "point-cloud"):
                 stats, alone, edge, occupied, free_edge = exact_checks(args.cspace, task, extra, work, method)
                 exact_rows.append((name, method, cells, stats, alone, edge, occupied, free_edge))
@@ -540,6 +619,8 @@ def main():
                 f"{near_delta} of them within {BAND} m of delta",
                 flush=True,
             )
+    if args.query:
+        sys.exit(1 if failed else 0)
     print(
         "\n| scene | method | cells | pair cells | exact checks (% of cells) | occupancy only (% of cells) "
         "| free cells next to a colliding one (% of cells) | boundary pair cells (% of cells) "

@@ -12,7 +12,7 @@
 //! reaches it, and proves bodies apart before any node pair is visited.
 
 use crate::geometry::hull::{Closest, Hull};
-use crate::geometry::triangle::segment_segment_squared;
+use crate::geometry::triangle::{segment_segment_squared, triangle_closest_points};
 use crate::geometry::{Aabb, Piece};
 use glam::{DAffine3, DVec3};
 
@@ -68,6 +68,52 @@ impl Stack {
     fn push(&mut self, item: (u32, u32, f64)) {
         self.items[self.len] = item;
         self.len += 1;
+    }
+}
+
+/// How far (m) a node's contents may reach past a [`WitnessPlane`] and still count as on
+/// its side: far above the rounding of products of coordinates of a few metres (1e-15),
+/// far below what the distances are compared to.
+const PLANE_SLACK: f64 = 2.5e-13;
+
+/// The planes through the closest pair of items [`SphereTree::min_distance`] has found, both
+/// normal to the line between its two points. Where a node of the first body lies wholly
+/// beyond its point's plane and a node of the second wholly behind its own, no pair of
+/// theirs is closer than the planes are apart: between two nearly parallel surfaces
+/// (a UR5's upper arm and wrist, 0.3 m apart), hundreds of node pairs whose boxes reach
+/// within the best distance lie there, and are pruned without their boxes.
+struct WitnessPlane {
+    /// Unit, in the second body's frame, from its point towards the first's.
+    normal: DVec3,
+    /// `-normal` in the first body's own frame, and the level along it that none of the
+    /// first body's items exceed when the node lies beyond its plane.
+    self_way: DVec3,
+    self_level: f64,
+    /// The level along `normal` that none of the second body's items exceed when the node
+    /// lies behind its plane.
+    other_level: f64,
+    /// How far apart the two levels are: no pair of a pruned node pair comes closer.
+    floor: f64,
+}
+
+impl WitnessPlane {
+    /// The planes through `on_self` and `on_other` (in the second body's frame), the first
+    /// body placed there by `self_to_other`; `None` when the points meet.
+    fn new((on_self, on_other): (DVec3, DVec3), self_to_other: &DAffine3) -> Option<Self> {
+        let normal = (on_self - on_other).try_normalize()?;
+        let (beyond, behind) = (
+            normal.dot(on_self) - PLANE_SLACK,
+            normal.dot(on_other) + PLANE_SLACK,
+        );
+        // x (own frame) beyond the plane: normal . (R x + t) >= beyond, that is
+        // (-R^T normal) . x <= normal . t - beyond.
+        Some(WitnessPlane {
+            normal,
+            self_way: self_to_other.matrix3.transpose() * -normal,
+            self_level: normal.dot(self_to_other.translation) - beyond,
+            other_level: behind,
+            floor: beyond - behind,
+        })
     }
 }
 
@@ -345,6 +391,14 @@ pub trait Primitive: Copy + Send + Sync {
     fn point_distance(&self, point: DVec3) -> f64;
     /// `max u . x` over the item's points.
     fn support(&self, u: DVec3) -> f64;
+    /// A point of each item as far apart as the items' distance, where they are cheap to find
+    /// (two triangles): the closest pair's witness, across which
+    /// [`SphereTree::min_distance`] prunes (`WitnessPlane`) and answers up to half a
+    /// picometre low. Points: none, their distances are the reference's to the last bit.
+    fn witness(&self, other: &Self) -> Option<(DVec3, DVec3)> {
+        let _ = other;
+        None
+    }
     /// The convex hull that lets [`SphereTree::min_distance`] stop at a pair it proves
     /// closest, if the items' distances may be rounded by [`HULL_TOLERANCE`]. Points: no,
     /// their distances are the reference's to the last bit.
@@ -425,6 +479,12 @@ impl Primitive for Piece {
     }
     fn support(&self, u: DVec3) -> f64 {
         Piece::support(self, u)
+    }
+    fn witness(&self, other: &Self) -> Option<(DVec3, DVec3)> {
+        match (self, other) {
+            (Piece::Triangle(s), Piece::Triangle(t)) => Some(triangle_closest_points(s, t)),
+            _ => None,
+        }
     }
     fn hull(items: &[Self]) -> Option<Hull> {
         (items.len() >= HULL_FROM).then(|| Hull::new(items))
@@ -891,6 +951,30 @@ impl<P: Primitive> SphereTree<P> {
                 .is_some_and(|f| f.bound > threshold)
     }
 
+    /// Whether some item under node `k` reaches above `level` along `u` (own frame), by the
+    /// nodes' boxes; answers are kept in `memo` ([`WitnessPlane`]) for the node and the
+    /// nodes below it that were decided.
+    fn reaches_beyond(&self, k: u32, u: DVec3, level: f64, memo: &mut [u8]) -> bool {
+        match memo[k as usize] {
+            1 => return true,
+            2 => return false,
+            _ => {}
+        }
+        let node = &self.nodes[k as usize];
+        let reach: f64 = node.half_axes.iter().map(|h| h.dot(u).abs()).sum();
+        let beyond = if node.box_centre.dot(u) + reach <= level {
+            false
+        } else if node.leaf {
+            self.leaf_items(node)
+                .any(|(item, _)| item.support(u) > level)
+        } else {
+            self.reaches_beyond(node.first, u, level, memo)
+                || self.reaches_beyond(node.second, u, level, memo)
+        };
+        memo[k as usize] = if beyond { 1 } else { 2 };
+        beyond
+    }
+
     /// The leaf holding the item nearest `point`, by branch and bound on the nodes' spheres.
     fn nearest_leaf(&self, point: DVec3) -> &Node {
         let (mut best, mut nearest) = (f64::INFINITY, 0);
@@ -1003,7 +1087,10 @@ impl<P: Primitive> SphereTree<P> {
     ///
     /// Trees with hulls (pieces) stop as soon as a pair comes within [`HULL_TOLERANCE`] of
     /// the hulls' distance, and return that lower bound: the answer is then at most
-    /// `HULL_TOLERANCE` short of the exact distance, never above it.
+    /// `HULL_TOLERANCE` short of the exact distance, never above it. Where the closest pair
+    /// so far is two triangles, node pairs lying on their sides of the planes through its
+    /// points are skipped (`WitnessPlane`), and the answer may fall short of it by twice
+    /// `PLANE_SLACK` (5e-13 m).
     pub fn min_distance(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return f64::INFINITY;
@@ -1031,15 +1118,27 @@ impl<P: Primitive> SphereTree<P> {
             }
         };
         let mut best = f64::INFINITY;
+        // The pair at `best`, the first of it placed.
+        let mut closest: Option<(P, P)> = None;
         for (p, _) in self.leaf_items(near_self) {
             let p = p.placed(self_to_other);
             for (q, _) in other.leaf_items(near_other) {
-                best = best.min(p.squared_distance_below(q, best * best).sqrt());
+                let d = p.squared_distance_below(q, best * best).sqrt();
+                if d < best {
+                    (best, closest) = (d, Some((p, *q)));
+                }
             }
         }
         if best <= floor + HULL_TOLERANCE {
             return floor.min(best);
         }
+        // The planes through `closest`, drawn again when it changes (`plane_stale`), and
+        // which nodes reach past them.
+        let mut plane: Option<WitnessPlane> = None;
+        let mut plane_stale = true;
+        let (mut self_memo, mut other_memo) = (Vec::new(), Vec::new());
+        // The least floor of the node pairs pruned across a plane: the answer is at most it.
+        let mut pruned = f64::INFINITY;
         // The items of each of `self`'s leaves moved into `other`'s frame once, however many
         // of `other`'s leaves they meet (dozens each, in the hole scene of
         // bench/fcl_compare.py): `first_moved[leaf]` indexes their bounds in `moved`, and
@@ -1051,6 +1150,26 @@ impl<P: Primitive> SphereTree<P> {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
             if gap >= best {
                 continue;
+            }
+            if plane_stale {
+                plane_stale = false;
+                plane = closest
+                    .and_then(|(p, q)| p.witness(&q))
+                    .and_then(|w| WitnessPlane::new(w, self_to_other));
+                if plane.is_some() {
+                    self_memo.clear();
+                    self_memo.resize(self.nodes.len(), 0);
+                    other_memo.clear();
+                    other_memo.resize(other.nodes.len(), 0);
+                }
+            }
+            if let Some(w) = &plane {
+                if !other.reaches_beyond(j, w.normal, w.other_level, &mut other_memo)
+                    && !self.reaches_beyond(i, w.self_way, w.self_level, &mut self_memo)
+                {
+                    pruned = pruned.min(w.floor);
+                    continue;
+                }
             }
             if a.leaf && b.leaf {
                 if first_moved.is_empty() {
@@ -1090,7 +1209,10 @@ impl<P: Primitive> SphereTree<P> {
                         if P::PLANAR && (across(pb, q) >= best || across(qb, p) >= best) {
                             continue;
                         }
-                        best = best.min(p.squared_distance_below(q, best * best).sqrt());
+                        let d = p.squared_distance_below(q, best * best).sqrt();
+                        if d < best {
+                            (best, closest, plane_stale) = (d, Some((*p, *q)), true);
+                        }
                     }
                 }
                 // Touching: nothing is closer, and intersecting meshes would otherwise
@@ -1105,7 +1227,7 @@ impl<P: Primitive> SphereTree<P> {
                 self.descend(other, self_to_other, (i, j), best, &mut stack);
             }
         }
-        best
+        best.min(pruned)
     }
 
     /// Whether some primitive of `self` placed by `self_pose` and some of `other` placed by
@@ -1436,6 +1558,21 @@ mod tests {
         assert!(within > 10 && apart > 10, "{within} within, {apart} apart");
     }
 
+    /// The pieces under node `k` of `tree`.
+    fn items_under(tree: &PieceTree, k: u32) -> Vec<Piece> {
+        let mut stack = vec![k];
+        let mut found = Vec::new();
+        while let Some(k) = stack.pop() {
+            let node = &tree.nodes[k as usize];
+            if node.leaf {
+                found.extend_from_slice(&tree.items[node.first as usize..node.second as usize]);
+            } else {
+                stack.extend([node.first, node.second]);
+            }
+        }
+        found
+    }
+
     /// Every node pair's gap is at most the distance between the pieces under the two
     /// nodes, at every level: on flat patches side by side, offset and tilted (where the
     /// direction between the boxes' middle rectangles does the work), and on random pieces.
@@ -1443,19 +1580,6 @@ mod tests {
     fn node_gaps_bound_their_contents() {
         let mut rng = Rng(0x6A95_0001);
         let patch = |rng: &mut Rng, n| triangle_soup(rng, n, DVec3::new(0.3, 0.3, 0.004), 0.03);
-        let under = |tree: &PieceTree, k: u32| -> Vec<Piece> {
-            let mut stack = vec![k];
-            let mut found = Vec::new();
-            while let Some(k) = stack.pop() {
-                let node = &tree.nodes[k as usize];
-                if node.leaf {
-                    found.extend_from_slice(&tree.items[node.first as usize..node.second as usize]);
-                } else {
-                    stack.extend([node.first, node.second]);
-                }
-            }
-            found
-        };
         let (mut pairs, mut tight) = (0, 0);
         for round in 0..40 {
             let (a, b) = if round % 2 == 0 {
@@ -1478,9 +1602,12 @@ mod tests {
                 0.5 * rng.next(),
             );
             for i in 0..ta.nodes.len() as u32 {
-                let mine: Vec<Piece> = under(&ta, i).iter().map(|p| p.placed(&a_to_b)).collect();
+                let mine: Vec<Piece> = items_under(&ta, i)
+                    .iter()
+                    .map(|p| p.placed(&a_to_b))
+                    .collect();
                 for j in 0..tb.nodes.len() as u32 {
-                    let theirs = under(&tb, j);
+                    let theirs = items_under(&tb, j);
                     let truth = mine
                         .iter()
                         .flat_map(|p| theirs.iter().map(move |q| p.squared_distance(q)))
@@ -1500,6 +1627,146 @@ mod tests {
         assert!(
             tight > pairs / 4,
             "{tight} of {pairs} node gaps within half the distance"
+        );
+    }
+
+    /// A sheet of `2 n^2` triangles over a square `size` wide, at height `z(x, y)`.
+    fn sheet(n: usize, size: f64, z: impl Fn(f64, f64) -> f64) -> Vec<Piece> {
+        let at = |i: usize, j: usize| {
+            let (x, y) = (
+                (i as f64 / n as f64 - 0.5) * size,
+                (j as f64 / n as f64 - 0.5) * size,
+            );
+            DVec3::new(x, y, z(x, y))
+        };
+        (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .flat_map(|(i, j)| {
+                let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+                [Piece::Triangle([a, b, c]), Piece::Triangle([a, c, d])]
+            })
+            .collect()
+    }
+
+    /// Node pairs found wholly on their sides of the planes through a closest pair are no
+    /// closer than the planes are apart, and `reaches_beyond` answers as the items do, on two
+    /// gently curved sheets facing each other (where the planes prune) and on soups; the
+    /// exact search, which prunes across them, agrees with brute force.
+    #[test]
+    fn witness_planes_bound_the_pairs_they_prune() {
+        let mut rng = Rng(0x91A7_0001);
+        // Each node's answer, held to its items'.
+        let beyond = |tree: &PieceTree, way: DVec3, level: f64| -> Vec<bool> {
+            let mut memo = vec![0; tree.nodes.len()];
+            (0..tree.nodes.len() as u32)
+                .map(|k| {
+                    let found = tree.reaches_beyond(k, way, level, &mut memo);
+                    let reach = items_under(tree, k).iter().any(|p| p.support(way) > level);
+                    assert_eq!(found, reach, "node {k}");
+                    found
+                })
+                .collect()
+        };
+        let (mut pairs, mut pruned, mut reaching) = (0, 0, [0, 0]);
+        for round in 0..24 {
+            let bend = 0.2 + 0.4 * rng.next();
+            let (a, b) = if round % 3 < 2 {
+                (
+                    // Bulging towards each other, their corners curling back past the
+                    // bulges' tips: not convex, so the hulls' floor falls short, and parts of
+                    // each reach past the planes.
+                    sheet(8, 0.2, |x, y| {
+                        0.05 + bend * (x * x + y * y) - 100.0 * (x * x * y * y)
+                    }),
+                    sheet(8, 0.2, |x, y| {
+                        80.0 * (x * x * y * y) - bend * (x * x + y * y)
+                    }),
+                )
+            } else {
+                let soup = |rng: &mut Rng| triangle_soup(rng, 30, DVec3::splat(0.2), 0.04);
+                (soup(&mut rng), soup(&mut rng))
+            };
+            let (ta, tb) = (PieceTree::new(&a), PieceTree::new(&b));
+            // Any direction and level: half the items reach past the level.
+            let u = (rng.point() - DVec3::splat(0.5)).normalize();
+            let mut heights: Vec<f64> = a.iter().map(|p| p.support(u)).collect();
+            heights.sort_by(f64::total_cmp);
+            let level = heights[heights.len() / 2];
+            beyond(&ta, u, level);
+            let a_to_b = DAffine3::from_translation(
+                DVec3::new(0.02, -0.01, 0.3 * (round % 3 / 2) as f64) * rng.next(),
+            ) * DAffine3::from_axis_angle(
+                (rng.point() - DVec3::splat(0.5)).normalize(),
+                0.2 * rng.next(),
+            );
+            let placed: Vec<Piece> = a.iter().map(|p| p.placed(&a_to_b)).collect();
+            let (p, q) = placed
+                .iter()
+                .flat_map(|p| b.iter().map(move |q| (p, q)))
+                .min_by(|x, y| {
+                    x.0.squared_distance(x.1)
+                        .total_cmp(&y.0.squared_distance(y.1))
+                })
+                .expect("pieces");
+            let truth = p.squared_distance(q).sqrt();
+            let measured = ta.min_distance(&tb, &a_to_b);
+            assert!(
+                measured <= truth + 1e-12 && measured >= truth - HULL_TOLERANCE - 1e-12,
+                "{measured} against {truth}"
+            );
+            // Touching pieces end the search before any plane is drawn.
+            if truth == 0.0 {
+                continue;
+            }
+            let plane =
+                WitnessPlane::new(p.witness(q).expect("triangles"), &a_to_b).expect("apart");
+            assert!(
+                (plane.floor - truth).abs() < 1e-11,
+                "{} against {truth}",
+                plane.floor
+            );
+            let (mine, theirs) = (
+                beyond(&ta, plane.self_way, plane.self_level),
+                beyond(&tb, plane.normal, plane.other_level),
+            );
+            for (k, (found, tree)) in [(&mine, &ta), (&theirs, &tb)].into_iter().enumerate() {
+                reaching[k] += found
+                    .iter()
+                    .zip(&tree.nodes)
+                    .filter(|(b, n)| **b && n.leaf)
+                    .count();
+            }
+            let below: Vec<Vec<Piece>> = (0..tb.nodes.len() as u32)
+                .map(|j| items_under(&tb, j))
+                .collect();
+            for i in (0..ta.nodes.len()).filter(|&i| !mine[i]) {
+                let mine: Vec<Piece> = items_under(&ta, i as u32)
+                    .iter()
+                    .map(|p| p.placed(&a_to_b))
+                    .collect();
+                for j in (0..tb.nodes.len()).filter(|&j| !theirs[j]) {
+                    let closest = mine
+                        .iter()
+                        .flat_map(|p| below[j].iter().map(move |q| p.squared_distance(q)))
+                        .fold(f64::INFINITY, f64::min)
+                        .sqrt();
+                    assert!(
+                        closest >= plane.floor,
+                        "nodes {i}, {j}: {closest} < {}",
+                        plane.floor
+                    );
+                    pruned += 1;
+                }
+            }
+            pairs += ta.nodes.len() * tb.nodes.len();
+        }
+        assert!(
+            pruned > pairs / 20,
+            "{pruned} of {pairs} node pairs across the planes"
+        );
+        assert!(
+            reaching.iter().all(|&n| n > 20),
+            "{reaching:?} leaves reaching past the planes"
         );
     }
 

@@ -63,12 +63,18 @@ fn closest_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
 
 /// Squared distance between segments `p1 q1` and `p2 q2`.
 pub fn segment_segment_squared(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> f64 {
+    let (x, y) = segment_segment_closest(p1, q1, p2, q2);
+    (x - y).length_squared()
+}
+
+/// The closest points of segments `p1 q1` and `p2 q2`, on the first and on the second.
+fn segment_segment_closest(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> (DVec3, DVec3) {
     let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
     let (a, e, f) = (d1.length_squared(), d2.length_squared(), d2.dot(r));
     let eps = f64::MIN_POSITIVE;
     let (s, t);
     if a <= eps && e <= eps {
-        return r.length_squared();
+        return (p1, p2);
     }
     if a <= eps {
         s = 0.0;
@@ -98,7 +104,33 @@ pub fn segment_segment_squared(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> f6
             t = t0;
         }
     }
-    ((p1 + d1 * s) - (p2 + d2 * t)).length_squared()
+    (p1 + d1 * s, p2 + d2 * t)
+}
+
+/// A point of `s` and a point of `t` as far apart as the triangles' distance, the nearest of
+/// the six vertex-to-triangle and nine edge-to-edge pairs (touching triangles give some
+/// pair of these, not their meeting point).
+pub fn triangle_closest_points(s: &[DVec3; 3], t: &[DVec3; 3]) -> (DVec3, DVec3) {
+    let mut best = (f64::INFINITY, s[0], t[0]);
+    let mut offer = |x: DVec3, y: DVec3| {
+        let d = (x - y).length_squared();
+        if d < best.0 {
+            best = (d, x, y);
+        }
+    };
+    for p in s {
+        offer(*p, closest_point_on_triangle(*p, t));
+    }
+    for p in t {
+        offer(closest_point_on_triangle(*p, s), *p);
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            let (x, y) = segment_segment_closest(s[i], s[(i + 1) % 3], t[j], t[(j + 1) % 3]);
+            offer(x, y);
+        }
+    }
+    (best.1, best.2)
 }
 
 /// Squared distance between segment `p q` and triangle `t` (0 when it meets the triangle):
@@ -214,6 +246,7 @@ mod tests {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Distances and their witnesses against dense sampling.
     #[test]
     fn triangle_distance_matches_dense_sampling() {
         let mut rng = Rng(0xABCD_EF01_2345_6789);
@@ -241,6 +274,14 @@ mod tests {
                 triangle_squared_distance_below(&s, &t, 2.0 * squared),
                 squared
             );
+            // The witnesses lie on their triangles, as far apart as the triangles (touching
+            // ones give some pair of vertex-triangle or edge-edge points, no closer).
+            let (x, y) = triangle_closest_points(&s, &t);
+            assert!((closest_point_on_triangle(x, &s) - x).length() < 1e-12);
+            assert!((closest_point_on_triangle(y, &t) - y).length() < 1e-12);
+            if squared > 0.0 {
+                assert!(((x - y).length() - exact).abs() < 1e-12, "{x} {y} {exact}");
+            }
             let approx = sampled(&s, &t, 40);
             // Sampling only overestimates, and by at most the samples' spacing.
             assert!(exact <= approx + 1e-12, "{exact} > {approx}");
