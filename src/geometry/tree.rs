@@ -349,8 +349,9 @@ pub trait Primitive: Copy + Send + Sync {
     /// Whether a small box of cells is worth trying across a plane before its cells are
     /// checked one by one (`FastEngine::apart_across_plane`): yes for pieces, whose exact
     /// checks cost about what the plane costs; no for points, whose checks cost less (on
-    /// two arms the point clouds took 2.0 s instead of 1.4 with it, the surfaces the same
-    /// time with a third of the checks).
+    /// two arms, re-measured 2026-12-18, the point clouds took 1.70-1.81 s instead of
+    /// 1.28-1.34 s with it for a quarter of the checks, 0.80-0.82 s instead of 0.68-0.70 s
+    /// with the occupancy alone; the surfaces the same time with a third of the checks).
     const PLANE_BOXES: bool;
     /// Points whose convex hull, grown by [`Primitive::inflation`], holds the item.
     fn hull_points(&self, out: &mut Vec<DVec3>);
