@@ -27,7 +27,8 @@ For each scene it prints coal's time, cspace's time (the whole `cspace compute -
 surface` process, loading included), their ratio, and how the C-spaces differ: every
 differing cell's coal distance is measured, and the script reports how many lie within 1e-4 m
 of delta and fails if cspace calls a cell free whose coal distance is below delta by more than
-1e-4 m (cspace's stated error is GJK's 1e-6 m; coal's own tolerance is of the same order).
+1e-4 m (cspace's distances between primitives are never above the true distance and at most
+1e-6 m below it; coal's own tolerance is of the same order).
 
 The coal grid stops a cell at its first colliding pair, as `cspace compute --occupancy-only`
 does (pairs of fewer axes first, each deciding only the cells the ones before it left free);
@@ -59,7 +60,10 @@ report alone.
 ranges), fastest of three runs, less the fastest of three runs on one configuration (loading),
 against coal's distance for every checked pair at each of them (2 worker processes), and prints
 the time per configuration, the ratio and the largest disagreement between the two libraries'
-distances; it fails if they disagree by more than 1e-6 m or on any pair's collision flag.
+distances; it fails if they disagree by more than 1e-5 m or on any pair's collision flag. (coal's
+GJK stops within about a millionth of the distance between primitives: 1.5e-6 m too far for a
+box and a cylinder 1.3 m apart, against alternating projections, where cspace's distance, taken
+from below, was exact.)
 """
 import argparse
 import json
@@ -483,7 +487,7 @@ def query_side_by_side(cspace, task, extra, desc, count, work):
         f"{flags} pair flags differ",
         flush=True,
     )
-    return worst <= 1e-6 and flags == 0
+    return worst <= 1e-5 and flags == 0
 
 
 # ---------------------------------------------------------------- exact checks

@@ -7,8 +7,8 @@
 //!
 //! Distances with a sphere (point against triangle, sphere, cylinder or box) have closed
 //! forms. The others (cylinder or box against triangle, cylinder or box) are convex
-//! distances computed by parry's GJK, which stops within [`GJK_TOLERANCE`] of the true
-//! distance.
+//! distances from parry's GJK, taken from below: the gap along the line between its closest
+//! points, refined, never above the true distance and within [`GJK_TOLERANCE`] of it.
 
 use super::triangle::{
     closest_point_on_triangle, segment_segment_squared, segment_triangle_squared,
@@ -16,12 +16,14 @@ use super::triangle::{
 };
 use glam::{DAffine3, DMat3, DQuat, DVec3};
 use parry3d_f64::math::Pose;
-use parry3d_f64::query::details::distance_support_map_support_map;
+use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{Cuboid, Cylinder, SupportMap, Triangle};
 
-/// How far (m) a GJK distance between convex pieces may read above the true distance, for
-/// scenes of a few metres: parry's GJK stops when its upper and lower bounds agree to a
-/// relative 1e-7 or better. Tests hold it against closed forms.
+/// How far (m) a distance between convex pieces found by GJK may read below the true
+/// distance, for scenes of a few metres; it never reads above it (`convex_distance`).
+/// Tests hold it against closed forms and against alternating projections (at most 2e-8 m
+/// short on random boxes, cylinders and triangles).
 pub const GJK_TOLERANCE: f64 = 1e-6;
 
 /// One item of a body's collision geometry, in some frame.
@@ -148,12 +150,7 @@ impl Piece {
             (a, b) => {
                 let (pose_a, shape_a) = a.convex();
                 let (pose_b, shape_b) = b.convex();
-                let d = distance_support_map_support_map(
-                    &pose_a.inv_mul(&pose_b),
-                    shape_a.support_map(),
-                    shape_b.support_map(),
-                );
-                d.max(0.0).powi(2)
+                convex_distance(&pose_a.inv_mul(&pose_b), &shape_a, &shape_b).powi(2)
             }
         }
     }
@@ -315,6 +312,45 @@ impl Piece {
     }
 }
 
+/// How many alternating projections [`convex_distance`] may take from GJK's closest points.
+const REFINE_STEPS: usize = 64;
+
+/// The distance between two convex shapes (the second placed by `pos12` in the first's
+/// frame), never above the true distance and within [`GJK_TOLERANCE`] of it: the gap between
+/// their projections on the line between two points of theirs, a separating-axis bound that
+/// holds for any line. The points are GJK's closest points, then each projected onto the
+/// other shape in turn (alternating projections converge to the closest pair of two convex
+/// sets) until the gap and the points' distance agree. parry's GJK alone answers with its
+/// closest points, which on a box against a cylinder it left up to 14 um farther apart than
+/// the true distance when it stalled on the cylinder's rim: the upper bound, on the unsafe
+/// side.
+fn convex_distance(pos12: &Pose, a: &Convex, b: &Convex) -> f64 {
+    let (g1, g2) = (a.support_map(), b.support_map());
+    let dir = (-pos12.translation).try_normalize().unwrap_or(DVec3::X);
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(pos12, g1, g2, dir));
+    let GJKResult::ClosestPoints(mut x, mut y, _) =
+        gjk::closest_points(pos12, g1, g2, f64::MAX, true, &mut simplex)
+    else {
+        // Overlapping, or not converged (parry's distance reads 0 then too).
+        return 0.0;
+    };
+    let (mut lower, mut upper) = (0.0f64, (x - y).length());
+    for _ in 0..REFINE_STEPS {
+        let Some(n) = (y - x).try_normalize() else {
+            return 0.0;
+        };
+        lower = lower.max(-n.dot(CsoPoint::from_shapes(pos12, g1, g2, n).point));
+        if upper - lower <= GJK_TOLERANCE * 1e-3 {
+            break;
+        }
+        y = b.project(pos12, x);
+        x = a.project(&Pose::IDENTITY, y);
+        upper = upper.min((x - y).length());
+    }
+    lower
+}
+
 /// A piece as a parry support map.
 enum Convex {
     Triangle(Triangle),
@@ -324,6 +360,17 @@ enum Convex {
 }
 
 impl Convex {
+    /// The point of the shape placed by `pose` nearest `p` (inside a solid: `p` itself).
+    fn project(&self, pose: &Pose, p: DVec3) -> DVec3 {
+        let shape: &dyn PointQuery = match self {
+            Convex::Triangle(t) => t,
+            Convex::Cylinder(c) => c,
+            Convex::Cuboid(c) => c,
+            Convex::Ball(b) => b,
+        };
+        shape.project_point(pose, p, true).point
+    }
+
     fn support_map(&self) -> &dyn SupportMap {
         match self {
             Convex::Triangle(t) => t,
@@ -403,6 +450,93 @@ mod tests {
             let exact = (offset.length() - r - s).max(0.0);
             prop_assert!((x.squared_distance(&y).sqrt() - exact).abs() < GJK_TOLERANCE);
         }
+    }
+
+    /// Distances between convex pieces computed by GJK (boxes, cylinders and triangles
+    /// against each other) are never above the true distance and within `GJK_TOLERANCE` of
+    /// it. The truth: alternating projections onto the two solids, written here apart from
+    /// parry, run until the points stop moving. parry's GJK alone read up to 14 um above it
+    /// for a box against a cylinder.
+    #[test]
+    fn convex_distances_never_exceed_the_truth() {
+        let mut rng = crate::testutil::Rng(0x1234_5678);
+        let mut random = |kind: usize| {
+            let mut near = |scale: f64| (rng.point() - DVec3::splat(0.5)) * scale;
+            match kind {
+                0 => {
+                    let turn = DQuat::from_axis_angle(near(1.0).normalize(), near(6.0).x + 3.0);
+                    let h = near(0.2).abs() + DVec3::splat(0.01);
+                    cuboid(near(0.8), turn, h)
+                }
+                1 => Piece::Cylinder {
+                    ends: [near(0.8), near(0.8)],
+                    radius: 0.01 + near(0.2).x.abs(),
+                },
+                _ => {
+                    let c = near(0.8);
+                    Piece::Triangle([c + near(0.3), c + near(0.3), c + near(0.3)])
+                }
+            }
+        };
+        let nearest = |piece: &Piece, x: DVec3| -> DVec3 {
+            match *piece {
+                Piece::Triangle(t) => closest_point_on_triangle(x, &t),
+                Piece::Cylinder { ends, radius } => {
+                    let (axis, d) = (ends[1] - ends[0], x - ends[0]);
+                    let u = axis.normalize();
+                    let radial = d - u * d.dot(u);
+                    let reach = radial.length();
+                    ends[0]
+                        + u * d.dot(u).clamp(0.0, axis.length())
+                        + if reach > radius {
+                            radial * (radius / reach)
+                        } else {
+                            radial
+                        }
+                }
+                Piece::Cuboid { centre, half_axes } => {
+                    centre
+                        + half_axes
+                            .iter()
+                            .map(|h| {
+                                let (e, u) = (h.length(), h.normalize());
+                                u * (x - centre).dot(u).clamp(-e, e)
+                            })
+                            .sum::<DVec3>()
+                }
+                Piece::Sphere { .. } => unreachable!("spheres have closed forms"),
+            }
+        };
+        let (mut apart, mut worst) = (0, 0.0f64);
+        for round in 0..6000 {
+            let (a, b) = (random(round % 3), random(round / 3 % 3));
+            let measured = a.squared_distance(&b).sqrt();
+            let mut x = a.anchor();
+            for _ in 0..100_000 {
+                let next = nearest(&a, nearest(&b, x));
+                let still = (next - x).length() < 1e-16;
+                x = next;
+                if still {
+                    break;
+                }
+            }
+            let truth = (x - nearest(&b, x)).length();
+            if truth < 1e-9 {
+                continue;
+            }
+            assert!(
+                measured <= truth + 1e-12,
+                "{a:?} {b:?}: {measured} above {truth}"
+            );
+            assert!(
+                truth - measured < GJK_TOLERANCE,
+                "{a:?} {b:?}: {measured} against {truth}"
+            );
+            worst = worst.max(truth - measured);
+            apart += 1;
+        }
+        assert!(apart > 2000, "{apart} pairs apart");
+        assert!(worst < 1e-7, "{worst} m below the truth at worst");
     }
 
     /// The cheap separation bound never exceeds the distance, for every kind of piece.
