@@ -444,6 +444,7 @@ def query_side_by_side(cspace, task, extra, desc, count, work):
     for path, rows in ((csv, values), (one, values[:1])):
         with open(path, "w") as f:
             f.write(",".join(names) + "\n")
+            # Every axis of the script's scenes is revolute, in degrees (the task files' unit).
             for row in np.degrees(rows):
                 f.write(",".join(f"{x:.17g}" for x in row) + "\n")
 
