@@ -68,7 +68,7 @@ pub fn scene(data: &[u8]) {
     else {
         return;
     };
-    let dir = std::env::temp_dir().join(format!("cspace-fuzz-{}", std::process::id()));
+    let dir = scratch_dir("scene");
     if std::fs::create_dir_all(&dir).is_err() {
         return;
     }
@@ -95,6 +95,12 @@ pub fn scene(data: &[u8]) {
     }
 }
 
+/// Where the target `target` writes the files its input holds: one directory per process,
+/// reused from input to input, since a fuzzer runs millions of them.
+fn scratch_dir(target: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("cspace-fuzz-{target}-{}", std::process::id()))
+}
+
 /// Separates a xacro document from the YAML file (`c.yaml`) it may load, in [`xacro`] inputs.
 pub const XACRO_SEPARATOR: &[u8] = b"\n@@@@ c.yaml\n";
 
@@ -108,7 +114,7 @@ pub fn xacro(data: &[u8]) {
         Some(at) => (&data[..at], &data[at + XACRO_SEPARATOR.len()..]),
         None => (data, &b""[..]),
     };
-    let dir = std::env::temp_dir().join(format!("cspace-fuzz-xacro-{}", std::process::id()));
+    let dir = scratch_dir("xacro");
     if std::fs::create_dir_all(&dir).is_err() {
         return;
     }
@@ -152,6 +158,12 @@ mod tests {
             for entry in inputs {
                 let bytes = std::fs::read(entry.path()).unwrap();
                 target(&bytes);
+            }
+        }
+        for target in ["scene", "xacro"] {
+            let dir = super::scratch_dir(target);
+            if dir.exists() {
+                std::fs::remove_dir_all(&dir).unwrap();
             }
         }
     }
