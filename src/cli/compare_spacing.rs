@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long, default_value = "5.77,5,4,3,2")]
     spacings: String,
     /// Replace the task's steps (one for all axes or one per axis, task units).
-    #[arg(long, value_name = "S[,S...]")]
+    #[arg(long, value_name = "S[,S...]", allow_hyphen_values = true)]
     step: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]

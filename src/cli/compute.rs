@@ -49,7 +49,7 @@ pub struct Args {
     #[arg(long, value_name = "OLD.npz")]
     reuse: Option<PathBuf>,
     /// Replace the task's steps: one value for all axes or one per axis, in task units.
-    #[arg(long, value_name = "S[,S...]")]
+    #[arg(long, value_name = "S[,S...]", allow_hyphen_values = true)]
     step: Option<String>,
     /// No progress bar.
     #[arg(long, short)]

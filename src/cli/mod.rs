@@ -22,7 +22,7 @@ mod verify;
 mod view;
 mod xacro;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -236,8 +236,20 @@ fn progress_bar(len: u64, quiet: bool, what: &'static str) -> indicatif::Progres
     bar
 }
 
+/// The command line, with a negative number taken as a flag's value wherever one is expected,
+/// so that `--time-limit -5` is refused by the flag's own check, not as an unknown argument.
+fn command_line() -> Cli {
+    fn negatives(command: clap::Command) -> clap::Command {
+        command
+            .allow_negative_numbers(true)
+            .mut_subcommands(negatives)
+    }
+    let matches = negatives(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 pub fn run() -> anyhow::Result<ExitCode> {
-    match Cli::parse().command {
+    match command_line().command {
         Command::Example(a) => example::run(a),
         Command::Compute(a) => compute::run(a),
         Command::Info(a) => info::run(a),

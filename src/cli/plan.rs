@@ -30,15 +30,15 @@ pub struct Args {
     /// The planner.
     #[arg(long, value_enum, default_value = "astar")]
     planner: Planner,
-    /// For astar-2d2d: the axis groups driven one after another (1-based), e.g. 1,2:3,4.
-    #[arg(long, default_value = "1,2:3,4")]
-    order: String,
-    /// Which cells neighbour a cell.
-    #[arg(long, value_enum, default_value = "full")]
-    neighbourhood: NeighbourhoodArg,
-    /// What a path costs.
-    #[arg(long, value_enum, default_value = "time")]
-    cost: CostArg,
+    /// For astar-2d2d: the axis groups driven one after another (1-based) [default: 1,2:3,4].
+    #[arg(long)]
+    order: Option<String>,
+    /// Grid planners: which cells neighbour a cell [default: full].
+    #[arg(long, value_enum)]
+    neighbourhood: Option<NeighbourhoodArg>,
+    /// Grid planners: what a path costs [default: time].
+    #[arg(long, value_enum)]
+    cost: Option<CostArg>,
     /// Axis speed for the time cost (task units per second; one for all axes or one per
     /// axis). By default the joints' velocity limits from the description when every axis
     /// has one, otherwise 2.
@@ -74,15 +74,16 @@ pub struct Args {
     #[arg(long)]
     memory_limit: Option<f64>,
     /// Grid planners on a Zarr store: memory for the store's chunks read so far (MiB); the
-    /// occupancy is read a chunk at a time, never whole.
-    #[arg(long, default_value = "256")]
-    chunk_cache: f64,
-    /// Continuous planners: the seed of their samples (the same seed, the same path).
-    #[arg(long, default_value = "1")]
-    seed: u64,
-    /// Continuous planners: samples to draw at most.
-    #[arg(long, default_value = "20000")]
-    max_iterations: usize,
+    /// occupancy is read a chunk at a time, never whole [default: 256].
+    #[arg(long)]
+    chunk_cache: Option<f64>,
+    /// Continuous planners and shortcutting: the seed of their samples (the same seed, the
+    /// same path) [default: 1].
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Continuous planners: samples to draw at most [default: 20000].
+    #[arg(long)]
+    max_iterations: Option<usize>,
     /// Continuous planners: longest motion added at once (task units, Euclidean; by default
     /// a twentieth of the diagonal of the axes' ranges).
     #[arg(long)]
@@ -146,6 +147,7 @@ enum CostArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    check_planner_flags(&args)?;
     let grid_cspace = match (&args.cspace, args.planner.on_grid()) {
         (Some(file), true) => Some((cspace::store::open(file)?, file.as_path())),
         _ => None,
@@ -222,7 +224,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             if rounds == 0 {
                 path
             } else {
-                let shorter = shortcut(&certifier, &path, rounds, args.seed);
+                let shorter = shortcut(&certifier, &path, rounds, seed(&args));
                 println!(
                     "shortcut ({rounds} rounds, {} method): {} -> {} configurations",
                     method.name(),
@@ -304,6 +306,77 @@ fn planner_name(p: Planner) -> &'static str {
     }
 }
 
+/// The axis groups of astar-2d2d when `--order` is not given.
+const DEFAULT_ORDER: &str = "1,2:3,4";
+/// MiB of a store's chunks the grid planners keep when `--chunk-cache` is not given.
+const DEFAULT_CHUNK_CACHE: f64 = 256.0;
+/// Samples the continuous planners draw at most when `--max-iterations` is not given.
+const DEFAULT_ITERATIONS: usize = 20_000;
+
+fn seed(args: &Args) -> u64 {
+    args.seed.unwrap_or(1)
+}
+
+/// Checks the flags against the chosen planner. A limit it would not keep is refused: the
+/// user relies on it holding (a time limit given to a sampling planner would leave it
+/// unbounded in time). Other flags it would not read are named on stderr, so that a script
+/// giving every planner the same flags still runs.
+fn check_planner_flags(args: &Args) -> anyhow::Result<()> {
+    let name = planner_name(args.planner);
+    let (limits, unread, bounded) = match args.planner.continuous() {
+        Some(_) => (
+            vec![
+                (args.time_limit.is_some(), "--time-limit"),
+                (args.max_cells.is_some(), "--max-cells"),
+                (args.memory_limit.is_some(), "--memory-limit"),
+            ],
+            vec![
+                (args.cspace.is_some(), "--cspace"),
+                (args.order.is_some(), "--order"),
+                (args.neighbourhood.is_some(), "--neighbourhood"),
+                (args.cost.is_some(), "--cost"),
+                (args.chunk_cache.is_some(), "--chunk-cache"),
+            ],
+            format!(
+                "the grid planners (astar, astar-2d2d); {name} plans over the continuous \
+                 ranges with exact distances, bounded by --max-iterations"
+            ),
+        ),
+        None => (
+            vec![(args.max_iterations.is_some(), "--max-iterations")],
+            vec![
+                (args.extend.is_some(), "--extend"),
+                (
+                    args.seed.is_some() && args.shortcut.unwrap_or(0) == 0,
+                    "--seed",
+                ),
+                (
+                    args.order.is_some() && matches!(args.planner, Planner::Astar),
+                    "--order",
+                ),
+            ],
+            format!(
+                "the continuous planners (rrt-connect, rrt-star, prm); {name} is bounded by \
+                 --max-cells, --time-limit and --memory-limit"
+            ),
+        ),
+    };
+    let named = |flags: Vec<(bool, &'static str)>| -> Vec<&'static str> {
+        flags
+            .into_iter()
+            .filter_map(|(given, flag)| given.then_some(flag))
+            .collect()
+    };
+    if let Some(limit) = named(limits).first() {
+        anyhow::bail!("{limit} bounds {bounded}");
+    }
+    let unread = named(unread);
+    if !unread.is_empty() {
+        eprintln!("note: {name} does not read {}", unread.join(", "));
+    }
+    Ok(())
+}
+
 /// Runs a continuous planner; `None` when it found nothing (and said so).
 fn plan_continuous(
     args: &Args,
@@ -314,8 +387,8 @@ fn plan_continuous(
     let planner = args.planner.continuous()?;
     let space: &dyn MotionSpace = certifier;
     let options = ContinuousOptions {
-        seed: args.seed,
-        max_iterations: args.max_iterations,
+        seed: seed(args),
+        max_iterations: args.max_iterations.unwrap_or(DEFAULT_ITERATIONS),
         step: args
             .extend
             .unwrap_or_else(|| cspace::plan::default_step(space.ranges())),
@@ -334,7 +407,7 @@ fn plan_continuous(
             println!(
                 "found ({name}, seed {}): {} configurations, length {length:.3}, {iterations} \
                  samples, {} exact distances, {seconds:.2} s; every motion certified",
-                args.seed,
+                seed(args),
                 path.len(),
                 certifier.oracle().distance_queries()
             );
@@ -373,8 +446,9 @@ fn plan_on_grid(
     goal: &[f64],
     speeds: &[f64],
 ) -> anyhow::Result<Option<Vec<Vec<f64>>>> {
+    let chunk_cache = args.chunk_cache.unwrap_or(DEFAULT_CHUNK_CACHE);
     anyhow::ensure!(
-        args.chunk_cache.is_finite() && args.chunk_cache > 0.0,
+        chunk_cache.is_finite() && chunk_cache > 0.0,
         "--chunk-cache must be positive MiB"
     );
     // A store stays on disk: the search reads its occupancy a chunk at a time through a
@@ -388,18 +462,19 @@ fn plan_on_grid(
     if let Opened::Memory(c) = &mut opened {
         c.factors = Vec::new();
     }
-    let searched = opened.searched((args.chunk_cache * 1048576.0) as u64);
+    let searched = opened.searched((chunk_cache * 1048576.0) as u64);
     let grid = searched.grid();
     let axes = &opened.meta().axes;
     let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
-    let cost = match args.cost {
+    let cost_arg = args.cost.unwrap_or(CostArg::Time);
+    let cost = match cost_arg {
         CostArg::Time => Cost::Time {
             steps,
             speeds: speeds.to_vec(),
         },
         CostArg::Euclidean => Cost::Euclidean { steps },
     };
-    let neighbourhood = match args.neighbourhood {
+    let neighbourhood = match args.neighbourhood.unwrap_or(NeighbourhoodArg::Full) {
         NeighbourhoodArg::Full => Neighbourhood::Full,
         NeighbourhoodArg::Axis => Neighbourhood::AxisAligned,
     };
@@ -427,7 +502,10 @@ fn plan_on_grid(
         bytes: budget.map(|b| b.saturating_sub(searched.cache_bytes())),
     };
     let planner = match args.planner {
-        Planner::Astar2d2d => GridPlanner::Decomposed(parse_groups(&args.order, axes.len())?),
+        Planner::Astar2d2d => GridPlanner::Decomposed(parse_groups(
+            args.order.as_deref().unwrap_or(DEFAULT_ORDER),
+            axes.len(),
+        )?),
         _ => GridPlanner::Astar,
     };
     let planned =
@@ -448,7 +526,7 @@ fn plan_on_grid(
             cost: total,
             expanded,
         } => {
-            let unit = match args.cost {
+            let unit = match cost_arg {
                 CostArg::Time => "s",
                 CostArg::Euclidean => "(task units)",
             };

@@ -1486,6 +1486,60 @@ fn cases() -> Vec<Case> {
             &["--max-iterations", "iteration budget is 0"],
         ),
         case(
+            "rrt-connect with a time limit, which only the grid planners keep",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "plan",
+                    s(&task),
+                    "--planner",
+                    "rrt-connect",
+                    "--start=-0.2,-0.25",
+                    "--goal=0.4,0.25",
+                    "--time-limit",
+                    "5",
+                ])
+            },
+            &["--time-limit bounds the grid planners", "--max-iterations"],
+        ),
+        case(
+            "astar with a sample budget, which only the continuous planners keep",
+            |f| {
+                let (task, npz) = npz(f);
+                args(&[
+                    "plan",
+                    s(&task),
+                    "--cspace",
+                    s(&npz),
+                    "--start=-0.2,-0.25",
+                    "--goal=0.4,0.25",
+                    "--max-iterations",
+                    "100",
+                ])
+            },
+            &[
+                "--max-iterations bounds the continuous planners",
+                "--max-cells",
+            ],
+        ),
+        case(
+            "a negative time limit, read as a value and not as a flag",
+            |f| {
+                let (task, npz) = npz(f);
+                args(&[
+                    "plan",
+                    s(&task),
+                    "--cspace",
+                    s(&npz),
+                    "--start=-0.2,-0.25",
+                    "--goal=0.4,0.25",
+                    "--time-limit",
+                    "-5",
+                ])
+            },
+            &["--time-limit must be positive seconds"],
+        ),
+        case(
             "plan start outside the limits",
             |f| {
                 let (task, npz) = npz(f);
@@ -1656,6 +1710,14 @@ fn cases() -> Vec<Case> {
                 args(&["compute", s(&task), "--out", &p(f, "c.npz"), "--step", "0"])
             },
             &["field `--step`", "0 must be positive"],
+        ),
+        case(
+            "a negative --step, read as a step and not as a flag",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&["compute", s(&task), "--out", &p(f, "c.npz"), "--step", "-1"])
+            },
+            &["field `--step`", "-1 must be positive"],
         ),
         Case {
             name: "an unknown flag",

@@ -2,7 +2,7 @@
 //! continuous planners, certified motions held against dense exact checks, and grid paths
 //! on motion-certified C-spaces that always verify.
 
-use crate::fixture::{cspace, run_err, run_ok, s, Fixture, BALL_AXES, BALL_URDF};
+use crate::fixture::{cspace, run_err, run_ok, run_ok_stderr, s, Fixture, BALL_AXES, BALL_URDF};
 use cspace::plan::MotionSpace;
 use cspace::scene::{LoadOptions, Scene};
 use cspace::verify::Certifier;
@@ -27,9 +27,11 @@ fn every_planner_crosses_the_narrow_passage_and_its_path_verifies() {
     let task = f.narrow_passage();
     let npz = f.path("np.npz");
     run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    // The same flags for every planner, as a script gives them: the continuous planners
+    // say that they do not read the C-space.
     for planner in ["astar", "astar-2d2d", "rrt-connect", "rrt-star", "prm"] {
         let out = f.path(&format!("{planner}.csv"));
-        let said = run_ok(&[
+        let (said, noted) = run_ok_stderr(&[
             "plan",
             s(&task),
             "--cspace",
@@ -42,6 +44,12 @@ fn every_planner_crosses_the_narrow_passage_and_its_path_verifies() {
             s(&out),
         ]);
         assert!(said.contains("found"), "{planner}: {said}");
+        let continuous = !planner.starts_with("astar");
+        assert_eq!(
+            noted.contains(&format!("note: {planner} does not read --cspace")),
+            continuous,
+            "{planner}: {noted}"
+        );
         let path = rows(&out);
         let parse = |t: &str| -> Vec<f64> { t.split(',').map(|v| v.parse().unwrap()).collect() };
         assert_eq!(path.first().unwrap(), &parse(START), "{planner}");
