@@ -138,8 +138,8 @@ pub enum Error {
         location: String,
         /// The configuration as its source wrote it.
         shown: String,
-        /// The pairs that block it (`a-b`), when the C-space has their factors.
-        pairs: Vec<String>,
+        /// The pairs that block it, when they can be named.
+        pairs: Vec<crate::scene::PairName>,
     },
     /// Two C-spaces that must share their grid do not.
     #[error("{what}: the two C-spaces have different axes or grids")]
@@ -163,16 +163,17 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
-    /// The work was cancelled through [`crate::ComputeOptions::cancel`] before it finished.
+    /// The work was cancelled through [`crate::compute::ComputeOptions::cancel`] before it finished.
     #[error("interrupted")]
     Interrupted,
 }
 
-fn blocked_by(pairs: &[String]) -> String {
+fn blocked_by(pairs: &[crate::scene::PairName]) -> String {
     if pairs.is_empty() {
         String::new()
     } else {
-        format!(" ({})", pairs.join(", "))
+        let names: Vec<String> = pairs.iter().map(ToString::to_string).collect();
+        format!(" ({})", names.join(", "))
     }
 }
 

@@ -197,34 +197,21 @@ fn values(scene: &crate::scene::Scene, index: &[usize]) -> Vec<f64> {
 pub fn pair_names(oracle: &Oracle) -> Vec<String> {
     let scene = oracle.scene();
     (0..scene.pairs.len())
-        .map(|p| scene.pair_label(p))
+        .map(|p| scene.pair_name(p).to_string())
         .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{LoadOptions, Scene};
-    use crate::{compute, ComputeOptions, Error, Method};
-    use std::sync::Arc;
-
-    fn example(steps: &[f64]) -> (tempfile::TempDir, Arc<Scene>) {
-        let dir = tempfile::tempdir().unwrap();
-        let files = crate::scene::example::write_double_turret(dir.path()).unwrap();
-        let scene = Scene::load(
-            &files.task,
-            &LoadOptions {
-                steps: Some(steps.to_vec()),
-                ..LoadOptions::default()
-            },
-        )
-        .unwrap();
-        (dir, Arc::new(scene))
-    }
+    use crate::collision::Method;
+    use crate::compute::{compute, ComputeOptions};
+    use crate::testutil::example_scene;
+    use crate::Error;
 
     #[test]
     fn a_section_on_demand_equals_the_stored_c_space_section() {
-        let (_dir, scene) = example(&[12.0, 10.0, 12.0, 10.0]);
+        let (_dir, scene) = example_scene(&[12.0, 10.0, 12.0, 10.0]);
         let stored = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
         let oracle = Oracle::new(scene.clone(), Method::PointCloud);
         for (axes, at) in [
@@ -241,7 +228,7 @@ mod tests {
 
     #[test]
     fn bad_sections_are_refused() {
-        let (_dir, scene) = example(&[30.0, 35.0, 30.0, 35.0]);
+        let (_dir, scene) = example_scene(&[30.0, 35.0, 30.0, 35.0]);
         let oracle = Oracle::new(scene, Method::PointCloud);
         for axes in [vec![], vec![0, 0], vec![0, 4]] {
             assert!(matches!(
@@ -259,7 +246,7 @@ mod tests {
 
     #[test]
     fn a_configuration_names_its_blocking_pairs_and_closest_points() {
-        let (_dir, scene) = example(&[30.0, 35.0, 30.0, 35.0]);
+        let (_dir, scene) = example_scene(&[30.0, 35.0, 30.0, 35.0]);
         let oracle = Oracle::new(scene.clone(), Method::PointCloud);
         let free = config_state(&oracle, &[40.0, -10.0, 150.0, 20.0]).unwrap();
         assert!(free.pairs.iter().all(|p| !p.blocking));

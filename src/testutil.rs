@@ -89,3 +89,20 @@ pub fn cspace_of(counts: &[usize]) -> crate::cspace::CSpace {
         factors: Vec::new(),
     }
 }
+
+/// The paper's double-turret example written to a temporary directory and loaded at `steps`
+/// (one per axis, degrees): the directory lives as long as the scene is used.
+pub fn example_scene(steps: &[f64]) -> (tempfile::TempDir, std::sync::Arc<crate::scene::Scene>) {
+    use crate::scene::{LoadOptions, Scene};
+    let dir = tempfile::tempdir().unwrap();
+    let files = crate::scene::example::write_double_turret(dir.path()).unwrap();
+    let scene = Scene::load(
+        &files.task,
+        &LoadOptions {
+            steps: Some(steps.to_vec()),
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
+    (dir, std::sync::Arc::new(scene))
+}

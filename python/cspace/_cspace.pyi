@@ -19,10 +19,10 @@ class XacroError(CspaceError): ...
 class SrdfError(CspaceError): ...
 class MeshError(CspaceError): ...
 class PackageNotFoundError(CspaceError): ...
-class ConfigError(CspaceError): ...
+class ConfigError(CspaceError, ValueError): ...
 class BlockedError(ConfigError):
-    pairs: list[str]
-class SettingError(CspaceError): ...
+    pairs: list[tuple[str, str]]
+class SettingError(CspaceError, ValueError): ...
 class MismatchError(CspaceError): ...
 class CSpaceFileError(CspaceError): ...
 
@@ -85,22 +85,24 @@ class Scene:
         planner: str = "astar",
         cspace: Optional["CSpace"] = None,
         order: Optional[Sequence[Sequence[int]]] = None,
-        neighbourhood: str = "full",
-        cost: str = "time",
+        neighbourhood: Optional[str] = None,
+        cost: Optional[str] = None,
         speeds: Optional[Sequence[float]] = None,
-        method: str = "point-cloud",
+        method: Optional[str] = None,
         solid: bool = False,
-        seed: int = 1,
-        max_iterations: int = 20000,
+        seed: Optional[int] = None,
+        max_iterations: Optional[int] = None,
         shortcut: Optional[int] = None,
         max_cells: Optional[int] = None,
         time_limit: Optional[float] = None,
+        memory_limit: Optional[float] = None,
     ) -> tuple[dict[str, Any], npt.NDArray[np.float64]]:
-        """Plans from start to goal: (status dict, (n, axes) path)."""
+        """Plans from start to goal: (status dict, (n, axes) path); unset settings take the
+        library's defaults, as `cspace plan`'s do."""
     def verify(
         self,
         path: npt.ArrayLike,
-        method: str = "point-cloud",
+        method: Optional[str] = None,
         solid: bool = False,
         resolution: Optional[Sequence[float]] = None,
     ) -> dict[str, Any]:

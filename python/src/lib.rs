@@ -4,18 +4,19 @@
 //! progress) every 50 ms; errors become one Python exception class per kind of
 //! [`cspace::Error`].
 
-use cspace::collision::{Oracle, Variant};
+use cspace::collision::{Oracles, Variant};
 use cspace::cspace::CSpace as Stored;
 use cspace::scene::{LoadOptions, Scene as Loaded};
 use cspace::{ComputeOptions, Engine, Error, Method};
 use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::time::Duration;
 
 pyo3::create_exception!(
@@ -80,26 +81,6 @@ pyo3::create_exception!(
 );
 pyo3::create_exception!(
     _cspace,
-    ConfigError,
-    CspaceError,
-    "A configuration (or another value given to a call) cannot be used."
-);
-pyo3::create_exception!(
-    _cspace,
-    BlockedError,
-    ConfigError,
-    "A configuration that must be free (a start or goal) is in collision; `pairs` lists the \
-     pairs that block it."
-);
-pyo3::create_exception!(
-    _cspace,
-    SettingError,
-    CspaceError,
-    "A setting given to a call (threads, a resolution, speeds, a combination of options) \
-     cannot be used."
-);
-pyo3::create_exception!(
-    _cspace,
     MismatchError,
     CspaceError,
     "Two C-spaces that must share their grid do not."
@@ -110,6 +91,64 @@ pyo3::create_exception!(
     CspaceError,
     "A C-space file is not one this version can read."
 );
+
+/// The exceptions that are also `ValueError`s, as Python code expects of a value it passed
+/// that cannot be used: `ConfigError`, `BlockedError` (a `ConfigError`) and `SettingError`.
+/// Made at run time because a class of two bases (`CspaceError` and `ValueError`) is not
+/// one `create_exception!` can declare.
+struct ValueErrors {
+    config: Py<PyType>,
+    blocked: Py<PyType>,
+    setting: Py<PyType>,
+}
+
+static VALUE_ERRORS: PyOnceLock<ValueErrors> = PyOnceLock::new();
+
+fn value_errors(py: Python<'_>) -> PyResult<&ValueErrors> {
+    VALUE_ERRORS.get_or_try_init(py, || {
+        let class = |name: &str, bases: Vec<Bound<'_, PyAny>>, doc: &str| -> PyResult<Py<PyType>> {
+            let namespace = PyDict::new(py);
+            namespace.set_item("__doc__", doc)?;
+            namespace.set_item("__module__", "cspace")?;
+            let made =
+                py.get_type::<PyType>()
+                    .call1((name, PyTuple::new(py, bases)?, namespace))?;
+            Ok(made.cast_into::<PyType>()?.unbind())
+        };
+        let base = py.get_type::<CspaceError>().into_any();
+        let value = py.get_type::<PyValueError>().into_any();
+        let config = class(
+            "ConfigError",
+            vec![base.clone(), value.clone()],
+            "A configuration (or another value given to a call) cannot be used.",
+        )?;
+        let blocked = class(
+            "BlockedError",
+            vec![config.bind(py).clone().into_any()],
+            "A configuration that must be free (a start or goal) is in collision; `pairs` \
+             lists the pairs `(a, b)` that block it.",
+        )?;
+        let setting = class(
+            "SettingError",
+            vec![base, value],
+            "A setting given to a call (threads, a resolution, speeds, a planner's limits, a \
+             combination of options) cannot be used.",
+        )?;
+        Ok(ValueErrors {
+            config,
+            blocked,
+            setting,
+        })
+    })
+}
+
+/// An exception of a class made at run time ([`value_errors`]).
+fn value_error(py: Python<'_>, pick: fn(&ValueErrors) -> &Py<PyType>, message: String) -> PyErr {
+    match value_errors(py) {
+        Ok(types) => PyErr::from_type(pick(types).bind(py).clone(), message),
+        Err(failed) => failed,
+    }
+}
 
 /// The Python exception for a library error; its message names the file, field or value.
 fn raise(error: Error) -> PyErr {
@@ -124,34 +163,21 @@ fn raise(error: Error) -> PyErr {
         Error::Srdf { .. } => SrdfError::new_err(message),
         Error::Mesh { .. } => MeshError::new_err(message),
         Error::PackageNotFound { .. } => PackageNotFoundError::new_err(message),
-        Error::Config { .. } => ConfigError::new_err(message),
+        Error::Config { .. } => Python::attach(|py| value_error(py, |t| &t.config, message)),
         Error::Blocked { pairs, .. } => Python::attach(|py| {
-            let error = BlockedError::new_err(message);
+            let error = value_error(py, |t| &t.blocked, message);
+            let pairs: Vec<(String, String)> = pairs.into_iter().map(|p| (p.a, p.b)).collect();
             match error.value(py).setattr("pairs", pairs) {
                 Ok(()) => error,
                 Err(failed) => failed,
             }
         }),
-        Error::Setting { .. } => SettingError::new_err(message),
+        Error::Setting { .. } => Python::attach(|py| value_error(py, |t| &t.setting, message)),
         Error::Mismatch { .. } => MismatchError::new_err(message),
         Error::CSpaceFile { .. } => CSpaceFileError::new_err(message),
         Error::Interrupted => PyKeyboardInterrupt::new_err(message),
         _ => CspaceError::new_err(message),
     }
-}
-
-/// The pairs (`a-b`) within delta at `config`, for a start or goal a planner refused.
-fn blocking_names(
-    scene: &Loaded,
-    certifier: &cspace::verify::Certifier,
-    config: &[f64],
-) -> Vec<String> {
-    certifier
-        .oracle()
-        .blocking(config)
-        .into_iter()
-        .map(|p| scene.pair_label(p))
-        .collect()
 }
 
 /// Any serde value as the Python value `json.loads` makes of it (dicts, lists, numbers).
@@ -229,21 +255,32 @@ fn parse_method(method: &str, solid: bool) -> PyResult<Method> {
     }
 }
 
+/// A method given by name, `None` when neither `method` nor `solid` is (the library's
+/// default then applies); `solid` alone means the solid surfaces.
+fn optional_method(method: Option<&str>, solid: bool) -> PyResult<Option<Method>> {
+    match (method, solid) {
+        (None, false) => Ok(None),
+        (None, true) => Ok(Some(Method::Surface { solid: true })),
+        (Some(m), solid) => parse_method(m, solid).map(Some),
+    }
+}
+
 /// A task and everything it refers to, loaded and checked: the robots' bodies with their
 /// point clouds and pieces, the grid's axes, and the pairs to check.
 #[pyclass(frozen, module = "cspace")]
 struct Scene {
     inner: Arc<Loaded>,
-    /// The oracles of the point-cloud, surface and solid-surface methods, each built the
-    /// first time a call needs it and kept: building samples the trees.
-    oracles: [OnceLock<Arc<Oracle>>; 3],
+    /// Its oracles, each built the first time a call needs it and kept: building samples
+    /// the trees.
+    oracles: Oracles,
 }
 
 impl Scene {
     fn new(scene: Loaded) -> Self {
+        let inner = Arc::new(scene);
         Scene {
-            inner: Arc::new(scene),
-            oracles: Default::default(),
+            oracles: Oracles::new(inner.clone()),
+            inner,
         }
     }
 
@@ -256,18 +293,6 @@ impl Scene {
         chunks: Option<Vec<usize>>,
     ) -> Result<cspace::store::Store, Error> {
         cspace::store::Store::open(store, self.inner.clone(), method, options, chunks)
-    }
-
-    /// The scene's oracle for `method`, built on first use.
-    fn oracle(&self, method: Method) -> Arc<Oracle> {
-        let slot = match method {
-            Method::PointCloud => 0,
-            Method::Surface { solid: false } => 1,
-            Method::Surface { solid: true } => 2,
-        };
-        self.oracles[slot]
-            .get_or_init(|| Arc::new(Oracle::new(self.inner.clone(), method)))
-            .clone()
     }
 
     /// An `(n, axes)` array (or one configuration of `axes` values) as configurations, and
@@ -565,21 +590,24 @@ impl Scene {
         PyTuple::new(py, [distances.into_any(), collides.into_any()])
     }
 
-    /// Plans a path from `start` to `goal` (task units).
+    /// Plans a path from `start` to `goal` (task units), as `cspace plan` plans it: the
+    /// library's planner of that name, every setting left `None` at the library's default.
     ///
     /// Grid planners ("astar", "astar-2d2d") search `cspace` (a `CSpace` computed for this
     /// scene; start and goal on its grid), with `neighbourhood` ("full" or "axis"), `cost`
     /// ("time" at `speeds`, or "euclidean"), `order` (the axis groups of "astar-2d2d",
-    /// 0-based; consecutive pairs by default), `max_cells` and `time_limit`. Continuous
-    /// planners ("rrt-connect", "rrt-star", "prm") certify every motion by exact distances
-    /// (`method`, `solid`), with `seed` and `max_iterations`. `shortcut` rounds (default 0
-    /// on the grid, 200 otherwise) shorten the path, each motion certified.
+    /// 0-based; consecutive pairs by default), `max_cells`, `time_limit` and
+    /// `memory_limit` (MiB). Continuous planners ("rrt-connect", "rrt-star", "prm") certify
+    /// every motion by exact distances (`method`, "surface" by default, or "point-cloud";
+    /// `solid`), with `seed` and `max_iterations`. `shortcut` rounds (0 on the grid, 200
+    /// otherwise by default) shorten the path, each motion certified.
     ///
     /// Returns `(status, path)`: `status` a dict whose "status" is "found", "infeasible",
-    /// "limit-reached" or "too-large" (with "cost", "expanded", "iterations" as they apply),
-    /// `path` an `(n, axes)` array (empty unless found). A start or goal in collision
-    /// raises `ConfigError` naming the blocking pairs.
-    #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood="full", cost="time", speeds=None, method="point-cloud", solid=false, seed=1, max_iterations=20000, shortcut=None, max_cells=None, time_limit=None))]
+    /// "limit-reached" or "too-large" (with "cost", "expanded", "iterations", "length",
+    /// "seconds" as they apply), `path` an `(n, axes)` array (empty unless found), unwrapped
+    /// on circular axes and starting at `start` exactly, as the CLI's CSV. A start or goal
+    /// in collision raises `BlockedError` naming the blocking pairs.
+    #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood=None, cost=None, speeds=None, method=None, solid=false, seed=None, max_iterations=None, shortcut=None, max_cells=None, time_limit=None, memory_limit=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan<'py>(
         &self,
@@ -589,274 +617,123 @@ impl Scene {
         planner: &str,
         cspace: Option<Bound<'py, CSpace>>,
         order: Option<Vec<Vec<usize>>>,
-        neighbourhood: &str,
-        cost: &str,
+        neighbourhood: Option<&str>,
+        cost: Option<&str>,
         speeds: Option<Vec<f64>>,
-        method: &str,
+        method: Option<&str>,
         solid: bool,
-        seed: u64,
-        max_iterations: usize,
+        seed: Option<u64>,
+        max_iterations: Option<usize>,
         shortcut: Option<usize>,
         max_cells: Option<usize>,
         time_limit: Option<f64>,
+        memory_limit: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        use cspace::plan::{
-            self, ContinuousOptions, ContinuousStatus, Cost, Limits, MotionSpace, Neighbourhood,
-            PlanStatus,
+        use cspace::plan::Neighbourhood;
+        use cspace::planning::{self, CostKind, PlanRequest, Planner, StoredGrid};
+        let n = self.inner.axes.len();
+        let request = PlanRequest {
+            start,
+            goal,
+            planner: Planner::from_name(planner).map_err(raise)?,
+            method: optional_method(method, solid)?,
+            order,
+            neighbourhood: match neighbourhood {
+                None => None,
+                Some("full") => Some(Neighbourhood::Full),
+                Some("axis") => Some(Neighbourhood::AxisAligned),
+                Some(other) => {
+                    return Err(PyValueError::new_err(format!(
+                        "neighbourhood={other:?}: give \"full\" or \"axis\""
+                    )))
+                }
+            },
+            cost: match cost {
+                None => None,
+                Some("time") => Some(CostKind::Time),
+                Some("euclidean") => Some(CostKind::Euclidean),
+                Some(other) => {
+                    return Err(PyValueError::new_err(format!(
+                        "cost={other:?}: give \"time\" or \"euclidean\""
+                    )))
+                }
+            },
+            speeds: self.per_axis(speeds, "speeds")?,
+            seed,
+            max_iterations,
+            extend: None,
+            shortcut,
+            max_cells,
+            time_limit,
+            memory_limit,
+            chunk_cache: None,
         };
-        use cspace::planning::{self, ContinuousPlanner, GridPlanner};
-        use cspace::verify::Certifier;
-        let scene = &self.inner;
-        let n = scene.axes.len();
-        scene.check_config(&start, "start").map_err(raise)?;
-        scene.check_config(&goal, "goal").map_err(raise)?;
-        let method = parse_method(method, solid)?;
-        let speeds = self
-            .per_axis(speeds, "speeds")?
-            .or_else(|| planning::description_speeds(scene))
-            .unwrap_or_else(|| vec![planning::DEFAULT_SPEED; n]);
-        if let Some(t) = time_limit {
-            if !(t.is_finite() && t > 0.0) {
-                return Err(PyValueError::new_err("time_limit must be positive seconds"));
-            }
-        }
-        let on_grid = match planner {
-            "astar" | "astar-2d2d" => true,
-            "rrt-connect" | "rrt-star" | "prm" => false,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "planner={other:?}: give \"astar\", \"astar-2d2d\", \"rrt-connect\", \
-                     \"rrt-star\" or \"prm\""
-                )))
-            }
-        };
-        let neighbourhood = match neighbourhood {
-            "full" => Neighbourhood::Full,
-            "axis" => Neighbourhood::AxisAligned,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "neighbourhood={other:?}: give \"full\" or \"axis\""
-                )))
-            }
-        };
-        let groups = order.unwrap_or_else(|| {
-            (0..n)
-                .collect::<Vec<_>>()
-                .chunks(2)
-                .map(<[usize]>::to_vec)
-                .collect()
-        });
-        let mut named: Vec<usize> = groups.iter().flatten().copied().collect();
-        named.sort_unstable();
-        if named != (0..n).collect::<Vec<_>>() {
-            return Err(PyValueError::new_err(format!(
-                "order={groups:?}: name every axis (0 to {}) once",
-                n - 1
-            )));
-        }
-        let rounds = shortcut.unwrap_or(if on_grid { 0 } else { 200 });
-        let stored = match (&cspace, on_grid) {
-            (Some(c), true) => Some(c.get()),
-            (None, true) => {
-                return Err(PyValueError::new_err(format!(
-                    "planner={planner:?} searches a C-space: pass cspace= (from Scene.compute or \
-                     cspace.load), or use a continuous planner"
-                )))
-            }
-            (_, false) => None,
-        };
-        let steps: Vec<f64> = scene.axes.iter().map(|a| a.step).collect();
-        let cost = match cost {
-            "time" => Cost::Time { steps, speeds },
-            "euclidean" => Cost::Euclidean { steps },
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "cost={other:?}: give \"time\" or \"euclidean\""
-                )))
-            }
-        };
-        let shown = |c: &[f64]| c.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-        // The outcome: status, path, and what the planner reports of its work.
-        type Outcome = (&'static str, Vec<Vec<f64>>, Vec<(&'static str, f64)>);
+        let stored = cspace.as_ref().map(|c| c.get());
+        let grid = stored
+            .filter(|_| request.planner.needs_grid())
+            .map(|c| StoredGrid::Memory(&c.inner));
         let cancel = AtomicBool::new(false);
-        let outcome: Outcome = off_the_gil(
+        let outcome = off_the_gil(
             py,
             &cancel,
-            || {
-                let certifier = || Certifier::from_oracle(self.oracle(method));
-                let mut outcome: Outcome = match stored {
-                    Some(c) => {
-                        let file = std::path::Path::new("cspace");
-                        planning::check_cspace_matches(scene, &c.inner.meta, file)?;
-                        let from = planning::free_cell(
-                            &c.inner,
-                            &start,
-                            "start",
-                            &shown(&start),
-                            Some(&self.inner),
-                        )?;
-                        let to = planning::free_cell(
-                            &c.inner,
-                            &goal,
-                            "goal",
-                            &shown(&goal),
-                            Some(&self.inner),
-                        )?;
-                        let limits = Limits {
-                            cells: max_cells,
-                            seconds: time_limit,
-                            bytes: cspace::files::available_memory(),
-                        };
-                        let planner = if planner == "astar" {
-                            GridPlanner::Astar
-                        } else {
-                            GridPlanner::Decomposed(groups)
-                        };
-                        let planned = planning::search_grid(
-                            &planning::grid(&c.inner),
-                            &from,
-                            &to,
-                            &planner,
-                            neighbourhood,
-                            &cost,
-                            limits,
-                        );
-                        match planned.status {
-                            PlanStatus::Found {
-                                path,
-                                cost,
-                                expanded,
-                            } => (
-                                "found",
-                                planning::cell_values(&c.inner.meta.axes, &path),
-                                vec![("cost", cost), ("expanded", expanded as f64)],
-                            ),
-                            PlanStatus::Infeasible { expanded } => {
-                                let mut figures = vec![("expanded", expanded as f64)];
-                                if let Some(full) = planned.full_search {
-                                    let found = matches!(full, PlanStatus::Found { .. });
-                                    figures.push(("full_search_found", f64::from(u8::from(found))));
-                                }
-                                ("infeasible", Vec::new(), figures)
-                            }
-                            PlanStatus::LimitReached { expanded } => (
-                                "limit-reached",
-                                Vec::new(),
-                                vec![("expanded", expanded as f64)],
-                            ),
-                            PlanStatus::TooLarge { bytes } => {
-                                ("too-large", Vec::new(), vec![("bytes", bytes as f64)])
-                            }
-                            PlanStatus::InvalidStart(message)
-                            | PlanStatus::InvalidGoal(message) => {
-                                return Err(Error::Config {
-                                    location: "start/goal".into(),
-                                    message,
-                                })
-                            }
-                        }
-                    }
-                    None => {
-                        let certifier = certifier();
-                        let space: &dyn MotionSpace = &certifier;
-                        let options = ContinuousOptions {
-                            seed,
-                            max_iterations,
-                            step: plan::default_step(space.ranges()),
-                            ..ContinuousOptions::default()
-                        };
-                        let planner = match planner {
-                            "rrt-connect" => ContinuousPlanner::RrtConnect,
-                            "rrt-star" => ContinuousPlanner::RrtStar,
-                            _ => ContinuousPlanner::Prm,
-                        };
-                        match planning::search_continuous(space, planner, &start, &goal, &options) {
-                            ContinuousStatus::Found {
-                                path,
-                                length,
-                                iterations,
-                            } => (
-                                "found",
-                                path,
-                                vec![("length", length), ("iterations", iterations as f64)],
-                            ),
-                            ContinuousStatus::InvalidStart => {
-                                return Err(Error::Blocked {
-                                    location: "start".into(),
-                                    shown: shown(&start),
-                                    pairs: blocking_names(scene, &certifier, &start),
-                                })
-                            }
-                            ContinuousStatus::InvalidGoal => {
-                                return Err(Error::Blocked {
-                                    location: "goal".into(),
-                                    shown: shown(&goal),
-                                    pairs: blocking_names(scene, &certifier, &goal),
-                                })
-                            }
-                            ContinuousStatus::InvalidOptions(why) => {
-                                return Err(Error::Setting {
-                                    setting: "max_iterations".into(),
-                                    message: why,
-                                })
-                            }
-                            ContinuousStatus::LimitReached { iterations } => (
-                                "limit-reached",
-                                Vec::new(),
-                                vec![("iterations", iterations as f64)],
-                            ),
-                        }
-                    }
-                };
-                if rounds > 0 && outcome.0 == "found" {
-                    outcome.1 = plan::shortcut(&certifier(), &outcome.1, rounds, seed);
-                }
-                Ok(outcome)
-            },
+            || planning::plan(&self.oracles, grid, &request),
             |_| Ok(()),
         )?;
-        let (status, path, figures) = outcome;
-        let report = PyDict::new(py);
-        report.set_item("status", status)?;
-        for (name, value) in figures {
-            if matches!(name, "expanded" | "iterations" | "bytes") {
-                report.set_item(name, value as u64)?;
-            } else if name == "full_search_found" {
-                report.set_item(name, value == 1.0)?;
-            } else {
-                report.set_item(name, value)?;
-            }
+        if let Some(e) = outcome.refusal(&request) {
+            return Err(raise(e));
         }
-        let rows = path.len();
-        let flat: Vec<f64> = path.into_iter().flatten().collect();
+        let report = PyDict::new(py);
+        report.set_item("status", outcome.status.name())?;
+        if let planning::PlanStatus::TooLarge { bytes } = outcome.status {
+            report.set_item("bytes", bytes)?;
+        }
+        if let Some((total, _)) = outcome.cost {
+            report.set_item("cost", total)?;
+        }
+        if let Some(expanded) = outcome.expanded {
+            report.set_item("expanded", expanded)?;
+        }
+        if let Some(iterations) = outcome.iterations {
+            report.set_item("iterations", iterations)?;
+        }
+        if let Some(full) = outcome.full_search {
+            report.set_item("full_search_found", full.steps.is_some())?;
+        }
+        if !outcome.path.is_empty() {
+            report.set_item("length", outcome.length)?;
+        }
+        report.set_item("seconds", outcome.seconds)?;
+        let rows = outcome.path.len();
+        let flat: Vec<f64> = outcome.path.into_iter().flatten().collect();
         let path = PyArray::from_vec(py, flat).reshape(vec![rows, n])?;
         PyTuple::new(py, [report.into_any(), path.into_any()])
     }
 
     /// Replays `path` (an `(n, axes)` array, task units) with exact distances at most
     /// `resolution` apart per axis (a tenth of each axis's step by default) and returns its
-    /// smallest clearance: a dict with "safe" (no pair within delta anywhere), "distance"
-    /// (m), "a" and "b" (the closest pair), "config", "along" (in path segments) and
-    /// "samples".
-    #[pyo3(signature = (path, method="point-cloud", solid=false, resolution=None))]
+    /// smallest clearance, as `cspace verify` does: by `method` ("surface", the exact
+    /// clearance, by default; or "point-cloud"). A dict with "safe" (no pair within delta
+    /// anywhere), "distance" (m), "a" and "b" (the closest pair), "config", "along" (in
+    /// path segments) and "samples".
+    #[pyo3(signature = (path, method=None, solid=false, resolution=None))]
     fn verify<'py>(
         &self,
         py: Python<'py>,
         path: &Bound<'py, PyAny>,
-        method: &str,
+        method: Option<&str>,
         solid: bool,
         resolution: Option<Vec<f64>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let method = parse_method(method, solid)?;
+        let method = optional_method(method, solid)?.unwrap_or(cspace::verify::DEFAULT_METHOD);
         let path = self.path_of(py, path)?;
         let resolution = self
             .per_axis(resolution, "resolution")?
-            .unwrap_or_else(|| self.inner.axes.iter().map(|a| a.step / 10.0).collect());
+            .unwrap_or_else(|| cspace::verify::default_resolution(&self.inner));
         let cancel = AtomicBool::new(false);
         let clearance = off_the_gil(
             py,
             &cancel,
-            || cspace::verify::verify(&self.oracle(method), &path, &resolution),
+            || cspace::verify::verify(&self.oracles.get(method, false), &path, &resolution),
             |_| Ok(()),
         )?;
         match clearance {
@@ -883,20 +760,13 @@ impl Scene {
         dt: f64,
     ) -> PyResult<Bound<'py, PyTuple>> {
         use cspace::planning;
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(PyValueError::new_err("dt must be positive seconds"));
-        }
         let path = self.path_of(py, path)?;
         let scene = &self.inner;
         let n = scene.axes.len();
-        let speeds = self
-            .per_axis(max_speed, "max_speed")?
-            .or_else(|| planning::description_speeds(scene))
-            .unwrap_or_else(|| vec![planning::DEFAULT_SPEED; n]);
-        let accels = self
-            .per_axis(max_accel, "max_accel")?
-            .or_else(|| planning::description_accelerations(scene))
-            .unwrap_or_else(|| vec![planning::DEFAULT_ACCELERATION; n]);
+        let (speeds, _) =
+            planning::axis_speeds(scene, self.per_axis(max_speed, "max_speed")?.as_deref());
+        let accels =
+            planning::axis_accelerations(scene, self.per_axis(max_accel, "max_accel")?.as_deref());
         let profile =
             planning::motion_profile(scene, &path, &speeds, &accels, dt).map_err(raise)?;
         let rows = profile.positions.len();
@@ -973,12 +843,7 @@ impl Scene {
                 if opened.is_done(found) {
                     return Ok(false);
                 }
-                if certify_motion {
-                    let oracle = Oracle::new(self.inner.clone(), method).certify_motion();
-                    opened.run(&oracle, found)?;
-                } else {
-                    opened.run(&self.oracle(method), found)?;
-                }
+                opened.run(&self.oracles.get(method, certify_motion), found)?;
                 Ok(true)
             },
             |_| Ok(()),
@@ -1100,7 +965,12 @@ impl CSpace {
     /// reference engine) needs `scene`, the scene it was computed for, at whose cell the
     /// fast engine finds them.
     #[pyo3(signature = (config, scene=None))]
-    fn blocking(&self, config: Vec<f64>, scene: Option<&Scene>) -> PyResult<Vec<(String, String)>> {
+    fn blocking(
+        &self,
+        py: Python<'_>,
+        config: Vec<f64>,
+        scene: Option<&Scene>,
+    ) -> PyResult<Vec<(String, String)>> {
         let index = self.inner.cell_of(&config, "config").map_err(raise)?;
         if let Some(scene) = scene {
             cspace::planning::check_cspace_matches(
@@ -1116,11 +986,15 @@ impl CSpace {
             |_, method| {
                 scene
                     .expect("an oracle is asked for with a scene")
-                    .oracle(method)
+                    .oracles
+                    .get(method, false)
             },
         );
         if !namer.can_name() {
-            return Err(SettingError::new_err(format!(
+            return Err(value_error(
+                py,
+                |t| &t.setting,
+                format!(
                 "this C-space holds no pair factors (engine `{}`{}): pass scene=, the Scene it \
                  was computed for, to have the fast engine name the pairs{}",
                 self.inner.meta.engine,
@@ -1135,12 +1009,13 @@ impl CSpace {
                 } else {
                     ""
                 }
-            )));
+            ),
+            ));
         }
         // One cell: milliseconds, under the GIL (the oracle was built, or taken from the
         // scene's, above).
         let (_, pairs) = namer.at(&index).map_err(raise)?;
-        Ok(pairs.into_iter().map(|[a, b]| (a, b)).collect())
+        Ok(pairs.into_iter().map(|p| (p.a, p.b)).collect())
     }
 
     /// The section over `axes` (0-based axis indices, in the order the section's array takes
@@ -1187,7 +1062,7 @@ impl CSpace {
                 cspace::planning::BlockingPairs::with_oracles(
                     &self.inner,
                     Some(&scene.inner),
-                    |_, method| scene.oracle(method),
+                    |_, method| scene.oracles.get(method, false),
                 )
                 .naming_oracle()
                 .cloned()
@@ -1288,9 +1163,10 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "PackageNotFoundError",
         py.get_type::<PackageNotFoundError>(),
     )?;
-    m.add("ConfigError", py.get_type::<ConfigError>())?;
-    m.add("BlockedError", py.get_type::<BlockedError>())?;
-    m.add("SettingError", py.get_type::<SettingError>())?;
+    let made = value_errors(py)?;
+    m.add("ConfigError", made.config.clone_ref(py))?;
+    m.add("BlockedError", made.blocked.clone_ref(py))?;
+    m.add("SettingError", made.setting.clone_ref(py))?;
     m.add("MismatchError", py.get_type::<MismatchError>())?;
     m.add("CSpaceFileError", py.get_type::<CSpaceFileError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

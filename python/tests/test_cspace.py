@@ -254,8 +254,8 @@ def test_a_blocked_start_names_its_pairs(scene, computed):
     with pytest.raises(cspace.BlockedError, match="in collision") as error:
         scene.plan(config, GOAL, cspace=computed)
     a, b = computed.blocking(config)[0]
-    assert f"{a}-{b}" in str(error.value)
-    assert f"{a}-{b}" in error.value.pairs
+    assert f"{a}--{b}" in str(error.value)
+    assert (a, b) in error.value.pairs
     with pytest.raises(cspace.BlockedError, match="start") as error:
         scene.plan(config, GOAL, planner="rrt-connect")
     assert error.value.pairs, "a continuous planner's blocked start names its pairs too"
@@ -263,7 +263,7 @@ def test_a_blocked_start_names_its_pairs(scene, computed):
     alone = scene.compute(occupancy_only=True)
     with pytest.raises(cspace.BlockedError, match="in collision") as error:
         scene.plan(config, GOAL, cspace=alone)
-    assert error.value.pairs == [f"{a}-{b}" for a, b in computed.blocking(config)]
+    assert error.value.pairs == computed.blocking(config)
 
 
 def test_bad_planning_input_is_refused(task, scene, computed):
@@ -298,14 +298,14 @@ def test_a_section_labels_each_cell_with_its_first_blocking_pair(scene, computed
     at = [a["start"] for a in scene.axes]
     labels, names = computed.section([0, 2], at)
     assert labels.shape == (36, 36) and labels.dtype == np.uint16
-    assert names == [f"{a}-{b}" for a, b in scene.pairs]
+    assert names == [f"{a}--{b}" for a, b in scene.pairs]
     held = computed.occupancy[:, 0, :, 0]
     assert np.array_equal(labels != 0, held == 1)
     for i, j in np.argwhere(labels != 0)[:20]:
         config = [scene.axes[0]["start"] + i * scene.axes[0]["step"], at[1],
                   scene.axes[2]["start"] + j * scene.axes[2]["step"], at[3]]
         a, b = computed.blocking(config)[0]
-        assert names[labels[i, j] - 1] == f"{a}-{b}"
+        assert names[labels[i, j] - 1] == f"{a}--{b}"
     # Axes in the order asked: the transpose.
     swapped, _ = computed.section([2, 0], at)
     assert np.array_equal(swapped, labels.T)

@@ -85,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Arc::new(Scene::load(&args.task, &coarse).map_err(super::name_step_flag)?);
+    let scene = Arc::new(Scene::load(&args.task, &coarse).map_err(super::with_flags)?);
     let cells = scene.cell_count();
     println!(
         "side by side at step {} ({} cells, {} pairs):",

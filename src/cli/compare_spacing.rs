@@ -46,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Arc::new(Scene::load(&args.task, &load).map_err(super::name_step_flag)?);
+    let scene = Arc::new(Scene::load(&args.task, &load).map_err(super::with_flags)?);
     let options = ComputeOptions {
         method: Method::Surface { solid: args.solid },
         threads: args.threads,

@@ -103,7 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
-    let scene = Arc::new(Scene::load(&args.task, &options).map_err(super::name_step_flag)?);
+    let scene = Arc::new(Scene::load(&args.task, &options).map_err(super::with_flags)?);
     let engine = match (args.engine, args.paper_literal) {
         (EngineArg::Reference, literal) => Engine::Reference(if literal {
             Variant::PaperLiteral

@@ -134,36 +134,76 @@ impl SceneArgs {
     }
 }
 
-/// The library names a step override by its option, `LoadOptions::steps`; on the command
-/// line it is `--step`.
-fn name_step_flag(e: cspace::Error) -> cspace::Error {
+/// The command line's name for each setting the library names in its errors, in one table:
+/// a setting is the flag of the same name (`max_iterations` is `--max-iterations`) but for
+/// these.
+const RENAMED_FLAGS: &[(&str, &str)] = &[("steps", "--step"), ("speeds", "--speed")];
+
+/// The flag of the library's setting `name`.
+fn flag(name: &str) -> String {
+    match RENAMED_FLAGS.iter().find(|(setting, _)| *setting == name) {
+        Some((_, flag)) => (*flag).into(),
+        None => format!("--{}", name.replace('_', "-")),
+    }
+}
+
+/// A library error as the command line says it: the setting, the configuration or the task
+/// field at fault by its flag, and the planning limits its message names by their flags.
+/// A setting or location that is no flag of the command (`speeds of axis j1`, `path row 3`)
+/// is left as it is.
+fn with_flags(e: cspace::Error) -> cspace::Error {
+    use cspace::planning::PlanSetting;
+    let is_flag = |name: &str| {
+        PlanSetting::ALL.iter().any(|s| s.name() == name)
+            || ["steps", "start", "goal", "reuse", "threads"].contains(&name)
+    };
+    let rename = |name: String| if is_flag(&name) { flag(&name) } else { name };
+    let limits = |message: String| {
+        PlanSetting::ALL
+            .iter()
+            .filter(|s| s.name().contains('_'))
+            .fold(message, |m, s| m.replace(s.name(), &flag(s.name())))
+    };
     match e {
-        cspace::Error::Setting { setting, message } if setting == "steps" => {
-            cspace::Error::Setting {
-                setting: "--step".into(),
-                message,
-            }
-        }
+        cspace::Error::Setting { setting, message } => cspace::Error::Setting {
+            setting: rename(setting),
+            message: limits(message),
+        },
+        cspace::Error::Config { location, message } => cspace::Error::Config {
+            location: rename(location),
+            message,
+        },
+        cspace::Error::Blocked {
+            location,
+            shown,
+            pairs,
+        } => cspace::Error::Blocked {
+            location: rename(location),
+            shown,
+            pairs,
+        },
         cspace::Error::TaskField {
             path,
             field,
             message,
         } if field == "steps" => cspace::Error::TaskField {
             path,
-            field: "--step".into(),
+            field: flag(&field),
             message,
         },
         e => e,
     }
 }
 
-/// How pair distances are measured, shared by `compute`, `query` and `bench`.
+/// How pair distances are measured, shared by the commands that measure them. Each command
+/// takes its default from the library (`ComputeOptions`'s for a C-space, the planners' and
+/// the verifier's for motions and paths).
 #[derive(clap::Args)]
 struct MethodArgs {
     /// The distance measured: between the point clouds (the paper's first way) or between
-    /// the collision surfaces (its second way).
-    #[arg(long, value_enum, default_value = "point-cloud")]
-    method: MethodArg,
+    /// the collision surfaces (its second way) [default: the command's, see its help].
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
     /// With the surface method, a body wholly inside a closed other collides too.
     #[arg(long)]
     solid: bool,
@@ -176,14 +216,32 @@ enum MethodArg {
 }
 
 impl MethodArgs {
-    fn method(&self) -> anyhow::Result<cspace::Method> {
+    /// The method given, `None` when neither flag is.
+    fn given(&self) -> anyhow::Result<Option<cspace::Method>> {
         match (self.method, self.solid) {
-            (MethodArg::PointCloud, true) => {
+            (Some(MethodArg::PointCloud), true) => {
                 anyhow::bail!("--solid goes with --method surface: point clouds are already solid or hollow by their sampling")
             }
-            (MethodArg::PointCloud, false) => Ok(cspace::Method::PointCloud),
-            (MethodArg::Surface, solid) => Ok(cspace::Method::Surface { solid }),
+            (Some(MethodArg::PointCloud), false) => Ok(Some(cspace::Method::PointCloud)),
+            (Some(MethodArg::Surface), solid) | (None, solid @ true) => {
+                Ok(Some(cspace::Method::Surface { solid }))
+            }
+            (None, false) => Ok(None),
         }
+    }
+
+    /// The method given, or `default`; `--solid` alone is the solid surfaces where the
+    /// default is a surface method, and refused where it is the point clouds.
+    fn method_or(&self, default: cspace::Method) -> anyhow::Result<cspace::Method> {
+        if self.method.is_none() && self.solid && default == cspace::Method::PointCloud {
+            anyhow::bail!("--solid goes with --method surface: this command measures point clouds by default, which are already solid or hollow by their sampling");
+        }
+        Ok(self.given()?.unwrap_or(default))
+    }
+
+    /// The method of a C-space: given, or `ComputeOptions`'s default.
+    fn method(&self) -> anyhow::Result<cspace::Method> {
+        self.method_or(cspace::ComputeOptions::default().method)
     }
 }
 

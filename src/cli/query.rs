@@ -168,7 +168,7 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
                 .with_context(|| format!("reading {} at {location}", args.file.display()))?;
             let pairs: Vec<serde_json::Value> = by
                 .iter()
-                .map(|[a, b]| serde_json::json!({"a": a, "b": b}))
+                .map(|p| serde_json::json!({"a": p.a, "b": p.b}))
                 .collect();
             (collision, Some(pairs))
         };

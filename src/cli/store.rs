@@ -2,7 +2,6 @@
 //! run here, skipping those already done, with a progress bar over units.
 
 use anyhow::Context;
-use cspace::collision::Oracle;
 use cspace::scene::Scene;
 use cspace::store::{Store, StoreOptions, Unit};
 use cspace::Method;
@@ -66,10 +65,7 @@ pub fn run(
         .context("starting the worker threads")?;
     pool.install(|| {
         let clock = Instant::now();
-        let mut oracle = Oracle::new(scene.clone(), method);
-        if options.certify_motion {
-            oracle = oracle.certify_motion();
-        }
+        let oracle = store.oracle();
         if options.occupancy_only {
             let decided = store.pairs_in_occupancy_units().len();
             let pairs = scene.pairs.len();

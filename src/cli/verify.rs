@@ -16,12 +16,9 @@ pub struct Args {
     /// default a tenth of each axis's grid step).
     #[arg(long)]
     resolution: Option<f64>,
-    /// The distance measured (surface by default: the exact clearance).
-    #[arg(long, value_enum, default_value = "surface")]
-    method: super::MethodArg,
-    /// With the surface method, a body inside another collides too.
-    #[arg(long)]
-    solid: bool,
+    /// The distance measured [default: surface, the exact clearance].
+    #[command(flatten)]
+    method: MethodArgs,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -34,20 +31,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let scene = args.scene.load(&args.task)?;
-    let resolution: Vec<f64> = scene
-        .axes
-        .iter()
-        .map(|a| args.resolution.unwrap_or(a.step / 10.0))
-        .collect();
+    let resolution = match args.resolution {
+        Some(r) => vec![r; scene.axes.len()],
+        None => cspace::verify::default_resolution(&scene),
+    };
     let path = read_path(&args.path, &scene.axis_names())?.configs;
     for (k, c) in path.iter().enumerate() {
         scene.check_config(c, &format!("{} row {}", args.path.display(), k + 1))?;
     }
-    let method = MethodArgs {
-        method: args.method,
-        solid: args.solid,
-    }
-    .method()?;
+    let method = args.method.method_or(cspace::verify::DEFAULT_METHOD)?;
     let Some(c) = verify(&Oracle::new(scene.clone(), method), &path, &resolution)? else {
         anyhow::bail!(
             "{}: the path has no configuration with a checked pair",

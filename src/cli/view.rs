@@ -7,14 +7,13 @@
 
 use super::{MethodArgs, SceneArgs};
 use anyhow::Context;
-use cspace::collision::Oracle;
+use cspace::collision::{Oracle, Oracles};
 use cspace::cspace::section::Section;
 use cspace::cspace::{Meta, Regions};
-use cspace::plan::{ContinuousOptions, ContinuousStatus, Cost, Limits, Neighbourhood, PlanStatus};
-use cspace::planning::{self, ContinuousPlanner, GridPlanner};
+use cspace::plan::Neighbourhood;
+use cspace::planning::{self, CostKind, PlanRequest, PlanStatus, Planner, StoredGrid};
 use cspace::scene::describe::SceneDescription;
 use cspace::scene::{parse_config, read_path, Scene};
-use cspace::verify::Certifier;
 use cspace::Method;
 use serde_json::{json, Value};
 use std::net::IpAddr;
@@ -31,8 +30,9 @@ const ORBIT: &str = include_str!("../../viewer/OrbitControls.js");
 /// The most cells a section answered on demand may have: its labels are sent as JSON.
 const MAX_SECTION_CELLS: usize = 1 << 20;
 
-/// Memory for a store's chunks during one A* request (bytes): the viewer serves a few at once.
-const VIEW_CHUNK_CACHE: u64 = 128 << 20;
+/// Memory for a store's chunks during one A* request (MiB): the viewer serves a few at once,
+/// so each keeps half of what a single `cspace plan` does.
+const VIEW_CHUNK_CACHE_MIB: f64 = planning::DEFAULT_CHUNK_CACHE_MIB / 2.0;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -76,7 +76,10 @@ pub struct Args {
 /// Everything the server answers from, loaded and checked once.
 struct Viewer {
     scene: Arc<Scene>,
+    /// The oracle of the C-space's method (or `--method`'s), for sections and cells.
     oracle: Arc<Oracle>,
+    /// Every method's oracle, built when first asked for: plans and verification.
+    oracles: Oracles,
     stored: Option<cspace::store::Opened>,
     /// Names the pairs blocking the cells of a stored C-space without factors.
     naming: Option<Arc<Oracle>>,
@@ -101,7 +104,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(c) => stored_method(c.meta())?,
         None => args.method.method()?,
     };
-    let oracle = Arc::new(Oracle::new(scene.clone(), method));
+    let oracles = Oracles::new(scene.clone());
+    let oracle = oracles.get(method, false);
     let naming = stored.as_ref().and_then(|c| {
         planning::BlockingPairs::with_oracles(c, Some(&scene), |_, _| oracle.clone())
             .naming_oracle()
@@ -132,7 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (None, None) => vec![0; scene.axes.len()],
     };
     let path_data = match &path {
-        Some(p) => path_json(&oracle, p)?,
+        Some(p) => path_data(&oracle, &oracles, p)?,
         None => Value::Null,
     };
     let data = json!({
@@ -150,6 +154,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let viewer = Viewer {
         scene,
         oracle,
+        oracles,
         stored,
         naming,
         data,
@@ -199,15 +204,15 @@ fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
         .collect()
 }
 
-/// A path and its clearance replayed at a tenth of each step, for the page, with the time
-/// of every replayed sample at the axis speeds (the description's velocity limits when every
-/// axis has one, else `plan`'s default), each move at its slowest axis.
-fn path_json(oracle: &Oracle, path: &[Vec<f64>]) -> cspace::Result<Value> {
+/// A path for the page: its clearance replayed at a tenth of each step by the viewer's
+/// oracle, with the time of every replayed sample at the axis speeds (the library's, as
+/// `plan` takes them), each move at its slowest axis; and the path verified as `cspace
+/// verify` and Python's `Scene.verify` verify it by default (`clearance`).
+fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> cspace::Result<Value> {
     let scene = oracle.scene();
-    let resolution: Vec<f64> = scene.axes.iter().map(|a| a.step / 10.0).collect();
+    let resolution = cspace::verify::default_resolution(scene);
     let trace = cspace::verify::trace(oracle, path, &resolution)?;
-    let speeds = planning::description_speeds(scene)
-        .unwrap_or(vec![planning::DEFAULT_SPEED; scene.axes.len()]);
+    let (speeds, _) = planning::axis_speeds(scene, None);
     let times = planning::time_path(scene, path, &speeds)?.times;
     let at_time = |along: f64| {
         let k = (along.floor() as usize).min(times.len().saturating_sub(2));
@@ -229,6 +234,8 @@ fn path_json(oracle: &Oracle, path: &[Vec<f64>]) -> cspace::Result<Value> {
                 .map_or((f64::INFINITY, 0), |(d, p)| (d, p))
         })
         .unzip();
+    let verifier = oracles.get(cspace::verify::DEFAULT_METHOD, false);
+    let clearance = cspace::verify::verify(&verifier, path, &resolution)?;
     Ok(json!({
         "configs": path,
         "along": trace.along,
@@ -236,7 +243,13 @@ fn path_json(oracle: &Oracle, path: &[Vec<f64>]) -> cspace::Result<Value> {
         "samples": trace.configs,
         "min_distance": minimum,
         "min_pair": closest,
+        "clearance": clearance,
+        "clearance_method": verifier.method().name(),
     }))
+}
+
+fn path_json(viewer: &Viewer, path: &[Vec<f64>]) -> cspace::Result<Value> {
+    path_data(&viewer.oracle, &viewer.oracles, path)
 }
 
 fn serve(viewer: Viewer, args: &Args) -> anyhow::Result<ExitCode> {
@@ -417,102 +430,101 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
     Ok(answer)
 }
 
+/// A plan between two cells: the request's settings by the library's names
+/// ([`cspace::planning::PlanSetting::name`]), each a query parameter (`planner=rrt-connect`,
+/// `seed=5`, `order=1,2:3,4`, `speeds=1,2,1,2`), planned by the library as the CLI's `plan`
+/// and Python's `Scene.plan` plan it.
 fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
-    let (start, goal) = (
-        cell_of(viewer, query, "start")?,
-        cell_of(viewer, query, "goal")?,
-    );
-    let planner = parameter(query, "planner").unwrap_or("astar");
     let scene = &viewer.scene;
-    let values = |cell: &[usize]| -> Vec<f64> {
-        cell.iter()
+    let values = |name: &str| -> anyhow::Result<Vec<f64>> {
+        let cell = cell_of(viewer, query, name)?;
+        Ok(cell
+            .iter()
             .zip(&scene.axes)
             .map(|(&i, a)| a.value(i))
-            .collect()
+            .collect())
     };
-    let speeds = planning::description_speeds(scene)
-        .unwrap_or(vec![planning::DEFAULT_SPEED; scene.axes.len()]);
-    let clock = Instant::now();
-    let path = match planner {
-        "astar" => {
-            let stored = viewer
-                .stored
-                .as_ref()
-                .context("planner astar searches a stored C-space: start the viewer with --cspace, or pick a sampling planner")?;
-            for (cell, name) in [(&start, "start"), (&goal, "goal")] {
-                let config = values(cell);
-                let shown: Vec<String> = config.iter().map(f64::to_string).collect();
-                planning::free_cell(stored, &config, name, &shown.join(","), Some(scene))?;
-            }
-            let cost = Cost::Time {
-                steps: scene.axes.iter().map(|a| a.step).collect(),
-                speeds,
-            };
-            let searched = stored.searched(VIEW_CHUNK_CACHE);
-            let limits = Limits {
-                bytes: cspace::files::available_memory()
-                    .map(|b| b.saturating_sub(searched.cache_bytes())),
-                ..Limits::default()
-            };
-            let planned = planning::search_grid(
-                &searched.grid(),
-                &start,
-                &goal,
-                &GridPlanner::Astar,
-                Neighbourhood::Full,
-                &cost,
-                limits,
-            );
-            searched.check()?;
-            match planned.status {
-                PlanStatus::Found { path, .. } => planning::cell_values(&scene.axes, &path),
-                other => anyhow::bail!("no path: {}", grid_status(&other)),
-            }
-        }
-        "rrt-connect" | "rrt-star" | "prm" => {
-            let planner = match planner {
-                "rrt-connect" => ContinuousPlanner::RrtConnect,
-                "rrt-star" => ContinuousPlanner::RrtStar,
-                _ => ContinuousPlanner::Prm,
-            };
-            let certifier = Certifier::new(scene.clone(), viewer.oracle.method());
-            let space: &dyn cspace::plan::MotionSpace = &certifier;
-            let options = ContinuousOptions {
-                step: cspace::plan::default_step(space.ranges()),
-                ..ContinuousOptions::default()
-            };
-            let (from, to) = (values(&start), values(&goal));
-            match planning::search_continuous(space, planner, &from, &to, &options) {
-                ContinuousStatus::Found { path, .. } => {
-                    cspace::plan::shortcut(space, &path, 200, options.seed)
-                }
-                ContinuousStatus::InvalidStart => anyhow::bail!("the start cell is in collision"),
-                ContinuousStatus::InvalidGoal => anyhow::bail!("the goal cell is in collision"),
-                ContinuousStatus::InvalidOptions(why) => anyhow::bail!("{why}"),
-                ContinuousStatus::LimitReached { iterations } => {
-                    anyhow::bail!("no path after {iterations} samples")
-                }
-            }
-        }
-        other => anyhow::bail!("planner `{other}`: give astar, rrt-connect, rrt-star or prm"),
-    };
-    let mut answer = path_json(&viewer.oracle, &path)?;
-    answer["seconds"] = json!(clock.elapsed().as_secs_f64());
+    let request = plan_request(query, values("start")?, values("goal")?)?;
+    let grid = viewer.stored.as_ref().map(StoredGrid::from);
+    let outcome = planning::plan(&viewer.oracles, grid, &request)?;
+    if let Some(e) = outcome.refusal(&request) {
+        return Err(e.into());
+    }
+    if outcome.status != PlanStatus::Found {
+        anyhow::bail!("no path: {}", outcome.status.name());
+    }
+    let mut answer = path_json(viewer, &outcome.path)?;
+    answer["seconds"] = json!(outcome.seconds);
+    answer["status"] = json!(outcome.status.name());
     Ok(answer)
 }
 
-fn grid_status(status: &PlanStatus) -> String {
-    match status {
-        PlanStatus::Infeasible { expanded } => {
-            format!("start and goal are in different free components ({expanded} cells searched)")
+/// The plan request of a query's parameters, parsed as the library names them.
+fn plan_request(query: &str, start: Vec<f64>, goal: Vec<f64>) -> anyhow::Result<PlanRequest> {
+    let text = |name: &str| parameter(query, name).ok();
+    let number = |name: &str| -> anyhow::Result<Option<f64>> {
+        text(name)
+            .map(|v| {
+                v.parse()
+                    .with_context(|| format!("{name}: `{v}` is not a number"))
+            })
+            .transpose()
+    };
+    let count = |name: &str| -> anyhow::Result<Option<usize>> {
+        text(name)
+            .map(|v| {
+                v.parse()
+                    .with_context(|| format!("{name}: `{v}` is not a count"))
+            })
+            .transpose()
+    };
+    let method = match text("method") {
+        None => None,
+        Some("point-cloud") => Some(Method::PointCloud),
+        Some("surface") => Some(Method::Surface { solid: false }),
+        Some("surface-solid") => Some(Method::Surface { solid: true }),
+        Some(other) => {
+            anyhow::bail!("method: `{other}`: give point-cloud, surface or surface-solid")
         }
-        PlanStatus::LimitReached { expanded } => format!("gave up after {expanded} cells"),
-        PlanStatus::TooLarge { bytes } => {
-            format!("the search needs {:.0} MiB", *bytes as f64 / 1048576.0)
-        }
-        PlanStatus::InvalidStart(e) | PlanStatus::InvalidGoal(e) => e.clone(),
-        PlanStatus::Found { .. } => "found".into(),
-    }
+    };
+    Ok(PlanRequest {
+        start,
+        goal,
+        planner: match text("planner") {
+            Some(name) => Planner::from_name(name)?,
+            None => Planner::default(),
+        },
+        method,
+        order: text("order").map(planning::parse_order).transpose()?,
+        neighbourhood: match text("neighbourhood") {
+            None => None,
+            Some("full") => Some(Neighbourhood::Full),
+            Some("axis") => Some(Neighbourhood::AxisAligned),
+            Some(other) => anyhow::bail!("neighbourhood: `{other}`: give full or axis"),
+        },
+        cost: match text("cost") {
+            None => None,
+            Some("time") => Some(CostKind::Time),
+            Some("euclidean") => Some(CostKind::Euclidean),
+            Some(other) => anyhow::bail!("cost: `{other}`: give time or euclidean"),
+        },
+        speeds: text("speeds")
+            .map(|v| parse_config(v, "speeds"))
+            .transpose()?,
+        seed: text("seed")
+            .map(|v| {
+                v.parse()
+                    .with_context(|| format!("seed: `{v}` is not a whole number"))
+            })
+            .transpose()?,
+        max_iterations: count("max_iterations")?,
+        extend: number("extend")?,
+        shortcut: count("shortcut")?,
+        max_cells: count("max_cells")?,
+        time_limit: number("time_limit")?,
+        memory_limit: number("memory_limit")?,
+        chunk_cache: Some(number("chunk_cache")?.unwrap_or(VIEW_CHUNK_CACHE_MIB)),
+    })
 }
 
 /// `1,3:2,4` into 0-based axis pairs.

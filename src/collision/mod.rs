@@ -14,9 +14,14 @@ pub mod reference;
 pub mod surface;
 
 pub use fast::{FastEngine, Known, PairFactor, Stats};
-pub use oracle::{Oracle, MOTION_FLOOR};
+pub use oracle::{Oracle, OracleIdentity, Oracles, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};
+
+use crate::scene::Scene;
+use crate::{Error, Result};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Decides whether a configuration collides.
 pub trait CollisionEngine: Sync {
@@ -75,4 +80,91 @@ impl QueryReport {
         cols.push(u8::from(self.collision).to_string());
         cols.join(",")
     }
+}
+
+/// Which engine computes a C-space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// The paper's Algorithm 2 on every cell, with the given CheckLap.
+    Reference(Variant),
+    /// Factors and certified boxes: the reference's corrected answer, bit for bit.
+    Fast,
+}
+
+/// How a pair's distance is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(into = "&'static str")]
+pub enum Method {
+    /// The paper's first way: minimum point-to-point distance of the clouds.
+    PointCloud,
+    /// The paper's second way: minimum distance between the collision surfaces; with
+    /// `solid`, a body inside another collides too.
+    Surface {
+        /// Count a body wholly inside a closed other as a collision.
+        solid: bool,
+    },
+}
+
+impl Method {
+    /// The name recorded in C-space files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::PointCloud => "point-cloud",
+            Method::Surface { solid: false } => "surface",
+            Method::Surface { solid: true } => "surface-solid",
+        }
+    }
+
+    /// The method a C-space file names ([`Method::name`]); `None` for a name this version
+    /// does not know.
+    pub fn from_name(name: &str) -> Option<Method> {
+        [
+            Method::PointCloud,
+            Method::Surface { solid: false },
+            Method::Surface { solid: true },
+        ]
+        .into_iter()
+        .find(|m| m.name() == name)
+    }
+}
+
+impl From<Method> for &'static str {
+    fn from(method: Method) -> &'static str {
+        method.name()
+    }
+}
+
+/// Every checked pair's exact distance and collision flag at each of `configs` (task units,
+/// checked with [`Scene::check_config`] first), in parallel: the reference engines' answers
+/// for `method` (point clouds with `variant`'s CheckLap, or surfaces). Stops with
+/// [`Error::Interrupted`] once `cancel` is set.
+pub fn query(
+    scene: &Arc<Scene>,
+    method: Method,
+    variant: Variant,
+    configs: &[Vec<f64>],
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<QueryReport>> {
+    use rayon::prelude::*;
+    for (k, c) in configs.iter().enumerate() {
+        scene.check_config(c, &format!("configuration {}", k + 1))?;
+    }
+    let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let answered: Option<Vec<_>> = match method {
+        Method::PointCloud => {
+            let engine = ReferenceEngine::new(scene.clone(), variant);
+            configs
+                .par_iter()
+                .map(|c| (!stopped()).then(|| engine.query(c)))
+                .collect()
+        }
+        Method::Surface { solid } => {
+            let engine = SurfaceReference::new(scene.clone(), solid);
+            configs
+                .par_iter()
+                .map(|c| (!stopped()).then(|| engine.query(c)))
+                .collect()
+        }
+    };
+    answered.ok_or(Error::Interrupted)
 }

@@ -10,9 +10,9 @@
 
 use super::fast::{FastEngine, Known, PairFactor, Stats, SLACK};
 use super::CollisionEngine;
+use super::Method;
 use crate::geometry::Piece;
 use crate::scene::Scene;
-use crate::Method;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -42,8 +42,38 @@ macro_rules! with_engine {
 /// once per scene and method, since building samples the trees.
 pub struct Oracle {
     method: Method,
+    certify_motion: bool,
     trees: Trees,
     distance_queries: AtomicU64,
+}
+
+/// What an oracle's answers depend on besides the scene's geometry: the method, whether the
+/// safe distance is widened for certified motions, the safe distance itself and the inputs'
+/// hash. Stored data records it, and whoever writes into or reuses stored data compares it
+/// with the oracle at hand, so that answers of one oracle are never filed under another's.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OracleIdentity {
+    /// How distances are measured.
+    pub method: Method,
+    /// Whether the safe distance is widened by half a grid step's motion.
+    pub certify_motion: bool,
+    /// The safe distance delta (m).
+    pub safe_distance: f64,
+    /// The scene's input hash ([`Scene::input_hash`]).
+    pub input_hash: String,
+}
+
+impl std::fmt::Display for OracleIdentity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "method {}, certify-motion {}, safe distance {} m, inputs {}",
+            self.method.name(),
+            self.certify_motion,
+            self.safe_distance,
+            &self.input_hash[..self.input_hash.len().min(12)]
+        )
+    }
 }
 
 impl Oracle {
@@ -56,6 +86,7 @@ impl Oracle {
         };
         Oracle {
             method,
+            certify_motion: false,
             trees,
             distance_queries: AtomicU64::new(0),
         }
@@ -69,7 +100,28 @@ impl Oracle {
             Trees::PointCloud(e) => Trees::PointCloud(e.certify_motion()),
             Trees::Surface(e) => Trees::Surface(e.certify_motion()),
         };
-        Oracle { trees, ..self }
+        Oracle {
+            trees,
+            certify_motion: true,
+            ..self
+        }
+    }
+
+    /// Whether the safe distance is widened for certified motions ([`Oracle::certify_motion`]).
+    pub fn certifies_motion(&self) -> bool {
+        self.certify_motion
+    }
+
+    /// Everything its answers depend on besides the geometry, to be recorded with them and
+    /// compared before they are mixed with stored ones.
+    pub fn identity(&self) -> OracleIdentity {
+        let scene = self.scene();
+        OracleIdentity {
+            method: self.method,
+            certify_motion: self.certify_motion,
+            safe_distance: scene.safe_distance,
+            input_hash: scene.input_hash.clone(),
+        }
     }
 
     /// The scene the oracle answers for.
@@ -214,5 +266,46 @@ impl CollisionEngine for Oracle {
 
     fn name(&self) -> &'static str {
         "fast"
+    }
+}
+
+/// A scene's oracles, one per method and motion certification, each built the first time it
+/// is asked for and kept (building samples the trees): what a long-lived front end (a Python
+/// `Scene`, the viewer's server) holds so that repeated calls share them.
+pub struct Oracles {
+    scene: Arc<Scene>,
+    built: std::sync::Mutex<Vec<Arc<Oracle>>>,
+}
+
+impl Oracles {
+    /// No oracle built yet for `scene`.
+    pub fn new(scene: Arc<Scene>) -> Self {
+        Oracles {
+            scene,
+            built: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+
+    /// The scene they answer for.
+    pub fn scene(&self) -> &Arc<Scene> {
+        &self.scene
+    }
+
+    /// The oracle of `method`, its safe distance widened when `certify_motion`.
+    pub fn get(&self, method: Method, certify_motion: bool) -> Arc<Oracle> {
+        let mut built = self.built.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(o) = built
+            .iter()
+            .find(|o| o.method == method && o.certify_motion == certify_motion)
+        {
+            return o.clone();
+        }
+        let mut oracle = Oracle::new(self.scene.clone(), method);
+        if certify_motion {
+            oracle = oracle.certify_motion();
+        }
+        let oracle = Arc::new(oracle);
+        built.push(oracle.clone());
+        oracle
     }
 }

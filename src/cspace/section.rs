@@ -84,7 +84,7 @@ impl Section {
         let names = meta
             .factors
             .iter()
-            .map(|f| format!("{}-{}", f.a, f.b))
+            .map(|f| format!("{}--{}", f.a, f.b))
             .collect();
         Ok(Section::labelled(axes, shape, labels, names, at))
     }

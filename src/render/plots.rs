@@ -44,7 +44,7 @@ pub fn trace_plot(
         .iter()
         .enumerate()
         .map(|(p, (a, b))| ClearanceTrace {
-            name: format!("{a}-{b}"),
+            name: format!("{a}--{b}"),
             distances: trace.distances.iter().map(|row| row[p]).collect(),
         })
         .collect();

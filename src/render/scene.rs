@@ -239,7 +239,7 @@ pub fn render_scene(
             ))
             .map_err(draw_error)?;
             root.draw_text(
-                &format!("closest: {}-{}", pair.a, pair.b),
+                &format!("closest: {}--{}", pair.a, pair.b),
                 &text(13.0),
                 (x0 + 24, y),
             )

@@ -200,6 +200,36 @@ pub struct Pair {
     pub hash: String,
 }
 
+/// A checked pair by its bodies' names: how every output and message names a pair. Written
+/// `a--b` (the form of the factors' names in files and stores, since body names may hold a
+/// single `-`); Python takes it as the tuple `(a, b)`, JSON as `[a, b]`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(into = "[String; 2]")]
+pub struct PairName {
+    /// The first body.
+    pub a: String,
+    /// The second body.
+    pub b: String,
+}
+
+impl std::fmt::Display for PairName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}--{}", self.a, self.b)
+    }
+}
+
+impl From<PairName> for [String; 2] {
+    fn from(name: PairName) -> [String; 2] {
+        [name.a, name.b]
+    }
+}
+
+impl From<[String; 2]> for PairName {
+    fn from([a, b]: [String; 2]) -> PairName {
+        PairName { a, b }
+    }
+}
+
 /// Why a pair of bodies is not checked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SkipReason {
@@ -497,10 +527,13 @@ impl Scene {
         hex(h)
     }
 
-    /// Pair `p`'s bodies as messages name them: `a-b`.
-    pub fn pair_label(&self, p: usize) -> String {
+    /// Pair `p` by its bodies' names.
+    pub fn pair_name(&self, p: usize) -> PairName {
         let pair = &self.pairs[p];
-        format!("{}-{}", self.bodies[pair.a].name, self.bodies[pair.b].name)
+        PairName {
+            a: self.bodies[pair.a].name.clone(),
+            b: self.bodies[pair.b].name.clone(),
+        }
     }
 
     /// The axes' joint names, in task order.

@@ -17,6 +17,7 @@
 //! are assembled from chunks, each checked against its unit's marker as it is read, and a
 //! planner looks cells up through a bounded [`ChunkCache`].
 
+use crate::collision::Method;
 use crate::collision::{Known, Oracle, Stats};
 use crate::cspace::{
     combine_factors, first_difference_from_factors, CSpace, EngineStats, Meta, Regions,
@@ -25,7 +26,7 @@ use crate::files::available_memory;
 use crate::grid::GridShape;
 use crate::plan::{Cells, Grid};
 use crate::scene::Scene;
-use crate::{Error, Method, Result};
+use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -459,10 +460,15 @@ impl Store {
     /// method: writes its chunks, then its marker. An occupancy unit refuses to run before
     /// every factor unit is done.
     pub fn run(&self, oracle: &Oracle, unit: Unit) -> Result<()> {
-        if oracle.method() != self.method || oracle.scene().input_hash != self.scene.input_hash {
+        let given = oracle.identity();
+        let wanted = self.oracle_identity();
+        if given != wanted {
             return Err(bad(
                 &self.path,
-                "the oracle is not the store's scene and method",
+                format!(
+                    "is computed by another oracle ({wanted}) than the one given ({given}): its \
+                     chunks would be filed under a computation they are not"
+                ),
             ));
         }
         let done = match unit {
@@ -471,6 +477,27 @@ impl Store {
         };
         let text = serde_json::to_vec(&done).expect("a marker serialises");
         write_whole(&self.marker(unit), &text)
+    }
+
+    /// The identity of the oracle the store's chunks are computed by: its scene's, its
+    /// method and its motion certification.
+    pub fn oracle_identity(&self) -> crate::collision::OracleIdentity {
+        crate::collision::OracleIdentity {
+            method: self.method,
+            certify_motion: self.plan.certify_motion,
+            safe_distance: self.scene.safe_distance,
+            input_hash: self.scene.input_hash.clone(),
+        }
+    }
+
+    /// An oracle for this store: its scene, method and motion certification.
+    pub fn oracle(&self) -> Oracle {
+        let oracle = Oracle::new(self.scene.clone(), self.method);
+        if self.plan.certify_motion {
+            oracle.certify_motion()
+        } else {
+            oracle
+        }
     }
 
     fn run_factor(&self, oracle: &Oracle, pair: usize, slab: usize) -> Result<Done> {
@@ -630,7 +657,7 @@ impl Store {
                 }
             }
         }
-        stats.factor_cells = crate::work(scene, crate::Engine::Fast);
+        stats.factor_cells = crate::compute::work(scene, crate::collision::Engine::Fast);
         // The factors stored beside an occupancy alone are some pairs' only: it names none,
         // as a file computed with the occupancy alone does.
         let factors: Vec<(usize, u64)> = if self.plan.occupancy_only {
@@ -638,7 +665,7 @@ impl Store {
         } else {
             per_pair.into_iter().enumerate().collect()
         };
-        let meta = crate::meta_of(
+        let meta = crate::compute::meta_of(
             scene,
             self.method,
             self.plan.certify_motion,
@@ -855,4 +882,35 @@ pub fn read(path: &Path) -> Result<CSpace> {
     };
     cspace.seal();
     Ok(cspace)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::example_scene;
+
+    #[test]
+    fn a_store_refuses_chunks_of_another_oracle() {
+        let (dir, scene) = example_scene(&[30.0, 35.0, 30.0, 35.0]);
+        let path = dir.path().join("dt.zarr");
+        let certified = StoreOptions {
+            certify_motion: true,
+            ..StoreOptions::default()
+        };
+        let store = Store::open(&path, scene.clone(), Method::PointCloud, certified, None).unwrap();
+        let unit = store.factor_units()[0];
+        let plain = Oracle::new(scene.clone(), Method::PointCloud);
+        let surface = Oracle::new(scene.clone(), Method::Surface { solid: false }).certify_motion();
+        for wrong in [&plain, &surface] {
+            let err = store.run(wrong, unit).unwrap_err().to_string();
+            assert!(err.contains("another oracle"), "{err}");
+            assert!(
+                !store.is_done(unit),
+                "nothing is written for a refused oracle"
+            );
+        }
+        assert_eq!(store.oracle().identity(), store.oracle_identity());
+        store.run(&store.oracle(), unit).unwrap();
+        assert!(store.is_done(unit));
+    }
 }

@@ -2,10 +2,10 @@
 //! [`Oracle`]. A configuration is valid when no pair is within delta; a straight motion is
 //! valid when the oracle certifies every configuration on it ([`Oracle::motion_free`]).
 
+use crate::collision::Method;
 use crate::collision::Oracle;
 use crate::plan::{MotionSpace, Range};
 use crate::scene::{GridAxis, Scene};
-use crate::Method;
 use std::sync::Arc;
 
 /// The continuous ranges of grid axes: the grid's, since the displacement gains bound

@@ -138,7 +138,7 @@ def test_clicking_an_occupied_cell_names_its_blocking_pair_and_poses_the_robots(
     config = [value(0, i), value(1, j), value(2, at[2]), value(3, at[3])]
     a, b = stored.blocking(config)[0]
     info = page.inner_text("#cell-info")
-    assert f"blocked by {a}-{b}" in info and "occupied" in info
+    assert f"blocked by {a}--{b}" in info and "occupied" in info
     assert page.evaluate("window.cspaceViewer.state.cell") == [int(i), int(j), at[2], at[3]]
     # The blocking pair's bodies are drawn red.
     assert red_pixels(page) > 50

@@ -1500,7 +1500,7 @@ fn cases() -> Vec<Case> {
                     "5",
                 ])
             },
-            &["--time-limit bounds the grid planners", "--max-iterations"],
+            &["--time-limit: bounds the grid planners", "--max-iterations"],
         ),
         case(
             "astar with a sample budget, which only the continuous planners keep",
@@ -1518,7 +1518,7 @@ fn cases() -> Vec<Case> {
                 ])
             },
             &[
-                "--max-iterations bounds the continuous planners",
+                "--max-iterations: bounds the continuous planners",
                 "--max-cells",
             ],
         ),
@@ -1537,7 +1537,7 @@ fn cases() -> Vec<Case> {
                     "-5",
                 ])
             },
-            &["--time-limit must be positive seconds"],
+            &["--time-limit: -5 is not a positive number of seconds"],
         ),
         case(
             "plan start outside the limits",
@@ -1568,7 +1568,7 @@ fn cases() -> Vec<Case> {
                     "--memory-limit=-1",
                 ])
             },
-            &["--memory-limit must be positive"],
+            &["--memory-limit: -1 is not a positive number of MiB"],
         ),
         case(
             "render volume at azimuth NaN",

@@ -511,7 +511,7 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         ])
     };
     let named = blocked("named.npz", &[]);
-    assert!(named.contains("in collision (g1-h2"), "{named}");
+    assert!(named.contains("in collision (g1--h2"), "{named}");
     assert_eq!(blocked("unnamed.npz", &["--occupancy-only"]), named);
     assert_eq!(blocked("reference.npz", &["--engine", "reference"]), named);
     let info = run_ok(&["info", s(&f.path("alone.npz"))]);
@@ -1045,7 +1045,7 @@ fn plan_and_verify_the_papers_path() {
         "264,0,10,-10",
     ]);
     assert!(
-        err.contains("--start") && err.contains("in collision") && err.contains("g1-g2"),
+        err.contains("--start") && err.contains("in collision") && err.contains("g1--g2"),
         "{err}"
     );
     // On a motion-certified C-space the full search still finds the path, the 2-D + 2-D

@@ -3,18 +3,28 @@
 //! turns a planned path into a motion (unwrapped, timed, profiled). The CLI's `plan` and the
 //! Python package's `Scene.plan` both stand on these.
 
+use crate::collision::Method;
 use crate::collision::{Oracle, Variant};
 use crate::cspace::{regions, CSpace, Meta, Regions};
 use crate::plan::{
     astar, decomposed, path_length, prm, rrt_connect, rrt_star, ContinuousOptions,
-    ContinuousStatus, Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus,
+    ContinuousStatus, Cost, Grid, Limits, MotionSpace, Neighbourhood, PlanStatus as GridStatus,
 };
 use crate::profile::{path_times, time_parameterize, unwrap, Profile};
-use crate::scene::{GridAxis, LoadOptions, Scene};
+use crate::scene::{GridAxis, LoadOptions, PairName, Scene};
 use crate::verify::axis_ranges;
-use crate::{Error, Method, Result};
+use crate::{Error, Result};
 use std::path::Path;
 use std::sync::Arc;
+
+mod request;
+
+pub use request::{
+    axis_accelerations, axis_speeds, default_order, parse_order, plan, ChunkReads, CostKind,
+    FullSearch, PlanOutcome, PlanRequest, PlanSetting, PlanStatus, Planner, ShortcutReport,
+    SpeedSource, StoredGrid, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS, DEFAULT_METHOD,
+    DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS,
+};
 
 /// Axis speed (task units per second) of the time cost where the description does not give
 /// every axis a velocity limit.
@@ -135,13 +145,16 @@ impl<'a> BlockingPairs<'a> {
     /// Whether cell `index` is occupied, and the pairs (first and second body) that block
     /// it; none when they cannot be named (see [`BlockingPairs::can_name`]). A cell whose
     /// occupancy and pairs disagree is refused: the C-space or its task is inconsistent.
-    pub fn at(&self, index: &[usize]) -> Result<(bool, Vec<[String; 2]>)> {
+    pub fn at(&self, index: &[usize]) -> Result<(bool, Vec<PairName>)> {
         let meta = self.cspace.meta();
         let Some(oracle) = &self.oracle else {
             let (occupied, by) = regions::cell_state(self.cspace, index)?;
             let pairs = by
                 .into_iter()
-                .map(|k| [meta.factors[k].a.clone(), meta.factors[k].b.clone()])
+                .map(|k| PairName {
+                    a: meta.factors[k].a.clone(),
+                    b: meta.factors[k].b.clone(),
+                })
                 .collect();
             return Ok((occupied, pairs));
         };
@@ -153,13 +166,10 @@ impl<'a> BlockingPairs<'a> {
             .map(|(a, &i)| a.value(i))
             .collect();
         let scene = oracle.scene();
-        let pairs: Vec<[String; 2]> = oracle
+        let pairs: Vec<PairName> = oracle
             .blocking(&at)
             .into_iter()
-            .map(|p| {
-                let pair = &scene.pairs[p];
-                [pair.a, pair.b].map(|b| scene.bodies[b].name.clone())
-            })
+            .map(|p| scene.pair_name(p))
             .collect();
         if occupied == pairs.is_empty() {
             return Err(contradicted(meta, index, occupied));
@@ -204,7 +214,7 @@ pub fn free_cell(
         return Err(Error::Blocked {
             location: location.into(),
             shown: shown.into(),
-            pairs: pairs.into_iter().map(|[a, b]| format!("{a}-{b}")).collect(),
+            pairs,
         });
     }
     Ok(index)
@@ -236,10 +246,10 @@ pub enum GridPlanner {
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridPlan {
     /// The search's answer.
-    pub status: PlanStatus,
+    pub status: GridStatus,
     /// When the decomposition proved that it finds no path: the full search's answer, which
     /// tells a closed section from a closed C-space.
-    pub full_search: Option<PlanStatus>,
+    pub full_search: Option<GridStatus>,
 }
 
 /// Searches `grid` (a C-space's, see [`grid`]) from cell `start` to cell `goal` (see
@@ -262,7 +272,7 @@ pub fn search_grid(
         },
         GridPlanner::Decomposed(groups) => {
             let status = decomposed(grid, groups, start, goal, neighbourhood, cost, limits);
-            let full_search = matches!(status, PlanStatus::Infeasible { .. }).then(full);
+            let full_search = matches!(status, GridStatus::Infeasible { .. }).then(full);
             GridPlan {
                 status,
                 full_search,
