@@ -399,13 +399,13 @@ fn fast(
         let hash = &scene.pairs[p].hash;
         let taken = match reusable(scene, p, old) {
             Some(cells) => {
-                reused.push(pair_name(scene, p));
+                reused.push(scene.pair_name(p).to_string());
                 Some(cells)
             }
             None => checkpoint
                 .and_then(|c| c.load(hash, cells))
                 .map(|(cells, work)| {
-                    resumed.push(pair_name(scene, p));
+                    resumed.push(scene.pair_name(p).to_string());
                     stats
                         .exact_checks
                         .fetch_add(work.exact_checks, Ordering::Relaxed);
@@ -459,19 +459,11 @@ fn fast(
     Ok((occupancy, factors, stats))
 }
 
-fn pair_name(scene: &Scene, p: usize) -> String {
-    let pair = &scene.pairs[p];
-    format!(
-        "{}--{}",
-        scene.bodies[pair.a].name, scene.bodies[pair.b].name
-    )
-}
-
 /// The cells of pair `p`'s factor in `old`, if it has one for the same inputs.
 fn reusable(scene: &Scene, p: usize, old: Option<&CSpace>) -> Option<Vec<u8>> {
     let old = old?;
     let k = old.meta.factors.iter().position(|f| {
-        f.hash == scene.pairs[p].hash && f.array_name() == format!("factor/{}", pair_name(scene, p))
+        f.hash == scene.pairs[p].hash && f.array_name() == format!("factor/{}", scene.pair_name(p))
     })?;
     Some(old.factors[k].clone())
 }

@@ -228,9 +228,17 @@ START, GOAL = [40, -10, 160, 10], [260, 0, 10, -10]
 def test_grid_planners_find_a_path_that_verifies(scene, computed):
     status, path = scene.plan(START, GOAL, cspace=computed)
     assert status["status"] == "found" and status["expanded"] > 0
-    assert path.shape[1] == 4 and np.allclose(path[0], START) and np.allclose(path[-1], GOAL)
+    # The path starts at the start as given and ends at the goal, a whole turn away on a
+    # circular axis where it crosses the seam: positions are unwrapped, as in the CLI's CSV.
+    assert path.shape[1] == 4 and list(path[0]) == START
+    periods = [a["count"] * a["step"] if a["wraps"] else None for a in scene.axes]
+    for end, goal, period in zip(path[-1], GOAL, periods):
+        turns = round((end - goal) / period) if period else 0
+        assert end == goal + turns * (period or 0)
+    assert np.all(np.abs(np.diff(path[:, 0])) <= scene.axes[0]["step"]), "no move jumps a period"
     # Every cell of the path is free in the C-space it was planned on.
-    index = [[round((v - a["start"]) / a["step"]) for v, a in zip(row, scene.axes)] for row in path]
+    index = [[round((v - a["start"]) / a["step"]) % a["count"] if a["wraps"]
+              else round((v - a["start"]) / a["step"]) for v, a in zip(row, scene.axes)] for row in path]
     assert not computed.occupancy[tuple(np.array(index).T)].any()
     status, decomposed = scene.plan(START, GOAL, cspace=computed, planner="astar-2d2d", order=[[0, 1], [2, 3]])
     assert status["status"] in ("found", "infeasible")

@@ -8,6 +8,7 @@ use cspace::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost,
     Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
+use cspace::planning::Planner;
 use cspace::scene::parse_config;
 use cspace::verify::Certifier;
 use cspace::{ComputeOptions, Engine};
@@ -132,13 +133,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         other => format!("{other:?}"),
     };
     println!(
-        "astar ({n}-D, full neighbourhood): {}, {wall:.3} s, peak memory {} (the process held {} before)",
+        "{} ({n}-D, full neighbourhood): {}, {wall:.3} s, peak memory {} (the process held {} before)",
+        Planner::Astar.name(),
         describe(&status),
         peak.map_or("?".into(), mib),
         before.map_or("?".into(), mib),
     );
     if n % 2 == 0 && n >= 2 {
-        let groups: Vec<Vec<usize>> = (0..n / 2).map(|k| vec![2 * k, 2 * k + 1]).collect();
+        let groups = cspace::planning::default_order(n);
         let clock = Instant::now();
         let status = decomposed(
             &grid,
@@ -150,7 +152,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Limits::default(),
         );
         println!(
-            "astar-2d2d: {}, {:.3} s",
+            "{}: {}, {:.3} s",
+            Planner::Astar2d2d.name(),
             describe(&status),
             clock.elapsed().as_secs_f64()
         );
@@ -160,16 +163,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-type Planner = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
+/// The raw search of a continuous planner: the benchmark times the algorithm alone, without
+/// the shortcutting and anchoring of `planning::plan`.
+type Search = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
 
 fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64]) {
     let step = cspace::plan::default_step(space.ranges());
-    let planners: [(&str, Planner); 3] = [
-        ("rrt-connect", rrt_connect),
-        ("rrt-star", rrt_star),
-        ("prm", prm),
+    let planners: [(Planner, Search); 3] = [
+        (Planner::RrtConnect, rrt_connect),
+        (Planner::RrtStar, rrt_star),
+        (Planner::Prm, prm),
     ];
-    for (name, plan) in planners {
+    for (planner, plan) in planners {
+        let name = planner.name();
         let (mut times, mut lengths, mut solved) = (Vec::new(), Vec::new(), 0);
         for seed in 1..=args.seeds {
             let options = ContinuousOptions {

@@ -97,83 +97,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|s| parse_config(s, "--step"))
         .transpose()?;
     let options = LoadOptions {
-        package_paths: args.scene.package_paths,
+        package_paths: args.scene.package_paths.clone(),
         steps,
         point_spacing: None,
         max_points: args.scene.max_points,
         xacro_args: args.scene.xacro_args.clone(),
     };
     let scene = Arc::new(Scene::load(&args.task, &options).map_err(super::with_flags)?);
-    let engine = match (args.engine, args.paper_literal) {
-        (EngineArg::Reference, literal) => Engine::Reference(if literal {
-            Variant::PaperLiteral
-        } else {
-            Variant::Corrected
-        }),
-        (EngineArg::Fast, false) => Engine::Fast,
-        (EngineArg::Fast, true) => anyhow::bail!(
-            "--paper-literal needs --engine reference: the fast engine reproduces the corrected \
-             CheckLap"
-        ),
-    };
+    let engine = engine(&args)?;
     let mut inputs = scene.input_files.clone();
     inputs.extend(args.reuse.clone());
     super::check_outputs(&[(Some(&args.out), "--out")], &inputs)?;
-    let checkpoint = match (&args.checkpoint, args.no_checkpoint) {
-        (_, true) => None,
-        (Some(dir), _) => Some(dir.clone()),
-        (None, false) => {
-            let name = args.out.file_name().unwrap_or_default().to_string_lossy();
-            Some(args.out.with_file_name(format!(".{name}.checkpoint")))
-        }
-    };
-    if let Some(dir) = &checkpoint {
-        anyhow::ensure!(
-            !inputs.iter().any(|i| i.starts_with(dir)),
-            "--checkpoint {}: holds an input of this command; choose another directory",
-            dir.display()
-        );
-    }
+    let checkpoint = checkpoint_dir(&args, &inputs)?;
     let old = match &args.reuse {
         Some(_) if engine != Engine::Fast => anyhow::bail!("--reuse needs the fast engine"),
         Some(path) => Some(cspace::store::read(path)?),
         None => None,
     };
-    let cells = scene.cell_count();
     let method = args.method.method()?;
     if args.paper_literal && method != Method::PointCloud {
         anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");
     }
     if cspace::store::is_zarr(&args.out) {
-        anyhow::ensure!(
-            engine == Engine::Fast,
-            "--out {}: a store is computed in units of the fast engine's factors; use --engine fast",
-            args.out.display()
-        );
-        anyhow::ensure!(
-            old.is_none(),
-            "--reuse writes .npz files; a store resumes by itself (run the same command again)"
-        );
-        anyhow::ensure!(
-            args.checkpoint.is_none(),
-            "--checkpoint goes with .npz outputs: a store keeps its own record of finished units"
-        );
-        return super::store::run(
-            &args.out,
-            scene,
-            method,
-            cspace::store::StoreOptions {
-                certify_motion: args.certify_motion,
-                occupancy_only: args.occupancy_only,
-            },
-            super::store::Plan {
-                shard: args.shard.as_deref(),
-                finish: args.finish,
-                chunks: args.chunks.as_deref(),
-                threads: args.threads,
-                quiet: args.quiet,
-            },
-        );
+        return into_store(&args, scene, engine, method, old.is_some());
     }
     anyhow::ensure!(
         args.shard.is_none() && !args.finish && args.chunks.is_none(),
@@ -197,7 +143,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cancel: None,
         occupancy_only: args.occupancy_only,
     };
-    let cspace = compute(&scene, &options, &|n| bar.inc(n))?;
+    let cspace = compute(&scene, &options, &|n| bar.inc(n)).map_err(super::with_flags)?;
     bar.finish_and_clear();
     cspace
         .write_npz(&args.out)
@@ -205,6 +151,90 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &checkpoint {
         cspace::checkpoint::Checkpoint::open(dir, "")?.remove()?;
     }
+    report(&args, &scene, &cspace);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The engine the flags choose.
+fn engine(args: &Args) -> anyhow::Result<Engine> {
+    Ok(match (args.engine, args.paper_literal) {
+        (EngineArg::Reference, literal) => Engine::Reference(if literal {
+            Variant::PaperLiteral
+        } else {
+            Variant::Corrected
+        }),
+        (EngineArg::Fast, false) => Engine::Fast,
+        (EngineArg::Fast, true) => anyhow::bail!(
+            "--paper-literal needs --engine reference: the fast engine reproduces the corrected \
+             CheckLap"
+        ),
+    })
+}
+
+/// The checkpoint directory: `--checkpoint`, none with `--no-checkpoint`, otherwise a hidden
+/// directory beside the output. Refused when it holds an input.
+fn checkpoint_dir(args: &Args, inputs: &[PathBuf]) -> anyhow::Result<Option<PathBuf>> {
+    let checkpoint = match (&args.checkpoint, args.no_checkpoint) {
+        (_, true) => None,
+        (Some(dir), _) => Some(dir.clone()),
+        (None, false) => {
+            let name = args.out.file_name().unwrap_or_default().to_string_lossy();
+            Some(args.out.with_file_name(format!(".{name}.checkpoint")))
+        }
+    };
+    if let Some(dir) = &checkpoint {
+        anyhow::ensure!(
+            !inputs.iter().any(|i| i.starts_with(dir)),
+            "--checkpoint {}: holds an input of this command; choose another directory",
+            dir.display()
+        );
+    }
+    Ok(checkpoint)
+}
+
+/// `--out NAME.zarr`: the C-space computed into a store, unit by unit.
+fn into_store(
+    args: &Args,
+    scene: Arc<Scene>,
+    engine: Engine,
+    method: Method,
+    reuses: bool,
+) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(
+        engine == Engine::Fast,
+        "--out {}: a store is computed in units of the fast engine's factors; use --engine fast",
+        args.out.display()
+    );
+    anyhow::ensure!(
+        !reuses,
+        "--reuse writes .npz files; a store resumes by itself (run the same command again)"
+    );
+    anyhow::ensure!(
+        args.checkpoint.is_none(),
+        "--checkpoint goes with .npz outputs: a store keeps its own record of finished units"
+    );
+    super::store::run(
+        &args.out,
+        scene,
+        method,
+        cspace::store::StoreOptions {
+            certify_motion: args.certify_motion,
+            occupancy_only: args.occupancy_only,
+        },
+        super::store::Plan {
+            shard: args.shard.as_deref(),
+            finish: args.finish,
+            chunks: args.chunks.as_deref(),
+            threads: args.threads,
+            quiet: args.quiet,
+        },
+    )
+}
+
+/// What was written and how it went: cells, occupancy, speed, the fast engine's work, the
+/// pairs that collide everywhere, and what was resumed or reused.
+fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
+    let cells = scene.cell_count();
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let seconds = cspace.meta.compute_seconds;
     println!(
@@ -249,46 +279,44 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
              that collide in every cell of their factor (probably touching by design)"
         );
     }
-    if let Some(stats) = &cspace.meta.stats {
+    let Some(stats) = &cspace.meta.stats else {
+        return;
+    };
+    println!(
+        "fast engine: {} {} over {} cells, {} exact checks ({:.3}% of the grid's cells), \
+         {} boxes certified",
+        scene.pairs.len(),
+        if args.occupancy_only {
+            "pairs (occupancy only)"
+        } else {
+            "factors"
+        },
+        stats.factor_cells,
+        stats.exact_checks,
+        100.0 * stats.exact_checks as f64 / cells as f64,
+        stats.certified_boxes
+    );
+    if !stats.resumed_factors.is_empty() {
         println!(
-            "fast engine: {} {} over {} cells, {} exact checks ({:.3}% of the grid's cells), \
-             {} boxes certified",
-            scene.pairs.len(),
-            if args.occupancy_only {
-                "pairs (occupancy only)"
-            } else {
-                "factors"
-            },
-            stats.factor_cells,
-            stats.exact_checks,
-            100.0 * stats.exact_checks as f64 / cells as f64,
-            stats.certified_boxes
+            "resumed {} of {} factors from the checkpoint of an interrupted run",
+            stats.resumed_factors.len(),
+            scene.pairs.len()
         );
-        if !stats.resumed_factors.is_empty() {
-            println!(
-                "resumed {} of {} factors from the checkpoint of an interrupted run",
-                stats.resumed_factors.len(),
-                scene.pairs.len()
-            );
-        }
-        if args.reuse.is_some() {
-            let fresh: Vec<String> = scene
-                .pairs
-                .iter()
-                .map(|p| format!("{}--{}", scene.bodies[p.a].name, scene.bodies[p.b].name))
-                .filter(|n| !stats.reused_factors.contains(n))
-                .collect();
-            println!(
-                "reused {} factors; recomputed {}: {}",
-                stats.reused_factors.len(),
-                fresh.len(),
-                if fresh.is_empty() {
-                    "none".to_string()
-                } else {
-                    fresh.join(" ")
-                }
-            );
-        }
     }
-    Ok(ExitCode::SUCCESS)
+    if args.reuse.is_some() {
+        let fresh: Vec<String> = (0..scene.pairs.len())
+            .map(|p| scene.pair_name(p).to_string())
+            .filter(|n| !stats.reused_factors.contains(n))
+            .collect();
+        println!(
+            "reused {} factors; recomputed {}: {}",
+            stats.reused_factors.len(),
+            fresh.len(),
+            if fresh.is_empty() {
+                "none".to_string()
+            } else {
+                fresh.join(" ")
+            }
+        );
+    }
 }

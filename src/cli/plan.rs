@@ -213,12 +213,25 @@ fn request(args: &Args, axes: usize) -> anyhow::Result<PlanRequest> {
 
 /// Prints how the plan ended; whether a path was found.
 fn report(outcome: &PlanOutcome, args: &Args, n: usize) -> bool {
-    let name = outcome.planner.name();
+    if outcome.status != PlanStatus::Found {
+        report_failure(outcome, args, n);
+        return false;
+    }
+    report_found(outcome, args);
+    true
+}
+
+/// Why no path came back: proven infeasible, a limit, or the memory it would need.
+fn report_failure(outcome: &PlanOutcome, args: &Args, n: usize) {
     let expanded = outcome.expanded.unwrap_or(0);
     let iterations = outcome.iterations.unwrap_or(0);
     let seconds = outcome.seconds;
     match &outcome.status {
-        PlanStatus::Found => {}
+        // Refusals are errors before the report.
+        PlanStatus::Found
+        | PlanStatus::InvalidStart { .. }
+        | PlanStatus::InvalidGoal { .. }
+        | PlanStatus::InvalidOptions { .. } => {}
         PlanStatus::Infeasible => {
             match outcome.full_search {
                 Some(full) => {
@@ -239,13 +252,11 @@ fn report(outcome: &PlanOutcome, args: &Args, n: usize) -> bool {
                      ({expanded} cells searched)"
                 ),
             }
-            return false;
         }
         PlanStatus::LimitReached if outcome.planner.needs_grid() => {
             println!(
                 "gave up after {expanded} cells (--max-cells or --time-limit): no answer either way"
             );
-            return false;
         }
         PlanStatus::LimitReached => {
             println!(
@@ -253,7 +264,6 @@ fn report(outcome: &PlanOutcome, args: &Args, n: usize) -> bool {
                  prove that none exists (try more --max-iterations, another --seed, or a grid \
                  planner)"
             );
-            return false;
         }
         PlanStatus::TooLarge { bytes } => {
             println!(
@@ -265,14 +275,16 @@ fn report(outcome: &PlanOutcome, args: &Args, n: usize) -> bool {
                     "the free memory"
                 }
             );
-            return false;
-        }
-        PlanStatus::InvalidStart { .. }
-        | PlanStatus::InvalidGoal { .. }
-        | PlanStatus::InvalidOptions { .. } => {
-            unreachable!("refusals are errors before the report")
         }
     }
+}
+
+/// The path found: the search's figures, shortcutting, and the path's time and length.
+fn report_found(outcome: &PlanOutcome, args: &Args) {
+    let name = outcome.planner.name();
+    let expanded = outcome.expanded.unwrap_or(0);
+    let iterations = outcome.iterations.unwrap_or(0);
+    let seconds = outcome.seconds;
     match outcome.cost {
         Some((total, kind)) => {
             let unit = match kind {
@@ -320,7 +332,6 @@ fn report(outcome: &PlanOutcome, args: &Args, n: usize) -> bool {
         outcome.times.last().copied().unwrap_or(0.0),
         outcome.length
     );
-    true
 }
 
 /// Writes the path (`--out`) and its motion profile (`--profile`).

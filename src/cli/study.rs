@@ -4,10 +4,9 @@
 //! (`README.md` with the pictures and tables). Also the comparison of the two ways across
 //! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
 
-use cspace::collision::Oracle;
+use cspace::collision::Oracles;
 use cspace::cspace::{compare, CSpace, Comparison};
-use cspace::plan::{Cost, Limits, Neighbourhood, PlanStatus};
-use cspace::planning::{self, GridPlanner};
+use cspace::planning::{self, PlanRequest, PlanStatus, Planner, StoredGrid};
 use cspace::profile::{path_csv, Profile};
 use cspace::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
@@ -114,10 +113,6 @@ struct Planned {
 /// `log` hears each step as it starts.
 pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> Result<String> {
     let started = Instant::now();
-    let io = |p: &Path, cause| Error::Io {
-        path: p.into(),
-        cause,
-    };
     std::fs::create_dir_all(out.join("figures")).map_err(|e| io(out, e))?;
     std::fs::create_dir_all(out.join("paths")).map_err(|e| io(out, e))?;
     let mut md = String::new();
@@ -128,11 +123,33 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
          (180 x 36 x 180 x 36 = 41,990,400 cells, delta = 5 mm, d_m = 5 mm).\n",
         env!("CARGO_PKG_VERSION")
     );
-
     log("writing the example scene");
     let files = write_double_turret(&out.join("scene"))?;
-    let load = LoadOptions::default();
-    let scene = Arc::new(Scene::load(&files.task, &load)?);
+    let scene = Arc::new(Scene::load(&files.task, &LoadOptions::default())?);
+    point_table(&mut md, &scene);
+    let (points, surface) = computing_times(&mut md, out, &scene, &files.task, options, log)?;
+    log("comparing the two ways across point spacings");
+    spacings(&mut md, &files.task, &points, &surface, options)?;
+    let oracles = Oracles::new(scene.clone());
+    let planned = paper_paths(&mut md, out, &oracles, &points, options, log)?;
+    log("rendering the figures");
+    figures(out, &oracles, &points, &planned[0])?;
+    let total = started.elapsed().as_secs_f64();
+    figures_text(&mut md, total);
+    let readme = out.join("README.md");
+    std::fs::write(&readme, &md).map_err(|e| io(&readme, e))?;
+    Ok(md)
+}
+
+fn io(path: &Path, cause: std::io::Error) -> Error {
+    Error::Io {
+        path: path.into(),
+        cause,
+    }
+}
+
+/// Table II: each body's points against the paper's.
+fn point_table(md: &mut String, scene: &Scene) {
     let _ = writeln!(
         md,
         "## Point clouds (Table II)\n\n| body | points here | the paper | ratio |\n|---|---|---|---|"
@@ -148,15 +165,28 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         debug_assert_eq!(body.name, name);
     }
 
+}
+
+/// The 4-D C-space both ways and a 3-D one by both engines, timed against the paper's
+/// times; the 4-D ones are written to `out` and returned (point clouds, surfaces).
+fn computing_times(
+    md: &mut String,
+    out: &Path,
+    scene: &Arc<Scene>,
+    task: &Path,
+    options: &ReproduceOptions,
+    log: &dyn Fn(&str),
+) -> Result<(CSpace, CSpace)> {
+    let load = LoadOptions::default();
     log("computing the 4-D C-space, point clouds (fast engine)");
     let clock = Instant::now();
-    let points = compute(&scene, &fast(Method::PointCloud, options.threads), &|_| {})?;
+    let points = compute(scene, &fast(Method::PointCloud, options.threads), &|_| {})?;
     let points_seconds = clock.elapsed().as_secs_f64();
     points.write_npz(&out.join("dt.npz"))?;
 
     log("computing one 3-D C-space (elevation2 = -10) with the reference and the fast engine");
     let slice_task = out.join("scene").join("slice3d.toml");
-    let slice_text = held_axis_task(&files.task, "elevation2", -10.0)?;
+    let slice_text = held_axis_task(task, "elevation2", -10.0)?;
     std::fs::write(&slice_task, slice_text).map_err(|e| io(&slice_task, e))?;
     let slice_scene = Arc::new(Scene::load(&slice_task, &load)?);
     let timed = |scene: &Arc<Scene>, o: ComputeOptions| -> Result<(CSpace, f64)> {
@@ -180,11 +210,10 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
 
     log("computing the 4-D C-space, surfaces (fast engine)");
     let (surface, surface_seconds) = timed(
-        &scene,
+        scene,
         fast(Method::Surface { solid: false }, options.threads),
     )?;
     surface.write_npz(&out.join("surface.npz"))?;
-    let both = compare(&points, &surface)?;
 
     let _ = writeln!(
         md,
@@ -211,12 +240,23 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         thousands(fast3.occupancy.len() as u64),
     );
 
-    log("comparing the two ways across point spacings");
+    Ok((points, surface))
+}
+
+/// The two ways compared, at the paper's spacing and across `options.spacings_mm`.
+fn spacings(
+    md: &mut String,
+    task: &Path,
+    points: &CSpace,
+    surface: &CSpace,
+    options: &ReproduceOptions,
+) -> Result<()> {
+    let both = compare(points, surface)?;
     let rows = spacing_rows(
-        &files.task,
-        &load,
+        task,
+        &LoadOptions::default(),
         &options.spacings_mm,
-        &surface,
+        surface,
         options.threads,
     )?;
     let _ = writeln!(
@@ -247,9 +287,27 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         );
     }
 
+    Ok(())
+}
+
+/// The paper's path planned on the plain and the motion-certified C-space, both ways,
+/// verified and written to `out/paths`.
+fn paper_paths(
+    md: &mut String,
+    out: &Path,
+    oracles: &Oracles,
+    points: &CSpace,
+    options: &ReproduceOptions,
+    log: &dyn Fn(&str),
+) -> Result<Vec<Planned>> {
+    let scene = oracles.scene();
+    let timed = |o: ComputeOptions| -> Result<(CSpace, f64)> {
+        let clock = Instant::now();
+        let c = compute(scene, &o, &|_| {})?;
+        Ok((c, clock.elapsed().as_secs_f64()))
+    };
     log("computing the motion-certified C-space");
     let (certified, certified_seconds) = timed(
-        &scene,
         ComputeOptions {
             certify_motion: true,
             ..fast(Method::PointCloud, options.threads)
@@ -258,10 +316,12 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
 
     log("planning and verifying the paper's path");
     let mut planned = Vec::new();
-    let surfaces = Oracle::new(scene.clone(), Method::Surface { solid: false });
-    for (cspace, name) in [(&points, "plain"), (&certified, "certified")] {
-        for (planner, label, slug) in [(true, "2-D + 2-D", "2d2d"), (false, "n-D A*", "nd")] {
-            let mut p = plan_and_verify(&surfaces, cspace, planner, &format!("{name}, {label}"))?;
+    for (cspace, name) in [(points, "plain"), (&certified, "certified")] {
+        for (planner, label, slug) in [
+            (Planner::Astar2d2d, "2-D + 2-D", "2d2d"),
+            (Planner::Astar, "n-D A*", "nd"),
+        ] {
+            let mut p = plan_and_verify(oracles, cspace, planner, &format!("{name}, {label}"))?;
             p.file = format!("{name}_{slug}.csv");
             planned.push(p);
         }
@@ -270,7 +330,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         if !p.path.is_empty() {
             let file = out.join("paths").join(&p.file);
             let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
-            let csv = path_csv(&names, &p.times, &p.path, &planning::periods(&scene));
+            let csv = path_csv(&names, &p.times, &p.path, &planning::periods(scene));
             std::fs::write(&file, csv).map_err(|e| io(&file, e))?;
         }
     }
@@ -313,12 +373,17 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
         }
     }
 
-    log("rendering the figures");
+    Ok(planned)
+}
+
+/// Figs. 4, 15-21 into `out/figures`: the scene, volumes, sections with the paper's path
+/// (`paper`), its profiles and its clearance.
+fn figures(out: &Path, oracles: &Oracles, points: &CSpace, paper: &Planned) -> Result<()> {
+    let scene = oracles.scene();
     let figures = out.join("figures");
-    let paper = &planned[0];
     let paper_path = &paper.path;
     let fig = |name: &str| figures.join(name);
-    let point_clouds = Oracle::new(scene.clone(), Method::PointCloud);
+    let point_clouds = oracles.get(Method::PointCloud, false);
     render_scene(
         &point_clouds,
         &START,
@@ -341,7 +406,7 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
             .iter()
             .map(|&v| {
                 let at = [0, 0, 0, points.meta.axes[3].index_of(v).unwrap_or(0)];
-                Section::new(&points, &[0, 2, 1], &at)
+                Section::new(points, &[0, 2, 1], &at)
             })
             .collect();
         render_volume_sheet(
@@ -353,12 +418,12 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
     }
     let index = |k: usize, v: f64| points.meta.axes[k].index_of(v).unwrap_or(0);
     let first = Section::new(
-        &points,
+        points,
         &[0, 1],
         &[0, 0, index(2, START[2]), index(3, START[3])],
     );
     let second = Section::new(
-        &points,
+        points,
         &[2, 3],
         &[index(0, GOAL[0]), index(1, GOAL[1]), 0, 0],
     );
@@ -395,7 +460,11 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
             &fig("fig21_clearance.png"),
         )?;
     }
-    let total = started.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// The report's section on the figures.
+fn figures_text(md: &mut String, total: f64) {
     let _ = writeln!(
         md,
         "\n## Figures\n\nThe bodies at the start, as surfaces (Fig. 15) and as point clouds (Fig. 4), the \
@@ -416,9 +485,6 @@ pub fn reproduce(out: &Path, options: &ReproduceOptions, log: &dyn Fn(&str)) -> 
          Files: `dt.npz` (point clouds), `surface.npz`, `paths/*.csv`, `scene/` (URDF, meshes, \
          task files).\n\n`cspace reproduce` took {total:.0} s."
     );
-    let readme = out.join("README.md");
-    std::fs::write(&readme, &md).map_err(|e| io(&readme, e))?;
-    Ok(md)
 }
 
 /// `41990400` as `41,990,400`.
@@ -482,72 +548,72 @@ fn held_axis_task(task: &Path, joint: &str, value: f64) -> Result<String> {
     toml::to_string(&table).map_err(|e| field(e.to_string()))
 }
 
-/// Plans the paper's query on `cspace` (2-D + 2-D when `decompose`, else n-D A*) and
-/// verifies the path with `surfaces`, the scene's surface oracle.
+/// Plans the paper's query on `cspace` with `planner` (the library's planning entry point,
+/// at the default speed of 2 deg/s on every axis, as the paper times it) and verifies the
+/// path with the scene's exact surfaces.
 fn plan_and_verify(
-    surfaces: &Oracle,
+    oracles: &Oracles,
     cspace: &CSpace,
-    decompose: bool,
+    planner: Planner,
     label: &str,
 ) -> Result<Planned> {
-    let scene = surfaces.scene();
-    let axes = &cspace.meta.axes;
-    let cell = |c: &[f64]| cspace.cell_of(c, label);
-    let (start, goal) = (cell(&START)?, cell(&GOAL)?);
-    let speeds = vec![2.0; axes.len()];
-    let cost = Cost::Time {
-        steps: axes.iter().map(|a| a.step).collect(),
-        speeds: speeds.clone(),
+    let scene = oracles.scene();
+    let n = cspace.meta.axes.len();
+    let request = PlanRequest {
+        speeds: Some(vec![planning::DEFAULT_SPEED; n]),
+        ..PlanRequest::new(START.to_vec(), GOAL.to_vec(), planner)
     };
-    let planner = if decompose {
-        GridPlanner::Decomposed(vec![vec![0, 1], vec![2, 3]])
-    } else {
-        GridPlanner::Astar
+    let outcome = planning::plan(oracles, Some(StoredGrid::Memory(cspace)), &request)?;
+    if let Some(refused) = outcome.refusal(&request) {
+        return Err(refused);
+    }
+    let expanded = outcome.expanded.unwrap_or(0);
+    let found = match outcome.status {
+        PlanStatus::Found => format!(
+            "{} steps, {expanded} cells expanded",
+            outcome.path.len() - 1
+        ),
+        PlanStatus::Infeasible if planner == Planner::Astar2d2d => {
+            format!("no path: a section it must cross is closed ({expanded} cells searched)")
+        }
+        PlanStatus::Infeasible => format!("proven infeasible ({expanded} cells searched)"),
+        other => format!("{other:?}"),
     };
-    let planned = planning::search_grid(
-        &planning::grid(cspace),
-        &start,
-        &goal,
-        &planner,
-        Neighbourhood::Full,
-        &cost,
-        Limits::default(),
-    );
-    let empty = |found: String| Planned {
+    if outcome.path.is_empty() {
+        return Ok(Planned {
+            label: label.into(),
+            file: String::new(),
+            found,
+            path: Vec::new(),
+            times: Vec::new(),
+            profile: Profile {
+                times: Vec::new(),
+                positions: Vec::new(),
+            },
+            trace: None,
+        });
+    }
+    let accelerations = vec![planning::DEFAULT_ACCELERATION; n];
+    let surfaces = oracles.get(cspace::verify::DEFAULT_METHOD, false);
+    Ok(Planned {
         label: label.into(),
         file: String::new(),
         found,
-        path: Vec::new(),
-        times: Vec::new(),
-        profile: Profile {
-            times: Vec::new(),
-            positions: Vec::new(),
-        },
-        trace: None,
-    };
-    match planned.status {
-        PlanStatus::Found { path, expanded, .. } => {
-            let path = planning::cell_values(axes, &path);
-            let resolution: Vec<f64> = axes.iter().map(|a| a.step / 10.0).collect();
-            let accelerations = vec![4.0; axes.len()];
-            Ok(Planned {
-                label: label.into(),
-                file: String::new(),
-                found: format!("{} steps, {expanded} cells expanded", path.len() - 1),
-                times: planning::time_path(scene, &path, &speeds)?.times,
-                profile: planning::motion_profile(scene, &path, &speeds, &accelerations, 0.05)?,
-                trace: Some(trace(surfaces, &path, &resolution)?),
-                path,
-            })
-        }
-        PlanStatus::Infeasible { expanded } if decompose => Ok(empty(format!(
-            "no path: a section it must cross is closed ({expanded} cells searched)"
-        ))),
-        PlanStatus::Infeasible { expanded } => Ok(empty(format!(
-            "proven infeasible ({expanded} cells searched)"
-        ))),
-        other => Ok(empty(format!("{other:?}"))),
-    }
+        profile: planning::motion_profile(
+            scene,
+            &outcome.path,
+            &outcome.speeds,
+            &accelerations,
+            0.05,
+        )?,
+        trace: Some(trace(
+            &surfaces,
+            &outcome.path,
+            &cspace::verify::default_resolution(scene),
+        )?),
+        times: outcome.times,
+        path: outcome.path,
+    })
 }
 
 #[cfg(test)]

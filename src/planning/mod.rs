@@ -18,12 +18,15 @@ use std::path::Path;
 use std::sync::Arc;
 
 mod request;
+mod run;
 
 pub use request::{
-    axis_accelerations, axis_speeds, default_order, parse_order, plan, ChunkReads, CostKind,
-    FullSearch, PlanOutcome, PlanRequest, PlanSetting, PlanStatus, Planner, ShortcutReport,
-    SpeedSource, StoredGrid, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS, DEFAULT_METHOD,
-    DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS,
+    axis_accelerations, axis_speeds, default_order, parse_order, CostKind, PlanRequest,
+    PlanSetting, Planner, SpeedSource, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS,
+    DEFAULT_METHOD, DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS,
+};
+pub use run::{
+    plan, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid,
 };
 
 /// Axis speed (task units per second) of the time cost where the description does not give
@@ -235,7 +238,7 @@ pub fn cell_values(axes: &[GridAxis], cells: &[Vec<usize>]) -> Vec<Vec<f64>> {
 
 /// A search over a stored C-space's grid.
 #[derive(Debug, Clone, PartialEq)]
-pub enum GridPlanner {
+pub(crate) enum GridPlanner {
     /// A* over all axes at once.
     Astar,
     /// The paper's decomposition: A* on sections over each group of axes (0-based) in turn.
@@ -244,18 +247,18 @@ pub enum GridPlanner {
 
 /// What a grid search answered.
 #[derive(Debug, Clone, PartialEq)]
-pub struct GridPlan {
+pub(crate) struct GridPlan {
     /// The search's answer.
-    pub status: GridStatus,
+    pub(crate) status: GridStatus,
     /// When the decomposition proved that it finds no path: the full search's answer, which
     /// tells a closed section from a closed C-space.
-    pub full_search: Option<GridStatus>,
+    pub(crate) full_search: Option<GridStatus>,
 }
 
 /// Searches `grid` (a C-space's, see [`grid`]) from cell `start` to cell `goal` (see
 /// [`free_cell`]). When the 2-D + 2-D decomposition finds none, the full A* is run as well:
 /// the decomposition can miss a path that moves the axis groups together.
-pub fn search_grid(
+pub(crate) fn search_grid(
     grid: &Grid,
     start: &[usize],
     goal: &[usize],
@@ -283,7 +286,7 @@ pub fn search_grid(
 
 /// A sampling planner over the continuous ranges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ContinuousPlanner {
+pub(crate) enum ContinuousPlanner {
     /// Two random trees grown toward each other.
     RrtConnect,
     /// A random tree rewired toward shorter paths.
@@ -294,7 +297,7 @@ pub enum ContinuousPlanner {
 
 /// Runs `planner` from `start` to `goal` (task units) over `space` (a
 /// [`crate::verify::Certifier`] for a scene: every motion certified).
-pub fn search_continuous(
+pub(crate) fn search_continuous(
     space: &dyn MotionSpace,
     planner: ContinuousPlanner,
     start: &[f64],

@@ -4,8 +4,10 @@
 use super::raster::{shade, Camera, DepthCanvas, Viewport};
 use super::{colour, draw_error, text, Canvas, Format};
 use crate::collision::{body_triangles, Oracle};
+use crate::scene::Scene;
 use crate::{Error, Result};
 use glam::DVec3;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -103,76 +105,23 @@ pub fn render_scene(
     let columns = views.len().clamp(1, 2) as u32;
     let rows = (views.len() as u32).div_ceil(columns).max(1);
     let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
-    let all: Vec<DVec3> = clouds.iter().flatten().copied().collect();
-    let mut viewports = Vec::new();
-    {
+    let bodies = PosedBodies {
+        scene,
+        poses: &poses,
+        clouds: &clouds,
+    };
+    let viewports: Vec<(Camera, Viewport)> = {
         let mut depth = DepthCanvas::new(&mut canvas);
-        for (k, view) in views.iter().enumerate() {
-            let camera = Camera::new(view.azimuth, view.elevation);
-            let (c, r) = (k as u32 % columns, k as u32 / columns);
-            let rect = (c * TILE.0 + 20, r * TILE.1 + 45, TILE.0 - 40, TILE.1 - 65);
-            let screen: Vec<(f64, f64, f64)> = all.iter().map(|&p| camera.project(p)).collect();
-            let (mut lo, mut hi) = (
-                (f64::INFINITY, f64::INFINITY),
-                (f64::NEG_INFINITY, f64::NEG_INFINITY),
-            );
-            let (mut near, mut far) = (f64::NEG_INFINITY, f64::INFINITY);
-            for s in &screen {
-                lo = (lo.0.min(s.0), lo.1.min(s.1));
-                hi = (hi.0.max(s.0), hi.1.max(s.1));
-                near = near.max(s.2);
-                far = far.min(s.2);
-            }
-            let view_port = Viewport::fit(lo, hi, rect);
-            let radius = (view_port.scale() * scene.point_spacing * 0.8).clamp(1.0, 3.0);
-            if style == BodyStyle::Meshes {
-                let light = camera.light();
-                for (b, body) in scene.bodies.iter().enumerate() {
-                    for t in body_triangles(body) {
-                        let t = t.map(|v| poses[body.link].transform_point3(v));
-                        let normal = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
-                        // Surfaces are lit from both sides: mesh windings vary.
-                        let facing = if normal.dot(camera.toward()) < 0.0 {
-                            -normal
-                        } else {
-                            normal
-                        };
-                        let corner = |v: DVec3| {
-                            let (x, y, z) = camera.project(v);
-                            let (px, py) = view_port.pixel((x, y));
-                            (px, py, z)
-                        };
-                        depth.triangle(
-                            [corner(t[0]), corner(t[1]), corner(t[2])],
-                            shade(colour(b), facing, light),
-                        );
-                    }
-                }
-                viewports.push((camera, view_port));
-                continue;
-            }
-            for (b, cloud) in clouds.iter().enumerate() {
-                let base = colour(b);
-                for &p in cloud {
-                    let (x, y, z) = camera.project(p);
-                    // Nearer points brighter: depth read at a glance.
-                    let t = if near > far {
-                        (z - far) / (near - far)
-                    } else {
-                        1.0
-                    };
-                    let k = 0.55 + 0.45 * t;
-                    let c = RGBColor(
-                        (base.0 as f64 * k) as u8,
-                        (base.1 as f64 * k) as u8,
-                        (base.2 as f64 * k) as u8,
-                    );
-                    depth.disc(view_port.pixel((x, y)), z, radius, c);
-                }
-            }
-            viewports.push((camera, view_port));
-        }
-    }
+        views
+            .iter()
+            .enumerate()
+            .map(|(k, view)| {
+                let (c, r) = (k as u32 % columns, k as u32 / columns);
+                let rect = (c * TILE.0 + 20, r * TILE.1 + 45, TILE.0 - 40, TILE.1 - 65);
+                bodies.draw(&mut depth, view, rect, style)
+            })
+            .collect()
+    };
     canvas.draw(|root| {
         for (k, (view, (camera, view_port))) in views.iter().zip(&viewports).enumerate() {
             let (c, r) = (k as i32 % columns as i32, k as i32 / columns as i32);
@@ -183,82 +132,179 @@ pub fn render_scene(
             )
             .map_err(draw_error)?;
             if let Some(pair) = &closest {
-                let px: Vec<(i32, i32)> = pair
-                    .points
-                    .iter()
-                    .map(|&p| {
-                        let (x, y, _) = camera.project(p);
-                        let (x, y) = view_port.pixel((x, y));
-                        (x.round() as i32, y.round() as i32)
-                    })
-                    .collect();
-                root.draw(&PathElement::new(px.clone(), RED.stroke_width(3)))
-                    .map_err(draw_error)?;
-                for p in px {
-                    root.draw(&Circle::new(p, 6, RED.stroke_width(2)))
-                        .map_err(draw_error)?;
-                }
+                mark_closest(&root, pair, camera, view_port)?;
             }
         }
-        let x0 = (TILE.0 * columns) as i32 + 10;
-        let mut y = 20;
-        root.draw_text("bodies", &text(15.0), (x0, y))
-            .map_err(draw_error)?;
-        y += 26;
-        for (b, body) in scene.bodies.iter().enumerate() {
-            root.draw(&Rectangle::new(
-                [(x0, y), (x0 + 16, y + 14)],
-                colour(b).filled(),
-            ))
-            .map_err(draw_error)?;
-            root.draw_text(
-                &format!("{} ({} points)", body.name, body.points.len()),
-                &text(13.0),
-                (x0 + 24, y),
-            )
-            .map_err(draw_error)?;
-            y += 20;
-        }
-        y += 14;
-        let values: Vec<String> = scene
-            .axes
-            .iter()
-            .zip(config)
-            .map(|(a, v)| format!("{} = {v}", a.joint))
-            .collect();
-        for line in values {
-            root.draw_text(&line, &text(13.0), (x0, y))
-                .map_err(draw_error)?;
-            y += 18;
-        }
-        if let Some(pair) = &closest {
-            y += 14;
-            root.draw(&PathElement::new(
-                vec![(x0, y + 7), (x0 + 16, y + 7)],
-                RED.stroke_width(3),
-            ))
-            .map_err(draw_error)?;
-            root.draw_text(
-                &format!("closest: {}--{}", pair.a, pair.b),
-                &text(13.0),
-                (x0 + 24, y),
-            )
-            .map_err(draw_error)?;
-            root.draw_text(
-                &format!(
-                    "{:.2} mm (delta {} mm)",
-                    pair.distance * 1e3,
-                    scene.safe_distance * 1e3
-                ),
-                &text(13.0),
-                (x0 + 24, y + 18),
-            )
-            .map_err(draw_error)?;
-        }
-        Ok(())
+        legend(&root, scene, config, closest.as_ref(), (TILE.0 * columns) as i32 + 10)
     })?;
     canvas.save(out)?;
     Ok(closest)
+}
+
+/// A scene's bodies placed at one configuration: each link's pose and each body's cloud in
+/// the world.
+struct PosedBodies<'a> {
+    scene: &'a Scene,
+    poses: &'a [glam::DAffine3],
+    clouds: &'a [Vec<DVec3>],
+}
+
+impl PosedBodies<'_> {
+    /// Draws the bodies seen from `view` into `rect` of the canvas (points or lit surfaces,
+    /// by depth); the camera and the viewport it fitted.
+    fn draw(
+        &self,
+        depth: &mut DepthCanvas<'_>,
+        view: &View,
+        rect: (u32, u32, u32, u32),
+        style: BodyStyle,
+    ) -> (Camera, Viewport) {
+        let scene = self.scene;
+        let camera = Camera::new(view.azimuth, view.elevation);
+        let (mut lo, mut hi) = (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
+        let (mut near, mut far) = (f64::NEG_INFINITY, f64::INFINITY);
+        for s in self.clouds.iter().flatten().map(|&p| camera.project(p)) {
+            lo = (lo.0.min(s.0), lo.1.min(s.1));
+            hi = (hi.0.max(s.0), hi.1.max(s.1));
+            near = near.max(s.2);
+            far = far.min(s.2);
+        }
+        let view_port = Viewport::fit(lo, hi, rect);
+        if style == BodyStyle::Meshes {
+            let light = camera.light();
+            for (b, body) in scene.bodies.iter().enumerate() {
+                for t in body_triangles(body) {
+                    let t = t.map(|v| self.poses[body.link].transform_point3(v));
+                    let normal = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+                    // Surfaces are lit from both sides: mesh windings vary.
+                    let facing = if normal.dot(camera.toward()) < 0.0 {
+                        -normal
+                    } else {
+                        normal
+                    };
+                    let corner = |v: DVec3| {
+                        let (x, y, z) = camera.project(v);
+                        let (px, py) = view_port.pixel((x, y));
+                        (px, py, z)
+                    };
+                    depth.triangle(
+                        [corner(t[0]), corner(t[1]), corner(t[2])],
+                        shade(colour(b), facing, light),
+                    );
+                }
+            }
+            return (camera, view_port);
+        }
+        let radius = (view_port.scale() * scene.point_spacing * 0.8).clamp(1.0, 3.0);
+        for (b, cloud) in self.clouds.iter().enumerate() {
+            let base = colour(b);
+            for &p in cloud {
+                let (x, y, z) = camera.project(p);
+                // Nearer points brighter: depth read at a glance.
+                let t = if near > far {
+                    (z - far) / (near - far)
+                } else {
+                    1.0
+                };
+                let k = 0.55 + 0.45 * t;
+                let c = RGBColor(
+                    (base.0 as f64 * k) as u8,
+                    (base.1 as f64 * k) as u8,
+                    (base.2 as f64 * k) as u8,
+                );
+                depth.disc(view_port.pixel((x, y)), z, radius, c);
+            }
+        }
+        (camera, view_port)
+    }
+}
+
+/// The closest pair's segment and end points, in red, on one view.
+fn mark_closest<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pair: &ClosestPair,
+    camera: &Camera,
+    view_port: &Viewport,
+) -> Result<()> {
+    let px: Vec<(i32, i32)> = pair
+        .points
+        .iter()
+        .map(|&p| {
+            let (x, y, _) = camera.project(p);
+            let (x, y) = view_port.pixel((x, y));
+            (x.round() as i32, y.round() as i32)
+        })
+        .collect();
+    root.draw(&PathElement::new(px.clone(), RED.stroke_width(3)))
+        .map_err(draw_error)?;
+    for p in px {
+        root.draw(&Circle::new(p, 6, RED.stroke_width(2)))
+            .map_err(draw_error)?;
+    }
+    Ok(())
+}
+
+/// The legend from `x0`: the bodies by colour, the configuration, and the closest pair.
+fn legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    scene: &Scene,
+    config: &[f64],
+    closest: Option<&ClosestPair>,
+    x0: i32,
+) -> Result<()> {
+    let mut y = 20;
+    root.draw_text("bodies", &text(15.0), (x0, y))
+        .map_err(draw_error)?;
+    y += 26;
+    for (b, body) in scene.bodies.iter().enumerate() {
+        root.draw(&Rectangle::new(
+            [(x0, y), (x0 + 16, y + 14)],
+            colour(b).filled(),
+        ))
+        .map_err(draw_error)?;
+        root.draw_text(
+            &format!("{} ({} points)", body.name, body.points.len()),
+            &text(13.0),
+            (x0 + 24, y),
+        )
+        .map_err(draw_error)?;
+        y += 20;
+    }
+    y += 14;
+    for (a, v) in scene.axes.iter().zip(config) {
+        root.draw_text(&format!("{} = {v}", a.joint), &text(13.0), (x0, y))
+            .map_err(draw_error)?;
+        y += 18;
+    }
+    let Some(pair) = closest else {
+        return Ok(());
+    };
+    y += 14;
+    root.draw(&PathElement::new(
+        vec![(x0, y + 7), (x0 + 16, y + 7)],
+        RED.stroke_width(3),
+    ))
+    .map_err(draw_error)?;
+    root.draw_text(
+        &format!("closest: {}--{}", pair.a, pair.b),
+        &text(13.0),
+        (x0 + 24, y),
+    )
+    .map_err(draw_error)?;
+    root.draw_text(
+        &format!(
+            "{:.2} mm (delta {} mm)",
+            pair.distance * 1e3,
+            scene.safe_distance * 1e3
+        ),
+        &text(13.0),
+        (x0 + 24, y + 18),
+    )
+    .map_err(draw_error)?;
+    Ok(())
 }
 
 /// The checked pair with the smallest distance, and its two closest points.

@@ -54,13 +54,43 @@ pub fn compose(
     packages: &PackageIndex,
     cli_xacro_args: &[(String, String)],
 ) -> Result<Composed> {
-    let mut out = String::new();
-    let mut world_is_a_robots = false;
-    let mut names: Vec<(String, String)> = Vec::new();
-    let mut claim = |name: String, owner: String, field: String| -> Result<()> {
-        if let Some((_, first)) = names.iter().find(|(n, _)| *n == name) {
+    let mut composer = Composer {
+        task,
+        dir,
+        out: String::new(),
+        world_is_a_robots: false,
+        names: Vec::new(),
+        files: Vec::new(),
+        srdfs: Vec::new(),
+    };
+    for (i, r) in robots.iter().enumerate() {
+        composer.robot(i, r, packages, cli_xacro_args)?;
+    }
+    for (i, o) in obstacles.iter().enumerate() {
+        composer.obstacle(i, o)?;
+    }
+    composer.finish()
+}
+
+/// The scene's URDF being written, and what it has claimed so far.
+struct Composer<'a> {
+    task: &'a Path,
+    dir: &'a Path,
+    out: String,
+    /// A robot's own root link is `world`: the others join it.
+    world_is_a_robots: bool,
+    /// Every link name taken, with who took it.
+    names: Vec<(String, String)>,
+    files: Vec<PathBuf>,
+    srdfs: Vec<PrefixedSrdf>,
+}
+
+impl Composer<'_> {
+    /// Takes link `name` for `owner`, refused when another took it (`field` at fault).
+    fn claim(&mut self, name: String, owner: String, field: String) -> Result<()> {
+        if let Some((_, first)) = self.names.iter().find(|(n, _)| *n == name) {
             return Err(field_error(
-                task,
+                self.task,
                 field,
                 format!(
                     "`{name}` of {owner} is also a link of {first}: give the robots different \
@@ -68,17 +98,23 @@ pub fn compose(
                 ),
             ));
         }
-        names.push((name, owner));
+        self.names.push((name, owner));
         Ok(())
-    };
-    let mut files = Vec::new();
-    let mut srdfs = Vec::new();
-    for (i, r) in robots.iter().enumerate() {
+    }
+
+    /// Robot `i`: its links and joints, prefixed, and its root fixed to the world at its base.
+    fn robot(
+        &mut self,
+        i: usize,
+        r: &RobotSpec,
+        packages: &PackageIndex,
+        cli_xacro_args: &[(String, String)],
+    ) -> Result<()> {
         let field = |f: &str| format!("robot[{i}].{f}");
-        let path = dir.join(&r.description);
+        let path = self.dir.join(&r.description);
         if !path.exists() {
             return Err(field_error(
-                task,
+                self.task,
                 field("description"),
                 format!("no such file `{}`", path.display()),
             ));
@@ -111,7 +147,7 @@ pub fn compose(
             match n.tag_name().name() {
                 "link" => {
                     let name = n.attribute("name").unwrap_or_default();
-                    claim(
+                    self.claim(
                         format!("{prefix}{name}"),
                         format!("robot[{i}]"),
                         field("prefix"),
@@ -119,9 +155,9 @@ pub fn compose(
                     if !children.contains(&name) {
                         tops.push(name.to_string());
                     }
-                    write_element(&mut out, n, prefix, &base);
+                    write_element(&mut self.out, n, prefix, &base);
                 }
-                "joint" => write_element(&mut out, n, prefix, &base),
+                "joint" => write_element(&mut self.out, n, prefix, &base),
                 _ => {}
             }
         }
@@ -131,19 +167,19 @@ pub fn compose(
                 message: format!("expected exactly one root link, found {tops:?}"),
             });
         };
-        check_pose(task, &field("base"), r.base.xyz, r.base.rpy)?;
+        check_pose(self.task, &field("base"), r.base.xyz, r.base.rpy)?;
         if format!("{prefix}{top}") == "world" {
             // The robot's own root is the world: the obstacles and other robots join it.
             if r.base.xyz != [0.0; 3] || r.base.rpy != [0.0; 3] {
                 return Err(field_error(
-                    task,
+                    self.task,
                     field("base"),
                     "the robot's root link is `world`, which cannot be moved: give a prefix".into(),
                 ));
             }
-            world_is_a_robots = true;
+            self.world_is_a_robots = true;
         } else {
-            out += &format!(
+            self.out += &format!(
                 "<joint name=\"{root}__base\" type=\"fixed\"><parent link=\"world\"/><child \
              link=\"{root}\"/>{}</joint>\n",
                 origin(r.base.xyz, r.base.rpy),
@@ -158,32 +194,35 @@ pub fn compose(
             .into_iter()
             .enumerate()
         {
-            srdfs.push(PrefixedSrdf {
-                path: dir.join(name),
+            self.srdfs.push(PrefixedSrdf {
+                path: self.dir.join(name),
                 field: format!("robot[{i}].srdf[{k}]"),
                 prefix: prefix.clone(),
                 xacro_args: args.clone(),
             });
         }
-        files.push(path);
+        self.files.push(path);
+        Ok(())
     }
-    for (i, o) in obstacles.iter().enumerate() {
+
+    /// Obstacle `i`: a link of its shape fixed to the world at its pose.
+    fn obstacle(&mut self, i: usize, o: &ObstacleSpec) -> Result<()> {
         let field = |f: &str| format!("obstacle[{i}].{f}");
-        claim(o.name.clone(), format!("obstacle[{i}]"), field("name"))?;
-        check_pose(task, &field("pose"), o.xyz, o.rpy)?;
+        self.claim(o.name.clone(), format!("obstacle[{i}]"), field("name"))?;
+        check_pose(self.task, &field("pose"), o.xyz, o.rpy)?;
         let size = |name: &str, v: Option<f64>| -> Result<f64> {
             let v = v.ok_or_else(|| {
-                field_error(task, field(name), format!("a {} needs `{name}`", o.shape))
+                field_error(self.task, field(name), format!("a {} needs `{name}`", o.shape))
             })?;
             super::sane::check(v, super::sane::Quantity::Size)
-                .map_err(|e| field_error(task, field(name), e))?;
+                .map_err(|e| field_error(self.task, field(name), e))?;
             Ok(v)
         };
         let geometry = |g: String| format!("<collision><geometry>{g}</geometry></collision>");
         let collision = match o.shape.as_str() {
             "box" => {
                 let s = o.size.ok_or_else(|| {
-                    field_error(task, field("size"), "a box needs `size = [x, y, z]`".into())
+                    field_error(self.task, field("size"), "a box needs `size = [x, y, z]`".into())
                 })?;
                 for v in s {
                     size("size", Some(v))?;
@@ -212,12 +251,12 @@ pub fn compose(
             }
             "mesh" => {
                 let file = o.file.as_ref().ok_or_else(|| {
-                    field_error(task, field("file"), "a mesh needs `file`".into())
+                    field_error(self.task, field("file"), "a mesh needs `file`".into())
                 })?;
                 let path = if file.starts_with("package://") || file.starts_with("file://") {
                     file.clone()
                 } else {
-                    format!("file://{}", absolute(&dir.join(file)).display())
+                    format!("file://{}", absolute(&self.dir.join(file)).display())
                 };
                 let scale = o.scale.unwrap_or([1.0; 3]);
                 geometry(format!(
@@ -230,30 +269,34 @@ pub fn compose(
             }
             other => {
                 return Err(field_error(
-                    task,
+                    self.task,
                     field("shape"),
                     format!("`{other}` is not box, cylinder, sphere, capsule or mesh"),
                 ))
             }
         };
-        out += &format!(
+        self.out += &format!(
             "<link name=\"{n}\">{collision}</link>\n<joint name=\"{n}__pose\" type=\"fixed\">\
              <parent link=\"world\"/><child link=\"{n}\"/>{}</joint>\n",
             origin(o.xyz, o.rpy),
             n = escape(&o.name)
         );
+        Ok(())
     }
-    if !world_is_a_robots {
-        claim("world".into(), "the scene's root".into(), "obstacle".into())?;
-        out.insert_str(0, "<link name=\"world\"/>\n");
+
+    fn finish(mut self) -> Result<Composed> {
+        if !self.world_is_a_robots {
+            self.claim("world".into(), "the scene's root".into(), "obstacle".into())?;
+            self.out.insert_str(0, "<link name=\"world\"/>\n");
+        }
+        self.out.insert_str(0, "<robot name=\"scene\">\n");
+        self.out += "</robot>\n";
+        Ok(Composed {
+            urdf: self.out,
+            files: self.files,
+            srdfs: self.srdfs,
+        })
     }
-    out.insert_str(0, "<robot name=\"scene\">\n");
-    out += "</robot>\n";
-    Ok(Composed {
-        urdf: out,
-        files,
-        srdfs,
-    })
 }
 
 fn check_pose(task: &Path, field: &str, xyz: [f64; 3], rpy: [f64; 3]) -> Result<()> {

@@ -300,6 +300,82 @@ pub struct Scene {
     pub axis_accelerations: Vec<Option<f64>>,
 }
 
+/// The robot a task describes, loaded: one URDF or xacro file, or the scene composed from
+/// its `[[robot]]` and `[[obstacle]]` entries.
+struct LoadedRobot {
+    model: RobotModel,
+    /// The description file (the task itself for a composed scene).
+    path: PathBuf,
+    /// Every description file read.
+    files: Vec<PathBuf>,
+    /// The composed robots' own SRDFs.
+    srdfs: Vec<compose::PrefixedSrdf>,
+}
+
+fn load_robot(
+    task: &TaskFile,
+    robots: &task::RobotField,
+    task_path: &Path,
+    packages: &packages::PackageIndex,
+    xacro_args: &[(String, String)],
+    options: &LoadOptions,
+) -> Result<LoadedRobot> {
+    let dir = task_path.parent().unwrap_or(Path::new("."));
+    if let task::RobotField::One(name) = robots {
+        if task.obstacle.is_empty() {
+            let robot_path = dir.join(name);
+            if !robot_path.exists() {
+                return Err(Error::TaskField {
+                    path: task_path.into(),
+                    field: "robot".into(),
+                    message: format!("no such file `{}`", robot_path.display()),
+                });
+            }
+            return Ok(LoadedRobot {
+                model: load_urdf(&robot_path, packages, xacro_args)?,
+                path: robot_path.clone(),
+                files: vec![robot_path],
+                srdfs: Vec::new(),
+            });
+        }
+    }
+    let robots = match robots {
+        task::RobotField::One(name) => vec![task::RobotSpec {
+            description: name.clone(),
+            prefix: String::new(),
+            base: task::Pose::default(),
+            srdf: None,
+            xacro_args: task.xacro_args.clone(),
+        }],
+        task::RobotField::Many(robots) => robots.clone(),
+    };
+    if robots.is_empty() {
+        return Err(Error::TaskField {
+            path: task_path.into(),
+            field: "robot".into(),
+            message: "no [[robot]] entry".into(),
+        });
+    }
+    let composed = compose::compose(
+        task_path,
+        dir,
+        &robots,
+        &task.obstacle,
+        packages,
+        &options.xacro_args,
+    )?;
+    urdf_check::precheck(&composed.urdf).map_err(|m| Error::Urdf {
+        path: task_path.into(),
+        message: format!("the scene composed from [[robot]] and [[obstacle]]: {m}"),
+    })?;
+    Ok(LoadedRobot {
+        model: urdf::model_from_text(&composed.urdf, task_path, dir, packages)?,
+        path: task_path.to_path_buf(),
+        files: composed.files,
+        srdfs: composed.srdfs,
+    })
+}
+
 impl Scene {
     /// Reads and checks a task file and everything it refers to.
     pub fn load(task_path: &Path, options: &LoadOptions) -> Result<Scene> {
@@ -325,58 +401,12 @@ impl Scene {
             field,
             message,
         })?;
-        let (robot, robot_path, robot_files, robot_srdfs) = match &robots {
-            task::RobotField::One(name) if task.obstacle.is_empty() => {
-                let robot_path = dir.join(name);
-                if !robot_path.exists() {
-                    return Err(Error::TaskField {
-                        path: task_path.into(),
-                        field: "robot".into(),
-                        message: format!("no such file `{}`", robot_path.display()),
-                    });
-                }
-                let robot = load_urdf(&robot_path, &packages, &xacro_args)?;
-                (robot, robot_path.clone(), vec![robot_path], Vec::new())
-            }
-            field => {
-                let robots = match field {
-                    task::RobotField::One(name) => vec![task::RobotSpec {
-                        description: name.clone(),
-                        prefix: String::new(),
-                        base: task::Pose::default(),
-                        srdf: None,
-                        xacro_args: task.xacro_args.clone(),
-                    }],
-                    task::RobotField::Many(robots) => robots.clone(),
-                };
-                if robots.is_empty() {
-                    return Err(Error::TaskField {
-                        path: task_path.into(),
-                        field: "robot".into(),
-                        message: "no [[robot]] entry".into(),
-                    });
-                }
-                let composed = compose::compose(
-                    task_path,
-                    dir,
-                    &robots,
-                    &task.obstacle,
-                    &packages,
-                    &options.xacro_args,
-                )?;
-                urdf_check::precheck(&composed.urdf).map_err(|m| Error::Urdf {
-                    path: task_path.into(),
-                    message: format!("the scene composed from [[robot]] and [[obstacle]]: {m}"),
-                })?;
-                let robot = urdf::model_from_text(&composed.urdf, task_path, dir, &packages)?;
-                (
-                    robot,
-                    task_path.to_path_buf(),
-                    composed.files,
-                    composed.srdfs,
-                )
-            }
-        };
+        let LoadedRobot {
+            model: robot,
+            path: robot_path,
+            files: robot_files,
+            srdfs: robot_srdfs,
+        } = load_robot(&task, &robots, task_path, &packages, &xacro_args, options)?;
         let check = Checker {
             task_path,
             robot_path: &robot_path,
@@ -428,41 +458,57 @@ impl Scene {
             axis_velocities: Vec::new(),
             axis_accelerations: Vec::new(),
         };
+        scene.read_axis_limits(&task, dir, &xacro_args, &robot.velocities)?;
+        scene.input_hash = scene.hash(&srdf_bytes);
+        scene.hash_pairs();
+        Ok(scene)
+    }
+
+    /// Each axis's velocity and acceleration limits (task units): the task's `joint_limits`
+    /// file first, then the description's velocities (`velocities`, per joint, internal
+    /// units).
+    fn read_axis_limits(
+        &mut self,
+        task: &TaskFile,
+        dir: &Path,
+        xacro_args: &[(String, String)],
+        velocities: &[Option<f64>],
+    ) -> Result<()> {
         let file_limits = match &task.joint_limits {
             Some(file) => {
                 let path = dir.join(file);
-                let limits = limits::read(&path, &xacro_args)?;
-                scene.input_files.push(path);
+                let limits = limits::read(&path, xacro_args)?;
+                self.input_files.push(path);
                 limits
             }
             None => Default::default(),
         };
-        let axis_limits: Vec<limits::JointLimits> = scene
+        let axis_limits: Vec<limits::JointLimits> = self
             .axes
             .iter()
             .map(|a| file_limits.get(&a.joint).copied().unwrap_or_default())
             .collect();
-        scene.axis_velocities = scene
+        self.axis_velocities = self
             .axes
             .iter()
-            .zip(&scene.axis_joints)
+            .zip(&self.axis_joints)
             .zip(&axis_limits)
-            .map(|((a, &j), l)| {
-                l.velocity
-                    .or(robot.velocities[j])
-                    .map(|v| a.unit.from_internal(v))
-            })
+            .map(|((a, &j), l)| l.velocity.or(velocities[j]).map(|v| a.unit.from_internal(v)))
             .collect();
-        scene.axis_accelerations = scene
+        self.axis_accelerations = self
             .axes
             .iter()
             .zip(&axis_limits)
             .map(|(a, l)| l.acceleration.map(|v| a.unit.from_internal(v)))
             .collect();
-        scene.input_hash = scene.hash(&srdf_bytes);
+        Ok(())
+    }
+
+    /// Every pair's hash ([`Pair::hash`]).
+    fn hash_pairs(&mut self) {
         // Each cloud hashed once, not once per pair: on two real arms (109 pairs) hashing
         // every pair's clouds took 0.2 s, three quarters of loading the scene.
-        let clouds: Vec<[u8; 32]> = scene
+        let clouds: Vec<[u8; 32]> = self
             .bodies
             .iter()
             .map(|b| {
@@ -471,10 +517,9 @@ impl Scene {
                 h.finalize().into()
             })
             .collect();
-        for k in 0..scene.pairs.len() {
-            scene.pairs[k].hash = scene.pair_hash(&scene.pairs[k], &clouds);
+        for k in 0..self.pairs.len() {
+            self.pairs[k].hash = self.pair_hash(&self.pairs[k], &clouds);
         }
-        Ok(scene)
     }
 
     /// Hash of what pair `pair`'s decision depends on: delta, its axes, the two clouds (by

@@ -77,6 +77,28 @@ pub(crate) fn model_from_text(
     packages: &PackageIndex,
 ) -> Result<RobotModel> {
     let robot = urdf_rs::read_from_string(text).map_err(|e| urdf_error(path, e.to_string()))?;
+    let velocities: Vec<Option<f64>> = robot
+        .joints
+        .iter()
+        .map(|j| {
+            (j.limit.velocity > 0.0 && j.limit.velocity.is_finite()).then_some(j.limit.velocity)
+        })
+        .collect();
+    let (tree, held_joints) = kinematic_tree(&robot, path)?;
+    let (collision, mesh_files) = collision_shapes(&robot, path, base, packages)?;
+    Ok(RobotModel {
+        name: robot.name,
+        tree,
+        collision,
+        mesh_files,
+        held_joints,
+        velocities,
+    })
+}
+
+/// The robot's links and joints as a tree, and the joints held where the URDF puts them
+/// (planar and floating ones).
+fn kinematic_tree(robot: &urdf_rs::Robot, path: &Path) -> Result<(KinematicTree, Vec<String>)> {
     let links: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let link_index: HashMap<&str, usize> = links
         .iter()
@@ -93,13 +115,6 @@ pub(crate) fn model_from_text(
     };
     let mut joints = Vec::with_capacity(robot.joints.len());
     let mut held_joints = Vec::new();
-    let velocities: Vec<Option<f64>> = robot
-        .joints
-        .iter()
-        .map(|j| {
-            (j.limit.velocity > 0.0 && j.limit.velocity.is_finite()).then_some(j.limit.velocity)
-        })
-        .collect();
     for j in &robot.joints {
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => JointKind::Fixed,
@@ -177,7 +192,17 @@ pub(crate) fn model_from_text(
         }
     }
     let tree = KinematicTree::new(links, joints).map_err(|e| urdf_error(path, e.to_string()))?;
+    Ok((tree, held_joints))
+}
 
+/// Each link's collision shapes placed in its frame, and the mesh files read (each file at
+/// each scale loaded once).
+fn collision_shapes(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    base: &Path,
+    packages: &PackageIndex,
+) -> Result<(Vec<Vec<PlacedShape>>, Vec<PathBuf>)> {
     let mut meshes: HashMap<(PathBuf, [u64; 3]), Arc<crate::geometry::TriangleMesh>> =
         HashMap::new();
     let mut mesh_files = Vec::new();
@@ -251,14 +276,7 @@ pub(crate) fn model_from_text(
         }
         collision.push(shapes);
     }
-    Ok(RobotModel {
-        name: robot.name,
-        tree,
-        collision,
-        mesh_files,
-        held_joints,
-        velocities,
-    })
+    Ok((collision, mesh_files))
 }
 
 fn urdf_error(path: &Path, message: String) -> Error {

@@ -142,6 +142,17 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
         return math(name, &args);
     }
     match name {
+        "len" | "str" | "repr" | "float" | "int" | "bool" | "list" | "tuple" | "dict" => convert(name, args, kwargs),
+        "min" | "max" | "abs" | "round" | "sum" | "divmod" => arithmetic(name, args),
+        "all" | "any" | "range" | "enumerate" | "zip" | "reversed" | "sorted" => sequence(name, args, kwargs),
+        "ord" | "chr" => character(name, args),
+        _ => Err(format!("{name}() is not supported")),
+    }
+}
+
+/// Python's conversions: `len`, `str`, `repr`, `float`, `int`, `bool`, `list`, `tuple`, `dict`.
+fn convert(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Result<Value, String> {
+    match name {
         "len" => {
             let [v] = take::<1>(name, args)?;
             let n = match &v {
@@ -210,6 +221,13 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
             }
             Ok(Value::dict(items))
         }
+        _ => unreachable!("`{name}` is dispatched by `call`"),
+    }
+}
+
+/// Python's arithmetic on values: `min`, `max`, `abs`, `round`, `sum`, `divmod`.
+fn arithmetic(name: &str, args: Vec<Value>) -> Result<Value, String> {
+    match name {
         "min" | "max" => {
             let items = if args.len() == 1 {
                 args[0].items()?
@@ -267,12 +285,6 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
             }
             _ => Err("round() takes 1 or 2 arguments".into()),
         },
-        "all" => Ok(Value::Bool(
-            take::<1>(name, args)?[0].items()?.iter().all(Value::truthy),
-        )),
-        "any" => Ok(Value::Bool(
-            take::<1>(name, args)?[0].items()?.iter().any(Value::truthy),
-        )),
         "sum" => {
             let mut items = args.into_iter();
             let iterable = items.next().ok_or("sum() takes at least 1 argument")?;
@@ -288,6 +300,25 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
             }
             Ok(total)
         }
+        "divmod" => {
+            let [a, b] = take::<2>(name, args)?;
+            let q = super::expr::eval_binary("//", &a, &b)?;
+            let r = super::expr::eval_binary("%", &a, &b)?;
+            Ok(Value::Tuple(Rc::from(vec![q, r])))
+        }
+        _ => unreachable!("`{name}` is dispatched by `call`"),
+    }
+}
+
+/// Python's functions over sequences: `all`, `any`, `range`, `enumerate`, `zip`, `reversed`, `sorted`.
+fn sequence(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Result<Value, String> {
+    match name {
+        "all" => Ok(Value::Bool(
+            take::<1>(name, args)?[0].items()?.iter().all(Value::truthy),
+        )),
+        "any" => Ok(Value::Bool(
+            take::<1>(name, args)?[0].items()?.iter().any(Value::truthy),
+        )),
         "range" => {
             let bounds = args
                 .iter()
@@ -366,12 +397,13 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
                 None => Ok(Value::list(items)),
             }
         }
-        "divmod" => {
-            let [a, b] = take::<2>(name, args)?;
-            let q = super::expr::eval_binary("//", &a, &b)?;
-            let r = super::expr::eval_binary("%", &a, &b)?;
-            Ok(Value::Tuple(Rc::from(vec![q, r])))
-        }
+        _ => unreachable!("`{name}` is dispatched by `call`"),
+    }
+}
+
+/// Python's `ord` and `chr`.
+fn character(name: &str, args: Vec<Value>) -> Result<Value, String> {
+    match name {
         "ord" => {
             let [v] = take::<1>(name, args)?;
             let s = text_of(name, &v)?;
@@ -390,7 +422,7 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
                 .map(|c| Value::str(&c.to_string()))
                 .ok_or_else(|| format!("chr() arg {code} not in range"))
         }
-        _ => Err(format!("{name}() is not supported")),
+        _ => unreachable!("`{name}` is dispatched by `call`"),
     }
 }
 

@@ -1,0 +1,577 @@
+//! Running a [`PlanRequest`]: [`plan`] over a scene's oracles and an optional stored C-space,
+//! the grid and sampling searches it hands the request to, and the [`PlanOutcome`] they
+//! fill.
+//!
+//! Paths come back in one convention: unwrapped (no move jumps a period on a circular
+//! axis) and anchored at the start exactly as the user gave it, so that a controller
+//! handed the path never turns a full revolution between two equal poses.
+
+use super::request::{
+    axis_speeds, default_order, CostKind, PlanRequest, PlanSetting, Planner, SpeedSource,
+    DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS,
+};
+use super::{check_cspace_matches, BlockingPairs, GridPlanner};
+use crate::collision::{Method, Oracles};
+use crate::cspace::{regions, CSpace, Meta, Regions};
+use crate::plan::{
+    self, ContinuousOptions, ContinuousStatus, Cost, Grid, Limits, MotionSpace, Neighbourhood,
+};
+use crate::profile::{path_times, unwrap};
+use crate::scene::{PairName, Scene};
+use crate::verify::{axis_ranges, Certifier};
+use crate::{Error, Result};
+#[cfg(feature = "zarr")]
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A stored C-space a grid planner searches: in memory, or a finished store read a chunk at
+/// a time.
+#[derive(Clone, Copy)]
+pub enum StoredGrid<'a> {
+    /// A C-space in memory.
+    Memory(&'a CSpace),
+    /// A finished Zarr store.
+    #[cfg(feature = "zarr")]
+    Store(&'a Arc<crate::store::StoredCSpace>),
+}
+
+#[cfg(feature = "zarr")]
+impl<'a> From<&'a crate::store::Opened> for StoredGrid<'a> {
+    fn from(opened: &'a crate::store::Opened) -> Self {
+        match opened {
+            crate::store::Opened::Memory(c) => StoredGrid::Memory(c),
+            crate::store::Opened::Store(s) => StoredGrid::Store(s),
+        }
+    }
+}
+
+impl StoredGrid<'_> {
+    fn regions(&self) -> &dyn Regions {
+        match self {
+            StoredGrid::Memory(c) => *c,
+            #[cfg(feature = "zarr")]
+            StoredGrid::Store(s) => s.as_ref(),
+        }
+    }
+
+    fn meta(&self) -> &Meta {
+        self.regions().meta()
+    }
+}
+
+/// How a plan ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanStatus {
+    /// A path was found.
+    Found,
+    /// Proven: no path exists on the grid (for the decomposition, see
+    /// [`PlanOutcome::full_search`]).
+    Infeasible,
+    /// A limit was reached first: no answer either way. Sampling planners end here when no
+    /// path was found, since they cannot prove that none exists.
+    LimitReached,
+    /// The search's arrays would take more than the memory limit: nothing was searched.
+    TooLarge {
+        /// Bytes the search needs.
+        bytes: u64,
+    },
+    /// The start is in collision.
+    InvalidStart {
+        /// The pairs that block it (empty when they cannot be named).
+        pairs: Vec<PairName>,
+    },
+    /// The goal is in collision.
+    InvalidGoal {
+        /// The pairs that block it.
+        pairs: Vec<PairName>,
+    },
+    /// The request cannot be planned with (a planner's own refusal of its options).
+    InvalidOptions {
+        /// The setting at fault.
+        setting: PlanSetting,
+        /// Why.
+        message: String,
+    },
+}
+
+impl PlanStatus {
+    /// The status's name: `found`, `infeasible`, `limit-reached`, `too-large`,
+    /// `invalid-start`, `invalid-goal` or `invalid-options`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PlanStatus::Found => "found",
+            PlanStatus::Infeasible => "infeasible",
+            PlanStatus::LimitReached => "limit-reached",
+            PlanStatus::TooLarge { .. } => "too-large",
+            PlanStatus::InvalidStart { .. } => "invalid-start",
+            PlanStatus::InvalidGoal { .. } => "invalid-goal",
+            PlanStatus::InvalidOptions { .. } => "invalid-options",
+        }
+    }
+}
+
+/// What the decomposition's fallback, the full search, answered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FullSearch {
+    /// Steps of the path it found; `None` when it proved that none exists or gave up.
+    pub steps: Option<usize>,
+    /// The cost of that path.
+    pub cost: Option<f64>,
+}
+
+/// What shortcutting did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShortcutReport {
+    /// Rounds run.
+    pub rounds: usize,
+    /// Configurations before.
+    pub before: usize,
+    /// Configurations after.
+    pub after: usize,
+}
+
+/// What a store's chunk cache read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChunkReads {
+    /// Chunks read.
+    pub loads: u64,
+    /// Chunks the cache holds at most.
+    pub capacity: usize,
+    /// Bytes the cache holds at most.
+    pub bytes: u64,
+}
+
+/// A plan's outcome: the status, the path (empty unless found) and what the search reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOutcome {
+    /// How it ended.
+    pub status: PlanStatus,
+    /// The planner that ran.
+    pub planner: Planner,
+    /// The path (task units), unwrapped and starting at the request's start exactly.
+    pub path: Vec<Vec<f64>>,
+    /// Arrival time at each configuration (s), each move at its slowest axis's speed.
+    pub times: Vec<f64>,
+    /// Length in task units (Euclidean, the short way round on circular axes).
+    pub length: f64,
+    /// The axis speeds of `times` and of the time cost.
+    pub speeds: Vec<f64>,
+    /// Where they came from.
+    pub speed_source: SpeedSource,
+    /// The method motions were certified by (continuous planners and shortcutting).
+    pub method: Method,
+    /// The seed of the samples.
+    pub seed: u64,
+    /// Grid planners: the found path's cost, and what that cost counts.
+    pub cost: Option<(f64, CostKind)>,
+    /// Grid planners: cells expanded.
+    pub expanded: Option<usize>,
+    /// Continuous planners: samples drawn.
+    pub iterations: Option<usize>,
+    /// Exact distances measured by the certified motions.
+    pub distance_queries: u64,
+    /// The search's time (s), shortcutting included.
+    pub seconds: f64,
+    /// When the decomposition proved that it finds no path: the full search's answer, which
+    /// tells a closed section from a closed C-space.
+    pub full_search: Option<FullSearch>,
+    /// Shortcutting, when it ran.
+    pub shortcut: Option<ShortcutReport>,
+    /// A store's chunk reads.
+    pub chunks: Option<ChunkReads>,
+}
+
+impl PlanOutcome {
+    /// The error a front end raises for an outcome that is a refusal of the request (a start
+    /// or goal in collision, options the planner refused); `None` otherwise.
+    pub fn refusal(&self, request: &PlanRequest) -> Option<Error> {
+        let shown = |c: &[f64]| {
+            let values: Vec<String> = c.iter().map(f64::to_string).collect();
+            values.join(",")
+        };
+        match &self.status {
+            PlanStatus::InvalidStart { pairs } => Some(Error::Blocked {
+                location: "start".into(),
+                shown: shown(&request.start),
+                pairs: pairs.clone(),
+            }),
+            PlanStatus::InvalidGoal { pairs } => Some(Error::Blocked {
+                location: "goal".into(),
+                shown: shown(&request.goal),
+                pairs: pairs.clone(),
+            }),
+            PlanStatus::InvalidOptions { setting, message } => Some(setting.refuse(message)),
+            _ => None,
+        }
+    }
+}
+
+/// Plans `request` on the scene of `oracles`: on `stored` (a C-space computed for it) for
+/// the grid planners, over the continuous ranges with motions certified by the oracle of the
+/// request's method otherwise. Errors are refusals of the request before any search
+/// ([`PlanRequest::check`], a grid planner without a C-space, a C-space of another task, a
+/// start or goal off the grid); every end of a search is a [`PlanStatus`].
+pub fn plan(
+    oracles: &Oracles,
+    stored: Option<StoredGrid<'_>>,
+    request: &PlanRequest,
+) -> Result<PlanOutcome> {
+    let scene = oracles.scene();
+    request.check(scene)?;
+    let (speeds, speed_source) = axis_speeds(scene, request.speeds.as_deref());
+    let clock = Instant::now();
+    let mut outcome = PlanOutcome {
+        status: PlanStatus::Found,
+        planner: request.planner,
+        path: Vec::new(),
+        times: Vec::new(),
+        length: 0.0,
+        speeds,
+        speed_source,
+        method: request.method(),
+        seed: request.seed(),
+        cost: None,
+        expanded: None,
+        iterations: None,
+        distance_queries: 0,
+        seconds: 0.0,
+        full_search: None,
+        shortcut: None,
+        chunks: None,
+    };
+    let new_certifier = || Certifier::from_oracle(oracles.get(request.method(), false));
+    let (path, certifier) = if request.planner.needs_grid() {
+        let Some(stored) = stored else {
+            return Err(PlanSetting::CSpace.refuse(format!(
+                "{} searches a stored C-space: give the one computed for the task (`cspace \
+                 compute`), or use a continuous planner (rrt-connect, rrt-star, prm)",
+                request.planner.name()
+            )));
+        };
+        (on_grid(oracles, stored, request, &mut outcome)?, None)
+    } else {
+        let certifier = new_certifier();
+        (
+            on_ranges(&certifier, request, &mut outcome),
+            Some(certifier),
+        )
+    };
+    let Some(path) = path else {
+        outcome.seconds = clock.elapsed().as_secs_f64();
+        return Ok(outcome);
+    };
+    let rounds = request.shortcut_rounds();
+    let path = if rounds > 0 {
+        let certifier = certifier.unwrap_or_else(new_certifier);
+        let shorter = plan::shortcut(&certifier, &path, rounds, request.seed());
+        outcome.shortcut = Some(ShortcutReport {
+            rounds,
+            before: path.len(),
+            after: shorter.len(),
+        });
+        outcome.distance_queries = certifier.oracle().distance_queries();
+        shorter
+    } else {
+        path
+    };
+    outcome.seconds = clock.elapsed().as_secs_f64();
+    outcome.path = anchored(scene, &path, &request.start, &request.goal);
+    outcome.times = path_times(&outcome.path, &outcome.speeds);
+    outcome.length = plan::path_length(&axis_ranges(&scene.axes), &outcome.path);
+    Ok(outcome)
+}
+
+/// A grid search; the path (cell values) when found, the status in `outcome` otherwise.
+fn on_grid(
+    oracles: &Oracles,
+    stored: StoredGrid<'_>,
+    request: &PlanRequest,
+    outcome: &mut PlanOutcome,
+) -> Result<Option<Vec<Vec<f64>>>> {
+    let scene = oracles.scene();
+    let regions = stored.regions();
+    check_cspace_matches(scene, stored.meta(), "cspace".as_ref())?;
+    let cells = match grid_ends(oracles, regions, request)? {
+        Ok(cells) => cells,
+        Err(refused) => {
+            outcome.status = refused;
+            return Ok(None);
+        }
+    };
+    let (start, goal) = (&cells[0], &cells[1]);
+    let axes = &stored.meta().axes;
+    let steps: Vec<f64> = axes.iter().map(|a| a.step).collect();
+    let kind = request.cost.unwrap_or_default();
+    let cost = match kind {
+        CostKind::Time => Cost::Time {
+            steps,
+            speeds: outcome.speeds.clone(),
+        },
+        CostKind::Euclidean => Cost::Euclidean { steps },
+    };
+    let planner = match request.planner {
+        Planner::Astar2d2d => GridPlanner::Decomposed(
+            request
+                .order
+                .clone()
+                .unwrap_or_else(|| default_order(axes.len())),
+        ),
+        _ => GridPlanner::Astar,
+    };
+    let budget = request
+        .memory_limit
+        .map(|m| (m * 1048576.0) as u64)
+        .or_else(crate::files::available_memory);
+    let search = |grid: &Grid, held: u64| {
+        let limits = Limits {
+            cells: request.max_cells,
+            seconds: request.time_limit,
+            bytes: budget.map(|b| b.saturating_sub(held)),
+        };
+        super::search_grid(
+            grid,
+            start,
+            goal,
+            &planner,
+            request.neighbourhood.unwrap_or(Neighbourhood::Full),
+            &cost,
+            limits,
+        )
+    };
+    let planned = match stored {
+        StoredGrid::Memory(c) => search(&super::grid(c), 0),
+        #[cfg(feature = "zarr")]
+        StoredGrid::Store(s) => {
+            let mib = request.chunk_cache.unwrap_or(DEFAULT_CHUNK_CACHE_MIB);
+            let cache = crate::store::ChunkCache::new(s.clone(), (mib * 1048576.0) as u64);
+            let grid = Grid {
+                shape: s.meta().grid_shape(),
+                cells: plan::Cells::Lookup(&cache),
+            };
+            let planned = search(&grid, cache.bytes());
+            if let Some(e) = cache.error() {
+                return Err(e);
+            }
+            outcome.chunks = Some(ChunkReads {
+                loads: cache.loads(),
+                capacity: cache.capacity(),
+                bytes: cache.bytes(),
+            });
+            planned
+        }
+    };
+    record(planned, axes, kind, outcome)
+}
+
+/// The cells of the request's start and goal on the stored grid, or the status of an end
+/// in collision (with the pairs that block it, named by `oracles` where the C-space has no
+/// factors). An end off the grid is an error.
+fn grid_ends(
+    oracles: &Oracles,
+    regions: &dyn Regions,
+    request: &PlanRequest,
+) -> Result<std::result::Result<[Vec<usize>; 2], PlanStatus>> {
+    let scene = oracles.scene();
+    let mut cells = Vec::with_capacity(2);
+    for (config, location) in [(&request.start, "start"), (&request.goal, "goal")] {
+        let index = regions.meta().cell_of(config, location)?;
+        if regions::occupied(regions, &index)? {
+            let namer = BlockingPairs::with_oracles(regions, Some(scene), |_, method| {
+                oracles.get(method, false)
+            });
+            let (_, pairs) = namer.at(&index)?;
+            return Ok(Err(if location == "start" {
+                PlanStatus::InvalidStart { pairs }
+            } else {
+                PlanStatus::InvalidGoal { pairs }
+            }));
+        }
+        cells.push(index);
+    }
+    let [start, goal]: [Vec<usize>; 2] = cells.try_into().expect("two ends");
+    Ok(Ok([start, goal]))
+}
+
+/// A grid search's answer into `outcome`; the path (cell values) when found.
+fn record(
+    planned: super::GridPlan,
+    axes: &[crate::scene::GridAxis],
+    kind: CostKind,
+    outcome: &mut PlanOutcome,
+) -> Result<Option<Vec<Vec<f64>>>> {
+    outcome.full_search = planned.full_search.map(|full| match full {
+        plan::PlanStatus::Found { path, cost, .. } => FullSearch {
+            steps: Some(path.len() - 1),
+            cost: Some(cost),
+        },
+        _ => FullSearch {
+            steps: None,
+            cost: None,
+        },
+    });
+    Ok(match planned.status {
+        plan::PlanStatus::Found {
+            path,
+            cost,
+            expanded,
+        } => {
+            outcome.cost = Some((cost, kind));
+            outcome.expanded = Some(expanded);
+            Some(super::cell_values(axes, &path))
+        }
+        plan::PlanStatus::Infeasible { expanded } => {
+            outcome.expanded = Some(expanded);
+            outcome.status = PlanStatus::Infeasible;
+            None
+        }
+        plan::PlanStatus::LimitReached { expanded } => {
+            outcome.expanded = Some(expanded);
+            outcome.status = PlanStatus::LimitReached;
+            None
+        }
+        plan::PlanStatus::TooLarge { bytes } => {
+            outcome.status = PlanStatus::TooLarge { bytes };
+            None
+        }
+        plan::PlanStatus::InvalidStart(message) | plan::PlanStatus::InvalidGoal(message) => {
+            return Err(Error::Config {
+                location: "start/goal".into(),
+                message,
+            })
+        }
+    })
+}
+
+/// A sampling planner over the continuous ranges; the path when found.
+fn on_ranges(
+    certifier: &Certifier,
+    request: &PlanRequest,
+    outcome: &mut PlanOutcome,
+) -> Option<Vec<Vec<f64>>> {
+    let space: &dyn MotionSpace = certifier;
+    let options = ContinuousOptions {
+        seed: request.seed(),
+        max_iterations: request.max_iterations.unwrap_or(DEFAULT_ITERATIONS),
+        step: request
+            .extend
+            .unwrap_or_else(|| plan::default_step(space.ranges())),
+        ..ContinuousOptions::default()
+    };
+    let planner = match request.planner {
+        Planner::RrtConnect => super::ContinuousPlanner::RrtConnect,
+        Planner::RrtStar => super::ContinuousPlanner::RrtStar,
+        _ => super::ContinuousPlanner::Prm,
+    };
+    let (start, goal) = (&request.start, &request.goal);
+    let status = super::search_continuous(space, planner, start, goal, &options);
+    outcome.distance_queries = certifier.oracle().distance_queries();
+    let blocking = |config: &[f64]| -> Vec<PairName> {
+        let oracle = certifier.oracle();
+        let scene = oracle.scene();
+        oracle
+            .blocking(config)
+            .into_iter()
+            .map(|p| scene.pair_name(p))
+            .collect()
+    };
+    match status {
+        ContinuousStatus::Found {
+            path, iterations, ..
+        } => {
+            outcome.iterations = Some(iterations);
+            return Some(path);
+        }
+        ContinuousStatus::InvalidStart => {
+            outcome.status = PlanStatus::InvalidStart {
+                pairs: blocking(start),
+            }
+        }
+        ContinuousStatus::InvalidGoal => {
+            outcome.status = PlanStatus::InvalidGoal {
+                pairs: blocking(goal),
+            }
+        }
+        ContinuousStatus::InvalidOptions(message) => {
+            outcome.status = PlanStatus::InvalidOptions {
+                setting: if request.extend.is_some() {
+                    PlanSetting::Extend
+                } else {
+                    PlanSetting::MaxIterations
+                },
+                message,
+            }
+        }
+        ContinuousStatus::LimitReached { iterations } => {
+            outcome.iterations = Some(iterations);
+            outcome.status = PlanStatus::LimitReached;
+        }
+    }
+    None
+}
+
+/// `path` unwrapped on the scene's circular axes and shifted by whole periods so that it
+/// starts at `start` exactly; its first configuration is `start` itself, and its last is
+/// `goal` (a whole number of periods away on circular axes) where it lies there to rounding.
+fn anchored(scene: &Scene, path: &[Vec<f64>], start: &[f64], goal: &[f64]) -> Vec<Vec<f64>> {
+    let periods = super::periods(scene);
+    let mut out = unwrap(path, &periods);
+    let Some(first) = out.first().cloned() else {
+        return out;
+    };
+    for (k, period) in periods.iter().enumerate() {
+        if let Some(period) = period {
+            let shift = ((start[k] - first[k]) / period).round() * period;
+            for config in &mut out {
+                config[k] += shift;
+            }
+        }
+    }
+    out[0] = start.to_vec();
+    if out.len() > 1 {
+        let last = out.len() - 1;
+        for (k, period) in periods.iter().enumerate() {
+            let at = out[last][k];
+            let target = match period {
+                Some(p) => goal[k] + ((at - goal[k]) / p).round() * p,
+                None => goal[k],
+            };
+            if (at - target).abs() <= 1e-9 * target.abs().max(1.0) {
+                out[last][k] = target;
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::example_scene;
+
+    #[test]
+    fn a_path_is_anchored_at_the_start_as_given() {
+        let (_dir, scene) = example_scene(&[10.0, 10.0, 10.0, 10.0]);
+        // The first axis wraps (0 to 350 by 10): a grid path from the cell of 180 through
+        // the seam, given as a start of -180.
+        assert!(scene.axes[0].period().is_some());
+        let path = vec![
+            vec![180.0, 0.0, 0.0, 0.0],
+            vec![0.0, 0.0, 0.0, 0.0],
+            vec![350.0, 0.0, 0.0, 0.0],
+        ];
+        let out = anchored(
+            &scene,
+            &path,
+            &[-180.0, 0.0, 0.0, 0.0],
+            &[-10.0, 0.0, 0.0, 0.0],
+        );
+        assert_eq!(out[0], [-180.0, 0.0, 0.0, 0.0]);
+        assert_eq!(out[2], [-370.0, 0.0, 0.0, 0.0]);
+        let across = [vec![350.0, 0.0, 0.0, 0.0], vec![0.0, 0.0, 0.0, 0.0]];
+        let out = anchored(&scene, &across, &[350.0, 0.0, 0.0, 0.0], &[0.0; 4]);
+        assert_eq!(
+            out[1][0], 360.0,
+            "the goal a whole turn away, continuing the motion"
+        );
+    }
+}
