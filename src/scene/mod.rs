@@ -18,7 +18,6 @@ pub mod task;
 mod urdf;
 mod urdf_check;
 pub mod xacro;
-mod yaml;
 
 use check::{choose_pairs, sample_bodies, Checker};
 pub use configs::{parse_config, parse_path, read_configs, read_path, read_rows, PathFile};

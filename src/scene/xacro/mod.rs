@@ -1,26 +1,12 @@
-//! xacro descriptions, expanded by cspace's own processor. The `xacro-rs` crate was measured
-//! first on the descriptions in `../shared/robots`: it expands ur_description's UR5 and UR10
-//! but stops on franka_description (`xyz.split(' ')[1]`, a method call then an index) and on
-//! panda_moveit_config (list comprehensions over `python.range`, `others.pop(0)` on a list a
-//! recursive macro forwards with `^`), so the Python subset those use is written here:
-//! `expr` evaluates `${}` expressions, `doc` expands the document as python xacro 2.x
-//! does, and errors name the file and line of the element at fault and the macros being
-//! expanded. `$(find NAME)` resolves through the same package index as `package://` URIs.
-
-mod builtins;
-mod doc;
-mod expr;
-mod value;
+//! xacro descriptions, expanded by the workspace's `xacro` crate (`crates/xacro`), with its
+//! errors as the library's [`Error::Xacro`] and the task's xacro arguments merged with the
+//! command line's.
 
 use super::packages::PackageIndex;
 use crate::{Error, Result};
 use std::path::Path;
 
-/// Whether `path` names a xacro file (`.xacro`, as in `ur5.xacro` or `panda.urdf.xacro`).
-pub fn is_xacro(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("xacro"))
-}
+pub use ::xacro::is_xacro;
 
 /// A description's xacro arguments: those of its task entry, then the command line's, which
 /// win where both name one.
@@ -44,183 +30,14 @@ pub fn expand_with_messages(
     args: &[(String, String)],
     packages: &PackageIndex,
 ) -> Result<(String, Vec<String>)> {
-    let mut processor = doc::Processor::new(packages, args);
-    match processor.run(path) {
-        Ok(text) => Ok((text, processor.warnings)),
-        Err(f) => Err(Error::Xacro {
-            path: f.file,
-            line: f.line,
-            message: f.message,
-        }),
-    }
+    ::xacro::expand_with_messages(path, args, packages).map_err(|f| Error::Xacro {
+        path: f.file,
+        line: f.line,
+        message: f.message,
+    })
 }
 
 /// The URDF (or SRDF) text that `path` expands to with `args` (`name:=value` pairs).
 pub fn expand(path: &Path, args: &[(String, String)], packages: &PackageIndex) -> Result<String> {
     expand_with_messages(path, args, packages).map(|(text, _)| text)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn workspace(files: &[(&str, &str)]) -> tempfile::TempDir {
-        let dir = tempfile::tempdir().unwrap();
-        for (name, text) in files {
-            let path = dir.path().join(name);
-            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-            std::fs::write(path, text).unwrap();
-        }
-        dir
-    }
-
-    /// The elements of an expansion, one per line, without the header and indentation.
-    fn expand_lines(dir: &Path, file: &str, args: &[(&str, &str)]) -> Vec<String> {
-        let packages = PackageIndex::new(&[dir.to_path_buf()]);
-        let args: Vec<(String, String)> = args
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect();
-        let text = expand(&dir.join(file), &args, &packages).unwrap();
-        text.lines().skip(2).map(|l| l.trim().to_string()).collect()
-    }
-
-    const NS: &str = "xmlns:xacro=\"http://www.ros.org/wiki/xacro\"";
-
-    #[test]
-    fn macros_blocks_scopes_and_namespaces_expand_as_python_xacro_does() {
-        let main = format!(
-            r#"<robot name="r" {NS}>
-  <xacro:arg name="side" default="left"/>
-  <xacro:property name="width" value="0.5"/>
-  <xacro:property name="half" value="${{width / 2}}"/>
-  <xacro:property name="shape"><box size="1 2 3"/></xacro:property>
-  <xacro:include filename="$(find lib)/parts.xacro" ns="parts"/>
-  <xacro:macro name="wheel" params="name r:=0.1 *origin **extra">
-    <link name="${{name}}_wheel">
-      <xacro:insert_block name="origin"/>
-      <xacro:insert_block name="extra"/>
-      <xacro:property name="seen" value="${{name}}" scope="parent"/>
-    </link>
-  </xacro:macro>
-  <xacro:wheel name="$(arg side)">
-    <origin xyz="0 ${{half}} 0"/>
-    <extra><inertial/><visual/></extra>
-  </xacro:wheel>
-  <link name="after_${{seen}}"><xacro:insert_block name="shape"/></link>
-  <xacro:parts.post h="${{[i * 2 for i in python.range(3)][-1]}}"/>
-  <xacro:call macro="wheel" name="b" r="0.2"><origin/><e/></xacro:call>
-  <xacro:element xacro:name="joint" name="j"><xacro:attribute name="type" value="fixed"/></xacro:element>
-  <xacro:if value="${{parts.tall > 1 and 'r' in '$(arg side)'}}"><link name="tall"/></xacro:if>
-  <xacro:unless value="false"><link name="kept"/></xacro:unless>
-  <link name="$${{literal}}"/>
-</robot>"#
-        );
-        let parts = format!(
-            r#"<robot {NS}>
-  <xacro:property name="tall" value="3"/>
-  <xacro:macro name="post" params="h"><link name="post_${{h}}_${{tall}}"/></xacro:macro>
-</robot>"#
-        );
-        let dir = workspace(&[
-            ("main.xacro", &main),
-            ("lib/package.xml", "<package><name>lib</name></package>"),
-            ("lib/parts.xacro", &parts),
-        ]);
-        assert_eq!(
-            expand_lines(dir.path(), "main.xacro", &[("side", "right_side")]),
-            [
-                "<robot name=\"r\">",
-                "<link name=\"right_side_wheel\">",
-                "<origin xyz=\"0 0.25 0\"/>",
-                "<inertial/>",
-                "<visual/>",
-                "</link>",
-                "<link name=\"after_right_side\">",
-                "<box size=\"1 2 3\"/>",
-                "</link>",
-                "<link name=\"post_4_3\"/>",
-                "<link name=\"b_wheel\">",
-                "<origin/>",
-                "</link>",
-                "<joint name=\"j\" type=\"fixed\"/>",
-                "<link name=\"tall\"/>",
-                "<link name=\"kept\"/>",
-                "<link name=\"${literal}\"/>",
-                "</robot>",
-            ]
-        );
-    }
-
-    #[test]
-    fn forwarded_lists_are_shared_and_yaml_units_convert() {
-        // panda_moveit_config's recursion: `others.pop(0)` on the list forwarded with `^`.
-        let main = format!(
-            r#"<robot {NS}>
-  <xacro:macro name="each" params="link:=^ others:=^">
-    <xacro:if value="${{others}}">
-      <xacro:property name="other" value="${{others.pop(0)}}"/>
-      <pair a="${{link}}" b="${{other}}"/>
-      <xacro:each/>
-    </xacro:if>
-  </xacro:macro>
-  <xacro:macro name="all" params="link others">
-    <xacro:each/>
-  </xacro:macro>
-  <xacro:property name="fmt" value="l{{}}"/>
-  <xacro:all link="l0" others="${{[fmt.format(i) for i in [1, 2, 3]]}}"/>
-  <xacro:property name="limits" value="${{xacro.load_yaml('limits.yaml')}}" lazy_eval="false"/>
-  <limit upper="${{limits.j1.max}}" lower="${{limits['j1']['min']}}" n="${{len(limits)}}"/>
-</robot>"#
-        );
-        let dir = workspace(&[
-            ("main.xacro", &main),
-            ("limits.yaml", "j1:\n  max: !degrees 180\n  min: -1.5\n"),
-        ]);
-        assert_eq!(
-            expand_lines(dir.path(), "main.xacro", &[]),
-            [
-                "<robot>",
-                "<pair a=\"l0\" b=\"l1\"/>",
-                "<pair a=\"l0\" b=\"l2\"/>",
-                "<pair a=\"l0\" b=\"l3\"/>",
-                "<limit upper=\"3.141592653589793\" lower=\"-1.5\" n=\"1\"/>",
-                "</robot>",
-            ]
-        );
-    }
-
-    #[test]
-    fn an_error_in_an_included_macro_names_its_file_line_and_macro() {
-        let dir = workspace(&[
-            (
-                "main.xacro",
-                &format!("<robot {NS}>\n<xacro:include filename=\"inc/m.xacro\"/>\n<xacro:m/>\n</robot>"),
-            ),
-            (
-                "inc/m.xacro",
-                &format!("<robot {NS}>\n<xacro:macro name=\"m\" params=\"\">\n\n<link name=\"${{1 +}}\"/>\n</xacro:macro>\n</robot>"),
-            ),
-        ]);
-        let packages = PackageIndex::new(&[]);
-        let err = expand(&dir.path().join("main.xacro"), &[], &packages).unwrap_err();
-        let Error::Xacro {
-            path,
-            line,
-            message,
-        } = &err
-        else {
-            panic!("{err}")
-        };
-        assert_eq!(path, &dir.path().join("inc/m.xacro"));
-        assert_eq!(*line, 4);
-        assert!(
-            message.contains("the expression ends where a value was expected"),
-            "{message}"
-        );
-        assert!(
-            message.contains("in macro `m`") && message.contains("m.xacro:2"),
-            "{message}"
-        );
-    }
 }

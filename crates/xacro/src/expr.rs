@@ -4,7 +4,8 @@
 //! arguments, attributes, indexing and slices, and list comprehensions. Anything else (lambda,
 //! sets, generators, f-strings) is refused by name, so a user sees which construct is missing.
 
-use super::value::{Number, Value};
+use crate::ops::{compare, dict_insert, eval_binary, overflow, position, take};
+use crate::value::{Number, Table, Value};
 use std::rc::Rc;
 
 /// What an expression needs from the document it sits in.
@@ -16,7 +17,7 @@ pub trait Host {
     /// A property of a namespace made by `<xacro:include ns="...">`.
     fn namespace_get(
         &mut self,
-        _table: &Rc<super::doc::Table>,
+        _table: &Rc<Table>,
         name: &str,
     ) -> Result<Value, String> {
         Err(format!("name '{name}' is not defined in the namespace"))
@@ -797,28 +798,17 @@ impl Evaluator<'_> {
                             .collect::<Result<_, _>>()?,
                     ));
                 }
-                super::builtins::call(name, args, kwargs)
+                crate::builtins::call(name, args, kwargs)
             }
             Value::Method(receiver, name) => {
                 if !kwargs.is_empty() {
                     return Err(format!("{name}() keyword arguments are not supported"));
                 }
-                super::builtins::method(receiver, name, args)
+                crate::builtins::method(receiver, name, args)
             }
             other => Err(format!("'{}' object is not callable", other.type_name())),
         }
     }
-}
-
-fn overflow() -> String {
-    "integer overflow (beyond 64 bits)".into()
-}
-
-/// Exactly `N` positional arguments.
-pub fn take<const N: usize>(name: &str, args: Vec<Value>) -> Result<[Value; N], String> {
-    let count = args.len();
-    args.try_into()
-        .map_err(|_| format!("{name}() takes {N} argument(s) ({count} given)"))
 }
 
 /// A name no property defines: Python's builtins that xacro exposes, and the math module's
@@ -834,7 +824,7 @@ pub fn global(name: &str) -> Option<Value> {
             if let Some(c) = math_constant(name) {
                 return Some(Value::Float(c));
             }
-            super::builtins::is_builtin(name).then(|| Value::Function(Rc::from(name)))
+            crate::builtins::is_builtin(name).then(|| Value::Function(Rc::from(name)))
         }
     }
 }
@@ -857,12 +847,12 @@ fn attribute(value: &Value, name: &str) -> Result<Value, String> {
             match name {
                 "inf" => Ok(Value::Float(f64::INFINITY)),
                 "nan" => Ok(Value::Float(f64::NAN)),
-                _ if super::builtins::is_math(name) => Ok(Value::Function(Rc::from(name))),
+                _ if crate::builtins::is_math(name) => Ok(Value::Function(Rc::from(name))),
                 _ => Err(format!("math has no attribute '{name}'")),
             }
         }
         Value::Module("python") => {
-            if super::builtins::is_builtin(name) {
+            if crate::builtins::is_builtin(name) {
                 Ok(Value::Function(Rc::from(name)))
             } else {
                 Err(format!("python.{name} is not supported"))
@@ -895,13 +885,13 @@ fn attribute(value: &Value, name: &str) -> Result<Value, String> {
             {
                 return Ok(v.clone());
             }
-            if super::builtins::has_method(value, name) {
+            if crate::builtins::has_method(value, name) {
                 return Ok(Value::Method(Rc::new(value.clone()), Rc::from(name)));
             }
             Err(format!("the yaml dictionary has no key '{name}'"))
         }
         other => {
-            if super::builtins::has_method(other, name) {
+            if crate::builtins::has_method(other, name) {
                 Ok(Value::Method(Rc::new(other.clone()), Rc::from(name)))
             } else {
                 Err(format!(
@@ -911,15 +901,6 @@ fn attribute(value: &Value, name: &str) -> Result<Value, String> {
             }
         }
     }
-}
-
-/// A sequence index, negative from the end, checked against the length.
-pub fn position(i: i64, len: usize) -> Result<usize, String> {
-    let resolved = if i < 0 { i + len as i64 } else { i };
-    if resolved < 0 || resolved >= len as i64 {
-        return Err(format!("index {i} out of range (length {len})"));
-    }
-    Ok(resolved as usize)
 }
 
 fn index(value: &Value, key: &Value) -> Result<Value, String> {
@@ -1008,165 +989,6 @@ fn slice(value: &Value, [start, stop, step]: [Option<i64>; 3]) -> Result<Value, 
             ))
         }
         other => Err(format!("'{}' object cannot be sliced", other.type_name())),
-    }
-}
-
-/// Inserts or replaces `key`, keeping the first insertion's place, as Python's dict does.
-pub fn dict_insert(items: &mut Vec<(Value, Value)>, key: Value, value: Value) {
-    if let Some(slot) = items.iter_mut().find(|(k, _)| k.equals(&key)) {
-        slot.1 = value;
-    } else {
-        items.push((key, value));
-    }
-}
-
-pub fn eval_binary(op: &str, a: &Value, b: &Value) -> Result<Value, String> {
-    if let (Some(x), Some(y)) = (a.number(), b.number()) {
-        return arithmetic(op, x, y);
-    }
-    match (op, a, b) {
-        ("+", Value::Str(x), Value::Str(y)) => Ok(Value::str(&format!("{x}{y}"))),
-        ("+", Value::List(x), Value::List(y)) => {
-            let mut items = x.borrow().clone();
-            items.extend(y.borrow().iter().cloned());
-            Ok(Value::list(items))
-        }
-        ("+", Value::Tuple(x), Value::Tuple(y)) => {
-            Ok(Value::Tuple(x.iter().chain(y.iter()).cloned().collect()))
-        }
-        ("*", Value::Str(s), n) | ("*", n, Value::Str(s)) if matches!(n, Value::Int(_)) => {
-            let Value::Int(n) = n else { unreachable!() };
-            Ok(Value::str(&s.repeat((*n).max(0) as usize)))
-        }
-        ("*", Value::List(l), Value::Int(n)) | ("*", Value::Int(n), Value::List(l)) => {
-            let items = l.borrow();
-            let mut out = Vec::new();
-            for _ in 0..(*n).max(0) {
-                out.extend(items.iter().cloned());
-            }
-            Ok(Value::list(out))
-        }
-        ("%", Value::Str(format), args) => super::builtins::percent_format(format, args),
-        _ => Err(format!(
-            "unsupported operand type(s) for {op}: '{}' and '{}'",
-            a.type_name(),
-            b.type_name()
-        )),
-    }
-}
-
-fn arithmetic(op: &str, x: Number, y: Number) -> Result<Value, String> {
-    use Number::Int;
-    let float = |f: f64| Ok(Value::Float(f));
-    match (op, x, y) {
-        ("+", Int(a), Int(b)) => a.checked_add(b).map(Value::Int).ok_or_else(overflow),
-        ("-", Int(a), Int(b)) => a.checked_sub(b).map(Value::Int).ok_or_else(overflow),
-        ("*", Int(a), Int(b)) => a.checked_mul(b).map(Value::Int).ok_or_else(overflow),
-        ("+", a, b) => float(a.as_f64() + b.as_f64()),
-        ("-", a, b) => float(a.as_f64() - b.as_f64()),
-        ("*", a, b) => float(a.as_f64() * b.as_f64()),
-        ("/", _, b) if b.as_f64() == 0.0 => Err("division by zero".into()),
-        ("/", a, b) => float(a.as_f64() / b.as_f64()),
-        ("//" | "%", _, b) if b.as_f64() == 0.0 => Err("integer division or modulo by zero".into()),
-        ("//", Int(a), Int(b)) => Ok(Value::Int(
-            a.div_euclid(b) - i64::from(b < 0 && a.rem_euclid(b) != 0),
-        )),
-        ("%", Int(a), Int(b)) => {
-            let r = a % b;
-            Ok(Value::Int(if r != 0 && (r < 0) != (b < 0) {
-                r + b
-            } else {
-                r
-            }))
-        }
-        ("//", a, b) => float((a.as_f64() / b.as_f64()).floor()),
-        ("%", a, b) => {
-            let (a, b) = (a.as_f64(), b.as_f64());
-            let r = a % b;
-            float(if r != 0.0 && (r < 0.0) != (b < 0.0) {
-                r + b
-            } else {
-                r
-            })
-        }
-        ("**", Int(a), Int(b)) if b >= 0 => u32::try_from(b)
-            .ok()
-            .and_then(|b| a.checked_pow(b))
-            .map(Value::Int)
-            .ok_or_else(overflow),
-        ("**", a, b) => float(a.as_f64().powf(b.as_f64())),
-        _ => Err(format!("the operator '{op}' is not supported")),
-    }
-}
-
-fn compare(op: &str, a: &Value, b: &Value) -> Result<bool, String> {
-    match op {
-        "==" => Ok(a.equals(b)),
-        "!=" => Ok(!a.equals(b)),
-        "is" => Ok(identical(a, b)),
-        "is not" => Ok(!identical(a, b)),
-        "in" => contains(b, a),
-        "not in" => contains(b, a).map(|c| !c),
-        _ => {
-            let ordering = order(a, b)?;
-            Ok(match op {
-                "<" => ordering.is_lt(),
-                ">" => ordering.is_gt(),
-                "<=" => ordering.is_le(),
-                _ => ordering.is_ge(),
-            })
-        }
-    }
-}
-
-fn identical(a: &Value, b: &Value) -> bool {
-    match (a, b) {
-        (Value::None, Value::None) => true,
-        (Value::Bool(x), Value::Bool(y)) => x == y,
-        (Value::List(x), Value::List(y)) => Rc::ptr_eq(x, y),
-        (Value::Dict(x), Value::Dict(y)) => Rc::ptr_eq(x, y),
-        _ => false,
-    }
-}
-
-/// Python's ordering of two values (numbers, strings, lists and tuples).
-pub fn order(a: &Value, b: &Value) -> Result<std::cmp::Ordering, String> {
-    if let (Some(x), Some(y)) = (a.number(), b.number()) {
-        return x
-            .as_f64()
-            .partial_cmp(&y.as_f64())
-            .ok_or_else(|| "cannot order nan".to_string());
-    }
-    match (a, b) {
-        (Value::Str(x), Value::Str(y)) => Ok(x.cmp(y)),
-        (Value::List(_) | Value::Tuple(_), Value::List(_) | Value::Tuple(_))
-            if a.type_name() == b.type_name() =>
-        {
-            let (x, y) = (a.items()?, b.items()?);
-            for (p, q) in x.iter().zip(&y) {
-                let o = order(p, q)?;
-                if o.is_ne() {
-                    return Ok(o);
-                }
-            }
-            Ok(x.len().cmp(&y.len()))
-        }
-        _ => Err(format!(
-            "'<' not supported between instances of '{}' and '{}'",
-            a.type_name(),
-            b.type_name()
-        )),
-    }
-}
-
-fn contains(container: &Value, item: &Value) -> Result<bool, String> {
-    match (container, item) {
-        (Value::Str(s), Value::Str(sub)) => Ok(s.contains(sub.as_ref())),
-        (Value::Str(_), other) => Err(format!(
-            "'in <string>' requires string as left operand, not {}",
-            other.type_name()
-        )),
-        _ => Ok(container.items()?.iter().any(|x| x.equals(item))),
     }
 }
 

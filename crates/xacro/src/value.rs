@@ -2,7 +2,8 @@
 //! shared by reference, because real descriptions rely on it (panda_moveit_config's
 //! `others.pop(0)` empties a list that a recursive macro call forwards with `^`).
 
-use super::doc::Element;
+use std::collections::HashMap;
+use std::path::Path;
 use std::cell::RefCell;
 use std::rc::Rc;
 
@@ -26,7 +27,7 @@ pub enum Value {
     /// `python`, `math`, `xacro`: builtin namespaces reached by attribute.
     Module(&'static str),
     /// A namespace made by `<xacro:include ns="...">`.
-    Namespace(Rc<super::doc::Table>),
+    Namespace(Rc<Table>),
     /// A macro's block parameter or a block property: an XML element.
     Block(Rc<Element>),
 }
@@ -238,6 +239,139 @@ pub fn float_repr(f: f64) -> String {
         let exp_sign = if exponent < 0 { '-' } else { '+' };
         format!("{sign}{mantissa}e{exp_sign}{:02}", exponent.abs())
     }
+}
+
+/// A node of the document.
+#[derive(Clone, Debug)]
+pub enum Node {
+    Element(Rc<Element>),
+    Text(String),
+    Comment(String),
+}
+
+/// An element with where it was written.
+#[derive(Clone, Debug)]
+pub struct Element {
+    /// The qualified name, with `xacro:` for the xacro namespace whatever its prefix.
+    pub name: String,
+    pub attrs: Vec<(String, String)>,
+    pub children: Vec<Node>,
+    pub file: Rc<Path>,
+    pub line: u32,
+}
+
+impl Element {
+    pub(crate) fn attr(&self, name: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+pub(crate) enum Entry {
+    Lazy(String),
+    Ready(Value),
+}
+
+/// A scope of properties, as python xacro's `Table`: lookups fall through to the parent.
+pub struct Table {
+    pub(crate) entries: RefCell<HashMap<String, Entry>>,
+    pub(crate) parent: Option<Rc<Table>>,
+    pub(crate) namespace: bool,
+    pub(crate) resolving: RefCell<Vec<String>>,
+}
+
+impl std::fmt::Debug for Table {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Table({} entries)", self.entries.borrow().len())
+    }
+}
+
+impl Table {
+    pub(crate) fn new(parent: Option<Rc<Table>>, namespace: bool) -> Rc<Table> {
+        Rc::new(Table {
+            entries: RefCell::new(HashMap::new()),
+            parent,
+            namespace,
+            resolving: RefCell::new(Vec::new()),
+        })
+    }
+
+    pub(crate) fn contains(&self, name: &str) -> bool {
+        self.entries.borrow().contains_key(name)
+            || self.parent.as_ref().is_some_and(|p| p.contains(name))
+    }
+
+    /// python xacro's `_setitem`: text that reads as a number or boolean becomes one; other
+    /// text stays unevaluated when `lazy`.
+    pub(crate) fn set(&self, name: &str, value: Value, lazy: bool) {
+        let value = literal(value);
+        let entry = match value {
+            Value::Str(s) if lazy => Entry::Lazy(s.to_string()),
+            v => Entry::Ready(v),
+        };
+        self.entries.borrow_mut().insert(name.to_string(), entry);
+    }
+
+    pub(crate) fn remove(&self, name: &str) {
+        self.entries.borrow_mut().remove(name);
+        if let Some(p) = &self.parent {
+            p.remove(name);
+        }
+    }
+
+    pub(crate) fn top(self: &Rc<Table>) -> Rc<Table> {
+        let mut t = self.clone();
+        while let Some(p) = t.parent.clone() {
+            t = p;
+        }
+        t
+    }
+}
+
+/// python xacro's `_eval_literal`.
+pub(crate) fn literal(value: Value) -> Value {
+    let Value::Str(s) = &value else { return value };
+    if s.len() >= 2 && s.starts_with('\'') && s.ends_with('\'') {
+        return Value::str(&s[1..s.len() - 1]);
+    }
+    if s.contains('_') {
+        return value;
+    }
+    if let Some(i) = parse_int(s) {
+        return Value::Int(i);
+    }
+    if let Some(f) = parse_float(s) {
+        return Value::Float(f);
+    }
+    match s.as_ref() {
+        "true" | "True" => Value::Bool(true),
+        "false" | "False" => Value::Bool(false),
+        _ => value,
+    }
+}
+
+/// Python's `float(text)`.
+pub fn parse_float(text: &str) -> Option<f64> {
+    let t = text.trim().to_ascii_lowercase();
+    match t.as_str() {
+        "inf" | "+inf" | "infinity" | "+infinity" => Some(f64::INFINITY),
+        "-inf" | "-infinity" => Some(f64::NEG_INFINITY),
+        "nan" | "+nan" | "-nan" => Some(f64::NAN),
+        _ if t.contains('_') || t.is_empty() => None,
+        _ => t.parse().ok(),
+    }
+}
+
+/// Python's `int(text)`.
+pub fn parse_int(text: &str) -> Option<i64> {
+    let t = text.trim();
+    let digits = t.strip_prefix(['+', '-']).unwrap_or(t);
+    if digits.is_empty() || !digits.chars().all(|c| c.is_ascii_digit()) {
+        return None;
+    }
+    t.parse().ok()
 }
 
 #[cfg(test)]

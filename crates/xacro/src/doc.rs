@@ -6,9 +6,10 @@
 //! substitutions `$(find)`, `$(arg)`, `$(env)`, `$(optenv)`, `$(dirname)`, `$(cwd)`,
 //! `$(eval)`, and `xacro.load_yaml` with ROS's unit tags (`!degrees`, ...).
 
-use super::expr::{self, Host};
-use super::value::Value;
-use crate::scene::packages::PackageIndex;
+use crate::expr::{self, Host};
+use crate::packages::PackageIndex;
+use crate::ops::dict_insert;
+use crate::value::{literal, parse_int, Element, Entry, Node, Table, Value};
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -23,129 +24,13 @@ const MAX_INCLUDE_DEPTH: usize = 64;
 /// description expands to a few thousand).
 const MAX_ELEMENTS: usize = 2_000_000;
 
-/// A node of the document.
-#[derive(Clone, Debug)]
-pub enum Node {
-    Element(Rc<Element>),
-    Text(String),
-    Comment(String),
-}
-
-/// An element with where it was written.
-#[derive(Clone, Debug)]
-pub struct Element {
-    /// The qualified name, with `xacro:` for the xacro namespace whatever its prefix.
-    pub name: String,
-    pub attrs: Vec<(String, String)>,
-    pub children: Vec<Node>,
-    pub file: Rc<Path>,
-    pub line: u32,
-}
-
-impl Element {
-    fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
-    }
-}
-
-/// A failure, at the element that caused it.
-#[derive(Debug)]
-pub struct Failure {
-    pub file: PathBuf,
-    pub line: u32,
-    pub message: String,
-}
+/// A failure, at the element that caused it: the crate's error.
+type Failure = crate::Error;
 
 type Result<T> = std::result::Result<T, Failure>;
 
 /// Expanded nodes, and the attributes `<xacro:attribute>` among them sets on their parent.
 type Expanded = (Vec<Node>, Vec<(String, String)>);
-
-enum Entry {
-    Lazy(String),
-    Ready(Value),
-}
-
-/// A scope of properties, as python xacro's `Table`: lookups fall through to the parent.
-pub struct Table {
-    entries: RefCell<HashMap<String, Entry>>,
-    parent: Option<Rc<Table>>,
-    namespace: bool,
-    resolving: RefCell<Vec<String>>,
-}
-
-impl std::fmt::Debug for Table {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Table({} entries)", self.entries.borrow().len())
-    }
-}
-
-impl Table {
-    fn new(parent: Option<Rc<Table>>, namespace: bool) -> Rc<Table> {
-        Rc::new(Table {
-            entries: RefCell::new(HashMap::new()),
-            parent,
-            namespace,
-            resolving: RefCell::new(Vec::new()),
-        })
-    }
-
-    fn contains(&self, name: &str) -> bool {
-        self.entries.borrow().contains_key(name)
-            || self.parent.as_ref().is_some_and(|p| p.contains(name))
-    }
-
-    /// python xacro's `_setitem`: text that reads as a number or boolean becomes one; other
-    /// text stays unevaluated when `lazy`.
-    fn set(&self, name: &str, value: Value, lazy: bool) {
-        let value = literal(value);
-        let entry = match value {
-            Value::Str(s) if lazy => Entry::Lazy(s.to_string()),
-            v => Entry::Ready(v),
-        };
-        self.entries.borrow_mut().insert(name.to_string(), entry);
-    }
-
-    fn remove(&self, name: &str) {
-        self.entries.borrow_mut().remove(name);
-        if let Some(p) = &self.parent {
-            p.remove(name);
-        }
-    }
-
-    fn top(self: &Rc<Table>) -> Rc<Table> {
-        let mut t = self.clone();
-        while let Some(p) = t.parent.clone() {
-            t = p;
-        }
-        t
-    }
-}
-
-/// python xacro's `_eval_literal`.
-fn literal(value: Value) -> Value {
-    let Value::Str(s) = &value else { return value };
-    if s.len() >= 2 && s.starts_with('\'') && s.ends_with('\'') {
-        return Value::str(&s[1..s.len() - 1]);
-    }
-    if s.contains('_') {
-        return value;
-    }
-    if let Some(i) = super::builtins::parse_int(s) {
-        return Value::Int(i);
-    }
-    if let Some(f) = super::builtins::parse_float(s) {
-        return Value::Float(f);
-    }
-    match s.as_ref() {
-        "true" | "True" => Value::Bool(true),
-        "false" | "False" => Value::Bool(false),
-        _ => value,
-    }
-}
 
 struct Macro {
     name: String,
@@ -267,7 +152,7 @@ impl<'a> Processor<'a> {
                 message,
             },
         };
-        let text = crate::files::read_text(path).map_err(|e| fail(e.to_string()))?;
+        let text = crate::read_text(path).map_err(fail)?;
         let document = roxmltree::Document::parse_with_options(
             &text,
             roxmltree::ParsingOptions {
@@ -415,7 +300,7 @@ impl<'a> Processor<'a> {
             Value::Str(s) => match s.as_ref() {
                 "true" | "True" => Some(true),
                 "false" | "False" => Some(false),
-                other => super::builtins::parse_int(other).map(|i| i != 0),
+                other => parse_int(other).map(|i| i != 0),
             },
             other => Some(other.truthy()),
         };
@@ -900,8 +785,8 @@ impl<'a> Processor<'a> {
 
     fn load_yaml(&mut self, filename: &str) -> std::result::Result<Value, String> {
         let path = PathBuf::from(self.absolute(filename));
-        let text = crate::files::read_text(&path).map_err(|e| format!("xacro.load_yaml: {e}"))?;
-        let documents = crate::scene::yaml::parse(&text)
+        let text = crate::read_text(&path).map_err(|e| format!("xacro.load_yaml: {e}"))?;
+        let documents = crate::yaml::parse(&text)
             .map_err(|e| format!("xacro.load_yaml: {}: {e}", path.display()))?;
         match documents.into_iter().next() {
             Some(document) => yaml_value(document, &path),
@@ -1211,7 +1096,7 @@ fn yaml_value(yaml: saphyr::Yaml, path: &Path) -> std::result::Result<Value, Str
         Yaml::Mapping(map) => {
             let mut items = Vec::new();
             for (k, v) in map {
-                expr::dict_insert(&mut items, yaml_value(k, path)?, yaml_value(v, path)?);
+                dict_insert(&mut items, yaml_value(k, path)?, yaml_value(v, path)?);
             }
             Value::dict(items)
         }
@@ -1231,7 +1116,7 @@ fn yaml_value(yaml: saphyr::Yaml, path: &Path) -> std::result::Result<Value, Str
             };
             let text = match *inner {
                 Yaml::Value(Scalar::Integer(i)) => i.to_string(),
-                Yaml::Value(Scalar::FloatingPoint(f)) => super::value::float_repr(*f),
+                Yaml::Value(Scalar::FloatingPoint(f)) => crate::value::float_repr(*f),
                 Yaml::Value(Scalar::String(s)) => s.to_string(),
                 Yaml::Representation(s, ..) => s.to_string(),
                 _ => {
