@@ -232,27 +232,25 @@ fn report_failure(outcome: &PlanOutcome, args: &Args, n: usize) {
         | PlanStatus::InvalidStart { .. }
         | PlanStatus::InvalidGoal { .. }
         | PlanStatus::InvalidOptions { .. } => {}
-        PlanStatus::Infeasible => {
-            match outcome.full_search {
-                Some(full) => {
-                    println!(
-                        "the 2-D + 2-D decomposition finds no path: a section it must cross is \
+        PlanStatus::Infeasible => match outcome.full_search {
+            Some(full) => {
+                println!(
+                    "the 2-D + 2-D decomposition finds no path: a section it must cross is \
                          closed ({expanded} cells searched)"
-                    );
-                    match (full.steps, full.cost) {
-                        (Some(steps), Some(cost)) => println!(
-                            "the full {n}-D search does find one: {steps} steps, cost {cost:.3} \
+                );
+                match (full.steps, full.cost) {
+                    (Some(steps), Some(cost)) => println!(
+                        "the full {n}-D search does find one: {steps} steps, cost {cost:.3} \
                              (--planner astar)"
-                        ),
-                        _ => println!("the full {n}-D search finds none either: proven infeasible"),
-                    }
+                    ),
+                    _ => println!("the full {n}-D search finds none either: proven infeasible"),
                 }
-                None => println!(
-                    "proven infeasible: start and goal are in different free components \
-                     ({expanded} cells searched)"
-                ),
             }
-        }
+            None => println!(
+                "proven infeasible: start and goal are in different free components \
+                     ({expanded} cells searched)"
+            ),
+        },
         PlanStatus::LimitReached if outcome.planner.needs_grid() => {
             println!(
                 "gave up after {expanded} cells (--max-cells or --time-limit): no answer either way"

@@ -164,7 +164,6 @@ fn point_table(md: &mut String, scene: &Scene) {
         );
         debug_assert_eq!(body.name, name);
     }
-
 }
 
 /// The 4-D C-space both ways and a 3-D one by both engines, timed against the paper's
@@ -307,12 +306,10 @@ fn paper_paths(
         Ok((c, clock.elapsed().as_secs_f64()))
     };
     log("computing the motion-certified C-space");
-    let (certified, certified_seconds) = timed(
-        ComputeOptions {
-            certify_motion: true,
-            ..fast(Method::PointCloud, options.threads)
-        },
-    )?;
+    let (certified, certified_seconds) = timed(ComputeOptions {
+        certify_motion: true,
+        ..fast(Method::PointCloud, options.threads)
+    })?;
 
     log("planning and verifying the paper's path");
     let mut planned = Vec::new();

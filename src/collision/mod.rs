@@ -18,6 +18,10 @@ pub use oracle::{Oracle, OracleIdentity, Oracles, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};
 
+/// Added to every bound (m): rounding in poses and distances is below 1e-14 m for scenes of
+/// metres, so a nanometre keeps certificates and candidate searches on the safe side.
+pub(crate) const SLACK: f64 = 1e-9;
+
 use crate::scene::Scene;
 use crate::{Error, Result};
 use std::sync::atomic::{AtomicBool, Ordering};

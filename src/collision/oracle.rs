@@ -8,9 +8,10 @@
 //! straight motion keeps the safe distance. The choice of method is made here, once: no
 //! other module matches on it to pick an engine.
 
-use super::fast::{FastEngine, Known, PairFactor, Stats, SLACK};
+use super::fast::{FastEngine, Known, PairFactor, Stats};
 use super::CollisionEngine;
 use super::Method;
+use super::SLACK;
 use crate::geometry::Piece;
 use crate::scene::Scene;
 use glam::DVec3;

@@ -188,7 +188,7 @@ impl SurfaceReference {
             &self.trees[p.b],
             pose_b,
             self.scene.safe_distance,
-            super::fast::SLACK,
+            super::SLACK,
         ) || self.one_inside_the_other(pair, pose_a, pose_b)
     }
 

@@ -22,12 +22,10 @@ mod run;
 
 pub use request::{
     axis_accelerations, axis_speeds, default_order, parse_order, CostKind, PlanRequest,
-    PlanSetting, Planner, SpeedSource, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS,
-    DEFAULT_METHOD, DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS,
+    PlanSetting, Planner, SpeedSource, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS, DEFAULT_METHOD,
+    DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS,
 };
-pub use run::{
-    plan, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid,
-};
+pub use run::{plan, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid};
 
 /// Axis speed (task units per second) of the time cost where the description does not give
 /// every axis a velocity limit.

@@ -135,7 +135,13 @@ pub fn render_scene(
                 mark_closest(&root, pair, camera, view_port)?;
             }
         }
-        legend(&root, scene, config, closest.as_ref(), (TILE.0 * columns) as i32 + 10)
+        legend(
+            &root,
+            scene,
+            config,
+            closest.as_ref(),
+            (TILE.0 * columns) as i32 + 10,
+        )
     })?;
     canvas.save(out)?;
     Ok(closest)

@@ -212,7 +212,11 @@ impl Composer<'_> {
         check_pose(self.task, &field("pose"), o.xyz, o.rpy)?;
         let size = |name: &str, v: Option<f64>| -> Result<f64> {
             let v = v.ok_or_else(|| {
-                field_error(self.task, field(name), format!("a {} needs `{name}`", o.shape))
+                field_error(
+                    self.task,
+                    field(name),
+                    format!("a {} needs `{name}`", o.shape),
+                )
             })?;
             super::sane::check(v, super::sane::Quantity::Size)
                 .map_err(|e| field_error(self.task, field(name), e))?;
@@ -222,7 +226,11 @@ impl Composer<'_> {
         let collision = match o.shape.as_str() {
             "box" => {
                 let s = o.size.ok_or_else(|| {
-                    field_error(self.task, field("size"), "a box needs `size = [x, y, z]`".into())
+                    field_error(
+                        self.task,
+                        field("size"),
+                        "a box needs `size = [x, y, z]`".into(),
+                    )
                 })?;
                 for v in s {
                     size("size", Some(v))?;

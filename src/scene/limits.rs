@@ -75,7 +75,8 @@ fn flag(value: Option<&Yaml>) -> Option<bool> {
 /// The limits in `path`, by joint name.
 pub fn read(path: &Path, args: &[(String, String)]) -> Result<BTreeMap<String, JointLimits>> {
     let text = crate::files::read_text(path)?;
-    let documents = ::xacro::yaml::parse(&text).map_err(|e| error(path, format!("not YAML: {e}")))?;
+    let documents =
+        ::xacro::yaml::parse(&text).map_err(|e| error(path, format!("not YAML: {e}")))?;
     let root = documents
         .into_iter()
         .next()

@@ -492,7 +492,11 @@ impl Scene {
             .iter()
             .zip(&self.axis_joints)
             .zip(&axis_limits)
-            .map(|((a, &j), l)| l.velocity.or(velocities[j]).map(|v| a.unit.from_internal(v)))
+            .map(|((a, &j), l)| {
+                l.velocity
+                    .or(velocities[j])
+                    .map(|v| a.unit.from_internal(v))
+            })
             .collect();
         self.axis_accelerations = self
             .axes

@@ -121,9 +121,13 @@ pub fn call(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
         return math(name, &args);
     }
     match name {
-        "len" | "str" | "repr" | "float" | "int" | "bool" | "list" | "tuple" | "dict" => convert(name, args, kwargs),
+        "len" | "str" | "repr" | "float" | "int" | "bool" | "list" | "tuple" | "dict" => {
+            convert(name, args, kwargs)
+        }
         "min" | "max" | "abs" | "round" | "sum" | "divmod" => arithmetic(name, args),
-        "all" | "any" | "range" | "enumerate" | "zip" | "reversed" | "sorted" => sequence(name, args, kwargs),
+        "all" | "any" | "range" | "enumerate" | "zip" | "reversed" | "sorted" => {
+            sequence(name, args, kwargs)
+        }
         "ord" | "chr" => character(name, args),
         _ => Err(format!("{name}() is not supported")),
     }
@@ -678,4 +682,3 @@ fn string_method(s: &str, name: &str, args: Vec<Value>) -> Result<Value, String>
         _ => Err(format!("str has no method '{name}'")),
     }
 }
-

@@ -7,8 +7,8 @@
 //! `$(eval)`, and `xacro.load_yaml` with ROS's unit tags (`!degrees`, ...).
 
 use crate::expr::{self, Host};
-use crate::packages::PackageIndex;
 use crate::ops::dict_insert;
+use crate::packages::PackageIndex;
 use crate::value::{literal, parse_int, Element, Entry, Node, Table, Value};
 use std::cell::RefCell;
 use std::collections::HashMap;

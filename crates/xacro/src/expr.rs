@@ -15,11 +15,7 @@ pub trait Host {
     /// A function of the `xacro` namespace that needs the document (`load_yaml`, `arg`, ...).
     fn xacro_call(&mut self, name: &str, args: Vec<Value>) -> Result<Value, String>;
     /// A property of a namespace made by `<xacro:include ns="...">`.
-    fn namespace_get(
-        &mut self,
-        _table: &Rc<Table>,
-        name: &str,
-    ) -> Result<Value, String> {
+    fn namespace_get(&mut self, _table: &Rc<Table>, name: &str) -> Result<Value, String> {
         Err(format!("name '{name}' is not defined in the namespace"))
     }
 }

@@ -182,4 +182,3 @@ pub(crate) fn contains(container: &Value, item: &Value) -> Result<bool, String> 
         _ => Ok(container.items()?.iter().any(|x| x.equals(item))),
     }
 }
-

@@ -2,9 +2,9 @@
 //! shared by reference, because real descriptions rely on it (panda_moveit_config's
 //! `others.pop(0)` empties a list that a recursive macro call forwards with `^`).
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::Path;
-use std::cell::RefCell;
 use std::rc::Rc;
 
 /// A Python-like value.
