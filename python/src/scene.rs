@@ -1,0 +1,643 @@
+//! `cspace.Scene`: a task loaded, and every call on it (compute, query, plan, verify,
+//! profile, stores).
+
+use crate::calls::{load_options, off_the_gil, optional_method, parse_method, to_python, Steps};
+use crate::cspace_class::CSpace;
+use crate::errors::raise;
+use cspace::collision::{Oracles, Variant};
+use cspace::scene::Scene as Loaded;
+use cspace::{ComputeOptions, Engine, Error, Method};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// A task and everything it refers to, loaded and checked: the robots' bodies with their
+/// point clouds and pieces, the grid's axes, and the pairs to check.
+#[pyclass(frozen, module = "cspace")]
+pub(crate) struct Scene {
+    pub(crate) inner: Arc<Loaded>,
+    /// Its oracles, each built the first time a call needs it and kept: building samples
+    /// the trees.
+    pub(crate) oracles: Oracles,
+}
+
+impl Scene {
+    fn new(scene: Loaded) -> Self {
+        let inner = Arc::new(scene);
+        Scene {
+            oracles: Oracles::new(inner.clone()),
+            inner,
+        }
+    }
+
+    /// The Zarr store at `store` for this scene, created when new.
+    fn open_store(
+        &self,
+        store: &std::path::Path,
+        method: Method,
+        options: cspace::store::StoreOptions,
+        chunks: Option<Vec<usize>>,
+    ) -> Result<cspace::store::Store, Error> {
+        cspace::store::Store::open(store, self.inner.clone(), method, options, chunks)
+    }
+
+    /// An `(n, axes)` array (or one configuration of `axes` values) as configurations, and
+    /// whether it was one. The values are checked where they are used.
+    fn configs_of(
+        &self,
+        py: Python<'_>,
+        configs: &Bound<'_, PyAny>,
+        location: &str,
+    ) -> PyResult<(Vec<Vec<f64>>, bool)> {
+        let array = py
+            .import("numpy")?
+            .call_method1("asarray", (configs, "float64"))?
+            .cast_into::<PyArrayDyn<f64>>()?;
+        let axes = self.inner.axes.len();
+        let shape = array.shape().to_vec();
+        let one = match shape.as_slice() {
+            [n] if *n == axes => true,
+            [_, m] if *m == axes => false,
+            _ => {
+                return Err(raise(Error::Config {
+                    location: location.into(),
+                    message: format!(
+                        "an array of shape {shape:?}: give (n, {axes}) or ({axes},), one value \
+                         per axis ({})",
+                        self.inner.axis_names().join(", ")
+                    ),
+                }))
+            }
+        };
+        let values: Vec<f64> = array.to_vec()?;
+        Ok((values.chunks(axes).map(<[f64]>::to_vec).collect(), one))
+    }
+
+    /// A path as configurations, each checked (finite, within the axes' ranges).
+    fn path_of(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+        let (path, _) = self.configs_of(py, path, "path")?;
+        for (k, c) in path.iter().enumerate() {
+            self.inner
+                .check_config(c, &format!("path row {}", k + 1))
+                .map_err(raise)?;
+        }
+        Ok(path)
+    }
+
+    /// Per-axis values: one for all axes, or one per axis, each positive and finite.
+    fn per_axis(&self, values: Option<Vec<f64>>, name: &str) -> PyResult<Option<Vec<f64>>> {
+        let n = self.inner.axes.len();
+        let Some(values) = values else {
+            return Ok(None);
+        };
+        let values = match values.len() {
+            1 => vec![values[0]; n],
+            k if k == n => values,
+            k => {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: {k} values, give one or {n} (one per axis)"
+                )))
+            }
+        };
+        if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {v} is not a positive finite value"
+            )));
+        }
+        Ok(Some(values))
+    }
+}
+
+#[pymethods]
+impl Scene {
+    /// Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs.
+    ///
+    /// `package_paths` are searched for `package://` URIs before `ROS_PACKAGE_PATH`;
+    /// `xacro_args` override the task's; `steps` replaces the task's steps (one for every
+    /// axis or one per axis, in task units, as `cspace compute --step`: a C-space computed
+    /// that way is the scene's at the same steps). Raises a `CspaceError` subclass naming
+    /// the file, line or field at fault.
+    #[staticmethod]
+    #[pyo3(signature = (path, package_paths=None, xacro_args=None, steps=None))]
+    fn load(
+        py: Python<'_>,
+        path: PathBuf,
+        package_paths: Option<Vec<PathBuf>>,
+        xacro_args: Option<BTreeMap<String, String>>,
+        steps: Option<Steps>,
+    ) -> PyResult<Scene> {
+        let options = load_options(package_paths, xacro_args, steps);
+        let cancel = AtomicBool::new(false);
+        let scene = off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
+        Ok(Scene::new(scene))
+    }
+
+    /// Builds a scene from a task given as a dict (the task file's tables and arrays as
+    /// dicts and lists), so that a notebook needs no file. Relative paths in it start at
+    /// `base_dir` (the current directory by default); messages name the task `<dict>`.
+    #[staticmethod]
+    #[pyo3(signature = (task, base_dir=None, package_paths=None, xacro_args=None, steps=None))]
+    fn from_dict(
+        py: Python<'_>,
+        task: &Bound<'_, PyDict>,
+        base_dir: Option<PathBuf>,
+        package_paths: Option<Vec<PathBuf>>,
+        xacro_args: Option<BTreeMap<String, String>>,
+        steps: Option<Steps>,
+    ) -> PyResult<Scene> {
+        let path = base_dir
+            .unwrap_or_else(|| PathBuf::from("."))
+            .join("<dict>");
+        let json: String = py
+            .import("json")?
+            .call_method1("dumps", (task,))?
+            .extract()?;
+        let syntax = |message: String| {
+            raise(Error::TaskSyntax {
+                path: path.clone(),
+                message,
+            })
+        };
+        let value: toml::Value = serde_json::from_str(&json).map_err(|e| syntax(e.to_string()))?;
+        let text = toml::to_string(&value).map_err(|e| syntax(e.to_string()))?;
+        let options = load_options(package_paths, xacro_args, steps);
+        let cancel = AtomicBool::new(false);
+        let scene = off_the_gil(
+            py,
+            &cancel,
+            || Loaded::from_text(&text, &path, &options),
+            |_| Ok(()),
+        )?;
+        Ok(Scene::new(scene))
+    }
+
+    /// The grid's axes in task order: dicts with `joint`, `start`, `step`, `count`,
+    /// `unit` (and what else the task file records of them).
+    #[getter]
+    fn axes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.axes)
+    }
+
+    /// The bodies (links with collision geometry and obstacles): dicts with `name`,
+    /// `points` (the size of its cloud) and `axes` (the indices of the axes moving it).
+    #[getter]
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let bodies: Vec<serde_json::Value> = self
+            .inner
+            .bodies
+            .iter()
+            .map(|b| serde_json::json!({"name": b.name, "points": b.points.len(), "axes": b.axes}))
+            .collect();
+        to_python(py, &bodies)
+    }
+
+    /// The checked pairs, in the order of query columns and factors: `(a, b)` body names.
+    #[getter]
+    fn pairs(&self) -> Vec<(String, String)> {
+        let name = |i: usize| self.inner.bodies[i].name.clone();
+        self.inner
+            .pairs
+            .iter()
+            .map(|p| (name(p.a), name(p.b)))
+            .collect()
+    }
+
+    /// Computes the C-space.
+    ///
+    /// `method`: "point-cloud" (the paper's first way) or "surface" (exact clearance
+    /// between the collision geometry; `solid=True` also counts a shape inside a closed
+    /// mesh). `engine`: "fast" (factors and certified boxes) or "reference" (the paper's
+    /// Algorithm 2 on every cell; `paper_literal=True` uses its CheckLap as printed).
+    /// `threads`: worker threads (all cores by default). `certify_motion`: keep delta plus
+    /// half a grid step's motion, so that moves between free neighbours are safe.
+    /// `reuse`: an earlier C-space of the fast engine whose unchanged pair factors are taken
+    /// instead of computed (matched by each pair's inputs). `checkpoint`: a directory where
+    /// finished factors are saved as they finish and from which an interrupted compute
+    /// resumes, to the same bytes. `occupancy_only`: the fast engine keeps no pair factors
+    /// and each pair decides only the cells the pairs before it left free: the same
+    /// occupancy, far fewer exact checks on arms, but `blocking` and `compare` get no pairs
+    /// from it and `reuse` nothing.
+    /// `progress(done, total)` is called about every 50 ms. Ctrl-C stops the work within a
+    /// second (KeyboardInterrupt).
+    #[pyo3(signature = (method="point-cloud", engine="fast", threads=None, certify_motion=false, solid=false, paper_literal=false, progress=None, reuse=None, checkpoint=None, occupancy_only=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn compute(
+        &self,
+        py: Python<'_>,
+        method: &str,
+        engine: &str,
+        threads: Option<usize>,
+        certify_motion: bool,
+        solid: bool,
+        paper_literal: bool,
+        progress: Option<Py<PyAny>>,
+        reuse: Option<Bound<'_, CSpace>>,
+        checkpoint: Option<PathBuf>,
+        occupancy_only: bool,
+    ) -> PyResult<CSpace> {
+        let method = parse_method(method, solid)?;
+        let engine = match (engine, paper_literal) {
+            ("fast", false) => Engine::Fast,
+            ("fast", true) => {
+                return Err(PyValueError::new_err(
+                    "paper_literal=True needs engine=\"reference\": the fast engine gives the \
+                     corrected CheckLap's answers",
+                ))
+            }
+            ("reference", false) => Engine::Reference(Variant::Corrected),
+            ("reference", true) => Engine::Reference(Variant::PaperLiteral),
+            (other, _) => {
+                return Err(PyValueError::new_err(format!(
+                    "engine={other:?}: give \"fast\" or \"reference\""
+                )))
+            }
+        };
+        let cancel = AtomicBool::new(false);
+        let done = AtomicU64::new(0);
+        let total = cspace::work(&self.inner, engine);
+        let options = ComputeOptions {
+            engine,
+            method,
+            threads,
+            certify_motion,
+            cancel: Some(&cancel),
+            reuse: reuse.as_ref().map(|c| &c.get().inner),
+            checkpoint: checkpoint.as_deref(),
+            occupancy_only,
+        };
+        let scene = &self.inner;
+        let stored = off_the_gil(
+            py,
+            &cancel,
+            || {
+                cspace::compute(scene, &options, &|n| {
+                    done.fetch_add(n, Ordering::Relaxed);
+                })
+            },
+            |py| match &progress {
+                Some(callback) => callback
+                    .call1(py, (done.load(Ordering::Relaxed), total))
+                    .map(drop),
+                None => Ok(()),
+            },
+        )?;
+        if let Some(callback) = &progress {
+            callback.call1(py, (done.load(Ordering::Relaxed), total))?;
+        }
+        Ok(CSpace { inner: stored })
+    }
+
+    /// Every checked pair's exact distance (m) and collision flag at each configuration:
+    /// `configs` is an `(n, axes)` array (or one configuration of `axes` values) in task
+    /// units. Returns `(distances, collides)`, `(n, pairs)` arrays (or `(pairs,)` for one
+    /// configuration), columns in the order of `pairs`.
+    #[pyo3(signature = (configs, method="point-cloud", solid=false, paper_literal=false))]
+    fn query<'py>(
+        &self,
+        py: Python<'py>,
+        configs: &Bound<'py, PyAny>,
+        method: &str,
+        solid: bool,
+        paper_literal: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let method = parse_method(method, solid)?;
+        if paper_literal && method != Method::PointCloud {
+            return Err(PyValueError::new_err(
+                "paper_literal=True is the point-cloud method's CheckLap",
+            ));
+        }
+        let (configs, one) = self.configs_of(py, configs, "configs")?;
+        let rows = configs.len();
+        let variant = if paper_literal {
+            Variant::PaperLiteral
+        } else {
+            Variant::Corrected
+        };
+        let scene = &self.inner;
+        let cancel = AtomicBool::new(false);
+        let reports = off_the_gil(
+            py,
+            &cancel,
+            || cspace::query(scene, method, variant, &configs, Some(&cancel)),
+            |_| Ok(()),
+        )?;
+        let pairs = self.inner.pairs.len();
+        let distances: Vec<f64> = reports
+            .iter()
+            .flat_map(|r| r.pairs.iter().map(|p| p.distance))
+            .collect();
+        let collides: Vec<bool> = reports
+            .iter()
+            .flat_map(|r| r.pairs.iter().map(|p| p.collision))
+            .collect();
+        let shape: Vec<usize> = if one { vec![pairs] } else { vec![rows, pairs] };
+        let distances = PyArray::from_vec(py, distances).reshape(shape.clone())?;
+        let collides = PyArray::from_vec(py, collides).reshape(shape)?;
+        PyTuple::new(py, [distances.into_any(), collides.into_any()])
+    }
+
+    /// Plans a path from `start` to `goal` (task units), as `cspace plan` plans it: the
+    /// library's planner of that name, every setting left `None` at the library's default.
+    ///
+    /// Grid planners ("astar", "astar-2d2d") search `cspace` (a `CSpace` computed for this
+    /// scene; start and goal on its grid), with `neighbourhood` ("full" or "axis"), `cost`
+    /// ("time" at `speeds`, or "euclidean"), `order` (the axis groups of "astar-2d2d",
+    /// 0-based; consecutive pairs by default), `max_cells`, `time_limit` and
+    /// `memory_limit` (MiB). Continuous planners ("rrt-connect", "rrt-star", "prm") certify
+    /// every motion by exact distances (`method`, "surface" by default, or "point-cloud";
+    /// `solid`), with `seed` and `max_iterations`. `shortcut` rounds (0 on the grid, 200
+    /// otherwise by default) shorten the path, each motion certified.
+    ///
+    /// Returns `(status, path)`: `status` a dict whose "status" is "found", "infeasible",
+    /// "limit-reached" or "too-large" (with "cost", "expanded", "iterations", "length",
+    /// "seconds" as they apply), `path` an `(n, axes)` array (empty unless found), unwrapped
+    /// on circular axes and starting at `start` exactly, as the CLI's CSV. A start or goal
+    /// in collision raises `BlockedError` naming the blocking pairs.
+    #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood=None, cost=None, speeds=None, method=None, solid=false, seed=None, max_iterations=None, shortcut=None, max_cells=None, time_limit=None, memory_limit=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan<'py>(
+        &self,
+        py: Python<'py>,
+        start: Vec<f64>,
+        goal: Vec<f64>,
+        planner: &str,
+        cspace: Option<Bound<'py, CSpace>>,
+        order: Option<Vec<Vec<usize>>>,
+        neighbourhood: Option<&str>,
+        cost: Option<&str>,
+        speeds: Option<Vec<f64>>,
+        method: Option<&str>,
+        solid: bool,
+        seed: Option<u64>,
+        max_iterations: Option<usize>,
+        shortcut: Option<usize>,
+        max_cells: Option<usize>,
+        time_limit: Option<f64>,
+        memory_limit: Option<f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        use cspace::plan::Neighbourhood;
+        use cspace::planning::{self, CostKind, PlanRequest, Planner, StoredGrid};
+        let n = self.inner.axes.len();
+        let request = PlanRequest {
+            start,
+            goal,
+            planner: Planner::from_name(planner).map_err(raise)?,
+            method: optional_method(method, solid)?,
+            order,
+            neighbourhood: match neighbourhood {
+                None => None,
+                Some("full") => Some(Neighbourhood::Full),
+                Some("axis") => Some(Neighbourhood::AxisAligned),
+                Some(other) => {
+                    return Err(PyValueError::new_err(format!(
+                        "neighbourhood={other:?}: give \"full\" or \"axis\""
+                    )))
+                }
+            },
+            cost: match cost {
+                None => None,
+                Some("time") => Some(CostKind::Time),
+                Some("euclidean") => Some(CostKind::Euclidean),
+                Some(other) => {
+                    return Err(PyValueError::new_err(format!(
+                        "cost={other:?}: give \"time\" or \"euclidean\""
+                    )))
+                }
+            },
+            speeds: self.per_axis(speeds, "speeds")?,
+            seed,
+            max_iterations,
+            extend: None,
+            shortcut,
+            max_cells,
+            time_limit,
+            memory_limit,
+            chunk_cache: None,
+        };
+        let stored = cspace.as_ref().map(|c| c.get());
+        let grid = stored
+            .filter(|_| request.planner.needs_grid())
+            .map(|c| StoredGrid::Memory(&c.inner));
+        let cancel = AtomicBool::new(false);
+        let outcome = off_the_gil(
+            py,
+            &cancel,
+            || planning::plan(&self.oracles, grid, &request),
+            |_| Ok(()),
+        )?;
+        if let Some(e) = outcome.refusal(&request) {
+            return Err(raise(e));
+        }
+        let report = PyDict::new(py);
+        report.set_item("status", outcome.status.name())?;
+        if let planning::PlanStatus::TooLarge { bytes } = outcome.status {
+            report.set_item("bytes", bytes)?;
+        }
+        if let Some((total, _)) = outcome.cost {
+            report.set_item("cost", total)?;
+        }
+        if let Some(expanded) = outcome.expanded {
+            report.set_item("expanded", expanded)?;
+        }
+        if let Some(iterations) = outcome.iterations {
+            report.set_item("iterations", iterations)?;
+        }
+        if let Some(full) = outcome.full_search {
+            report.set_item("full_search_found", full.steps.is_some())?;
+        }
+        if !outcome.path.is_empty() {
+            report.set_item("length", outcome.length)?;
+        }
+        report.set_item("seconds", outcome.seconds)?;
+        let rows = outcome.path.len();
+        let flat: Vec<f64> = outcome.path.into_iter().flatten().collect();
+        let path = PyArray::from_vec(py, flat).reshape(vec![rows, n])?;
+        PyTuple::new(py, [report.into_any(), path.into_any()])
+    }
+
+    /// Replays `path` (an `(n, axes)` array, task units) with exact distances at most
+    /// `resolution` apart per axis (a tenth of each axis's step by default) and returns its
+    /// smallest clearance, as `cspace verify` does: by `method` ("surface", the exact
+    /// clearance, by default; or "point-cloud"). A dict with "safe" (no pair within delta
+    /// anywhere), "distance" (m), "a" and "b" (the closest pair), "config", "along" (in
+    /// path segments) and "samples".
+    #[pyo3(signature = (path, method=None, solid=false, resolution=None))]
+    fn verify<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+        method: Option<&str>,
+        solid: bool,
+        resolution: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let method = optional_method(method, solid)?.unwrap_or(cspace::verify::DEFAULT_METHOD);
+        let path = self.path_of(py, path)?;
+        let resolution = self
+            .per_axis(resolution, "resolution")?
+            .unwrap_or_else(|| cspace::verify::default_resolution(&self.inner));
+        let cancel = AtomicBool::new(false);
+        let clearance = off_the_gil(
+            py,
+            &cancel,
+            || cspace::verify::verify(&self.oracles.get(method, false), &path, &resolution),
+            |_| Ok(()),
+        )?;
+        match clearance {
+            Some(c) => to_python(py, &c),
+            None => Err(raise(Error::Config {
+                location: "path".into(),
+                message: "no configuration of the path has a checked pair".into(),
+            })),
+        }
+    }
+
+    /// A time-parameterised motion along `path` (task units): trapezoidal speed profiles
+    /// per straight run, within `max_speed` and `max_accel` (one value or one per axis; by
+    /// default the description's velocity limits and the task's `joint_limits`
+    /// accelerations where every axis has one, else 2 and 4), sampled every `dt` seconds.
+    /// Circular axes are unwrapped. Returns `(times, positions)`: `(k,)` and `(k, axes)`.
+    #[pyo3(signature = (path, max_speed=None, max_accel=None, dt=0.05))]
+    fn profile<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+        max_speed: Option<Vec<f64>>,
+        max_accel: Option<Vec<f64>>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        use cspace::planning;
+        let path = self.path_of(py, path)?;
+        let scene = &self.inner;
+        let n = scene.axes.len();
+        let (speeds, _) =
+            planning::axis_speeds(scene, self.per_axis(max_speed, "max_speed")?.as_deref());
+        let accels =
+            planning::axis_accelerations(scene, self.per_axis(max_accel, "max_accel")?.as_deref());
+        let profile =
+            planning::motion_profile(scene, &path, &speeds, &accels, dt).map_err(raise)?;
+        let rows = profile.positions.len();
+        let times = PyArray::from_vec(py, profile.times);
+        let flat: Vec<f64> = profile.positions.into_iter().flatten().collect();
+        let positions = PyArray::from_vec(py, flat).reshape(vec![rows, n])?;
+        PyTuple::new(py, [times.into_any(), positions.into_any()])
+    }
+
+    /// Opens (creating it when new) the Zarr store at `store` for this scene by `method`,
+    /// and returns its units' names: `(factor_units, occupancy_units)`. The occupancy units
+    /// need every factor unit done. `chunks`: the occupancy's chunk shape (default about
+    /// 4 MiB per chunk). `occupancy_only`: as for `compute`; the pairs spanning every axis
+    /// the chunks cut are then decided in the occupancy units, and the finished store names
+    /// no factors. What `cspace.distributed.compute` submits to a cluster.
+    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false, chunks=None, occupancy_only=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn store_units(
+        &self,
+        py: Python<'_>,
+        store: PathBuf,
+        method: &str,
+        solid: bool,
+        certify_motion: bool,
+        chunks: Option<Vec<usize>>,
+        occupancy_only: bool,
+    ) -> PyResult<(Vec<String>, Vec<String>)> {
+        let method = parse_method(method, solid)?;
+        let options = cspace::store::StoreOptions {
+            certify_motion,
+            occupancy_only,
+        };
+        let cancel = AtomicBool::new(false);
+        let opened = off_the_gil(
+            py,
+            &cancel,
+            || self.open_store(&store, method, options, chunks),
+            |_| Ok(()),
+        )?;
+        let names = |units: Vec<cspace::store::Unit>| units.iter().map(|u| u.name()).collect();
+        Ok((names(opened.factor_units()), names(opened.or_units())))
+    }
+
+    /// Runs the unit called `unit` of the store at `store` (see `store_units`): writes its
+    /// chunks, then its marker. Running a unit twice writes the same bytes. Returns False
+    /// when the unit was done already (nothing is run).
+    #[pyo3(signature = (store, unit, method="point-cloud", solid=false, certify_motion=false, occupancy_only=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn run_unit(
+        &self,
+        py: Python<'_>,
+        store: PathBuf,
+        unit: &str,
+        method: &str,
+        solid: bool,
+        certify_motion: bool,
+        occupancy_only: bool,
+    ) -> PyResult<bool> {
+        let method = parse_method(method, solid)?;
+        let options = cspace::store::StoreOptions {
+            certify_motion,
+            occupancy_only,
+        };
+        let cancel = AtomicBool::new(false);
+        off_the_gil(
+            py,
+            &cancel,
+            || {
+                let opened = self.open_store(&store, method, options, None)?;
+                let found = opened.unit(unit).ok_or_else(|| Error::Setting {
+                    setting: "unit".into(),
+                    message: format!("the store has no unit `{unit}`"),
+                })?;
+                if opened.is_done(found) {
+                    return Ok(false);
+                }
+                opened.run(&self.oracles.get(method, certify_motion), found)?;
+                Ok(true)
+            },
+            |_| Ok(()),
+        )
+    }
+
+    /// Checks that every unit of the store at `store` is done (raising CSpaceFileError
+    /// naming the missing ones) and writes its metadata; returns it as a dict. The store
+    /// then opens with `cspace.load`, zarr-python or `dask.array.from_zarr`.
+    #[pyo3(signature = (store, method="point-cloud", solid=false, certify_motion=false, occupancy_only=false))]
+    fn finish_store<'py>(
+        &self,
+        py: Python<'py>,
+        store: PathBuf,
+        method: &str,
+        solid: bool,
+        certify_motion: bool,
+        occupancy_only: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let method = parse_method(method, solid)?;
+        let options = cspace::store::StoreOptions {
+            certify_motion,
+            occupancy_only,
+        };
+        let cancel = AtomicBool::new(false);
+        let meta = off_the_gil(
+            py,
+            &cancel,
+            || self.open_store(&store, method, options, None)?.finish(),
+            |_| Ok(()),
+        )?;
+        to_python(py, &meta)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<cspace.Scene {}: {} axes ({}), {} bodies, {} pairs, {} cells>",
+            self.inner.task_path.display(),
+            self.inner.axes.len(),
+            self.inner.axis_names().join(", "),
+            self.inner.bodies.len(),
+            self.inner.pairs.len(),
+            self.inner.cell_count()
+        )
+    }
+}
