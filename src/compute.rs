@@ -32,7 +32,7 @@ pub struct ComputeOptions<'a> {
     pub reuse: Option<&'a CSpace>,
     /// A directory where each finished piece (a factor of the fast engine, a block of cells
     /// of the reference engine) is saved at once, and from which a run interrupted before is
-    /// resumed ([`checkpoint`]).
+    /// resumed; [`discard_checkpoint`] removes it once the output is written.
     pub checkpoint: Option<&'a std::path::Path>,
     /// Set from another thread (a Ctrl-C handler, a Python signal check) to stop the work at
     /// the next progress report: [`compute`] then returns [`Error::Interrupted`], with the
@@ -126,6 +126,12 @@ impl ComputeOptions<'_> {
 
 /// The payload that unwinds a cancelled computation out of its workers.
 struct Cancelled;
+
+/// Removes the checkpoint directory `dir` of a finished computation (its pieces are in the
+/// output now), and only what a checkpoint holds there.
+pub fn discard_checkpoint(dir: &std::path::Path) -> Result<()> {
+    checkpoint::Checkpoint::open(dir, "")?.remove()
+}
 
 /// The units of work [`compute`] reports progress in: cells for the reference engine, cells
 /// of all pair factors for the fast engine.

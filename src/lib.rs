@@ -34,7 +34,7 @@
 //! With `default-features = false` the library builds without the command line's and the
 //! pictures' dependencies (clap, indicatif, plotters, image), as the Python package takes it.
 //!
-//! [`compute`] runs stages 3 to 5 in one call:
+//! [`compute()`] runs stages 3 to 5 in one call:
 //!
 //! ```no_run
 //! use cspace::{scene::{LoadOptions, Scene}, ComputeOptions, Method};
@@ -52,7 +52,7 @@
 
 #![warn(missing_docs)]
 
-pub mod checkpoint;
+mod checkpoint;
 pub mod collision;
 pub mod compute;
 pub mod cspace;

@@ -149,7 +149,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .write_npz(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(dir) = &checkpoint {
-        cspace::checkpoint::Checkpoint::open(dir, "")?.remove()?;
+        cspace::compute::discard_checkpoint(dir)?;
     }
     report(&args, &scene, &cspace);
     Ok(ExitCode::SUCCESS)

@@ -7,13 +7,14 @@
 //! of an [`Oracle`], the one place where the method picks an engine. Engines own their
 //! scene through an `Arc`.
 
-pub mod fast;
+mod fast;
 pub mod matrix;
 mod oracle;
-pub mod reference;
-pub mod surface;
+mod reference;
+mod surface;
 
-pub use fast::{FastEngine, Known, PairFactor, Stats};
+pub(crate) use fast::Known;
+pub use fast::{FastEngine, PairFactor, Stats};
 pub use oracle::{Oracle, OracleIdentity, Oracles, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};

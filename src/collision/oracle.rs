@@ -190,7 +190,7 @@ impl Oracle {
     /// Pair `pair`'s factor over `known`'s box where `known` (the box's C-space so far)
     /// does not already mark every cell it would decide (see
     /// [`FastEngine::pair_factor_unknown`]).
-    pub fn pair_factor_unknown(
+    pub(crate) fn pair_factor_unknown(
         &self,
         pair: usize,
         known: &Known,

@@ -63,6 +63,7 @@ pub fn remove_points(points: &[DVec3], ib: &Aabb, out: &mut Vec<DVec3>) {
     out.extend(points.iter().filter(|p| ib.contains(**p)));
 }
 
+#[cfg(test)]
 /// FindDistance followed by `min`: the smallest squared distance over all pairs of points
 /// (infinite if either set is empty).
 pub fn min_squared_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
@@ -208,6 +209,7 @@ fn chunked_min_distance(ca: &Cloud, chunks_a: &Chunks, cb: &Cloud, chunks_b: &Ch
     best.sqrt()
 }
 
+#[cfg(test)]
 /// The exact minimum point-to-point distance between two placed clouds, brute force: the
 /// oracle for tests.
 pub fn min_distance(a: &Cloud, b: &Cloud) -> f64 {

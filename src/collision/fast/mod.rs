@@ -301,7 +301,7 @@ impl<P: Primitive> FastEngine<P> {
     /// marks colliding are left undecided (0), and the others are decided exactly. The OR of
     /// such factors, each computed against the OR of those before it (marked with
     /// [`Known::mark`]), is the box's C-space.
-    pub fn pair_factor_unknown(
+    pub(crate) fn pair_factor_unknown(
         &self,
         pair: usize,
         known: &Known,
