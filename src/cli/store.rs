@@ -49,6 +49,9 @@ fn parse_chunks(text: &str) -> anyhow::Result<Vec<usize>> {
         .collect()
 }
 
+/// Computes the store at `out`: opens it, picks this shard's units, runs them with a
+/// progress bar and finishes it when asked. Long because it is the command's script, step
+/// by step as it prints them.
 pub fn run(
     out: &Path,
     scene: Arc<Scene>,

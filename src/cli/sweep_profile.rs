@@ -59,6 +59,8 @@ fn limit_or(
     )
 }
 
+/// Writes the grid sweep as a profile. Long because it is the command's script: each flag
+/// checked and defaulted in turn, then the profile streamed.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
         args.dwell.is_finite() && args.dwell >= 0.0,

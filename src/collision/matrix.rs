@@ -75,6 +75,9 @@ pub struct DisabledPair {
 
 /// Every pair of the scene's bodies that need not be checked, in body order. The task's
 /// own disables and SRDF are not consulted: this is what would go into a new SRDF.
+///
+/// Long because it runs the Setup Assistant's passes (adjacent, default, always, never) in
+/// their order over one set of samples, each pass short.
 pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledPair> {
     let tree = &scene.tree;
     let mut has_geometry = vec![false; tree.links.len()];

@@ -283,6 +283,9 @@ impl Parents {
 }
 
 /// A* from `start` to `goal` (per-axis indices), within `limits`.
+///
+/// Long because the search is one loop (pop, goal test, neighbours under the corner rule,
+/// push) over arrays it keeps local, the hot path of every grid plan.
 pub fn astar(
     grid: &Grid,
     start: &[usize],

@@ -289,6 +289,8 @@ impl Slice<'_> {
         Ok(())
     }
 
+    /// The circular section. Long because the rings, the cells' wedges, the path (split at
+    /// the seam) and the labels share one polar mapping and one drawing area, drawn in order.
     fn circular_plot<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,

@@ -210,6 +210,9 @@ impl Checker<'_> {
 
     /// The grid axes and their joints; `steps` replaces the task's steps (one for all axes
     /// or one per axis).
+    ///
+    /// Long because it checks the task's `[[axis]]` entries field by field (joint, range,
+    /// step, unit, wrap), table-like, each with its own message.
     pub fn axes(
         &self,
         task: &TaskFile,

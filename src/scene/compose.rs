@@ -103,6 +103,10 @@ impl Composer<'_> {
     }
 
     /// Robot `i`: its links and joints, prefixed, and its root fixed to the world at its base.
+    ///
+    /// Long because it reads, checks and writes the robot in order (description expanded
+    /// and parsed, links claimed, the one root found, the base joint, its SRDFs), each step
+    /// short.
     fn robot(
         &mut self,
         i: usize,

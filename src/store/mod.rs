@@ -24,7 +24,6 @@ use crate::cspace::{
 };
 use crate::files::available_memory;
 use crate::grid::GridShape;
-use crate::plan::{Cells, Grid};
 use crate::scene::Scene;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -742,17 +741,6 @@ pub fn open(path: &Path) -> Result<Opened> {
     }
 }
 
-impl Opened {
-    /// What a grid planner searches: the occupancy in memory, or the store's occupancy
-    /// through a cache of about `cache_bytes` of chunks.
-    pub fn searched(&self, cache_bytes: u64) -> Searched<'_> {
-        match self {
-            Opened::Memory(c) => Searched::Memory(c),
-            Opened::Store(s) => Searched::Store(Box::new(ChunkCache::new(s.clone(), cache_bytes))),
-        }
-    }
-}
-
 impl Regions for Opened {
     fn meta(&self) -> &Meta {
         match self {
@@ -779,44 +767,6 @@ impl Regions for Opened {
         match self {
             Opened::Memory(c) => c.blocks(),
             Opened::Store(s) => s.blocks(),
-        }
-    }
-}
-
-/// The grid a planner searches over an [`Opened`] C-space.
-pub enum Searched<'a> {
-    /// The occupancy in memory.
-    Memory(&'a CSpace),
-    /// A store's occupancy, a chunk at a time.
-    Store(Box<ChunkCache>),
-}
-
-impl Searched<'_> {
-    /// The planners' grid.
-    pub fn grid(&self) -> Grid<'_> {
-        match self {
-            Searched::Memory(c) => crate::planning::grid(c),
-            Searched::Store(cache) => Grid {
-                shape: cache.store().meta().grid_shape(),
-                cells: Cells::Lookup(cache.as_ref()),
-            },
-        }
-    }
-
-    /// Bytes held beside the search's own arrays: the chunk cache's at most.
-    pub fn cache_bytes(&self) -> u64 {
-        match self {
-            Searched::Memory(_) => 0,
-            Searched::Store(cache) => cache.bytes(),
-        }
-    }
-
-    /// Refuses a search's answer when a chunk could not be read during it (its cells were
-    /// taken as occupied, so a path found is still free; "no path" may be wrong).
-    pub fn check(&self) -> Result<()> {
-        match self {
-            Searched::Store(cache) => cache.error().map_or(Ok(()), Err),
-            Searched::Memory(_) => Ok(()),
         }
     }
 }

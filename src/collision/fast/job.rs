@@ -114,6 +114,9 @@ impl<P: Primitive> Job<'_, P> {
     /// pair's distance at the box's centre from above (from the parent box's closest pair
     /// found, moved by at most the parent's bound along the split), or is infinite;
     /// `normal` is the plane a larger small box around this one was tried across.
+    ///
+    /// Long because it is one case analysis over shared bounds (a small box cell by cell,
+    /// certified apart, certified colliding, proven across a plane, split), each case short.
     pub(super) fn solve(&self, lo: &[usize], hi: &[usize], hint: f64, mut normal: Option<DVec3>) {
         let scene = self.scene();
         let pair = &scene.pairs[self.pair];

@@ -159,6 +159,9 @@ impl<P: Primitive> SphereTree<P> {
     /// so far is two triangles, node pairs lying on their sides of the planes through its
     /// points are skipped (`WitnessPlane`), and the answer may fall short of it by twice
     /// `PLANE_SLACK` (5e-13 m).
+    ///
+    /// Long because the branch and bound is one loop over a stack of node pairs whose
+    /// pruning tests (spheres, witness planes, boxes, hulls) share the best distance so far.
     pub fn min_distance(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return f64::INFINITY;

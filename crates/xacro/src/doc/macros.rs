@@ -184,6 +184,9 @@ impl<'a> Processor<'a> {
         Some((found, m, s))
     }
 
+    /// Expands a call of a macro. Long because it follows python xacro's call in order
+    /// (the macro found, parameters bound with defaults, forwarded `^` and blocks, the body in
+    /// a new scope), each step short with its own message.
     pub(super) fn call(
         &mut self,
         e: &Rc<Element>,

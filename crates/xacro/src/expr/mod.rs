@@ -52,6 +52,8 @@ struct Evaluator<'h> {
 }
 
 impl Evaluator<'_> {
+    /// The value of `expr`. Long because it is a table-like match, one arm per kind of
+    /// expression.
     fn eval(&mut self, expr: &Expr) -> Result<Value, String> {
         match expr {
             Expr::Const(v) => Ok(v.clone()),
