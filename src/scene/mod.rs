@@ -5,16 +5,16 @@
 //! [`Scene::load`] is the one entry point; every later stage takes a [`Scene`].
 
 mod check;
-pub mod compose;
+mod compose;
 mod configs;
 pub mod describe;
 pub mod example;
-pub mod limits;
+mod limits;
 mod mesh;
 pub mod packages;
 pub(crate) mod sane;
 pub mod srdf;
-pub mod task;
+mod task;
 mod urdf;
 mod urdf_check;
 pub mod xacro;
@@ -22,7 +22,7 @@ pub mod xacro;
 use check::{choose_pairs, sample_bodies, Checker};
 pub use configs::{parse_config, parse_path, read_configs, read_path, read_rows, PathFile};
 pub use mesh::{load_mesh, parse_collada, parse_obj, parse_stl, write_stl};
-pub use urdf::{load_urdf, PlacedShape, RobotModel};
+pub(crate) use urdf::{load_urdf, PlacedShape, RobotModel};
 
 use crate::geometry::Sampling;
 use crate::kinematics::KinematicTree;
