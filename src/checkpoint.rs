@@ -7,6 +7,7 @@
 //! is ignored and computed again. Files are written atomically, so a kill at any moment
 //! leaves either a whole factor or none.
 
+use crate::collision::Work;
 use crate::cspace::sha256_hex;
 use crate::files::Temporary;
 use crate::{Error, Result};
@@ -16,21 +17,11 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8] = b"cspace-factor 1\n";
 
-/// What a checkpointed factor records besides its cells: the work it took, so that a
-/// resumed run reports the same counts as an uninterrupted one.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FactorWork {
-    /// Cells decided by the exact check.
-    pub exact_checks: u64,
-    /// Boxes decided whole by a certificate.
-    pub certified_boxes: u64,
-}
-
 #[derive(Serialize, Deserialize)]
 struct Header {
     cells: usize,
     sha256: String,
-    work: FactorWork,
+    work: Work,
 }
 
 /// A checkpoint directory for one method.
@@ -58,7 +49,7 @@ impl Checkpoint {
 
     /// The saved piece with `key` (a pair's input hash, say), if there is a whole one of
     /// `cells` cells.
-    pub fn load(&self, key: &str, cells: usize) -> Option<(Vec<u8>, FactorWork)> {
+    pub fn load(&self, key: &str, cells: usize) -> Option<(Vec<u8>, Work)> {
         let path = self.file(key);
         let bytes = std::fs::read(&path).ok()?;
         let parsed = (|| {
@@ -79,7 +70,7 @@ impl Checkpoint {
     }
 
     /// Saves a finished piece under `key`.
-    pub fn save(&self, key: &str, cells: &[u8], work: FactorWork) -> Result<()> {
+    pub fn save(&self, key: &str, cells: &[u8], work: Work) -> Result<()> {
         let header = Header {
             cells: cells.len(),
             sha256: sha256_hex(cells),
@@ -116,7 +107,7 @@ mod tests {
     fn whole_factors_resume_and_damaged_ones_do_not() {
         let dir = tempfile::tempdir().unwrap();
         let c = Checkpoint::open(&dir.path().join("ck"), "point-cloud").unwrap();
-        let work = FactorWork {
+        let work = Work {
             exact_checks: 3,
             certified_boxes: 4,
         };

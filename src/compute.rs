@@ -11,7 +11,7 @@ use crate::collision::{
 use crate::cspace::{self, BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
 use crate::scene::Scene;
 use crate::sweep;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::Arc;
 
@@ -69,27 +69,22 @@ impl ComputeOptions<'_> {
     /// and the paper's CheckLap as printed is the point-cloud method's. [`compute`] checks
     /// them itself.
     pub fn check(&self) -> Result<()> {
-        let refuse = |location: &str, message: &str| {
-            Err(Error::Setting {
-                setting: location.into(),
-                message: message.into(),
-            })
-        };
+        let refuse = |setting: Setting, message: &str| Err(setting.refuse(message));
         match (self.engine, self.method) {
             _ if self.certify_motion && self.engine != Engine::Fast => refuse(
-                "certify-motion",
+                Setting::CertifyMotion,
                 "certifying motions needs the fast engine's displacement bounds",
             ),
             (Engine::Reference(_), _) if self.occupancy_only => refuse(
-                "occupancy-only",
+                Setting::OccupancyOnly,
                 "the reference engine computes no factors: its output is the occupancy alone",
             ),
             (Engine::Reference(_), _) if self.reuse.is_some() => refuse(
-                "reuse",
+                Setting::Reuse,
                 "reusing factors needs the fast engine: the reference engine computes no factors",
             ),
             (Engine::Reference(Variant::PaperLiteral), Method::Surface { .. }) => refuse(
-                "variant",
+                Setting::PaperLiteral,
                 "the paper's CheckLap as printed belongs to the point-cloud method: the \
                  surface method measures distances, not point boxes",
             ),
@@ -110,7 +105,7 @@ impl ComputeOptions<'_> {
             return Ok(());
         }
         Err(Error::Setting {
-            setting: "reuse".into(),
+            setting: Setting::Reuse,
             message: format!(
                 "the C-space to reuse was computed by method {} with certify-motion {}, this \
                  computation by method {} with certify-motion {}: its factors answer another \
@@ -190,14 +185,14 @@ fn compute_on_threads(
 ) -> Result<CSpace> {
     match options.threads {
         Some(n) if n == 0 || n > MAX_THREADS => Err(Error::Setting {
-            setting: "threads".into(),
+            setting: Setting::Threads,
             message: format!("{n} threads: give 1 to {MAX_THREADS}"),
         }),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| Error::Setting {
-                setting: "threads".into(),
+                setting: Setting::Threads,
                 message: e.to_string(),
             })?
             .install(|| compute_here(scene, options, progress)),
@@ -362,6 +357,15 @@ fn checkpoint_method(options: &ComputeOptions) -> String {
     )
 }
 
+/// The order in which pairs decide the occupancy alone, each against the cells the pairs
+/// before it marked: pairs of few axes first, since their factors are small and their
+/// collisions cover many cells of the pairs after them (on scene (a) of
+/// bench/surface_vs_coal.py, ordering pairs of equal axes by size as well saved 3% of the
+/// exact checks and no time). One order for a file and for a store's chunks.
+pub(crate) fn occupancy_only_order(scene: &Scene, pairs: &mut [usize]) {
+    pairs.sort_by_key(|&p| scene.pairs[p].axes.len());
+}
+
 /// The fast engine's factors (taken from `options.reuse` or the checkpoint where possible,
 /// each new one saved to the checkpoint), the grid they give, and the work done.
 fn fast(
@@ -386,10 +390,7 @@ fn fast(
     });
     let mut order: Vec<usize> = (0..scene.pairs.len()).collect();
     if known.is_some() {
-        // Pairs of few axes first: their factors are small, and their collisions cover many
-        // cells of the pairs after them (on scene (a) of bench/surface_vs_coal.py, ordering
-        // pairs of equal axes by size as well saved 3% of the exact checks and no time).
-        order.sort_by_key(|&p| scene.pairs[p].axes.len());
+        occupancy_only_order(scene, &mut order);
     }
     // A finished factor: kept, or with the occupancy alone wanted, marked and dropped (the
     // example's surface peak, about 93 MiB, is set by its largest factor either way).
@@ -412,12 +413,7 @@ fn fast(
                 .and_then(|c| c.load(hash, cells))
                 .map(|(cells, work)| {
                     resumed.push(scene.pair_name(p).to_string());
-                    stats
-                        .exact_checks
-                        .fetch_add(work.exact_checks, Ordering::Relaxed);
-                    stats
-                        .certified_boxes
-                        .fetch_add(work.certified_boxes, Ordering::Relaxed);
+                    stats.add(work);
                     cells
                 }),
         };
@@ -431,20 +427,13 @@ fn fast(
             });
             continue;
         }
-        let before = (
-            stats.exact_checks.load(Ordering::Relaxed),
-            stats.certified_boxes.load(Ordering::Relaxed),
-        );
+        let before = stats.work();
         let factor = match &whole {
             Some(known) => oracle.pair_factor_unknown(p, known, &stats, progress),
             None => oracle.pair_factor(p, &stats, progress),
         };
         if let Some(c) = checkpoint {
-            let work = checkpoint::FactorWork {
-                exact_checks: stats.exact_checks.load(Ordering::Relaxed) - before.0,
-                certified_boxes: stats.certified_boxes.load(Ordering::Relaxed) - before.1,
-            };
-            c.save(hash, &factor.cells, work)?;
+            c.save(hash, &factor.cells, stats.work() - before)?;
         }
         keep(factor);
     }
@@ -455,10 +444,11 @@ fn fast(
         ),
         None => (sweep::combine(scene, &factors)?, factors),
     };
+    let work = stats.work();
     let stats = EngineStats {
         factor_cells: oracle.factor_cells(),
-        exact_checks: stats.exact_checks.load(Ordering::Relaxed),
-        certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
+        exact_checks: work.exact_checks,
+        certified_boxes: work.certified_boxes,
         reused_factors: reused,
         resumed_factors: resumed,
     };
@@ -495,7 +485,13 @@ mod tests {
             };
             let err = compute(&scene, &options, &|_| {}).unwrap_err();
             assert!(
-                matches!(&err, Error::Setting { setting, .. } if setting == "reuse"),
+                matches!(
+                    &err,
+                    Error::Setting {
+                        setting: Setting::Reuse,
+                        ..
+                    }
+                ),
                 "{err}"
             );
         }

@@ -125,9 +125,8 @@ pub enum Error {
     /// speeds, a combination of options) has a value that cannot be used.
     #[error("{setting}: {message}")]
     Setting {
-        /// The setting, as the library names it (`threads`, `steps`, `dt`, `speeds of axis
-        /// j1`).
-        setting: String,
+        /// The setting at fault.
+        setting: Setting,
         /// Why the value is refused.
         message: String,
     },
@@ -186,5 +185,167 @@ impl Error {
             path: path.into(),
             cause: source,
         }
+    }
+}
+
+/// A setting given to the library, by the name its errors, Python's keyword arguments and the
+/// viewer's queries use ([`Setting::name`]). The command line maps each to its flag in one
+/// table; a program matches on the variant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Setting {
+    /// Worker threads.
+    Threads,
+    /// Steps replacing the task's.
+    Steps,
+    /// An earlier C-space whose factors are reused.
+    Reuse,
+    /// Motion certification of a C-space.
+    CertifyMotion,
+    /// The occupancy alone, without factors.
+    OccupancyOnly,
+    /// The paper's CheckLap as printed.
+    PaperLiteral,
+    /// A store's chunk shape.
+    Chunks,
+    /// A store's unit.
+    Unit,
+    /// A section's axes.
+    Axes,
+    /// A region of a C-space read.
+    Region,
+    /// A `.npy` export.
+    Npy,
+    /// A C-space's factor.
+    Factor,
+    /// A stored C-space given to a call.
+    CSpace,
+    /// A replay's resolution.
+    Resolution,
+    /// A motion profile's sample interval.
+    Dt,
+    /// A motion profile's speed limits.
+    MaxSpeed,
+    /// A motion profile's acceleration limits.
+    MaxAccel,
+    /// A planner.
+    Planner,
+    /// The 2-D + 2-D decomposition's axis groups.
+    Order,
+    /// A grid planner's neighbourhood.
+    Neighbourhood,
+    /// A grid planner's cost.
+    Cost,
+    /// Axis speeds of a path's time and of the time cost.
+    Speeds,
+    /// How motions are certified.
+    Method,
+    /// The seed of sampled plans.
+    Seed,
+    /// Samples a continuous planner draws at most.
+    MaxIterations,
+    /// The longest motion a continuous planner adds at once.
+    Extend,
+    /// Shortcutting rounds.
+    Shortcut,
+    /// Cells a grid planner expands at most.
+    MaxCells,
+    /// Seconds a grid planner runs at most.
+    TimeLimit,
+    /// MiB a grid planner's search may take.
+    MemoryLimit,
+    /// MiB of a store's chunks a grid planner keeps.
+    ChunkCache,
+}
+
+impl Setting {
+    /// Every setting.
+    pub const ALL: [Setting; 31] = [
+        Setting::Threads,
+        Setting::Steps,
+        Setting::Reuse,
+        Setting::CertifyMotion,
+        Setting::OccupancyOnly,
+        Setting::PaperLiteral,
+        Setting::Chunks,
+        Setting::Unit,
+        Setting::Axes,
+        Setting::Region,
+        Setting::Npy,
+        Setting::Factor,
+        Setting::CSpace,
+        Setting::Resolution,
+        Setting::Dt,
+        Setting::MaxSpeed,
+        Setting::MaxAccel,
+        Setting::Planner,
+        Setting::Order,
+        Setting::Neighbourhood,
+        Setting::Cost,
+        Setting::Speeds,
+        Setting::Method,
+        Setting::Seed,
+        Setting::MaxIterations,
+        Setting::Extend,
+        Setting::Shortcut,
+        Setting::MaxCells,
+        Setting::TimeLimit,
+        Setting::MemoryLimit,
+        Setting::ChunkCache,
+    ];
+
+    /// Its name: Python's keyword argument (`max_iterations`, `certify_motion`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Setting::Threads => "threads",
+            Setting::Steps => "steps",
+            Setting::Reuse => "reuse",
+            Setting::CertifyMotion => "certify_motion",
+            Setting::OccupancyOnly => "occupancy_only",
+            Setting::PaperLiteral => "paper_literal",
+            Setting::Chunks => "chunks",
+            Setting::Unit => "unit",
+            Setting::Axes => "axes",
+            Setting::Region => "region",
+            Setting::Npy => "npy",
+            Setting::Factor => "factor",
+            Setting::CSpace => "cspace",
+            Setting::Resolution => "resolution",
+            Setting::Dt => "dt",
+            Setting::MaxSpeed => "max_speed",
+            Setting::MaxAccel => "max_accel",
+            Setting::Planner => "planner",
+            Setting::Order => "order",
+            Setting::Neighbourhood => "neighbourhood",
+            Setting::Cost => "cost",
+            Setting::Speeds => "speeds",
+            Setting::Method => "method",
+            Setting::Seed => "seed",
+            Setting::MaxIterations => "max_iterations",
+            Setting::Extend => "extend",
+            Setting::Shortcut => "shortcut",
+            Setting::MaxCells => "max_cells",
+            Setting::TimeLimit => "time_limit",
+            Setting::MemoryLimit => "memory_limit",
+            Setting::ChunkCache => "chunk_cache",
+        }
+    }
+
+    /// The setting called `name` ([`Setting::name`]).
+    pub fn from_name(name: &str) -> Option<Setting> {
+        Setting::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// The error refusing this setting's value, for `message`.
+    pub fn refuse(self, message: impl Into<String>) -> Error {
+        Error::Setting {
+            setting: self,
+            message: message.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }

@@ -79,4 +79,4 @@ pub mod verify;
 
 pub use collision::{query, Engine, Method};
 pub use compute::{compute, work, ComputeOptions, MAX_THREADS};
-pub use error::{Error, Result};
+pub use error::{Error, Result, Setting};

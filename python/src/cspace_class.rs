@@ -161,7 +161,7 @@ impl CSpace {
         seen.dedup();
         if axes.is_empty() || seen.len() != axes.len() || seen.last().is_some_and(|&k| k >= n) {
             return Err(raise(Error::Setting {
-                setting: "axes".into(),
+                setting: cspace::Setting::Axes,
                 message: format!("{axes:?}: give distinct axis indices from 0 to {}", n - 1),
             }));
         }

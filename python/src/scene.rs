@@ -588,7 +588,7 @@ impl Scene {
             || {
                 let opened = self.open_store(&store, method, options, None)?;
                 let found = opened.unit(unit).ok_or_else(|| Error::Setting {
-                    setting: "unit".into(),
+                    setting: cspace::Setting::Unit,
                     message: format!("the store has no unit `{unit}`"),
                 })?;
                 if opened.is_done(found) {

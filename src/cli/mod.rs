@@ -23,6 +23,7 @@ mod view;
 mod xacro;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use cspace::Setting;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -134,64 +135,70 @@ impl SceneArgs {
     }
 }
 
-/// The command line's name for each setting the library names in its errors, in one table:
-/// a setting is the flag of the same name (`max_iterations` is `--max-iterations`) but for
-/// these.
-const RENAMED_FLAGS: &[(&str, &str)] = &[("steps", "--step"), ("speeds", "--speed")];
+/// The flag of each library setting that is one, in one table: a setting is the flag of the
+/// same name (`max_iterations` is `--max-iterations`) but for these, and the settings no
+/// command takes as a flag keep their name in messages.
+const RENAMED_FLAGS: &[(Setting, &str)] =
+    &[(Setting::Steps, "--step"), (Setting::Speeds, "--speed")];
+const NOT_FLAGS: &[Setting] = &[
+    Setting::Unit,
+    Setting::Axes,
+    Setting::Region,
+    Setting::Npy,
+    Setting::Factor,
+];
 
-/// The flag of the library's setting `name`.
-fn flag(name: &str) -> String {
-    match RENAMED_FLAGS.iter().find(|(setting, _)| *setting == name) {
+/// The flag of `setting`, or its name where no command takes it as a flag.
+fn flag(setting: Setting) -> String {
+    match RENAMED_FLAGS.iter().find(|(s, _)| *s == setting) {
         Some((_, flag)) => (*flag).into(),
-        None => format!("--{}", name.replace('_', "-")),
+        None if NOT_FLAGS.contains(&setting) => setting.name().into(),
+        None => format!("--{}", setting.name().replace('_', "-")),
     }
 }
 
 /// A library error as the command line says it: the setting, the configuration or the task
 /// field at fault by its flag, and the planning limits its message names by their flags.
-/// A setting or location that is no flag of the command (`speeds of axis j1`, `path row 3`)
-/// is left as it is.
-fn with_flags(e: cspace::Error) -> cspace::Error {
-    use cspace::planning::PlanSetting;
-    let is_flag = |name: &str| {
-        PlanSetting::ALL.iter().any(|s| s.name() == name)
-            || ["steps", "start", "goal", "reuse", "threads"].contains(&name)
-    };
-    let rename = |name: String| if is_flag(&name) { flag(&name) } else { name };
-    let limits = |message: String| {
-        PlanSetting::ALL
-            .iter()
-            .filter(|s| s.name().contains('_'))
-            .fold(message, |m, s| m.replace(s.name(), &flag(s.name())))
+/// A location that is no flag of the command (`path row 3`) is left as it is.
+fn with_flags(e: cspace::Error) -> anyhow::Error {
+    let located = |name: String| match name.as_str() {
+        "start" | "goal" => format!("--{name}"),
+        _ => name,
     };
     match e {
-        cspace::Error::Setting { setting, message } => cspace::Error::Setting {
-            setting: rename(setting),
-            message: limits(message),
-        },
+        cspace::Error::Setting { setting, message } => {
+            let message = cspace::planning::PLAN_SETTINGS
+                .iter()
+                .filter(|s| s.name().contains('_'))
+                .fold(message, |m, &s| m.replace(s.name(), &flag(s)));
+            anyhow::anyhow!("{}: {message}", flag(setting))
+        }
         cspace::Error::Config { location, message } => cspace::Error::Config {
-            location: rename(location),
+            location: located(location),
             message,
-        },
+        }
+        .into(),
         cspace::Error::Blocked {
             location,
             shown,
             pairs,
         } => cspace::Error::Blocked {
-            location: rename(location),
+            location: located(location),
             shown,
             pairs,
-        },
+        }
+        .into(),
         cspace::Error::TaskField {
             path,
             field,
             message,
-        } if field == "steps" => cspace::Error::TaskField {
+        } if field == Setting::Steps.name() => cspace::Error::TaskField {
             path,
-            field: flag(&field),
+            field: flag(Setting::Steps),
             message,
-        },
-        e => e,
+        }
+        .into(),
+        e => e.into(),
     }
 }
 

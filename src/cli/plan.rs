@@ -142,7 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let unread: Vec<String> = request
         .unread(args.cspace.is_some())
         .iter()
-        .map(|s| flag(s.name()))
+        .map(|&s| flag(s))
         .collect();
     if !unread.is_empty() {
         eprintln!(
@@ -155,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let grid = stored.as_ref().map(|(opened, _)| StoredGrid::from(opened));
     let outcome = cspace::planning::plan(&oracles, grid, &request).map_err(with_flags)?;
     if let Some(e) = outcome.refusal(&request) {
-        return Err(with_flags(e).into());
+        return Err(with_flags(e));
     }
     if let (Some(reads), Some((_, file))) = (&outcome.chunks, &stored) {
         eprintln!(

@@ -431,7 +431,7 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
 }
 
 /// A plan between two cells: the request's settings by the library's names
-/// ([`cspace::planning::PlanSetting::name`]), each a query parameter (`planner=rrt-connect`,
+/// ([`cspace::planning::Setting::name`]), each a query parameter (`planner=rrt-connect`,
 /// `seed=5`, `order=1,2:3,4`, `speeds=1,2,1,2`), planned by the library as the CLI's `plan`
 /// and Python's `Scene.plan` plan it.
 fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {

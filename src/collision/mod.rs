@@ -14,7 +14,7 @@ mod reference;
 mod surface;
 
 pub(crate) use fast::Known;
-pub use fast::{FastEngine, PairFactor, Stats};
+pub use fast::{FastEngine, PairFactor, Stats, Work};
 pub use oracle::{Oracle, OracleIdentity, Oracles, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};

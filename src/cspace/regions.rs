@@ -80,7 +80,7 @@ pub(crate) fn check_box(counts: &[usize], ranges: &[Range<usize>]) -> Result<()>
             .any(|(r, &n)| r.start > r.end || r.end > n)
     {
         return Err(Error::Setting {
-            setting: "region".into(),
+            setting: crate::Setting::Region,
             message: format!("{ranges:?} is not a box of the grid {counts:?}"),
         });
     }
@@ -120,7 +120,7 @@ impl Regions for CSpace {
             .get(k)
             .zip(self.factors.get(k))
             .ok_or_else(|| Error::Setting {
-                setting: "factor".into(),
+                setting: crate::Setting::Factor,
                 message: format!("the C-space has no factor {k}"),
             })?;
         let counts: Vec<usize> = f.axes.iter().map(|&a| self.meta.axes[a].count).collect();
@@ -175,7 +175,7 @@ pub fn cell_state(source: &dyn Regions, index: &[usize]) -> Result<(bool, Vec<us
     let meta = source.meta();
     if !meta.factors.is_empty() && occupied == by.is_empty() {
         return Err(Error::Setting {
-            setting: "C-space".into(),
+            setting: crate::Setting::CSpace,
             message: format!(
                 "cell {index:?} is {} while its factors say {}: the C-space is inconsistent",
                 if occupied { "occupied" } else { "free" },
@@ -378,7 +378,7 @@ pub fn write_npy(source: &dyn Regions, path: &Path) -> Result<()> {
     header.push_str(&" ".repeat(unpadded.next_multiple_of(64) - unpadded));
     header.push('\n');
     let header_length = u16::try_from(header.len()).map_err(|_| Error::Setting {
-        setting: "npy".into(),
+        setting: crate::Setting::Npy,
         message: "the grid has too many axes for a .npy header".into(),
     })?;
     crate::files::write_atomically(path, |file| {

@@ -142,7 +142,7 @@ pub fn check_section(grid: &GridShape, axes: &[usize], at: &[usize]) -> Result<(
     seen.dedup();
     if axes.is_empty() || seen.len() != axes.len() || seen.last().is_some_and(|&k| k >= n) {
         return Err(Error::Setting {
-            setting: "axes".into(),
+            setting: crate::Setting::Axes,
             message: format!(
                 "{axes:?}: give distinct axis indices from 0 to {}",
                 n.saturating_sub(1)

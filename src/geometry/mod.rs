@@ -12,7 +12,8 @@ mod triangle;
 pub use aabb::Aabb;
 pub use mesh::TriangleMesh;
 pub use piece::{Piece, GJK_TOLERANCE};
-pub use sampling::{covering_radius_bound, estimate_points, sample, Sampling};
+pub(crate) use sampling::sample;
+pub use sampling::{covering_radius_bound, estimate_points, Sampling};
 pub use tree::{PieceTree, PointTree, Primitive, Proximity, SphereTree, HULL_TOLERANCE};
 pub use triangle::triangle_squared_distance;
 

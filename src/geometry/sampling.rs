@@ -45,7 +45,7 @@ const CURVED_ARC: f64 = 0.8;
 /// Samples `shape` at `spacing` in its own frame.
 ///
 /// Returns an error message when volume sampling is asked of a mesh that is not closed.
-pub fn sample(shape: &Shape, spacing: f64, mode: Sampling) -> Result<Vec<DVec3>, String> {
+pub(crate) fn sample(shape: &Shape, spacing: f64, mode: Sampling) -> Result<Vec<DVec3>, String> {
     assert!(
         spacing > 0.0 && spacing.is_finite(),
         "spacing must be positive"
@@ -58,7 +58,7 @@ pub fn sample(shape: &Shape, spacing: f64, mode: Sampling) -> Result<Vec<DVec3>,
     Ok(out.points)
 }
 
-/// An upper estimate of the number of samples [`sample`] makes of `shape` (before shared
+/// An upper estimate of the number of samples the sampling makes of `shape` (before shared
 /// points are merged), computed in `f64` without sampling: what lets a scene refuse a
 /// spacing that would fill memory before it starts.
 pub fn estimate_points(shape: &Shape, spacing: f64, mode: Sampling) -> f64 {

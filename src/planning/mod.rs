@@ -21,9 +21,9 @@ mod request;
 mod run;
 
 pub use request::{
-    axis_accelerations, axis_speeds, default_order, parse_order, CostKind, PlanRequest,
-    PlanSetting, Planner, SpeedSource, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS, DEFAULT_METHOD,
-    DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS,
+    axis_accelerations, axis_speeds, default_order, is_limit, parse_order, CostKind, PlanRequest,
+    Planner, SpeedSource, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS, DEFAULT_METHOD,
+    DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS, PLAN_SETTINGS,
 };
 pub use run::{plan, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid};
 
@@ -183,7 +183,7 @@ impl<'a> BlockingPairs<'a> {
 /// the fast engine on the task finds the other state.
 pub(crate) fn contradicted(meta: &Meta, index: &[usize], occupied: bool) -> Error {
     Error::Setting {
-        setting: "C-space".into(),
+        setting: crate::Setting::CSpace,
         message: format!(
             "cell {index:?} is {} while the {} engine finds {} there: the C-space was not \
              computed for this task",
@@ -325,7 +325,7 @@ pub struct TimedPath {
 /// Unwraps `path` (task units) on the scene's circular axes and times it at `speeds` (task
 /// units per second, one per axis, each positive).
 pub fn time_path(scene: &Scene, path: &[Vec<f64>], speeds: &[f64]) -> Result<TimedPath> {
-    check_rates(scene, speeds, "speeds")?;
+    check_rates(scene, speeds, crate::Setting::Speeds)?;
     let unwrapped = unwrap(path, &periods(scene));
     Ok(TimedPath {
         times: path_times(&unwrapped, speeds),
@@ -344,11 +344,11 @@ pub fn motion_profile(
     accelerations: &[f64],
     dt: f64,
 ) -> Result<Profile> {
-    check_rates(scene, speeds, "speeds")?;
-    check_rates(scene, accelerations, "accelerations")?;
+    check_rates(scene, speeds, crate::Setting::MaxSpeed)?;
+    check_rates(scene, accelerations, crate::Setting::MaxAccel)?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(Error::Setting {
-            setting: "dt".into(),
+            setting: crate::Setting::Dt,
             message: format!("{dt} is not a positive number of seconds"),
         });
     }
@@ -365,22 +365,20 @@ pub fn periods(scene: &Scene) -> Vec<Option<f64>> {
     scene.axes.iter().map(GridAxis::period).collect()
 }
 
-fn check_rates(scene: &Scene, rates: &[f64], setting: &str) -> Result<()> {
+fn check_rates(scene: &Scene, rates: &[f64], setting: crate::Setting) -> Result<()> {
     if rates.len() != scene.axes.len() {
-        return Err(Error::Setting {
-            setting: setting.into(),
-            message: format!("{} values for {} axes", rates.len(), scene.axes.len()),
-        });
+        return Err(setting.refuse(format!(
+            "{} values for {} axes",
+            rates.len(),
+            scene.axes.len()
+        )));
     }
     match rates
         .iter()
         .zip(&scene.axes)
         .find(|(r, _)| !(r.is_finite() && **r > 0.0))
     {
-        Some((r, axis)) => Err(Error::Setting {
-            setting: format!("{setting} of axis {}", axis.joint),
-            message: format!("{r} is not positive"),
-        }),
+        Some((r, axis)) => Err(setting.refuse(format!("axis {}: {r} is not positive", axis.joint))),
         None => Ok(()),
     }
 }

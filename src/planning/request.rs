@@ -1,6 +1,6 @@
 //! What a plan is asked for, as OMPL's problem definition says it: a [`Planner`] (its name,
 //! whether it needs a stored C-space, the settings it reads and the limits it keeps), a
-//! [`PlanSetting`] per setting by the one name every front end uses, and a [`PlanRequest`]
+//! [`Setting`] per setting by the one name every front end uses, and a [`PlanRequest`]
 //! whose unset fields take the defaults documented here, checked before any work
 //! ([`PlanRequest::check`]). [`super::plan`] runs it. The CLI, the viewer's server and the
 //! Python package only parse a request and print its outcome, so that the same request gives
@@ -11,7 +11,7 @@ use crate::collision::Method;
 use crate::plan::Neighbourhood;
 use crate::scene::Scene;
 pub use crate::verify::DEFAULT_METHOD;
-use crate::{Error, Result};
+use crate::{Result, Setting};
 
 /// Samples the continuous planners draw at most when `max_iterations` is not set.
 pub const DEFAULT_ITERATIONS: usize = 20_000;
@@ -78,9 +78,8 @@ impl Planner {
         Planner::ALL
             .into_iter()
             .find(|p| p.name() == name)
-            .ok_or_else(|| Error::Setting {
-                setting: PlanSetting::Planner.name().into(),
-                message: format!("`{name}`: give one of {}", names(&Planner::ALL)),
+            .ok_or_else(|| {
+                Setting::Planner.refuse(format!("`{name}`: give one of {}", names(&Planner::ALL)))
             })
     }
 
@@ -91,135 +90,63 @@ impl Planner {
 
     /// The limits it keeps: a request that sets another limit is refused, since its user
     /// relies on it holding.
-    pub fn limits(self) -> &'static [PlanSetting] {
+    pub fn limits(self) -> &'static [Setting] {
         if self.needs_grid() {
-            &[
-                PlanSetting::MaxCells,
-                PlanSetting::TimeLimit,
-                PlanSetting::MemoryLimit,
-            ]
+            &[Setting::MaxCells, Setting::TimeLimit, Setting::MemoryLimit]
         } else {
-            &[PlanSetting::MaxIterations]
+            &[Setting::MaxIterations]
         }
     }
 
     /// Whether it reads `setting` when shortcutting `shortcuts` (a grid path is shortcut
     /// only when asked, and only then reads the seed and the method).
-    pub fn reads(self, setting: PlanSetting, shortcuts: bool) -> bool {
-        use PlanSetting as S;
+    pub fn reads(self, setting: Setting, shortcuts: bool) -> bool {
+        use Setting as S;
         match setting {
             S::Planner | S::Speeds | S::Shortcut => true,
-            _ if setting.is_limit() => self.limits().contains(&setting),
+            S::MaxCells | S::TimeLimit | S::MemoryLimit | S::MaxIterations => {
+                self.limits().contains(&setting)
+            }
             S::CSpace | S::Neighbourhood | S::Cost | S::ChunkCache => self.needs_grid(),
             S::Order => self == Planner::Astar2d2d,
             S::Extend => !self.needs_grid(),
             S::Seed | S::Method => !self.needs_grid() || shortcuts,
-            S::MaxCells | S::TimeLimit | S::MemoryLimit | S::MaxIterations => {
-                unreachable!("limits are matched above")
-            }
+            // Not a setting of a plan.
+            _ => false,
         }
     }
+}
+
+/// The settings of a [`PlanRequest`], in the order help texts list them.
+pub const PLAN_SETTINGS: [Setting; 15] = [
+    Setting::Planner,
+    Setting::CSpace,
+    Setting::Order,
+    Setting::Neighbourhood,
+    Setting::Cost,
+    Setting::Speeds,
+    Setting::Method,
+    Setting::Seed,
+    Setting::MaxIterations,
+    Setting::Extend,
+    Setting::Shortcut,
+    Setting::MaxCells,
+    Setting::TimeLimit,
+    Setting::MemoryLimit,
+    Setting::ChunkCache,
+];
+
+/// Whether `setting` bounds a search's work.
+pub fn is_limit(setting: Setting) -> bool {
+    matches!(
+        setting,
+        Setting::MaxCells | Setting::TimeLimit | Setting::MemoryLimit | Setting::MaxIterations
+    )
 }
 
 fn names(planners: &[Planner]) -> String {
     let names: Vec<&str> = planners.iter().map(|p| p.name()).collect();
     names.join(", ")
-}
-
-/// A setting of a [`PlanRequest`], by the name the library and Python give it. The CLI maps
-/// each to its flag in one table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlanSetting {
-    /// [`PlanRequest::planner`].
-    Planner,
-    /// The stored C-space a grid planner searches.
-    CSpace,
-    /// [`PlanRequest::order`].
-    Order,
-    /// [`PlanRequest::neighbourhood`].
-    Neighbourhood,
-    /// [`PlanRequest::cost`].
-    Cost,
-    /// [`PlanRequest::speeds`].
-    Speeds,
-    /// [`PlanRequest::method`].
-    Method,
-    /// [`PlanRequest::seed`].
-    Seed,
-    /// [`PlanRequest::max_iterations`].
-    MaxIterations,
-    /// [`PlanRequest::extend`].
-    Extend,
-    /// [`PlanRequest::shortcut`].
-    Shortcut,
-    /// [`PlanRequest::max_cells`].
-    MaxCells,
-    /// [`PlanRequest::time_limit`].
-    TimeLimit,
-    /// [`PlanRequest::memory_limit`].
-    MemoryLimit,
-    /// [`PlanRequest::chunk_cache`].
-    ChunkCache,
-}
-
-impl PlanSetting {
-    /// Every setting.
-    pub const ALL: [PlanSetting; 15] = [
-        PlanSetting::Planner,
-        PlanSetting::CSpace,
-        PlanSetting::Order,
-        PlanSetting::Neighbourhood,
-        PlanSetting::Cost,
-        PlanSetting::Speeds,
-        PlanSetting::Method,
-        PlanSetting::Seed,
-        PlanSetting::MaxIterations,
-        PlanSetting::Extend,
-        PlanSetting::Shortcut,
-        PlanSetting::MaxCells,
-        PlanSetting::TimeLimit,
-        PlanSetting::MemoryLimit,
-        PlanSetting::ChunkCache,
-    ];
-
-    /// Its name in errors, in Python's keyword arguments and in the viewer's queries.
-    pub fn name(self) -> &'static str {
-        match self {
-            PlanSetting::Planner => "planner",
-            PlanSetting::CSpace => "cspace",
-            PlanSetting::Order => "order",
-            PlanSetting::Neighbourhood => "neighbourhood",
-            PlanSetting::Cost => "cost",
-            PlanSetting::Speeds => "speeds",
-            PlanSetting::Method => "method",
-            PlanSetting::Seed => "seed",
-            PlanSetting::MaxIterations => "max_iterations",
-            PlanSetting::Extend => "extend",
-            PlanSetting::Shortcut => "shortcut",
-            PlanSetting::MaxCells => "max_cells",
-            PlanSetting::TimeLimit => "time_limit",
-            PlanSetting::MemoryLimit => "memory_limit",
-            PlanSetting::ChunkCache => "chunk_cache",
-        }
-    }
-
-    /// Whether it bounds a search's work.
-    pub fn is_limit(self) -> bool {
-        matches!(
-            self,
-            PlanSetting::MaxCells
-                | PlanSetting::TimeLimit
-                | PlanSetting::MemoryLimit
-                | PlanSetting::MaxIterations
-        )
-    }
-
-    pub(super) fn refuse(self, message: impl Into<String>) -> Error {
-        Error::Setting {
-            setting: self.name().into(),
-            message: message.into(),
-        }
-    }
 }
 
 /// What a path's cost counts on the grid.
@@ -337,7 +264,7 @@ pub fn parse_order(text: &str) -> Result<Vec<Vec<usize>>> {
                 .split(',')
                 .map(|v| match v.trim().parse::<usize>() {
                     Ok(k) if k >= 1 => Ok(k - 1),
-                    _ => Err(PlanSetting::Order.refuse(format!(
+                    _ => Err(Setting::Order.refuse(format!(
                         "`{v}` is not an axis number (axes count from 1, e.g. 1,2:3,4)"
                     ))),
                 })
@@ -377,8 +304,8 @@ impl PlanRequest {
     }
 
     /// The settings given (fields that are `Some`).
-    pub fn given(&self) -> Vec<PlanSetting> {
-        use PlanSetting as S;
+    pub fn given(&self) -> Vec<Setting> {
+        use Setting as S;
         [
             (S::Method, self.method.is_some()),
             (S::Order, self.order.is_some()),
@@ -402,15 +329,15 @@ impl PlanRequest {
     /// The settings given that the planner does not read (`with_cspace`: a stored C-space
     /// is given too), for a front end to name: a script that gives every planner the same
     /// settings still runs.
-    pub fn unread(&self, with_cspace: bool) -> Vec<PlanSetting> {
+    pub fn unread(&self, with_cspace: bool) -> Vec<Setting> {
         let shortcuts = self.shortcut_rounds() > 0;
         let mut given = self.given();
         if with_cspace {
-            given.insert(0, PlanSetting::CSpace);
+            given.insert(0, Setting::CSpace);
         }
         given
             .into_iter()
-            .filter(|&s| !s.is_limit() && !self.planner.reads(s, shortcuts))
+            .filter(|&s| !is_limit(s) && !self.planner.reads(s, shortcuts))
             .collect()
     }
 
@@ -423,7 +350,7 @@ impl PlanRequest {
         if let Some(limit) = self
             .given()
             .into_iter()
-            .find(|s| s.is_limit() && !planner.limits().contains(s))
+            .find(|&s| is_limit(s) && !planner.limits().contains(&s))
         {
             let (bounded, kept) = if planner.needs_grid() {
                 (
@@ -443,12 +370,12 @@ impl PlanRequest {
         }
         let n = scene.axes.len();
         if let Some(speeds) = &self.speeds {
-            positive_per_axis(speeds, n, PlanSetting::Speeds)?;
+            positive_per_axis(speeds, n, Setting::Speeds)?;
         }
         for (setting, value, unit) in [
-            (PlanSetting::TimeLimit, self.time_limit, "seconds"),
-            (PlanSetting::MemoryLimit, self.memory_limit, "MiB"),
-            (PlanSetting::ChunkCache, self.chunk_cache, "MiB"),
+            (Setting::TimeLimit, self.time_limit, "seconds"),
+            (Setting::MemoryLimit, self.memory_limit, "MiB"),
+            (Setting::ChunkCache, self.chunk_cache, "MiB"),
         ] {
             if let Some(v) = value.filter(|v| !(v.is_finite() && *v > 0.0)) {
                 return Err(setting.refuse(format!("{v} is not a positive number of {unit}")));
@@ -456,17 +383,17 @@ impl PlanRequest {
         }
         if let Some(v) = self.extend.filter(|v| !(v.is_finite() && *v > 0.0)) {
             return Err(
-                PlanSetting::Extend.refuse(format!("extension step {v} is not a positive length"))
+                Setting::Extend.refuse(format!("extension step {v} is not a positive length"))
             );
         }
         if self.max_iterations == Some(0) {
-            return Err(PlanSetting::MaxIterations.refuse("the iteration budget is 0"));
+            return Err(Setting::MaxIterations.refuse("the iteration budget is 0"));
         }
         if let Some(groups) = &self.order {
             let mut named: Vec<usize> = groups.iter().flatten().copied().collect();
             named.sort_unstable();
             if named != (0..n).collect::<Vec<_>>() || groups.iter().any(Vec::is_empty) {
-                return Err(PlanSetting::Order.refuse(format!(
+                return Err(Setting::Order.refuse(format!(
                     "{}: name every axis (1 to {n}) once, e.g. {}",
                     order_text(groups),
                     order_text(&default_order(n))
@@ -490,7 +417,7 @@ fn order_text(groups: &[Vec<usize>]) -> String {
     groups.join(":")
 }
 
-fn positive_per_axis(values: &[f64], axes: usize, setting: PlanSetting) -> Result<()> {
+fn positive_per_axis(values: &[f64], axes: usize, setting: Setting) -> Result<()> {
     if values.len() != axes {
         return Err(setting.refuse(format!(
             "{} values for {axes} axes: give one per axis",
@@ -509,13 +436,14 @@ mod tests {
     use crate::collision::Oracles;
     use crate::planning::plan;
     use crate::testutil::example_scene;
+    use crate::Error;
 
     #[test]
     fn every_planner_has_one_name_and_the_settings_it_reads() {
         for p in Planner::ALL {
             assert_eq!(Planner::from_name(p.name()).unwrap(), p);
-            for s in PlanSetting::ALL {
-                if s.is_limit() {
+            for s in PLAN_SETTINGS {
+                if is_limit(s) {
                     assert_eq!(p.reads(s, false), p.limits().contains(&s), "{p:?} {s:?}");
                 }
             }
@@ -526,24 +454,21 @@ mod tests {
         request.order = Some(default_order(4));
         assert_eq!(
             request.unread(true),
-            [PlanSetting::Order, PlanSetting::Seed],
+            [Setting::Order, Setting::Seed],
             "astar reads neither an order nor, without shortcutting, a seed"
         );
         request.planner = Planner::Prm;
-        assert_eq!(
-            request.unread(true),
-            [PlanSetting::CSpace, PlanSetting::Order]
-        );
+        assert_eq!(request.unread(true), [Setting::CSpace, Setting::Order]);
     }
 
     #[test]
     fn requests_that_cannot_mean_what_they_say_are_refused() {
         let (_dir, scene) = example_scene(&[10.0, 10.0, 10.0, 10.0]);
         let base = PlanRequest::new(vec![0.0; 4], vec![10.0, 0.0, 0.0, 0.0], Planner::RrtConnect);
-        let refused = |request: PlanRequest, setting: &str| {
+        let refused = |request: PlanRequest, setting: Setting| {
             let err = request.check(&scene).unwrap_err();
             assert!(
-                matches!(&err, Error::Setting { setting: s, .. } if s == setting),
+                matches!(&err, Error::Setting { setting: s, .. } if *s == setting),
                 "{setting}: {err}"
             );
         };
@@ -552,7 +477,7 @@ mod tests {
                 time_limit: Some(5.0),
                 ..base.clone()
             },
-            "time_limit",
+            Setting::TimeLimit,
         );
         refused(
             PlanRequest {
@@ -560,21 +485,21 @@ mod tests {
                 max_iterations: Some(5),
                 ..base.clone()
             },
-            "max_iterations",
+            Setting::MaxIterations,
         );
         refused(
             PlanRequest {
                 speeds: Some(vec![1.0, 2.0]),
                 ..base.clone()
             },
-            "speeds",
+            Setting::Speeds,
         );
         refused(
             PlanRequest {
                 extend: Some(f64::NAN),
                 ..base.clone()
             },
-            "extend",
+            Setting::Extend,
         );
         refused(
             PlanRequest {
@@ -582,7 +507,7 @@ mod tests {
                 order: Some(vec![vec![0, 1], vec![1, 2]]),
                 ..base.clone()
             },
-            "order",
+            Setting::Order,
         );
         assert!(parse_order("1,2:x").is_err() && parse_order("0,1").is_err());
         assert_eq!(parse_order("1,2:3,4").unwrap(), default_order(4));
@@ -597,7 +522,13 @@ mod tests {
         )
         .unwrap_err();
         assert!(
-            matches!(&err, Error::Setting { setting, .. } if setting == "cspace"),
+            matches!(
+                &err,
+                Error::Setting {
+                    setting: Setting::CSpace,
+                    ..
+                }
+            ),
             "{err}"
         );
     }

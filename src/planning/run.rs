@@ -7,7 +7,7 @@
 //! handed the path never turns a full revolution between two equal poses.
 
 use super::request::{
-    axis_speeds, default_order, CostKind, PlanRequest, PlanSetting, Planner, SpeedSource,
+    axis_speeds, default_order, CostKind, PlanRequest, Planner, SpeedSource,
     DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS,
 };
 use super::{check_cspace_matches, BlockingPairs, GridPlanner};
@@ -19,6 +19,7 @@ use crate::plan::{
 use crate::profile::{path_times, unwrap};
 use crate::scene::{PairName, Scene};
 use crate::verify::{axis_ranges, Certifier};
+use crate::Setting;
 use crate::{Error, Result};
 #[cfg(feature = "zarr")]
 use std::sync::Arc;
@@ -88,7 +89,7 @@ pub enum PlanStatus {
     /// The request cannot be planned with (a planner's own refusal of its options).
     InvalidOptions {
         /// The setting at fault.
-        setting: PlanSetting,
+        setting: Setting,
         /// Why.
         message: String,
     },
@@ -242,7 +243,7 @@ pub fn plan(
     let new_certifier = || Certifier::from_oracle(oracles.get(request.method(), false));
     let (path, certifier) = if request.planner.needs_grid() {
         let Some(stored) = stored else {
-            return Err(PlanSetting::CSpace.refuse(format!(
+            return Err(Setting::CSpace.refuse(format!(
                 "{} searches a stored C-space: give the one computed for the task (`cspace \
                  compute`), or use a continuous planner (rrt-connect, rrt-star, prm)",
                 request.planner.name()
@@ -494,9 +495,9 @@ fn on_ranges(
         ContinuousStatus::InvalidOptions(message) => {
             outcome.status = PlanStatus::InvalidOptions {
                 setting: if request.extend.is_some() {
-                    PlanSetting::Extend
+                    Setting::Extend
                 } else {
-                    PlanSetting::MaxIterations
+                    Setting::MaxIterations
                 },
                 message,
             }

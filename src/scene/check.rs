@@ -224,7 +224,7 @@ impl Checker<'_> {
         if let Some(steps) = steps {
             if steps.len() != 1 && steps.len() != task.axis.len() {
                 return Err(Error::Setting {
-                    setting: "steps".into(),
+                    setting: crate::Setting::Steps,
                     message: format!(
                         "give one step or {} (one per axis), not {}",
                         task.axis.len(),

@@ -55,7 +55,7 @@ pub fn load_mesh(path: &Path, scale: DVec3) -> Result<TriangleMesh> {
 }
 
 /// Parses binary or ASCII STL. Binary is recognised by its size, whatever its header says.
-pub fn parse_stl(bytes: &[u8]) -> Result<TriangleMesh, String> {
+pub(crate) fn parse_stl(bytes: &[u8]) -> Result<TriangleMesh, String> {
     if bytes.len() >= 84 {
         let declared = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
         let expected = 84 + 50 * declared;
@@ -207,7 +207,7 @@ fn without_panics<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Option<T
 /// scene, placed by its nodes, in metres by the file's `<unit>`. `<up_axis>` is not applied,
 /// as ROS's own loaders (MoveIt's geometric_shapes, RViz) do not apply it: descriptions are
 /// drawn and checked in the coordinates the file holds.
-pub fn parse_collada(bytes: &[u8]) -> Result<TriangleMesh, String> {
+pub(crate) fn parse_collada(bytes: &[u8]) -> Result<TriangleMesh, String> {
     let scene = without_panics(|| mesh_loader::collada::from_slice(bytes))
         .ok_or(
             "the Collada reader (mesh-loader) stopped at a construct it does not handle \
@@ -248,7 +248,7 @@ pub fn parse_collada(bytes: &[u8]) -> Result<TriangleMesh, String> {
 /// Parses Wavefront OBJ: `v` positions and `f` faces (`i`, `i/t`, `i//n`, `i/t/n`; negative
 /// indices count back from the last vertex; polygons become fans). Other records (normals,
 /// texture coordinates, groups, materials, lines, points) do not bear on collision.
-pub fn parse_obj(bytes: &[u8]) -> Result<TriangleMesh, String> {
+pub(crate) fn parse_obj(bytes: &[u8]) -> Result<TriangleMesh, String> {
     // Comments and names may be in any encoding; the records that matter are ASCII.
     let text = String::from_utf8_lossy(bytes);
     let mut vertices = Vec::new();

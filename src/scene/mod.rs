@@ -21,7 +21,8 @@ pub mod xacro;
 
 use check::{choose_pairs, sample_bodies, Checker};
 pub use configs::{parse_config, parse_path, read_configs, read_path, read_rows, PathFile};
-pub use mesh::{load_mesh, parse_collada, parse_obj, parse_stl, write_stl};
+pub use mesh::{load_mesh, write_stl};
+pub(crate) use mesh::{parse_collada, parse_obj, parse_stl};
 pub(crate) use urdf::{load_urdf, PlacedShape, RobotModel};
 
 use crate::geometry::Sampling;

@@ -18,7 +18,7 @@
 //! planner looks cells up through a bounded [`ChunkCache`].
 
 use crate::collision::Method;
-use crate::collision::{Known, Oracle, Stats};
+use crate::collision::{Known, Oracle, Stats, Work};
 use crate::cspace::{
     combine_factors, first_difference_from_factors, CSpace, EngineStats, Meta, Regions,
 };
@@ -28,7 +28,7 @@ use crate::scene::Scene;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::AtomicU8;
 use std::sync::Arc;
 use zarrs::array::{Array, ArrayBuilder, ArraySubset};
 use zarrs::filesystem::FilesystemStore;
@@ -101,8 +101,8 @@ struct Plan {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct Done {
     occupied_cells: u64,
-    exact_checks: u64,
-    certified_boxes: u64,
+    #[serde(flatten)]
+    work: Work,
 }
 
 /// How a store's cells are computed, besides its scene and method.
@@ -199,7 +199,7 @@ impl Store {
         if let Some(c) = &chunks {
             if c.len() != counts.len() || c.iter().zip(&counts).any(|(&c, &n)| c == 0 || c > n) {
                 return Err(Error::Setting {
-                    setting: "chunks".into(),
+                    setting: crate::Setting::Chunks,
                     message: format!(
                         "{c:?}: give one chunk length per axis, each from 1 to the axis's {counts:?} cells"
                     ),
@@ -522,8 +522,7 @@ impl Store {
             .map_err(|e| zarr_error(&self.path, e))?;
         Ok(Done {
             occupied_cells: occupied,
-            exact_checks: stats.exact_checks.load(Ordering::Relaxed),
-            certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
+            work: stats.work(),
         })
     }
 
@@ -580,8 +579,7 @@ impl Store {
         let stats = Stats::default();
         let mut decided = self.pairs_in_occupancy_units();
         if !decided.is_empty() {
-            // As for one file: pairs of few axes first, each against the cells before it.
-            decided.sort_by_key(|&p| scene.pairs[p].axes.len());
+            crate::compute::occupancy_only_order(scene, &mut decided);
             let cells: Vec<AtomicU8> = combined.into_iter().map(AtomicU8::new).collect();
             let origin = ranges.iter().map(|r| r.start).collect();
             let known = Known::of_box(&cells, origin, &extent);
@@ -608,8 +606,7 @@ impl Store {
             .map_err(|e| zarr_error(&self.path, e))?;
         Ok(Done {
             occupied_cells: occupied,
-            exact_checks: stats.exact_checks.load(Ordering::Relaxed),
-            certified_boxes: stats.certified_boxes.load(Ordering::Relaxed),
+            work: stats.work(),
         })
     }
 
@@ -633,30 +630,23 @@ impl Store {
         }
         let scene = &self.scene;
         let mut per_pair = vec![0u64; scene.pairs.len()];
-        let mut stats = EngineStats {
-            factor_cells: 0,
-            exact_checks: 0,
-            certified_boxes: 0,
-            reused_factors: Vec::new(),
-            resumed_factors: Vec::new(),
-        };
+        let mut work = Work::default();
         let mut occupied = 0;
         for unit in &units {
             let done = self.done(*unit)?;
+            work += done.work;
             match unit {
-                Unit::Factor { pair, .. } => {
-                    per_pair[*pair] += done.occupied_cells;
-                    stats.exact_checks += done.exact_checks;
-                    stats.certified_boxes += done.certified_boxes;
-                }
-                Unit::Or { .. } => {
-                    occupied += done.occupied_cells;
-                    stats.exact_checks += done.exact_checks;
-                    stats.certified_boxes += done.certified_boxes;
-                }
+                Unit::Factor { pair, .. } => per_pair[*pair] += done.occupied_cells,
+                Unit::Or { .. } => occupied += done.occupied_cells,
             }
         }
-        stats.factor_cells = crate::compute::work(scene, crate::collision::Engine::Fast);
+        let stats = EngineStats {
+            factor_cells: crate::compute::work(scene, crate::collision::Engine::Fast),
+            exact_checks: work.exact_checks,
+            certified_boxes: work.certified_boxes,
+            reused_factors: Vec::new(),
+            resumed_factors: Vec::new(),
+        };
         // The factors stored beside an occupancy alone are some pairs' only: it names none,
         // as a file computed with the occupancy alone does.
         let factors: Vec<(usize, u64)> = if self.plan.occupancy_only {

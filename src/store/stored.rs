@@ -347,7 +347,7 @@ impl Regions for StoredCSpace {
 
     fn factor(&self, k: usize, ranges: &[Range<usize>]) -> Result<Vec<u8>> {
         let array = self.factors.get(k).ok_or_else(|| crate::Error::Setting {
-            setting: "factor".into(),
+            setting: crate::Setting::Factor,
             message: format!("the store has no factor {k}"),
         })?;
         self.region(array, ranges)

@@ -3,7 +3,8 @@
 //! per-pair factors. Cells are independent, so the work is split over threads, and the
 //! result is the same bytes whatever the thread count.
 
-use crate::checkpoint::{Checkpoint, FactorWork};
+use crate::checkpoint::Checkpoint;
+use crate::collision::Work;
 use crate::collision::{CollisionEngine, PairFactor};
 use crate::files::available_memory;
 use crate::scene::Scene;
@@ -70,7 +71,7 @@ pub fn sweep<E: CollisionEngine>(
             },
         );
         if let (Some((c, _)), Some(key)) = (checkpoint, &key) {
-            c.save(key, block, FactorWork::default())?;
+            c.save(key, block, Work::default())?;
         }
     }
     Ok(occupancy)

@@ -93,10 +93,10 @@ pub fn trace(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<T
         .enumerate()
         .find(|(_, r)| !(r.is_finite() && **r > 0.0))
     {
-        return Err(Error::Setting {
-            setting: format!("resolution of axis {}", scene.axes[k].joint),
-            message: format!("{r} is not a positive step"),
-        });
+        return Err(crate::Setting::Resolution.refuse(format!(
+            "axis {}: {r} is not a positive step",
+            scene.axes[k].joint
+        )));
     }
     let distances =
         trace_samples(scene, path, resolution).saturating_mul(scene.pairs.len().max(1) as u64);

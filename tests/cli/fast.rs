@@ -1183,7 +1183,7 @@ fn the_library_refuses_options_that_do_not_go_together() {
                 certify_motion: true,
                 ..ComputeOptions::default()
             },
-            "certify-motion",
+            "certify_motion",
         ),
         (
             ComputeOptions {
@@ -1199,7 +1199,7 @@ fn the_library_refuses_options_that_do_not_go_together() {
                 method: Method::Surface { solid: false },
                 ..ComputeOptions::default()
             },
-            "variant",
+            "paper_literal",
         ),
         (
             ComputeOptions {
@@ -1214,12 +1214,12 @@ fn the_library_refuses_options_that_do_not_go_together() {
                 occupancy_only: true,
                 ..ComputeOptions::default()
             },
-            "occupancy-only",
+            "occupancy_only",
         ),
     ];
     for (options, field) in cases {
         match compute(&scene, &options, &|_| panic!("work started for {field}")) {
-            Err(cspace::Error::Setting { setting, .. }) => assert_eq!(setting, field),
+            Err(cspace::Error::Setting { setting, .. }) => assert_eq!(setting.name(), field),
             other => panic!("{field}: {:?}", other.map(|c| c.meta.occupied_cells)),
         }
     }

@@ -54,7 +54,7 @@ use glam::DVec3;
 use job::Job;
 pub use job::Known;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, AtomicU8};
+use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 use std::sync::Arc;
 
 /// Boxes of at most this many cells are decided cell by cell. Proving a box apart walks
@@ -90,6 +90,51 @@ const HALVING_REACH: f64 = 4.0;
 
 /// Boxes with at least this many cells are split across threads.
 const PARALLEL_CELLS: usize = 4096;
+
+/// The work a computation took, as files record it: what a resumed or sharded run adds up so
+/// that it reports the same counts as one uninterrupted run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Work {
+    /// Cells decided by the exact check.
+    pub exact_checks: u64,
+    /// Boxes decided whole by a certificate.
+    pub certified_boxes: u64,
+}
+
+impl std::ops::Sub for Work {
+    type Output = Work;
+    fn sub(self, earlier: Work) -> Work {
+        Work {
+            exact_checks: self.exact_checks - earlier.exact_checks,
+            certified_boxes: self.certified_boxes - earlier.certified_boxes,
+        }
+    }
+}
+
+impl std::ops::AddAssign for Work {
+    fn add_assign(&mut self, more: Work) {
+        self.exact_checks += more.exact_checks;
+        self.certified_boxes += more.certified_boxes;
+    }
+}
+
+impl Stats {
+    /// The work counted so far.
+    pub fn work(&self) -> Work {
+        Work {
+            exact_checks: self.exact_checks.load(Ordering::Relaxed),
+            certified_boxes: self.certified_boxes.load(Ordering::Relaxed),
+        }
+    }
+
+    /// Counts `work` done elsewhere (a resumed piece) as done here.
+    pub fn add(&self, work: Work) {
+        self.exact_checks
+            .fetch_add(work.exact_checks, Ordering::Relaxed);
+        self.certified_boxes
+            .fetch_add(work.certified_boxes, Ordering::Relaxed);
+    }
+}
 
 /// Counts of the work done, for benchmarks.
 #[derive(Debug, Default)]
