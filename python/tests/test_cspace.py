@@ -350,7 +350,7 @@ def test_occupancy_only_gives_the_same_occupancy_without_factors(task, scene, co
     assert np.array_equal(alone.occupancy, computed.occupancy)
     assert alone.meta["factors"] == [] and computed.meta["factors"]
     assert alone.meta["stats"]["exact_checks"] < computed.meta["stats"]["exact_checks"]
-    with pytest.raises(cspace.SettingError, match="occupancy-only"):
+    with pytest.raises(cspace.SettingError, match="occupancy_only"):
         scene.compute(engine="reference", occupancy_only=True)
     # Its blocking pairs come from the scene, cell for cell those of the factors.
     value = lambda index: [a["start"] + i * a["step"] for a, i in zip(scene.axes, index)]
@@ -414,3 +414,10 @@ def test_steps_load_the_task_at_the_grid_of_compute_step(tmp_path):
     for bad, says in ((0, "positive"), ([20, 10], "steps"), (float("nan"), "step"), (7, "steps")):
         with pytest.raises(cspace.CspaceError, match=says):
             cspace.Scene.load(full, steps=bad)
+
+
+def test_each_function_has_its_own_docstring():
+    assert "differ" in cspace.compare.__doc__ and "example" not in cspace.compare.__doc__
+    assert "example" in cspace.write_example.__doc__
+    assert issubclass(cspace.SettingError, ValueError) and issubclass(cspace.SettingError, cspace.CspaceError)
+    assert issubclass(cspace.BlockedError, cspace.ConfigError) and issubclass(cspace.ConfigError, ValueError)
