@@ -33,10 +33,10 @@ pub struct Args {
     #[arg(long, default_value = "20")]
     seeds: u64,
     /// Samples each continuous run may draw.
-    #[arg(long, default_value = "20000")]
+    #[arg(long, default_value_t = cspace::planning::DEFAULT_ITERATIONS)]
     max_iterations: usize,
     /// Axis speed for the grid planners' time cost (task units per second).
-    #[arg(long, default_value = "2")]
+    #[arg(long, default_value_t = cspace::planning::DEFAULT_SPEED)]
     speed: f64,
     #[command(flatten)]
     method: MethodArgs,

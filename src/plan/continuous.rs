@@ -97,11 +97,16 @@ pub struct ContinuousOptions {
     pub neighbours: usize,
 }
 
+/// Samples a continuous planner draws at most unless told otherwise.
+pub const DEFAULT_ITERATIONS: usize = 20_000;
+/// The seed of the samples unless told otherwise: the same seed, the same path.
+pub const DEFAULT_SEED: u64 = 1;
+
 impl Default for ContinuousOptions {
     fn default() -> Self {
         ContinuousOptions {
-            seed: 1,
-            max_iterations: 20_000,
+            seed: DEFAULT_SEED,
+            max_iterations: DEFAULT_ITERATIONS,
             step: 10.0,
             refine_iterations: 1_000,
             neighbours: 10,

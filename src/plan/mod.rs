@@ -20,7 +20,7 @@ pub use astar::{
 };
 pub use continuous::{
     default_step, distance, interpolate, path_length, ContinuousOptions, ContinuousStatus,
-    MotionSpace, Range,
+    MotionSpace, Range, DEFAULT_ITERATIONS, DEFAULT_SEED,
 };
 pub use prm::{prm, shortcut};
 pub use rrt::{rrt_connect, rrt_star};

@@ -14,12 +14,12 @@ pub use crate::verify::DEFAULT_METHOD;
 use crate::{Result, Setting};
 
 /// Samples the continuous planners draw at most when `max_iterations` is not set.
-pub const DEFAULT_ITERATIONS: usize = 20_000;
+pub use crate::plan::DEFAULT_ITERATIONS;
 /// Shortcutting rounds after a continuous planner when `shortcut` is not set (the grid
 /// planners' paths are not shortcut unless asked: they are the grid's optimum already).
 pub const DEFAULT_SHORTCUT_ROUNDS: usize = 200;
 /// The seed of the continuous planners' and shortcutting's samples when `seed` is not set.
-pub const DEFAULT_SEED: u64 = 1;
+pub use crate::plan::DEFAULT_SEED;
 /// MiB of a store's chunks a grid search keeps when `chunk_cache` is not set.
 pub const DEFAULT_CHUNK_CACHE_MIB: f64 = 256.0;
 /// A planner: grid searches over a stored C-space, or sampling planners over the axes'

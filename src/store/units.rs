@@ -1,0 +1,182 @@
+//! A store's units run: a factor unit's slab computed and written, an occupancy unit's chunk
+//! combined (and, with the occupancy alone wanted, its pairs decided), and the finished
+//! store's metadata formed from the units' markers.
+
+use super::*;
+
+impl Store {
+    pub(super) fn run_factor(&self, oracle: &Oracle, pair: usize, slab: usize) -> Result<Done> {
+        let scene = &self.scene;
+        let p = &scene.pairs[pair];
+        let counts: Vec<usize> = p.axes.iter().map(|&k| scene.axes[k].count).collect();
+        let length = self.plan.slabs[pair];
+        let start = slab * length;
+        if start >= counts[0] {
+            return Err(bad(&self.path, format!("factor {pair} has no slab {slab}")));
+        }
+        let end = (start + length).min(counts[0]);
+        let stats = Stats::default();
+        let factor = oracle.pair_factor_slab(pair, start..end, &stats, &|_| {});
+        let occupied = factor.cells.iter().filter(|&&c| c == 1).count() as u64;
+        // Edge chunks of a regular grid are whole chunks, padded beyond the array.
+        let mut cells = factor.cells;
+        cells.resize(length * counts[1..].iter().product::<usize>(), 0);
+        let mut index = vec![0u64; counts.len()];
+        index[0] = slab as u64;
+        self.array(&factor_name(scene, pair))?
+            .store_chunk(&index, cells)
+            .map_err(|e| zarr_error(&self.path, e))?;
+        Ok(Done {
+            occupied_cells: occupied,
+            work: stats.work(),
+        })
+    }
+
+    pub(super) fn run_or(&self, oracle: &Oracle, chunk: usize) -> Result<Done> {
+        let factor_units = self.factor_units();
+        let missing = self.missing(&factor_units);
+        if !missing.is_empty() {
+            return Err(bad(
+                &self.path,
+                format!(
+                    "occupancy chunk {chunk} needs every factor unit; {} are missing, e.g. {}",
+                    missing.len(),
+                    missing[0].name()
+                ),
+            ));
+        }
+        let scene = &self.scene;
+        let grid = self.occupancy_chunk_grid();
+        if chunk >= grid.cells() {
+            return Err(bad(
+                &self.path,
+                format!("the occupancy has no chunk {chunk}"),
+            ));
+        }
+        let at = grid.unflat(chunk);
+        let ranges: Vec<std::ops::Range<usize>> = at
+            .iter()
+            .zip(&self.plan.chunks)
+            .zip(&scene.axes)
+            .map(|((&i, &c), a)| i * c..((i + 1) * c).min(a.count))
+            .collect();
+        let extent: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
+        let mut parts = Vec::with_capacity(scene.pairs.len());
+        for (p, pair) in scene.pairs.iter().enumerate() {
+            if self.decided_in_occupancy(p) {
+                continue;
+            }
+            let subset: Vec<std::ops::Range<u64>> = pair
+                .axes
+                .iter()
+                .map(|&k| ranges[k].start as u64..ranges[k].end as u64)
+                .collect();
+            let cells: Vec<u8> = self
+                .array(&factor_name(scene, p))?
+                .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&subset))
+                .map_err(|e| zarr_error(&self.path, e))?;
+            parts.push((pair.axes.clone(), cells));
+        }
+        let views: Vec<(&[usize], &[u8])> = parts
+            .iter()
+            .map(|(a, c)| (a.as_slice(), c.as_slice()))
+            .collect();
+        let mut combined = combine_factors(&extent, &views);
+        let stats = Stats::default();
+        let mut decided = self.pairs_in_occupancy_units();
+        if !decided.is_empty() {
+            crate::compute::occupancy_only_order(scene, &mut decided);
+            let cells: Vec<AtomicU8> = combined.into_iter().map(AtomicU8::new).collect();
+            let origin = ranges.iter().map(|r| r.start).collect();
+            let known = Known::of_box(&cells, origin, &extent);
+            for p in decided {
+                known.mark(&oracle.pair_factor_unknown(p, &known, &stats, &|_| {}));
+            }
+            combined = cells.into_iter().map(AtomicU8::into_inner).collect();
+        }
+        let occupied = combined.iter().filter(|&&c| c == 1).count() as u64;
+        // Place the chunk's cells into a whole (padded) chunk.
+        let full = GridShape::open(&self.plan.chunks);
+        let mut cells = vec![0u8; full.cells()];
+        let inner = GridShape::open(&extent);
+        let mut index = vec![0; extent.len()];
+        for (flat, &v) in combined.iter().enumerate() {
+            if v == 1 {
+                inner.unflat_into(flat, &mut index);
+                cells[full.flat(&index)] = 1;
+            }
+        }
+        let at: Vec<u64> = at.iter().map(|&i| i as u64).collect();
+        self.array("/occupancy")?
+            .store_chunk(&at, cells)
+            .map_err(|e| zarr_error(&self.path, e))?;
+        Ok(Done {
+            occupied_cells: occupied,
+            work: stats.work(),
+        })
+    }
+
+    /// Forms the C-space's metadata from the units' markers and writes it as the root
+    /// group's `cspace_meta` attribute. Refuses, listing them, while units are missing.
+    pub fn finish(&self) -> Result<Meta> {
+        let units = self.units();
+        let missing = self.missing(&units);
+        if !missing.is_empty() {
+            let names: Vec<String> = missing.iter().take(10).map(Unit::name).collect();
+            return Err(bad(
+                &self.path,
+                format!(
+                    "{} of {} units are not done: {}{}",
+                    missing.len(),
+                    units.len(),
+                    names.join(", "),
+                    if missing.len() > 10 { ", ..." } else { "" }
+                ),
+            ));
+        }
+        let scene = &self.scene;
+        let mut per_pair = vec![0u64; scene.pairs.len()];
+        let mut work = Work::default();
+        let mut occupied = 0;
+        for unit in &units {
+            let done = self.done(*unit)?;
+            work += done.work;
+            match unit {
+                Unit::Factor { pair, .. } => per_pair[*pair] += done.occupied_cells,
+                Unit::Or { .. } => occupied += done.occupied_cells,
+            }
+        }
+        let stats = EngineStats {
+            factor_cells: crate::compute::work(scene, crate::collision::Engine::Fast),
+            exact_checks: work.exact_checks,
+            certified_boxes: work.certified_boxes,
+            reused_factors: Vec::new(),
+            resumed_factors: Vec::new(),
+        };
+        // The factors stored beside an occupancy alone are some pairs' only: it names none,
+        // as a file computed with the occupancy alone does.
+        let factors: Vec<(usize, u64)> = if self.plan.occupancy_only {
+            Vec::new()
+        } else {
+            per_pair.into_iter().enumerate().collect()
+        };
+        let meta = crate::compute::meta_of(
+            scene,
+            self.method,
+            self.plan.certify_motion,
+            ("fast", crate::collision::Variant::Corrected),
+            occupied,
+            &factors,
+            Some(stats),
+        );
+        let mut root =
+            Group::open(self.storage.clone(), "/").map_err(|e| zarr_error(&self.path, e))?;
+        root.attributes_mut().insert(
+            "cspace_meta".into(),
+            serde_json::to_value(&meta).expect("metadata serialises"),
+        );
+        root.store_metadata()
+            .map_err(|e| zarr_error(&self.path, e))?;
+        Ok(meta)
+    }
+}
