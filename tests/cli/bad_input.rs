@@ -172,8 +172,35 @@ fn four_axis_npz(f: &Fixture) -> (PathBuf, PathBuf) {
 const TWO_ROBOT_JOINTS: &str = r#"<joint name="mount" type="fixed">"#;
 
 fn cases() -> Vec<Case> {
+    [
+        urdf_the_document_cases(),
+        urdf_numbers_1_cases(),
+        urdf_numbers_2_cases(),
+        meshes_1_cases(),
+        meshes_2_cases(),
+        point_clouds_that_would_cases(),
+        srdf_cases(),
+        xacro_packages_moveit_srdfs_1_cases(),
+        xacro_packages_moveit_srdfs_2_cases(),
+        scenes_composed_in_the_cases(),
+        task_file_1_cases(),
+        task_file_2_cases(),
+        path_and_configuration_csv_cases(),
+        c_space_files_1_cases(),
+        c_space_files_2_cases(),
+        outputs_that_would_destroy_cases(),
+        flags_1_cases(),
+        flags_2_cases(),
+        flags_3_cases(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// Bad inputs: URDF: the document.
+fn urdf_the_document_cases() -> Vec<Case> {
     vec![
-        // ---- URDF: the document ----
         case(
             "urdf empty",
             |f| info_urdf(f, BALL_URDF, ""),
@@ -228,7 +255,12 @@ fn cases() -> Vec<Case> {
             },
             &["ball.urdf", "joint `y` is prismatic but has no <limit>"],
         ),
-        // ---- URDF: numbers ----
+    ]
+}
+
+/// Bad inputs: URDF: numbers (1 of 2).
+fn urdf_numbers_1_cases() -> Vec<Case> {
+    vec![
         case(
             "urdf NaN in a joint origin",
             |f| info_urdf(f, r#"<origin xyz="0.3 0 0""#, r#"<origin xyz="0.3 NaN 0""#),
@@ -352,6 +384,12 @@ fn cases() -> Vec<Case> {
             },
             &["ball.urdf", "link `ball`", "length", "not a finite"],
         ),
+    ]
+}
+
+/// Bad inputs: URDF: numbers (2 of 2).
+fn urdf_numbers_2_cases() -> Vec<Case> {
+    vec![
         case(
             "urdf NaN mesh scale",
             |f| {
@@ -441,7 +479,12 @@ fn cases() -> Vec<Case> {
             |f| info_task(f, r#"robot = "ball.urdf""#, r#"robot = "gone.urdf""#),
             &["task.toml", "field `robot`", "no such file", "gone.urdf"],
         ),
-        // ---- meshes ----
+    ]
+}
+
+/// Bad inputs: meshes (1 of 2).
+fn meshes_1_cases() -> Vec<Case> {
+    vec![
         case(
             "mesh missing",
             |f| {
@@ -569,6 +612,12 @@ fn cases() -> Vec<Case> {
             |f| mesh_scene(f, "m.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
             &["m.obj", "line 4", "vertex 9 does not exist"],
         ),
+    ]
+}
+
+/// Bad inputs: meshes (2 of 2).
+fn meshes_2_cases() -> Vec<Case> {
+    vec![
         case(
             "mesh OBJ NaN vertex",
             |f| mesh_scene(f, "m.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
@@ -615,7 +664,12 @@ fn cases() -> Vec<Case> {
             },
             &["m.stl", "farther than 10000 m"],
         ),
-        // ---- point clouds that would not fit ----
+    ]
+}
+
+/// Bad inputs: point clouds that would not fit.
+fn point_clouds_that_would_cases() -> Vec<Case> {
+    vec![
         case(
             "point spacing of a micrometre",
             |f| info_task(f, "point_spacing = 0.01", "point_spacing = 1e-6"),
@@ -645,7 +699,12 @@ fn cases() -> Vec<Case> {
             },
             &["point clouds", "10 points (--max-points)"],
         ),
-        // ---- SRDF ----
+    ]
+}
+
+/// Bad inputs: SRDF.
+fn srdf_cases() -> Vec<Case> {
+    vec![
         case(
             "srdf missing",
             |f| info_task_plus(f, "[collision]\nsrdf = \"gone.srdf\"\n"),
@@ -686,7 +745,12 @@ fn cases() -> Vec<Case> {
             },
             &["r.srdf", "is a directory"],
         ),
-        // ---- xacro, packages, MoveIt SRDFs ----
+    ]
+}
+
+/// Bad inputs: xacro, packages, MoveIt SRDFs (1 of 2).
+fn xacro_packages_moveit_srdfs_1_cases() -> Vec<Case> {
+    vec![
         case(
             "xacro with an undefined property",
             |f| {
@@ -806,6 +870,12 @@ fn cases() -> Vec<Case> {
                 "`max_acceleration` = NaN is not a positive rate",
             ],
         ),
+    ]
+}
+
+/// Bad inputs: xacro, packages, MoveIt SRDFs (2 of 2).
+fn xacro_packages_moveit_srdfs_2_cases() -> Vec<Case> {
+    vec![
         case(
             "joint_limits that is not a MoveIt file",
             |f| {
@@ -875,7 +945,12 @@ fn cases() -> Vec<Case> {
             expect: &["--xacro-arg", "write name=value"],
             code: 2,
         },
-        // ---- scenes composed in the task file ----
+    ]
+}
+
+/// Bad inputs: scenes composed in the task file.
+fn scenes_composed_in_the_cases() -> Vec<Case> {
+    vec![
         case(
             "obstacle of an unknown shape",
             |f| {
@@ -945,7 +1020,12 @@ fn cases() -> Vec<Case> {
             },
             &["t.toml", "robot[0].base.xyz", "outside"],
         ),
-        // ---- task file ----
+    ]
+}
+
+/// Bad inputs: task file (1 of 2).
+fn task_file_1_cases() -> Vec<Case> {
+    vec![
         case(
             "task not toml",
             |f| info_task(f, "safe_distance = 0.02", "safe_distance = = 0.02"),
@@ -1073,6 +1153,12 @@ fn cases() -> Vec<Case> {
             |f| info_task_plus(f, "[joints]\nx = 0.1\n"),
             &["task.toml", "joints.x", "is a C-space axis"],
         ),
+    ]
+}
+
+/// Bad inputs: task file (2 of 2).
+fn task_file_2_cases() -> Vec<Case> {
+    vec![
         case(
             "task disable with three names",
             |f| {
@@ -1125,7 +1211,12 @@ fn cases() -> Vec<Case> {
             },
             &["fifo.toml", "not a regular file"],
         ),
-        // ---- path and configuration CSV ----
+    ]
+}
+
+/// Bad inputs: path and configuration CSV.
+fn path_and_configuration_csv_cases() -> Vec<Case> {
+    vec![
         case(
             "csv unknown column",
             |f| path_csv(f, "time,x,bogus\n0,0,0\n"),
@@ -1207,7 +1298,12 @@ fn cases() -> Vec<Case> {
             },
             &["--json describes a task's scene", "c.npz is a C-space file"],
         ),
-        // ---- C-space files ----
+    ]
+}
+
+/// Bad inputs: C-space files (1 of 2).
+fn c_space_files_1_cases() -> Vec<Case> {
+    vec![
         case(
             "npz not a zip",
             |f| {
@@ -1328,6 +1424,12 @@ fn cases() -> Vec<Case> {
             },
             &["bomb.npz", "bytes of arrays", "memory available"],
         ),
+    ]
+}
+
+/// Bad inputs: C-space files (2 of 2).
+fn c_space_files_2_cases() -> Vec<Case> {
+    vec![
         case(
             "npz occupancy of another shape",
             |f| {
@@ -1360,7 +1462,12 @@ fn cases() -> Vec<Case> {
             },
             &["nometa.npz", "no `meta` array"],
         ),
-        // ---- outputs that would destroy inputs, or cannot be written ----
+    ]
+}
+
+/// Bad inputs: outputs that would destroy inputs, or cannot be written.
+fn outputs_that_would_destroy_cases() -> Vec<Case> {
+    vec![
         case(
             "export over its own input",
             |f| {
@@ -1435,7 +1542,12 @@ fn cases() -> Vec<Case> {
             },
             &["--out", "task.toml", "is an input"],
         ),
-        // ---- flags ----
+    ]
+}
+
+/// Bad inputs: flags (1 of 3).
+fn flags_1_cases() -> Vec<Case> {
+    vec![
         case(
             "compute with 100000 threads",
             |f| {
@@ -1554,6 +1666,12 @@ fn cases() -> Vec<Case> {
             },
             &["--start", "x: -5 is outside the joint's limits"],
         ),
+    ]
+}
+
+/// Bad inputs: flags (2 of 3).
+fn flags_2_cases() -> Vec<Case> {
+    vec![
         case(
             "plan with a negative memory limit",
             |f| {
@@ -1673,6 +1791,12 @@ fn cases() -> Vec<Case> {
                 "--max-bytes",
             ],
         ),
+    ]
+}
+
+/// Bad inputs: flags (3 of 3).
+fn flags_3_cases() -> Vec<Case> {
+    vec![
         case(
             "a --step that is not a number",
             |f| {

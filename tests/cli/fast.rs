@@ -495,7 +495,40 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         checks(&alone),
         checks(&full)
     );
-    // A blocked start is named from the task when the file has no factors: the same pairs.
+    let info = run_ok(&["info", s(&f.path("alone.npz"))]);
+    assert!(info.contains("computed with --occupancy-only"), "{info}");
+    let info = run_ok(&["info", s(&f.path("full.npz"))]);
+    assert!(!info.contains("--occupancy-only"), "{info}");
+    // `alone.npz` was computed with `--step 10` over `task`'s finer steps: the task is read
+    // at the file's steps. Another safe distance is another task.
+    let at_origin = |task: &Path| {
+        let alone = f.path("alone.npz");
+        let args = [
+            "query",
+            s(&alone),
+            "--config",
+            "0,0,0,0",
+            "--blocking",
+            "--task",
+        ];
+        cspace().args(args).arg(task).output().unwrap()
+    };
+    let out = at_origin(&task);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let wider = f.wider_task(&task);
+    let refused = String::from_utf8_lossy(&at_origin(&wider).stderr).into_owned();
+    assert!(refused.contains("computed for another task"), "{refused}");
+}
+
+/// A C-space without factors (`--occupancy-only`, the reference engine) names the pairs
+/// that block a start, and `query --blocking` the pairs of a cell, from the task: the
+/// factors' answer; not for the paper's CheckLap as printed, which no fast engine gives.
+#[test]
+fn pairs_of_a_cspace_without_factors_are_named_from_the_task() {
     let g = Fixture::new();
     let coarse = g.double_turret_at(10, 10);
     let blocked = |file: &str, extra: &[&str]| {
@@ -514,10 +547,6 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
     assert!(named.contains("in collision (g1--h2"), "{named}");
     assert_eq!(blocked("unnamed.npz", &["--occupancy-only"]), named);
     assert_eq!(blocked("reference.npz", &["--engine", "reference"]), named);
-    let info = run_ok(&["info", s(&f.path("alone.npz"))]);
-    assert!(info.contains("computed with --occupancy-only"), "{info}");
-    let info = run_ok(&["info", s(&f.path("full.npz"))]);
-    assert!(!info.contains("--occupancy-only"), "{info}");
     // `query --blocking` names them too, given the task: the factors' answer, cell by cell.
     let configs = g.path("configs.csv");
     std::fs::write(&configs, "0,-10,0,-10\n180,10,180,10\n90,0,270,0\n").unwrap();
@@ -542,36 +571,13 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
     }
     let refused = run_err(&[
         "query",
-        s(&f.path("alone.npz")),
+        s(&g.path("unnamed.npz")),
         "--config",
         "0,0,0,0",
         "--blocking",
     ]);
     assert!(refused.contains("holds no pair factors"), "{refused}");
     assert!(refused.contains("--task TASK"), "{refused}");
-    // `alone.npz` was computed with `--step 10` over `task`'s finer steps: the task is read
-    // at the file's steps. Another safe distance is another task.
-    let at_origin = |task: &Path| {
-        let alone = f.path("alone.npz");
-        let args = [
-            "query",
-            s(&alone),
-            "--config",
-            "0,0,0,0",
-            "--blocking",
-            "--task",
-        ];
-        cspace().args(args).arg(task).output().unwrap()
-    };
-    let out = at_origin(&task);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let wider = f.wider_task(&task);
-    let refused = String::from_utf8_lossy(&at_origin(&wider).stderr).into_owned();
-    assert!(refused.contains("computed for another task"), "{refused}");
     // The paper's CheckLap as printed has no fast engine to name its pairs.
     let literal = g.path("literal.npz");
     run_ok(&[
@@ -606,18 +612,18 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
     assert!(refused.contains("read as a task file already"), "{refused}");
     let refused = run_err(&[
         "query",
-        s(&f.path("alone.npz")),
+        s(&g.path("unnamed.npz")),
         "--config",
         "0,0,0,0",
         "--task",
-        s(&task),
+        s(&coarse),
     ]);
     assert!(refused.contains("--blocking"), "{refused}");
     let refused = run_err(&[
         "compute",
-        s(&task),
+        s(&coarse),
         "--out",
-        s(&f.path("r.npz")),
+        s(&g.path("r.npz")),
         "--engine",
         "reference",
         "--occupancy-only",
@@ -932,6 +938,50 @@ fn compare_reports_where_the_two_ways_differ_and_enforces_max_diff() {
     );
 }
 
+/// The paper's path's motion profile, read back: speeds and accelerations within the limits,
+/// axes ending at the goal (circular axes unwrapped), incremental columns starting at zero.
+fn the_profile_keeps_its_limits(f: &Fixture, task: &Path, npz: &Path, ends: &[&str]) {
+    let profile = f.path("profile.csv");
+    let mut args = vec![
+        "plan",
+        s(task),
+        "--cspace",
+        s(npz),
+        "--profile",
+        s(&profile),
+        "--max-speed",
+        "2",
+        "--max-accel",
+        "4",
+        "--dt",
+        "0.02",
+    ];
+    args.extend(ends.iter().copied());
+    run_ok(&args);
+    let text = std::fs::read_to_string(&profile).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows[0][5..].iter().all(|&v| v == 0.0));
+    let last = rows.last().unwrap();
+    for (k, goal) in [264.0, 0.0, 10.0, -10.0].iter().enumerate() {
+        assert!(((last[1 + k] - goal) % 360.0).abs() < 1e-9, "{last:?}");
+    }
+    let (mut vmax, mut amax) = (0.0f64, 0.0f64);
+    for w in rows.windows(3) {
+        let (d0, d1) = (w[1][0] - w[0][0], w[2][0] - w[1][0]);
+        for ((a, b), c) in w[0][1..5].iter().zip(&w[1][1..5]).zip(&w[2][1..5]) {
+            let (v0, v1) = ((b - a) / d0, (c - b) / d1);
+            vmax = vmax.max(v0.abs()).max(v1.abs());
+            amax = amax.max(((v1 - v0) / ((d0 + d1) / 2.0)).abs());
+        }
+    }
+    assert!(vmax <= 2.0 * 1.0001 && vmax > 1.9, "speed {vmax}");
+    assert!(amax <= 4.0 * 1.05, "acceleration {amax}");
+}
+
 /// The paper's start and goal on the example at full density: both planners find paths,
 /// they verify, and a start in collision is refused with the pair that blocks it.
 #[test]
@@ -981,47 +1031,7 @@ fn plan_and_verify_the_papers_path() {
     );
     // The goal's traverse1 = 264 is reached going down through 0: -96, as the path moved.
     assert!(rows.trim_end().ends_with(",-96,0,10,-10"), "{rows}");
-    // The motion profile, read back: speeds and accelerations within the limits, axes ending
-    // at the goal (circular axes unwrapped), incremental columns starting at zero.
-    let profile = f.path("profile.csv");
-    let mut args = vec![
-        "plan",
-        s(&task),
-        "--cspace",
-        s(&npz),
-        "--profile",
-        s(&profile),
-        "--max-speed",
-        "2",
-        "--max-accel",
-        "4",
-        "--dt",
-        "0.02",
-    ];
-    args.extend(ends);
-    run_ok(&args);
-    let text = std::fs::read_to_string(&profile).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    assert!(rows[0][5..].iter().all(|&v| v == 0.0));
-    let last = rows.last().unwrap();
-    for (k, goal) in [264.0, 0.0, 10.0, -10.0].iter().enumerate() {
-        assert!(((last[1 + k] - goal) % 360.0).abs() < 1e-9, "{last:?}");
-    }
-    let (mut vmax, mut amax) = (0.0f64, 0.0f64);
-    for w in rows.windows(3) {
-        let (d0, d1) = (w[1][0] - w[0][0], w[2][0] - w[1][0]);
-        for ((a, b), c) in w[0][1..5].iter().zip(&w[1][1..5]).zip(&w[2][1..5]) {
-            let (v0, v1) = ((b - a) / d0, (c - b) / d1);
-            vmax = vmax.max(v0.abs()).max(v1.abs());
-            amax = amax.max(((v1 - v0) / ((d0 + d1) / 2.0)).abs());
-        }
-    }
-    assert!(vmax <= 2.0 * 1.0001 && vmax > 1.9, "speed {vmax}");
-    assert!(amax <= 4.0 * 1.05, "acceleration {amax}");
+    the_profile_keeps_its_limits(&f, &task, &npz, &ends);
     for path in [&nd, &two] {
         let out = run_ok(&[
             "verify",
@@ -1048,8 +1058,15 @@ fn plan_and_verify_the_papers_path() {
         err.contains("--start") && err.contains("in collision") && err.contains("g1--g2"),
         "{err}"
     );
-    // On a motion-certified C-space the full search still finds the path, the 2-D + 2-D
-    // decomposition does not, and says so.
+}
+
+/// On a motion-certified C-space the full search still finds the paper's path, the 2-D + 2-D
+/// decomposition does not and says so, and the path found verifies.
+#[test]
+fn on_a_motion_certified_cspace_the_full_search_finds_the_papers_path() {
+    let f = Fixture::new();
+    let task = f.double_turret();
+    let ends = ["--start", "40,-10,160,16", "--goal", "264,0,10,-10"];
     let certified = f.path("certified.npz");
     run_ok(&[
         "compute",
@@ -1089,7 +1106,14 @@ fn plan_and_verify_the_papers_path() {
     run_ok(&args);
     let out = run_ok(&["verify", s(&task), s(&safe), "--method", "point-cloud"]);
     assert!(out.contains("safe:"), "{out}");
-    // A C-space computed with `--step` over the task is planned on at its own steps.
+}
+
+/// A C-space computed with `--step` over the task is planned on at its own steps, and one of
+/// another safe distance is another task's.
+#[test]
+fn a_cspace_computed_with_a_step_is_planned_on_at_its_steps() {
+    let f = Fixture::new();
+    let task = f.double_turret();
     let coarse = f.path("coarse.npz");
     run_ok(&[
         "compute",
