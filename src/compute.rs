@@ -101,7 +101,9 @@ impl ComputeOptions<'_> {
         let Some(old) = self.reuse else {
             return Ok(());
         };
-        if old.meta.method == self.method.name() && old.meta.certify_motion == self.certify_motion {
+        if old.meta().method == self.method.name()
+            && old.meta().certify_motion == self.certify_motion
+        {
             return Ok(());
         }
         Err(Error::Setting {
@@ -110,8 +112,8 @@ impl ComputeOptions<'_> {
                 "the C-space to reuse was computed by method {} with certify-motion {}, this \
                  computation by method {} with certify-motion {}: its factors answer another \
                  question",
-                old.meta.method,
-                old.meta.certify_motion,
+                old.meta().method,
+                old.meta().certify_motion,
                 self.method.name(),
                 self.certify_motion
             ),
@@ -265,13 +267,8 @@ fn compute_here(
         stats,
     );
     meta.compute_seconds = compute_seconds;
-    let mut cspace = CSpace {
-        meta,
-        occupancy,
-        factors: factors.into_iter().map(|f| f.cells).collect(),
-    };
-    cspace.seal();
-    Ok(cspace)
+    let factors = factors.into_iter().map(|f| f.cells).collect();
+    Ok(CSpace::from_parts(meta, occupancy, factors))
 }
 
 /// How a C-space of `scene` was made: `factors` lists each factor's pair and occupied
@@ -380,7 +377,7 @@ fn fast(
     let mut resumed = Vec::new();
     // Surface factors of files that meshed primitives (before solids) are recomputed.
     let old = options.reuse.filter(|old| {
-        options.method == Method::PointCloud || old.meta.format >= cspace::SURFACE_PIECES_FORMAT
+        options.method == Method::PointCloud || old.meta().format >= cspace::SURFACE_PIECES_FORMAT
     });
     let mut factors = Vec::with_capacity(scene.pairs.len());
     // The C-space so far, with the occupancy alone wanted.
@@ -458,10 +455,10 @@ fn fast(
 /// The cells of pair `p`'s factor in `old`, if it has one for the same inputs.
 fn reusable(scene: &Scene, p: usize, old: Option<&CSpace>) -> Option<Vec<u8>> {
     let old = old?;
-    let k = old.meta.factors.iter().position(|f| {
+    let k = old.meta().factors.iter().position(|f| {
         f.hash == scene.pairs[p].hash && f.array_name() == format!("factor/{}", scene.pair_name(p))
     })?;
-    Some(old.factors[k].clone())
+    Some(old.factors()[k].clone())
 }
 
 #[cfg(test)]
@@ -500,8 +497,8 @@ mod tests {
             ..ComputeOptions::default()
         };
         let reused = compute(&scene, &again, &|_| {}).unwrap();
-        assert_eq!(reused.occupancy, old.occupancy);
-        let stats = reused.meta.stats.as_ref().unwrap();
+        assert_eq!(reused.occupancy(), old.occupancy());
+        let stats = reused.meta().stats.as_ref().unwrap();
         assert_eq!(stats.reused_factors.len(), scene.pairs.len());
     }
 }

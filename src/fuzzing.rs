@@ -10,8 +10,8 @@ use std::path::Path;
 pub fn npz(data: &[u8]) {
     if let Ok(c) = crate::cspace::read_npz_bytes(data, Path::new("fuzz.npz")) {
         let cells: usize = c.shape().iter().product();
-        assert_eq!(c.occupancy.len(), cells);
-        assert!(c.occupancy.iter().all(|&v| v <= 1));
+        assert_eq!(c.occupancy().len(), cells);
+        assert!(c.occupancy().iter().all(|&v| v <= 1));
     }
 }
 

@@ -45,7 +45,7 @@
 //!     ..ComputeOptions::default()
 //! };
 //! let cspace = cspace::compute(&scene, &options, &|_work_done| {})?;
-//! println!("{} of {} cells collide", cspace.meta.occupied_cells, cspace.occupancy.len());
+//! println!("{} of {} cells collide", cspace.meta().occupied_cells, cspace.occupancy().len());
 //! cspace.write_npz("dt.npz".as_ref())?;
 //! # Ok::<(), cspace::Error>(())
 //! ```

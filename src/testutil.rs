@@ -62,8 +62,8 @@ pub fn cspace_of(counts: &[usize]) -> crate::cspace::CSpace {
         .enumerate()
         .map(|(k, &n)| GridAxis::new(&format!("j{k}"), Unit::Metre, 0.0, n as f64 - 1.0, 1.0))
         .collect();
-    crate::cspace::CSpace {
-        meta: crate::cspace::Meta {
+    crate::cspace::CSpace::from_parts(
+        crate::cspace::Meta {
             format: crate::cspace::FORMAT_VERSION,
             cspace_version: String::new(),
             task: String::new(),
@@ -85,9 +85,9 @@ pub fn cspace_of(counts: &[usize]) -> crate::cspace::CSpace {
             factors: Vec::new(),
             stats: None,
         },
-        occupancy: vec![0; counts.iter().product()],
-        factors: Vec::new(),
-    }
+        vec![0; counts.iter().product()],
+        Vec::new(),
+    )
 }
 
 /// The paper's double-turret example written to a temporary directory and loaded at `steps`

@@ -46,7 +46,7 @@ impl CSpace {
     #[getter]
     fn occupancy<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
         let me = slf.get();
-        CSpace::view(slf, &me.inner.occupancy, me.inner.shape())
+        CSpace::view(slf, me.inner.occupancy(), me.inner.shape())
     }
 
     /// Each pair's factor (fast engine only), keyed `"a--b"`: a read-only `uint8` array over
@@ -55,11 +55,11 @@ impl CSpace {
     fn factors<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
         let me = slf.get();
         let dict = PyDict::new(slf.py());
-        for (meta, cells) in me.inner.meta.factors.iter().zip(&me.inner.factors) {
+        for (meta, cells) in me.inner.meta().factors.iter().zip(me.inner.factors()) {
             let shape = meta
                 .axes
                 .iter()
-                .map(|&k| me.inner.meta.axes[k].count)
+                .map(|&k| me.inner.meta().axes[k].count)
                 .collect();
             dict.set_item(
                 format!("{}--{}", meta.a, meta.b),
@@ -73,7 +73,7 @@ impl CSpace {
     /// bodies, pairs, factor summaries and timings, as stored in the file.
     #[getter]
     fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner.meta)
+        to_python(py, &self.inner.meta())
     }
 
     /// The shape of the occupancy grid.
@@ -97,7 +97,7 @@ impl CSpace {
         if let Some(scene) = scene {
             cspace::planning::check_cspace_matches(
                 &scene.inner,
-                &self.inner.meta,
+                self.inner.meta(),
                 "cspace".as_ref(),
             )
             .map_err(raise)?;
@@ -119,13 +119,13 @@ impl CSpace {
                 format!(
                 "this C-space holds no pair factors (engine `{}`{}): pass scene=, the Scene it \
                  was computed for, to have the fast engine name the pairs{}",
-                self.inner.meta.engine,
-                if self.inner.meta.engine == "fast" {
+                self.inner.meta().engine,
+                if self.inner.meta().engine == "fast" {
                     ", occupancy_only=True"
                 } else {
                     ""
                 },
-                if self.inner.meta.variant == Variant::PaperLiteral.name() {
+                if self.inner.meta().variant == Variant::PaperLiteral.name() {
                     " (not for the paper's CheckLap as printed, which it does not reproduce: \
                      use Scene.query(config, paper_literal=True))"
                 } else {
@@ -155,7 +155,7 @@ impl CSpace {
         at: Vec<f64>,
         scene: Option<&Scene>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let n = self.inner.meta.axes.len();
+        let n = self.inner.meta().axes.len();
         let mut seen = axes.clone();
         seen.sort_unstable();
         seen.dedup();
@@ -169,7 +169,7 @@ impl CSpace {
         if config.len() == n {
             // The section's own axes are free: any value on the grid stands for them.
             for &k in &axes {
-                config[k] = self.inner.meta.axes[k].start;
+                config[k] = self.inner.meta().axes[k].start;
             }
         }
         let index = self.inner.cell_of(&config, "at").map_err(raise)?;
@@ -177,7 +177,7 @@ impl CSpace {
             Some(scene) => {
                 cspace::planning::check_cspace_matches(
                     &scene.inner,
-                    &self.inner.meta,
+                    self.inner.meta(),
                     "cspace".as_ref(),
                 )
                 .map_err(raise)?;
@@ -212,22 +212,22 @@ impl CSpace {
     /// Writes the C-space to `path` (`.npz`, as `cspace compute --out` writes it), through a
     /// temporary file: an existing file is replaced only once the new one is whole.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let inputs = [PathBuf::from(&self.inner.meta.task)];
+        let inputs = [PathBuf::from(&self.inner.meta().task)];
         cspace::files::check_output(&path, "path", &inputs).map_err(raise)?;
         let cancel = AtomicBool::new(false);
         off_the_gil(py, &cancel, || self.inner.write_npz(&path), |_| Ok(()))
     }
 
     fn __repr__(&self) -> String {
-        let cells = self.inner.occupancy.len();
+        let cells = self.inner.occupancy().len();
         format!(
             "<cspace.CSpace {:?}: {} cells, {} occupied ({:.2}%), {} method, {} engine>",
             self.inner.shape(),
             cells,
-            self.inner.meta.occupied_cells,
-            100.0 * self.inner.meta.occupied_cells as f64 / cells.max(1) as f64,
-            self.inner.meta.method,
-            self.inner.meta.engine
+            self.inner.meta().occupied_cells,
+            100.0 * self.inner.meta().occupied_cells as f64 / cells.max(1) as f64,
+            self.inner.meta().method,
+            self.inner.meta().engine
         )
     }
 }

@@ -100,7 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.threads,
     )?;
     let fast = timed(&scene, Engine::Fast, method, args.threads)?;
-    let same = reference.cspace.occupancy == fast.cspace.occupancy;
+    let same = reference.cspace.occupancy() == fast.cspace.occupancy();
     println!(
         "  reference: {:>9.3} s wall, {:>9} CPU, {:.4} ms per cell per thread",
         reference.wall,
@@ -139,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let fast = timed(&scene, Engine::Fast, method, args.threads)?;
     let stats = fast
         .cspace
-        .meta
+        .meta()
         .stats
         .clone()
         .expect("the fast engine reports its work");
@@ -161,8 +161,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     println!(
         "  {:.2}% occupied; reference at this density, from its time per cell above: ~{:.0} s",
-        100.0 * fast.cspace.meta.occupied_cells as f64 / cells as f64,
-        reference.cpu.unwrap_or(reference.wall) / reference.cspace.occupancy.len() as f64
+        100.0 * fast.cspace.meta().occupied_cells as f64 / cells as f64,
+        reference.cpu.unwrap_or(reference.wall) / reference.cspace.occupancy().len() as f64
             * cells as f64
             / rayon::current_num_threads() as f64
     );

@@ -89,14 +89,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     anyhow::ensure!(
-        cspace.meta.input_hash == scene.input_hash,
+        cspace.meta().input_hash == scene.input_hash,
         "the C-space was computed for another task"
     );
     let n = scene.axes.len();
     println!(
         "{} on {} cells ({}), {} threads",
         args.task.display(),
-        cspace.occupancy.len(),
+        cspace.occupancy().len(),
         cspace
             .shape()
             .iter()
@@ -111,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     let grid = cspace::planning::grid(&cspace);
     let cost = Cost::Time {
-        steps: cspace.meta.axes.iter().map(|a| a.step).collect(),
+        steps: cspace.meta().axes.iter().map(|a| a.step).collect(),
         speeds: vec![args.speed; n],
     };
     let before = peak_memory();

@@ -57,9 +57,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let seconds = started.elapsed().as_secs_f64();
     println!(
         "surface C-space: {} cells, {} occupied ({:.3}%), {seconds:.1} s; safe distance {} mm",
-        surface.occupancy.len(),
-        surface.meta.occupied_cells,
-        100.0 * surface.meta.occupied_cells as f64 / surface.occupancy.len() as f64,
+        surface.occupancy().len(),
+        surface.meta().occupied_cells,
+        100.0 * surface.meta().occupied_cells as f64 / surface.occupancy().len() as f64,
         scene.safe_distance * 1e3
     );
     println!("| d_m (mm) | points | time (s) | cells differing | % of cells | % of occupied | point cloud only |");

@@ -236,7 +236,7 @@ fn into_store(
 fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
     let cells = scene.cell_count();
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
-    let seconds = cspace.meta.compute_seconds;
+    let seconds = cspace.meta().compute_seconds;
     println!(
         "wrote {}: {} cells ({}), {} occupied ({:.2}%), {} engine, {:.1} s on {} thread{} \
          ({:.0} cells/s, {:.3} µs per cell per thread)",
@@ -248,16 +248,16 @@ fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
             .map(|n| n.to_string())
             .collect::<Vec<_>>()
             .join(" x "),
-        cspace.meta.occupied_cells,
-        100.0 * cspace.meta.occupied_cells as f64 / cells as f64,
-        cspace.meta.engine,
+        cspace.meta().occupied_cells,
+        100.0 * cspace.meta().occupied_cells as f64 / cells as f64,
+        cspace.meta().engine,
         seconds,
         threads,
         if threads == 1 { "" } else { "s" },
         cells as f64 / seconds,
         1e6 * seconds * threads as f64 / cells as f64,
     );
-    for (f, cells) in cspace.meta.factors.iter().zip(&cspace.factors) {
+    for (f, cells) in cspace.meta().factors.iter().zip(cspace.factors()) {
         if f.occupied_cells == cells.len() as u64 {
             eprintln!(
                 "warning: {} and {} collide in every cell of their factor (axes {}): probably \
@@ -273,13 +273,13 @@ fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
             );
         }
     }
-    if args.occupancy_only && cspace.meta.occupied_cells == cells {
+    if args.occupancy_only && cspace.meta().occupied_cells == cells {
         eprintln!(
             "warning: every cell collides; without --occupancy-only the run names the pairs \
              that collide in every cell of their factor (probably touching by design)"
         );
     }
-    let Some(stats) = &cspace.meta.stats else {
+    let Some(stats) = &cspace.meta().stats else {
         return;
     };
     println!(

@@ -205,7 +205,7 @@ fn computing_times(
         &slice_scene,
         fast(Method::Surface { solid: false }, options.threads),
     )?;
-    let same3 = reference3.occupancy == fast3.occupancy;
+    let same3 = reference3.occupancy() == fast3.occupancy();
 
     log("computing the 4-D C-space, surfaces (fast engine)");
     let (surface, surface_seconds) = timed(
@@ -225,18 +225,18 @@ fn computing_times(
          | 4-D, surfaces (fast engine) | {} | {surface_seconds:.1} s | about a month (estimated) | |\n\n\
          The reference and the fast engine give {} 3-D C-spaces ({} of {} cells occupied).\n",
         rayon::current_num_threads(),
-        thousands(points.occupancy.len() as u64),
+        thousands(points.occupancy().len() as u64),
         PAPER_HOURS_4D * 3600.0 / points_seconds,
-        thousands(reference3.occupancy.len() as u64),
+        thousands(reference3.occupancy().len() as u64),
         PAPER_MINUTES_3D_POINTS * 60.0 / reference3_seconds,
-        thousands(fast3.occupancy.len() as u64),
+        thousands(fast3.occupancy().len() as u64),
         PAPER_MINUTES_3D_POINTS * 60.0 / fast3_seconds,
-        thousands(fast3.occupancy.len() as u64),
+        thousands(fast3.occupancy().len() as u64),
         PAPER_MINUTES_3D_SURFACE * 60.0 / surface3_seconds,
-        thousands(surface.occupancy.len() as u64),
+        thousands(surface.occupancy().len() as u64),
         if same3 { "identical" } else { "DIFFERENT" },
-        thousands(fast3.meta.occupied_cells),
-        thousands(fast3.occupancy.len() as u64),
+        thousands(fast3.meta().occupied_cells),
+        thousands(fast3.occupancy().len() as u64),
     );
 
     Ok((points, surface))
@@ -265,8 +265,8 @@ fn spacings(
          the occupied ones (the paper: about 1%). Across spacings (delta fixed at 5 mm):\n\n\
          | d_m (mm) | points | time (s) | cells differing | % of cells | % of occupied | point cloud only |\n\
          |---|---|---|---|---|---|---|",
-        thousands(points.meta.occupied_cells),
-        thousands(surface.meta.occupied_cells),
+        thousands(points.meta().occupied_cells),
+        thousands(surface.meta().occupied_cells),
         thousands(both.differing()),
         both.percent_of_cells(),
         both.percent_of_occupied()
@@ -341,7 +341,7 @@ fn paper_paths(
          within delta.\n\n| C-space, planner | result | length (deg) | path time | profile time | min. surface clearance |\n|---|---|---|---|---|---|",
         join(&START),
         join(&GOAL),
-        thousands(certified.meta.occupied_cells)
+        thousands(certified.meta().occupied_cells)
     );
     for p in &planned {
         match p
@@ -402,18 +402,18 @@ fn figures(out: &Path, oracles: &Oracles, points: &CSpace, paper: &Planned) -> R
         let sections: Vec<Section> = values
             .iter()
             .map(|&v| {
-                let at = [0, 0, 0, points.meta.axes[3].index_of(v).unwrap_or(0)];
+                let at = [0, 0, 0, points.meta().axes[3].index_of(v).unwrap_or(0)];
                 Section::new(points, &[0, 2, 1], &at)
             })
             .collect();
         render_volume_sheet(
-            &points.meta,
+            points.meta(),
             &sections,
             &VolumeOptions::default(),
             &fig(name),
         )?;
     }
-    let index = |k: usize, v: f64| points.meta.axes[k].index_of(v).unwrap_or(0);
+    let index = |k: usize, v: f64| points.meta().axes[k].index_of(v).unwrap_or(0);
     let first = Section::new(
         points,
         &[0, 1],
@@ -430,7 +430,7 @@ fn figures(out: &Path, oracles: &Oracles, points: &CSpace, paper: &Planned) -> R
             (SliceStyle::Rectangular, "_rect"),
         ] {
             render_slice(
-                &points.meta,
+                points.meta(),
                 section,
                 style,
                 &SliceOptions {
@@ -555,7 +555,7 @@ fn plan_and_verify(
     label: &str,
 ) -> Result<Planned> {
     let scene = oracles.scene();
-    let n = cspace.meta.axes.len();
+    let n = cspace.meta().axes.len();
     let request = PlanRequest {
         speeds: Some(vec![planning::DEFAULT_SPEED; n]),
         ..PlanRequest::new(START.to_vec(), GOAL.to_vec(), planner)

@@ -179,18 +179,67 @@ impl Meta {
     }
 }
 
-/// An occupancy grid with its metadata.
+/// An occupancy grid with its metadata. Its parts are read through accessors and made
+/// whole by [`CSpace::from_parts`], which seals them: the metadata's hashes always describe
+/// the cells it holds, so that a file written from it reads back as it was made.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CSpace {
     /// How it was made.
-    pub meta: Meta,
+    meta: Meta,
     /// One byte per cell, C order over `meta.axes`, 1 = collision.
-    pub occupancy: Vec<u8>,
+    occupancy: Vec<u8>,
     /// Per entry of `meta.factors`, its cells in C order over its axes.
-    pub factors: Vec<Vec<u8>>,
+    factors: Vec<Vec<u8>>,
 }
 
 impl CSpace {
+    /// A C-space of `meta` with these cells (one byte per cell, C order over `meta.axes`,
+    /// 1 = collision) and factors (per entry of `meta.factors`), sealed: the metadata's
+    /// hashes are those of the cells.
+    pub fn from_parts(meta: Meta, occupancy: Vec<u8>, factors: Vec<Vec<u8>>) -> CSpace {
+        let mut cspace = CSpace {
+            meta,
+            occupancy,
+            factors,
+        };
+        cspace.seal();
+        cspace
+    }
+
+    /// How it was made.
+    pub fn meta(&self) -> &Meta {
+        &self.meta
+    }
+
+    /// Its cells: one byte per cell, C order over the axes, 1 = collision.
+    pub fn occupancy(&self) -> &[u8] {
+        &self.occupancy
+    }
+
+    /// Per entry of `meta().factors`, its cells in C order over its axes.
+    pub fn factors(&self) -> &[Vec<u8>] {
+        &self.factors
+    }
+
+    /// Its metadata, cells and factors, taken apart.
+    pub fn into_parts(self) -> (Meta, Vec<u8>, Vec<Vec<u8>>) {
+        (self.meta, self.occupancy, self.factors)
+    }
+
+    /// Its metadata edited by `edit`, then sealed again (another task path, say).
+    pub fn with_meta(mut self, edit: impl FnOnce(&mut Meta)) -> CSpace {
+        edit(&mut self.meta);
+        self.seal();
+        self
+    }
+
+    /// Its parts, mutable and left unsealed: only for tests that write damaged files on
+    /// purpose, to see them refused.
+    #[doc(hidden)]
+    pub fn damage(&mut self) -> (&mut Meta, &mut Vec<u8>, &mut Vec<Vec<u8>>) {
+        (&mut self.meta, &mut self.occupancy, &mut self.factors)
+    }
+
     /// The axes' lengths.
     pub fn shape(&self) -> Vec<usize> {
         self.meta.axes.iter().map(|a| a.count).collect()
@@ -266,7 +315,7 @@ impl CSpace {
     }
 
     /// Records the content hashes of the occupancy and the factors in the metadata.
-    pub fn seal(&mut self) {
+    fn seal(&mut self) {
         self.meta.occupancy_sha256 = Some(sha256_hex(&self.occupancy));
         for (f, cells) in self.meta.factors.iter_mut().zip(&self.factors) {
             f.sha256 = Some(sha256_hex(cells));

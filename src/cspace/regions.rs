@@ -19,7 +19,7 @@ pub trait Regions {
     fn meta(&self) -> &Meta;
 
     /// The occupancy's cells over `ranges` (one per axis), in C order over the ranges.
-    fn occupancy(&self, ranges: &[Range<usize>]) -> Result<Vec<u8>>;
+    fn occupancy_in(&self, ranges: &[Range<usize>]) -> Result<Vec<u8>>;
 
     /// Factor `k`'s cells over `ranges` (one per axis of the factor), in C order.
     fn factor(&self, k: usize, ranges: &[Range<usize>]) -> Result<Vec<u8>>;
@@ -109,7 +109,7 @@ impl Regions for CSpace {
         &self.meta
     }
 
-    fn occupancy(&self, ranges: &[Range<usize>]) -> Result<Vec<u8>> {
+    fn occupancy_in(&self, ranges: &[Range<usize>]) -> Result<Vec<u8>> {
         cut(&self.shape(), &self.occupancy, ranges)
     }
 
@@ -151,7 +151,7 @@ pub(crate) fn check_index(meta: &Meta, index: &[usize]) -> Result<()> {
 /// Whether the cell at `index` (one grid index per axis) is occupied.
 pub fn occupied(source: &dyn Regions, index: &[usize]) -> Result<bool> {
     check_index(source.meta(), index)?;
-    Ok(source.occupancy(&at_cell(index))?[0] == 1)
+    Ok(source.occupancy_in(&at_cell(index))?[0] == 1)
 }
 
 /// The factors (indices into `meta.factors`) that mark the cell at `index`.
@@ -238,7 +238,7 @@ pub fn check(
     let mut occupied = 0u64;
     let mut cells = 0u64;
     for (done, ranges) in blocks.iter().enumerate() {
-        let occupancy = source.occupancy(ranges)?;
+        let occupancy = source.occupancy_in(ranges)?;
         if occupancy.iter().any(|&c| c > 1) {
             return Err(bad("holds cells other than 0 and 1".into()));
         }
@@ -303,7 +303,7 @@ pub fn compare(first: &dyn Regions, second: &dyn Regions) -> Result<Comparison> 
         pairs: Vec::new(),
     };
     for ranges in passes(first) {
-        let (x, y) = (first.occupancy(&ranges)?, second.occupancy(&ranges)?);
+        let (x, y) = (first.occupancy_in(&ranges)?, second.occupancy_in(&ranges)?);
         comparison.cells += x.len() as u64;
         let mut differing = Vec::new();
         for (at, (&p, &q)) in x.iter().zip(&y).enumerate() {
@@ -387,7 +387,7 @@ pub fn write_npy(source: &dyn Regions, path: &Path) -> Result<()> {
         out.write_all(&header_length.to_le_bytes())?;
         out.write_all(header.as_bytes())?;
         for ranges in &slabs {
-            let cells = source.occupancy(ranges).map_err(std::io::Error::other)?;
+            let cells = source.occupancy_in(ranges).map_err(std::io::Error::other)?;
             out.write_all(&cells)?;
         }
         out.flush()

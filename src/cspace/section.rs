@@ -50,7 +50,7 @@ impl Section {
                 }
             })
             .collect();
-        let occupancy = source.occupancy(&ranges)?;
+        let occupancy = source.occupancy_in(&ranges)?;
         // A free section needs no factor read (a store's factor chunks can be large).
         let factors = if occupancy.contains(&1) {
             meta.factors

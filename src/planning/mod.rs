@@ -223,7 +223,7 @@ pub fn free_cell(
 
 /// The planners' view of a C-space: its occupancy over the axes, wrapping where they do.
 pub fn grid(cspace: &CSpace) -> Grid<'_> {
-    Grid::dense(cspace.grid_shape(), &cspace.occupancy)
+    Grid::dense(cspace.grid_shape(), cspace.occupancy())
 }
 
 /// A path of cells as configurations (task units).

@@ -560,15 +560,15 @@ pub fn open(path: &Path) -> Result<Opened> {
 impl Regions for Opened {
     fn meta(&self) -> &Meta {
         match self {
-            Opened::Memory(c) => &c.meta,
+            Opened::Memory(c) => c.meta(),
             Opened::Store(s) => s.meta(),
         }
     }
 
-    fn occupancy(&self, ranges: &[std::ops::Range<usize>]) -> Result<Vec<u8>> {
+    fn occupancy_in(&self, ranges: &[std::ops::Range<usize>]) -> Result<Vec<u8>> {
         match self {
-            Opened::Memory(c) => c.occupancy(ranges),
-            Opened::Store(s) => s.occupancy(ranges),
+            Opened::Memory(c) => c.occupancy_in(ranges),
+            Opened::Store(s) => s.occupancy_in(ranges),
         }
     }
 
@@ -611,11 +611,7 @@ pub fn read(path: &Path) -> Result<CSpace> {
         cells.saturating_add(factor_cells),
         "the CLI's commands read a store chunk by chunk; from Python, read it with zarr-python or dask.array.from_zarr",
     )?;
-    let CSpace {
-        meta,
-        occupancy,
-        factors,
-    } = StoredCSpace::open(path)?.read()?;
+    let (meta, occupancy, factors) = StoredCSpace::open(path)?.read()?.into_parts();
     let count = |cells: &[u8]| cells.iter().filter(|&&c| c == 1).count() as u64;
     if count(&occupancy) != meta.occupied_cells
         || meta
@@ -641,13 +637,7 @@ pub fn read(path: &Path) -> Result<CSpace> {
             ));
         }
     }
-    let mut cspace = CSpace {
-        meta,
-        occupancy,
-        factors,
-    };
-    cspace.seal();
-    Ok(cspace)
+    Ok(CSpace::from_parts(meta, occupancy, factors))
 }
 
 #[cfg(test)]

@@ -183,17 +183,15 @@ impl StoredCSpace {
     /// Reads the whole store into memory, checked block by block as [`Regions`] reads it.
     pub fn read(&self) -> Result<CSpace> {
         let shape = self.meta.grid_shape();
-        let mut cspace = CSpace {
-            meta: self.meta.clone(),
-            occupancy: self.occupancy(&shape.counts.iter().map(|&n| 0..n).collect::<Vec<_>>())?,
-            factors: Vec::with_capacity(self.factors.len()),
-        };
-        for (k, f) in self.factors.iter().enumerate() {
-            cspace
-                .factors
-                .push(self.factor(k, &f.counts.iter().map(|&n| 0..n).collect::<Vec<_>>())?);
-        }
-        Ok(cspace)
+        let occupancy =
+            self.occupancy_in(&shape.counts.iter().map(|&n| 0..n).collect::<Vec<_>>())?;
+        let factors = self
+            .factors
+            .iter()
+            .enumerate()
+            .map(|(k, f)| self.factor(k, &f.counts.iter().map(|&n| 0..n).collect::<Vec<_>>()))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(CSpace::from_parts(self.meta.clone(), occupancy, factors))
     }
 
     /// Chunk `chunk` of `array` as [`Self::read_chunk`] reads it, kept among the recent.
@@ -341,7 +339,7 @@ impl Regions for StoredCSpace {
         &self.meta
     }
 
-    fn occupancy(&self, ranges: &[Range<usize>]) -> Result<Vec<u8>> {
+    fn occupancy_in(&self, ranges: &[Range<usize>]) -> Result<Vec<u8>> {
         self.region(&self.occupancy, ranges)
     }
 

@@ -103,20 +103,33 @@ fn npz(f: &Fixture) -> (PathBuf, PathBuf) {
     (task, out)
 }
 
+/// A C-space's parts, open to damage.
+struct Parts<'c> {
+    meta: &'c mut cspace::cspace::Meta,
+    occupancy: &'c mut Vec<u8>,
+    factors: &'c mut Vec<Vec<u8>>,
+}
+
 /// The C-space of [`npz`] changed by `edit` and written back (resealed when `seal`).
-fn tampered(f: &Fixture, seal: bool, edit: fn(&mut CSpace)) -> Vec<String> {
+fn tampered(f: &Fixture, seal: bool, edit: fn(&mut Parts)) -> Vec<String> {
     let (_, path) = npz(f);
     let mut c = CSpace::read_npz(&path).unwrap();
-    edit(&mut c);
+    let (meta, occupancy, factors) = c.damage();
+    edit(&mut Parts {
+        meta,
+        occupancy,
+        factors,
+    });
     if seal {
-        c.seal();
+        let (meta, occupancy, factors) = c.into_parts();
+        c = CSpace::from_parts(meta, occupancy, factors);
     }
     c.write_npz(&path).unwrap();
     args(&["info", s(&path)])
 }
 
 /// Swaps a free and an occupied cell of the first factor: the counts still hold.
-fn swap_cells(c: &mut CSpace) {
+fn swap_cells(c: &mut Parts) {
     let f = &mut c.factors[0];
     let one = f.iter().position(|&v| v == 1).unwrap();
     let zero = f.iter().position(|&v| v == 0).unwrap();
@@ -136,7 +149,7 @@ fn raw_npz(path: &std::path::Path, meta: &[u8], occupancy: ndarray::ArrayD<f64>)
 fn meta_json(f: &Fixture, edit: fn(&mut serde_json::Value)) -> Vec<u8> {
     let (_, path) = npz(f);
     let c = CSpace::read_npz(&path).unwrap();
-    let mut v = serde_json::to_value(&c.meta).unwrap();
+    let mut v = serde_json::to_value(c.meta()).unwrap();
     edit(&mut v);
     serde_json::to_vec(&v).unwrap()
 }

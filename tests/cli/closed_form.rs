@@ -29,7 +29,7 @@ fn check(sampling: &str, truth: impl Fn(f64, f64) -> f64) {
     let out = f.path("c.npz");
     run_ok(&["compute", s(&task), "--out", s(&out), "--quiet"]);
     let c = CSpace::read_npz(&out).unwrap();
-    let (ax, ay) = (&c.meta.axes[0], &c.meta.axes[1]);
+    let (ax, ay) = (&c.meta().axes[0], &c.meta().axes[1]);
     assert_eq!((ax.count, ay.count), (61, 51));
     let tolerance = 3f64.sqrt() * SPACING;
     let (mut free, mut occupied, mut undecided) = (0, 0, 0);
@@ -37,7 +37,7 @@ fn check(sampling: &str, truth: impl Fn(f64, f64) -> f64) {
         for j in 0..ay.count {
             let (x, y) = (ax.value(i), ay.value(j));
             let d = truth(x, y);
-            let cell = c.occupancy[c.flat_index(&[i, j])];
+            let cell = c.occupancy()[c.flat_index(&[i, j])];
             if d > DELTA {
                 assert_eq!(cell, 0, "({x}, {y}) is {d} m away but marked occupied");
                 free += 1;

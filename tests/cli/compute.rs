@@ -31,10 +31,10 @@ fn same_bytes_for_one_and_two_threads() {
         CSpace::read_npz(&one).unwrap(),
         CSpace::read_npz(&two).unwrap(),
     );
-    assert_eq!(a.occupancy, b.occupancy);
-    let mut b_meta = b.meta.clone();
-    b_meta.compute_seconds = a.meta.compute_seconds;
-    assert_eq!(a.meta, b_meta);
+    assert_eq!(a.occupancy(), b.occupancy());
+    let mut b_meta = b.meta().clone();
+    b_meta.compute_seconds = a.meta().compute_seconds;
+    assert_eq!(a.meta(), &b_meta);
     let leftovers: Vec<_> = std::fs::read_dir(f.dir.path())
         .unwrap()
         .filter_map(|e| e.ok())
@@ -58,7 +58,7 @@ fn query_flags_agree_with_the_computed_cells() {
         "--quiet",
     ]);
     let c = CSpace::read_npz(&npz).unwrap();
-    let (ax, ay) = (&c.meta.axes[0], &c.meta.axes[1]);
+    let (ax, ay) = (&c.meta().axes[0], &c.meta().axes[1]);
     let mut csv = String::from("x,y\n");
     for i in 0..ax.count {
         for j in 0..ay.count {
@@ -79,9 +79,9 @@ fn query_flags_agree_with_the_computed_cells() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    assert_eq!(rows.len(), c.occupancy.len());
+    assert_eq!(rows.len(), c.occupancy().len());
     let mut hits = 0;
-    for (row, &cell) in rows.iter().zip(&c.occupancy) {
+    for (row, &cell) in rows.iter().zip(c.occupancy()) {
         assert_eq!(row[3] as u8, cell, "{row:?}");
         assert_eq!(row[2] <= 0.02, cell == 1, "{row:?}");
         hits += usize::from(cell);
@@ -124,13 +124,13 @@ fn paper_literal_check_lap_misses_plates_closer_than_delta() {
         CSpace::read_npz(&fixed).unwrap(),
         CSpace::read_npz(&literal).unwrap(),
     );
-    assert_eq!(b.meta.variant, "paper-literal");
+    assert_eq!(b.meta().variant, "paper-literal");
     // Cell i puts the faces 0.0985 - 0.001 i apart: within delta from i = 94, overlapping
     // (so that the literal boxes meet) from i = 99.
-    let first = |c: &CSpace| c.occupancy.iter().position(|&v| v == 1).unwrap();
+    let first = |c: &CSpace| c.occupancy().iter().position(|&v| v == 1).unwrap();
     assert_eq!(first(&a), 94);
     assert_eq!(first(&b), 99);
-    assert!(a.occupancy[94..].iter().all(|&v| v == 1));
+    assert!(a.occupancy()[94..].iter().all(|&v| v == 1));
 }
 
 #[test]

@@ -109,7 +109,7 @@ fn readme_flow_example_compute_info_query_export_numpy() {
         s(&npy)
     );
     if let Some(printed) = numpy(&script) {
-        let occupied = c.occupancy.iter().filter(|&&v| v == 1).count();
+        let occupied = c.occupancy().iter().filter(|&&v| v == 1).count();
         assert_eq!(
             printed.trim(),
             format!("(12, 3, 12, 3) {occupied} traverse1 fast True")

@@ -204,9 +204,9 @@ fn occupancy_only(task: &std::path::Path, method: Method) -> CSpace {
         compute(&scene, &options, &|_| {}).unwrap()
     };
     let (one, two) = (run(1), run(2));
-    assert_eq!(one.occupancy, two.occupancy);
-    assert!(one.factors.is_empty() && one.meta.factors.is_empty());
-    assert_eq!(stored_occupancy_only(&scene, method), one.occupancy);
+    assert_eq!(one.occupancy(), two.occupancy());
+    assert!(one.factors().is_empty() && one.meta().factors.is_empty());
+    assert_eq!(stored_occupancy_only(&scene, method), one.occupancy());
     one
 }
 
@@ -228,7 +228,7 @@ fn stored_occupancy_only(scene: &std::sync::Arc<Scene>, method: Method) -> Vec<u
         store.run(&oracle, unit).unwrap();
     }
     store.finish().unwrap();
-    cspace::store::read(&path).unwrap().occupancy
+    cspace::store::read(&path).unwrap().occupancy().to_vec()
 }
 
 proptest! {
@@ -247,9 +247,10 @@ proptest! {
         let f = Fixture::new();
         let task = write_scene(&f, &arms, obstacle);
         let (fast, reference) = both(&task);
-        prop_assert_eq!(&fast.occupancy, &reference.occupancy);
-        prop_assert_eq!(&occupancy_only(&task, Method::PointCloud).occupancy, &reference.occupancy);
-        for (meta, cells) in fast.meta.factors.iter().zip(&fast.factors) {
+        prop_assert_eq!(fast.occupancy(), reference.occupancy());
+        let alone = occupancy_only(&task, Method::PointCloud);
+        prop_assert_eq!(alone.occupancy(), reference.occupancy());
+        for (meta, cells) in fast.meta().factors.iter().zip(fast.factors()) {
             prop_assert_eq!(meta.occupied_cells, cells.iter().filter(|&&c| c == 1).count() as u64);
         }
     }
@@ -275,12 +276,10 @@ proptest! {
         let f = Fixture::new();
         let task = write_scene(&f, &arms, obstacle);
         let (fast, reference) = both_with(&task, Method::Surface { solid });
-        prop_assert_eq!(reference.meta.engine.as_str(), "surface-reference");
-        prop_assert_eq!(&fast.occupancy, &reference.occupancy);
-        prop_assert_eq!(
-            &occupancy_only(&task, Method::Surface { solid }).occupancy,
-            &reference.occupancy
-        );
+        prop_assert_eq!(reference.meta().engine.as_str(), "surface-reference");
+        prop_assert_eq!(fast.occupancy(), reference.occupancy());
+        let alone = occupancy_only(&task, Method::Surface { solid });
+        prop_assert_eq!(alone.occupancy(), reference.occupancy());
     }
 }
 
@@ -310,17 +309,23 @@ fn solid_counts_a_body_swallowed_by_another() {
     );
     let (hollow_fast, hollow_ref) = both_with(&task, Method::Surface { solid: false });
     let (solid_fast, solid_ref) = both_with(&task, Method::Surface { solid: true });
-    assert_eq!(hollow_fast.occupancy, hollow_ref.occupancy);
-    assert_eq!(solid_fast.occupancy, solid_ref.occupancy);
+    assert_eq!(hollow_fast.occupancy(), hollow_ref.occupancy());
+    assert_eq!(solid_fast.occupancy(), solid_ref.occupancy());
     // x = 0.5 puts the probe in the middle of the tank.
     let centre = hollow_fast.flat_index(&[80]);
     assert_eq!(
-        (hollow_fast.occupancy[centre], solid_fast.occupancy[centre]),
+        (
+            hollow_fast.occupancy()[centre],
+            solid_fast.occupancy()[centre]
+        ),
         (0, 1)
     );
     // x = -0.3 puts it in the pipe's axis: colliding either way.
-    assert_eq!((hollow_fast.occupancy[0], solid_fast.occupancy[0]), (1, 1));
-    assert_eq!(solid_fast.meta.method, "surface-solid");
+    assert_eq!(
+        (hollow_fast.occupancy()[0], solid_fast.occupancy()[0]),
+        (1, 1)
+    );
+    assert_eq!(solid_fast.meta().method, "surface-solid");
 }
 
 /// The proptest above must see both kinds of scene and pairs checked in a frame other than
@@ -345,10 +350,10 @@ fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
         first_link_body: false,
     };
     let f = Fixture::new();
-    let share = |c: &CSpace| c.meta.occupied_cells as f64 / c.occupancy.len() as f64;
+    let share = |c: &CSpace| c.meta().occupied_cells as f64 / c.occupancy().len() as f64;
     for (obstacle, free_heavy) in [(0.03, true), (0.28, false)] {
         let (fast, reference) = both(&write_scene(&f, std::slice::from_ref(&arm), obstacle));
-        assert_eq!(fast.occupancy, reference.occupancy);
+        assert_eq!(fast.occupancy(), reference.occupancy());
         assert_eq!(share(&fast) < 0.3, free_heavy, "{}", share(&fast));
         assert_eq!(share(&fast) > 0.6, !free_heavy, "{}", share(&fast));
     }
@@ -362,7 +367,7 @@ fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
         .collect();
     assert!(frames.contains(&"a0l0"), "{frames:?}");
     let (fast, reference) = both(&task);
-    assert_eq!(fast.occupancy, reference.occupancy);
+    assert_eq!(fast.occupancy(), reference.occupancy());
 }
 
 /// Small boxes of the surface method are proven apart across a plane on two-arm scenes, some
@@ -408,7 +413,7 @@ fn plane_certificates_decide_boxes_and_agree_with_brute_force() {
             "no half of a box proven across its plane (solid {solid})"
         );
         let (fast, reference) = both_with(&task, Method::Surface { solid });
-        assert_eq!(fast.occupancy, reference.occupancy, "solid {solid}");
+        assert_eq!(fast.occupancy(), reference.occupancy(), "solid {solid}");
     }
 }
 
@@ -441,10 +446,10 @@ fn fast_equals_reference_on_the_double_turret_at_ten_degrees() {
         CSpace::read_npz(&fast).unwrap(),
         CSpace::read_npz(&reference).unwrap(),
     );
-    assert_eq!(a.meta.engine, "fast");
-    assert_eq!(a.occupancy, b.occupancy);
-    assert_eq!(a.meta.factors.len(), 24);
-    let stats = a.meta.stats.as_ref().unwrap();
+    assert_eq!(a.meta().engine, "fast");
+    assert_eq!(a.occupancy(), b.occupancy());
+    assert_eq!(a.meta().factors.len(), 24);
+    let stats = a.meta().stats.as_ref().unwrap();
     // Certified boxes decide most cells. (Boxes of up to 16 cells are checked cell by cell,
     // which costs less than proving them apart: a fifth of the cells at this coarse step.)
     assert!(stats.exact_checks < stats.factor_cells / 4, "{stats:?}");
@@ -486,9 +491,9 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
         CSpace::read_npz(&alone).unwrap(),
         CSpace::read_npz(&reference).unwrap(),
     );
-    assert_eq!(alone.occupancy, reference.occupancy);
-    assert!(alone.factors.is_empty() && alone.meta.factors.is_empty());
-    let checks = |c: &CSpace| c.meta.stats.as_ref().unwrap().exact_checks;
+    assert_eq!(alone.occupancy(), reference.occupancy());
+    assert!(alone.factors().is_empty() && alone.meta().factors.is_empty());
+    let checks = |c: &CSpace| c.meta().stats.as_ref().unwrap().exact_checks;
     assert!(
         checks(&alone) < checks(&full),
         "{} >= {}",
@@ -649,15 +654,15 @@ fn checkpoints_of_occupancy_only_runs_are_resumed_only_by_such_runs() {
         };
         compute(&scene, &options, &|_| {}).unwrap()
     };
-    let resumed = |c: &CSpace| c.meta.stats.as_ref().unwrap().resumed_factors.len();
+    let resumed = |c: &CSpace| c.meta().stats.as_ref().unwrap().resumed_factors.len();
     let first = run(true);
     assert_eq!(resumed(&first), 0);
     let full = run(false);
     assert_eq!(resumed(&full), 0, "a full run took partial factors");
-    assert_eq!(full.occupancy, first.occupancy);
+    assert_eq!(full.occupancy(), first.occupancy());
     let again = run(true);
     assert_eq!(resumed(&again), scene.pairs.len());
-    assert_eq!(again.occupancy, first.occupancy);
+    assert_eq!(again.occupancy(), first.occupancy());
 }
 
 /// The paper's on-line case: one obstacle moves; only its four pairs are recomputed, and the
@@ -710,9 +715,9 @@ fn reuse_recomputes_only_the_moved_obstacles_factors() {
         CSpace::read_npz(&reused).unwrap(),
         CSpace::read_npz(&full).unwrap(),
     );
-    assert_eq!(a.occupancy, b.occupancy);
-    assert_eq!(a.factors, b.factors);
-    assert_ne!(a.occupancy, CSpace::read_npz(&old).unwrap().occupancy);
+    assert_eq!(a.occupancy(), b.occupancy());
+    assert_eq!(a.factors(), b.factors());
+    assert_ne!(a.occupancy(), CSpace::read_npz(&old).unwrap().occupancy());
 }
 
 /// A body whose mesh changes (here its scale, its placement unchanged) has every pair
@@ -788,9 +793,7 @@ fn surface_factors_of_older_files_are_not_reused() {
     ]);
     let out = compute(&old, "again.npz");
     assert!(out.contains("reused 24 factors; recomputed 0"), "{out}");
-    let mut older = CSpace::read_npz(&old).unwrap();
-    older.meta.format = 2;
-    older.seal();
+    let older = CSpace::read_npz(&old).unwrap().with_meta(|m| m.format = 2);
     let older_path = f.path("older.npz");
     older.write_npz(&older_path).unwrap();
     let out = compute(&older_path, "fresh.npz");
@@ -855,9 +858,9 @@ fn fast_engine_gives_the_same_bytes_for_one_and_two_threads() {
         CSpace::read_npz(&one).unwrap(),
         CSpace::read_npz(&two).unwrap(),
     );
-    assert_eq!(a.occupancy, b.occupancy);
-    assert_eq!(a.factors, b.factors);
-    assert_eq!(a.meta.stats, b.meta.stats);
+    assert_eq!(a.occupancy(), b.occupancy());
+    assert_eq!(a.factors(), b.factors());
+    assert_eq!(a.meta().stats, b.meta().stats);
 }
 
 #[test]
@@ -1186,7 +1189,7 @@ fn a_cancelled_compute_returns_interrupted() {
         assert!(
             matches!(result, Err(cspace::Error::Interrupted)),
             "{engine:?} {method:?}: {:?}",
-            result.map(|c| c.meta.occupied_cells)
+            result.map(|c| c.meta().occupied_cells)
         );
     }
 }
@@ -1244,7 +1247,7 @@ fn the_library_refuses_options_that_do_not_go_together() {
     for (options, field) in cases {
         match compute(&scene, &options, &|_| panic!("work started for {field}")) {
             Err(cspace::Error::Setting { setting, .. }) => assert_eq!(setting.name(), field),
-            other => panic!("{field}: {:?}", other.map(|c| c.meta.occupied_cells)),
+            other => panic!("{field}: {:?}", other.map(|c| c.meta().occupied_cells)),
         }
     }
 }
@@ -1273,7 +1276,7 @@ fn the_fast_engine_cell_by_cell_equals_its_factors() {
         let oracle = cspace::collision::Oracle::new(scene.clone(), method);
         let by_cell = cspace::sweep::sweep(&scene, &oracle, &|_| {}, None).unwrap();
         assert!(by_cell.contains(&1) && by_cell.contains(&0), "{method:?}");
-        assert_eq!(by_cell, factored.occupancy, "{method:?}");
+        assert_eq!(by_cell, factored.occupancy(), "{method:?}");
     }
 }
 
@@ -1354,9 +1357,9 @@ fn sunk_capsules_certify_colliding_boxes_and_agree_with_brute_force() {
         let sunk = stats.sunk_boxes.into_inner();
         assert!(sunk > 20, "{sunk} boxes proven colliding by the cores");
         let (fast, reference) = both_with(&task, method);
-        assert_eq!(reference.meta.engine, "surface-reference");
-        assert!(fast.occupancy.contains(&0) && fast.occupancy.contains(&1));
-        assert!(fast.occupancy == reference.occupancy, "solid {solid}");
+        assert_eq!(reference.meta().engine, "surface-reference");
+        assert!(fast.occupancy().contains(&0) && fast.occupancy().contains(&1));
+        assert!(fast.occupancy() == reference.occupancy(), "solid {solid}");
     }
 }
 
@@ -1378,8 +1381,8 @@ fn blocking_pairs_without_factors_come_from_the_task_and_must_agree_with_it() {
     let mut alone = compute(&scene, &options, &|_| {}).unwrap();
     let full = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
     let shape = full.grid_shape();
-    let occupied = full.occupancy.iter().position(|&c| c == 1).unwrap();
-    let free = full.occupancy.iter().position(|&c| c == 0).unwrap();
+    let occupied = full.occupancy().iter().position(|&c| c == 1).unwrap();
+    let free = full.occupancy().iter().position(|&c| c == 0).unwrap();
     let [occupied, free] = [occupied, free].map(|k| shape.unflat(k));
     let from_factors = BlockingPairs::new(&full, None);
     let from_task = BlockingPairs::new(&alone, Some(&scene));
@@ -1407,7 +1410,7 @@ fn blocking_pairs_without_factors_come_from_the_task_and_must_agree_with_it() {
     assert!(unnamed.labels.contains(&UNKNOWN));
     for cell in [&occupied, &free] {
         let k = shape.flat(cell);
-        alone.occupancy[k] ^= 1;
+        alone.damage().1[k] ^= 1;
         let err = BlockingPairs::new(&alone, Some(&scene))
             .at(cell)
             .unwrap_err()
@@ -1417,6 +1420,6 @@ fn blocking_pairs_without_factors_come_from_the_task_and_must_agree_with_it() {
             .unwrap_err()
             .to_string();
         assert!(err.contains("not computed for this task"), "{err}");
-        alone.occupancy[k] ^= 1;
+        alone.damage().1[k] ^= 1;
     }
 }

@@ -31,7 +31,7 @@ fn slice_cells_land_on_pixels_of_their_pairs_colour() {
     for style in [SliceStyle::Circular, SliceStyle::Rectangular] {
         let out = f.path("slice.png");
         let placement = render_slice(
-            &cspace.meta,
+            cspace.meta(),
             &section,
             style,
             &SliceOptions::default(),

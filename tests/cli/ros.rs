@@ -121,8 +121,8 @@ fn a_xacro_robot_in_a_package_equals_the_same_robot_written_as_urdf() {
         "--quiet",
     ]);
     let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
-    assert_eq!(a.occupancy, b.occupancy);
-    let occupied = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
+    assert_eq!(a.occupancy(), b.occupancy());
+    let occupied = a.meta().occupied_cells as f64 / a.occupancy().len() as f64;
     assert!(occupied > 0.01 && occupied < 0.9, "{occupied}");
     assert!(post.exists());
     // The command line's argument wins over the task's: a longer arm reaches the post more.
@@ -139,7 +139,7 @@ fn a_xacro_robot_in_a_package_equals_the_same_robot_written_as_urdf() {
         "--quiet",
     ]);
     let longer = CSpace::read_npz(&longer).unwrap();
-    assert!(longer.meta.occupied_cells > a.meta.occupied_cells);
+    assert!(longer.meta().occupied_cells > a.meta().occupied_cells);
     // Without the package path the package is not found, and the message says where it looked.
     let err = run_err(&["info", s(&task)]);
     assert!(err.contains("my_robot"), "{err}");
@@ -290,7 +290,7 @@ fn a_pair_touching_in_every_cell_is_warned_about() {
 /// The share of a C-space file's cells that are occupied.
 fn occupied_fraction(path: &std::path::Path) -> f64 {
     let c = CSpace::read_npz(path).unwrap();
-    c.meta.occupied_cells as f64 / c.occupancy.len() as f64
+    c.meta().occupied_cells as f64 / c.occupancy().len() as f64
 }
 
 fn shared_robots() -> Option<PathBuf> {
@@ -468,21 +468,26 @@ fn two_robots_and_obstacles_in_the_task_file_equal_a_wrapper_urdf() {
     run_ok(&["compute", s(&wrapped), "--out", s(&b), "--quiet"]);
     let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
     assert_eq!(
-        a.occupancy, b.occupancy,
+        a.occupancy(),
+        b.occupancy(),
         "composed and wrapper scenes differ"
     );
-    assert_eq!(a.meta.pairs, b.meta.pairs);
+    assert_eq!(a.meta().pairs, b.meta().pairs);
     assert!(
-        a.meta
+        a.meta()
             .pairs
             .iter()
             .any(|[x, y]| x.starts_with("l_") && y.starts_with("r_")
                 || x.starts_with("r_") && y.starts_with("l_")),
         "{:?}",
-        a.meta.pairs
+        a.meta().pairs
     );
-    assert!(a.meta.pairs.iter().any(|[x, y]| x == "pole" || y == "pole"));
-    let share = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
+    assert!(a
+        .meta()
+        .pairs
+        .iter()
+        .any(|[x, y]| x == "pole" || y == "pole"));
+    let share = a.meta().occupied_cells as f64 / a.occupancy().len() as f64;
     assert!(share > 0.01 && share < 0.9, "{share}");
     // Two robots without prefixes share link names: refused, naming the field.
     let text = std::fs::read_to_string(&composed)
@@ -553,10 +558,11 @@ fn two_ur5s_on_a_table_written_in_the_task_file_equal_the_wrapper_urdf() {
     );
     let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
     assert_eq!(
-        a.occupancy, b.occupancy,
+        a.occupancy(),
+        b.occupancy(),
         "composed and wrapper scenes differ"
     );
-    let share = a.meta.occupied_cells as f64 / a.occupancy.len() as f64;
+    let share = a.meta().occupied_cells as f64 / a.occupancy().len() as f64;
     assert!(share > 0.01 && share < 0.95, "{share}");
 }
 
@@ -644,8 +650,8 @@ fn a_parked_floating_base_is_held_at_zero() {
     let fixed = f.path("fixed.npz");
     run_ok(&["compute", s(&task), "--out", s(&fixed), "--quiet"]);
     assert_eq!(
-        CSpace::read_npz(&floating).unwrap().occupancy,
-        CSpace::read_npz(&fixed).unwrap().occupancy
+        CSpace::read_npz(&floating).unwrap().occupancy(),
+        CSpace::read_npz(&fixed).unwrap().occupancy()
     );
 }
 
@@ -869,8 +875,8 @@ fn a_task_in_radians_equals_the_same_task_in_degrees() {
         "--quiet",
     ]);
     let (a, b) = (CSpace::read_npz(&a).unwrap(), CSpace::read_npz(&b).unwrap());
-    assert_eq!(a.occupancy, b.occupancy);
-    assert_eq!(a.meta.axes[0].unit, cspace::scene::Unit::Radian);
+    assert_eq!(a.occupancy(), b.occupancy());
+    assert_eq!(a.meta().axes[0].unit, cspace::scene::Unit::Radian);
     // A configuration in radians is checked against the limits in radians.
     let err = run_err(&["query", s(&rt), "--config", "4,0", "--package-path", s(&ws)]);
     assert!(

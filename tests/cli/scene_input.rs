@@ -162,6 +162,6 @@ fn links_pairs_and_mimics_are_read_as_written() {
         s(&f.path("pkgs")),
     ]);
     let c = cspace::cspace::CSpace::read_npz(&npz).unwrap();
-    let hits = c.occupancy.iter().filter(|&&v| v == 1).count();
-    assert!(hits > 0 && hits < c.occupancy.len(), "{hits}");
+    let hits = c.occupancy().iter().filter(|&&v| v == 1).count();
+    assert!(hits > 0 && hits < c.occupancy().len(), "{hits}");
 }

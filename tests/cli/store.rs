@@ -63,7 +63,7 @@ fn plan(task: &str, c: &Path, extra: &[&str]) -> String {
 }
 
 fn occupancy(path: &Path) -> Vec<u8> {
-    cspace::store::read(path).unwrap().occupancy
+    cspace::store::read(path).unwrap().occupancy().to_vec()
 }
 
 #[test]
@@ -77,9 +77,9 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
     assert!(said.contains("wrote"), "{said}");
     let expected = cspace::store::read(&npz).unwrap();
     let stored = cspace::store::read(&one).unwrap();
-    assert_eq!(stored.occupancy, expected.occupancy);
-    assert_eq!(stored.factors, expected.factors);
-    assert_eq!(stored.meta.occupied_cells, expected.meta.occupied_cells);
+    assert_eq!(stored.occupancy(), expected.occupancy());
+    assert_eq!(stored.factors(), expected.factors());
+    assert_eq!(stored.meta().occupied_cells, expected.meta().occupied_cells);
     // Three shards as separate processes, in shuffled order, then --finish.
     let sharded = f.path("sharded.zarr");
     for k in [2, 0, 1] {
@@ -150,7 +150,7 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
         "--quiet",
     ]);
     assert!(said.contains("reused") || said.contains("took"), "{said}");
-    assert_eq!(occupancy(&reused), expected.occupancy);
+    assert_eq!(occupancy(&reused), expected.occupancy());
     let compared = run_ok(&["compare", s(&one), s(&npz)]);
     assert!(
         compared.contains("\n0 of 810000 cells differ"),
@@ -163,7 +163,7 @@ fn a_store_holds_the_npz_c_space_and_shards_in_any_order_write_the_same_bytes() 
 fn not_spanning_the_cut(path: &Path) -> Vec<String> {
     let mut names: Vec<String> = cspace::store::read(path)
         .unwrap()
-        .meta
+        .meta()
         .factors
         .iter()
         .filter(|f| !(f.axes.contains(&0) && f.axes.contains(&1)))
@@ -209,19 +209,19 @@ fn an_occupancy_only_store_holds_the_npz_occupancy_and_shards_write_the_same_byt
     let said = compute(&one, &[]);
     assert!(said.contains("wrote"), "{said}");
     let stored = cspace::store::read(&one).unwrap();
-    let decided = stored.meta.pairs.len() - not_spanning_the_cut(&with_factors).len();
+    let decided = stored.meta().pairs.len() - not_spanning_the_cut(&with_factors).len();
     assert!(
         said.contains(&format!(
             "occupancy only: {decided} of {} pairs are decided in the occupancy units; the {} \
              others miss an axis that the chunks [1, 5, 60, 15] cut",
-            stored.meta.pairs.len(),
-            stored.meta.pairs.len() - decided
+            stored.meta().pairs.len(),
+            stored.meta().pairs.len() - decided
         )),
         "{said}"
     );
-    assert_eq!(stored.occupancy, occupancy(&npz));
-    assert_eq!(stored.occupancy, occupancy(&with_factors));
-    assert!(stored.factors.is_empty() && stored.meta.factors.is_empty());
+    assert_eq!(stored.occupancy(), occupancy(&npz));
+    assert_eq!(stored.occupancy(), occupancy(&with_factors));
+    assert!(stored.factors().is_empty() && stored.meta().factors.is_empty());
     let mut factor_arrays: Vec<String> = std::fs::read_dir(one.join("factor"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -229,7 +229,7 @@ fn an_occupancy_only_store_holds_the_npz_occupancy_and_shards_write_the_same_byt
         .collect();
     factor_arrays.sort();
     assert!(
-        !factor_arrays.is_empty() && factor_arrays.len() < stored.meta.pairs.len(),
+        !factor_arrays.is_empty() && factor_arrays.len() < stored.meta().pairs.len(),
         "{factor_arrays:?}"
     );
     assert_eq!(factor_arrays, not_spanning_the_cut(&with_factors));
@@ -535,7 +535,7 @@ fn an_altered_store_is_refused_wherever_it_is_read() {
     let (task, npz, store) = small_chunks(&f);
     let chunk = occupied_chunk(&store);
     // A config in that chunk: traverse 1 at index chunk / 3, elevation 1 at 5 * (chunk % 3).
-    let axes = cspace::store::read(&npz).unwrap().meta.axes;
+    let axes = cspace::store::read(&npz).unwrap().meta().axes.clone();
     let config = format!(
         "{},{},0,-10",
         axes[0].value(chunk / 3),
