@@ -136,12 +136,12 @@ pub fn work(scene: &Scene, engine: Engine) -> u64 {
     match engine {
         Engine::Reference(_) => scene.cell_count(),
         Engine::Fast => scene
-            .pairs
+            .pairs()
             .iter()
             .map(|p| {
                 p.axes
                     .iter()
-                    .map(|&k| scene.axes[k].count as u64)
+                    .map(|&k| scene.axes()[k].count as u64)
                     .product::<u64>()
             })
             .sum(),
@@ -220,7 +220,7 @@ fn compute_here(
     let blocks = |name: &str| {
         checkpoint
             .as_ref()
-            .map(|c| (c, format!("{}/{name}", scene.input_hash)))
+            .map(|c| (c, format!("{}/{name}", scene.input_hash())))
     };
     let (occupancy, factors, stats, engine_name, variant) = match (options.engine, options.method) {
         (Engine::Reference(variant), Method::PointCloud) => {
@@ -282,22 +282,22 @@ pub(crate) fn meta_of(
     factors: &[(usize, u64)],
     stats: Option<EngineStats>,
 ) -> Meta {
-    let name = |i: usize| scene.bodies[i].name.clone();
+    let name = |i: usize| scene.bodies()[i].name.clone();
     Meta {
         format: FORMAT_VERSION,
         cspace_version: env!("CARGO_PKG_VERSION").into(),
-        task: scene.task_path.display().to_string(),
-        robot: scene.robot_name.clone(),
-        axes: scene.axes.clone(),
-        safe_distance: scene.safe_distance,
-        point_spacing: scene.point_spacing,
-        sampling: scene.sampling.name().into(),
+        task: scene.task_path().display().to_string(),
+        robot: scene.robot_name().to_string(),
+        axes: scene.axes().to_vec(),
+        safe_distance: scene.safe_distance(),
+        point_spacing: scene.point_spacing(),
+        sampling: scene.sampling().name().into(),
         method: method.name().into(),
         engine: engine.into(),
         variant: variant.name().into(),
-        input_hash: scene.input_hash.clone(),
+        input_hash: scene.input_hash().to_string(),
         bodies: scene
-            .bodies
+            .bodies()
             .iter()
             .map(|b| BodyMeta {
                 name: b.name.clone(),
@@ -305,7 +305,11 @@ pub(crate) fn meta_of(
                 moving: b.is_moving(),
             })
             .collect(),
-        pairs: scene.pairs.iter().map(|p| [name(p.a), name(p.b)]).collect(),
+        pairs: scene
+            .pairs()
+            .iter()
+            .map(|p| [name(p.a), name(p.b)])
+            .collect(),
         occupied_cells,
         occupancy_sha256: None,
         compute_seconds: 0.0,
@@ -313,7 +317,7 @@ pub(crate) fn meta_of(
         factors: factors
             .iter()
             .map(|&(pair, occupied_cells)| {
-                let p = &scene.pairs[pair];
+                let p = &scene.pairs()[pair];
                 FactorMeta {
                     a: name(p.a),
                     b: name(p.b),
@@ -360,7 +364,7 @@ fn checkpoint_method(options: &ComputeOptions) -> String {
 /// bench/surface_vs_coal.py, ordering pairs of equal axes by size as well saved 3% of the
 /// exact checks and no time). One order for a file and for a store's chunks.
 pub(crate) fn occupancy_only_order(scene: &Scene, pairs: &mut [usize]) {
-    pairs.sort_by_key(|&p| scene.pairs[p].axes.len());
+    pairs.sort_by_key(|&p| scene.pairs()[p].axes.len());
 }
 
 /// The fast engine's factors (taken from `options.reuse` or the checkpoint where possible,
@@ -379,13 +383,13 @@ fn fast(
     let old = options.reuse.filter(|old| {
         options.method == Method::PointCloud || old.meta().format >= cspace::SURFACE_PIECES_FORMAT
     });
-    let mut factors = Vec::with_capacity(scene.pairs.len());
+    let mut factors = Vec::with_capacity(scene.pairs().len());
     // The C-space so far, with the occupancy alone wanted.
     let known: Option<Vec<AtomicU8>> = options.occupancy_only.then(|| {
         let cells = usize::try_from(scene.cell_count()).expect("the grid fits (checked)");
         (0..cells).map(|_| AtomicU8::new(0)).collect()
     });
-    let mut order: Vec<usize> = (0..scene.pairs.len()).collect();
+    let mut order: Vec<usize> = (0..scene.pairs().len()).collect();
     if known.is_some() {
         occupancy_only_order(scene, &mut order);
     }
@@ -397,10 +401,10 @@ fn fast(
         None => factors.push(factor),
     };
     for p in order {
-        let axes = scene.pairs[p].axes.clone();
-        let shape: Vec<usize> = axes.iter().map(|&k| scene.axes[k].count).collect();
+        let axes = scene.pairs()[p].axes.clone();
+        let shape: Vec<usize> = axes.iter().map(|&k| scene.axes()[k].count).collect();
         let cells: usize = shape.iter().product();
-        let hash = &scene.pairs[p].hash;
+        let hash = &scene.pairs()[p].hash;
         let taken = match reusable(scene, p, old) {
             Some(cells) => {
                 reused.push(scene.pair_name(p).to_string());
@@ -456,7 +460,8 @@ fn fast(
 fn reusable(scene: &Scene, p: usize, old: Option<&CSpace>) -> Option<Vec<u8>> {
     let old = old?;
     let k = old.meta().factors.iter().position(|f| {
-        f.hash == scene.pairs[p].hash && f.array_name() == format!("factor/{}", scene.pair_name(p))
+        f.hash == scene.pairs()[p].hash
+            && f.array_name() == format!("factor/{}", scene.pair_name(p))
     })?;
     Some(old.factors()[k].clone())
 }
@@ -499,6 +504,6 @@ mod tests {
         let reused = compute(&scene, &again, &|_| {}).unwrap();
         assert_eq!(reused.occupancy(), old.occupancy());
         let stats = reused.meta().stats.as_ref().unwrap();
-        assert_eq!(stats.reused_factors.len(), scene.pairs.len());
+        assert_eq!(stats.reused_factors.len(), scene.pairs().len());
     }
 }

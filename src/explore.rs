@@ -21,15 +21,15 @@ use rayon::prelude::*;
 pub fn section(oracle: &Oracle, axes: &[usize], at: &[usize]) -> Result<Section> {
     let scene = oracle.scene();
     let grid = GridShape {
-        counts: scene.axes.iter().map(|a| a.count).collect(),
-        wraps: scene.axes.iter().map(|a| a.wraps).collect(),
+        counts: scene.axes().iter().map(|a| a.count).collect(),
+        wraps: scene.axes().iter().map(|a| a.wraps).collect(),
     };
     check_section(&grid, axes, at)?;
     let shape = grid.over(axes).counts;
     let cells: usize = shape.iter().product();
     // Per pair, its occupancy over the section axes it depends on (C order over them).
     let factors: Vec<(Vec<usize>, Vec<bool>)> = scene
-        .pairs
+        .pairs()
         .par_iter()
         .enumerate()
         .map(|(p, pair)| {
@@ -131,7 +131,7 @@ pub fn config_state(oracle: &Oracle, config: &[f64]) -> Result<ConfigState> {
     let scene = oracle.scene();
     scene.check_config(config, "config")?;
     let names = pair_names(oracle);
-    let pairs: Vec<PairState> = (0..scene.pairs.len())
+    let pairs: Vec<PairState> = (0..scene.pairs().len())
         .into_par_iter()
         .map(|p| PairState {
             name: names[p].clone(),
@@ -155,9 +155,9 @@ pub fn config_state(oracle: &Oracle, config: &[f64]) -> Result<ConfigState> {
 pub fn nearest_points(oracle: &Oracle, p: usize, config: &[f64]) -> [[f64; 3]; 2] {
     let scene = oracle.scene();
     let poses = scene.link_poses(config);
-    let pair = &scene.pairs[p];
+    let pair = &scene.pairs()[p];
     let place = |body: usize| -> Vec<DVec3> {
-        let b = &scene.bodies[body];
+        let b = &scene.bodies()[body];
         b.points
             .iter()
             .map(|&q| poses[b.link].transform_point3(q))
@@ -188,7 +188,7 @@ pub fn nearest_points(oracle: &Oracle, p: usize, config: &[f64]) -> [[f64; 3]; 2
 fn values(scene: &crate::scene::Scene, index: &[usize]) -> Vec<f64> {
     index
         .iter()
-        .zip(&scene.axes)
+        .zip(scene.axes())
         .map(|(&i, a)| a.value(i))
         .collect()
 }
@@ -196,7 +196,7 @@ fn values(scene: &crate::scene::Scene, index: &[usize]) -> Vec<f64> {
 /// Each checked pair's name, `a-b`, in pair order.
 pub fn pair_names(oracle: &Oracle) -> Vec<String> {
     let scene = oracle.scene();
-    (0..scene.pairs.len())
+    (0..scene.pairs().len())
         .map(|p| scene.pair_name(p).to_string())
         .collect()
 }

@@ -83,11 +83,11 @@ pub fn scene(data: &[u8]) {
         ..Default::default()
     };
     if let Ok(scene) = Scene::load(&task, &options) {
-        assert!(scene.safe_distance.is_finite() && scene.safe_distance > 0.0);
-        for body in &scene.bodies {
+        assert!(scene.safe_distance().is_finite() && scene.safe_distance() > 0.0);
+        for body in scene.bodies() {
             assert!(body.points.iter().all(|p| p.is_finite()));
         }
-        let mut config = vec![0.0; scene.axes.len()];
+        let mut config = vec![0.0; scene.axes().len()];
         scene.cell_config(0, &mut config);
         for pose in scene.link_poses(&config) {
             assert!(pose.is_finite());

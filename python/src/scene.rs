@@ -58,7 +58,7 @@ impl Scene {
             .import("numpy")?
             .call_method1("asarray", (configs, "float64"))?
             .cast_into::<PyArrayDyn<f64>>()?;
-        let axes = self.inner.axes.len();
+        let axes = self.inner.axes().len();
         let shape = array.shape().to_vec();
         let one = match shape.as_slice() {
             [n] if *n == axes => true,
@@ -91,7 +91,7 @@ impl Scene {
 
     /// Per-axis values: one for all axes, or one per axis, each positive and finite.
     fn per_axis(&self, values: Option<Vec<f64>>, name: &str) -> PyResult<Option<Vec<f64>>> {
-        let n = self.inner.axes.len();
+        let n = self.inner.axes().len();
         let Some(values) = values else {
             return Ok(None);
         };
@@ -180,7 +180,7 @@ impl Scene {
     /// `unit` (and what else the task file records of them).
     #[getter]
     fn axes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner.axes)
+        to_python(py, &self.inner.axes())
     }
 
     /// The bodies (links with collision geometry and obstacles): dicts with `name`,
@@ -189,7 +189,7 @@ impl Scene {
     fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let bodies: Vec<serde_json::Value> = self
             .inner
-            .bodies
+            .bodies()
             .iter()
             .map(|b| serde_json::json!({"name": b.name, "points": b.points.len(), "axes": b.axes}))
             .collect();
@@ -199,9 +199,9 @@ impl Scene {
     /// The checked pairs, in the order of query columns and factors: `(a, b)` body names.
     #[getter]
     fn pairs(&self) -> Vec<(String, String)> {
-        let name = |i: usize| self.inner.bodies[i].name.clone();
+        let name = |i: usize| self.inner.bodies()[i].name.clone();
         self.inner
-            .pairs
+            .pairs()
             .iter()
             .map(|p| (name(p.a), name(p.b)))
             .collect()
@@ -326,7 +326,7 @@ impl Scene {
             || cspace::query(scene, method, variant, &configs, Some(&cancel)),
             |_| Ok(()),
         )?;
-        let pairs = self.inner.pairs.len();
+        let pairs = self.inner.pairs().len();
         let distances: Vec<f64> = reports
             .iter()
             .flat_map(|r| r.pairs.iter().map(|p| p.distance))
@@ -382,7 +382,7 @@ impl Scene {
     ) -> PyResult<Bound<'py, PyTuple>> {
         use cspace::plan::Neighbourhood;
         use cspace::planning::{self, CostKind, PlanRequest, Planner, StoredGrid};
-        let n = self.inner.axes.len();
+        let n = self.inner.axes().len();
         let request = PlanRequest {
             start,
             goal,
@@ -513,7 +513,7 @@ impl Scene {
         use cspace::planning;
         let path = self.path_of(py, path)?;
         let scene = &self.inner;
-        let n = scene.axes.len();
+        let n = scene.axes().len();
         let (speeds, _) =
             planning::axis_speeds(scene, self.per_axis(max_speed, "max_speed")?.as_deref());
         let accels =
@@ -632,11 +632,11 @@ impl Scene {
     fn __repr__(&self) -> String {
         format!(
             "<cspace.Scene {}: {} axes ({}), {} bodies, {} pairs, {} cells>",
-            self.inner.task_path.display(),
-            self.inner.axes.len(),
+            self.inner.task_path().display(),
+            self.inner.axes().len(),
             self.inner.axis_names().join(", "),
-            self.inner.bodies.len(),
-            self.inner.pairs.len(),
+            self.inner.bodies().len(),
+            self.inner.pairs().len(),
             self.inner.cell_count()
         )
     }

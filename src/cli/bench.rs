@@ -91,7 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "side by side at step {} ({} cells, {} pairs):",
         args.step,
         cells,
-        scene.pairs.len()
+        scene.pairs().len()
     );
     let reference = timed(
         &scene,

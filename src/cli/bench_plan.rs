@@ -89,10 +89,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     anyhow::ensure!(
-        cspace.meta().input_hash == scene.input_hash,
+        cspace.meta().input_hash == scene.input_hash(),
         "the C-space was computed for another task"
     );
-    let n = scene.axes.len();
+    let n = scene.axes().len();
     println!(
         "{} on {} cells ({}), {} threads",
         args.task.display(),

@@ -38,7 +38,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.always
     );
     let scene = args.scene.load(&args.task)?;
-    super::check_outputs(&[(Some(&args.out), "--out")], &scene.input_files)?;
+    super::check_outputs(&[(Some(&args.out), "--out")], scene.input_files())?;
     let options = MatrixOptions {
         samples: args.samples,
         seed: args.seed,
@@ -51,13 +51,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
          colliding within {} m; always from {:.0}% of the samples",
         args.samples,
         args.seed,
-        scene.safe_distance,
+        scene.safe_distance(),
         100.0 * args.always
     );
-    let text = srdf(&scene.robot_name, &pairs, &comment);
+    let text = srdf(scene.robot_name(), &pairs, &comment);
     cspace::files::write_atomically(&args.out, |f| std::io::Write::write_all(f, text.as_bytes()))?;
     let count = |r: Reason| pairs.iter().filter(|p| p.reason == r).count();
-    let bodies = scene.bodies.len();
+    let bodies = scene.bodies().len();
     println!(
         "wrote {}: {} of {} pairs disabled ({} adjacent, {} in collision by default, {} always, \
          {} never in {} samples), {:.1} s",

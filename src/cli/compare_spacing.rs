@@ -60,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         surface.occupancy().len(),
         surface.meta().occupied_cells,
         100.0 * surface.meta().occupied_cells as f64 / surface.occupancy().len() as f64,
-        scene.safe_distance * 1e3
+        scene.safe_distance() * 1e3
     );
     println!("| d_m (mm) | points | time (s) | cells differing | % of cells | % of occupied | point cloud only |");
     println!("|---|---|---|---|---|---|---|");

@@ -105,7 +105,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let scene = Arc::new(Scene::load(&args.task, &options).map_err(super::with_flags)?);
     let engine = engine(&args)?;
-    let mut inputs = scene.input_files.clone();
+    let mut inputs = scene.input_files().to_vec();
     inputs.extend(args.reuse.clone());
     super::check_outputs(&[(Some(&args.out), "--out")], &inputs)?;
     let checkpoint = checkpoint_dir(&args, &inputs)?;
@@ -285,7 +285,7 @@ fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
     println!(
         "fast engine: {} {} over {} cells, {} exact checks ({:.3}% of the grid's cells), \
          {} boxes certified",
-        scene.pairs.len(),
+        scene.pairs().len(),
         if args.occupancy_only {
             "pairs (occupancy only)"
         } else {
@@ -300,11 +300,11 @@ fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
         println!(
             "resumed {} of {} factors from the checkpoint of an interrupted run",
             stats.resumed_factors.len(),
-            scene.pairs.len()
+            scene.pairs().len()
         );
     }
     if args.reuse.is_some() {
-        let fresh: Vec<String> = (0..scene.pairs.len())
+        let fresh: Vec<String> = (0..scene.pairs().len())
             .map(|p| scene.pair_name(p).to_string())
             .filter(|n| !stats.reused_factors.contains(n))
             .collect();

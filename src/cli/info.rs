@@ -148,8 +148,12 @@ fn print_cspace(m: &Meta, checked: Checked) {
 }
 
 fn print_task(s: &Scene) {
-    println!("task {} (robot `{}`)", s.task_path.display(), s.robot_name);
-    print_axes(s.axes.iter());
+    println!(
+        "task {} (robot `{}`)",
+        s.task_path().display(),
+        s.robot_name()
+    );
+    print_axes(s.axes().iter());
     println!(
         "cells: {} ({}), occupancy array {} bytes",
         s.cell_count(),
@@ -162,12 +166,12 @@ fn print_task(s: &Scene) {
     );
     println!(
         "safe distance {} m, point spacing {} m ({} sampling)",
-        s.safe_distance,
-        s.point_spacing,
-        s.sampling.name()
+        s.safe_distance(),
+        s.point_spacing(),
+        s.sampling().name()
     );
     println!("bodies:");
-    for b in &s.bodies {
+    for b in s.bodies() {
         let axes: Vec<String> = b.axes.iter().map(|&a| (a + 1).to_string()).collect();
         println!(
             "  {:<10} {:>7} points  {:<6} {}",
@@ -181,28 +185,28 @@ fn print_task(s: &Scene) {
             }
         );
     }
-    println!("pairs checked ({}):", s.pairs.len());
-    for p in &s.pairs {
+    println!("pairs checked ({}):", s.pairs().len());
+    for p in s.pairs() {
         let axes: Vec<String> = p.axes.iter().map(|&a| (a + 1).to_string()).collect();
         println!(
             "  {:<10} {:<10} depends on axes {}",
-            s.bodies[p.a].name,
-            s.bodies[p.b].name,
+            s.bodies()[p.a].name,
+            s.bodies()[p.b].name,
             axes.join(",")
         );
     }
-    let count = |r: SkipReason| s.skipped.iter().filter(|(_, _, x)| *x == r).count();
+    let count = |r: SkipReason| s.skipped().iter().filter(|(_, _, x)| *x == r).count();
     println!(
         "pairs skipped: {} adjacent, {} disabled, {} that no axis moves apart",
         count(SkipReason::Adjacent),
         count(SkipReason::Disabled),
         count(SkipReason::Static)
     );
-    for &(a, b, reason) in &s.skipped {
+    for &(a, b, reason) in s.skipped() {
         println!(
             "  {:<14} {:<14} {}",
-            s.bodies[a].name,
-            s.bodies[b].name,
+            s.bodies()[a].name,
+            s.bodies()[b].name,
             match reason {
                 SkipReason::Adjacent =>
                     "adjacent (joined by a joint; links without geometry seen through)",
@@ -211,9 +215,9 @@ fn print_task(s: &Scene) {
             }
         );
     }
-    if !s.srdf.ignored.is_empty() {
+    if !s.srdf().ignored.is_empty() {
         let ignored: Vec<String> = s
-            .srdf
+            .srdf()
             .ignored
             .iter()
             .map(|(tag, n)| format!("<{tag}> x{n}"))
@@ -223,7 +227,7 @@ fn print_task(s: &Scene) {
             ignored.join(", ")
         );
     }
-    for [name, kind, child] in &s.srdf.virtual_joints {
+    for [name, kind, child] in &s.srdf().virtual_joints {
         println!(
             "SRDF virtual joint `{name}` ({kind}) to `{child}`: the root stays where the URDF \
              puts it"

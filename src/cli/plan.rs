@@ -129,7 +129,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some((opened, file)) => args.scene.load_for(&args.task, opened.meta(), file)?,
         None => args.scene.load(&args.task)?,
     };
-    let mut inputs = scene.input_files.clone();
+    let mut inputs = scene.input_files().to_vec();
     inputs.extend(args.cspace.clone());
     super::check_outputs(
         &[
@@ -138,7 +138,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ],
         &inputs,
     )?;
-    let request = request(&args, scene.axes.len())?;
+    let request = request(&args, scene.axes().len())?;
     let unread: Vec<String> = request
         .unread(args.cspace.is_some())
         .iter()
@@ -166,7 +166,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             reads.bytes as f64 / 1048576.0
         );
     }
-    if !report(&outcome, &args, scene.axes.len()) {
+    if !report(&outcome, &args, scene.axes().len()) {
         return Ok(ExitCode::FAILURE);
     }
     write_outputs(&args, &scene, &outcome)?;
@@ -334,7 +334,7 @@ fn report_found(outcome: &PlanOutcome, args: &Args) {
 
 /// Writes the path (`--out`) and its motion profile (`--profile`).
 fn write_outputs(args: &Args, scene: &Scene, outcome: &PlanOutcome) -> anyhow::Result<()> {
-    let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
+    let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
     let periods = cspace::planning::periods(scene);
     if let Some(out) = &args.out {
         let csv = cspace::profile::path_csv(&names, &outcome.times, &outcome.path, &periods);
@@ -344,7 +344,7 @@ fn write_outputs(args: &Args, scene: &Scene, outcome: &PlanOutcome) -> anyhow::R
     let Some(out) = &args.profile else {
         return Ok(());
     };
-    let n = scene.axes.len();
+    let n = scene.axes().len();
     let per_axis = |text: &Option<String>, what: &str| {
         text.as_deref()
             .map(|t| super::per_axis(t, what, n))

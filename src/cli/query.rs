@@ -90,7 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Format::Json if single => println!("{}", serde_json::to_string_pretty(&reports[0])?),
         Format::Json => println!("{}", serde_json::to_string_pretty(&reports)?),
         Format::Csv => {
-            let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
+            let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
             println!("{}", QueryReport::csv_header(&names, &reports[0].pairs));
             for r in &reports {
                 println!("{}", r.csv_row());

@@ -264,7 +264,7 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
 
 fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
     let scene = a.scene.load(&a.task)?;
-    super::check_outputs(&[(Some(&a.out), "--out")], &scene.input_files)?;
+    super::check_outputs(&[(Some(&a.out), "--out")], scene.input_files())?;
     let config = parse_config(&a.config, "--config")?;
     scene.check_config(&config, "--config")?;
     let style = if a.meshes {
@@ -289,7 +289,7 @@ fn scene(a: SceneRenderArgs) -> anyhow::Result<()> {
 
 fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
     let scene = a.scene.load(&a.task)?;
-    let mut inputs = scene.input_files.clone();
+    let mut inputs = scene.input_files().to_vec();
     inputs.push(a.path.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
     let method = a.method.method()?;
@@ -307,12 +307,12 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
         );
     }
     let resolution: Vec<f64> = scene
-        .axes
+        .axes()
         .iter()
         .map(|x| a.resolution.unwrap_or(x.step / 10.0))
         .collect();
     let trace = cspace::verify::trace(&Oracle::new(scene.clone(), method), &path, &resolution)?;
-    trace_plot(&trace, times.as_deref(), scene.safe_distance, &a.out)?;
+    trace_plot(&trace, times.as_deref(), scene.safe_distance(), &a.out)?;
     println!(
         "wrote {}: {} samples, {} pairs ({} method)",
         a.out.display(),

@@ -71,7 +71,7 @@ pub fn run(
         let oracle = store.oracle();
         if options.occupancy_only {
             let decided = store.pairs_in_occupancy_units().len();
-            let pairs = scene.pairs.len();
+            let pairs = scene.pairs().len();
             println!(
                 "{}: occupancy only: {decided} of {pairs} pairs are decided in the occupancy \
                  units; {}",

@@ -60,7 +60,7 @@ pub fn spacing_rows(
             let cloud = compute(&scene, &fast(Method::PointCloud, threads), &|_| {})?;
             Ok(SpacingRow {
                 spacing_mm: mm,
-                points: scene.bodies.iter().map(|b| b.points.len()).sum(),
+                points: scene.bodies().iter().map(|b| b.points.len()).sum(),
                 seconds: started.elapsed().as_secs_f64(),
                 comparison: compare(&cloud, surface)?,
             })
@@ -154,7 +154,7 @@ fn point_table(md: &mut String, scene: &Scene) {
         md,
         "## Point clouds (Table II)\n\n| body | points here | the paper | ratio |\n|---|---|---|---|"
     );
-    for (body, (name, paper)) in scene.bodies.iter().zip(PAPER_POINTS) {
+    for (body, (name, paper)) in scene.bodies().iter().zip(PAPER_POINTS) {
         let _ = writeln!(
             md,
             "| {name} | {} | {} | {:.3} |",
@@ -326,7 +326,7 @@ fn paper_paths(
     for p in &planned {
         if !p.path.is_empty() {
             let file = out.join("paths").join(&p.file);
-            let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
+            let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
             let csv = path_csv(&names, &p.times, &p.path, &planning::periods(scene));
             std::fs::write(&file, csv).map_err(|e| io(&file, e))?;
         }
@@ -347,7 +347,7 @@ fn paper_paths(
         match p
             .trace
             .as_ref()
-            .and_then(|t| clearance(t, scene.safe_distance))
+            .and_then(|t| clearance(t, scene.safe_distance()))
         {
             Some(c) => {
                 let _ = writeln!(
@@ -355,7 +355,7 @@ fn paper_paths(
                     "| {} | {} | {:.1} | {:.0} s | {:.1} s | {:.2} mm, {}-{}{} |",
                     p.label,
                     p.found,
-                    cspace::plan::path_length(&cspace::verify::axis_ranges(&scene.axes), &p.path),
+                    cspace::plan::path_length(&cspace::verify::axis_ranges(scene.axes()), &p.path),
                     p.times.last().copied().unwrap_or(0.0),
                     p.profile.times.last().copied().unwrap_or(0.0),
                     c.distance * 1e3,
@@ -442,7 +442,7 @@ fn figures(out: &Path, oracles: &Oracles, points: &CSpace, paper: &Planned) -> R
         }
     }
     if let Some(t) = &paper.trace {
-        let names: Vec<String> = scene.axes.iter().map(|a| a.joint.clone()).collect();
+        let names: Vec<String> = scene.axes().iter().map(|a| a.joint.clone()).collect();
         profile_plot(
             &paper.profile.times,
             &paper.profile.positions,
@@ -453,7 +453,7 @@ fn figures(out: &Path, oracles: &Oracles, points: &CSpace, paper: &Planned) -> R
         trace_plot(
             t,
             Some(&paper.times),
-            scene.safe_distance,
+            scene.safe_distance(),
             &fig("fig21_clearance.png"),
         )?;
     }
@@ -632,7 +632,7 @@ mod tests {
         assert_eq!(joints, ["traverse1", "elevation1", "traverse2"]);
         assert_eq!(table["joints"]["elevation2"].as_float(), Some(-10.0));
         let scene = Scene::from_text(&text, &files.task, &LoadOptions::default()).unwrap();
-        assert_eq!(scene.axes.len(), 3);
+        assert_eq!(scene.axes().len(), 3);
         match held_axis_task(&files.task, "wrist", 0.0) {
             Err(Error::TaskField { field, message, .. }) => {
                 assert_eq!(field, "axis");

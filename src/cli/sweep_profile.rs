@@ -67,8 +67,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "--dwell must be zero or more seconds"
     );
     let scene = args.scene.load(&args.task)?;
-    super::check_outputs(&[(Some(&args.out), "--out")], &scene.input_files)?;
-    let n = scene.axes.len();
+    super::check_outputs(&[(Some(&args.out), "--out")], scene.input_files())?;
+    let n = scene.axes().len();
     let timing = if args.smooth {
         anyhow::ensure!(
             args.dt.is_finite() && args.dt > 0.0,
@@ -76,11 +76,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         SweepTiming::Smooth {
             dwell: args.dwell,
-            speeds: limit_or(&args.max_speed, "--max-speed", &scene.axis_velocities, 20.0)?,
+            speeds: limit_or(
+                &args.max_speed,
+                "--max-speed",
+                scene.axis_velocities(),
+                20.0,
+            )?,
             accels: limit_or(
                 &args.max_accel,
                 "--max-accel",
-                &scene.axis_accelerations,
+                scene.axis_accelerations(),
                 40.0,
             )?,
             dt: args.dt,
@@ -93,7 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         SweepTiming::Steps { dwell: args.dwell }
     };
     let values: Vec<Vec<f64>> = scene
-        .axes
+        .axes()
         .iter()
         .map(|a| (0..a.count).map(|i| a.value(i)).collect())
         .collect();
@@ -125,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // Written beside the target and renamed, so that an interrupted run leaves no half file.
     let mut partial = cspace::files::Temporary::create(&args.out, "partial")?;
     let mut out = std::io::BufWriter::new(partial.file());
-    let names: Vec<&str> = scene.axes.iter().map(|a| a.joint.as_str()).collect();
+    let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
     writeln!(out, "time,{},cell", names.join(","))?;
     let mut end = 0.0;
     let mut rows = 0u64;

@@ -32,7 +32,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let scene = args.scene.load(&args.task)?;
     let resolution = match args.resolution {
-        Some(r) => vec![r; scene.axes.len()],
+        Some(r) => vec![r; scene.axes().len()],
         None => cspace::verify::default_resolution(&scene),
     };
     let path = read_path(&args.path, &scene.axis_names())?.configs;
@@ -66,13 +66,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if c.safe {
         println!(
             "safe: the clearance stays above the safe distance of {} mm",
-            scene.safe_distance * 1e3
+            scene.safe_distance() * 1e3
         );
         Ok(ExitCode::SUCCESS)
     } else {
         eprintln!(
             "error: the path comes within the safe distance of {} mm",
-            scene.safe_distance * 1e3
+            scene.safe_distance() * 1e3
         );
         Ok(ExitCode::FAILURE)
     }

@@ -96,7 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (Some(c), Some(file)) => args.scene.load_for(&args.task, c.meta(), file)?,
         _ => args.scene.load(&args.task)?,
     };
-    let mut inputs = scene.input_files.clone();
+    let mut inputs = scene.input_files().to_vec();
     inputs.extend(args.cspace.clone());
     inputs.extend(args.path.clone());
     super::check_outputs(&[(args.export.as_deref(), "--export")], &inputs)?;
@@ -133,7 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             grid_cell(&scene, &config, "--at")?
         }
         (None, Some(path)) => nearest_cell(&scene, &path[0]),
-        (None, None) => vec![0; scene.axes.len()],
+        (None, None) => vec![0; scene.axes().len()],
     };
     let path_data = match &path {
         Some(p) => path_data(&oracle, &oracles, p)?,
@@ -141,11 +141,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let data = json!({
         "title": args.task.display().to_string(),
-        "axes": scene.axes,
+        "axes": scene.axes(),
         "description": SceneDescription::of(&scene),
         "pairs": cspace::explore::pair_names(&oracle),
-        "moving": scene.bodies.iter().map(|b| b.is_moving()).collect::<Vec<_>>(),
-        "safe_distance": scene.safe_distance,
+        "moving": scene.bodies().iter().map(|b| b.is_moving()).collect::<Vec<_>>(),
+        "safe_distance": scene.safe_distance(),
         "method": method.name(),
         "stored": stored.is_some(),
         "at": at,
@@ -179,7 +179,7 @@ fn stored_method(meta: &Meta) -> anyhow::Result<Method> {
 fn grid_cell(scene: &Scene, config: &[f64], location: &str) -> anyhow::Result<Vec<usize>> {
     config
         .iter()
-        .zip(&scene.axes)
+        .zip(scene.axes())
         .map(|(&v, a)| {
             let k = a.index_of(v).with_context(|| {
                 format!(
@@ -199,7 +199,7 @@ fn grid_cell(scene: &Scene, config: &[f64], location: &str) -> anyhow::Result<Ve
 fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
     config
         .iter()
-        .zip(&scene.axes)
+        .zip(scene.axes())
         .map(|(&v, a)| a.nearest_index(v))
         .collect()
 }
@@ -358,7 +358,7 @@ fn indices(text: &str, name: &str) -> anyhow::Result<Vec<usize>> {
 /// A grid cell of the request, checked against the grid.
 fn cell_of(viewer: &Viewer, query: &str, name: &str) -> anyhow::Result<Vec<usize>> {
     let cell = indices(parameter(query, name)?, name)?;
-    let axes = &viewer.scene.axes;
+    let axes = viewer.scene.axes();
     anyhow::ensure!(
         cell.len() == axes.len() && cell.iter().zip(axes).all(|(&i, a)| i < a.count),
         "{name}: cell {cell:?} is off the grid ({} axes of {:?} cells)",
@@ -384,8 +384,8 @@ fn section(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
 
 fn section_at(viewer: &Viewer, axes: &[usize], at: &[usize]) -> anyhow::Result<Section> {
     let grid = cspace::grid::GridShape {
-        counts: viewer.scene.axes.iter().map(|a| a.count).collect(),
-        wraps: viewer.scene.axes.iter().map(|a| a.wraps).collect(),
+        counts: viewer.scene.axes().iter().map(|a| a.count).collect(),
+        wraps: viewer.scene.axes().iter().map(|a| a.wraps).collect(),
     };
     cspace::explore::check_section(&grid, axes, at)?;
     anyhow::ensure!(axes.len() == 2, "axes: a section has two axes");
@@ -404,7 +404,7 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
     let at = cell_of(viewer, query, "at")?;
     let config: Vec<f64> = at
         .iter()
-        .zip(&viewer.scene.axes)
+        .zip(viewer.scene.axes())
         .map(|(&i, a)| a.value(i))
         .collect();
     let clock = Instant::now();
@@ -420,7 +420,7 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
     let poses = viewer.scene.link_poses(&config);
     answer["poses"] = json!(viewer
         .scene
-        .bodies
+        .bodies()
         .iter()
         .map(|b| glam::DMat4::from(poses[b.link])
             .transpose()
@@ -440,7 +440,7 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
         let cell = cell_of(viewer, query, name)?;
         Ok(cell
             .iter()
-            .zip(&scene.axes)
+            .zip(scene.axes())
             .map(|(&i, a)| a.value(i))
             .collect())
     };
@@ -557,7 +557,7 @@ fn parse_sections(text: &str, axes: usize) -> anyhow::Result<Vec<Vec<usize>>> {
 /// The page with its data and scripts inlined: it opens from a file, with no server and no
 /// network.
 fn export(viewer: &Viewer, args: &Args, out: &std::path::Path) -> anyhow::Result<ExitCode> {
-    let n = viewer.scene.axes.len();
+    let n = viewer.scene.axes().len();
     anyhow::ensure!(n >= 2, "a section needs two axes; the task has {n}");
     let sections = parse_sections(args.sections.as_deref().unwrap_or("1,2"), n)?;
     let at: Vec<usize> = serde_json::from_value(viewer.data["at"].clone())?;

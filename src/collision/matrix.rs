@@ -79,18 +79,17 @@ pub struct DisabledPair {
 /// Long because it runs the Setup Assistant's passes (adjacent, default, always, never) in
 /// their order over one set of samples, each pass short.
 pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledPair> {
-    let tree = &scene.tree;
+    let tree = scene.tree();
     let mut has_geometry = vec![false; tree.links.len()];
-    for b in &scene.bodies {
+    for b in scene.bodies() {
         has_geometry[b.link] = true;
     }
     let adjacency = tree.adjacency(&has_geometry);
-    let mut all = scene.clone();
-    all.pairs.clear();
+    let mut pairs = Vec::new();
     let mut adjacent = Vec::new();
-    for a in 0..scene.bodies.len() {
-        for b in a + 1..scene.bodies.len() {
-            let (la, lb) = (scene.bodies[a].link, scene.bodies[b].link);
+    for a in 0..scene.bodies().len() {
+        for b in a + 1..scene.bodies().len() {
+            let (la, lb) = (scene.bodies()[a].link, scene.bodies()[b].link);
             if tree.adjacent(la, lb) || adjacency.adjacent(la, lb) {
                 adjacent.push((a, b));
                 continue;
@@ -100,11 +99,16 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
             let mut axes: Vec<usize> = tree
                 .joints_between(la, lb)
                 .iter()
-                .filter_map(|&j| scene.axis_joints.iter().position(|&k| k == tree.driver(j)))
+                .filter_map(|&j| {
+                    scene
+                        .axis_joints()
+                        .iter()
+                        .position(|&k| k == tree.driver(j))
+                })
                 .collect();
             axes.sort_unstable();
             axes.dedup();
-            all.pairs.push(Pair {
+            pairs.push(Pair {
                 a,
                 b,
                 axes,
@@ -115,7 +119,7 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
             });
         }
     }
-    let all = Arc::new(all);
+    let all = Arc::new(scene.with_pairs(pairs));
     let engine = FastEngine::new(all.clone());
     let default_pose = {
         let mut q: Vec<f64> = tree
@@ -154,7 +158,7 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
             q
         })
         .collect();
-    let counts: Vec<usize> = (0..all.pairs.len())
+    let counts: Vec<usize> = (0..all.pairs().len())
         .into_par_iter()
         .map(|p| {
             samples
@@ -163,7 +167,7 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
                 .count()
         })
         .collect();
-    let name = |i: usize| scene.bodies[i].name.clone();
+    let name = |i: usize| scene.bodies()[i].name.clone();
     let mut out: Vec<DisabledPair> = adjacent
         .into_iter()
         .map(|(a, b)| DisabledPair {
@@ -173,7 +177,7 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
             colliding: f64::NAN,
         })
         .collect();
-    for (k, (p, &count)) in all.pairs.iter().zip(&counts).enumerate() {
+    for (k, (p, &count)) in all.pairs().iter().zip(&counts).enumerate() {
         let share = count as f64 / options.samples.max(1) as f64;
         let reason = if engine.pair_collides_at(k, &default_pose) {
             Some(Reason::Default)
@@ -194,7 +198,7 @@ pub fn collision_matrix(scene: &Scene, options: &MatrixOptions) -> Vec<DisabledP
         }
     }
     let order = |d: &DisabledPair| {
-        let i = |n: &str| scene.bodies.iter().position(|b| b.name == n).unwrap_or(0);
+        let i = |n: &str| scene.bodies().iter().position(|b| b.name == n).unwrap_or(0);
         (i(&d.a), i(&d.b))
     };
     out.sort_by_key(order);

@@ -120,8 +120,8 @@ impl Oracle {
         OracleIdentity {
             method: self.method,
             certify_motion: self.certify_motion,
-            safe_distance: scene.safe_distance,
-            input_hash: scene.input_hash.clone(),
+            safe_distance: scene.safe_distance(),
+            input_hash: scene.input_hash().to_string(),
         }
     }
 
@@ -145,7 +145,7 @@ impl Oracle {
 
     /// Every checked pair's exact distance (m) at `config`, in the scene's pair order.
     pub fn distances(&self, config: &[f64]) -> Vec<f64> {
-        (0..self.scene().pairs.len())
+        (0..self.scene().pairs().len())
             .map(|p| self.pair_distance(p, config))
             .collect()
     }
@@ -159,7 +159,7 @@ impl Oracle {
 
     /// The pairs (indices into [`Scene::pairs`]) within the safe distance at `config`.
     pub fn blocking(&self, config: &[f64]) -> Vec<usize> {
-        (0..self.scene().pairs.len())
+        (0..self.scene().pairs().len())
             .filter(|&p| self.pair_within(p, config))
             .collect()
     }
@@ -214,18 +214,18 @@ impl Oracle {
     /// [`MOTION_FLOOR`]. The certificate covers every configuration, not samples.
     pub fn pair_motion_free(&self, pair: usize, from: &[f64], moves: &[f64]) -> bool {
         let scene = self.scene();
-        let p = &scene.pairs[pair];
+        let p = &scene.pairs()[pair];
         let gains = with_engine!(self, e => e.pair_gains(pair));
         let rate: f64 = p
             .axes
             .iter()
             .zip(gains)
-            .map(|(&k, g)| g * scene.axes[k].to_internal(moves[k]).abs())
+            .map(|(&k, g)| g * scene.axes()[k].to_internal(moves[k]).abs())
             .sum();
         let mut t: f64 = 0.0;
         loop {
             let config: Vec<f64> = from.iter().zip(moves).map(|(x, m)| x + m * t).collect();
-            let spare = self.pair_distance(pair, &config) - scene.safe_distance - SLACK;
+            let spare = self.pair_distance(pair, &config) - scene.safe_distance() - SLACK;
             if spare <= MOTION_FLOOR {
                 return false;
             }
@@ -242,7 +242,7 @@ impl Oracle {
     /// Whether every pair keeps the safe distance over the straight motion
     /// `from + moves * t` (see [`Oracle::pair_motion_free`]), pairs in parallel.
     pub fn motion_free(&self, from: &[f64], moves: &[f64]) -> bool {
-        (0..self.scene().pairs.len())
+        (0..self.scene().pairs().len())
             .into_par_iter()
             .all(|p| self.pair_motion_free(p, from, moves))
     }

@@ -253,7 +253,7 @@ impl ReferenceEngine {
     /// An engine for `scene`.
     pub fn new(scene: Arc<Scene>, variant: Variant) -> Self {
         let mut q = Vec::new();
-        scene.joint_values(&vec![0.0; scene.axes.len()], &mut q);
+        scene.joint_values(&vec![0.0; scene.axes().len()], &mut q);
         let mut placements: Vec<Placement> = Vec::new();
         let mut place = |body: usize, path: &[usize]| {
             if let Some(k) = placements
@@ -264,10 +264,13 @@ impl ReferenceEngine {
             }
             let moving = path
                 .iter()
-                .any(|&j| scene.axis_joints.contains(&scene.tree.driver(j)));
+                .any(|&j| scene.axis_joints().contains(&scene.tree().driver(j)));
             let fixed = (!moving).then(|| {
                 let mut cloud = Cloud::default();
-                cloud.place(&scene.tree.pose_along(path, &q), &scene.bodies[body].points);
+                cloud.place(
+                    &scene.tree().pose_along(path, &q),
+                    &scene.bodies()[body].points,
+                );
                 cloud
             });
             placements.push(Placement {
@@ -278,12 +281,12 @@ impl ReferenceEngine {
             placements.len() - 1
         };
         let pair_placements = scene
-            .pairs
+            .pairs()
             .iter()
             .map(|p| (place(p.a, &p.path_a), place(p.b, &p.path_b)))
             .collect();
         let chunks = scene
-            .bodies
+            .bodies()
             .iter()
             .map(|b| Chunks::new(&b.points))
             .collect();
@@ -301,8 +304,11 @@ impl ReferenceEngine {
         self.scene.joint_values(config, &mut s.joint_values);
         for (placement, cloud) in self.placements.iter().zip(&mut s.clouds) {
             if placement.fixed.is_none() {
-                let pose = self.scene.tree.pose_along(&placement.path, &s.joint_values);
-                cloud.place(&pose, &self.scene.bodies[placement.body].points);
+                let pose = self
+                    .scene
+                    .tree()
+                    .pose_along(&placement.path, &s.joint_values);
+                cloud.place(&pose, &self.scene.bodies()[placement.body].points);
             }
         }
     }
@@ -320,15 +326,15 @@ impl ReferenceEngine {
         self.place(config, &mut s);
         let pairs: Vec<PairReport> = self
             .scene
-            .pairs
+            .pairs()
             .iter()
             .zip(&self.pair_placements)
             .map(|(pair, &(pa, pb))| {
                 let (a, b) = (self.cloud(&s.clouds, pa), self.cloud(&s.clouds, pb));
                 let (mut ka, mut kb) = (Vec::new(), Vec::new());
                 PairReport {
-                    a: self.scene.bodies[pair.a].name.clone(),
-                    b: self.scene.bodies[pair.b].name.clone(),
+                    a: self.scene.bodies()[pair.a].name.clone(),
+                    b: self.scene.bodies()[pair.b].name.clone(),
                     distance: chunked_min_distance(
                         a,
                         &self.chunks[pair.a],
@@ -338,7 +344,7 @@ impl ReferenceEngine {
                     collision: pair_collides(
                         a,
                         b,
-                        self.scene.safe_distance,
+                        self.scene.safe_distance(),
                         self.variant,
                         &mut ka,
                         &mut kb,
@@ -368,7 +374,7 @@ impl CollisionEngine for ReferenceEngine {
 
     fn collides(&self, config: &[f64], s: &mut Scratch) -> bool {
         self.place(config, s);
-        let delta = self.scene.safe_distance;
+        let delta = self.scene.safe_distance();
         for &(pa, pb) in &self.pair_placements {
             let a = self.placements[pa].fixed.as_ref().unwrap_or(&s.clouds[pa]);
             let b = self.placements[pb].fixed.as_ref().unwrap_or(&s.clouds[pb]);

@@ -135,8 +135,8 @@ pub struct SurfaceReference {
 impl SurfaceReference {
     /// An engine for `scene`; `solid` counts a body inside another as a collision.
     pub fn new(scene: Arc<Scene>, solid: bool) -> Self {
-        let pieces: Vec<_> = scene.bodies.iter().map(body_pieces).collect();
-        let solids = solid.then(|| Solids::new(&scene.bodies));
+        let pieces: Vec<_> = scene.bodies().iter().map(body_pieces).collect();
+        let solids = solid.then(|| Solids::new(scene.bodies()));
         let trees = pieces.iter().map(|t| PieceTree::new(t)).collect();
         SurfaceReference {
             scene,
@@ -147,21 +147,21 @@ impl SurfaceReference {
     }
 
     fn poses(&self, pair: usize, q: &[f64]) -> (DAffine3, DAffine3) {
-        let p = &self.scene.pairs[pair];
-        let tree = &self.scene.tree;
+        let p = &self.scene.pairs()[pair];
+        let tree = self.scene.tree();
         (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q))
     }
 
     /// Whether pair `pair` collides at these poses: some pair of placed pieces within
     /// delta, or (solid) a shape of one body inside the other.
     fn collides_pair(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
-        let p = &self.scene.pairs[pair];
+        let p = &self.scene.pairs()[pair];
         let (pose_a, pose_b) = (*pose_a, *pose_b);
         let placed = |body: usize, pose: &DAffine3| -> Vec<Piece> {
             self.pieces[body].iter().map(|t| t.placed(pose)).collect()
         };
         let (ta, tb) = (placed(p.a, &pose_a), placed(p.b, &pose_b));
-        let delta2 = self.scene.safe_distance * self.scene.safe_distance;
+        let delta2 = self.scene.safe_distance() * self.scene.safe_distance();
         let best = ta
             .iter()
             .flat_map(|s| tb.iter().map(move |t| s.squared_distance(t)))
@@ -171,7 +171,7 @@ impl SurfaceReference {
 
     /// With `--solid`: whether a shape of one body of pair `pair` lies inside the other.
     fn one_inside_the_other(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
-        let p = &self.scene.pairs[pair];
+        let p = &self.scene.pairs()[pair];
         self.solids
             .as_ref()
             .is_some_and(|solids| solids.either_inside((p.a, pose_a), (p.b, pose_b)))
@@ -182,12 +182,12 @@ impl SurfaceReference {
     /// on the placed triangles, so the answer is [`Self::collides_pair`]'s (a test holds
     /// them equal) at a tree search's cost instead of every pair's.
     fn collides_pair_by_trees(&self, pair: usize, pose_a: &DAffine3, pose_b: &DAffine3) -> bool {
-        let p = &self.scene.pairs[pair];
+        let p = &self.scene.pairs()[pair];
         self.trees[p.a].any_within(
             pose_a,
             &self.trees[p.b],
             pose_b,
-            self.scene.safe_distance,
+            self.scene.safe_distance(),
             super::SLACK,
         ) || self.one_inside_the_other(pair, pose_a, pose_b)
     }
@@ -200,16 +200,16 @@ impl SurfaceReference {
         self.scene.joint_values(config, &mut q);
         // Pairs in parallel: one configuration's answer in a fraction of its CPU time (a CSV
         // of many also runs configurations in parallel).
-        let pairs: Vec<PairReport> = (0..self.scene.pairs.len())
+        let pairs: Vec<PairReport> = (0..self.scene.pairs().len())
             .into_par_iter()
             .map(|k| {
-                let p = &self.scene.pairs[k];
+                let p = &self.scene.pairs()[k];
                 let (pose_a, pose_b) = self.poses(k, &q);
                 let distance =
                     self.trees[p.a].min_distance(&self.trees[p.b], &(pose_b.inverse() * pose_a));
                 PairReport {
-                    a: self.scene.bodies[p.a].name.clone(),
-                    b: self.scene.bodies[p.b].name.clone(),
+                    a: self.scene.bodies()[p.a].name.clone(),
+                    b: self.scene.bodies()[p.b].name.clone(),
                     distance,
                     collision: self.collides_pair_by_trees(k, &pose_a, &pose_b),
                 }
@@ -232,7 +232,7 @@ impl CollisionEngine for SurfaceReference {
 
     fn collides(&self, config: &[f64], q: &mut Vec<f64>) -> bool {
         self.scene.joint_values(config, q);
-        (0..self.scene.pairs.len()).any(|k| {
+        (0..self.scene.pairs().len()).any(|k| {
             let (pose_a, pose_b) = self.poses(k, q);
             self.collides_pair(k, &pose_a, &pose_b)
         })
@@ -282,7 +282,7 @@ mod tests {
         let (mut colliding, mut free) = (0, 0);
         for solid in [false, true] {
             let engine = SurfaceReference::new(scene.clone(), solid);
-            let mut config = vec![0.0; scene.axes.len()];
+            let mut config = vec![0.0; scene.axes().len()];
             for cell in (0..scene.cell_count() as usize).step_by(5) {
                 scene.cell_config(cell, &mut config);
                 let report = engine.query(&config);

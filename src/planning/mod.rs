@@ -37,25 +37,25 @@ pub const DEFAULT_ACCELERATION: f64 = 4.0;
 
 /// The description's velocity limits, when every axis has one (task units per second).
 pub fn description_speeds(scene: &Scene) -> Option<Vec<f64>> {
-    scene.axis_velocities.iter().copied().collect()
+    scene.axis_velocities().iter().copied().collect()
 }
 
 /// The `joint_limits` file's accelerations, when every axis has one.
 pub fn description_accelerations(scene: &Scene) -> Option<Vec<f64>> {
-    scene.axis_accelerations.iter().copied().collect()
+    scene.axis_accelerations().iter().copied().collect()
 }
 
 /// Refuses a C-space computed for another task (other axes, or other inputs behind the same
 /// axes): planning on it would answer for another robot or another workspace. `file` names
 /// the C-space in the message.
 pub fn check_cspace_matches(scene: &Scene, meta: &Meta, file: &Path) -> Result<()> {
-    if meta.axes != scene.axes || meta.input_hash != scene.input_hash {
+    if meta.axes != scene.axes() || meta.input_hash != scene.input_hash() {
         return Err(Error::CSpaceFile {
             path: file.into(),
             message: format!(
                 "computed for another task (or an earlier version of {}): compute it again \
                  with `cspace compute`",
-                scene.task_path.display()
+                scene.task_path().display()
             ),
         });
     }
@@ -76,9 +76,9 @@ pub fn load_for_cspace(
     let scene = Scene::load(task, options)?;
     let matched = check_cspace_matches(&scene, meta, file);
     let steps: Vec<f64> = meta.axes.iter().map(|a| a.step).collect();
-    let regridded = scene.axes.len() == steps.len()
-        && (scene.axes.iter().zip(&steps).any(|(a, &s)| a.step != s)
-            || scene.point_spacing != meta.point_spacing);
+    let regridded = scene.axes().len() == steps.len()
+        && (scene.axes().iter().zip(&steps).any(|(a, &s)| a.step != s)
+            || scene.point_spacing() != meta.point_spacing);
     if matched.is_ok() || !regridded {
         return matched.map(|()| scene);
     }
@@ -329,7 +329,7 @@ pub fn time_path(scene: &Scene, path: &[Vec<f64>], speeds: &[f64]) -> Result<Tim
     let unwrapped = unwrap(path, &periods(scene));
     Ok(TimedPath {
         times: path_times(&unwrapped, speeds),
-        length: path_length(&axis_ranges(&scene.axes), path),
+        length: path_length(&axis_ranges(scene.axes()), path),
         unwrapped,
     })
 }
@@ -362,20 +362,20 @@ pub fn motion_profile(
 
 /// The period of each of the scene's axes (`None` for axes that do not wrap).
 pub fn periods(scene: &Scene) -> Vec<Option<f64>> {
-    scene.axes.iter().map(GridAxis::period).collect()
+    scene.axes().iter().map(GridAxis::period).collect()
 }
 
 fn check_rates(scene: &Scene, rates: &[f64], setting: crate::Setting) -> Result<()> {
-    if rates.len() != scene.axes.len() {
+    if rates.len() != scene.axes().len() {
         return Err(setting.refuse(format!(
             "{} values for {} axes",
             rates.len(),
-            scene.axes.len()
+            scene.axes().len()
         )));
     }
     match rates
         .iter()
-        .zip(&scene.axes)
+        .zip(scene.axes())
         .find(|(r, _)| !(r.is_finite() && **r > 0.0))
     {
         Some((r, axis)) => Err(setting.refuse(format!("axis {}: {r} is not positive", axis.joint))),

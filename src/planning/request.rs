@@ -231,7 +231,10 @@ pub fn axis_speeds(scene: &Scene, given: Option<&[f64]>) -> (Vec<f64>, SpeedSour
     match (given, super::description_speeds(scene)) {
         (Some(v), _) => (v.to_vec(), SpeedSource::Given),
         (None, Some(v)) => (v, SpeedSource::Description),
-        (None, None) => (vec![DEFAULT_SPEED; scene.axes.len()], SpeedSource::Default),
+        (None, None) => (
+            vec![DEFAULT_SPEED; scene.axes().len()],
+            SpeedSource::Default,
+        ),
     }
 }
 
@@ -241,7 +244,7 @@ pub fn axis_accelerations(scene: &Scene, given: Option<&[f64]>) -> Vec<f64> {
     match (given, super::description_accelerations(scene)) {
         (Some(v), _) => v.to_vec(),
         (None, Some(v)) => v,
-        (None, None) => vec![super::DEFAULT_ACCELERATION; scene.axes.len()],
+        (None, None) => vec![super::DEFAULT_ACCELERATION; scene.axes().len()],
     }
 }
 
@@ -368,7 +371,7 @@ impl PlanRequest {
                 planner.name()
             )));
         }
-        let n = scene.axes.len();
+        let n = scene.axes().len();
         if let Some(speeds) = &self.speeds {
             positive_per_axis(speeds, n, Setting::Speeds)?;
         }

@@ -278,7 +278,7 @@ pub fn plan(
     outcome.seconds = clock.elapsed().as_secs_f64();
     outcome.path = anchored(scene, &path, &request.start, &request.goal);
     outcome.times = path_times(&outcome.path, &outcome.speeds);
-    outcome.length = plan::path_length(&axis_ranges(&scene.axes), &outcome.path);
+    outcome.length = plan::path_length(&axis_ranges(scene.axes()), &outcome.path);
     Ok(outcome)
 }
 
@@ -554,7 +554,7 @@ mod tests {
         let (_dir, scene) = example_scene(&[10.0, 10.0, 10.0, 10.0]);
         // The first axis wraps (0 to 350 by 10): a grid path from the cell of 180 through
         // the seam, given as a start of -180.
-        assert!(scene.axes[0].period().is_some());
+        assert!(scene.axes()[0].period().is_some());
         let path = vec![
             vec![180.0, 0.0, 0.0, 0.0],
             vec![0.0, 0.0, 0.0, 0.0],

@@ -92,7 +92,7 @@ pub fn render_scene(
     let scene = oracle.scene();
     let poses = scene.link_poses(config);
     let clouds: Vec<Vec<DVec3>> = scene
-        .bodies
+        .bodies()
         .iter()
         .map(|b| {
             b.points
@@ -181,7 +181,7 @@ impl PosedBodies<'_> {
         let view_port = Viewport::fit(lo, hi, rect);
         if style == BodyStyle::Meshes {
             let light = camera.light();
-            for (b, body) in scene.bodies.iter().enumerate() {
+            for (b, body) in scene.bodies().iter().enumerate() {
                 for t in body_triangles(body) {
                     let t = t.map(|v| self.poses[body.link].transform_point3(v));
                     let normal = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
@@ -204,7 +204,7 @@ impl PosedBodies<'_> {
             }
             return (camera, view_port);
         }
-        let radius = (view_port.scale() * scene.point_spacing * 0.8).clamp(1.0, 3.0);
+        let radius = (view_port.scale() * scene.point_spacing() * 0.8).clamp(1.0, 3.0);
         for (b, cloud) in self.clouds.iter().enumerate() {
             let base = colour(b);
             for &p in cloud {
@@ -265,7 +265,7 @@ fn legend<DB: DrawingBackend>(
     root.draw_text("bodies", &text(15.0), (x0, y))
         .map_err(draw_error)?;
     y += 26;
-    for (b, body) in scene.bodies.iter().enumerate() {
+    for (b, body) in scene.bodies().iter().enumerate() {
         root.draw(&Rectangle::new(
             [(x0, y), (x0 + 16, y + 14)],
             colour(b).filled(),
@@ -280,7 +280,7 @@ fn legend<DB: DrawingBackend>(
         y += 20;
     }
     y += 14;
-    for (a, v) in scene.axes.iter().zip(config) {
+    for (a, v) in scene.axes().iter().zip(config) {
         root.draw_text(&format!("{} = {v}", a.joint), &text(13.0), (x0, y))
             .map_err(draw_error)?;
         y += 18;
@@ -304,7 +304,7 @@ fn legend<DB: DrawingBackend>(
         &format!(
             "{:.2} mm (delta {} mm)",
             pair.distance * 1e3,
-            scene.safe_distance * 1e3
+            scene.safe_distance() * 1e3
         ),
         &text(13.0),
         (x0 + 24, y + 18),
@@ -316,14 +316,14 @@ fn legend<DB: DrawingBackend>(
 /// The checked pair with the smallest distance, and its two closest points.
 fn closest_pair(oracle: &Oracle, config: &[f64]) -> Option<ClosestPair> {
     let scene = oracle.scene();
-    let (distance, p) = (0..scene.pairs.len())
+    let (distance, p) = (0..scene.pairs().len())
         .map(|p| (oracle.pair_distance(p, config), p))
         .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?;
-    let pair = &scene.pairs[p];
+    let pair = &scene.pairs()[p];
     let [a, b] = crate::explore::nearest_points(oracle, p, config);
     Some(ClosestPair {
-        a: scene.bodies[pair.a].name.clone(),
-        b: scene.bodies[pair.b].name.clone(),
+        a: scene.bodies()[pair.a].name.clone(),
+        b: scene.bodies()[pair.b].name.clone(),
         distance,
         points: [DVec3::from(a), DVec3::from(b)],
     })

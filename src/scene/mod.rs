@@ -260,44 +260,142 @@ pub struct LoadOptions {
 #[derive(Debug, Clone)]
 pub struct Scene {
     /// The task file.
-    pub task_path: PathBuf,
+    task_path: PathBuf,
     /// The robot's name in the URDF.
-    pub robot_name: String,
+    robot_name: String,
     /// Links and joints.
-    pub tree: KinematicTree,
+    tree: KinematicTree,
     /// Links with collision geometry, in URDF order.
-    pub bodies: Vec<Body>,
+    bodies: Vec<Body>,
     /// The C-space axes, in task order.
-    pub axes: Vec<GridAxis>,
+    axes: Vec<GridAxis>,
     /// For each axis, the index of its joint.
-    pub axis_joints: Vec<usize>,
+    axis_joints: Vec<usize>,
     /// Every joint's value when no axis moves it (internal units, mimics not yet applied).
-    pub base_joint_values: Vec<f64>,
+    base_joint_values: Vec<f64>,
     /// delta (m).
-    pub safe_distance: f64,
+    safe_distance: f64,
     /// d_m (m).
-    pub point_spacing: f64,
+    point_spacing: f64,
     /// How bodies were sampled.
-    pub sampling: Sampling,
+    sampling: Sampling,
     /// Pairs to check: moving against fixed first, then moving against moving (the order of
     /// the paper's Algorithm 1).
-    pub pairs: Vec<Pair>,
+    pairs: Vec<Pair>,
     /// Pairs not checked, and why.
-    pub skipped: Vec<(usize, usize, SkipReason)>,
+    skipped: Vec<(usize, usize, SkipReason)>,
     /// SHA-256 of everything that determines the C-space.
-    pub input_hash: String,
+    input_hash: String,
     /// Every file the scene was read from: the task, the robot, its meshes, the SRDF. An
     /// output must be none of them.
-    pub input_files: Vec<PathBuf>,
+    input_files: Vec<PathBuf>,
     /// What the SRDF files say (their groups and other elements that do not bear on
     /// collision are counted in `ignored`).
-    pub srdf: srdf::Srdf,
+    srdf: srdf::Srdf,
     /// Each axis's velocity limit (task units per second), where its joint has one: from the
     /// task's `joint_limits` file, else the URDF's `<limit velocity>`.
-    pub axis_velocities: Vec<Option<f64>>,
+    axis_velocities: Vec<Option<f64>>,
     /// Each axis's acceleration limit (task units per second squared), where the task's
     /// `joint_limits` file gives one.
-    pub axis_accelerations: Vec<Option<f64>>,
+    axis_accelerations: Vec<Option<f64>>,
+}
+
+/// A scene is read through accessors: its input hash and its pairs' hashes are computed from
+/// everything else once, when it is loaded, so nothing may change it afterwards.
+impl Scene {
+    /// The task file (or what stands for it, `<dict>` from Python).
+    pub fn task_path(&self) -> &Path {
+        &self.task_path
+    }
+
+    /// The robot's (or the composed scene's) name.
+    pub fn robot_name(&self) -> &str {
+        &self.robot_name
+    }
+
+    /// The kinematic tree.
+    pub fn tree(&self) -> &KinematicTree {
+        &self.tree
+    }
+
+    /// The bodies: links with collision geometry and obstacles.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// The grid's axes, in task order.
+    pub fn axes(&self) -> &[GridAxis] {
+        &self.axes
+    }
+
+    /// Each axis's joint (index into the tree's joints).
+    pub fn axis_joints(&self) -> &[usize] {
+        &self.axis_joints
+    }
+
+    /// Every joint's value where no axis drives it (internal units).
+    pub fn base_joint_values(&self) -> &[f64] {
+        &self.base_joint_values
+    }
+
+    /// The safe distance delta (m).
+    pub fn safe_distance(&self) -> f64 {
+        self.safe_distance
+    }
+
+    /// The point spacing d_m (m).
+    pub fn point_spacing(&self) -> f64 {
+        self.point_spacing
+    }
+
+    /// How the point clouds are sampled.
+    pub fn sampling(&self) -> Sampling {
+        self.sampling
+    }
+
+    /// The checked pairs.
+    pub fn pairs(&self) -> &[Pair] {
+        &self.pairs
+    }
+
+    /// The same scene checking `pairs` instead (their hashes computed), for a probe over other
+    /// pairs than the task's (the collision matrix samples every pair of bodies).
+    pub(crate) fn with_pairs(&self, pairs: Vec<Pair>) -> Scene {
+        let mut probe = self.clone();
+        probe.pairs = pairs;
+        probe.hash_pairs();
+        probe
+    }
+
+    /// The pairs not checked, and why.
+    pub fn skipped(&self) -> &[(usize, usize, SkipReason)] {
+        &self.skipped
+    }
+
+    /// SHA-256 of everything the C-space depends on.
+    pub fn input_hash(&self) -> &str {
+        &self.input_hash
+    }
+
+    /// Every file read.
+    pub fn input_files(&self) -> &[PathBuf] {
+        &self.input_files
+    }
+
+    /// What the SRDFs said.
+    pub fn srdf(&self) -> &srdf::Srdf {
+        &self.srdf
+    }
+
+    /// Each axis's velocity limit (task units per second), where the description gives one.
+    pub fn axis_velocities(&self) -> &[Option<f64>] {
+        &self.axis_velocities
+    }
+
+    /// Each axis's acceleration limit (task units per second squared), where given.
+    pub fn axis_accelerations(&self) -> &[Option<f64>] {
+        &self.axis_accelerations
+    }
 }
 
 /// The robot a task describes, loaded: one URDF or xacro file, or the scene composed from

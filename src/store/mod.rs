@@ -162,10 +162,11 @@ fn zarr_error(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 fn factor_name(scene: &Scene, pair: usize) -> String {
-    let p = &scene.pairs[pair];
+    let p = &scene.pairs()[pair];
     format!(
         "/factor/{}--{}",
-        scene.bodies[p.a].name, scene.bodies[p.b].name
+        scene.bodies()[p.a].name,
+        scene.bodies()[p.b].name
     )
 }
 
@@ -196,7 +197,7 @@ impl Store {
         options: StoreOptions,
         chunks: Option<Vec<usize>>,
     ) -> Result<Store> {
-        let counts: Vec<usize> = scene.axes.iter().map(|a| a.count).collect();
+        let counts: Vec<usize> = scene.axes().iter().map(|a| a.count).collect();
         if let Some(c) = &chunks {
             if c.len() != counts.len() || c.iter().zip(&counts).any(|(&c, &n)| c == 0 || c > n) {
                 return Err(Error::Setting {
@@ -213,12 +214,12 @@ impl Store {
             } else {
                 STORE_FORMAT
             },
-            input_hash: scene.input_hash.clone(),
+            input_hash: scene.input_hash().to_string(),
             method: method.name().into(),
             certify_motion: options.certify_motion,
             chunks: chunks.clone().unwrap_or_else(|| default_chunks(&counts)),
             slabs: scene
-                .pairs
+                .pairs()
                 .iter()
                 .map(|p| slab_length(&p.axes.iter().map(|&k| counts[k]).collect::<Vec<_>>()))
                 .collect(),
@@ -302,24 +303,24 @@ impl Store {
             .map_err(|e| zarr_error(path, e))?
             .store_metadata()
             .map_err(|e| zarr_error(path, e))?;
-        let counts: Vec<u64> = scene.axes.iter().map(|a| a.count as u64).collect();
-        let names: Vec<String> = scene.axes.iter().map(|a| a.joint.clone()).collect();
+        let counts: Vec<u64> = scene.axes().iter().map(|a| a.count as u64).collect();
+        let names: Vec<String> = scene.axes().iter().map(|a| a.joint.clone()).collect();
         self.create_array("/occupancy", counts, &self.plan.chunks, names)?;
-        for (p, pair) in scene.pairs.iter().enumerate() {
+        for (p, pair) in scene.pairs().iter().enumerate() {
             if self.decided_in_occupancy(p) {
                 continue;
             }
             let counts: Vec<u64> = pair
                 .axes
                 .iter()
-                .map(|&k| scene.axes[k].count as u64)
+                .map(|&k| scene.axes()[k].count as u64)
                 .collect();
             let mut chunks: Vec<usize> = counts.iter().map(|&n| n as usize).collect();
             chunks[0] = self.plan.slabs[p];
             let names = pair
                 .axes
                 .iter()
-                .map(|&k| scene.axes[k].joint.clone())
+                .map(|&k| scene.axes()[k].joint.clone())
                 .collect();
             self.create_array(&factor_name(scene, p), counts, &chunks, names)?;
         }
@@ -364,7 +365,7 @@ impl Store {
         GridShape::open(
             &self
                 .scene
-                .axes
+                .axes()
                 .iter()
                 .zip(&self.plan.chunks)
                 .map(|(a, &c)| a.count.div_ceil(c))
@@ -377,11 +378,11 @@ impl Store {
     /// one chunk, so no cell is decided twice. A pair missing a cut axis would be decided
     /// again in every chunk along it, and is computed once, as factor units.
     fn decided_in_occupancy(&self, pair: usize) -> bool {
-        let axes = &self.scene.pairs[pair].axes;
+        let axes = &self.scene.pairs()[pair].axes;
         self.plan.occupancy_only
             && self
                 .scene
-                .axes
+                .axes()
                 .iter()
                 .zip(&self.plan.chunks)
                 .enumerate()
@@ -390,7 +391,7 @@ impl Store {
 
     /// The pairs decided in the occupancy units (none without the occupancy alone wanted).
     pub fn pairs_in_occupancy_units(&self) -> Vec<usize> {
-        (0..self.scene.pairs.len())
+        (0..self.scene.pairs().len())
             .filter(|&p| self.decided_in_occupancy(p))
             .collect()
     }
@@ -398,12 +399,12 @@ impl Store {
     /// The factor units, pair by pair: they depend on nothing.
     pub fn factor_units(&self) -> Vec<Unit> {
         self.scene
-            .pairs
+            .pairs()
             .iter()
             .enumerate()
             .filter(|&(pair, _)| !self.decided_in_occupancy(pair))
             .flat_map(|(pair, p)| {
-                let n = self.scene.axes[p.axes[0]].count;
+                let n = self.scene.axes()[p.axes[0]].count;
                 (0..n.div_ceil(self.plan.slabs[pair])).map(move |slab| Unit::Factor { pair, slab })
             })
             .collect()
@@ -485,8 +486,8 @@ impl Store {
         crate::collision::OracleIdentity {
             method: self.method,
             certify_motion: self.plan.certify_motion,
-            safe_distance: self.scene.safe_distance,
-            input_hash: self.scene.input_hash.clone(),
+            safe_distance: self.scene.safe_distance(),
+            input_hash: self.scene.input_hash().to_string(),
         }
     }
 

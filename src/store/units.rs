@@ -7,8 +7,8 @@ use super::*;
 impl Store {
     pub(super) fn run_factor(&self, oracle: &Oracle, pair: usize, slab: usize) -> Result<Done> {
         let scene = &self.scene;
-        let p = &scene.pairs[pair];
-        let counts: Vec<usize> = p.axes.iter().map(|&k| scene.axes[k].count).collect();
+        let p = &scene.pairs()[pair];
+        let counts: Vec<usize> = p.axes.iter().map(|&k| scene.axes()[k].count).collect();
         let length = self.plan.slabs[pair];
         let start = slab * length;
         if start >= counts[0] {
@@ -57,12 +57,12 @@ impl Store {
         let ranges: Vec<std::ops::Range<usize>> = at
             .iter()
             .zip(&self.plan.chunks)
-            .zip(&scene.axes)
+            .zip(scene.axes())
             .map(|((&i, &c), a)| i * c..((i + 1) * c).min(a.count))
             .collect();
         let extent: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
-        let mut parts = Vec::with_capacity(scene.pairs.len());
-        for (p, pair) in scene.pairs.iter().enumerate() {
+        let mut parts = Vec::with_capacity(scene.pairs().len());
+        for (p, pair) in scene.pairs().iter().enumerate() {
             if self.decided_in_occupancy(p) {
                 continue;
             }
@@ -135,7 +135,7 @@ impl Store {
             ));
         }
         let scene = &self.scene;
-        let mut per_pair = vec![0u64; scene.pairs.len()];
+        let mut per_pair = vec![0u64; scene.pairs().len()];
         let mut work = Work::default();
         let mut occupied = 0;
         for unit in &units {

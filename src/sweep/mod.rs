@@ -57,7 +57,7 @@ pub fn sweep<E: CollisionEngine>(
         }
         let first = b * CHECKPOINT_BLOCK;
         block.par_chunks_mut(CHUNK).enumerate().for_each_init(
-            || (engine.scratch(), vec![0.0; scene.axes.len()]),
+            || (engine.scratch(), vec![0.0; scene.axes().len()]),
             |(scratch, config), (k, chunk)| {
                 // A report of no work before the chunk's: where a cancelled run
                 // (`ComputeOptions::cancel`) stops, before the work rather than after it, so

@@ -55,7 +55,7 @@ pub const MAX_TRACE_DISTANCES: u64 = 50_000_000;
 
 /// How many samples [`trace`] takes along `path` at `resolution`, saturating at `u64::MAX`.
 pub fn trace_samples(scene: &Scene, path: &[Vec<f64>], resolution: &[f64]) -> u64 {
-    let ranges = axis_ranges(&scene.axes);
+    let ranges = axis_ranges(scene.axes());
     path.windows(2)
         .map(|w| pieces(&ranges, &w[0], &w[1], resolution))
         .fold(1u64, |n, p| n.saturating_add(p))
@@ -95,11 +95,11 @@ pub fn trace(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<T
     {
         return Err(crate::Setting::Resolution.refuse(format!(
             "axis {}: {r} is not a positive step",
-            scene.axes[k].joint
+            scene.axes()[k].joint
         )));
     }
     let distances =
-        trace_samples(scene, path, resolution).saturating_mul(scene.pairs.len().max(1) as u64);
+        trace_samples(scene, path, resolution).saturating_mul(scene.pairs().len().max(1) as u64);
     if distances > MAX_TRACE_DISTANCES {
         return Err(Error::TooLarge {
             what: format!("replaying the path ({} configurations)", path.len()),
@@ -108,7 +108,7 @@ pub fn trace(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<T
             advice: "use a coarser resolution".into(),
         });
     }
-    let ranges = axis_ranges(&scene.axes);
+    let ranges = axis_ranges(scene.axes());
     let mut samples: Vec<(f64, Vec<f64>)> = Vec::new();
     for (k, w) in path.windows(2).enumerate() {
         let pieces = pieces(&ranges, &w[0], &w[1], resolution) as usize;
@@ -129,12 +129,12 @@ pub fn trace(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<T
         along,
         configs,
         pairs: scene
-            .pairs
+            .pairs()
             .iter()
             .map(|p| {
                 (
-                    scene.bodies[p.a].name.clone(),
-                    scene.bodies[p.b].name.clone(),
+                    scene.bodies()[p.a].name.clone(),
+                    scene.bodies()[p.b].name.clone(),
                 )
             })
             .collect(),
@@ -150,7 +150,7 @@ pub const DEFAULT_METHOD: Method = Method::Surface { solid: false };
 
 /// The replay resolution when the caller gives none: a tenth of each axis's grid step.
 pub fn default_resolution(scene: &Scene) -> Vec<f64> {
-    scene.axes.iter().map(|a| a.step / 10.0).collect()
+    scene.axes().iter().map(|a| a.step / 10.0).collect()
 }
 
 /// The smallest clearance along `path`, replayed as [`trace`] replays it; `None` when no
@@ -158,7 +158,7 @@ pub fn default_resolution(scene: &Scene) -> Vec<f64> {
 pub fn verify(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<Option<Clearance>> {
     Ok(clearance(
         &trace(oracle, path, resolution)?,
-        oracle.scene().safe_distance,
+        oracle.scene().safe_distance(),
     ))
 }
 

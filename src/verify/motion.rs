@@ -35,7 +35,7 @@ impl Certifier {
     /// Answers over an oracle already built (and perhaps shared: building one samples the
     /// trees).
     pub fn from_oracle(oracle: Arc<Oracle>) -> Self {
-        let ranges = axis_ranges(&oracle.scene().axes);
+        let ranges = axis_ranges(oracle.scene().axes());
         Certifier { oracle, ranges }
     }
 
@@ -51,7 +51,7 @@ impl MotionSpace for Certifier {
     }
 
     fn valid(&self, config: &[f64]) -> bool {
-        (0..self.oracle.scene().pairs.len()).all(|p| !self.oracle.pair_within(p, config))
+        (0..self.oracle.scene().pairs().len()).all(|p| !self.oracle.pair_within(p, config))
     }
 
     fn motion_valid(&self, a: &[f64], b: &[f64]) -> bool {

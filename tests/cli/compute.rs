@@ -249,7 +249,7 @@ fn a_six_axis_sweep_fills_cells_in_task_order() {
     for &cell in &occupancy {
         let config: Vec<f64> = index
             .iter()
-            .zip(&scene.axes)
+            .zip(scene.axes())
             .map(|(&i, a)| a.start + i as f64 * a.step)
             .collect();
         assert_eq!(
@@ -259,7 +259,7 @@ fn a_six_axis_sweep_fills_cells_in_task_order() {
         );
         for k in (0..6).rev() {
             index[k] += 1;
-            if index[k] < scene.axes[k].count {
+            if index[k] < scene.axes()[k].count {
                 break;
             }
             index[k] = 0;

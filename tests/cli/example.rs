@@ -12,8 +12,8 @@ fn point_counts_are_within_ten_percent_of_table_two() {
     let f = Fixture::new();
     let scene = Scene::load(&f.double_turret(), &LoadOptions::default()).unwrap();
     let table = cspace::scene::example::PAPER_POINTS;
-    assert_eq!(scene.bodies.len(), table.len());
-    for (body, (name, paper)) in scene.bodies.iter().zip(table) {
+    assert_eq!(scene.bodies().len(), table.len());
+    for (body, (name, paper)) in scene.bodies().iter().zip(table) {
         assert_eq!(body.name, name);
         let ratio = body.points.len() as f64 / paper as f64;
         assert!(
@@ -23,7 +23,7 @@ fn point_counts_are_within_ten_percent_of_table_two() {
         );
     }
     assert_eq!(scene.cell_count(), 180 * 36 * 180 * 36);
-    assert_eq!(scene.pairs.len(), 24);
+    assert_eq!(scene.pairs().len(), 24);
 }
 
 /// The paper's start and goal are free and joined by a free path on the full 2-degree grid:
@@ -53,7 +53,7 @@ fn start_and_goal_are_joined_by_a_free_path() {
     }
     assert_eq!(*path.last().unwrap(), GOAL);
     for c in &path {
-        for (k, axis) in scene.axes.iter().enumerate() {
+        for (k, axis) in scene.axes().iter().enumerate() {
             assert!(axis.index_of(c[k]).is_some(), "{c:?} is off the grid");
         }
         assert!(!engine.collides(c, &mut scratch), "{c:?} collides");

@@ -216,7 +216,7 @@ fn stored_occupancy_only(scene: &std::sync::Arc<Scene>, method: Method) -> Vec<u
     use cspace::store::{Store, StoreOptions};
     let f = Fixture::new();
     let path = f.path("alone.zarr");
-    let mut chunks: Vec<usize> = scene.axes.iter().map(|a| a.count).collect();
+    let mut chunks: Vec<usize> = scene.axes().iter().map(|a| a.count).collect();
     chunks[0] = chunks[0].div_ceil(2);
     let options = StoreOptions {
         occupancy_only: true,
@@ -361,9 +361,9 @@ fn random_scenes_cover_free_and_collision_heavy_cases_and_link_frames() {
     let task = write_scene(&f, std::slice::from_ref(&arm), 0.03);
     let scene = Scene::load(&task, &LoadOptions::default()).unwrap();
     let frames: Vec<&str> = scene
-        .pairs
+        .pairs()
         .iter()
-        .map(|p| scene.tree.links[p.frame].as_str())
+        .map(|p| scene.tree().links[p.frame].as_str())
         .collect();
     assert!(frames.contains(&"a0l0"), "{frames:?}");
     let (fast, reference) = both(&task);
@@ -661,7 +661,7 @@ fn checkpoints_of_occupancy_only_runs_are_resumed_only_by_such_runs() {
     assert_eq!(resumed(&full), 0, "a full run took partial factors");
     assert_eq!(full.occupancy(), first.occupancy());
     let again = run(true);
-    assert_eq!(resumed(&again), scene.pairs.len());
+    assert_eq!(resumed(&again), scene.pairs().len());
     assert_eq!(again.occupancy(), first.occupancy());
 }
 
@@ -1289,7 +1289,7 @@ fn factor_slabs_put_together_equal_the_whole_factor() {
     for method in [Method::PointCloud, Method::Surface { solid: false }] {
         let oracle = cspace::collision::Oracle::new(scene.clone(), method);
         let stats = cspace::collision::Stats::default();
-        for pair in 0..scene.pairs.len() {
+        for pair in 0..scene.pairs().len() {
             let whole = oracle.pair_factor(pair, &stats, &|_| {});
             let n = whole.shape[0];
             for cuts in [vec![0, n], vec![0, 1, n], vec![0, n / 3, n / 2, n - 1, n]] {
@@ -1351,7 +1351,7 @@ fn sunk_capsules_certify_colliding_boxes_and_agree_with_brute_force() {
         let method = Method::Surface { solid };
         let oracle = cspace::collision::Oracle::new(scene.clone(), method);
         let stats = cspace::collision::Stats::default();
-        for pair in 0..scene.pairs.len() {
+        for pair in 0..scene.pairs().len() {
             oracle.pair_factor(pair, &stats, &|_| {});
         }
         let sunk = stats.sunk_boxes.into_inner();

@@ -103,27 +103,27 @@ fn links_pairs_and_mimics_are_read_as_written() {
         xacro_args: Vec::new(),
     };
     let scene = Scene::load(&task, &options).unwrap();
-    let names: Vec<&str> = scene.bodies.iter().map(|b| b.name.as_str()).collect();
+    let names: Vec<&str> = scene.bodies().iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["base", "upper", "twin", "post"]);
-    let upper = &scene.bodies[1];
+    let upper = &scene.bodies()[1];
     assert_eq!(upper.shapes.len(), 2);
     // The scaled cube's samples end at x = 0.5 + 0.05 in the link frame.
     let far = upper.points.iter().map(|p| p.x).fold(f64::MIN, f64::max);
     assert!((far - 0.55).abs() < 1e-6, "{far}");
     // The mimic joint makes `twin` move with axis 1.
-    assert_eq!(scene.bodies[2].axes, vec![0]);
-    assert_eq!(scene.axes[0].count, 73);
+    assert_eq!(scene.bodies()[2].axes, vec![0]);
+    assert_eq!(scene.axes()[0].count, 73);
     assert!(
-        !scene.axes[0].wraps,
+        !scene.axes()[0].wraps,
         "-180..180 repeats its end, so it does not wrap"
     );
     let pair_names: Vec<(&str, &str)> = scene
-        .pairs
+        .pairs()
         .iter()
         .map(|p| {
             (
-                scene.bodies[p.a].name.as_str(),
-                scene.bodies[p.b].name.as_str(),
+                scene.bodies()[p.a].name.as_str(),
+                scene.bodies()[p.b].name.as_str(),
             )
         })
         .collect();
@@ -132,10 +132,10 @@ fn links_pairs_and_mimics_are_read_as_written() {
     assert_eq!(pair_names, [("upper", "post"), ("upper", "twin")]);
     let reason = |a: &str, b: &str| {
         scene
-            .skipped
+            .skipped()
             .iter()
             .find(|(x, y, _)| {
-                let (x, y) = (&scene.bodies[*x].name, &scene.bodies[*y].name);
+                let (x, y) = (&scene.bodies()[*x].name, &scene.bodies()[*y].name);
                 (x == a && y == b) || (x == b && y == a)
             })
             .map(|t| t.2)
@@ -145,7 +145,7 @@ fn links_pairs_and_mimics_are_read_as_written() {
 
     // The mimic turns `twin` by minus the shoulder angle.
     let poses = scene.link_poses(&[90.0]);
-    let x = poses[scene.bodies[2].link].transform_vector3(glam::DVec3::X);
+    let x = poses[scene.bodies()[2].link].transform_vector3(glam::DVec3::X);
     assert!(
         (x - glam::DVec3::new(0.0, -1.0, 0.0)).length() < 1e-12,
         "{x}"

@@ -21,7 +21,7 @@ impl<P: Primitive> FastEngine<P> {
     /// radius for the whole chain.
     pub(super) fn box_reach(&self, pair: usize, placed: &Placed, half: &[f64], reach: &mut [f64]) {
         let scene = &self.scene;
-        let p = &scene.pairs[pair];
+        let p = &scene.pairs()[pair];
         reach.iter_mut().for_each(|r| *r = 0.0);
         for (side, (path, body)) in [(&p.path_a, p.a), (&p.path_b, p.b)].into_iter().enumerate() {
             let drivers = &self.drivers[pair][side];
@@ -34,7 +34,7 @@ impl<P: Primitive> FastEngine<P> {
                 let Some((slot, multiplier)) = drivers[i] else {
                     continue;
                 };
-                let joint = &scene.tree.joints[path[i]];
+                let joint = &scene.tree().joints[path[i]];
                 let turn = half[slot] * multiplier;
                 let moved = if joint.kind.is_rotation() {
                     let frame = &frames[i];
@@ -61,7 +61,7 @@ pub(super) fn joint_frames(scene: &Scene, path: &[usize], q: &[f64]) -> (Vec<DAf
     let mut frames = Vec::with_capacity(path.len());
     let mut pose = DAffine3::IDENTITY;
     for &j in path {
-        let joint = &scene.tree.joints[j];
+        let joint = &scene.tree().joints[j];
         frames.push(pose * joint.origin);
         pose *= joint.transform(q[j]);
     }
@@ -73,7 +73,7 @@ pub(super) fn joint_frames(scene: &Scene, path: &[usize], q: &[f64]) -> (Vec<DAf
 pub(super) fn prismatic_extremes(scene: &Scene) -> Vec<f64> {
     let ends = |first: bool| -> Vec<f64> {
         let config: Vec<f64> = scene
-            .axes
+            .axes()
             .iter()
             .map(|a| if first { a.start } else { a.value(a.count - 1) })
             .collect();
@@ -83,7 +83,7 @@ pub(super) fn prismatic_extremes(scene: &Scene) -> Vec<f64> {
     };
     let (lo, hi) = (ends(true), ends(false));
     scene
-        .tree
+        .tree()
         .joints
         .iter()
         .enumerate()
@@ -105,11 +105,11 @@ pub(super) fn motion_gains(
     radius: f64,
     prismatic: &[f64],
 ) -> Vec<f64> {
-    let tree = &scene.tree;
+    let tree = scene.tree();
     let mut gains = vec![0.0; pair.axes.len()];
     for (i, &j) in path.iter().enumerate() {
         let (driver, multiplier) = drive(scene, j);
-        let Some(axis) = scene.axis_joints.iter().position(|&a| a == driver) else {
+        let Some(axis) = scene.axis_joints().iter().position(|&a| a == driver) else {
             continue;
         };
         let slot = pair
@@ -134,7 +134,7 @@ pub(super) fn motion_gains(
 /// The joint whose value drives joint `j`, and the factor on it through mimic chains.
 pub(super) fn drive(scene: &Scene, mut j: usize) -> (usize, f64) {
     let mut factor = 1.0;
-    while let Some(m) = scene.tree.joints[j].mimic {
+    while let Some(m) = scene.tree().joints[j].mimic {
         factor *= m.multiplier;
         j = m.leader;
     }

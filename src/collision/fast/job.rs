@@ -43,7 +43,7 @@ pub struct Known<'a> {
 impl<'a> Known<'a> {
     /// The whole grid of `scene`, `cells` one byte per cell.
     pub fn whole(scene: &Scene, cells: &'a [AtomicU8]) -> Self {
-        Known::of_box(cells, vec![0; scene.axes.len()], &scene.shape())
+        Known::of_box(cells, vec![0; scene.axes().len()], &scene.shape())
     }
 
     /// The box of `counts` cells per axis from `origin`, `cells` one byte per cell.
@@ -103,8 +103,8 @@ impl<P: Primitive> Job<'_, P> {
     /// their start, which the pair's decision does not depend on.
     fn config(&self, values: impl Iterator<Item = f64>) -> Vec<f64> {
         let scene = self.scene();
-        let mut config: Vec<f64> = scene.axes.iter().map(|a| a.start).collect();
-        for (&k, v) in scene.pairs[self.pair].axes.iter().zip(values) {
+        let mut config: Vec<f64> = scene.axes().iter().map(|a| a.start).collect();
+        for (&k, v) in scene.pairs()[self.pair].axes.iter().zip(values) {
             config[k] = v;
         }
         config
@@ -119,7 +119,7 @@ impl<P: Primitive> Job<'_, P> {
     /// certified apart, certified colliding, proven across a plane, split), each case short.
     pub(super) fn solve(&self, lo: &[usize], hi: &[usize], hint: f64, mut normal: Option<DVec3>) {
         let scene = self.scene();
-        let pair = &scene.pairs[self.pair];
+        let pair = &scene.pairs()[self.pair];
         let cells: usize = lo.iter().zip(hi).map(|(l, h)| h - l + 1).product();
         let mut q = Vec::new();
         let trees = (&self.engine.trees[pair.a], &self.engine.trees[pair.b]);
@@ -137,7 +137,7 @@ impl<P: Primitive> Job<'_, P> {
             self.check_cell(lo, &mut q, &mut None);
             return;
         }
-        let axes: Vec<_> = pair.axes.iter().map(|&k| &scene.axes[k]).collect();
+        let axes: Vec<_> = pair.axes.iter().map(|&k| &scene.axes()[k]).collect();
         let centre = self.config(
             axes.iter()
                 .zip(lo.iter().zip(hi))
@@ -149,7 +149,7 @@ impl<P: Primitive> Job<'_, P> {
             .map(|(a, (&l, &h))| a.to_internal((a.value(h) - a.value(l)) / 2.0))
             .collect();
         scene.joint_values(&centre, &mut q);
-        let delta = scene.safe_distance + self.engine.margins[self.pair];
+        let delta = scene.safe_distance() + self.engine.margins[self.pair];
         let mut reach = vec![0.0; half.len()];
         let placed = [&pair.path_a, &pair.path_b].map(|path| joint_frames(scene, path, &q));
         self.engine.box_reach(self.pair, &placed, &half, &mut reach);
@@ -302,12 +302,12 @@ impl<P: Primitive> Job<'_, P> {
             return;
         }
         let scene = self.scene();
-        let pair = &scene.pairs[self.pair];
+        let pair = &scene.pairs()[self.pair];
         let config = self.config(
             pair.axes
                 .iter()
                 .zip(index)
-                .map(|(&k, &i)| scene.axes[k].value(i)),
+                .map(|(&k, &i)| scene.axes()[k].value(i)),
         );
         scene.joint_values(&config, q);
         if self.engine.pair_collides_after(self.pair, q, witness) {
@@ -324,7 +324,7 @@ impl<P: Primitive> Job<'_, P> {
         };
         let mut from = vec![0; known.grid.axes()];
         let mut to: Vec<usize> = known.grid.counts.iter().map(|n| n - 1).collect();
-        for (slot, &k) in self.scene().pairs[self.pair].axes.iter().enumerate() {
+        for (slot, &k) in self.scene().pairs()[self.pair].axes.iter().enumerate() {
             (from[k], to[k]) = (lo[slot] - known.origin[k], hi[slot] - known.origin[k]);
         }
         let mut index = from.clone();

@@ -190,7 +190,7 @@ type Driver = (usize, f64);
 impl FastEngine<DVec3> {
     /// The point-cloud method: trees over the bodies' point clouds.
     pub fn new(scene: Arc<Scene>) -> Self {
-        let clouds = scene.bodies.iter().map(|b| b.points.clone()).collect();
+        let clouds = scene.bodies().iter().map(|b| b.points.clone()).collect();
         Self::build(scene, clouds, None)
     }
 }
@@ -199,8 +199,8 @@ impl FastEngine<Piece> {
     /// The surface method: trees over the bodies' pieces (mesh triangles, whole
     /// primitives); `solid` counts a shape inside another body's closed mesh as a collision.
     pub fn surface(scene: Arc<Scene>, solid: bool) -> Self {
-        let pieces: Vec<Vec<Piece>> = scene.bodies.iter().map(body_pieces).collect();
-        let solids = solid.then(|| Solids::new(&scene.bodies));
+        let pieces: Vec<Vec<Piece>> = scene.bodies().iter().map(body_pieces).collect();
+        let solids = solid.then(|| Solids::new(scene.bodies()));
         Self::build(scene, pieces, solids)
     }
 }
@@ -223,7 +223,7 @@ impl<P: Primitive> FastEngine<P> {
             .collect();
         let extremes = prismatic_extremes(&scene);
         let gains = scene
-            .pairs
+            .pairs()
             .iter()
             .map(|pair| {
                 let body_gain = |body: usize, path: &[usize]| {
@@ -236,22 +236,22 @@ impl<P: Primitive> FastEngine<P> {
                 ga.iter().zip(&gb).map(|(x, y)| x + y).collect()
             })
             .collect();
-        let margins = vec![0.0; scene.pairs.len()];
+        let margins = vec![0.0; scene.pairs().len()];
         let spheres = trees
             .iter()
             .map(|t| t.bounding_sphere().unwrap_or((DVec3::ZERO, 0.0)))
             .collect();
         let drivers = scene
-            .pairs
+            .pairs()
             .iter()
             .map(|pair| {
                 [&pair.path_a, &pair.path_b].map(|path| {
                     path.iter()
                         .map(|&j| {
                             let (driver, multiplier) = drive(&scene, j);
-                            let axis = scene.axis_joints.iter().position(|&a| a == driver)?;
+                            let axis = scene.axis_joints().iter().position(|&a| a == driver)?;
                             let slot = pair.axes.iter().position(|&k| k == axis)?;
-                            (scene.tree.joints[j].kind != JointKind::Fixed)
+                            (scene.tree().joints[j].kind != JointKind::Fixed)
                                 .then_some((slot, multiplier.abs()))
                         })
                         .collect()
@@ -277,7 +277,7 @@ impl<P: Primitive> FastEngine<P> {
     pub fn certify_motion(mut self) -> Self {
         let scene = &self.scene;
         self.margins = scene
-            .pairs
+            .pairs()
             .iter()
             .zip(&self.gains)
             .map(|(p, gains)| {
@@ -285,7 +285,7 @@ impl<P: Primitive> FastEngine<P> {
                     .iter()
                     .zip(gains)
                     .map(|(&k, g)| {
-                        let a = &scene.axes[k];
+                        let a = &scene.axes()[k];
                         a.to_internal(a.step / 2.0) * g
                     })
                     .sum::<f64>()
@@ -310,7 +310,7 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
-        let first = self.scene.axes[self.scene.pairs[pair].axes[0]].count;
+        let first = self.scene.axes()[self.scene.pairs()[pair].axes[0]].count;
         self.pair_factor_slab(pair, 0..first, stats, progress)
     }
 
@@ -325,8 +325,8 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
-        let p = &self.scene.pairs[pair];
-        let first_count = self.scene.axes[p.axes[0]].count;
+        let p = &self.scene.pairs()[pair];
+        let first_count = self.scene.axes()[p.axes[0]].count;
         assert!(
             first.start < first.end && first.end <= first_count,
             "slab {first:?} of a first axis of {first_count} cells"
@@ -335,7 +335,7 @@ impl<P: Primitive> FastEngine<P> {
         let mut hi: Vec<usize> = p
             .axes
             .iter()
-            .map(|&k| self.scene.axes[k].count - 1)
+            .map(|&k| self.scene.axes()[k].count - 1)
             .collect();
         (lo[0], hi[0]) = (first.start, first.end - 1);
         self.pair_factor_within(pair, lo, hi, None, stats, progress)
@@ -353,7 +353,7 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
-        let axes = &self.scene.pairs[pair].axes;
+        let axes = &self.scene.pairs()[pair].axes;
         let lo: Vec<usize> = axes.iter().map(|&k| known.origin[k]).collect();
         let hi: Vec<usize> = axes
             .iter()
@@ -373,8 +373,8 @@ impl<P: Primitive> FastEngine<P> {
         stats: &Stats,
         progress: &(dyn Fn(u64) + Sync),
     ) -> PairFactor {
-        let p = &self.scene.pairs[pair];
-        let counts: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes[k].count).collect();
+        let p = &self.scene.pairs()[pair];
+        let counts: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes()[k].count).collect();
         assert!(
             lo.iter()
                 .zip(&hi)
@@ -406,7 +406,7 @@ impl<P: Primitive> FastEngine<P> {
 
     /// Every pair's factor, pairs one after another (each split across threads).
     pub fn factors(&self, stats: &Stats, progress: &(dyn Fn(u64) + Sync)) -> Vec<PairFactor> {
-        (0..self.scene.pairs.len())
+        (0..self.scene.pairs().len())
             .map(|p| self.pair_factor(p, stats, progress))
             .collect()
     }
@@ -414,12 +414,12 @@ impl<P: Primitive> FastEngine<P> {
     /// Cells over all factors: the work [`FastEngine::factors`] reports progress against.
     pub fn factor_cells(&self) -> u64 {
         self.scene
-            .pairs
+            .pairs()
             .iter()
             .map(|p| {
                 p.axes
                     .iter()
-                    .map(|&k| self.scene.axes[k].count as u64)
+                    .map(|&k| self.scene.axes()[k].count as u64)
                     .product::<u64>()
             })
             .sum()
@@ -439,9 +439,9 @@ impl<P: Primitive> FastEngine<P> {
     /// The exact distance (m) between the bodies of pair `pair` at `config` (task units):
     /// between point clouds or surfaces; 0 when, with `solid`, one body is inside the other.
     pub fn pair_distance(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> f64 {
-        let p = &self.scene.pairs[pair];
+        let p = &self.scene.pairs()[pair];
         self.scene.joint_values(config, q);
-        let tree = &self.scene.tree;
+        let tree = self.scene.tree();
         let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
         let distance = self.trees[p.a].min_distance(&self.trees[p.b], &(pose_b.inverse() * pose_a));
         if self.inside(p, &pose_a, &pose_b) {
@@ -472,14 +472,14 @@ impl<P: Primitive> FastEngine<P> {
         q: &[f64],
         witness: &mut Option<(u32, u32)>,
     ) -> bool {
-        let p = &self.scene.pairs[pair];
-        let tree = &self.scene.tree;
+        let p = &self.scene.pairs()[pair];
+        let tree = self.scene.tree();
         let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
         self.trees[p.a].any_within_after(
             &pose_a,
             &self.trees[p.b],
             &pose_b,
-            self.scene.safe_distance + self.margins[pair],
+            self.scene.safe_distance() + self.margins[pair],
             SLACK,
             witness,
         ) || self.inside(p, &pose_a, &pose_b)
@@ -497,7 +497,7 @@ impl<P: Primitive> super::CollisionEngine for FastEngine<P> {
 
     fn collides(&self, config: &[f64], q: &mut Vec<f64>) -> bool {
         self.scene.joint_values(config, q);
-        (0..self.scene.pairs.len()).any(|pair| self.pair_collides_at(pair, q))
+        (0..self.scene.pairs().len()).any(|pair| self.pair_collides_at(pair, q))
     }
 
     fn name(&self) -> &'static str {

@@ -37,7 +37,7 @@ impl<P: Primitive> FastEngine<P> {
         normal: &mut Option<DVec3>,
     ) -> Across {
         let scene = &self.scene;
-        let p = &scene.pairs[pair];
+        let p = &scene.pairs()[pair];
         let (pose_a, pose_b) = (placed[0].1, placed[1].1);
         let (tree_a, tree_b) = (&self.trees[p.a], &self.trees[p.b]);
         let enough = delta + 2.0 * SLACK;
@@ -73,7 +73,7 @@ impl<P: Primitive> FastEngine<P> {
                 let Some((slot, multiplier)) = self.drivers[pair][side][i] else {
                     continue;
                 };
-                let joint = &scene.tree.joints[path[i]];
+                let joint = &scene.tree().joints[path[i]];
                 let turn = half[slot] * multiplier;
                 let frame = &frames[i];
                 let axis = frame.transform_vector3(joint.axis).normalize();
