@@ -6,7 +6,7 @@
 use crate::checkpoint;
 use crate::collision::{
     CollisionEngine, Engine, Known, Method, Oracle, PairFactor, ReferenceEngine, Stats,
-    SurfaceReference, Variant,
+    SurfaceReference, Variant, Work,
 };
 use crate::cspace::{self, BodyMeta, CSpace, EngineStats, FactorMeta, Meta, FORMAT_VERSION};
 use crate::scene::Scene;
@@ -358,6 +358,104 @@ fn checkpoint_method(options: &ComputeOptions) -> String {
     )
 }
 
+/// A piece of the fast engine's work: pair `pair`'s factor over indices `first` of its first
+/// axis (the whole axis for a file's factor, a slab for a store's unit).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Piece {
+    pub(crate) pair: usize,
+    pub(crate) first: std::ops::Range<usize>,
+}
+
+impl Piece {
+    /// Pair `pair`'s whole factor.
+    pub(crate) fn whole(scene: &Scene, pair: usize) -> Piece {
+        let first = scene.pairs()[pair].axes[0];
+        Piece {
+            pair,
+            first: 0..scene.axes()[first].count,
+        }
+    }
+}
+
+/// Where finished pieces are kept, and found again when a run resumes: a checkpoint
+/// directory beside a `.npz`, or a store.
+pub(crate) trait Pieces {
+    /// The cells and the work of `piece` when it was finished before, whole and checked.
+    fn finished(&self, piece: &Piece) -> Result<Option<(Vec<u8>, Work)>>;
+    /// Keeps finished `piece`.
+    fn keep(&self, piece: &Piece, cells: &[u8], work: Work) -> Result<()>;
+}
+
+/// The one driver of the fast engine's work, for a file's factors and a store's units
+/// alike: `piece` taken from `pieces` where it was finished before, otherwise computed by
+/// `oracle` (with the occupancy alone wanted, over `known`'s box only where it can still
+/// change the C-space) and kept; its work counted in `stats` either way. The factor, and
+/// whether it was resumed.
+pub(crate) fn run_piece(
+    oracle: &Oracle,
+    piece: &Piece,
+    known: Option<&Known>,
+    pieces: Option<&dyn Pieces>,
+    stats: &Stats,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(PairFactor, bool)> {
+    let scene = oracle.scene();
+    let axes = scene.pairs()[piece.pair].axes.clone();
+    let mut shape: Vec<usize> = axes.iter().map(|&k| scene.axes()[k].count).collect();
+    shape[0] = piece.first.len();
+    let cells: usize = shape.iter().product();
+    if let Some(pieces) = pieces {
+        if let Some((found, work)) = pieces.finished(piece)? {
+            if found.len() == cells {
+                stats.add(work);
+                progress(found.len() as u64);
+                let factor = PairFactor {
+                    pair: piece.pair,
+                    shape,
+                    axes,
+                    cells: found,
+                };
+                return Ok((factor, true));
+            }
+        }
+    }
+    let before = stats.work();
+    let whole_axis = piece.first == Piece::whole(scene, piece.pair).first;
+    let factor = match known {
+        Some(known) => oracle.pair_factor_unknown(piece.pair, known, stats, progress),
+        None if whole_axis => oracle.pair_factor(piece.pair, stats, progress),
+        None => oracle.pair_factor_slab(piece.pair, piece.first.clone(), stats, progress),
+    };
+    if let Some(pieces) = pieces {
+        pieces.keep(piece, &factor.cells, stats.work() - before)?;
+    }
+    Ok((factor, false))
+}
+
+/// A checkpoint's pieces: whole factors, each found by everything its pair's decision
+/// depends on (the pair's hash) and the method the checkpoint is for.
+struct CheckpointPieces<'a> {
+    checkpoint: &'a checkpoint::Checkpoint,
+    scene: &'a Scene,
+}
+
+impl Pieces for CheckpointPieces<'_> {
+    fn finished(&self, piece: &Piece) -> Result<Option<(Vec<u8>, Work)>> {
+        let pair = &self.scene.pairs()[piece.pair];
+        let cells = pair
+            .axes
+            .iter()
+            .map(|&k| self.scene.axes()[k].count)
+            .product();
+        Ok(self.checkpoint.load(&pair.hash, cells))
+    }
+
+    fn keep(&self, piece: &Piece, cells: &[u8], work: Work) -> Result<()> {
+        self.checkpoint
+            .save(&self.scene.pairs()[piece.pair].hash, cells, work)
+    }
+}
+
 /// The order in which pairs decide the occupancy alone, each against the cells the pairs
 /// before it marked: pairs of few axes first, since their factors are small and their
 /// collisions cover many cells of the pairs after them (on scene (a) of
@@ -400,26 +498,13 @@ fn fast(
         Some(known) => known.mark(&factor),
         None => factors.push(factor),
     };
+    let saved = checkpoint.map(|checkpoint| CheckpointPieces { checkpoint, scene });
     for p in order {
-        let axes = scene.pairs()[p].axes.clone();
-        let shape: Vec<usize> = axes.iter().map(|&k| scene.axes()[k].count).collect();
-        let cells: usize = shape.iter().product();
-        let hash = &scene.pairs()[p].hash;
-        let taken = match reusable(scene, p, old) {
-            Some(cells) => {
-                reused.push(scene.pair_name(p).to_string());
-                Some(cells)
-            }
-            None => checkpoint
-                .and_then(|c| c.load(hash, cells))
-                .map(|(cells, work)| {
-                    resumed.push(scene.pair_name(p).to_string());
-                    stats.add(work);
-                    cells
-                }),
-        };
-        if let Some(cells) = taken {
+        if let Some(cells) = reusable(scene, p, old) {
+            reused.push(scene.pair_name(p).to_string());
             progress(cells.len() as u64);
+            let axes = scene.pairs()[p].axes.clone();
+            let shape = axes.iter().map(|&k| scene.axes()[k].count).collect();
             keep(PairFactor {
                 pair: p,
                 shape,
@@ -428,13 +513,12 @@ fn fast(
             });
             continue;
         }
-        let before = stats.work();
-        let factor = match &whole {
-            Some(known) => oracle.pair_factor_unknown(p, known, &stats, progress),
-            None => oracle.pair_factor(p, &stats, progress),
-        };
-        if let Some(c) = checkpoint {
-            c.save(hash, &factor.cells, stats.work() - before)?;
+        let piece = Piece::whole(scene, p);
+        let sink = saved.as_ref().map(|s| s as &dyn Pieces);
+        let (factor, was_resumed) =
+            run_piece(oracle, &piece, whole.as_ref(), sink, &stats, progress)?;
+        if was_resumed {
+            resumed.push(scene.pair_name(p).to_string());
         }
         keep(factor);
     }

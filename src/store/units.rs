@@ -3,6 +3,7 @@
 //! store's metadata formed from the units' markers.
 
 use super::*;
+use crate::compute::{run_piece, Piece, Pieces};
 
 impl Store {
     pub(super) fn run_factor(&self, oracle: &Oracle, pair: usize, slab: usize) -> Result<Done> {
@@ -16,18 +17,13 @@ impl Store {
         }
         let end = (start + length).min(counts[0]);
         let stats = Stats::default();
-        let factor = oracle.pair_factor_slab(pair, start..end, &stats, &|_| {});
-        let occupied = factor.cells.iter().filter(|&&c| c == 1).count() as u64;
-        // Edge chunks of a regular grid are whole chunks, padded beyond the array.
-        let mut cells = factor.cells;
-        cells.resize(length * counts[1..].iter().product::<usize>(), 0);
-        let mut index = vec![0u64; counts.len()];
-        index[0] = slab as u64;
-        self.array(&factor_name(scene, pair))?
-            .store_chunk(&index, cells)
-            .map_err(|e| zarr_error(&self.path, e))?;
+        let piece = Piece {
+            pair,
+            first: start..end,
+        };
+        let (factor, _) = run_piece(oracle, &piece, None, Some(self), &stats, &|_| {})?;
         Ok(Done {
-            occupied_cells: occupied,
+            occupied_cells: factor.cells.iter().filter(|&&c| c == 1).count() as u64,
             work: stats.work(),
         })
     }
@@ -90,7 +86,9 @@ impl Store {
             let origin = ranges.iter().map(|r| r.start).collect();
             let known = Known::of_box(&cells, origin, &extent);
             for p in decided {
-                known.mark(&oracle.pair_factor_unknown(p, &known, &stats, &|_| {}));
+                let piece = Piece::whole(scene, p);
+                let (factor, _) = run_piece(oracle, &piece, Some(&known), None, &stats, &|_| {})?;
+                known.mark(&factor);
             }
             combined = cells.into_iter().map(AtomicU8::into_inner).collect();
         }
@@ -178,5 +176,31 @@ impl Store {
         root.store_metadata()
             .map_err(|e| zarr_error(&self.path, e))?;
         Ok(meta)
+    }
+}
+
+/// A store's pieces: the slabs of its factor units, each written into its factor's chunk.
+impl Pieces for Store {
+    /// None: a store's units are resumed by their markers before they are run
+    /// ([`Store::missing`]), and a unit asked to run is computed again, so that running a
+    /// unit again repairs its chunk rather than trusting it.
+    fn finished(&self, _piece: &Piece) -> Result<Option<(Vec<u8>, Work)>> {
+        Ok(None)
+    }
+
+    fn keep(&self, piece: &Piece, cells: &[u8], _work: Work) -> Result<()> {
+        let p = &self.scene.pairs()[piece.pair];
+        let counts: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes()[k].count).collect();
+        // Edge chunks of a regular grid are whole chunks, padded beyond the array.
+        let mut whole = cells.to_vec();
+        whole.resize(
+            self.plan.slabs[piece.pair] * counts[1..].iter().product::<usize>(),
+            0,
+        );
+        let mut index = vec![0u64; counts.len()];
+        index[0] = (piece.first.start / self.plan.slabs[piece.pair]) as u64;
+        self.array(&factor_name(&self.scene, piece.pair))?
+            .store_chunk(&index, whole)
+            .map_err(|e| zarr_error(&self.path, e))
     }
 }
