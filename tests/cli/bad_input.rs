@@ -211,7 +211,7 @@ fn cases() -> Vec<Case> {
     .collect()
 }
 
-/// Bad inputs: URDF: the document.
+/// Bad inputs: URDF: the document. Long because it is a table, one entry per case.
 fn urdf_the_document_cases() -> Vec<Case> {
     vec![
         case(
@@ -271,7 +271,7 @@ fn urdf_the_document_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: URDF: numbers (1 of 2).
+/// Bad inputs: URDF: numbers (1 of 2). Long because it is a table, one entry per case.
 fn urdf_numbers_1_cases() -> Vec<Case> {
     vec![
         case(
@@ -400,7 +400,7 @@ fn urdf_numbers_1_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: URDF: numbers (2 of 2).
+/// Bad inputs: URDF: numbers (2 of 2). Long because it is a table, one entry per case.
 fn urdf_numbers_2_cases() -> Vec<Case> {
     vec![
         case(
@@ -495,7 +495,7 @@ fn urdf_numbers_2_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: meshes (1 of 2).
+/// Bad inputs: meshes (1 of 2). Long because it is a table, one entry per case.
 fn meshes_1_cases() -> Vec<Case> {
     vec![
         case(
@@ -628,7 +628,7 @@ fn meshes_1_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: meshes (2 of 2).
+/// Bad inputs: meshes (2 of 2). Long because it is a table, one entry per case.
 fn meshes_2_cases() -> Vec<Case> {
     vec![
         case(
@@ -680,7 +680,7 @@ fn meshes_2_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: point clouds that would not fit.
+/// Bad inputs: point clouds that would not fit. Long because it is a table, one entry per case.
 fn point_clouds_that_would_cases() -> Vec<Case> {
     vec![
         case(
@@ -715,7 +715,7 @@ fn point_clouds_that_would_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: SRDF.
+/// Bad inputs: SRDF. Long because it is a table, one entry per case.
 fn srdf_cases() -> Vec<Case> {
     vec![
         case(
@@ -761,7 +761,7 @@ fn srdf_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: xacro, packages, MoveIt SRDFs (1 of 2).
+/// Bad inputs: xacro, packages, MoveIt SRDFs (1 of 2). Long because it is a table, one entry per case.
 fn xacro_packages_moveit_srdfs_1_cases() -> Vec<Case> {
     vec![
         case(
@@ -886,7 +886,7 @@ fn xacro_packages_moveit_srdfs_1_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: xacro, packages, MoveIt SRDFs (2 of 2).
+/// Bad inputs: xacro, packages, MoveIt SRDFs (2 of 2). Long because it is a table, one entry per case.
 fn xacro_packages_moveit_srdfs_2_cases() -> Vec<Case> {
     vec![
         case(
@@ -961,7 +961,7 @@ fn xacro_packages_moveit_srdfs_2_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: scenes composed in the task file.
+/// Bad inputs: scenes composed in the task file. Long because it is a table, one entry per case.
 fn scenes_composed_in_the_cases() -> Vec<Case> {
     vec![
         case(
@@ -1036,7 +1036,7 @@ fn scenes_composed_in_the_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: task file (1 of 2).
+/// Bad inputs: task file (1 of 2). Long because it is a table, one entry per case.
 fn task_file_1_cases() -> Vec<Case> {
     vec![
         case(
@@ -1169,7 +1169,7 @@ fn task_file_1_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: task file (2 of 2).
+/// Bad inputs: task file (2 of 2). Long because it is a table, one entry per case.
 fn task_file_2_cases() -> Vec<Case> {
     vec![
         case(
@@ -1227,7 +1227,7 @@ fn task_file_2_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: path and configuration CSV.
+/// Bad inputs: path and configuration CSV. Long because it is a table, one entry per case.
 fn path_and_configuration_csv_cases() -> Vec<Case> {
     vec![
         case(
@@ -1314,7 +1314,7 @@ fn path_and_configuration_csv_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: C-space files (1 of 2).
+/// Bad inputs: C-space files (1 of 2). Long because it is a table, one entry per case.
 fn c_space_files_1_cases() -> Vec<Case> {
     vec![
         case(
@@ -1440,7 +1440,7 @@ fn c_space_files_1_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: C-space files (2 of 2).
+/// Bad inputs: C-space files (2 of 2). Long because it is a table, one entry per case.
 fn c_space_files_2_cases() -> Vec<Case> {
     vec![
         case(
@@ -1478,7 +1478,7 @@ fn c_space_files_2_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: outputs that would destroy inputs, or cannot be written.
+/// Bad inputs: outputs that would destroy inputs, or cannot be written. Long because it is a table, one entry per case.
 fn outputs_that_would_destroy_cases() -> Vec<Case> {
     vec![
         case(
@@ -1558,7 +1558,7 @@ fn outputs_that_would_destroy_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: flags (1 of 3).
+/// Bad inputs: flags (1 of 3). Long because it is a table, one entry per case.
 fn flags_1_cases() -> Vec<Case> {
     vec![
         case(
@@ -1682,7 +1682,7 @@ fn flags_1_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: flags (2 of 3).
+/// Bad inputs: flags (2 of 3). Long because it is a table, one entry per case.
 fn flags_2_cases() -> Vec<Case> {
     vec![
         case(
@@ -1807,7 +1807,7 @@ fn flags_2_cases() -> Vec<Case> {
     ]
 }
 
-/// Bad inputs: flags (3 of 3).
+/// Bad inputs: flags (3 of 3). Long because it is a table, one entry per case.
 fn flags_3_cases() -> Vec<Case> {
     vec![
         case(

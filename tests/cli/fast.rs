@@ -532,6 +532,8 @@ fn occupancy_only_equals_the_reference_with_fewer_exact_checks() {
 /// A C-space without factors (`--occupancy-only`, the reference engine) names the pairs
 /// that block a start, and `query --blocking` the pairs of a cell, from the task: the
 /// factors' answer; not for the paper's CheckLap as printed, which no fast engine gives.
+/// Long because each way of naming the pairs (planning, `query --blocking`, the refusals)
+/// is checked against the same three files.
 #[test]
 fn pairs_of_a_cspace_without_factors_are_named_from_the_task() {
     let g = Fixture::new();

@@ -85,6 +85,7 @@ fn slice_cells_land_on_pixels_of_their_pairs_colour() {
     }
 }
 
+/// Long because it renders every kind of picture once and checks each, sharing one C-space.
 #[test]
 fn pictures_are_deterministic_and_the_commands_make_them() {
     let f = Fixture::new();

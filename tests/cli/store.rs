@@ -176,6 +176,7 @@ fn not_spanning_the_cut(path: &Path) -> Vec<String> {
 /// With the occupancy alone wanted, chunks cutting the first two axes: the pairs spanning
 /// them are decided in the occupancy units and store no factor, turret 2's pairs (axes 3
 /// and 4) are factor units. One process, shards run twice, and the `.npz` agree.
+/// Long because the shard orders it compares share one task and one reference store.
 #[test]
 fn an_occupancy_only_store_holds_the_npz_occupancy_and_shards_write_the_same_bytes() {
     let f = Fixture::new();

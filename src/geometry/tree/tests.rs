@@ -278,6 +278,8 @@ fn sheet(n: usize, size: f64, z: impl Fn(f64, f64) -> f64) -> Vec<Piece> {
 /// closer than the planes are apart, and `reaches_beyond` answers as the items do, on two
 /// gently curved sheets facing each other (where the planes prune) and on soups; the
 /// exact search, which prunes across them, agrees with brute force.
+/// Long because it builds the trees, the witness planes and the brute-force check of every
+/// pruned pair in one place, each step short.
 #[test]
 fn witness_planes_bound_the_pairs_they_prune() {
     let mut rng = Rng(0x91A7_0001);
