@@ -4,8 +4,10 @@
 //! is found by a key over everything its cells depend on (the pair's or the scene's input
 //! hash, the engine, the method, motion certification), so a changed input never resumes a
 //! stale piece; a file that is damaged, truncated or from another version
-//! is ignored and computed again. Files are written atomically, so a kill at any moment
-//! leaves either a whole factor or none.
+//! is ignored and computed again. Each file carries its own identity (its key and method) as
+//! well as its content's hash, so a piece copied or renamed over another's file is refused
+//! rather than taken for it. Files are written atomically, so a kill at any moment leaves
+//! either a whole factor or none.
 
 use crate::collision::Work;
 use crate::cspace::sha256_hex;
@@ -15,10 +17,15 @@ use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8] = b"cspace-factor 1\n";
+/// Version 2 pieces name their key and method; version 1 pieces (without them) are ignored.
+const MAGIC: &[u8] = b"cspace-factor 2\n";
 
 #[derive(Serialize, Deserialize)]
 struct Header {
+    /// What the piece is: the key it was saved under (a pair's input hash, a block of a
+    /// scene's cells) and the method that computed it.
+    key: String,
+    method: String,
     cells: usize,
     sha256: String,
     work: Work,
@@ -57,7 +64,9 @@ impl Checkpoint {
             let end = rest.iter().position(|&b| b == b'\n')?;
             let header: Header = serde_json::from_slice(&rest[..end]).ok()?;
             let data = &rest[end + 1..];
-            let whole = header.cells == cells
+            let whole = header.key == key
+                && header.method == self.method
+                && header.cells == cells
                 && data.len() == cells
                 && data.iter().all(|&v| v <= 1)
                 && sha256_hex(data) == header.sha256;
@@ -72,6 +81,8 @@ impl Checkpoint {
     /// Saves a finished piece under `key`.
     pub fn save(&self, key: &str, cells: &[u8], work: Work) -> Result<()> {
         let header = Header {
+            key: key.into(),
+            method: self.method.clone(),
             cells: cells.len(),
             sha256: sha256_hex(cells),
             work,
@@ -124,6 +135,12 @@ mod tests {
         std::fs::write(&file, &bytes).unwrap();
         assert_eq!(c.load("abc", 4), None, "a changed cell");
         assert!(!file.exists(), "a damaged file is removed");
+        // A whole piece of the same size copied over another's file is not taken for it.
+        c.save("abc", &[0, 1, 1, 0], work).unwrap();
+        c.save("xyz", &[1, 1, 1, 1], work).unwrap();
+        std::fs::copy(c.file("abc"), c.file("xyz")).unwrap();
+        assert_eq!(c.load("xyz", 4), None, "a piece under another's name");
+        assert_eq!(c.load("abc", 4), Some((vec![0, 1, 1, 0], work)));
         c.remove().unwrap();
         assert!(!dir.path().join("ck").exists());
     }

@@ -272,3 +272,63 @@ fn a_six_axis_sweep_fills_cells_in_task_order() {
         occupancy.len()
     );
 }
+
+/// A checkpoint piece copied over another piece's file of the same size is refused on
+/// resumption, not taken for it: the resumed C-space is the same bytes as a fresh one.
+#[test]
+fn a_checkpoint_piece_under_another_pieces_name_is_not_resumed() {
+    use cspace::scene::{LoadOptions, Scene};
+    use cspace::{compute, ComputeOptions};
+    let f = Fixture::new();
+    let task = f.double_turret();
+    let options = LoadOptions {
+        steps: Some(vec![10.0]),
+        ..LoadOptions::default()
+    };
+    let scene = std::sync::Arc::new(Scene::load(&task, &options).unwrap());
+    let fresh = compute(&scene, &ComputeOptions::default(), &|_| {}).unwrap();
+    let dir = f.path("ck");
+    let with_checkpoint = ComputeOptions {
+        checkpoint: Some(&dir),
+        ..ComputeOptions::default()
+    };
+    compute(&scene, &with_checkpoint, &|_| {}).unwrap();
+    // Two pieces of the same size, one with collisions and one without, swapped.
+    let mut pieces: Vec<(std::path::PathBuf, Vec<u8>)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| {
+            let path = e.unwrap().path();
+            let bytes = std::fs::read(&path).unwrap();
+            (path, bytes)
+        })
+        .collect();
+    pieces.sort();
+    let (a, b) = pieces
+        .iter()
+        .enumerate()
+        .find_map(|(i, (pa, a))| {
+            pieces[i + 1..]
+                .iter()
+                .find(|(_, b)| b.len() == a.len() && b != a)
+                .map(|(pb, _)| (pa.clone(), pb.clone()))
+        })
+        .expect("two pieces of one size");
+    let (bytes_a, bytes_b) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    std::fs::write(&a, &bytes_b).unwrap();
+    std::fs::write(&b, &bytes_a).unwrap();
+    let resumed = compute(&scene, &with_checkpoint, &|_| {}).unwrap();
+    assert!(
+        resumed.occupancy() == fresh.occupancy(),
+        "the occupancy changed"
+    );
+    assert!(
+        resumed.factors() == fresh.factors(),
+        "a swapped piece was taken for the factor whose file it sat in"
+    );
+    let stats = resumed.meta().stats.as_ref().unwrap();
+    assert_eq!(
+        stats.resumed_factors.len(),
+        scene.pairs().len() - 2,
+        "every piece but the two swapped is resumed"
+    );
+}
