@@ -84,8 +84,8 @@ fn cells_of(shape: &[usize]) -> Option<u64> {
 }
 
 /// The metadata's own consistency: axes that are grids, factors over existing axes. Returns
-/// the grid's shape.
-fn check_meta(meta: &Meta) -> Result<Vec<usize>, String> {
+/// the grid's shape. Every reader applies it, of `.npz` files and of stores alike.
+pub(crate) fn check_meta(meta: &Meta) -> Result<Vec<usize>, String> {
     if meta.axes.is_empty() {
         return Err("`meta.axes` is empty".into());
     }

@@ -81,9 +81,7 @@ impl StoredCSpace {
     /// checked against it. No cells are read.
     pub fn open(path: &Path) -> Result<StoredCSpace> {
         let (storage, meta) = open_finished(path)?;
-        if meta.axes.is_empty() || meta.axes.iter().any(|a| a.count == 0) {
-            return Err(bad(path, "its metadata has an empty grid"));
-        }
+        crate::cspace::check_meta(&meta).map_err(|m| bad(path, format!("cspace_meta: {m}")))?;
         if !path.join(".cspace").join("done").is_dir() {
             return Err(bad(
                 path,

@@ -410,9 +410,28 @@ fn bad_store_input_is_refused() {
         .find(|k| k.starts_with("occupancy/c"))
         .cloned()
         .unwrap();
+    let whole = std::fs::read(store.join(&chunk)).unwrap();
     std::fs::write(store.join(&chunk), b"not zstd").unwrap();
     let err = run_err(&["info", s(&store)]);
     assert!(err.contains("s.zarr"), "{err}");
+    std::fs::write(store.join(&chunk), whole).unwrap();
+    run_ok(&["info", s(&store)]);
+    // Metadata the `.npz` reader refuses is refused in a store too: a zero step.
+    let root = store.join("zarr.json");
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&root).unwrap()).unwrap();
+    doc["attributes"]["cspace_meta"]["axes"][0]["step"] = serde_json::json!(0.0);
+    std::fs::write(&root, serde_json::to_vec(&doc).unwrap()).unwrap();
+    for command in [
+        vec!["info", s(&store)],
+        vec!["export", s(&store), "--npy", "x.npy"],
+    ] {
+        let err = run_err(&command);
+        assert!(
+            err.contains("cspace_meta") && err.contains("step 0 is not positive"),
+            "{command:?}: {err}"
+        );
+    }
 }
 
 /// The example computed into a store of 180 small chunks (1 x 5 x 60 x 15 cells), and as
