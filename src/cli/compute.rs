@@ -3,7 +3,7 @@ use anyhow::Context;
 use cspace::collision::Variant;
 use cspace::scene::{parse_config, LoadOptions, Scene};
 use cspace::{compute, work, ComputeOptions, Engine, Method};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
@@ -187,6 +187,17 @@ fn checkpoint_dir(args: &Args, inputs: &[PathBuf]) -> anyhow::Result<Option<Path
             !inputs.iter().any(|i| i.starts_with(dir)),
             "--checkpoint {}: holds an input of this command; choose another directory",
             dir.display()
+        );
+        // The directory is removed once the output is written: it must not be the output
+        // nor hold it.
+        let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        anyhow::ensure!(
+            !absolute(&args.out).starts_with(absolute(dir)),
+            "--checkpoint {}: is --out {} or holds it; choose another directory (by default \
+             .{}.checkpoint beside the output)",
+            dir.display(),
+            args.out.display(),
+            args.out.file_name().unwrap_or_default().to_string_lossy()
         );
     }
     Ok(checkpoint)

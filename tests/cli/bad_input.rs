@@ -1562,6 +1562,37 @@ fn outputs_that_would_destroy_cases() -> Vec<Case> {
 fn flags_1_cases() -> Vec<Case> {
     vec![
         case(
+            "compute with the checkpoint directory at the output",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "compute",
+                    s(&task),
+                    "--out",
+                    &p(f, "c.npz"),
+                    "--checkpoint",
+                    &p(f, "c.npz"),
+                ])
+            },
+            &["--checkpoint", "c.npz", "is --out", "or holds it"],
+        ),
+        case(
+            "compute with the output inside the checkpoint directory",
+            |f| {
+                let task = f.ball_and_box("");
+                std::fs::create_dir_all(f.path("ck")).unwrap();
+                args(&[
+                    "compute",
+                    s(&task),
+                    "--out",
+                    &p(f, "ck/c.npz"),
+                    "--checkpoint",
+                    &p(f, "ck"),
+                ])
+            },
+            &["--checkpoint", "ck", "is --out", "or holds it"],
+        ),
+        case(
             "compute with 100000 threads",
             |f| {
                 let task = f.ball_and_box("");
