@@ -275,7 +275,10 @@ impl CollisionEngine for Oracle {
 /// `Scene`, the viewer's server) holds so that repeated calls share them.
 pub struct Oracles {
     scene: Arc<Scene>,
-    built: std::sync::Mutex<Vec<Arc<Oracle>>>,
+    /// One slot per method and motion certification, each filled on first use: building
+    /// one oracle never holds up a caller of another (the viewer serves sections from one
+    /// while a plan builds another).
+    built: [std::sync::OnceLock<Arc<Oracle>>; 6],
 }
 
 impl Oracles {
@@ -283,7 +286,7 @@ impl Oracles {
     pub fn new(scene: Arc<Scene>) -> Self {
         Oracles {
             scene,
-            built: std::sync::Mutex::new(Vec::new()),
+            built: Default::default(),
         }
     }
 
@@ -294,19 +297,20 @@ impl Oracles {
 
     /// The oracle of `method`, its safe distance widened when `certify_motion`.
     pub fn get(&self, method: Method, certify_motion: bool) -> Arc<Oracle> {
-        let mut built = self.built.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(o) = built
-            .iter()
-            .find(|o| o.method == method && o.certify_motion == certify_motion)
-        {
-            return o.clone();
-        }
-        let mut oracle = Oracle::new(self.scene.clone(), method);
-        if certify_motion {
-            oracle = oracle.certify_motion();
-        }
-        let oracle = Arc::new(oracle);
-        built.push(oracle.clone());
-        oracle
+        let slot = match method {
+            Method::PointCloud => 0,
+            Method::Surface { solid: false } => 2,
+            Method::Surface { solid: true } => 4,
+        } + usize::from(certify_motion);
+        self.built[slot]
+            .get_or_init(|| {
+                let oracle = Oracle::new(self.scene.clone(), method);
+                Arc::new(if certify_motion {
+                    oracle.certify_motion()
+                } else {
+                    oracle
+                })
+            })
+            .clone()
     }
 }

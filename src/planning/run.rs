@@ -373,24 +373,25 @@ fn grid_ends(
     request: &PlanRequest,
 ) -> Result<std::result::Result<[Vec<usize>; 2], PlanStatus>> {
     let scene = oracles.scene();
-    let mut cells = Vec::with_capacity(2);
-    for (config, location) in [(&request.start, "start"), (&request.goal, "goal")] {
+    // The cell of one end, or the pairs that block it.
+    let end = |config: &[f64], location: &str| -> Result<std::result::Result<_, _>> {
         let index = regions.meta().cell_of(config, location)?;
-        if regions::occupied(regions, &index)? {
-            let namer = BlockingPairs::with_oracles(regions, Some(scene), |_, method| {
-                oracles.get(method, false)
-            });
-            let (_, pairs) = namer.at(&index)?;
-            return Ok(Err(if location == "start" {
-                PlanStatus::InvalidStart { pairs }
-            } else {
-                PlanStatus::InvalidGoal { pairs }
-            }));
+        if !regions::occupied(regions, &index)? {
+            return Ok(Ok(index));
         }
-        cells.push(index);
+        let namer = BlockingPairs::with_oracles(regions, Some(scene), |_, method| {
+            oracles.get(method, false)
+        });
+        Ok(Err(namer.at(&index)?.1))
+    };
+    let start = match end(&request.start, "start")? {
+        Ok(cell) => cell,
+        Err(pairs) => return Ok(Err(PlanStatus::InvalidStart { pairs })),
+    };
+    match end(&request.goal, "goal")? {
+        Ok(goal) => Ok(Ok([start, goal])),
+        Err(pairs) => Ok(Err(PlanStatus::InvalidGoal { pairs })),
     }
-    let [start, goal]: [Vec<usize>; 2] = cells.try_into().expect("two ends");
-    Ok(Ok([start, goal]))
 }
 
 /// A grid search's answer into `outcome`; the path (cell values) when found.
