@@ -176,6 +176,9 @@ class CSpace:
 def load(path: _Path) -> CSpace:
     """Reads a C-space file (.npz) written by `cspace compute` or CSpace.save."""
 
+def read_store_box(path: _Path, array: str, starts: Sequence[int], stops: Sequence[int]) -> Any:
+    """The cells of a finished store's array over a box, each chunk checked as it is read."""
+
 def compare(first: CSpace, second: CSpace) -> dict[str, Any]:
     """Where two C-spaces over the same grid differ, cell counts and per pair."""
 def write_example(directory: _Path) -> str:

@@ -8,73 +8,73 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     CspaceError,
     PyException,
     "Base class of every error cspace raises."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     FileError,
     CspaceError,
     "A file could not be read or written."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     OutputError,
     CspaceError,
     "An output path cannot be used (it is an input, or its directory cannot be written)."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     TooLargeError,
     CspaceError,
     "Work, memory or output beyond a limit, refused before it starts."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     TaskError,
     CspaceError,
     "The task is not valid TOML, or a field has a value that cannot be used."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     UrdfError,
     CspaceError,
     "The URDF could not be parsed or describes an invalid robot."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     XacroError,
     CspaceError,
     "A xacro file could not be expanded."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     SrdfError,
     CspaceError,
     "The SRDF could not be parsed or names unknown links."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     MeshError,
     CspaceError,
     "A mesh file could not be read or is unusable."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     PackageNotFoundError,
     CspaceError,
     "A package:// URI names a package on no search path."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     MismatchError,
     CspaceError,
     "Two C-spaces that must share their grid do not."
 );
 pyo3::create_exception!(
-    _cspace,
+    cspace,
     CSpaceFileError,
     CspaceError,
     "A C-space file is not one this version can read."

@@ -26,6 +26,61 @@ fn load(py: Python<'_>, path: PathBuf) -> PyResult<CSpace> {
     Ok(CSpace { inner })
 }
 
+/// The cells of `array` ("occupancy", or a factor's pair name "a--b") of the finished store
+/// at `path` over the box `starts..stops` (one pair per axis of the array), read chunk by
+/// chunk and each chunk checked against its unit's record (count and content hash), as
+/// every reader of cspace's checks them: `cspace.distributed.open` builds Dask arrays of it.
+#[pyfunction]
+fn read_store_box<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    array: &str,
+    starts: Vec<usize>,
+    stops: Vec<usize>,
+) -> PyResult<Bound<'py, numpy::PyArray<u8, numpy::IxDyn>>> {
+    use cspace::cspace::Regions;
+    use numpy::PyArrayMethods;
+    if starts.len() != stops.len() || starts.iter().zip(&stops).any(|(a, b)| a > b) {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "starts {starts:?} and stops {stops:?}: give one start and one stop, no smaller, per axis"
+        )));
+    }
+    let ranges: Vec<std::ops::Range<usize>> =
+        starts.iter().zip(&stops).map(|(&a, &b)| a..b).collect();
+    let cancel = AtomicBool::new(false);
+    let cells = off_the_gil(
+        py,
+        &cancel,
+        || {
+            let store = cspace::store::StoredCSpace::open(&path)?;
+            if array == "occupancy" {
+                return store.occupancy_in(&ranges);
+            }
+            let k = store
+                .meta()
+                .factors
+                .iter()
+                .position(|f| format!("{}--{}", f.a, f.b) == array)
+                .ok_or_else(|| cspace::Error::Setting {
+                    setting: cspace::Setting::Factor,
+                    message: format!(
+                        "{array:?}: the store holds \"occupancy\" and the factors {:?}",
+                        store
+                            .meta()
+                            .factors
+                            .iter()
+                            .map(|f| format!("{}--{}", f.a, f.b))
+                            .collect::<Vec<_>>()
+                    ),
+                })?;
+            store.factor(k, &ranges)
+        },
+        |_| Ok(()),
+    )?;
+    let shape: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
+    numpy::PyArray::from_vec(py, cells).reshape(shape)
+}
+
 /// Where two C-spaces over the same grid differ: a dict with "cells", "occupied_either",
 /// "only_first", "only_second" and, per pair with factors in both, the differing cells its
 /// factors account for ("pairs").
@@ -55,6 +110,7 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CSpace>()?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(read_store_box, m)?)?;
     m.add_function(wrap_pyfunction!(write_example, m)?)?;
     let py = m.py();
     m.add("CspaceError", py.get_type::<CspaceError>())?;

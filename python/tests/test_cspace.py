@@ -421,3 +421,16 @@ def test_each_function_has_its_own_docstring():
     assert "example" in cspace.write_example.__doc__
     assert issubclass(cspace.SettingError, ValueError) and issubclass(cspace.SettingError, cspace.CspaceError)
     assert issubclass(cspace.BlockedError, cspace.ConfigError) and issubclass(cspace.ConfigError, ValueError)
+
+
+def test_every_error_class_survives_pickling():
+    """Dask and multiprocessing carry a worker's exception back pickled: each class must be
+    found again by its module and name (it was `_cspace.X`, which no import finds)."""
+    import pickle
+
+    classes = [v for v in vars(cspace).values()
+               if isinstance(v, type) and issubclass(v, Exception) and v.__module__ == "cspace"]
+    assert len(classes) >= 14, classes
+    for cls in classes:
+        again = pickle.loads(pickle.dumps(cls("a message")))
+        assert type(again) is cls and str(again) == "a message", cls

@@ -57,6 +57,36 @@ def test_a_store_computed_on_a_cluster_equals_the_npz(task, expected, client, tm
     assert before == after
 
 
+def test_an_altered_chunk_is_refused_by_cspace_s_readers_and_dask(task, expected, client,
+                                                                   tmp_path):
+    store = tmp_path / "dt.zarr"
+    cspace.distributed.compute(task, store, client, chunks=[1, 15, 60, 15], progress=False)
+    occupancy = cspace.distributed.open(store)
+    assert occupancy.chunks[1:] == ((15,), (60,), (15,))
+    assert np.array_equal(occupancy.compute(), expected.occupancy)
+    factor = next(iter(expected.factors))
+    assert np.array_equal(cspace.distributed.open(store, factor).compute(),
+                          expected.factors[factor])
+    # A chunk rolled by one cell keeps its count of occupied cells: zarr-python and
+    # dask.array.from_zarr take it, cspace's readers refuse it by its content hash.
+    z = zarr.open(str(store), mode="r+")
+    index = next(i for i in range(60) if expected.occupancy[i].any())
+    z["occupancy"][index] = np.roll(z["occupancy"][index], 1)
+    assert not np.array_equal(z["occupancy"][:], expected.occupancy)
+    with pytest.raises(cspace.CSpaceFileError, match="content hash differs"):
+        cspace.load(store)
+    with pytest.raises(cspace.CSpaceFileError, match="content hash differs"):
+        cspace.distributed.open(store).compute()
+    # Blocks other than the altered one read as they were.
+    assert np.array_equal(cspace.distributed.open(store)[index + 1:].compute(),
+                          expected.occupancy[index + 1:])
+    for bad, error in [("g1--nothing", cspace.SettingError), ("../x", ValueError)]:
+        with pytest.raises(error):
+            cspace.distributed.open(store, bad)
+    with pytest.raises(cspace.CSpaceFileError):
+        cspace.distributed.open(tmp_path / "missing.zarr")
+
+
 def test_an_occupancy_only_store_computed_on_a_cluster_equals_the_npz(task, expected, client,
                                                                       tmp_path):
     store = tmp_path / "alone.zarr"

@@ -14,8 +14,8 @@
 //! is refused for another task.
 //!
 //! A finished store is read without loading it ([`open`], [`StoredCSpace`]): boxes of cells
-//! are assembled from chunks, each checked against its unit's marker as it is read, and a
-//! planner looks cells up through a bounded [`ChunkCache`].
+//! are assembled from chunks, each checked against its unit's marker (count and content
+//! hash) as it is read, and a planner looks cells up through a bounded [`ChunkCache`].
 
 use crate::collision::Method;
 use crate::collision::{Known, Oracle, Stats, Work};
@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicU8;
 use std::sync::Arc;
-use zarrs::array::{Array, ArrayBuilder, ArraySubset};
+use zarrs::array::{Array, ArrayBuilder};
 use zarrs::filesystem::FilesystemStore;
 use zarrs::group::{Group, GroupBuilder};
 
@@ -102,6 +102,11 @@ struct Plan {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct Done {
     occupied_cells: u64,
+    /// SHA-256 of the chunk the unit wrote, as its cells decode (a whole chunk, edge chunks
+    /// padded with zeros): a chunk re-encoded with the same count of occupied cells is
+    /// refused by it. Markers written before it have none, and their stores are refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    chunk_sha256: Option<String>,
     #[serde(flatten)]
     work: Work,
 }
@@ -159,6 +164,108 @@ fn bad(path: &Path, message: impl Into<String>) -> Error {
 
 fn zarr_error(path: &Path, e: impl std::fmt::Display) -> Error {
     bad(path, format!("zarr: {e}"))
+}
+
+/// SHA-256 in hex of a chunk of `size` cells whose first cells are `cells` and the rest
+/// zeros (the padding of an edge chunk), as the store's readers decode it.
+fn chunk_sha256(cells: &[u8], size: usize) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    h.update(cells);
+    let zeros = [0u8; 4096];
+    let mut left = size.saturating_sub(cells.len());
+    while left > 0 {
+        let n = left.min(zeros.len());
+        h.update(&zeros[..n]);
+        left -= n;
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Chunk `chunk` (chunk indices, of shape `chunk_shape`) of the array `name` in the store at
+/// `path`, whole (edge chunks padded with zeros), checked against the marker of `unit`, the
+/// unit that wrote it: cells 0 or 1, the occupied count and the content hash it recorded.
+/// A chunk of zeros is not written (Zarr's fill value): a chunk file that went missing
+/// reads as zeros, and its marker refuses it.
+fn read_checked_chunk(
+    path: &Path,
+    array: &Array<FilesystemStore>,
+    name: &str,
+    chunk: &[usize],
+    chunk_shape: &[usize],
+    unit: &str,
+) -> Result<Vec<u8>> {
+    let size: usize = chunk_shape.iter().product();
+    let indices: Vec<u64> = chunk.iter().map(|&i| i as u64).collect();
+    let at = || format!("chunk {chunk:?} of {name}");
+    let cells = array
+        .retrieve_chunk_if_exists::<Vec<u8>>(&indices)
+        .map_err(|e| bad(path, format!("{} cannot be read: zarr: {e}", at())))?
+        .unwrap_or_else(|| vec![0; size]);
+    if cells.len() != size {
+        return Err(bad(
+            path,
+            format!("{} holds {} cells, not {size}", at(), cells.len()),
+        ));
+    }
+    if cells.iter().any(|&c| c > 1) {
+        return Err(bad(
+            path,
+            format!("{} holds cells other than 0 and 1", at()),
+        ));
+    }
+    let marker = path
+        .join(".cspace")
+        .join("done")
+        .join(format!("{unit}.json"));
+    let recorded: Done = std::fs::read(&marker)
+        .ok()
+        .and_then(|text| serde_json::from_slice(&text).ok())
+        .ok_or_else(|| {
+            bad(
+                path,
+                format!("unit {unit}, which wrote {}, has no readable marker", at()),
+            )
+        })?;
+    let altered = || {
+        format!(
+            "the store was altered (remove the marker {} and compute again)",
+            marker.display()
+        )
+    };
+    let occupied = cells.iter().filter(|&&c| c == 1).count() as u64;
+    if occupied != recorded.occupied_cells {
+        return Err(bad(
+            path,
+            format!(
+                "{} holds {occupied} occupied cells, unit {unit} wrote {}: {}",
+                at(),
+                recorded.occupied_cells,
+                altered()
+            ),
+        ));
+    }
+    let Some(recorded_sha256) = recorded.chunk_sha256 else {
+        return Err(bad(
+            path,
+            format!(
+                "unit {unit}, which wrote {}, recorded no content hash (a store written before \
+                 cspace checked chunks' contents): compute it again",
+                at()
+            ),
+        ));
+    };
+    if chunk_sha256(&cells, size) != recorded_sha256 {
+        return Err(bad(
+            path,
+            format!(
+                "{} is not the chunk unit {unit} wrote (its content hash differs): {}",
+                at(),
+                altered()
+            ),
+        ));
+    }
+    Ok(cells)
 }
 
 fn factor_name(scene: &Scene, pair: usize) -> String {
@@ -288,7 +395,54 @@ impl Store {
             ));
         }
         store.plan = found;
+        store.check_layout(&plan_file)?;
         Ok(store)
+    }
+
+    /// Refuses a plan whose layout is not its arrays' (an edited `plan.json`): units would
+    /// write chunks where the arrays' chunk grid does not put them.
+    fn check_layout(&self, plan_file: &Path) -> Result<()> {
+        let counts: Vec<usize> = self.scene.axes().iter().map(|a| a.count).collect();
+        let chunks = &self.plan.chunks;
+        let edited = |what: String| {
+            bad(
+                plan_file,
+                format!("{what}: the plan was edited; remove the store and compute again"),
+            )
+        };
+        if chunks.len() != counts.len()
+            || chunks.iter().zip(&counts).any(|(&c, &n)| c == 0 || c > n)
+        {
+            return Err(edited(format!(
+                "chunks {chunks:?} do not fit the grid {counts:?}"
+            )));
+        }
+        let chunk_shape = |name: &str| -> Result<Vec<usize>> {
+            let array = self.array(name)?;
+            array
+                .chunk_shape_usize(&vec![0; array.dimensionality()])
+                .map_err(|e| zarr_error(&self.path, e))
+        };
+        let found = chunk_shape("/occupancy")?;
+        if &found != chunks {
+            return Err(edited(format!(
+                "chunks {chunks:?} are not the occupancy's {found:?}"
+            )));
+        }
+        for (p, pair) in self.scene.pairs().iter().enumerate() {
+            if self.decided_in_occupancy(p) {
+                continue;
+            }
+            let name = factor_name(&self.scene, p);
+            let found = chunk_shape(&name)?;
+            if found.first() != Some(&self.plan.slabs[p]) || found.len() != pair.axes.len() {
+                return Err(edited(format!(
+                    "the slabs of {name} are {found:?}, the plan's {}",
+                    self.plan.slabs[p]
+                )));
+            }
+        }
+        Ok(())
     }
 
     fn create_arrays(&self) -> Result<()> {

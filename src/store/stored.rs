@@ -2,11 +2,10 @@
 //! query, a section, a comparison, a check or an export holds a few chunks, never the grid)
 //! and [`ChunkCache`] serves a planner's cell lookups from a bounded set of chunks.
 //!
-//! Every chunk is checked as it is read: cells 0 or 1, and its occupied count equal to the
-//! one its unit recorded in its marker. A chunk of zeros is not written (Zarr's fill value),
-//! so a chunk file that went missing would read as free: the marker's count refuses that.
+//! Every chunk is checked as it is read ([`super::read_checked_chunk`]): cells 0 or 1, and
+//! its occupied count and content hash equal to those its unit recorded in its marker.
 
-use super::{bad, open_finished, zarr_error, Done};
+use super::{bad, open_finished, read_checked_chunk, zarr_error};
 use crate::cspace::regions::{check_box, rows, Regions};
 use crate::cspace::{CSpace, Meta};
 use crate::grid::GridShape;
@@ -231,57 +230,14 @@ impl StoredCSpace {
     /// Chunk `chunk` (chunk indices) of `array`, whole (edge chunks padded with zeros),
     /// checked against its unit's marker.
     fn read_chunk(&self, array: &StoredArray, chunk: &[usize]) -> Result<Vec<u8>> {
-        let size: usize = array.chunk.iter().product();
-        let indices: Vec<u64> = chunk.iter().map(|&i| i as u64).collect();
-        let cells = array
-            .array
-            .retrieve_chunk_if_exists::<Vec<u8>>(&indices)
-            .map_err(|e| zarr_error(&self.path, e))?
-            .unwrap_or_else(|| vec![0; size]);
-        let name = &array.name;
-        if cells.len() != size {
-            return Err(bad(
-                &self.path,
-                format!(
-                    "chunk {chunk:?} of {name} holds {} cells, not {size}",
-                    cells.len()
-                ),
-            ));
-        }
-        if cells.iter().any(|&c| c > 1) {
-            return Err(bad(
-                &self.path,
-                format!("chunk {chunk:?} of {name} holds cells other than 0 and 1"),
-            ));
-        }
-        let unit = (array.unit)(chunk);
-        let marker = self
-            .path
-            .join(".cspace")
-            .join("done")
-            .join(format!("{unit}.json"));
-        let recorded: Done = std::fs::read(&marker)
-            .ok()
-            .and_then(|text| serde_json::from_slice(&text).ok())
-            .ok_or_else(|| {
-                bad(
-                    &self.path,
-                    format!("unit {unit}, which wrote chunk {chunk:?} of {name}, has no readable marker"),
-                )
-            })?;
-        let occupied = cells.iter().filter(|&&c| c == 1).count() as u64;
-        if occupied != recorded.occupied_cells {
-            return Err(bad(
-                &self.path,
-                format!(
-                    "chunk {chunk:?} of {name} holds {occupied} occupied cells, unit {unit} wrote {}: \
-                     the store was altered (remove the marker {} and compute again)",
-                    recorded.occupied_cells,
-                    marker.display()
-                ),
-            ));
-        }
-        Ok(cells)
+        read_checked_chunk(
+            &self.path,
+            &array.array,
+            &array.name,
+            chunk,
+            &array.chunk,
+            &(array.unit)(chunk),
+        )
     }
 
     /// `array`'s cells over the box `ranges`, assembled from the chunks it meets.

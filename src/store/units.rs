@@ -6,6 +6,60 @@ use super::*;
 use crate::compute::{run_piece, Piece, Pieces};
 
 impl Store {
+    /// Cells of one chunk (a slab) of pair `pair`'s factor.
+    fn slab_cells(&self, pair: usize) -> usize {
+        let axes = &self.scene.pairs()[pair].axes;
+        self.plan.slabs[pair]
+            * axes[1..]
+                .iter()
+                .map(|&k| self.scene.axes()[k].count)
+                .product::<usize>()
+    }
+
+    /// Pair `pair`'s factor over the box `subset` (over the pair's axes), from its slabs,
+    /// each checked against its unit's marker: an occupancy unit never combines a factor
+    /// chunk that is not the one its unit wrote.
+    fn factor_box(&self, pair: usize, subset: &[std::ops::Range<usize>]) -> Result<Vec<u8>> {
+        let name = factor_name(&self.scene, pair);
+        let array = self.array(&name)?;
+        let axes = &self.scene.pairs()[pair].axes;
+        let length = self.plan.slabs[pair];
+        let mut slab_shape: Vec<usize> = axes.iter().map(|&k| self.scene.axes()[k].count).collect();
+        slab_shape[0] = length;
+        let slab_grid = GridShape::open(&slab_shape);
+        let extent: Vec<usize> = subset.iter().map(|r| r.len()).collect();
+        let out_grid = GridShape::open(&extent);
+        let mut out = vec![0u8; out_grid.cells()];
+        let first = &subset[0];
+        for slab in first.start / length..first.end.div_ceil(length) {
+            let mut chunk = vec![0; extent.len()];
+            chunk[0] = slab;
+            let cells = read_checked_chunk(
+                &self.path,
+                &array,
+                &name,
+                &chunk,
+                &slab_shape,
+                &Unit::Factor { pair, slab }.name(),
+            )?;
+            // The slab's part of the box, copied a run along the last axis at a time.
+            let mut part: Vec<std::ops::Range<usize>> = subset.to_vec();
+            part[0] = first.start.max(slab * length) - slab * length
+                ..first.end.min((slab + 1) * length) - slab * length;
+            let run = part[part.len() - 1].len();
+            let mut to = vec![0; extent.len()];
+            crate::cspace::regions::rows(&part, |start, _| {
+                to[0] = start[0] + slab * length - first.start;
+                for d in 1..extent.len() {
+                    to[d] = start[d] - subset[d].start;
+                }
+                let (from, to) = (slab_grid.flat(start), out_grid.flat(&to));
+                out[to..to + run].copy_from_slice(&cells[from..from + run]);
+            });
+        }
+        Ok(out)
+    }
+
     pub(super) fn run_factor(&self, oracle: &Oracle, pair: usize, slab: usize) -> Result<Done> {
         let scene = &self.scene;
         let p = &scene.pairs()[pair];
@@ -24,6 +78,7 @@ impl Store {
         let (factor, _) = run_piece(oracle, &piece, None, Some(self), &stats, &|_| {})?;
         Ok(Done {
             occupied_cells: factor.cells.iter().filter(|&&c| c == 1).count() as u64,
+            chunk_sha256: Some(chunk_sha256(&factor.cells, self.slab_cells(pair))),
             work: stats.work(),
         })
     }
@@ -62,16 +117,9 @@ impl Store {
             if self.decided_in_occupancy(p) {
                 continue;
             }
-            let subset: Vec<std::ops::Range<u64>> = pair
-                .axes
-                .iter()
-                .map(|&k| ranges[k].start as u64..ranges[k].end as u64)
-                .collect();
-            let cells: Vec<u8> = self
-                .array(&factor_name(scene, p))?
-                .retrieve_array_subset::<Vec<u8>>(&ArraySubset::new_with_ranges(&subset))
-                .map_err(|e| zarr_error(&self.path, e))?;
-            parts.push((pair.axes.clone(), cells));
+            let subset: Vec<std::ops::Range<usize>> =
+                pair.axes.iter().map(|&k| ranges[k].clone()).collect();
+            parts.push((pair.axes.clone(), self.factor_box(p, &subset)?));
         }
         let views: Vec<(&[usize], &[u8])> = parts
             .iter()
@@ -105,11 +153,13 @@ impl Store {
             }
         }
         let at: Vec<u64> = at.iter().map(|&i| i as u64).collect();
+        let sha256 = chunk_sha256(&cells, cells.len());
         self.array("/occupancy")?
             .store_chunk(&at, cells)
             .map_err(|e| zarr_error(&self.path, e))?;
         Ok(Done {
             occupied_cells: occupied,
+            chunk_sha256: Some(sha256),
             work: stats.work(),
         })
     }
@@ -189,15 +239,10 @@ impl Pieces for Store {
     }
 
     fn keep(&self, piece: &Piece, cells: &[u8], _work: Work) -> Result<()> {
-        let p = &self.scene.pairs()[piece.pair];
-        let counts: Vec<usize> = p.axes.iter().map(|&k| self.scene.axes()[k].count).collect();
         // Edge chunks of a regular grid are whole chunks, padded beyond the array.
         let mut whole = cells.to_vec();
-        whole.resize(
-            self.plan.slabs[piece.pair] * counts[1..].iter().product::<usize>(),
-            0,
-        );
-        let mut index = vec![0u64; counts.len()];
+        whole.resize(self.slab_cells(piece.pair), 0);
+        let mut index = vec![0u64; self.scene.pairs()[piece.pair].axes.len()];
         index[0] = (piece.first.start / self.plan.slabs[piece.pair]) as u64;
         self.array(&factor_name(&self.scene, piece.pair))?
             .store_chunk(&index, whole)

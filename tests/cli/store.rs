@@ -434,6 +434,72 @@ fn bad_store_input_is_refused() {
     }
 }
 
+/// A store edited between its runs is refused, not computed into a wrong C-space: a factor
+/// chunk re-encoded (its count kept) before the occupancy units read it, and a plan whose
+/// chunks were edited (the units would have written 7,638 occupied cells for 12,621).
+#[test]
+fn a_store_edited_between_its_units_is_refused() {
+    let f = Fixture::new();
+    let task = example(&f);
+    let store = f.path("s.zarr");
+    let store_arg = s(&store).to_string();
+    let compute = |extra: &[&'static str]| -> Vec<String> {
+        let mut args = vec![
+            "compute".to_string(),
+            task.clone(),
+            "--out".into(),
+            store_arg.clone(),
+            "--quiet".into(),
+        ];
+        args.extend(extra.iter().map(|a| a.to_string()));
+        args
+    };
+    run_ok(&refs(&compute(&["--shard", "0/1"])));
+    let factors: Vec<String> = std::fs::read_dir(store.join("factor"))
+        .unwrap()
+        .filter_map(|e| {
+            let e = e.unwrap();
+            e.file_type()
+                .unwrap()
+                .is_dir()
+                .then(|| e.file_name().into_string().unwrap())
+        })
+        .collect();
+    let rolled = factors
+        .iter()
+        .map(|name| roll_chunk(&store, &format!("/factor/{name}"), &[0, 0]))
+        .find(|&changed| changed > 0);
+    assert!(
+        rolled.is_some(),
+        "some factor's first slab holds occupied cells"
+    );
+    let err = run_err(&refs(&compute(&["--finish"])));
+    assert!(err.contains("content hash differs"), "{err}");
+    assert!(
+        !store.join(".cspace/done/or-0.json").exists(),
+        "no occupancy unit ran on the altered factor"
+    );
+    std::fs::remove_dir_all(&store).unwrap();
+    run_ok(&refs(&compute(&["--shard", "0/1"])));
+    let plan = store.join(".cspace").join("plan.json");
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&plan).unwrap()).unwrap();
+    for chunks in [
+        serde_json::json!([1, 1, 60, 15]),
+        serde_json::json!([0, 1, 1, 1]),
+        serde_json::json!([1]),
+    ] {
+        doc["chunks"] = chunks.clone();
+        std::fs::write(&plan, serde_json::to_vec(&doc).unwrap()).unwrap();
+        let err = run_err(&refs(&compute(&[])));
+        assert!(err.contains("the plan was edited"), "{chunks}: {err}");
+    }
+}
+
+fn refs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}
+
 /// The example computed into a store of 180 small chunks (1 x 5 x 60 x 15 cells), and as
 /// a `.npz`.
 fn small_chunks(f: &Fixture) -> (String, std::path::PathBuf, std::path::PathBuf) {
@@ -534,6 +600,25 @@ fn chunk_file(store: &Path, chunk: usize) -> std::path::PathBuf {
         .join("0")
 }
 
+/// The chunk indices of occupancy chunk `chunk` of a [`small_chunks`] store.
+fn chunk_indices(chunk: usize) -> Vec<u64> {
+    vec![(chunk / 3) as u64, (chunk % 3) as u64, 0, 0]
+}
+
+/// Re-encodes chunk `indices` of `array` in `store` rolled by one cell (the count of
+/// occupied cells kept, the cells moved), as a forger or a faulty copy would; returns the
+/// number of cells that changed.
+fn roll_chunk(store: &Path, array: &str, indices: &[u64]) -> usize {
+    let storage = std::sync::Arc::new(zarrs::filesystem::FilesystemStore::new(store).unwrap());
+    let array = zarrs::array::Array::open(storage, array).unwrap();
+    let mut cells: Vec<u8> = array.retrieve_chunk(indices).unwrap();
+    let before = cells.clone();
+    cells.rotate_right(1);
+    let changed = cells.iter().zip(&before).filter(|(a, b)| a != b).count();
+    array.store_chunk(indices, cells).unwrap();
+    changed
+}
+
 /// The first occupancy unit whose chunk holds occupied cells.
 fn occupied_chunk(store: &Path) -> usize {
     (0..180)
@@ -609,6 +694,17 @@ fn an_altered_store_is_refused_wherever_it_is_read() {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let err = run_err(&args);
         assert!(err.contains("was altered"), "{args:?}: {err}");
+    }
+    std::fs::write(&file, &kept).unwrap();
+    run_ok(&["info", s(&store)]);
+    // The chunk re-encoded rolled by one cell holds as many occupied cells, others: its
+    // unit's content hash refuses it (the counts alone let every reader but info take it).
+    let rolled = roll_chunk(&store, "/occupancy", &chunk_indices(chunk));
+    assert!(rolled > 0, "the roll moves occupied cells");
+    for args in &readers {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let err = run_err(&args);
+        assert!(err.contains("content hash differs"), "{args:?}: {err}");
     }
     std::fs::write(&file, &kept).unwrap();
     run_ok(&["info", s(&store)]);
