@@ -255,11 +255,15 @@ pub enum Setting {
     MemoryLimit,
     /// MiB of a store's chunks a grid planner keeps.
     ChunkCache,
+    /// Random configurations the collision matrix draws.
+    Samples,
+    /// The share of samples from which the collision matrix calls a pair always colliding.
+    Always,
 }
 
 impl Setting {
     /// Every setting.
-    pub const ALL: [Setting; 31] = [
+    pub const ALL: [Setting; 33] = [
         Setting::Threads,
         Setting::Steps,
         Setting::Reuse,
@@ -291,6 +295,8 @@ impl Setting {
         Setting::TimeLimit,
         Setting::MemoryLimit,
         Setting::ChunkCache,
+        Setting::Samples,
+        Setting::Always,
     ];
 
     /// Its name: Python's keyword argument (`max_iterations`, `certify_motion`).
@@ -327,6 +333,8 @@ impl Setting {
             Setting::TimeLimit => "time_limit",
             Setting::MemoryLimit => "memory_limit",
             Setting::ChunkCache => "chunk_cache",
+            Setting::Samples => "samples",
+            Setting::Always => "always",
         }
     }
 

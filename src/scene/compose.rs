@@ -214,6 +214,36 @@ impl Composer<'_> {
         let field = |f: &str| format!("obstacle[{i}].{f}");
         self.claim(o.name.clone(), format!("obstacle[{i}]"), field("name"))?;
         check_pose(self.task, &field("pose"), o.xyz, o.rpy)?;
+        let uses: &[&str] = match o.shape.as_str() {
+            "box" => &["size"],
+            "cylinder" | "capsule" => &["radius", "length"],
+            "sphere" => &["radius"],
+            "mesh" => &["file", "scale"],
+            _ => &["size", "radius", "length", "file", "scale"],
+        };
+        let given = [
+            ("size", o.size.is_some()),
+            ("radius", o.radius.is_some()),
+            ("length", o.length.is_some()),
+            ("file", o.file.is_some()),
+            ("scale", o.scale.is_some()),
+        ];
+        // A field the shape does not use was meant for another shape: the obstacle is not
+        // the one the user described, and ignoring it would hide that.
+        if let Some((unused, _)) = given.iter().find(|(f, set)| *set && !uses.contains(f)) {
+            return Err(field_error(
+                self.task,
+                field(unused),
+                format!(
+                    "a {} does not use `{unused}` (it takes {}): remove it or change the shape",
+                    o.shape,
+                    uses.iter()
+                        .map(|u| format!("`{u}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
         let size = |name: &str, v: Option<f64>| -> Result<f64> {
             let v = v.ok_or_else(|| {
                 field_error(

@@ -284,6 +284,8 @@ pub struct Scene {
     pairs: Vec<Pair>,
     /// Pairs not checked, and why.
     skipped: Vec<(usize, usize, SkipReason)>,
+    /// The links of the task's `[[obstacle]]` entries.
+    obstacles: Vec<String>,
     /// SHA-256 of everything that determines the C-space.
     input_hash: String,
     /// Every file the scene was read from: the task, the robot, its meshes, the SRDF. An
@@ -365,6 +367,12 @@ impl Scene {
         probe.pairs = pairs;
         probe.hash_pairs();
         probe
+    }
+
+    /// Whether body `body` is one of the task's `[[obstacle]]` entries rather than a robot's
+    /// link.
+    pub fn is_obstacle(&self, body: usize) -> bool {
+        self.obstacles.contains(&self.bodies[body].name)
     }
 
     /// The pairs not checked, and why.
@@ -550,6 +558,7 @@ impl Scene {
             sampling: task.sampling,
             pairs,
             skipped,
+            obstacles: task.obstacle.iter().map(|o| o.name.clone()).collect(),
             input_hash: String::new(),
             input_files,
             srdf: disabled.clone(),

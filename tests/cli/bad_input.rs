@@ -980,6 +980,60 @@ fn scenes_composed_in_the_cases() -> Vec<Case> {
             &["task.toml", "obstacle[0].size", "needs `size"],
         ),
         case(
+            "sphere obstacle with a size",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"t\"\nshape = \"sphere\"\nradius = 0.1\nsize = [1, 1, 1]\n",
+                )
+            },
+            &[
+                "obstacle[0].size",
+                "a sphere does not use `size`",
+                "`radius`",
+            ],
+        ),
+        case(
+            "box obstacle with a radius",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"t\"\nshape = \"box\"\nsize = [1, 1, 1]\nradius = 0.1\n",
+                )
+            },
+            &["obstacle[0].radius", "a box does not use `radius`"],
+        ),
+        case(
+            "cylinder obstacle with a mesh scale",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"t\"\nshape = \"cylinder\"\nradius = 0.1\nlength = 1\nscale = [1, 1, 1]\n",
+                )
+            },
+            &["obstacle[0].scale", "a cylinder does not use `scale`"],
+        ),
+        case(
+            "sphere obstacle with a length",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"t\"\nshape = \"sphere\"\nradius = 0.1\nlength = 2\n",
+                )
+            },
+            &["obstacle[0].length", "a sphere does not use `length`"],
+        ),
+        case(
+            "mesh obstacle with a radius",
+            |f| {
+                info_task_plus(
+                    f,
+                    "[[obstacle]]\nname = \"t\"\nshape = \"mesh\"\nfile = \"m.stl\"\nradius = 0.1\n",
+                )
+            },
+            &["obstacle[0].radius", "a mesh does not use `radius`"],
+        ),
+        case(
             "obstacle at a NaN position",
             |f| {
                 info_task_plus(f, "[[obstacle]]\nname = \"t\"\nshape = \"sphere\"\nradius = 0.1\nxyz = [0, nan, 0]\n")
@@ -1783,7 +1837,37 @@ fn flags_2_cases() -> Vec<Case> {
                     &p(f, "r.srdf"),
                 ])
             },
-            &["--samples 0", "give 1 to"],
+            &["--samples: 0", "give 1000 to"],
+        ),
+        case(
+            "collision-matrix with too few samples to say never",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "collision-matrix",
+                    s(&task),
+                    "--samples",
+                    "1",
+                    "--out",
+                    &p(f, "r.srdf"),
+                ])
+            },
+            &["--samples: 1", "give 1000 to", "95% confidence"],
+        ),
+        case(
+            "collision-matrix with a NaN share",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "collision-matrix",
+                    s(&task),
+                    "--always",
+                    "nan",
+                    "--out",
+                    &p(f, "r.srdf"),
+                ])
+            },
+            &["--always: NaN", "(0, 1]"],
         ),
         case(
             "collision-matrix with a share above 1",
@@ -1798,7 +1882,7 @@ fn flags_2_cases() -> Vec<Case> {
                     &p(f, "r.srdf"),
                 ])
             },
-            &["--always 2", "(0, 1]"],
+            &["--always: 2", "(0, 1]"],
         ),
         case(
             "collision-matrix over the robot",

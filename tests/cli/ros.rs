@@ -779,6 +779,76 @@ fn collision_matrix_finds_adjacent_default_and_never_pairs_deterministically() {
     run_ok(&["info", s(&task)]);
 }
 
+/// A pair that collides at the default pose (an arm folded onto a stop at 0) but is free in
+/// most samples stays checked, said so, where the Setup Assistant would disable it; pairs
+/// with the task's obstacles are left out unless asked for; each disabled pair carries its
+/// evidence.
+#[test]
+fn the_collision_matrix_disables_a_pair_only_with_evidence() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0.5 0 0"/><geometry><box size="1 0.05 0.05"/></geometry></collision></link>
+  <link name="stop"><collision><origin xyz="0.7 0 0"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="fixed"><parent link="base"/><child link="stop"/></joint>
+</robot>"#,
+    );
+    let task = f.write(
+        "task.toml",
+        "safe_distance = 0.02\npoint_spacing = 0.02\n\
+         [[robot]]\ndescription = \"r.urdf\"\n\
+         [[obstacle]]\nname = \"crate\"\nshape = \"box\"\nsize = [0.2, 0.2, 0.2]\nxyz = [0, 0, 3]\n\
+         [[axis]]\njoint = \"j1\"\nstep = 30\n",
+    );
+    let out = f.path("r.srdf");
+    let said = run_ok(&[
+        "collision-matrix",
+        s(&task),
+        "--samples",
+        "2000",
+        "--out",
+        s(&out),
+    ]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        said.contains("kept checked: arm and stop collide at the default pose but are free in 9"),
+        "{said}"
+    );
+    assert!(!text.contains("link1=\"arm\" link2=\"stop\""), "{text}");
+    assert!(text.contains("kept checked: arm and stop"), "{text}");
+    assert!(!text.contains("crate"), "obstacles are left out: {text}");
+    assert!(
+        said.contains("left out: 3 pairs with the task's obstacles"),
+        "{said}"
+    );
+    assert!(
+        text.contains(
+            "<!-- joined by a joint -->\n  <disable_collisions link1=\"base\" link2=\"arm\""
+        ),
+        "{text}"
+    );
+    run_ok(&[
+        "collision-matrix",
+        s(&task),
+        "--samples",
+        "2000",
+        "--obstacles",
+        "--out",
+        s(&out),
+    ]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains(
+            "<!-- colliding in none of 2000 samples: in less than 0.150% of the joint space at 95% confidence -->\n  \
+             <disable_collisions link1=\"arm\" link2=\"crate\" reason=\"Never\"/>"
+        ),
+        "{text}"
+    );
+}
+
 #[test]
 fn the_ur5_collision_matrix_agrees_with_its_moveit_config_on_adjacent_pairs() {
     let Some(robots) = shared_robots() else {
@@ -1195,15 +1265,32 @@ fn the_panda_collision_matrix_agrees_with_panda_moveit_config_on_the_capsule_pai
         .collect();
     let ours = unchecked_pairs(&std::fs::read_to_string(&out).unwrap(), &links);
     let theirs = unchecked_pairs(&theirs, &links);
-    // Where both decide by geometry, the capsule pairs, they agree pair for pair.
     let capsules = |set: &std::collections::BTreeSet<[String; 2]>| -> Vec<[String; 2]> {
         set.iter()
             .filter(|p| p[0].ends_with("_sc") && p[1].ends_with("_sc"))
             .cloned()
             .collect()
     };
-    assert_eq!(capsules(&ours), capsules(&theirs));
-    assert!(capsules(&ours).len() >= 20, "{:?}", capsules(&ours));
+    // Where both decide by geometry, the capsule pairs, they agree pair for pair, except the
+    // pairs the Setup Assistant disables for colliding at the default pose that are free in
+    // a sizeable share of the samples: those stay checked, each said so in the file.
+    let text = std::fs::read_to_string(&out).unwrap();
+    let kept: Vec<[String; 2]> = capsules(&theirs)
+        .into_iter()
+        .filter(|p| !capsules(&ours).contains(p))
+        .collect();
+    for [a, b] in &kept {
+        assert!(
+            text.contains(&format!(
+                "kept checked: {a} and {b} collide at the default pose"
+            )) || text.contains(&format!(
+                "kept checked: {b} and {a} collide at the default pose"
+            )),
+            "{a}--{b} is checked without a word: {text}"
+        );
+    }
+    assert!(kept.len() <= 4, "{kept:?}");
+    assert!(capsules(&ours).len() >= 18, "{:?}", capsules(&ours));
     // panda_moveit_config also leaves every mesh pair to the capsules, by design; sampling
     // keeps some of those checked, and never disables a pair that config checks.
     assert!(
