@@ -20,7 +20,7 @@ pub(crate) fn to_python<'py>(
     py.import("json")?.call_method1("loads", (text,))
 }
 
-/// Runs `work` on a thread of its own with the GIL released; every 50 ms the calling thread
+/// Runs `work` on a thread of its own (with the main thread's stack) with the GIL released; every 50 ms the calling thread
 /// checks for Ctrl-C (setting `cancel`, which the work sees at its next progress report) and
 /// calls `tick`. The work's result, or the first Python error.
 pub(crate) fn off_the_gil<T: Send>(
@@ -30,7 +30,12 @@ pub(crate) fn off_the_gil<T: Send>(
     mut tick: impl FnMut(Python<'_>) -> PyResult<()>,
 ) -> PyResult<T> {
     std::thread::scope(|s| {
-        let handle = s.spawn(work);
+        // The main thread's 8 MiB rather than a spawned thread's 2 MiB: the same work from the
+        // CLI runs on the main thread, and the same inputs must not fail only from Python.
+        let handle = std::thread::Builder::new()
+            .stack_size(8 << 20)
+            .spawn_scoped(s, work)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
         let mut failure = None;
         while !handle.is_finished() {
             py.detach(|| std::thread::sleep(Duration::from_millis(50)));

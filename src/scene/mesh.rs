@@ -208,6 +208,8 @@ fn without_panics<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Option<T
 /// as ROS's own loaders (MoveIt's geometric_shapes, RViz) do not apply it: descriptions are
 /// drawn and checked in the coordinates the file holds.
 pub(crate) fn parse_collada(bytes: &[u8]) -> Result<TriangleMesh, String> {
+    // mesh-loader parses with roxmltree, whose recursion a deeply nested file overflows.
+    ::xacro::check_xml_nesting(&String::from_utf8_lossy(bytes))?;
     let scene = without_panics(|| mesh_loader::collada::from_slice(bytes))
         .ok_or(
             "the Collada reader (mesh-loader) stopped at a construct it does not handle \

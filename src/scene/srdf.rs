@@ -87,6 +87,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Srdf> {
         path: path.into(),
         message,
     };
+    ::xacro::check_xml_nesting(text).map_err(|e| bad(e.into()))?;
     let doc =
         roxmltree::Document::parse(text).map_err(|e| bad(format!("not well-formed XML: {e}")))?;
     let root = doc.root_element();

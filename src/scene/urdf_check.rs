@@ -11,6 +11,7 @@ pub(super) fn precheck(text: &str) -> Result<(), String> {
     if text.trim().is_empty() {
         return Err("the file is empty: a URDF is an XML document whose root is <robot>".into());
     }
+    ::xacro::check_xml_nesting(text)?;
     let doc = Document::parse(text).map_err(|e| format!("not well-formed XML: {e}"))?;
     let line = |n: Node| doc.text_pos_at(n.range().start).row;
     let root = doc.root_element();

@@ -316,17 +316,23 @@ fn sequence(name: &str, args: Vec<Value>, kwargs: Vec<(String, Value)>) -> Resul
             if step == 0 {
                 return Err("range() arg 3 must not be zero".into());
             }
+            // In i128: `range(-2**63, 2**63 - 1)` overflows i64's differences.
+            let (start, stop, step) = (i128::from(start), i128::from(stop), i128::from(step));
             let count = if step > 0 {
                 (stop - start + step - 1) / step
             } else {
                 (start - stop - step - 1) / -step
-            };
-            if count > 10_000_000 {
-                return Err(format!("range() of {count} items is too long"));
+            }
+            .max(0);
+            if count > crate::value::MAX_ITEMS as i128 {
+                return Err(format!(
+                    "range() of {count} items is longer than the {} a list may hold",
+                    crate::value::MAX_ITEMS
+                ));
             }
             Ok(Value::list(
-                (0..count.max(0))
-                    .map(|k| Value::Int(start + k * step))
+                (0..count)
+                    .map(|k| Value::Int((start + k * step) as i64))
                     .collect(),
             ))
         }

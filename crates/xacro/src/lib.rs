@@ -27,11 +27,13 @@ mod builtins;
 mod doc;
 mod expr;
 mod format;
+mod nesting;
 mod ops;
 pub mod packages;
 mod value;
 pub mod yaml;
 
+pub use nesting::{check_xml_nesting, TooDeep, MAX_XML_NESTING};
 pub use packages::PackageIndex;
 use std::path::{Path, PathBuf};
 
@@ -128,6 +130,121 @@ mod tests {
     }
 
     const NS: &str = "xmlns:xacro=\"http://www.ros.org/wiki/xacro\"";
+
+    /// Every runaway found by hand and by fuzzing is an error naming the file and line, not a
+    /// hang, a memory runaway, a panic or a stack overflow, and the limits hold on a thread of
+    /// 2 MiB of stack (where the Python package's calls run).
+    #[test]
+    fn runaway_documents_and_expressions_are_refused_with_file_and_line() {
+        let doc =
+            |body: &str| format!("<robot name=\"r\" {NS}>\n{body}\n<link name=\"l\"/></robot>\n");
+        let property = |expr: &str| {
+            doc(&format!(
+                "<xacro:property name=\"p\" value=\"${{{expr}}}\"/><link name=\"${{len(str(p))}}\"/>"
+            ))
+        };
+        let doubled = doc(&format!(
+            "<xacro:property name=\"p0\" value=\"ab\"/>{}<link name=\"${{p40}}\"/>",
+            (0..40)
+                .map(|i| format!(
+                    "<xacro:property name=\"p{}\" value=\"${{p{i}+p{i}}}\"/>",
+                    i + 1
+                ))
+                .collect::<String>()
+        ));
+        let calls = doc(&format!(
+            "<xacro:macro name=\"m0\"><link name=\"x\"/></xacro:macro>{}<xacro:m20/>",
+            (0..20)
+                .map(|i| format!(
+                    "<xacro:macro name=\"m{}\"><xacro:m{i}/><xacro:m{i}/></xacro:macro>",
+                    i + 1
+                ))
+                .collect::<String>()
+        ));
+        let mut bomb = String::from("a: &a [x, x, x, x, x, x, x, x, x, x]\n");
+        for (prev, name) in "abcdefgh".chars().zip("bcdefghi".chars()) {
+            bomb += &format!(
+                "{name}: &{name} [{}]\n",
+                vec![format!("*{prev}"); 10].join(", ")
+            );
+        }
+        let cases: Vec<(String, &str)> = vec![
+            (property("'a'*(10**10)"), "would be longer than the 4194304"),
+            (property("[0]*(10**10)"), "would be longer than the 1048576"),
+            (property("'ab'*(2**62)"), "would be longer than the 4194304"),
+            (property("[0 for x in range(10**6) for y in range(10**6) if 0]"), "more than 10000000 steps"),
+            (property("[0 for x in range(1000) for y in range(2000)]"), "more than the 1048576 items"),
+            (property("range(-9223372036854775807 - 1, 9223372036854775807)"), "longer than the 1048576"),
+            (property(&format!("{}1{}", "(".repeat(101), ")".repeat(101))), "nests deeper than 100"),
+            (property(&format!("{}1{}", "(".repeat(100_000), ")".repeat(100_000))), "more than the 1000 read"),
+            (property(&format!("{}1", "-".repeat(150))), "nests deeper than 100"),
+            (property(&vec!["1"; 600].join("+")), "more than the 1000 read"),
+            (doubled, "would be longer than the 4194304"),
+            (calls, "more than 200000 macro calls"),
+            (
+                doc(&format!(
+                    "<xacro:macro name=\"m\">{}<xacro:m/>{}</xacro:macro><xacro:m/>",
+                    "<a>".repeat(10),
+                    "</a>".repeat(10)
+                )),
+                "deeper than 250",
+            ),
+            (doc(&format!("{}{}", "<a>".repeat(200_000), "</a>".repeat(200_000))), "nest deeper than 250"),
+            (
+                doc("<xacro:property name=\"y\" value=\"${xacro.load_yaml('b.yaml')}\"/><link name=\"${len(str(y))}\"/>"),
+                "more than 1000000 nodes",
+            ),
+        ];
+        for (k, (text, says)) in cases.into_iter().enumerate() {
+            let dir = workspace(&[("r.xacro", &text), ("b.yaml", &bomb)]);
+            let path = dir.path().join("r.xacro");
+            let outcome = std::thread::Builder::new()
+                .stack_size(2 << 20)
+                .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
+                .unwrap()
+                .join()
+                .expect("no panic");
+            let err = outcome.expect_err(says);
+            assert!(err.message.contains(says), "case {k}: {err}");
+            assert!(
+                err.file.ends_with("r.xacro") && err.line > 0,
+                "case {k}: {err:?}"
+            );
+        }
+        // Within the limits the same shapes expand: a chain of 400 terms, 99 parentheses.
+        let fine = property(&format!(
+            "{} + {}",
+            vec!["1"; 400].join("+"),
+            format!("{}1{}", "(".repeat(99), ")".repeat(99))
+        ));
+        let dir = workspace(&[("r.xacro", &fine)]);
+        let path = dir.path().join("r.xacro");
+        let text = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
+            .unwrap()
+            .join()
+            .unwrap()
+            .unwrap();
+        assert!(text.contains("<link name=\"3\"/>"), "{text}");
+        // 248 elements under the root, the deepest nesting a file may have, expanded inside a
+        // macro called through two others.
+        let nested = doc(&format!(
+            "<xacro:macro name=\"m\">{}{}</xacro:macro><xacro:macro name=\"n\"><xacro:m/></xacro:macro><xacro:n/>",
+            "<a>".repeat(245),
+            "</a>".repeat(245)
+        ));
+        let dir = workspace(&[("r.xacro", &nested)]);
+        let path = dir.path().join("r.xacro");
+        let text = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
+            .unwrap()
+            .join()
+            .unwrap()
+            .unwrap();
+        assert_eq!(text.matches("<a>").count(), 244);
+    }
 
     #[test]
     fn macros_blocks_scopes_and_namespaces_expand_as_python_xacro_does() {

@@ -1,7 +1,7 @@
 //! Python's operators and comparisons on values, and the argument helpers the builtins and
 //! the evaluator share: what both need, so that neither imports the other.
 
-use crate::value::{Number, Value};
+use crate::value::{check_repeat, Number, Value, MAX_ITEMS, MAX_STRING_BYTES};
 use std::rc::Rc;
 
 pub(crate) fn overflow() -> String {
@@ -38,23 +38,29 @@ pub fn eval_binary(op: &str, a: &Value, b: &Value) -> Result<Value, String> {
         return arithmetic(op, x, y);
     }
     match (op, a, b) {
-        ("+", Value::Str(x), Value::Str(y)) => Ok(Value::str(&format!("{x}{y}"))),
+        ("+", Value::Str(x), Value::Str(y)) => {
+            check_repeat(x.len() + y.len(), 1, MAX_STRING_BYTES)?;
+            Ok(Value::str(&format!("{x}{y}")))
+        }
         ("+", Value::List(x), Value::List(y)) => {
+            check_repeat(x.borrow().len() + y.borrow().len(), 1, MAX_ITEMS)?;
             let mut items = x.borrow().clone();
             items.extend(y.borrow().iter().cloned());
             Ok(Value::list(items))
         }
         ("+", Value::Tuple(x), Value::Tuple(y)) => {
+            check_repeat(x.len() + y.len(), 1, MAX_ITEMS)?;
             Ok(Value::Tuple(x.iter().chain(y.iter()).cloned().collect()))
         }
-        ("*", Value::Str(s), n) | ("*", n, Value::Str(s)) if matches!(n, Value::Int(_)) => {
-            let Value::Int(n) = n else { unreachable!() };
-            Ok(Value::str(&s.repeat((*n).max(0) as usize)))
+        ("*", Value::Str(s), Value::Int(n)) | ("*", Value::Int(n), Value::Str(s)) => {
+            let count = check_repeat(s.len(), *n, MAX_STRING_BYTES)?;
+            Ok(Value::str(&s.repeat(count)))
         }
         ("*", Value::List(l), Value::Int(n)) | ("*", Value::Int(n), Value::List(l)) => {
             let items = l.borrow();
-            let mut out = Vec::new();
-            for _ in 0..(*n).max(0) {
+            let count = check_repeat(items.len(), *n, MAX_ITEMS)?;
+            let mut out = Vec::with_capacity(items.len() * count);
+            for _ in 0..count {
                 out.extend(items.iter().cloned());
             }
             Ok(Value::list(out))

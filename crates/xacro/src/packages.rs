@@ -112,6 +112,7 @@ fn package_name(path: &Path) -> Option<String> {
         return None;
     }
     let text = crate::read_text(path).ok()?;
+    crate::check_xml_nesting(&text).ok()?;
     let doc = roxmltree::Document::parse(&text).ok()?;
     let name = doc
         .root_element()

@@ -176,6 +176,48 @@ fn seq_equal(a: &[Value], b: &[Value]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.equals(y))
 }
 
+/// The longest string a value may hold (bytes), and the most items of a list, tuple or
+/// dict: Python builds values of any size, and `'a'*(10**10)` or `[0]*(10**10)` would take
+/// the machine's memory. Real descriptions' values hold a few hundred.
+pub const MAX_STRING_BYTES: usize = 4 << 20;
+/// See [`MAX_STRING_BYTES`].
+pub const MAX_ITEMS: usize = 1 << 20;
+
+/// Refuses a value beyond [`MAX_STRING_BYTES`] or [`MAX_ITEMS`].
+pub fn check_size(value: &Value) -> Result<(), String> {
+    let items = match value {
+        Value::Str(s) if s.len() > MAX_STRING_BYTES => {
+            return Err(format!(
+                "a string of {} bytes is longer than the {MAX_STRING_BYTES} a value may hold",
+                s.len()
+            ))
+        }
+        Value::List(l) => l.borrow().len(),
+        Value::Tuple(t) => t.len(),
+        Value::Dict(d) => d.borrow().len(),
+        _ => 0,
+    };
+    if items > MAX_ITEMS {
+        return Err(format!(
+            "a {} of {items} items is longer than the {MAX_ITEMS} a value may hold",
+            value.type_name()
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses `count` copies of a value of `length` (bytes or items, under `limit`) before
+/// they are made.
+pub fn check_repeat(length: usize, count: i64, limit: usize) -> Result<usize, String> {
+    let count = usize::try_from(count.max(0)).unwrap_or(usize::MAX);
+    match length.checked_mul(count) {
+        Some(total) if total <= limit => Ok(count),
+        _ => Err(format!(
+            "{count} copies of a value of {length} would be longer than the {limit} a value may hold"
+        )),
+    }
+}
+
 /// An integer or a float, for arithmetic.
 #[derive(Clone, Copy, Debug)]
 pub enum Number {

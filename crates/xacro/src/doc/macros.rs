@@ -212,6 +212,10 @@ impl<'a> Processor<'a> {
                 format!("unknown macro name: xacro:{name} (or an unsupported xacro construct)"),
             ));
         };
+        self.macro_calls += 1;
+        if self.macro_calls > MAX_MACRO_CALLS {
+            return Err(self.failure(e, format!("the expansion makes more than {MAX_MACRO_CALLS} macro calls: does `{name}` call macros that call it twice?")));
+        }
         if self.macros.len() >= MAX_MACRO_DEPTH {
             return Err(self.failure(e, format!("macros nest deeper than {MAX_MACRO_DEPTH} calls: does `{name}` call itself without end?")));
         }
@@ -293,9 +297,17 @@ impl<'a> Processor<'a> {
                 ),
             ));
         }
+        if self.nesting >= MAX_NESTING {
+            return Err(self.failure(
+                e,
+                format!("the expansion nests elements and macro calls deeper than {MAX_NESTING}"),
+            ));
+        }
         self.macros
             .push((m.name.clone(), m.body.file.clone(), m.body.line));
+        self.nesting += 1;
         let result = self.eval_nodes(&m.body.children, &scoped_macros, &scoped_symbols);
+        self.nesting -= 1;
         self.macros.pop();
         let (body, added) = result?;
         out.extend(body);

@@ -34,6 +34,15 @@ const MAX_INCLUDE_DEPTH: usize = 64;
 /// Elements an expansion may produce before it is refused as a runaway (a real arm's
 /// description expands to a few thousand).
 const MAX_ELEMENTS: usize = 2_000_000;
+/// Elements and macro calls nested deeper than this in the expansion are refused before the
+/// recursion that expands and writes them runs out of stack: 250 levels fit in the 2 MiB
+/// of a spawned thread (a test holds it), python xacro stops at its recursion limit of
+/// 1,000 frames, and real descriptions nest a few tens. Files are held to
+/// [`crate::MAX_XML_NESTING`] before they are parsed.
+const MAX_NESTING: usize = crate::MAX_XML_NESTING;
+/// Macro calls an expansion may make: twenty levels of a macro calling the next twice make
+/// a million calls without producing an element. Real descriptions make a few thousand.
+const MAX_MACRO_CALLS: usize = 200_000;
 
 /// A failure, at the element that caused it: the crate's error.
 type Failure = crate::Error;
@@ -52,6 +61,9 @@ pub struct Processor<'a> {
     /// The macros being expanded, innermost last, for error messages.
     macros: Vec<(String, Rc<Path>, u32)>,
     elements: usize,
+    /// Elements being expanded, outermost first: the expansion's nesting.
+    nesting: usize,
+    macro_calls: usize,
     /// Messages from `xacro.warning`/`xacro.message` and from the expansion.
     pub warnings: Vec<String>,
     /// Namespace declarations (other than xacro's) of every file read, for the output root.
@@ -66,6 +78,8 @@ impl<'a> Processor<'a> {
             files: Vec::new(),
             macros: Vec::new(),
             elements: 0,
+            nesting: 0,
+            macro_calls: 0,
             warnings: Vec::new(),
             namespaces: Vec::new(),
         }
@@ -129,6 +143,11 @@ impl<'a> Processor<'a> {
             },
         };
         let text = crate::read_text(path).map_err(fail)?;
+        crate::check_xml_nesting(&text).map_err(|e| Failure {
+            file: path.to_path_buf(),
+            line: e.line,
+            message: format!("elements nest deeper than {}", crate::MAX_XML_NESTING),
+        })?;
         let document = roxmltree::Document::parse_with_options(
             &text,
             roxmltree::ParsingOptions {
@@ -175,13 +194,22 @@ impl<'a> Processor<'a> {
         if self.elements > MAX_ELEMENTS {
             return Err(self.failure(element, format!("the expansion exceeds {MAX_ELEMENTS} elements; is a macro recursing without end?")));
         }
+        if self.nesting >= MAX_NESTING {
+            return Err(self.failure(
+                element,
+                format!("the expansion nests elements and macro calls deeper than {MAX_NESTING}"),
+            ));
+        }
         let mut attrs = Vec::new();
         for (name, value) in &element.attrs {
             if !name.starts_with("xacro:") {
                 attrs.push((name.clone(), self.text(value, symbols, element)?));
             }
         }
-        let (children, added) = self.eval_nodes(&element.children, macros, symbols)?;
+        self.nesting += 1;
+        let expanded = self.eval_nodes(&element.children, macros, symbols);
+        self.nesting -= 1;
+        let (children, added) = expanded?;
         for (name, value) in added {
             match attrs.iter_mut().find(|(k, _)| *k == name) {
                 Some(slot) => slot.1 = value,

@@ -30,7 +30,18 @@ pub trait Host {
 /// Evaluates `source` against `host`.
 pub fn eval(source: &str, host: &mut dyn Host) -> Result<Value, String> {
     let tokens = lex(source)?;
-    let mut parser = Parser { tokens, at: 0 };
+    if tokens.len() > parse::MAX_TOKENS {
+        return Err(format!(
+            "the expression has {} tokens, more than the {} read",
+            tokens.len(),
+            parse::MAX_TOKENS
+        ));
+    }
+    let mut parser = Parser {
+        tokens,
+        at: 0,
+        nesting: 0,
+    };
     let expr = parser.test()?;
     if parser.at != parser.tokens.len() {
         return Err(format!(
@@ -41,20 +52,42 @@ pub fn eval(source: &str, host: &mut dyn Host) -> Result<Value, String> {
     Evaluator {
         host,
         locals: Vec::new(),
+        steps: 0,
     }
     .eval(&expr)
 }
+
+/// The most steps (subexpressions evaluated) one expression may take: nested comprehensions
+/// over long ranges filtered to nothing build no value and would run for hours. A second's
+/// work; real expressions take a few hundred.
+const MAX_STEPS: u64 = 10_000_000;
 
 struct Evaluator<'h> {
     host: &'h mut dyn Host,
     /// Comprehension variables, innermost last.
     locals: Vec<(String, Value)>,
+    /// Subexpressions evaluated so far.
+    steps: u64,
 }
 
 impl Evaluator<'_> {
+    /// The value of `expr`, refused when the expression has taken [`MAX_STEPS`] or the value
+    /// is larger than a value may be ([`crate::value::check_size`]).
+    fn eval(&mut self, expr: &Expr) -> Result<Value, String> {
+        self.steps += 1;
+        if self.steps > MAX_STEPS {
+            return Err(format!(
+                "the expression takes more than {MAX_STEPS} steps (nested loops over long ranges?)"
+            ));
+        }
+        let value = self.eval_unbounded(expr)?;
+        crate::value::check_size(&value)?;
+        Ok(value)
+    }
+
     /// The value of `expr`. Long because it is a table-like match, one arm per kind of
     /// expression.
-    fn eval(&mut self, expr: &Expr) -> Result<Value, String> {
+    fn eval_unbounded(&mut self, expr: &Expr) -> Result<Value, String> {
         match expr {
             Expr::Const(v) => Ok(v.clone()),
             Expr::Name(n) => self.name(n),
@@ -184,11 +217,23 @@ impl Evaluator<'_> {
         out: &mut Vec<Value>,
     ) -> Result<(), String> {
         let Some((clause, rest)) = clauses.split_first() else {
+            if out.len() >= crate::value::MAX_ITEMS {
+                return Err(format!(
+                    "the comprehension makes more than the {} items a list may hold",
+                    crate::value::MAX_ITEMS
+                ));
+            }
             out.push(self.eval(element)?);
             return Ok(());
         };
         let depth = self.locals.len();
         'items: for item in self.eval(&clause.iter)?.items()? {
+            self.steps += 1;
+            if self.steps > MAX_STEPS {
+                return Err(format!(
+                    "the expression takes more than {MAX_STEPS} steps (nested loops over long ranges?)"
+                ));
+            }
             self.locals.truncate(depth);
             if clause.targets.len() == 1 {
                 self.locals.push((clause.targets[0].clone(), item));

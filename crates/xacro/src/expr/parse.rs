@@ -39,9 +39,36 @@ pub(super) type Arguments = (Vec<Expr>, Vec<(String, Expr)>);
 pub(super) struct Parser {
     pub(super) tokens: Vec<Token>,
     pub(super) at: usize,
+    /// Parentheses, brackets, conditionals and unary operators open around the token.
+    pub(super) nesting: usize,
 }
 
+/// The most tokens an expression may have: an expression's tree, which its evaluation
+/// recurses over, is at most half as deep (`1+1+...`). Real descriptions' longest have a
+/// hundred.
+pub(super) const MAX_TOKENS: usize = 1000;
+
+/// The deepest nesting of parentheses, brackets, conditionals and unary operators: 100,000
+/// nested parentheses overflowed the stack. Real expressions nest a few.
+const MAX_NESTING: usize = 100;
+
 impl Parser {
+    /// `parse` one level deeper, refused beyond [`MAX_NESTING`].
+    fn nested(
+        &mut self,
+        parse: impl FnOnce(&mut Self) -> Result<Expr, String>,
+    ) -> Result<Expr, String> {
+        if self.nesting >= MAX_NESTING {
+            return Err(format!(
+                "the expression nests deeper than {MAX_NESTING} levels"
+            ));
+        }
+        self.nesting += 1;
+        let parsed = parse(self);
+        self.nesting -= 1;
+        parsed
+    }
+
     pub(super) fn peek(&self) -> Option<&Token> {
         self.tokens.get(self.at)
     }
@@ -82,6 +109,10 @@ impl Parser {
     }
 
     pub(super) fn test(&mut self) -> Result<Expr, String> {
+        self.nested(Self::conditional)
+    }
+
+    fn conditional(&mut self) -> Result<Expr, String> {
         if self.is_keyword("lambda") {
             return Err("lambda expressions are not supported".into());
         }
@@ -119,7 +150,7 @@ impl Parser {
 
     pub(super) fn not_test(&mut self) -> Result<Expr, String> {
         if self.eat_keyword("not") {
-            return Ok(Expr::Not(Box::new(self.not_test()?)));
+            return Ok(Expr::Not(Box::new(self.nested(Self::not_test)?)));
         }
         self.comparison()
     }
@@ -190,17 +221,21 @@ impl Parser {
 
     pub(super) fn factor(&mut self) -> Result<Expr, String> {
         if self.eat_op("-") {
-            return Ok(Expr::Neg(Box::new(self.factor()?)));
+            return Ok(Expr::Neg(Box::new(self.nested(Self::factor)?)));
         }
         if self.eat_op("+") {
-            return Ok(Expr::Pos(Box::new(self.factor()?)));
+            return Ok(Expr::Pos(Box::new(self.nested(Self::factor)?)));
         }
         if self.is_op("~") {
             return Err("the bitwise operator '~' is not supported".into());
         }
         let base = self.primary()?;
         if self.eat_op("**") {
-            return Ok(Expr::Binary("**", Box::new(base), Box::new(self.factor()?)));
+            return Ok(Expr::Binary(
+                "**",
+                Box::new(base),
+                Box::new(self.nested(Self::factor)?),
+            ));
         }
         Ok(base)
     }
