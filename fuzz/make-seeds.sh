@@ -7,7 +7,7 @@ bin=target/debug/cspace
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 corpus=fuzz/corpus
-mkdir -p $corpus/{npz,stl,obj,path_csv,scene,xacro}
+mkdir -p $corpus/{npz,stl,obj,path_csv,scene,xacro,xacro_expression,checkpoint,store}
 
 $bin example double-turret --out "$work/dt" >/dev/null
 sed -i 's/^step = 2/step = 30/; s/^end = 60/end = 50/' "$work/dt/task.toml"
@@ -118,6 +118,27 @@ XACRO
   printf '\n@@@@ c.yaml\n'
   printf 'j1:\n  max: !degrees 180\n  min: -1.5\n  list: [1, 2.5, "x"]\n'
 } > $corpus/xacro/yaml.txt
+# The expression evaluator: expressions of the kinds real descriptions use, and runaways.
+printf '%s' "'%05d-{:>6.2f}' % 3 + '{:>6.2f}'.format(pi)" > $corpus/xacro_expression/format.txt
+printf '%s' "[x * 2 for x in others if x > 1] + list(d.keys())" > $corpus/xacro_expression/comprehension.txt
+printf '%s' "float(xyz.split(' ')[0]) ** 2 if len(xyz) > 3 else -(1 // 2)" > $corpus/xacro_expression/conditional.txt
+printf '%s' "len(str([[0]*(2**10)]*(2**10)))" > $corpus/xacro_expression/nested_repeat.txt
+# A checkpoint piece of 6 cells saved under the key "k" by the point-cloud method, preceded
+# by the cell count asked for (two bytes, little-endian).
+python3 - "$corpus/checkpoint/piece.bin" <<'PY'
+import hashlib, json, sys
+cells = bytes([0, 1, 1, 0, 0, 1])
+header = {"key": "k", "method": "point-cloud", "cells": len(cells),
+          "sha256": hashlib.sha256(cells).hexdigest(), "work": {"exact_checks": 4, "certified_boxes": 1}}
+with open(sys.argv[1], "wb") as f:
+    f.write(len(cells).to_bytes(2, "little") + b"cspace-factor 2\n" + json.dumps(header).encode() + b"\n" + cells)
+PY
+# Store alterations: the first byte picks a file and how (below 128: replaced by the rest;
+# from 128: swapped with the file the next byte picks).
+printf '\x00{"zarr_format":3}' > $corpus/store/replace_first.bin
+printf '\x05garbage' > $corpus/store/replace_chunk.bin
+printf '\x83\x04' > $corpus/store/swap.bin
+printf '\x01' > $corpus/store/empty.bin
 ls -la $corpus/*
 # The Collada seed (fuzz/corpus/collada/triangle.dae) is written by hand: one triangle in
 # centimetres under a node with a matrix.

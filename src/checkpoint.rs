@@ -49,6 +49,11 @@ impl Checkpoint {
         })
     }
 
+    /// The file a piece saved under `key` is in (the fuzz target writes its inputs there).
+    pub(crate) fn piece_path(&self, key: &str) -> PathBuf {
+        self.file(key)
+    }
+
     fn file(&self, key: &str) -> PathBuf {
         let key = sha256_hex(format!("{key}\0{}", self.method).as_bytes());
         self.dir.join(format!("{}.factor", &key[..32]))

@@ -131,6 +131,161 @@ pub fn xacro(data: &[u8]) {
     }
 }
 
+/// A xacro expression, evaluated within its bounds: it ends (the fuzzer's time limit), within
+/// the fuzzer's memory limit, with a value no larger than a value may be, or an error.
+pub fn xacro_expression(data: &[u8]) {
+    let Ok(source) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Ok(repr) = ::xacro::fuzz_expression(source) {
+        // A value's repr: its strings of at most 4 MiB and lists of at most 2^20 items, each
+        // item's repr bounded the same way one level down.
+        assert!(repr.len() < 1 << 30, "a value of {} bytes", repr.len());
+    }
+}
+
+/// A checkpoint piece: the first two bytes the cell count it is asked for, the rest the
+/// piece's file for the key `k`. A piece taken back must be one that `save` writes: saved
+/// again and read again it gives the same cells and work.
+pub fn checkpoint(data: &[u8]) {
+    let Some((count, file)) = data.split_first_chunk::<2>() else {
+        return;
+    };
+    let cells = usize::from(u16::from_le_bytes(*count));
+    let dir = scratch_dir("checkpoint");
+    let Ok(checkpoint) = crate::checkpoint::Checkpoint::open(&dir, "point-cloud") else {
+        return;
+    };
+    if std::fs::write(checkpoint.piece_path("k"), file).is_err() {
+        return;
+    }
+    if let Some((piece, work)) = checkpoint.load("k", cells) {
+        assert_eq!(piece.len(), cells);
+        assert!(piece.iter().all(|&c| c <= 1));
+        checkpoint.save("k", &piece, work).unwrap();
+        assert_eq!(checkpoint.load("k", cells), Some((piece, work)));
+        assert_eq!(
+            checkpoint.load("another", cells),
+            None,
+            "a piece is found by its key"
+        );
+    }
+}
+
+/// A computed store of the example (coarse, in small chunks) to alter, its files in order,
+/// and its occupancy; built once per process.
+#[cfg(feature = "zarr")]
+fn store_template() -> Option<&'static (std::path::PathBuf, Vec<std::path::PathBuf>, Vec<u8>)> {
+    use std::sync::OnceLock;
+    static TEMPLATE: OnceLock<Option<(std::path::PathBuf, Vec<std::path::PathBuf>, Vec<u8>)>> =
+        OnceLock::new();
+    TEMPLATE
+        .get_or_init(|| {
+            let dir = scratch_dir("store-template");
+            let _ = std::fs::remove_dir_all(&dir);
+            let files = crate::scene::example::write_double_turret(&dir.join("dt")).ok()?;
+            let task = std::fs::read_to_string(&files.task).ok()?;
+            let task = task
+                .replace("step = 2\n", "step = 30\n")
+                .replace("end = 60\n", "end = 50\n")
+                .replace("point_spacing = 0.005", "point_spacing = 0.02")
+                .replace("safe_distance = 0.005", "safe_distance = 0.02");
+            std::fs::write(&files.task, task).ok()?;
+            let scene =
+                std::sync::Arc::new(Scene::load(&files.task, &LoadOptions::default()).ok()?);
+            let counts: Vec<usize> = scene.axes().iter().map(|a| a.count).collect();
+            let chunks = vec![1, counts[1].div_ceil(2), counts[2], counts[3]];
+            let path = dir.join("s.zarr");
+            let store = crate::store::Store::open(
+                &path,
+                scene,
+                crate::Method::PointCloud,
+                crate::store::StoreOptions::default(),
+                Some(chunks),
+            )
+            .ok()?;
+            let oracle = store.oracle();
+            for unit in store.units() {
+                store.run(&oracle, unit).ok()?;
+            }
+            store.finish().ok()?;
+            let occupancy = crate::store::read(&path).ok()?.occupancy().to_vec();
+            let mut listed = Vec::new();
+            let mut dirs = vec![path.clone()];
+            while let Some(d) = dirs.pop() {
+                for entry in std::fs::read_dir(&d).ok()?.flatten() {
+                    let p = entry.path();
+                    if p.is_dir() {
+                        dirs.push(p);
+                    } else {
+                        listed.push(p.strip_prefix(&path).ok()?.to_path_buf());
+                    }
+                }
+            }
+            listed.sort();
+            Some((path, listed, occupancy))
+        })
+        .as_ref()
+}
+
+/// A finished store with one file altered: the first byte picks the file (of the template's,
+/// in order) and how: below 128 its bytes become the rest of the input; from 128 it is
+/// swapped with the file the second byte picks. Whatever the store's readers accept must
+/// read as the template's C-space: an altered store is refused or harmless, never read as
+/// another C-space.
+#[cfg(feature = "zarr")]
+pub fn store(data: &[u8]) {
+    let Some((path, files, occupancy)) = store_template() else {
+        return;
+    };
+    let Some((&how, rest)) = data.split_first() else {
+        return;
+    };
+    let copy = scratch_dir("store").join("s.zarr");
+    let _ = std::fs::remove_dir_all(&copy);
+    for file in files {
+        let to = copy.join(file);
+        let copied = std::fs::create_dir_all(to.parent().expect("a file's directory"))
+            .and_then(|_| std::fs::copy(path.join(file), &to));
+        if copied.is_err() {
+            return;
+        }
+    }
+    let target = copy.join(&files[usize::from(how % 128) % files.len()]);
+    let altered = if how < 128 {
+        std::fs::write(&target, rest)
+    } else {
+        let other =
+            copy.join(&files[usize::from(rest.first().copied().unwrap_or(0)) % files.len()]);
+        std::fs::read(&target).and_then(|a| {
+            let b = std::fs::read(&other)?;
+            std::fs::write(&target, b)?;
+            std::fs::write(&other, a)
+        })
+    };
+    if altered.is_err() {
+        return;
+    }
+    if let Ok(read) = crate::store::read(&copy) {
+        assert_eq!(
+            read.occupancy(),
+            &occupancy[..],
+            "an altered store read as another C-space"
+        );
+    }
+    if let Ok(opened) = crate::store::StoredCSpace::open(&copy) {
+        use crate::cspace::Regions;
+        let all: Vec<std::ops::Range<usize>> =
+            opened.meta().axes.iter().map(|a| 0..a.count).collect();
+        if let Ok(cells) = opened.occupancy_in(&all) {
+            assert_eq!(
+                cells, *occupancy,
+                "an altered store read as another C-space"
+            );
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     /// Replays every input of the fuzz targets' corpus (the seeds and what fuzzing kept,
@@ -139,7 +294,10 @@ mod tests {
     fn the_fuzz_corpus_replays_without_a_panic() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus");
         type Target = fn(&[u8]);
-        let targets: [(&str, Target); 7] = [
+        let targets: [(&str, Target); 10] = [
+            ("xacro_expression", super::xacro_expression),
+            ("checkpoint", super::checkpoint),
+            ("store", super::store),
             ("collada", super::collada),
             ("npz", super::npz),
             ("stl", super::stl),
@@ -160,11 +318,34 @@ mod tests {
                 target(&bytes);
             }
         }
-        for target in ["scene", "xacro"] {
+        for target in ["scene", "xacro", "checkpoint", "store", "store-template"] {
             let dir = super::scratch_dir(target);
             if dir.exists() {
                 std::fs::remove_dir_all(&dir).unwrap();
             }
         }
+    }
+
+    /// The store and checkpoint targets reach their readers: the template store builds and
+    /// reads, and the checkpoint seed is a piece the reader takes.
+    #[test]
+    fn the_store_template_builds_and_the_checkpoint_seed_is_taken() {
+        let (path, files, occupancy) = super::store_template().expect("the template builds");
+        assert!(files.len() > 10, "{files:?}");
+        assert!(occupancy.contains(&1) && occupancy.contains(&0));
+        assert_eq!(
+            crate::store::read(path).unwrap().occupancy(),
+            &occupancy[..]
+        );
+        let seed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fuzz/corpus/checkpoint/piece.bin");
+        let bytes = std::fs::read(seed).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let checkpoint = crate::checkpoint::Checkpoint::open(dir.path(), "point-cloud").unwrap();
+        std::fs::write(checkpoint.piece_path("k"), &bytes[2..]).unwrap();
+        assert!(
+            checkpoint.load("k", 6).is_some(),
+            "the seed is a whole piece"
+        );
     }
 }

@@ -54,9 +54,18 @@ impl Scene {
         configs: &Bound<'_, PyAny>,
         location: &str,
     ) -> PyResult<(Vec<Vec<f64>>, bool)> {
+        // C order, whatever the caller's layout: a Fortran-ordered array (`Q.T`) read in its
+        // memory order would be configurations the caller never gave, and a sliced view is
+        // not contiguous at all.
         let array = py
             .import("numpy")?
-            .call_method1("asarray", (configs, "float64"))?
+            .call_method1("ascontiguousarray", (configs, "float64"))
+            .map_err(|e| {
+                raise(Error::Config {
+                    location: location.into(),
+                    message: format!("not an array of numbers: {e}"),
+                })
+            })?
             .cast_into::<PyArrayDyn<f64>>()?;
         let axes = self.inner.axes().len();
         let shape = array.shape().to_vec();

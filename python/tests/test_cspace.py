@@ -93,6 +93,39 @@ def test_query_agrees_with_the_grid(scene, computed):
     assert one_distances.shape == (len(scene.pairs),)
 
 
+def test_any_array_layout_reads_as_the_configurations_it_holds(scene, computed):
+    """A Fortran-ordered array (Q.T of a (4, n) array), a sliced view, a read-only or
+    integer array: each is read as the configurations it shows, the same answers as a C
+    array; what no array of numbers can be is refused with the argument named."""
+    rng = np.random.default_rng(5)
+    index = np.stack([rng.integers(0, n, 12) for n in computed.shape], axis=1)
+    configs = np.array([[a["start"] + i * a["step"] for a, i in zip(scene.axes, row)] for row in index])
+    expected_d, expected_c = scene.query(configs)
+    wide = np.zeros((12, 9))
+    wide[:, ::2][:, :4] = configs
+    readonly = configs.copy()
+    readonly.flags.writeable = False
+    layouts = {
+        "fortran": np.asfortranarray(configs),
+        "transposed": np.ascontiguousarray(configs.T).T,
+        "sliced": wide[:, ::2][:, :4],
+        "reversed rows": configs[::-1][::-1],
+        "read-only": readonly,
+        "list": configs.tolist(),
+    }
+    for name, array in layouts.items():
+        distances, collides = scene.query(array)
+        assert np.array_equal(distances, expected_d), name
+        assert np.array_equal(collides, expected_c), name
+    path = configs[:3]
+    assert scene.verify(np.asfortranarray(path)) == scene.verify(path)
+    times, positions = scene.profile(np.asfortranarray(path), dt=0.05)
+    assert np.array_equal(positions, scene.profile(path, dt=0.05)[1])
+    for bad in [[["a", 0, 0, 0]], np.zeros((2, 3)), np.zeros((2, 4, 1)), {"x": 1}]:
+        with pytest.raises(cspace.ConfigError, match="configs"):
+            scene.query(bad)
+
+
 def test_save_and_load_give_the_same_c_space(computed, tmp_path):
     path = tmp_path / "dt.npz"
     computed.save(path)

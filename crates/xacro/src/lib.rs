@@ -83,6 +83,29 @@ pub fn expand(
     expand_with_messages(path, args, packages).map(|(text, _)| text)
 }
 
+/// Evaluates `source` as a `${...}` expression with the names `xyz` (a string), `others` (a
+/// list) and `d` (a dict) defined, and gives its value's `repr`: the fuzz target of the
+/// evaluator and its resource bounds. Not part of the API.
+#[doc(hidden)]
+pub fn fuzz_expression(source: &str) -> Result<String, String> {
+    struct Names;
+    impl expr::Host for Names {
+        fn lookup(&mut self, name: &str) -> Result<Option<value::Value>, String> {
+            use value::Value;
+            Ok(match name {
+                "xyz" => Some(Value::str("-0.075 0 0.06")),
+                "others" => Some(Value::list(vec![Value::Int(1), Value::Float(2.5)])),
+                "d" => Some(Value::dict(vec![(Value::str("a"), Value::Int(1))])),
+                _ => None,
+            })
+        }
+        fn xacro_call(&mut self, name: &str, _: Vec<value::Value>) -> Result<value::Value, String> {
+            Err(format!("xacro.{name} is not available here"))
+        }
+    }
+    expr::eval(source, &mut Names).map(|v| v.repr())
+}
+
 /// The largest file read (1 GiB): a description is kilobytes, and a path to a device or a
 /// huge file must not exhaust memory.
 const MAX_FILE_BYTES: u64 = 1 << 30;
@@ -172,6 +195,11 @@ mod tests {
             (property("'a'*(10**10)"), "would be longer than the 4194304"),
             (property("[0]*(10**10)"), "would be longer than the 1048576"),
             (property("'ab'*(2**62)"), "would be longer than the 4194304"),
+            (property("len(str([[0]*(2**20)]*(2**20)))"), "longer than the 4194304 a value may hold"),
+            (
+                doc("<xacro:property name=\"p\" value=\"${[[0]*(2**20)]*(2**20)}\"/><link name=\"${p}\"/>"),
+                "longer than the 4194304 bytes a value may hold",
+            ),
             (property("[0 for x in range(10**6) for y in range(10**6) if 0]"), "more than 10000000 steps"),
             (property("[0 for x in range(1000) for y in range(2000)]"), "more than the 1048576 items"),
             (property("range(-9223372036854775807 - 1, 9223372036854775807)"), "longer than the 1048576"),

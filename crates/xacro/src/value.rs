@@ -105,46 +105,77 @@ impl Value {
         }
     }
 
-    /// Python's `repr()`.
+    /// Python's `repr()`, cut short once it passes [`MAX_STRING_BYTES`]: a list holding one
+    /// list 2^20 times is within the item bounds and would write 2^40 bytes. A text that long
+    /// is refused wherever it becomes a value or the document's text ([`check_size`],
+    /// [`check_text`]).
     pub fn repr(&self) -> String {
+        let mut out = String::new();
+        self.repr_into(&mut out);
+        out
+    }
+
+    fn repr_into(&self, out: &mut String) {
+        if out.len() > MAX_STRING_BYTES {
+            return;
+        }
+        let items = |out: &mut String, values: &mut dyn Iterator<Item = &Value>| {
+            for (i, v) in values.enumerate() {
+                if out.len() > MAX_STRING_BYTES {
+                    return;
+                }
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                v.repr_into(out);
+            }
+        };
         match self {
-            Value::None => "None".into(),
-            Value::Bool(true) => "True".into(),
-            Value::Bool(false) => "False".into(),
-            Value::Int(i) => i.to_string(),
-            Value::Float(f) => float_repr(*f),
+            Value::None => out.push_str("None"),
+            Value::Bool(true) => out.push_str("True"),
+            Value::Bool(false) => out.push_str("False"),
+            Value::Int(i) => out.push_str(&i.to_string()),
+            Value::Float(f) => out.push_str(&float_repr(*f)),
             Value::Str(s) => {
                 if s.contains('\'') && !s.contains('"') {
-                    format!("\"{s}\"")
+                    out.push_str(&format!("\"{s}\""));
                 } else {
-                    format!("'{}'", s.replace('\\', "\\\\").replace('\'', "\\'"))
+                    out.push_str(&format!(
+                        "'{}'",
+                        s.replace('\\', "\\\\").replace('\'', "\\'")
+                    ));
                 }
             }
             Value::List(l) => {
-                let items: Vec<String> = l.borrow().iter().map(Value::repr).collect();
-                format!("[{}]", items.join(", "))
+                out.push('[');
+                items(out, &mut l.borrow().iter());
+                out.push(']');
             }
             Value::Tuple(t) => {
-                let items: Vec<String> = t.iter().map(Value::repr).collect();
-                if items.len() == 1 {
-                    format!("({},)", items[0])
-                } else {
-                    format!("({})", items.join(", "))
-                }
+                out.push('(');
+                items(out, &mut t.iter());
+                out.push_str(if t.len() == 1 { ",)" } else { ")" });
             }
             Value::Dict(d) => {
-                let items: Vec<String> = d
-                    .borrow()
-                    .iter()
-                    .map(|(k, v)| format!("{}: {}", k.repr(), v.repr()))
-                    .collect();
-                format!("{{{}}}", items.join(", "))
+                out.push('{');
+                for (i, (k, v)) in d.borrow().iter().enumerate() {
+                    if out.len() > MAX_STRING_BYTES {
+                        break;
+                    }
+                    if i > 0 {
+                        out.push_str(", ");
+                    }
+                    k.repr_into(out);
+                    out.push_str(": ");
+                    v.repr_into(out);
+                }
+                out.push('}');
             }
-            Value::Function(name) => format!("<built-in function {name}>"),
-            Value::Method(_, name) => format!("<built-in method {name}>"),
-            Value::Module(name) => format!("<namespace {name}>"),
-            Value::Namespace(_) => "<namespace>".into(),
-            Value::Block(e) => format!("<block {}>", e.name),
+            Value::Function(name) => out.push_str(&format!("<built-in function {name}>")),
+            Value::Method(_, name) => out.push_str(&format!("<built-in method {name}>")),
+            Value::Module(name) => out.push_str(&format!("<namespace {name}>")),
+            Value::Namespace(_) => out.push_str("<namespace>"),
+            Value::Block(e) => out.push_str(&format!("<block {}>", e.name)),
         }
     }
 
@@ -204,6 +235,18 @@ pub fn check_size(value: &Value) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// Refuses a text (an attribute's or an element's, once its expressions are substituted)
+/// longer than [`MAX_STRING_BYTES`].
+pub fn check_text(text: &str) -> Result<(), String> {
+    if text.len() > MAX_STRING_BYTES {
+        Err(format!(
+            "the text is longer than the {MAX_STRING_BYTES} bytes a value may hold"
+        ))
+    } else {
+        Ok(())
+    }
 }
 
 /// Refuses `count` copies of a value of `length` (bytes or items, under `limit`) before

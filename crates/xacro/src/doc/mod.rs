@@ -179,7 +179,9 @@ impl<'a> Processor<'a> {
     }
 
     fn text(&mut self, text: &str, symbols: &Rc<Table>, at: &Element) -> Result<String> {
-        Ok(self.eval_text(text, symbols, at)?.to_text())
+        let text = self.eval_text(text, symbols, at)?.to_text();
+        crate::value::check_text(&text).map_err(|m| self.failure(at, m))?;
+        Ok(text)
     }
 
     /// An element whose attributes and children are expanded; also the attributes that

@@ -184,11 +184,15 @@ pub(super) fn eval_text(
             rest = &rest[end..];
         }
     }
-    Ok(if parts.len() == 1 {
-        parts.pop().expect("one part")
-    } else {
-        Value::str(&parts.iter().map(Value::to_text).collect::<String>())
-    })
+    if parts.len() == 1 {
+        return Ok(parts.pop().expect("one part"));
+    }
+    let mut text = String::new();
+    for part in &parts {
+        text.push_str(&part.to_text());
+        crate::value::check_text(&text)?;
+    }
+    Ok(Value::str(&text))
 }
 
 /// An XML name (letters, digits, `_ - . :`, not starting with a digit, `-` or `.`), as
