@@ -281,22 +281,47 @@
     ctx.beginPath(); ctx.arc(px, py, 5, 0, 2 * Math.PI);
     ctx.fillStyle = "#000"; ctx.fill(); ctx.strokeStyle = "#fff"; ctx.lineWidth = 2; ctx.stroke();
   }
+  // Whether `section` is the one the controls show: over the chosen axes, through `cell`'s
+  // values on every other axis. A section that is not is never drawn or read.
+  function sectionFits(section, cell) {
+    return !!section && section.axes[0] === state.axes[0] && section.axes[1] === state.axes[1]
+      && section.at.every((i, k) => section.axes.includes(k) || i === cell[k]);
+  }
+  // The section an export holds over axes `ax`, `ay` (through its one cell: its sliders
+  // off those axes are disabled).
+  function exportedSection(ax, ay) {
+    return state.data.sections.find((s) => s.axes[0] === ax && s.axes[1] === ay);
+  }
+  function exportedPairs() {
+    return state.data.sections.map((s) => s.axes.map((k) => axis(k).joint).join(" × ")).join(", ");
+  }
+  // Marks the drawn section as not the controls' (greyed, its cells not read) until the
+  // one they ask for arrives.
+  function markStale() {
+    canvas.dataset.stale = "1";
+    canvas.style.opacity = "0.35";
+  }
   async function loadSection() {
     const [ax, ay] = state.axes;
     const started = performance.now();
     if (offline) {
-      const found = state.data.sections.find((s) => s.axes[0] === ax && s.axes[1] === ay);
-      if (!found) {
-        showError(`this export holds the sections over ${state.data.sections.map((s) => s.axes.map((k) => axis(k).joint).join(" × ")).join(", ")}`);
-        return;
-      }
+      const found = exportedSection(ax, ay);
+      if (!found) throw new Error(`this export holds the sections over ${exportedPairs()}`);
       state.section = found;
     } else {
+      // Replies arrive in any order: only the last request's is drawn, and only while the
+      // controls still show what it was asked for.
+      const request = (state.sectionRequest = (state.sectionRequest || 0) + 1);
       const at = state.cell.join(",");
+      markStale();
       const answer = await api(`/api/section?axes=${ax},${ay}&at=${at}`);
+      if (request !== state.sectionRequest || !sectionFits(answer, state.cell)) return;
       state.section = answer;
       $("section-time").textContent = `${answer.shape[0]}×${answer.shape[1]} cells in ${(answer.seconds * 1000).toFixed(0)} ms (server)`;
     }
+    delete canvas.dataset.stale;
+    canvas.style.opacity = "";
+    canvas.dataset.drawn = JSON.stringify({ axes: state.section.axes, at: state.section.at });
     state.sectionMs = performance.now() - started;
     $("circular").disabled = !axis(ax).wraps;
     if (!axis(ax).wraps) $("circular").checked = false;
@@ -319,8 +344,16 @@
       state.posed = null;
       updateSliders();
       poseBodies(cellValues(cell));
-      if (sectionChanged) await loadSection(); else drawOverlay();
-      await showCell(cell, why);
+      if (sectionChanged) {
+        markStale();
+        const shown = showCell(cell, why);
+        await loadSection();
+        await shown;
+        if (sectionFits(state.section, state.cell)) await showCell(state.cell, why);
+      } else {
+        drawOverlay();
+        await showCell(cell, why);
+      }
       clearError();
     } catch (e) {
       showError(e.message);
@@ -329,9 +362,11 @@
   }
   async function showCell(cell, why) {
     const info = $("cell-info");
-    const inSection = state.section && state.section.axes.every((k, n) => true);
-    const l = inSection ? label(cell[state.section.axes[0]], cell[state.section.axes[1]]) : 0;
-    const labelText = l === 0 ? "free" : l === UNKNOWN ? "occupied" : `occupied, blocked by ${state.section.names[l - 1]}`;
+    // The drawn section's label only when the section is this cell's; otherwise it is on
+    // its way, and nothing is said of the cell until it or the server's answer is here.
+    const fits = sectionFits(state.section, cell);
+    const l = fits ? label(cell[state.section.axes[0]], cell[state.section.axes[1]]) : 0;
+    const labelText = !fits ? "(section loading)" : l === 0 ? "free" : l === UNKNOWN ? "occupied" : `occupied, blocked by ${state.section.names[l - 1]}`;
     info.textContent = `${why || "cell"} [${cell.join(", ")}]: ${describeCell(cell)}\n${labelText}`;
     if (offline) {
       const blocking = l > 0 && l !== UNKNOWN ? [l - 1] : [];
@@ -481,7 +516,7 @@
   let hoverTimer = null;
   function hover(event) {
     const cell = cellUnder(event);
-    if (!cell) return;
+    if (!cell || !sectionFits(state.section, cell)) return;
     const l = label(cell[state.section.axes[0]], cell[state.section.axes[1]]);
     const text = `${describeCell(cell)}: ` + (l === 0 ? "free" : l === UNKNOWN ? "occupied" : `blocked by ${state.section.names[l - 1]}`);
     $("hover-info").textContent = text;
@@ -505,11 +540,22 @@
       select.value = state.axes[n];
       select.addEventListener("change", () => {
         const chosen = [Number($("axis-x").value), Number($("axis-y").value)];
-        if (chosen[0] === chosen[1]) { showError("pick two different axes"); return; }
+        // A pair the page cannot show leaves the controls where they were: the section drawn
+        // stays the one they name.
+        const refuse = (message) => {
+          $("axis-x").value = state.axes[0];
+          $("axis-y").value = state.axes[1];
+          showError(message);
+        };
+        if (chosen[0] === chosen[1]) { refuse("pick two different axes"); return; }
+        if (offline && !state.data.sections.some((s) => s.axes[0] === chosen[0] && s.axes[1] === chosen[1])) {
+          refuse(`this export holds the sections over ${exportedPairs()}`);
+          return;
+        }
         clearError();
         state.axes = chosen;
         updateSliders();
-        loadSection().catch((e) => showError(e.message));
+        loadSection().then(() => showCell(state.cell, "shown")).catch((e) => showError(e.message));
       });
     }
   }

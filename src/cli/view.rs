@@ -378,6 +378,7 @@ fn section(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
         "shape": section.shape,
         "labels": section.labels,
         "names": section.names,
+        "at": section.at,
         "seconds": clock.elapsed().as_secs_f64(),
     }))
 }

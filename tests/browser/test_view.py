@@ -234,3 +234,94 @@ def test_the_exported_page_works_from_a_file_with_the_network_off(example, brows
     assert "this export holds" in page.inner_text("#error")
     assert problems == []
     page.context.close()
+
+
+def library_section(stored, axes, at):
+    """The occupancy of `stored` over `axes` through the grid cell `at`, as a 2-D array."""
+    index = tuple(slice(None) if k in axes else at[k] for k in range(len(at)))
+    return stored.occupancy[index]
+
+
+def test_a_fast_slider_drag_ends_on_the_section_of_the_final_values(example, server, browser):
+    """Sliders dragged faster than the server answers: every section request is held back,
+    the earliest longest, so replies arrive in reverse order. The page must end showing the
+    section of the final slider values (the library's), never a stale one, and say nothing
+    of a cell while the section it shows is not that cell's."""
+    page, problems = open_page(browser, server)
+    delays = iter(range(40, 0, -1))
+
+    def slow(route):
+        time.sleep(next(delays, 0) * 0.01)
+        route.continue_()
+
+    page.route("**/api/section*", slow)
+    page.evaluate("""() => {
+        const s2 = document.getElementById('slider-2'), s3 = document.getElementById('slider-3');
+        for (let k = 0; k < 20; k++) {
+            s2.value = 10 + 7 * k; s2.dispatchEvent(new Event('input'));
+            s3.value = k; s3.dispatchEvent(new Event('input'));
+        }
+    }""")
+    final = page.evaluate("window.cspaceViewer.state.cell")
+    assert final[2] == 10 + 7 * 19 and final[3] == 19
+    page.wait_for_function("!document.getElementById('section').dataset.stale", timeout=60000)
+    time.sleep(0.5)  # any reply still on its way would land here
+    shown = page.evaluate("({labels: window.cspaceViewer.state.section.labels, at: window.cspaceViewer.state.section.at, shape: window.cspaceViewer.state.section.shape, drawn: document.getElementById('section').dataset.drawn, stale: document.getElementById('section').dataset.stale || ''})")
+    assert shown["stale"] == ""
+    assert shown["at"][2:] == final[2:], shown["at"]
+    assert json.loads(shown["drawn"])["at"][2:] == final[2:]
+    stored = cspace.load(example / "dt.npz")
+    expected = library_section(stored, [0, 1], final)
+    labels = np.array(shown["labels"]).reshape(shown["shape"])
+    assert np.array_equal(labels > 0, expected == 1)
+    page.wait_for_function("!document.getElementById('cell-info').innerText.includes('loading')")
+    occupied = bool(stored.occupancy[tuple(final)])
+    info = page.inner_text("#cell-info")
+    assert ("occupied" in info.split("\n")[1]) == occupied, info
+    assert problems == []
+    page.context.close()
+
+
+def test_an_export_over_every_axis_pair_shows_the_library_s_sections(example, browser):
+    """Every pair of the four axes exported, each chosen in turn and compared with the
+    library's section; then an export of two pairs, where a pair it lacks is refused and
+    the controls, the section and the cell's label stay as they were."""
+    pairs = [(a, b) for a in range(4) for b in range(a + 1, 4)]
+    out = example / "every.html"
+    run("view", str(example / "dt" / "task.toml"), "--cspace", str(example / "dt.npz"),
+        "--export", str(out), "--sections", ":".join(f"{a + 1},{b + 1}" for a, b in pairs))
+    stored = cspace.load(example / "dt.npz")
+    page, problems = open_page(browser, out.as_uri(), offline=True)
+    at = page.evaluate("window.cspaceViewer.state.cell")
+
+    def choose(a, b):
+        page.evaluate(f"""() => {{
+            document.getElementById('axis-x').value = {a};
+            const y = document.getElementById('axis-y');
+            y.value = {b}; y.dispatchEvent(new Event('change'));
+        }}""")
+
+    for a, b in pairs:
+        choose(a, b)
+        page.wait_for_function(f"window.cspaceViewer.state.section.axes.join() === '{a},{b}'")
+        shown = page.evaluate("({labels: window.cspaceViewer.state.section.labels, shape: window.cspaceViewer.state.section.shape})")
+        labels = np.array(shown["labels"]).reshape(shown["shape"])
+        assert np.array_equal(labels > 0, library_section(stored, [a, b], at) == 1), (a, b)
+    assert problems == []
+    page.context.close()
+    out = example / "two.html"
+    run("view", str(example / "dt" / "task.toml"), "--cspace", str(example / "dt.npz"),
+        "--export", str(out), "--sections", "1,2:3,4")
+    page, problems = open_page(browser, out.as_uri(), offline=True)
+    before = page.evaluate("({axes: window.cspaceViewer.state.axes, info: document.getElementById('cell-info').innerText})")
+    choose(0, 2)
+    page.wait_for_selector("#error:not([hidden])")
+    assert "this export holds" in page.inner_text("#error")
+    after = page.evaluate("({axes: window.cspaceViewer.state.axes, section: window.cspaceViewer.state.section.axes, x: document.getElementById('axis-x').value, y: document.getElementById('axis-y').value, info: document.getElementById('cell-info').innerText})")
+    assert after["axes"] == before["axes"] == after["section"] == [0, 1]
+    assert (after["x"], after["y"]) == ("0", "1")
+    assert after["info"] == before["info"]
+    occupied = bool(stored.occupancy[tuple(at)])
+    assert ("occupied" in after["info"].split("\n")[1]) == occupied
+    assert problems == []
+    page.context.close()

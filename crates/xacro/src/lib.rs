@@ -196,6 +196,7 @@ mod tests {
             (property("[0]*(10**10)"), "would be longer than the 1048576"),
             (property("'ab'*(2**62)"), "would be longer than the 4194304"),
             (property("len(str([[0]*(2**20)]*(2**20)))"), "longer than the 4194304 a value may hold"),
+            (property("len([]*(2**61)) + 'x'"), "unsupported operand"),
             (
                 doc("<xacro:property name=\"p\" value=\"${[[0]*(2**20)]*(2**20)}\"/><link name=\"${p}\"/>"),
                 "longer than the 4194304 bytes a value may hold",

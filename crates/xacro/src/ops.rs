@@ -59,6 +59,9 @@ pub fn eval_binary(op: &str, a: &Value, b: &Value) -> Result<Value, String> {
         ("*", Value::List(l), Value::Int(n)) | ("*", Value::Int(n), Value::List(l)) => {
             let items = l.borrow();
             let count = check_repeat(items.len(), *n, MAX_ITEMS)?;
+            // `[] * 2**61` is empty: looping over the count would run for years (found by
+            // fuzzing).
+            let count = if items.is_empty() { 0 } else { count };
             let mut out = Vec::with_capacity(items.len() * count);
             for _ in 0..count {
                 out.extend(items.iter().cloned());
