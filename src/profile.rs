@@ -67,35 +67,65 @@ fn straight_runs(path: &[Vec<f64>]) -> Vec<Vec<f64>> {
     runs
 }
 
+/// The most samples a profile holds: 2·10^6 rows of a 6-axis profile are 112 MB. With an
+/// acceleration limit of 1e-300 a move lasts 10^150 s, and its samples at any `dt` would
+/// take all memory (6 GB before it was estimated).
+pub const MAX_PROFILE_SAMPLES: u64 = 2_000_000;
+
 /// Time-parameterises `path` (task units; circular axes already unwrapped, so that each move
 /// is the one meant) with speed limits `speeds` and acceleration limits `accels` per axis,
-/// sampled every `dt` seconds (the end of every run is sampled too).
-pub fn time_parameterize(path: &[Vec<f64>], speeds: &[f64], accels: &[f64], dt: f64) -> Profile {
+/// sampled every `dt` seconds (the end of every run is sampled too). Its samples are counted
+/// before any is made: more than [`MAX_PROFILE_SAMPLES`] are refused, with the duration.
+pub fn time_parameterize(
+    path: &[Vec<f64>],
+    speeds: &[f64],
+    accels: &[f64],
+    dt: f64,
+) -> crate::Result<Profile> {
     let runs = straight_runs(path);
+    let moves: Vec<(Vec<f64>, (f64, f64, f64), f64)> = runs
+        .windows(2)
+        .map(|w| {
+            let d: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| b - a).collect();
+            let limit = |limits: &[f64]| {
+                d.iter()
+                    .zip(limits)
+                    .filter(|(x, _)| x.abs() > 0.0)
+                    .map(|(x, l)| l / x.abs())
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let shape = trapezoid(limit(speeds), limit(accels));
+            let duration = 2.0 * shape.0 + shape.1;
+            (d, shape, duration)
+        })
+        .collect();
+    let total: f64 = moves.iter().map(|m| (m.2 / dt).ceil().max(1.0)).sum();
+    if !(total <= MAX_PROFILE_SAMPLES as f64) {
+        let seconds: f64 = moves.iter().map(|m| m.2).sum();
+        return Err(crate::Error::TooLarge {
+            what: "the motion profile".into(),
+            estimate: format!("{total:.3e} samples ({seconds:.3e} s at dt {dt} s)"),
+            limit: format!("{MAX_PROFILE_SAMPLES} samples"),
+            advice:
+                "raise the acceleration and speed limits (--max-accel, --max-speed, the task's \
+                     joint_limits) or dt"
+                    .into(),
+        });
+    }
     let mut times = vec![0.0];
     let mut positions: Vec<Vec<f64>> = runs.iter().take(1).cloned().collect();
     let mut clock = 0.0;
-    for w in runs.windows(2) {
-        let d: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| b - a).collect();
-        let limit = |limits: &[f64]| {
-            d.iter()
-                .zip(limits)
-                .filter(|(x, _)| x.abs() > 0.0)
-                .map(|(x, l)| l / x.abs())
-                .fold(f64::INFINITY, f64::min)
-        };
-        let shape = trapezoid(limit(speeds), limit(accels));
-        let duration = 2.0 * shape.0 + shape.1;
+    for (start, (d, shape, duration)) in runs.iter().zip(moves) {
         let samples = ((duration / dt).ceil() as usize).max(1);
         for i in 1..=samples {
             let t = duration * i as f64 / samples as f64;
             let s = if i == samples { 1.0 } else { s_at(t, shape) };
             times.push(clock + t);
-            positions.push(w[0].iter().zip(&d).map(|(p, x)| p + x * s).collect());
+            positions.push(start.iter().zip(&d).map(|(p, x)| p + x * s).collect());
         }
         clock += duration;
     }
-    Profile { times, positions }
+    Ok(Profile { times, positions })
 }
 
 /// `path` with circular axes unwrapped: each move becomes the short way round (a period of
@@ -190,7 +220,7 @@ pub enum SweepTiming {
 /// turned into time-domain positions. `values[k]` are axis `k`'s grid values. `row` gets
 /// each sample: time, positions, and the cell's C-order index when the robot is at a cell.
 /// Streams: nothing is held but the current cell.
-pub fn sweep_profile<E>(
+pub fn sweep_profile<E: From<crate::Error>>(
     values: &[Vec<f64>],
     timing: &SweepTiming,
     row: &mut impl FnMut(f64, &[f64], Option<u64>) -> Result<(), E>,
@@ -222,7 +252,7 @@ pub fn sweep_profile<E>(
             if *dwell > 0.0 {
                 row(clock, &here, Some(cell))?;
             }
-            let moved = time_parameterize(&[here.clone(), next.clone()], speeds, accels, *dt);
+            let moved = time_parameterize(&[here.clone(), next.clone()], speeds, accels, *dt)?;
             // The last sample is the arrival, written as the next cell's first row.
             let samples = moved.times.len().saturating_sub(1);
             for (t, p) in moved.times[..samples].iter().zip(&moved.positions).skip(1) {
@@ -298,7 +328,7 @@ mod tests {
             vec![6.0, 10.0],
         ];
         let (speeds, accels) = ([2.0, 1.0], [4.0, 0.5]);
-        let p = time_parameterize(&path, &speeds, &accels, 0.01);
+        let p = time_parameterize(&path, &speeds, &accels, 0.01).unwrap();
         let (v, a) = limits_seen(&p);
         for j in 0..2 {
             assert!(v[j] <= speeds[j] * 1.0001, "axis {j}: speed {}", v[j]);
@@ -332,10 +362,26 @@ mod tests {
         assert_eq!(path_times(&u, &[2.0, 0.1]), vec![0.0, 10.0, 12.0]);
     }
 
+    #[test]
+    fn a_profile_of_unbounded_length_is_refused_before_it_is_made() {
+        let path = [vec![0.0, 0.0], vec![90.0, 10.0]];
+        let err = time_parameterize(&path, &[30.0, 30.0], &[1e-300, 60.0], 0.05).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, crate::Error::TooLarge { .. }), "{text}");
+        assert!(
+            text.contains("samples") && text.contains("--max-accel"),
+            "{text}"
+        );
+        let err = time_parameterize(&path, &[1e-300, 30.0], &[60.0, 60.0], 1e-9).unwrap_err();
+        assert!(err.to_string().contains("2000000 samples"), "{err}");
+        let fine = time_parameterize(&path, &[30.0, 30.0], &[60.0, 60.0], 0.05).unwrap();
+        assert_eq!(fine.positions.last(), Some(&vec![90.0, 10.0]));
+    }
+
     fn sweep(timing: &SweepTiming) -> Vec<(f64, Vec<f64>, Option<u64>)> {
         let values = vec![vec![0.0, 1.0], vec![10.0, 20.0, 30.0]];
         let mut rows = Vec::new();
-        sweep_profile::<()>(&values, timing, &mut |t, p, c| {
+        sweep_profile::<crate::Error>(&values, timing, &mut |t, p, c| {
             rows.push((t, p.to_vec(), c));
             Ok(())
         })
@@ -373,7 +419,7 @@ mod tests {
 
     #[test]
     fn a_short_move_is_a_triangle() {
-        let p = time_parameterize(&[vec![0.0], vec![0.5]], &[10.0], &[2.0], 0.001);
+        let p = time_parameterize(&[vec![0.0], vec![0.5]], &[10.0], &[2.0], 0.001).unwrap();
         // Never at 10 units/s: accelerate for 0.5 s, brake for 0.5 s.
         assert!((p.times.last().unwrap() - 1.0).abs() < 1e-9);
         let (v, _) = limits_seen(&p);

@@ -61,7 +61,8 @@ pub fn run(
 ) -> anyhow::Result<ExitCode> {
     let shard = plan.shard.map(parse_shard).transpose()?;
     let chunks = plan.chunks.map(parse_chunks).transpose()?;
-    let store = Store::open(out, scene.clone(), method, options, chunks)?;
+    let store =
+        Store::open(out, scene.clone(), method, options, chunks).map_err(super::with_flags)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(plan.threads.unwrap_or(0))
         .build()

@@ -135,7 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut end = 0.0;
     let mut rows = 0u64;
     let mut written = 0u64;
-    sweep_profile(&values, &timing, &mut |t, p, cell| -> std::io::Result<()> {
+    sweep_profile(&values, &timing, &mut |t, p, cell| -> anyhow::Result<()> {
         let mut line = t.to_string();
         for v in p {
             line += &format!(",{v}");
@@ -151,10 +151,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         written += line.len() as u64;
         if written > limit {
-            return Err(std::io::Error::other(format!(
+            anyhow::bail!(
                 "the profile grew past {limit} bytes after {rows} rows and was removed; \
                  raise --max-bytes or coarsen the grid"
-            )));
+            );
         }
         out.write_all(line.as_bytes())?;
         end = t;

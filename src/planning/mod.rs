@@ -352,12 +352,7 @@ pub fn motion_profile(
             message: format!("{dt} is not a positive number of seconds"),
         });
     }
-    Ok(time_parameterize(
-        &unwrap(path, &periods(scene)),
-        speeds,
-        accelerations,
-        dt,
-    ))
+    time_parameterize(&unwrap(path, &periods(scene)), speeds, accelerations, dt)
 }
 
 /// The period of each of the scene's axes (`None` for axes that do not wrap).

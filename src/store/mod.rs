@@ -150,6 +150,57 @@ pub fn default_chunks(counts: &[usize]) -> Vec<usize> {
     chunks
 }
 
+/// The most occupancy chunks a store may have: each is a file and a unit with its marker,
+/// and `--chunks 1,1,1,1` on an 81 KB grid made 95,626 files in 1,476 s.
+pub const MAX_STORE_CHUNKS: usize = 10_000;
+
+/// Chunks smaller than this (cells, bytes before compression) are refused when the layout
+/// makes more than [`SMALL_CHUNKS_ALLOWED`] of them: a file per few cells costs more in
+/// metadata, markers and their checks than the cells it holds.
+pub const MIN_CHUNK_CELLS: usize = 4096;
+
+/// See [`MIN_CHUNK_CELLS`].
+pub const SMALL_CHUNKS_ALLOWED: usize = 1000;
+
+/// Refuses a chunk shape that is not one length per axis within the axis, or that would make
+/// too many or too small chunks, suggesting the default.
+fn check_chunks(chunks: &[usize], counts: &[usize]) -> Result<()> {
+    let refuse = |message: String| Error::Setting {
+        setting: crate::Setting::Chunks,
+        message,
+    };
+    if chunks.len() != counts.len() || chunks.iter().zip(counts).any(|(&c, &n)| c == 0 || c > n) {
+        return Err(refuse(format!(
+            "{chunks:?}: give one chunk length per axis, each from 1 to the axis's {counts:?} cells"
+        )));
+    }
+    let number: usize = chunks
+        .iter()
+        .zip(counts)
+        .map(|(&c, &n)| n.div_ceil(c))
+        .fold(1, usize::saturating_mul);
+    let cells: usize = chunks.iter().product();
+    let suggested = default_chunks(counts)
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    if number > MAX_STORE_CHUNKS {
+        return Err(refuse(format!(
+            "{chunks:?} cuts the grid into {number} chunks (a file and a unit each), more than \
+             {MAX_STORE_CHUNKS}: use larger chunks, e.g. the default {suggested}"
+        )));
+    }
+    if cells < MIN_CHUNK_CELLS && number > SMALL_CHUNKS_ALLOWED {
+        return Err(refuse(format!(
+            "{chunks:?} makes {number} chunks of {cells} cells: chunks under {MIN_CHUNK_CELLS} \
+             cells are allowed up to {SMALL_CHUNKS_ALLOWED} of them; use larger chunks, e.g. the \
+             default {suggested}"
+        )));
+    }
+    Ok(())
+}
+
 fn slab_length(counts: &[usize]) -> usize {
     let rest: usize = counts[1..].iter().product::<usize>().max(1);
     (TARGET_CHUNK_CELLS / rest).clamp(1, counts[0])
@@ -306,14 +357,7 @@ impl Store {
     ) -> Result<Store> {
         let counts: Vec<usize> = scene.axes().iter().map(|a| a.count).collect();
         if let Some(c) = &chunks {
-            if c.len() != counts.len() || c.iter().zip(&counts).any(|(&c, &n)| c == 0 || c > n) {
-                return Err(Error::Setting {
-                    setting: crate::Setting::Chunks,
-                    message: format!(
-                        "{c:?}: give one chunk length per axis, each from 1 to the axis's {counts:?} cells"
-                    ),
-                });
-            }
+            check_chunks(c, &counts)?;
         }
         let wanted = Plan {
             format: if options.occupancy_only {
