@@ -14,7 +14,8 @@ use std::path::Path;
 /// Most triangles a mesh may have: 50 million, some 3 GiB once sampled and indexed.
 pub const MAX_TRIANGLES: usize = 50_000_000;
 
-/// Reads an STL or OBJ file into a mesh, scaled per axis.
+/// Reads an STL, OBJ or Collada file into a mesh, scaled per axis (a negative component
+/// mirrors it, faces kept outward).
 pub fn load_mesh(path: &Path, scale: DVec3) -> Result<TriangleMesh> {
     let ext = path
         .extension()
@@ -40,7 +41,15 @@ pub fn load_mesh(path: &Path, scale: DVec3) -> Result<TriangleMesh> {
     if mesh.triangles.is_empty() {
         return Err(bad("the mesh has no triangles".into()));
     }
-    let mesh = mesh.transformed(|v| v * scale);
+    let mut mesh = mesh.transformed(|v| v * scale);
+    // A mirror (an odd number of negative components) turns every face inside out: reverse
+    // each triangle's winding so that the mirrored mesh's faces face outward, as a mirrored
+    // copy of the file's would.
+    if scale.x * scale.y * scale.z < 0.0 {
+        for t in &mut mesh.triangles {
+            t.swap(1, 2);
+        }
+    }
     if let Some(v) = mesh
         .vertices
         .iter()
@@ -330,6 +339,62 @@ pub fn write_stl(path: &Path, mesh: &TriangleMesh) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `scale="1 -1 1"` reads as a mirrored copy of the file would: the same vertices, the
+    /// faces reversed so that they face outward (a positive volume), for one mirror and for
+    /// three; two mirrors are a rotation and keep the winding.
+    #[test]
+    fn a_negative_scale_mirrors_the_mesh_with_its_faces_outward() {
+        let dir = tempfile::tempdir().unwrap();
+        // An asymmetric, closed mesh: a box off its origin.
+        let shape = TriangleMesh::cuboid(DVec3::new(0.5, 0.25, 1.0))
+            .transformed(|v| v + DVec3::new(0.3, 0.7, -0.2));
+        let file = dir.path().join("part.stl");
+        write_stl(&file, &shape).unwrap();
+        for scale in [
+            DVec3::new(1.0, -1.0, 1.0),
+            DVec3::new(-2.0, -1.0, -0.5),
+            DVec3::new(-1.0, -1.0, 1.0),
+        ] {
+            let mirrored = load_mesh(&file, scale).unwrap();
+            let mut copy = shape.transformed(|v| v * scale);
+            if scale.x * scale.y * scale.z < 0.0 {
+                for t in &mut copy.triangles {
+                    t.swap(1, 2);
+                }
+            }
+            let copy_file = dir.path().join("copy.stl");
+            write_stl(&copy_file, &copy).unwrap();
+            let from_copy = load_mesh(&copy_file, DVec3::ONE).unwrap();
+            // The same faces with the same winding, whatever order the reader numbers the
+            // vertices in: each face's corners (rounded to µm) from its least, in order.
+            let faces = |m: &TriangleMesh| {
+                let mut faces: Vec<Vec<[i64; 3]>> = m
+                    .triangles
+                    .iter()
+                    .map(|t| {
+                        let c: Vec<[i64; 3]> = m
+                            .corners(*t)
+                            .iter()
+                            .map(|v| (*v * 1e6).round().to_array().map(|x| x as i64))
+                            .collect();
+                        let least = (0..3).min_by_key(|&i| c[i]).unwrap();
+                        (0..3).map(|i| c[(least + i) % 3]).collect()
+                    })
+                    .collect();
+                faces.sort();
+                faces
+            };
+            assert_eq!(faces(&mirrored), faces(&from_copy), "{scale}");
+            assert!(mirrored.is_closed());
+            let volume = 8.0 * 0.5 * 0.25 * 1.0 * (scale.x * scale.y * scale.z).abs();
+            assert!(
+                (mirrored.signed_volume() - volume).abs() < 1e-6,
+                "{scale}: {}",
+                mirrored.signed_volume()
+            );
+        }
+    }
 
     #[test]
     fn stl_binary_ascii_and_obj_read_the_same_closed_box() {

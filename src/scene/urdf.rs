@@ -251,8 +251,17 @@ fn collision_shapes(
                 }
                 urdf_rs::Geometry::Mesh { filename, scale } => {
                     let scale = DVec3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
+                    // A negative component mirrors the mesh (Talos, TIAGo and Centauro use
+                    // `scale="1 -1 1"` for their left and right parts); zero flattens it.
                     for v in scale.to_array() {
-                        positive(v, "mesh scale")?;
+                        if !(v.is_finite() && v != 0.0) {
+                            return Err(urdf_error(
+                                path,
+                                what(&format!(
+                                    "mesh scale {v} is not a non-zero number (a negative one mirrors the mesh)"
+                                )),
+                            ));
+                        }
                     }
                     let file = resolve_uri(path, base, filename, packages)?;
                     let key = (file.clone(), scale.to_array().map(f64::to_bits));

@@ -165,3 +165,51 @@ fn links_pairs_and_mimics_are_read_as_written() {
     let hits = c.occupancy().iter().filter(|&&v| v == 1).count();
     assert!(hits > 0 && hits < c.occupancy().len(), "{hits}");
 }
+
+/// `scale="-1 1 1"` (valid URDF, used by Talos, TIAGo and Centauro for their mirrored
+/// parts, there across y) gives the C-space a mirrored copy of the mesh file gives: the
+/// barrel g1 mirrored across its y-z plane (it then points back), once by its scale and
+/// once as its own file, by point clouds and by solid surfaces (which need the mirrored
+/// faces outward).
+#[test]
+fn a_mirrored_mesh_gives_the_c_space_of_a_mirrored_copy_of_the_file() {
+    let f = Fixture::new();
+    let task = f.double_turret_at(10, 10);
+    let urdf = task.with_file_name("double_turret.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let original = "<collision><geometry><mesh filename=\"meshes/g1.stl\"/>";
+    assert!(text.contains(original));
+    let meshes = task.with_file_name("meshes");
+    let mirror = glam::DVec3::new(-1.0, 1.0, 1.0);
+    let copy = cspace::scene::load_mesh(&meshes.join("g1.stl"), mirror).unwrap();
+    cspace::scene::write_stl(&meshes.join("g1_mirrored.stl"), &copy).unwrap();
+    let compute = |mesh: &str, out: &str, extra: &[&str]| {
+        std::fs::write(&urdf, text.replace(original, mesh)).unwrap();
+        let out = f.path(out);
+        let mut args = vec!["compute", s(&task), "--out", s(&out), "--quiet"];
+        args.extend_from_slice(extra);
+        run_ok(&args);
+        cspace::cspace::CSpace::read_npz(&out)
+            .unwrap()
+            .occupancy()
+            .to_vec()
+    };
+    let scaled_mesh = "<collision><geometry><mesh filename=\"meshes/g1.stl\" scale=\"-1 1 1\"/>";
+    let copied_mesh = "<collision><geometry><mesh filename=\"meshes/g1_mirrored.stl\"/>";
+    let count = |cells: &[u8]| cells.iter().filter(|&&c| c == 1).count();
+    for extra in [&[][..], &["--method", "surface", "--solid"][..]] {
+        let scaled = compute(scaled_mesh, "scaled.npz", extra);
+        let copied = compute(copied_mesh, "copied.npz", extra);
+        let unmirrored = compute(original, "original.npz", extra);
+        assert!(
+            scaled == copied,
+            "{extra:?}: {} and {} occupied",
+            count(&scaled),
+            count(&copied)
+        );
+        assert!(
+            scaled != unmirrored,
+            "{extra:?}: the barrel is not symmetric across its y-z plane"
+        );
+    }
+}
