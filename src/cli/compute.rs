@@ -104,6 +104,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         xacro_args: args.scene.xacro_args.clone(),
     };
     let scene = Arc::new(Scene::load(&args.task, &options).map_err(super::with_flags)?);
+    super::warn_skipped_srdf(&scene);
     let engine = engine(&args)?;
     let mut inputs = scene.input_files().to_vec();
     inputs.extend(args.reuse.clone());

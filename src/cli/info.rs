@@ -227,6 +227,12 @@ fn print_task(s: &Scene) {
             ignored.join(", ")
         );
     }
+    if !s.srdf().skipped.is_empty() {
+        println!(
+            "SRDF entries naming links the robot lacks, skipped: {}",
+            s.srdf().skipped.join(", ")
+        );
+    }
     for [name, kind, child] in &s.srdf().virtual_joints {
         println!(
             "SRDF virtual joint `{name}` ({kind}) to `{child}`: the root stays where the URDF \

@@ -111,7 +111,9 @@ impl SceneArgs {
     /// Loads `task` as written (its own steps and spacing), shared so that engines and
     /// oracles can hold it.
     fn load(&self, task: &std::path::Path) -> cspace::Result<Arc<cspace::scene::Scene>> {
-        cspace::scene::Scene::load(task, &self.options()).map(Arc::new)
+        let scene = cspace::scene::Scene::load(task, &self.options())?;
+        warn_skipped_srdf(&scene);
+        Ok(Arc::new(scene))
     }
 
     /// Loads `task` for the C-space `file` whose metadata is `meta`, at its steps and point
@@ -154,6 +156,29 @@ fn flag(setting: Setting) -> String {
         Some((_, flag)) => (*flag).into(),
         None if NOT_FLAGS.contains(&setting) => setting.name().into(),
         None => format!("--{}", setting.name().replace('_', "-")),
+    }
+}
+
+/// Says on stderr which SRDF entries were skipped for naming links the robot lacks.
+fn warn_skipped_srdf(scene: &cspace::scene::Scene) {
+    let skipped = &scene.srdf().skipped;
+    if !skipped.is_empty() {
+        eprintln!(
+            "warning: {} SRDF entries name links the robot lacks and were skipped (as MoveIt \
+             skips them): {}{}",
+            skipped.len(),
+            skipped
+                .iter()
+                .take(4)
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", "),
+            if skipped.len() > 4 {
+                ", ... (`cspace info` lists them)"
+            } else {
+                ""
+            }
+        );
     }
 }
 

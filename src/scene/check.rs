@@ -484,18 +484,11 @@ impl Checker<'_> {
             } else {
                 crate::files::read_text(&path)?
             };
-            let srdf = srdf::parse(&text, &path)?.prefixed(&prefix);
-            for (link, element) in srdf.links() {
-                if self.tree.link_index(link).is_none() {
-                    return Err(Error::Srdf {
-                        path: path.clone(),
-                        message: format!(
-                            "<{element}> names unknown link `{link}` (not in `{}`)",
-                            self.robot_path.display()
-                        ),
-                    });
-                }
-            }
+            // Entries for links the robot lacks (an SRDF for the whole robot read for one
+            // arm of it) are skipped and listed, as MoveIt warns and skips them.
+            let srdf = srdf::parse(&text, &path)?
+                .prefixed(&prefix)
+                .known_links_only(|link| self.tree.link_index(link).is_some());
             bytes.extend(
                 format!(
                     "{:?}{:?}{:?}",

@@ -21,6 +21,9 @@ pub struct Srdf {
     pub virtual_joints: Vec<[String; 3]>,
     /// Other elements, by tag, with how often they occur.
     pub ignored: BTreeMap<String, usize>,
+    /// Entries naming links the robot lacks, skipped (as MoveIt skips them, with a
+    /// warning): an SRDF for a whole robot read for part of it, each as its element shows.
+    pub skipped: Vec<String>,
 }
 
 impl Srdf {
@@ -33,6 +36,46 @@ impl Srdf {
         for (k, n) in other.ignored {
             *self.ignored.entry(k).or_default() += n;
         }
+        self.skipped.extend(other.skipped);
+    }
+
+    /// The same without the entries that name a link `known` does not know, each recorded
+    /// in `skipped`. Skipping never disables a pair the file would not: a disable of an
+    /// absent link disables nothing, and an enable of one enables no pair that exists.
+    pub fn known_links_only(mut self, known: impl Fn(&str) -> bool) -> Srdf {
+        let mut skipped = Vec::new();
+        self.disabled.retain(|[a, b]| {
+            let keep = known(a) && known(b);
+            if !keep {
+                skipped.push(format!("<disable_collisions link1=\"{a}\" link2=\"{b}\">"));
+            }
+            keep
+        });
+        self.default_disabled.retain(|a| {
+            let keep = known(a);
+            if !keep {
+                skipped.push(format!("<disable_default_collisions link=\"{a}\">"));
+            }
+            keep
+        });
+        self.enabled.retain(|[a, b]| {
+            let keep = known(a) && known(b);
+            if !keep {
+                skipped.push(format!("<enable_collisions link1=\"{a}\" link2=\"{b}\">"));
+            }
+            keep
+        });
+        self.virtual_joints.retain(|[name, _, child]| {
+            let keep = known(child);
+            if !keep {
+                skipped.push(format!(
+                    "<virtual_joint name=\"{name}\" child_link=\"{child}\">"
+                ));
+            }
+            keep
+        });
+        self.skipped.extend(skipped);
+        self
     }
 
     /// The same with `prefix` put before every link name (a robot composed with a prefix).
@@ -48,26 +91,6 @@ impl Srdf {
             p(child);
         }
         self
-    }
-
-    /// Every link name the file refers to, with the element that names it.
-    pub fn links(&self) -> Vec<(&str, &'static str)> {
-        let mut out = Vec::new();
-        for [a, b] in &self.disabled {
-            out.push((a.as_str(), "disable_collisions"));
-            out.push((b.as_str(), "disable_collisions"));
-        }
-        for a in &self.default_disabled {
-            out.push((a.as_str(), "disable_default_collisions"));
-        }
-        for [a, b] in &self.enabled {
-            out.push((a.as_str(), "enable_collisions"));
-            out.push((b.as_str(), "enable_collisions"));
-        }
-        for [_, _, child] in &self.virtual_joints {
-            out.push((child.as_str(), "virtual_joint"));
-        }
-        out
     }
 
     /// Whether the pair `a`–`b` is not checked.

@@ -743,14 +743,6 @@ fn srdf_cases() -> Vec<Case> {
             &["r.srdf", "line 2", "without `link2`"],
         ),
         case(
-            "srdf unknown link",
-            |f| {
-                f.write("r.srdf", "<robot name=\"r\"><disable_collisions link1=\"ball\" link2=\"table\"/></robot>");
-                info_task_plus(f, "[collision]\nsrdf = \"r.srdf\"\n")
-            },
-            &["r.srdf", "unknown link `table`"],
-        ),
-        case(
             "srdf is a directory",
             |f| {
                 std::fs::create_dir(f.path("r.srdf")).unwrap();
@@ -926,20 +918,6 @@ fn xacro_packages_moveit_srdfs_2_cases() -> Vec<Case> {
                 info_task_plus(f, "[collision]\nsrdf = [\"a.srdf\", \"b.srdf\"]\n")
             },
             &["task.toml", "collision.srdf[1]", "no such file", "b.srdf"],
-        ),
-        case(
-            "srdf default disable of an unknown link",
-            |f| {
-                f.write(
-                    "r.srdf",
-                    "<robot name=\"r\"><disable_default_collisions link=\"arm_sc\"/></robot>",
-                );
-                info_task_plus(f, "[collision]\nsrdf = \"r.srdf\"\n")
-            },
-            &[
-                "r.srdf",
-                "<disable_default_collisions> names unknown link `arm_sc`",
-            ],
         ),
         case(
             "srdf whose root is not robot",

@@ -185,10 +185,27 @@ fn moveit_srdfs_default_disables_exceptions_several_files_and_xacro() {
         "arm.srdf",
         "<robot name=\"arm\"><enable_collisions link1=\"link2\" link2=\"tool\"/></robot>",
     );
-    let err = run_err(&["info", s(&task), "--package-path", s(&ws)]);
+    // An SRDF for a larger robot (a tool this description lacks) is read for the links
+    // it has: its other entries are skipped, warned of and listed, as MoveIt does.
+    f.write(
+        "arm.srdf",
+        "<robot name=\"arm\"><enable_collisions link1=\"link2\" link2=\"tool\"/>\
+         <disable_collisions link1=\"link1\" link2=\"gripper\"/>\
+         <disable_default_collisions link=\"camera\"/></robot>",
+    );
+    let (info, stderr) = run_ok_stderr(&["info", s(&task), "--package-path", s(&ws)]);
     assert!(
-        err.contains("arm.srdf") && err.contains("<enable_collisions> names unknown link `tool`"),
-        "{err}"
+        stderr.contains("warning: 3 SRDF entries name links the robot lacks and were skipped"),
+        "{stderr}"
+    );
+    assert!(
+        info.contains("SRDF entries naming links the robot lacks, skipped: <disable_collisions link1=\"link1\" link2=\"gripper\">, <disable_default_collisions link=\"camera\">, <enable_collisions link1=\"link2\" link2=\"tool\">"),
+        "{info}"
+    );
+    assert!(
+        info.lines()
+            .any(|l| l.contains("post") && l.contains("link1") && l.contains("disabled")),
+        "the known links' entries still hold: {info}"
     );
 }
 
