@@ -167,8 +167,9 @@ impl Meta {
             .zip(config)
             .map(|(a, &v)| {
                 a.index_of(v).ok_or_else(|| {
+                    let nearest = a.value(a.nearest_index(v));
                     err(format!(
-                        "{}: {v} is not on the grid {}:{}:{}",
+                        "{}: {v} is not on the grid {}:{}:{}; the nearest grid value is {nearest}",
                         a.joint,
                         a.start,
                         a.step,

@@ -267,10 +267,11 @@ pub fn check(
 }
 
 /// Compares two C-spaces cell by cell, a slab or a block of the first at a time
-/// (as [`check`] reads them); their axes must be the same.
+/// (as [`check`] reads them); their axes must have the same values.
 pub fn compare(first: &dyn Regions, second: &dyn Regions) -> Result<Comparison> {
     let (m1, m2) = (first.meta(), second.meta());
-    if m1.axes != m2.axes {
+    if m1.axes.len() != m2.axes.len() || m1.axes.iter().zip(&m2.axes).any(|(a, b)| !a.same_grid(b))
+    {
         return Err(Error::Mismatch {
             what: "compare".into(),
         });

@@ -83,12 +83,41 @@ impl Checker<'_> {
                 _ => v,
             };
             if internal < lo - LIMIT_TOLERANCE || internal > hi + LIMIT_TOLERANCE {
-                let (lo, hi) = (self.in_task_units(j, lo), self.in_task_units(j, hi));
+                let (lo_internal, hi_internal) = (lo, hi);
+                let shown = |x: f64| (x * 1e9).round() / 1e9;
+                let (lo, hi) = (
+                    shown(self.in_task_units(j, lo)),
+                    shown(self.in_task_units(j, hi)),
+                );
+                // Limits in radians are odd numbers of degrees (59.989 for 1.047 rad): say
+                // by how much, and the nearest value within them to six decimals (the limit
+                // rounded when that is within the tolerance, else cut inward), rather than
+                // refuse alone.
+                let inside = |x: f64| {
+                    let r = match self.unit(j) {
+                        Unit::Degree => x.to_radians(),
+                        _ => x,
+                    };
+                    r >= lo_internal - LIMIT_TOLERANCE && r <= hi_internal + LIMIT_TOLERANCE
+                };
+                let (beyond, limit, inward): (f64, f64, fn(f64) -> f64) = if v > hi {
+                    (v - hi, hi, f64::floor)
+                } else {
+                    (lo - v, lo, f64::ceil)
+                };
+                let rounded = (limit * 1e6).round() / 1e6;
+                let within = if inside(rounded) {
+                    rounded
+                } else {
+                    inward(limit * 1e6) / 1e6
+                };
                 return Err(self.field_error(
                     field,
                     format!(
-                        "{v} is outside the limits [{lo}, {hi}] of joint `{}`",
-                        self.tree.joints[j].name
+                        "{v} is outside the limits [{lo}, {hi}] of joint `{}` by {}: \
+                         give {within} (the limit, within it), or a value between the limits",
+                        self.tree.joints[j].name,
+                        (beyond * 1e6).round() / 1e6
                     ),
                 ));
             }

@@ -113,6 +113,18 @@ impl GridAxis {
         }
     }
 
+    /// Whether `other` has the same values: the same joint, unit, start, step and count.
+    /// Its written `end` may differ: `compute --step 3` over `0:358` keeps the task's 358 and
+    /// has 357 last, as a task written `0:3:357` does.
+    pub fn same_grid(&self, other: &GridAxis) -> bool {
+        self.joint == other.joint
+            && self.unit == other.unit
+            && self.start == other.start
+            && self.step == other.step
+            && self.count == other.count
+            && self.wraps == other.wraps
+    }
+
     /// The `i`-th value in task units.
     pub fn value(&self, i: usize) -> f64 {
         self.start + i as f64 * self.step

@@ -332,3 +332,42 @@ fn a_checkpoint_piece_under_another_pieces_name_is_not_resumed() {
         "every piece but the two swapped is resumed"
     );
 }
+
+/// A grid given by `--step` and the same grid written in the task compare as equal: the
+/// file keeps the task's `end` (350 for a last value of 340 at 20°), which is not the grid.
+#[test]
+fn compare_takes_a_step_grid_for_the_same_grid_written_out() {
+    let f = Fixture::new();
+    let task = f.double_turret_at(10, 10);
+    let text = std::fs::read_to_string(&task).unwrap();
+    let written = f.write(
+        "dt/written.toml",
+        &text.replace("end = 350\nstep = 10", "end = 340\nstep = 20"),
+    );
+    assert_ne!(text, std::fs::read_to_string(&written).unwrap());
+    let (a, b) = (f.path("a.npz"), f.path("b.npz"));
+    run_ok(&["compute", s(&written), "--out", s(&a), "--quiet"]);
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--step",
+        "20,10,20,10",
+        "--out",
+        s(&b),
+        "--quiet",
+    ]);
+    let out = run_ok(&["compare", s(&a), s(&b)]);
+    assert!(out.contains("\n0 of "), "{out}");
+    let other = f.path("c.npz");
+    run_ok(&[
+        "compute",
+        s(&task),
+        "--step",
+        "10,10,20,10",
+        "--out",
+        s(&other),
+        "--quiet",
+    ]);
+    let err = run_err(&["compare", s(&a), s(&other)]);
+    assert!(err.contains("compare"), "{err}");
+}

@@ -213,3 +213,40 @@ fn a_mirrored_mesh_gives_the_c_space_of_a_mirrored_copy_of_the_file() {
         );
     }
 }
+
+/// Limits given in radians are odd numbers of degrees: an end just past one (60 on a joint
+/// of ±1.047 rad, ±59.989°) is refused with how far past and the value to give instead,
+/// which is then taken; a configuration off the grid is told the nearest grid value.
+#[test]
+fn values_just_past_a_radian_limit_are_refused_with_the_value_to_give() {
+    let f = Fixture::new();
+    f.write(
+        "r.urdf",
+        r#"<robot name="r">
+  <link name="base"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0.5 0 0"/><geometry><box size="0.6 0.05 0.05"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1.047" upper="1.047" effort="1" velocity="1"/></joint>
+</robot>"#,
+    );
+    let task = |axis: &str| {
+        f.write(
+            "task.toml",
+            &format!("robot = \"r.urdf\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n[[axis]]\njoint = \"j\"\n{axis}"),
+        )
+    };
+    let err = run_err(&["info", s(&task("start = -60\nend = 60\nstep = 5\n"))]);
+    assert!(
+        err.contains("axis[0].start")
+            && err.contains("by 0.011319")
+            && err.contains("give -59.988681"),
+        "{err}"
+    );
+    let t = task("start = -59.988681\nend = 59.988681\nstep = 59.988681\n");
+    run_ok(&["info", s(&t)]);
+    let out = f.path("r.npz");
+    run_ok(&["compute", s(&t), "--out", s(&out), "--quiet"]);
+    let err = run_err(&["query", s(&out), "--config", "0.0001"]);
+    assert!(err.contains("the nearest grid value is 0"), "{err}");
+    run_ok(&["query", s(&out), "--config", "0"]);
+}
