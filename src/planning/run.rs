@@ -345,6 +345,16 @@ fn on_grid(
         StoredGrid::Store(s) => {
             let mib = request.chunk_cache.unwrap_or(DEFAULT_CHUNK_CACHE_MIB);
             let cache = crate::store::ChunkCache::new(s.clone(), (mib * 1048576.0) as u64);
+            if let Some(free) = crate::files::available_memory() {
+                if cache.bytes() > free {
+                    return Err(crate::Setting::ChunkCache.refuse(format!(
+                        "a cache of {} MiB of the store's chunks is more than the {} MiB of \
+                         free memory: give a smaller chunk_cache",
+                        cache.bytes() >> 20,
+                        free >> 20
+                    )));
+                }
+            }
             let grid = Grid {
                 shape: s.meta().grid_shape(),
                 cells: plan::Cells::Lookup(&cache),

@@ -74,6 +74,22 @@ impl Checker<'_> {
         self.unit(j).from_internal(v)
     }
 
+    /// A hint for a value of a rotation that looks like degrees in a task that reads
+    /// radians (`angles = "rad"`): more than a turn in radians, and within one in degrees.
+    fn degrees_hint(&self, j: usize, v: f64) -> &'static str {
+        let rotation = self.tree.joints[j].kind.is_rotation();
+        if rotation
+            && self.unit(j) == Unit::Radian
+            && v.abs() > std::f64::consts::TAU
+            && v.abs() <= 360.0
+        {
+            " (this task reads angles in radians, `angles = \"rad\"`: is it in degrees? \
+             Remove `angles = \"rad\"` to write degrees)"
+        } else {
+            ""
+        }
+    }
+
     fn check_limits(&self, field: &str, j: usize, v: f64) -> Result<()> {
         if let Some((lo, hi)) = self.tree.joints[j].kind.limits() {
             // 1e-9 rad (or m) either way: a limit written to a few decimals in the URDF and
@@ -115,9 +131,10 @@ impl Checker<'_> {
                     field,
                     format!(
                         "{v} is outside the limits [{lo}, {hi}] of joint `{}` by {}: \
-                         give {within} (the limit, within it), or a value between the limits",
+                         give {within} (the limit, within it), or a value between the limits{}",
                         self.tree.joints[j].name,
-                        (beyond * 1e6).round() / 1e6
+                        (beyond * 1e6).round() / 1e6,
+                        self.degrees_hint(j, v)
                     ),
                 ));
             }
@@ -145,7 +162,10 @@ impl Checker<'_> {
             };
             self.field_error(
                 field,
-                format!("{v} is not a finite number within ±{limit} {unit}"),
+                format!(
+                    "{v} is not a finite number within ±{limit} {unit}{}",
+                    self.degrees_hint(j, v)
+                ),
             )
         })
     }

@@ -279,6 +279,13 @@ pub(crate) fn parse_obj(bytes: &[u8]) -> Result<TriangleMesh, String> {
                             Ok(0) | Err(_) => Err(format!(
                                 "line {n}: `{w}` is not a vertex index (1-based, or negative)"
                             )),
+                            // Relative to the vertices read so far: one before the first
+                            // is refused here, as written (`-7`), not as what it resolves to.
+                            Ok(i) if i < 0 && vertices.len() as i64 + i + 1 < 1 => Err(format!(
+                                "line {n}: vertex index `{w}` reaches before the first vertex \
+                                 ({} are read by this line)",
+                                vertices.len()
+                            )),
                             Ok(i) if i < 0 => Ok(vertices.len() as i64 + i + 1),
                             Ok(i) => Ok(i),
                         }

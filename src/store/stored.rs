@@ -346,9 +346,14 @@ struct CacheState {
 impl ChunkCache {
     /// A cache over `store` holding about `bytes` of chunks (at least one chunk).
     pub fn new(store: Arc<StoredCSpace>, bytes: u64) -> Self {
+        let chunks = store.occupancy.chunk_grid();
+        // More room than the store's chunks holds nothing more: it would only count against
+        // the search's memory.
+        let capacity = (bytes / bit_bytes(store.chunk_bytes()))
+            .clamp(1, chunks.cells() as u64) as usize;
         ChunkCache {
-            chunk_counts: store.occupancy.chunk_grid().counts,
-            capacity: (bytes / bit_bytes(store.chunk_bytes())).max(1) as usize,
+            chunk_counts: chunks.counts,
+            capacity,
             store,
             inner: RefCell::default(),
         }
