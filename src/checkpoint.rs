@@ -106,18 +106,73 @@ impl Checkpoint {
         tmp.commit_unsynced()
     }
 
-    /// Removes the directory once the output it served is written.
+    /// Whether `name` is a file a checkpoint writes: a piece, or a piece's temporary.
+    fn is_piece(name: &str) -> bool {
+        name.ends_with(".factor") || (name.starts_with('.') && name.contains(".factor."))
+    }
+
+    /// The files in `dir` that are not a checkpoint's (a directory given as `--checkpoint`
+    /// that holds other files must not be used: it is removed once the output is written).
+    pub fn foreign_files(dir: &Path) -> Vec<PathBuf> {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return Vec::new();
+        };
+        entries
+            .flatten()
+            .filter(|e| !e.file_name().to_str().is_some_and(Self::is_piece))
+            .map(|e| e.path())
+            .collect()
+    }
+
+    /// Removes the pieces once the output they served is written, then the directory if
+    /// nothing else is in it: only what a checkpoint writes is ever removed (a directory
+    /// given by mistake, `--checkpoint .`, loses nothing of its own).
     pub fn remove(self) -> Result<()> {
-        match std::fs::remove_dir_all(&self.dir) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(&self.dir, e)),
-            _ => Ok(()),
+        let entries = match std::fs::read_dir(&self.dir) {
+            Ok(entries) => entries,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => return Err(Error::io(&self.dir, e)),
+        };
+        for entry in entries.flatten() {
+            if entry.file_name().to_str().is_some_and(Self::is_piece) {
+                std::fs::remove_file(entry.path()).map_err(|e| Error::io(entry.path(), e))?;
+            }
         }
+        // A directory that still holds other files is kept.
+        let _ = std::fs::remove_dir(&self.dir);
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Removing a checkpoint removes its pieces and nothing else: a directory given by
+    /// mistake (`--checkpoint .` emptied the directory of the task before) keeps its files.
+    #[test]
+    fn removing_a_checkpoint_removes_only_its_pieces() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("task.toml"), "robot = 1").unwrap();
+        let c = Checkpoint::open(dir.path(), "m").unwrap();
+        c.save("k", &[0, 1], Work::default()).unwrap();
+        assert_eq!(
+            Checkpoint::foreign_files(dir.path()),
+            vec![dir.path().join("task.toml")]
+        );
+        c.remove().unwrap();
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("task.toml")]);
+        let only = dir.path().join("only");
+        let c = Checkpoint::open(&only, "m").unwrap();
+        c.save("k", &[1], Work::default()).unwrap();
+        c.remove().unwrap();
+        assert!(!only.exists(), "a directory of pieces alone is removed");
+    }
 
     #[test]
     fn whole_factors_resume_and_damaged_ones_do_not() {

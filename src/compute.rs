@@ -124,6 +124,12 @@ impl ComputeOptions<'_> {
 /// The payload that unwinds a cancelled computation out of its workers.
 struct Cancelled;
 
+/// The files in the checkpoint directory `dir` that no checkpoint wrote: a directory that
+/// holds any is not one to use (its pieces are removed when the output is written).
+pub fn checkpoint_foreign_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    checkpoint::Checkpoint::foreign_files(dir)
+}
+
 /// Removes the checkpoint directory `dir` of a finished computation (its pieces are in the
 /// output now), and only what a checkpoint holds there.
 pub fn discard_checkpoint(dir: &std::path::Path) -> Result<()> {

@@ -184,16 +184,42 @@ fn checkpoint_dir(args: &Args, inputs: &[PathBuf]) -> anyhow::Result<Option<Path
         }
     };
     if let Some(dir) = &checkpoint {
+        // Compared resolved (`.`, `..`, links): `--checkpoint .` holds `task.toml`.
+        let resolved = |p: &Path| {
+            p.canonicalize()
+                .or_else(|_| std::path::absolute(p))
+                .unwrap_or_else(|_| p.to_path_buf())
+        };
+        let place = resolved(dir);
         anyhow::ensure!(
-            !inputs.iter().any(|i| i.starts_with(dir)),
+            !inputs.iter().any(|i| resolved(i).starts_with(&place)),
             "--checkpoint {}: holds an input of this command; choose another directory",
             dir.display()
         );
+        let foreign = cspace::compute::checkpoint_foreign_files(dir);
+        anyhow::ensure!(
+            foreign.is_empty(),
+            "--checkpoint {}: holds files that are not checkpoint pieces (such as {}); its \
+             pieces are removed once the output is written, so give an empty or new directory",
+            dir.display(),
+            foreign[0].display()
+        );
         // The directory is removed once the output is written: it must not be the output
         // nor hold it.
-        let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        let out_place = args
+            .out
+            .parent()
+            .map(|p| {
+                resolved(if p.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    p
+                })
+            })
+            .map(|p| p.join(args.out.file_name().unwrap_or_default()))
+            .unwrap_or_else(|| resolved(&args.out));
         anyhow::ensure!(
-            !absolute(&args.out).starts_with(absolute(dir)),
+            !out_place.starts_with(&place),
             "--checkpoint {}: is --out {} or holds it; choose another directory (by default \
              .{}.checkpoint beside the output)",
             dir.display(),

@@ -349,8 +349,8 @@ impl ChunkCache {
         let chunks = store.occupancy.chunk_grid();
         // More room than the store's chunks holds nothing more: it would only count against
         // the search's memory.
-        let capacity = (bytes / bit_bytes(store.chunk_bytes()))
-            .clamp(1, chunks.cells() as u64) as usize;
+        let capacity =
+            (bytes / bit_bytes(store.chunk_bytes())).clamp(1, chunks.cells() as u64) as usize;
         ChunkCache {
             chunk_counts: chunks.counts,
             capacity,
