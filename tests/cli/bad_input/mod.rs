@@ -3,6 +3,8 @@
 //! Every case must end with exit status 1 (2 for clap's own usage errors), an `error:`
 //! message that names the file or flag and the field or line at fault, and no panic.
 
+mod second_round;
+
 use crate::fixture::{s, Fixture, BALL_URDF};
 use cspace::cspace::CSpace;
 use std::path::PathBuf;
@@ -205,6 +207,10 @@ fn cases() -> Vec<Case> {
         flags_1_cases(),
         flags_2_cases(),
         flags_3_cases(),
+        second_round::stores_cases(),
+        second_round::checkpoints_and_profiles_cases(),
+        second_round::xacro_and_xml_cases(),
+        second_round::srdf_matrix_and_composed_cases(),
     ]
     .into_iter()
     .flatten()
@@ -1973,7 +1979,7 @@ fn flags_3_cases() -> Vec<Case> {
 #[test]
 fn every_bad_input_is_refused_with_a_located_message() {
     let cases = cases();
-    assert!(cases.len() >= 80, "{} cases", cases.len());
+    assert!(cases.len() >= 250, "{} cases", cases.len());
     let mut names = std::collections::HashSet::new();
     let mut failures = Vec::new();
     for c in &cases {
