@@ -204,4 +204,48 @@ mod tests {
         c.remove().unwrap();
         assert!(!dir.path().join("ck").exists());
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(41), ..Default::default() })]
+
+        /// A piece altered on disk (a byte changed, the file swapped with another piece's
+        /// of the same size, or its cells permuted with the count kept and the header left)
+        /// is never taken back as other cells than the ones saved under its key: it is
+        /// refused and computed again.
+        #[test]
+        fn an_altered_piece_is_never_taken_for_other_cells(
+            cells in proptest::collection::vec(0u8..=1, 8..64),
+            others in proptest::collection::vec(0u8..=1, 64),
+            how in 0u8..3,
+            at in 0usize..4096,
+            mask in 1u8..=255,
+            shift in 1usize..63,
+        ) {
+            let dir = tempfile::tempdir().unwrap();
+            let c = Checkpoint::open(dir.path(), "point-cloud").unwrap();
+            let n = cells.len();
+            let other: Vec<u8> = others[..n].to_vec();
+            c.save("a", &cells, Work::default()).unwrap();
+            c.save("b", &other, Work::default()).unwrap();
+            let (pa, pb) = (c.file("a"), c.file("b"));
+            match how {
+                0 => {
+                    let mut bytes = std::fs::read(&pa).unwrap();
+                    let i = at % bytes.len();
+                    bytes[i] ^= mask;
+                    std::fs::write(&pa, bytes).unwrap();
+                }
+                1 => std::fs::copy(&pb, &pa).map(|_| ()).unwrap(),
+                _ => {
+                    let mut bytes = std::fs::read(&pa).unwrap();
+                    let start = bytes.len() - n;
+                    bytes[start..].rotate_right(shift % n);
+                    std::fs::write(&pa, bytes).unwrap();
+                }
+            }
+            if let Some((taken, _)) = c.load("a", n) {
+                proptest::prop_assert_eq!(taken, cells, "an altered piece was taken for other cells");
+            }
+        }
+    }
 }

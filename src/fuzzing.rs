@@ -172,13 +172,16 @@ pub fn checkpoint(data: &[u8]) {
     }
 }
 
-/// A computed store of the example (coarse, in small chunks) to alter, its files in order,
-/// and its occupancy; built once per process.
+/// A store to alter: its directory, its files in order, and its occupancy.
 #[cfg(feature = "zarr")]
-fn store_template() -> Option<&'static (std::path::PathBuf, Vec<std::path::PathBuf>, Vec<u8>)> {
+type StoreTemplate = (std::path::PathBuf, Vec<std::path::PathBuf>, Vec<u8>);
+
+/// A computed store of the example (coarse, in small chunks) to alter; built once per
+/// process.
+#[cfg(feature = "zarr")]
+fn store_template() -> Option<&'static StoreTemplate> {
     use std::sync::OnceLock;
-    static TEMPLATE: OnceLock<Option<(std::path::PathBuf, Vec<std::path::PathBuf>, Vec<u8>)>> =
-        OnceLock::new();
+    static TEMPLATE: OnceLock<Option<StoreTemplate>> = OnceLock::new();
     TEMPLATE
         .get_or_init(|| {
             let dir = scratch_dir("store-template");

@@ -83,7 +83,9 @@ pub fn time_parameterize(
     dt: f64,
 ) -> crate::Result<Profile> {
     let runs = straight_runs(path);
-    let moves: Vec<(Vec<f64>, (f64, f64, f64), f64)> = runs
+    // Per move: its displacement, its trapezoid and its duration.
+    type Move = (Vec<f64>, (f64, f64, f64), f64);
+    let moves: Vec<Move> = runs
         .windows(2)
         .map(|w| {
             let d: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| b - a).collect();
@@ -100,7 +102,8 @@ pub fn time_parameterize(
         })
         .collect();
     let total: f64 = moves.iter().map(|m| (m.2 / dt).ceil().max(1.0)).sum();
-    if !(total <= MAX_PROFILE_SAMPLES as f64) {
+    // NaN (an infinite move at a zero dt cannot arise, but a NaN limit would) is refused too.
+    if total.is_nan() || total > MAX_PROFILE_SAMPLES as f64 {
         let seconds: f64 = moves.iter().map(|m| m.2).sum();
         return Err(crate::Error::TooLarge {
             what: "the motion profile".into(),

@@ -868,4 +868,147 @@ mod tests {
         store.run(&store.oracle(), unit).unwrap();
         assert!(store.is_done(unit));
     }
+
+    /// A finished store of the example at 30° and 35° in chunks of 2 x 3 x 12 x 3 cells
+    /// (its files, in order), its C-space in memory and a copy to alter; made once.
+    fn template() -> &'static (
+        tempfile::TempDir,
+        std::path::PathBuf,
+        Vec<std::path::PathBuf>,
+        CSpace,
+    ) {
+        static TEMPLATE: std::sync::OnceLock<(
+            tempfile::TempDir,
+            std::path::PathBuf,
+            Vec<std::path::PathBuf>,
+            CSpace,
+        )> = std::sync::OnceLock::new();
+        TEMPLATE.get_or_init(|| {
+            let (dir, scene) = example_scene(&[30.0, 35.0, 30.0, 35.0]);
+            let path = dir.path().join("t.zarr");
+            let counts: Vec<usize> = scene.axes().iter().map(|a| a.count).collect();
+            let chunks = vec![2, counts[1], counts[2], counts[3]];
+            let store = Store::open(
+                &path,
+                scene.clone(),
+                Method::PointCloud,
+                StoreOptions::default(),
+                Some(chunks),
+            )
+            .unwrap();
+            for unit in store.units() {
+                store.run(&store.oracle(), unit).unwrap();
+            }
+            store.finish().unwrap();
+            let truth = read(&path).unwrap();
+            let mut files = Vec::new();
+            let mut dirs = vec![path.clone()];
+            while let Some(d) = dirs.pop() {
+                for e in std::fs::read_dir(&d).unwrap().flatten() {
+                    if e.path().is_dir() {
+                        dirs.push(e.path());
+                    } else {
+                        files.push(e.path().strip_prefix(&path).unwrap().to_path_buf());
+                    }
+                }
+            }
+            files.sort();
+            (dir, path, files, truth)
+        })
+    }
+
+    /// Every way cspace reads a store's cells: whole, region by region, and cell by cell
+    /// through a planner's cache; each either refuses or gives cells.
+    fn every_reading(path: &Path) -> Vec<Result<Vec<u8>>> {
+        let mut out = vec![read(path).map(|c| c.occupancy().to_vec())];
+        if let Ok(opened) = StoredCSpace::open(path) {
+            let all: Vec<std::ops::Range<usize>> =
+                opened.meta().axes.iter().map(|a| 0..a.count).collect();
+            out.push(opened.occupancy_in(&all));
+            let shape = opened.meta().grid_shape();
+            let opened = Arc::new(opened);
+            let cache = ChunkCache::new(opened, 1 << 20);
+            let mut index = vec![0; shape.counts.len()];
+            let cells: Vec<u8> = (0..shape.cells())
+                .map(|flat| {
+                    shape.unflat_into(flat, &mut index);
+                    u8::from(crate::plan::CellLookup::occupied(&cache, &index))
+                })
+                .collect();
+            out.push(match cache.error() {
+                Some(e) => Err(e),
+                None => Ok(cells),
+            });
+        }
+        out
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(37), ..Default::default() })]
+
+        /// One file of a finished store altered (its bytes changed, swapped with another
+        /// file, or a chunk re-encoded with its cells permuted and their count kept): every
+        /// reader refuses it or reads the cells the store was written with; none reads a
+        /// cell free that the C-space holds occupied.
+        #[test]
+        fn an_altered_store_never_reads_an_occupied_cell_free(
+            pick in 0usize..1000,
+            other in 0usize..1000,
+            how in 0u8..3,
+            at in 0usize..4096,
+            mask in 1u8..=255,
+            shift in 1usize..50,
+        ) {
+            let (_, path, files, truth) = template();
+            let dir = tempfile::tempdir().unwrap();
+            let copy = dir.path().join("t.zarr");
+            for f in files {
+                std::fs::create_dir_all(copy.join(f).parent().unwrap()).unwrap();
+                std::fs::copy(path.join(f), copy.join(f)).unwrap();
+            }
+            let chunk_files: Vec<&std::path::PathBuf> =
+                files.iter().filter(|f| f.components().any(|c| c.as_os_str() == "c")).collect();
+            match how {
+                0 => {
+                    let target = copy.join(&files[pick % files.len()]);
+                    let mut bytes = std::fs::read(&target).unwrap();
+                    if !bytes.is_empty() {
+                        let i = at % bytes.len();
+                        bytes[i] ^= mask;
+                    }
+                    std::fs::write(&target, bytes).unwrap();
+                }
+                1 => {
+                    let a = copy.join(chunk_files[pick % chunk_files.len()]);
+                    let b = copy.join(chunk_files[other % chunk_files.len()]);
+                    let (x, y) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+                    std::fs::write(&a, y).unwrap();
+                    std::fs::write(&b, x).unwrap();
+                }
+                _ => {
+                    // A chunk decoded, its cells rolled, encoded again: the count kept.
+                    let storage = Arc::new(FilesystemStore::new(&copy).unwrap());
+                    let occupancy = Array::open(storage, "/occupancy").unwrap();
+                    let grid: Vec<u64> = occupancy.chunk_grid_shape().to_vec();
+                    let flat = (pick as u64) % grid.iter().product::<u64>();
+                    let indices = GridShape::open(&grid.iter().map(|&n| n as usize).collect::<Vec<_>>())
+                        .unflat(flat as usize)
+                        .into_iter()
+                        .map(|i| i as u64)
+                        .collect::<Vec<_>>();
+                    let mut cells: Vec<u8> = occupancy.retrieve_chunk(&indices).unwrap();
+                    let n = cells.len();
+                    cells.rotate_right(shift % n.max(1));
+                    occupancy.store_chunk(&indices, cells).unwrap();
+                }
+            }
+            for cells in every_reading(&copy).into_iter().flatten() {
+                proptest::prop_assert!(
+                    cells == truth.occupancy(),
+                    "an altered store read as another C-space ({} cells differ)",
+                    cells.iter().zip(truth.occupancy()).filter(|(a, b)| a != b).count()
+                );
+            }
+        }
+    }
 }

@@ -242,9 +242,10 @@ mod tests {
         }
         // Within the limits the same shapes expand: a chain of 400 terms, 99 parentheses.
         let fine = property(&format!(
-            "{} + {}",
+            "{} + {}1{}",
             vec!["1"; 400].join("+"),
-            format!("{}1{}", "(".repeat(99), ")".repeat(99))
+            "(".repeat(99),
+            ")".repeat(99)
         ));
         let dir = workspace(&[("r.xacro", &fine)]);
         let path = dir.path().join("r.xacro");
