@@ -156,3 +156,47 @@ def test_verify_gives_the_same_clearance_by_the_same_default_method(case):
     assert page["clearance_method"] == "surface" and "(surface method" in said
     assert by_viewer == by_python, "the viewer and Python verify alike"
     assert f"minimum clearance {by_python['distance'] * 1e3:.4f} mm between {by_python['a']} and {by_python['b']}" in said
+
+
+BAD_QUERIES = [
+    ("/api/section?axes=0,0&at=0,0,0,0", "axes"),
+    ("/api/section?axes=0,9&at=0,0,0,0", "axes"),
+    ("/api/section?axes=0,1", "at"),
+    ("/api/section?axes=0,1&at=0,0,0", "at"),
+    ("/api/section?axes=0,1&at=0,0,0,999", "at"),
+    ("/api/section?axes=0,1&at=0,0,-1,0", "at"),
+    ("/api/section?axes=a,b&at=0,0,0,0", "axes"),
+    ("/api/section?axes=0,1,2&at=0,0,0,0", "axes"),
+    ("/api/cell?at=0,0,0", "at"),
+    ("/api/cell?at=0,0,0,nan", "at"),
+    ("/api/cell", "at"),
+    ("/api/plan?start=0,0,0,0", "goal"),
+    ("/api/plan?start=0,0,0,0&goal=0,0,0,999", "goal"),
+    ("/api/plan?start=0,0,0,0&goal=1,1,1,1&planner=teleport", "planner"),
+    ("/api/plan?start=0,0,0,0&goal=1,1,1,1&max_cells=-5", "max_cells"),
+    ("/api/plan?start=0,0,0,0&goal=1,1,1,1&seed=x", "seed"),
+]
+
+
+def test_the_viewer_api_refuses_bad_queries_and_altered_stores(case, tmp_path):
+    """Every malformed or off-grid query of the page's HTTP API is a 400 with the parameter
+    named, never a section or a cell; a viewer over an altered store refuses the section
+    that reads the altered chunk rather than drawing it free."""
+    if case["directory"].name.startswith("six"):
+        pytest.skip("one case is enough for the API's refusals")
+    with Viewer(case["task"], "--cspace", case["stored"]) as viewer:
+        for route, says in BAD_QUERIES:
+            answer = viewer.get(route)
+            assert set(answer) == {"error"}, (route, answer)
+            assert says in answer["error"], (route, answer)
+    store = tmp_path / "s.zarr"
+    run("compute", case["task"], "--out", store, "--chunks", "1,7,36,7", "--quiet")
+    zarr = pytest.importorskip("zarr")
+    z = zarr.open(str(store), mode="r+")
+    occupied = next(i for i in range(36) if np.asarray(case["cspace"].occupancy)[i].any())
+    z["occupancy"][occupied] = np.roll(z["occupancy"][occupied], 1)
+    with Viewer(case["task"], "--cspace", store) as viewer:
+        answer = viewer.get(f"/api/section?axes=2,3&at={occupied},0,0,0")
+        assert "the store was altered" in answer.get("error", ""), answer
+        answer = viewer.get(f"/api/cell?at={occupied},0,0,0")
+        assert "error" in answer or answer["occupied"] == bool(np.asarray(case["cspace"].occupancy)[occupied, 0, 0, 0]), answer
