@@ -154,6 +154,19 @@ mod tests {
 
     const NS: &str = "xmlns:xacro=\"http://www.ros.org/wiki/xacro\"";
 
+    /// `text` as `r.xacro` beside `yaml` as `b.yaml`, expanded on a thread of 2 MiB of stack
+    /// (a spawned thread's, where the Python package's calls used to run); a panic fails.
+    fn expand_on_a_small_stack(text: &str, yaml: &str) -> Result<String, Error> {
+        let dir = workspace(&[("r.xacro", text), ("b.yaml", yaml)]);
+        let path = dir.path().join("r.xacro");
+        std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
+            .unwrap()
+            .join()
+            .expect("no panic")
+    }
+
     /// Every runaway found by hand and by fuzzing is an error naming the file and line, not a
     /// hang, a memory runaway, a panic or a stack overflow, and the limits hold on a thread of
     /// 2 MiB of stack (where the Python package's calls run).
@@ -225,15 +238,7 @@ mod tests {
             ),
         ];
         for (k, (text, says)) in cases.into_iter().enumerate() {
-            let dir = workspace(&[("r.xacro", &text), ("b.yaml", &bomb)]);
-            let path = dir.path().join("r.xacro");
-            let outcome = std::thread::Builder::new()
-                .stack_size(2 << 20)
-                .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
-                .unwrap()
-                .join()
-                .expect("no panic");
-            let err = outcome.expect_err(says);
+            let err = expand_on_a_small_stack(&text, &bomb).expect_err(says);
             assert!(err.message.contains(says), "case {k}: {err}");
             assert!(
                 err.file.ends_with("r.xacro") && err.line > 0,
@@ -247,15 +252,7 @@ mod tests {
             "(".repeat(99),
             ")".repeat(99)
         ));
-        let dir = workspace(&[("r.xacro", &fine)]);
-        let path = dir.path().join("r.xacro");
-        let text = std::thread::Builder::new()
-            .stack_size(2 << 20)
-            .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
-            .unwrap()
-            .join()
-            .unwrap()
-            .unwrap();
+        let text = expand_on_a_small_stack(&fine, "").unwrap();
         assert!(text.contains("<link name=\"3\"/>"), "{text}");
         // 248 elements under the root, the deepest nesting a file may have, expanded inside a
         // macro called through two others.
@@ -264,15 +261,7 @@ mod tests {
             "<a>".repeat(245),
             "</a>".repeat(245)
         ));
-        let dir = workspace(&[("r.xacro", &nested)]);
-        let path = dir.path().join("r.xacro");
-        let text = std::thread::Builder::new()
-            .stack_size(2 << 20)
-            .spawn(move || expand(&path, &[], &PackageIndex::new(&[])))
-            .unwrap()
-            .join()
-            .unwrap()
-            .unwrap();
+        let text = expand_on_a_small_stack(&nested, "").unwrap();
         assert_eq!(text.matches("<a>").count(), 244);
     }
 
