@@ -1,5 +1,8 @@
 """`Scene.query` from Python against `cspace query` on the command line, side by side: the
-paper's example, 10,000 random grid configurations, exact surface distances for all 24 pairs.
+paper's example, 10,000 random grid configurations, exact surface distances for all 24 pairs;
+then the same configurations one call each, as a planner written in Python asks them, against
+the work of one configuration on one thread (the batch timed in a process whose pool has one
+thread, RAYON_NUM_THREADS=1): the call's overhead.
 
     python3 bench/python_query.py [--cspace target/release/cspace] [--configs 10000] [--method surface]
 
@@ -52,6 +55,25 @@ def main():
         python = time.perf_counter() - started
         query_only = time.perf_counter() - loaded
 
+        # The work of one configuration on one thread, as a single call does it: the batch
+        # timed again in a process whose pool has one thread.
+        np.save(os.path.join(work, "configs.npy"), configs)
+        one_thread = float(subprocess.run(
+            [sys.executable, "-c",
+             "import sys, time, numpy as np, cspace\n"
+             "s = cspace.Scene.load(sys.argv[1]); q = np.load(sys.argv[2])\n"
+             "t = time.perf_counter(); s.query(q, method=sys.argv[3])\n"
+             "print((time.perf_counter() - t) / len(q))",
+             task, os.path.join(work, "configs.npy"), args.method],
+            check=True, capture_output=True, text=True, env={**os.environ, "RAYON_NUM_THREADS": "1"},
+        ).stdout)
+
+        singles = configs[: min(2000, len(configs))]
+        started = time.perf_counter()
+        one_by_one = [scene.query(c, method=args.method)[1] for c in singles]
+        per_call = (time.perf_counter() - started) / len(singles)
+        assert np.array_equal(np.array(one_by_one), collides[: len(singles)])
+
     rows = list(csv.reader(out.splitlines()))[1:]
     cli_distances = np.array([[float(x) for x in r[4:-1]] for r in rows])
     cli_flags = np.array([r[-1] == "1" for r in rows])
@@ -63,6 +85,9 @@ def main():
     print(f"Scene.load + Scene.query (Python):  {python:.2f} s, {python / n * 1e3:.3f} ms per configuration")
     print(f"  of which Scene.query alone:       {query_only:.2f} s")
     print(f"Python / CLI: {python / cli:.3f}; largest distance disagreement {worst:.1e} m; flags agree: {flags_agree}")
+    print(f"one configuration per call ({len(singles)} calls): {per_call * 1e3:.3f} ms a call against "
+          f"{one_thread * 1e3:.3f} ms of work a configuration on one thread: {per_call / one_thread:.2f}x, "
+          f"overhead {(per_call - one_thread) * 1e6:.0f} us a call")
     if worst > 1e-9 or not flags_agree:
         sys.exit("Python and the CLI disagree")
 

@@ -73,7 +73,7 @@ class Scene:
     def query(
         self,
         configs: npt.ArrayLike,
-        method: str = "point-cloud",
+        method: Optional[str] = None,
         solid: bool = False,
         paper_literal: bool = False,
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
@@ -158,7 +158,7 @@ class CSpace:
     def meta(self) -> dict[str, Any]:
         """How the C-space was made, as stored in the file."""
     @property
-    def shape(self) -> list[int]:
+    def shape(self) -> tuple[int, ...]:
         """The occupancy grid's shape."""
     def blocking(
         self, config: Sequence[float], scene: Optional[Scene] = None

@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// Any serde value as the Python value `json.loads` makes of it (dicts, lists, numbers).
@@ -20,25 +21,78 @@ pub(crate) fn to_python<'py>(
     py.import("json")?.call_method1("loads", (text,))
 }
 
-/// Runs `work` on a thread of its own (with the main thread's stack) with the GIL released; every 50 ms the calling thread
-/// checks for Ctrl-C (setting `cancel`, which the work sees at its next progress report) and
-/// calls `tick`. The work's result, or the first Python error.
+/// The thread pool the package's work runs in: rayon's global pool is not fork-safe (its
+/// threads are not in a forked child, which then waits for them for ever: a
+/// `multiprocessing` worker forked after any parallel call hung), so the package keeps a
+/// pool of its own and makes it again in a process other than the one that made it.
+fn worker_pool() -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOL: Mutex<Option<(u32, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+    let mut held = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    let pid = std::process::id();
+    if let Some((made_in, pool)) = held.as_ref() {
+        if *made_in == pid {
+            return Ok(pool.clone());
+        }
+        // A forked child's copy of the parent's pool: its threads are not here. Leaked, not
+        // dropped: dropping would wait for them.
+        std::mem::forget(held.take());
+    }
+    let pool = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .stack_size(8 << 20)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
+    );
+    *held = Some((pid, pool.clone()));
+    Ok(pool)
+}
+
+/// Runs `work` on a thread of its own (with the main thread's stack) with the GIL released,
+/// and returns as soon as it is done: the calling thread waits on a condition variable the
+/// work's thread signals when it ends (polling every 50 ms made each call cost at least
+/// 50 ms), so that a call costs the work plus some microseconds. While the work
+/// runs, every 50 ms the calling thread checks for Ctrl-C (setting `cancel`, which the work
+/// sees at its next progress report) and calls `tick`. The work's result, or the first Python
+/// error.
 pub(crate) fn off_the_gil<T: Send>(
     py: Python<'_>,
     cancel: &AtomicBool,
     work: impl FnOnce() -> Result<T, Error> + Send,
     mut tick: impl FnMut(Python<'_>) -> PyResult<()>,
 ) -> PyResult<T> {
+    let finished = (std::sync::Mutex::new(false), std::sync::Condvar::new());
+    let pool = worker_pool()?;
     std::thread::scope(|s| {
         // The main thread's 8 MiB rather than a spawned thread's 2 MiB: the same work from the
         // CLI runs on the main thread, and the same inputs must not fail only from Python.
         let handle = std::thread::Builder::new()
             .stack_size(8 << 20)
-            .spawn_scoped(s, work)
+            .spawn_scoped(s, || {
+                // Signalled however the work ends: a panic unwinds through the guard too.
+                struct Signal<'a>(&'a (std::sync::Mutex<bool>, std::sync::Condvar));
+                impl Drop for Signal<'_> {
+                    fn drop(&mut self) {
+                        *self.0 .0.lock().unwrap_or_else(|e| e.into_inner()) = true;
+                        self.0 .1.notify_all();
+                    }
+                }
+                let _signal = Signal(&finished);
+                pool.install(work)
+            })
             .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
         let mut failure = None;
-        while !handle.is_finished() {
-            py.detach(|| std::thread::sleep(Duration::from_millis(50)));
+        loop {
+            let done = py.detach(|| {
+                let (lock, signal) = &finished;
+                let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
+                let (guard, _) = signal
+                    .wait_timeout_while(guard, Duration::from_millis(50), |done| !*done)
+                    .unwrap_or_else(|e| e.into_inner());
+                *guard
+            });
+            if done {
+                break;
+            }
             if failure.is_none() {
                 if let Err(e) = py.check_signals().and_then(|()| tick(py)) {
                     cancel.store(true, Ordering::Relaxed);

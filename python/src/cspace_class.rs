@@ -76,10 +76,10 @@ impl CSpace {
         to_python(py, &self.inner.meta())
     }
 
-    /// The shape of the occupancy grid.
+    /// The shape of the occupancy grid, a tuple as numpy's shapes are.
     #[getter]
-    fn shape(&self) -> Vec<usize> {
-        self.inner.shape()
+    fn shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        pyo3::types::PyTuple::new(py, self.inner.shape())
     }
 
     /// The pairs `(a, b)` that block the cell at `config` (task units, on the grid); empty
@@ -212,10 +212,33 @@ impl CSpace {
     /// Writes the C-space to `path` (`.npz`, as `cspace compute --out` writes it), through a
     /// temporary file: an existing file is replaced only once the new one is whole.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        // The format is the suffix's: an `.npz` under another name would be refused by
+        // `cspace.load`, which reads by suffix too.
+        if path
+            .extension()
+            .is_none_or(|e| !e.eq_ignore_ascii_case("npz"))
+        {
+            return Err(raise(cspace::Error::Output {
+                path: path.clone(),
+                flag: "path".into(),
+                message: "save writes a .npz file: give a name ending in .npz (a Zarr store is \
+                          computed into unit by unit: Scene.store_units, run_unit and \
+                          finish_store, or cspace.distributed.compute)"
+                    .into(),
+            }));
+        }
         let inputs = [PathBuf::from(&self.inner.meta().task)];
         cspace::files::check_output(&path, "path", &inputs).map_err(raise)?;
         let cancel = AtomicBool::new(false);
         off_the_gil(py, &cancel, || self.inner.write_npz(&path), |_| Ok(()))
+    }
+
+    /// Pickled as its `.npz` bytes (what `save` writes), read back and checked as `load`
+    /// reads a file: `multiprocessing` and Dask move C-spaces between processes.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("cspace._cspace")?.getattr("_cspace_from_npz")?;
+        let bytes = pyo3::types::PyBytes::new(py, &self.inner.npz_bytes());
+        PyTuple::new(py, [restore, PyTuple::new(py, [bytes])?.into_any()])
     }
 
     fn __repr__(&self) -> String {

@@ -15,18 +15,6 @@ pyo3::create_exception!(
 );
 pyo3::create_exception!(
     cspace,
-    FileError,
-    CspaceError,
-    "A file could not be read or written."
-);
-pyo3::create_exception!(
-    cspace,
-    OutputError,
-    CspaceError,
-    "An output path cannot be used (it is an input, or its directory cannot be written)."
-);
-pyo3::create_exception!(
-    cspace,
     TooLargeError,
     CspaceError,
     "Work, memory or output beyond a limit, refused before it starts."
@@ -80,14 +68,18 @@ pyo3::create_exception!(
     "A C-space file is not one this version can read."
 );
 
-/// The exceptions that are also `ValueError`s, as Python code expects of a value it passed
-/// that cannot be used: `ConfigError`, `BlockedError` (a `ConfigError`) and `SettingError`.
-/// Made at run time because a class of two bases (`CspaceError` and `ValueError`) is not
-/// one `create_exception!` can declare.
+/// The exceptions that are also Python's own, where Python code catches them: `ValueError`s
+/// for a value it passed that cannot be used (`ConfigError`, `BlockedError`, a
+/// `ConfigError`, and `SettingError`), `OSError`s for a file that cannot be read or written
+/// (`FileError`) and an output path that cannot be used (`OutputError`). Made at run time
+/// because a class of two bases (`CspaceError` and Python's) is not one `create_exception!`
+/// can declare.
 pub(crate) struct ValueErrors {
     pub(crate) config: Py<PyType>,
     pub(crate) blocked: Py<PyType>,
     pub(crate) setting: Py<PyType>,
+    pub(crate) file: Py<PyType>,
+    pub(crate) output: Py<PyType>,
 }
 
 pub(crate) static VALUE_ERRORS: PyOnceLock<ValueErrors> = PyOnceLock::new();
@@ -118,14 +110,27 @@ pub(crate) fn value_errors(py: Python<'_>) -> PyResult<&ValueErrors> {
         )?;
         let setting = class(
             "SettingError",
-            vec![base, value],
+            vec![base.clone(), value],
             "A setting given to a call (threads, a resolution, speeds, a planner's limits, a \
              combination of options) cannot be used.",
+        )?;
+        let os = py.get_type::<pyo3::exceptions::PyOSError>().into_any();
+        let file = class(
+            "FileError",
+            vec![base.clone(), os.clone()],
+            "A file could not be read or written.",
+        )?;
+        let output = class(
+            "OutputError",
+            vec![base, os],
+            "An output path cannot be used (it is an input, or its directory cannot be written).",
         )?;
         Ok(ValueErrors {
             config,
             blocked,
             setting,
+            file,
+            output,
         })
     })
 }
@@ -146,8 +151,8 @@ pub(crate) fn value_error(
 pub(crate) fn raise(error: Error) -> PyErr {
     let message = error.to_string();
     match error {
-        Error::Io { .. } => FileError::new_err(message),
-        Error::Output { .. } => OutputError::new_err(message),
+        Error::Io { .. } => Python::attach(|py| value_error(py, |t| &t.file, message)),
+        Error::Output { .. } => Python::attach(|py| value_error(py, |t| &t.output, message)),
         Error::TooLarge { .. } | Error::GridTooLarge { .. } => TooLargeError::new_err(message),
         Error::TaskSyntax { .. } | Error::TaskField { .. } => TaskError::new_err(message),
         Error::Urdf { .. } => UrdfError::new_err(message),

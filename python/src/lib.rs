@@ -81,6 +81,19 @@ fn read_store_box<'py>(
     numpy::PyArray::from_vec(py, cells).reshape(shape)
 }
 
+/// A C-space from `.npz` bytes (an unpickled `CSpace`), checked as `load` checks a file.
+#[pyfunction]
+fn _cspace_from_npz(py: Python<'_>, bytes: Vec<u8>) -> PyResult<CSpace> {
+    let cancel = AtomicBool::new(false);
+    let inner = off_the_gil(
+        py,
+        &cancel,
+        || cspace::cspace::read_npz_bytes(&bytes, std::path::Path::new("<pickle>")),
+        |_| Ok(()),
+    )?;
+    Ok(CSpace { inner })
+}
+
 /// Where two C-spaces over the same grid differ: a dict with "cells", "occupied_either",
 /// "only_first", "only_second" and, per pair with factors in both, the differing cells its
 /// factors account for ("pairs").
@@ -111,11 +124,10 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_store_box, m)?)?;
+    m.add_function(wrap_pyfunction!(_cspace_from_npz, m)?)?;
     m.add_function(wrap_pyfunction!(write_example, m)?)?;
     let py = m.py();
     m.add("CspaceError", py.get_type::<CspaceError>())?;
-    m.add("FileError", py.get_type::<FileError>())?;
-    m.add("OutputError", py.get_type::<OutputError>())?;
     m.add("TooLargeError", py.get_type::<TooLargeError>())?;
     m.add("TaskError", py.get_type::<TaskError>())?;
     m.add("UrdfError", py.get_type::<UrdfError>())?;
@@ -130,6 +142,8 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ConfigError", made.config.clone_ref(py))?;
     m.add("BlockedError", made.blocked.clone_ref(py))?;
     m.add("SettingError", made.setting.clone_ref(py))?;
+    m.add("FileError", made.file.clone_ref(py))?;
+    m.add("OutputError", made.output.clone_ref(py))?;
     m.add("MismatchError", py.get_type::<MismatchError>())?;
     m.add("CSpaceFileError", py.get_type::<CSpaceFileError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -21,18 +21,61 @@ use std::sync::Arc;
 #[pyclass(frozen, module = "cspace")]
 pub(crate) struct Scene {
     pub(crate) inner: Arc<Loaded>,
+    /// How it was made, to be made again when unpickled in another process.
+    made: Made,
+    /// The exact answers of `query`, one engine per method and CheckLap, built the first
+    /// time each is asked for and kept.
+    queries: std::sync::Mutex<KeptQueries>,
     /// Its oracles, each built the first time a call needs it and kept: building samples
     /// the trees.
     pub(crate) oracles: Oracles,
 }
 
+/// Query engines kept by method and CheckLap (`true` for the paper's).
+type KeptQueries = Vec<((Method, bool), Arc<cspace::collision::QueryEngine>)>;
+
+/// What a scene was loaded from: a task file, or a task's text (from a dict), with the
+/// options it was loaded with.
+#[derive(Clone)]
+struct Made {
+    /// The task file, or `<dict>` in its base directory.
+    path: PathBuf,
+    /// The task's text, for a scene made from a dict.
+    text: Option<String>,
+    package_paths: Vec<PathBuf>,
+    xacro_args: BTreeMap<String, String>,
+    steps: Option<Vec<f64>>,
+}
+
 impl Scene {
-    fn new(scene: Loaded) -> Self {
+    fn new(scene: Loaded, made: Made) -> Self {
         let inner = Arc::new(scene);
         Scene {
             oracles: Oracles::new(inner.clone()),
             inner,
+            made,
+            queries: std::sync::Mutex::default(),
         }
+    }
+
+    /// The kept query engine of `method` and `variant`, built when first asked for.
+    fn query_engine(
+        &self,
+        method: Method,
+        variant: Variant,
+    ) -> Arc<cspace::collision::QueryEngine> {
+        let key = (method, variant == Variant::PaperLiteral);
+        let mut kept = self.queries.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, engine)) = kept.iter().find(|(k, _)| *k == key) {
+            return engine.clone();
+        }
+        let engine = Arc::new(cspace::collision::QueryEngine::new(
+            self.inner.clone(),
+            method,
+            variant,
+        ));
+        kept.push((key, engine.clone()));
+        engine
     }
 
     /// The Zarr store at `store` for this scene, created when new.
@@ -122,8 +165,95 @@ impl Scene {
     }
 }
 
+impl Scene {
+    fn from_text(
+        py: Python<'_>,
+        text: String,
+        path: PathBuf,
+        options: cspace::scene::LoadOptions,
+    ) -> PyResult<Scene> {
+        let made = Made {
+            path: path.clone(),
+            text: Some(text.clone()),
+            package_paths: options.package_paths.clone(),
+            xacro_args: options.xacro_args.iter().cloned().collect(),
+            steps: options.steps.clone(),
+        };
+        let cancel = AtomicBool::new(false);
+        let scene = off_the_gil(
+            py,
+            &cancel,
+            || Loaded::from_text(&text, &path, &options),
+            |_| Ok(()),
+        )?;
+        Ok(Scene::new(scene, made))
+    }
+}
+
 #[pymethods]
 impl Scene {
+    /// Pickled as what it was loaded from (the task file or a dict's text, with the
+    /// options): loaded again where it is unpickled, and refused there when its files no
+    /// longer give the same scene (its input hash).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.get_type::<Scene>().getattr("_restore")?;
+        let m = &self.made;
+        let args = (
+            m.path.clone(),
+            m.text.clone(),
+            m.package_paths.clone(),
+            m.xacro_args.clone(),
+            m.steps.clone(),
+            self.inner.input_hash().to_string(),
+        )
+            .into_pyobject(py)?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+
+    /// Loads a pickled scene again (see `__reduce__`); not for direct use.
+    #[staticmethod]
+    fn _restore(
+        py: Python<'_>,
+        path: PathBuf,
+        text: Option<String>,
+        package_paths: Vec<PathBuf>,
+        xacro_args: BTreeMap<String, String>,
+        steps: Option<Vec<f64>>,
+        input_hash: String,
+    ) -> PyResult<Scene> {
+        let options = load_options(
+            Some(package_paths),
+            Some(xacro_args),
+            steps.map(Steps::PerAxis),
+        );
+        let scene = match text {
+            Some(text) => Scene::from_text(py, text, path.clone(), options)?,
+            None => {
+                let made = Made {
+                    path: path.clone(),
+                    text: None,
+                    package_paths: options.package_paths.clone(),
+                    xacro_args: options.xacro_args.iter().cloned().collect(),
+                    steps: options.steps.clone(),
+                };
+                let cancel = AtomicBool::new(false);
+                let loaded =
+                    off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
+                Scene::new(loaded, made)
+            }
+        };
+        if scene.inner.input_hash() != input_hash {
+            return Err(raise(Error::TaskField {
+                path,
+                field: "(unpickled)".into(),
+                message: "its files no longer give the scene that was pickled (its input hash \
+                          differs): they changed between the processes"
+                    .into(),
+            }));
+        }
+        Ok(scene)
+    }
+
     /// Loads a task file (TOML), its URDF or xacro robots, meshes and SRDFs.
     ///
     /// `package_paths` are searched for `package://` URIs before `ROS_PACKAGE_PATH`;
@@ -141,9 +271,16 @@ impl Scene {
         steps: Option<Steps>,
     ) -> PyResult<Scene> {
         let options = load_options(package_paths, xacro_args, steps);
+        let made = Made {
+            path: path.clone(),
+            text: None,
+            package_paths: options.package_paths.clone(),
+            xacro_args: options.xacro_args.iter().cloned().collect(),
+            steps: options.steps.clone(),
+        };
         let cancel = AtomicBool::new(false);
         let scene = off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
-        Ok(Scene::new(scene))
+        Ok(Scene::new(scene, made))
     }
 
     /// Builds a scene from a task given as a dict (the task file's tables and arrays as
@@ -175,14 +312,7 @@ impl Scene {
         let value: toml::Value = serde_json::from_str(&json).map_err(|e| syntax(e.to_string()))?;
         let text = toml::to_string(&value).map_err(|e| syntax(e.to_string()))?;
         let options = load_options(package_paths, xacro_args, steps);
-        let cancel = AtomicBool::new(false);
-        let scene = off_the_gil(
-            py,
-            &cancel,
-            || Loaded::from_text(&text, &path, &options),
-            |_| Ok(()),
-        )?;
-        Ok(Scene::new(scene))
+        Scene::from_text(py, text, path, options)
     }
 
     /// The grid's axes in task order: dicts with `joint`, `start`, `step`, `count`,
@@ -304,17 +434,24 @@ impl Scene {
     /// Every checked pair's exact distance (m) and collision flag at each configuration:
     /// `configs` is an `(n, axes)` array (or one configuration of `axes` values) in task
     /// units. Returns `(distances, collides)`, `(n, pairs)` arrays (or `(pairs,)` for one
-    /// configuration), columns in the order of `pairs`.
-    #[pyo3(signature = (configs, method="point-cloud", solid=false, paper_literal=false))]
+    /// configuration), columns in the order of `pairs`. `method`: "surface" (the exact
+    /// surfaces, by default: what the robot is, and some 300 times faster than the point
+    /// clouds) or "point-cloud" (the paper's first way, as a point-cloud C-space holds its
+    /// cells; `paper_literal=True` implies it).
+    #[pyo3(signature = (configs, method=None, solid=false, paper_literal=false))]
     fn query<'py>(
         &self,
         py: Python<'py>,
         configs: &Bound<'py, PyAny>,
-        method: &str,
+        method: Option<&str>,
         solid: bool,
         paper_literal: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let method = parse_method(method, solid)?;
+        let method = match (optional_method(method, solid)?, paper_literal) {
+            (Some(m), _) => m,
+            (None, true) => Method::PointCloud,
+            (None, false) => cspace::verify::DEFAULT_METHOD,
+        };
         if paper_literal && method != Method::PointCloud {
             return Err(PyValueError::new_err(
                 "paper_literal=True is the point-cloud method's CheckLap",
@@ -327,12 +464,14 @@ impl Scene {
         } else {
             Variant::Corrected
         };
-        let scene = &self.inner;
         let cancel = AtomicBool::new(false);
         let reports = off_the_gil(
             py,
             &cancel,
-            || cspace::query(scene, method, variant, &configs, Some(&cancel)),
+            || {
+                self.query_engine(method, variant)
+                    .query(&configs, Some(&cancel))
+            },
             |_| Ok(()),
         )?;
         let pairs = self.inner.pairs().len();

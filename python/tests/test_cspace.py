@@ -84,13 +84,16 @@ def test_query_agrees_with_the_grid(scene, computed):
     rng = np.random.default_rng(3)
     index = np.stack([rng.integers(0, n, 40) for n in computed.shape], axis=1)
     configs = np.array([[a["start"] + i * a["step"] for a, i in zip(scene.axes, row)] for row in index])
-    distances, collides = scene.query(configs)
+    # The C-space was computed by point clouds: its cells are what that method says.
+    distances, collides = scene.query(configs, method="point-cloud")
     assert distances.shape == collides.shape == (40, len(scene.pairs))
     assert collides.dtype == bool and np.all(distances >= 0)
     expected = computed.occupancy[tuple(index.T)].astype(bool)
     assert np.array_equal(collides.any(axis=1), expected)
-    one_distances, one_collides = scene.query(configs[0], method="surface")
+    # By default the exact surfaces, as verify and plan check.
+    one_distances, one_collides = scene.query(configs[0])
     assert one_distances.shape == (len(scene.pairs),)
+    assert np.array_equal(one_distances, scene.query(configs[0], method="surface")[0])
 
 
 def test_any_array_layout_reads_as_the_configurations_it_holds(scene, computed):
@@ -467,3 +470,45 @@ def test_every_error_class_survives_pickling():
     for cls in classes:
         again = pickle.loads(pickle.dumps(cls("a message")))
         assert type(again) is cls and str(again) == "a message", cls
+
+
+def _query_in_a_worker(args):
+    task, config = args
+    scene = cspace.Scene.load(task)
+    return scene.query(config)[1].tolist()
+
+
+def _query_a_pickled_scene(args):
+    scene, config = args
+    return scene.query(config)[1].tolist()
+
+
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_a_pool_of_four_workers_gives_the_answers_of_one_process(task, scene, computed, start):
+    """A multiprocessing Pool, forked after the parent ran parallel work (which hung a forked
+    child: rayon's threads are not in it) or spawned, maps queries over 4 workers; the
+    scene itself travels pickled, and so do C-spaces and every error."""
+    import multiprocessing
+    import pickle
+
+    rng = np.random.default_rng(9)
+    configs = [[a["start"] + rng.integers(0, a["count"]) * a["step"] for a in scene.axes] for _ in range(8)]
+    expected = [scene.query(c)[1].tolist() for c in configs]
+    context = multiprocessing.get_context(start)
+    with context.Pool(4) as pool:
+        assert pool.map(_query_in_a_worker, [(task, c) for c in configs], chunksize=1) == expected
+        assert pool.map(_query_a_pickled_scene, [(scene, c) for c in configs], chunksize=1) == expected
+    again = pickle.loads(pickle.dumps(computed))
+    assert np.array_equal(again.occupancy, computed.occupancy) and again.meta == computed.meta
+    assert isinstance(computed.shape, tuple)
+
+
+def test_errors_are_python_s_own_where_python_code_catches_them(computed, tmp_path):
+    assert issubclass(cspace.FileError, OSError) and issubclass(cspace.OutputError, OSError)
+    assert issubclass(cspace.ConfigError, ValueError) and issubclass(cspace.SettingError, ValueError)
+    with pytest.raises(OSError):
+        cspace.load(tmp_path / "missing.npz")
+    for name in ["x.zarr", "x.npy", "x"]:
+        with pytest.raises(cspace.OutputError, match="ending in .npz"):
+            computed.save(tmp_path / name)
+        assert not (tmp_path / name).exists()

@@ -77,7 +77,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         Variant::Corrected
     };
-    let mut reports = cspace::query(&scene, args.method.method()?, variant, &configs, None)?;
+    // The exact surfaces by default, as `verify` and `plan` check (see
+    // `verify::DEFAULT_METHOD`); `--paper-literal` is the point clouds' CheckLap.
+    let method = if args.paper_literal && args.method.given()?.is_none() {
+        cspace::Method::PointCloud
+    } else {
+        args.method.method_or(cspace::verify::DEFAULT_METHOD)?
+    };
+    let mut reports = cspace::query(&scene, method, variant, &configs, None)?;
     if args.blocking {
         if args.format == Format::Csv {
             anyhow::bail!("--blocking lists pairs, which the CSV's fixed columns cannot: use JSON");

@@ -139,10 +139,68 @@ impl From<Method> for &'static str {
     }
 }
 
+/// The exact answers of one method for a scene, built once (the pieces of every body) and
+/// asked any number of times: a caller that asks one configuration at a time (a planner in
+/// Python) keeps one rather than building it per call, which cost 0.5 ms a call.
+pub struct QueryEngine {
+    scene: Arc<Scene>,
+    engine: Answers,
+}
+
+enum Answers {
+    PointCloud(ReferenceEngine),
+    Surface(SurfaceReference),
+}
+
+impl QueryEngine {
+    /// The engine of `method` (point clouds with `variant`'s CheckLap, or surfaces).
+    pub fn new(scene: Arc<Scene>, method: Method, variant: Variant) -> Self {
+        let engine = match method {
+            Method::PointCloud => Answers::PointCloud(ReferenceEngine::new(scene.clone(), variant)),
+            Method::Surface { solid } => {
+                Answers::Surface(SurfaceReference::new(scene.clone(), solid))
+            }
+        };
+        QueryEngine { scene, engine }
+    }
+
+    /// Every checked pair's exact distance and collision flag at each of `configs` (task
+    /// units, checked with [`Scene::check_config`] first), in parallel. Stops with
+    /// [`Error::Interrupted`] once `cancel` is set.
+    pub fn query(
+        &self,
+        configs: &[Vec<f64>],
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Vec<QueryReport>> {
+        use rayon::prelude::*;
+        for (k, c) in configs.iter().enumerate() {
+            self.scene
+                .check_config(c, &format!("configuration {}", k + 1))?;
+        }
+        let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let answer = |c: &Vec<f64>| match &self.engine {
+            Answers::PointCloud(e) => e.query(c),
+            Answers::Surface(e) => e.query(c),
+        };
+        // One configuration is answered here: a parallel iterator over one item costs more
+        // than the answer.
+        let answered: Option<Vec<_>> = if configs.len() == 1 {
+            Some(vec![answer(&configs[0])])
+        } else {
+            configs
+                .par_iter()
+                .map(|c| (!stopped()).then(|| answer(c)))
+                .collect()
+        };
+        answered.ok_or(Error::Interrupted)
+    }
+}
+
 /// Every checked pair's exact distance and collision flag at each of `configs` (task units,
 /// checked with [`Scene::check_config`] first), in parallel: the reference engines' answers
 /// for `method` (point clouds with `variant`'s CheckLap, or surfaces). Stops with
-/// [`Error::Interrupted`] once `cancel` is set.
+/// [`Error::Interrupted`] once `cancel` is set. Builds its engine: to ask again, keep a
+/// [`QueryEngine`].
 pub fn query(
     scene: &Arc<Scene>,
     method: Method,
@@ -150,26 +208,5 @@ pub fn query(
     configs: &[Vec<f64>],
     cancel: Option<&AtomicBool>,
 ) -> Result<Vec<QueryReport>> {
-    use rayon::prelude::*;
-    for (k, c) in configs.iter().enumerate() {
-        scene.check_config(c, &format!("configuration {}", k + 1))?;
-    }
-    let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    let answered: Option<Vec<_>> = match method {
-        Method::PointCloud => {
-            let engine = ReferenceEngine::new(scene.clone(), variant);
-            configs
-                .par_iter()
-                .map(|c| (!stopped()).then(|| engine.query(c)))
-                .collect()
-        }
-        Method::Surface { solid } => {
-            let engine = SurfaceReference::new(scene.clone(), solid);
-            configs
-                .par_iter()
-                .map(|c| (!stopped()).then(|| engine.query(c)))
-                .collect()
-        }
-    };
-    answered.ok_or(Error::Interrupted)
+    QueryEngine::new(scene.clone(), method, variant).query(configs, cancel)
 }

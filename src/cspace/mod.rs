@@ -282,27 +282,37 @@ impl CSpace {
 
     /// Writes the `.npz` (deflate-compressed) atomically.
     pub fn write_npz(&self, path: &Path) -> Result<()> {
+        write_atomically(path, |file| self.write_npz_to(file))
+    }
+
+    /// The `.npz`'s bytes, as [`CSpace::write_npz`] writes them (what Python pickles).
+    pub fn npz_bytes(&self) -> Vec<u8> {
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        self.write_npz_to(&mut bytes)
+            .expect("writing into memory does not fail");
+        bytes.into_inner()
+    }
+
+    fn write_npz_to<W: std::io::Write + std::io::Seek>(&self, out: W) -> std::io::Result<()> {
         let meta = serde_json::to_vec_pretty(&self.meta).expect("metadata serialises");
         let occupancy = self.array();
-        write_atomically(path, |file| {
-            // A fixed timestamp keeps the archive's bytes a function of its contents.
-            let options = zip::write::SimpleFileOptions::default()
-                .compression_method(zip::CompressionMethod::Deflated)
-                .last_modified_time(zip::DateTime::default());
-            let mut npz = NpzWriter::new_with_options(file, options);
-            npz.add_array("occupancy", &occupancy)
-                .and_then(|_| npz.add_array("meta", &ndarray::Array1::from(meta)))
+        // A fixed timestamp keeps the archive's bytes a function of its contents.
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .last_modified_time(zip::DateTime::default());
+        let mut npz = NpzWriter::new_with_options(out, options);
+        npz.add_array("occupancy", &occupancy)
+            .and_then(|_| npz.add_array("meta", &ndarray::Array1::from(meta)))
+            .map_err(std::io::Error::other)?;
+        for (f, cells) in self.meta.factors.iter().zip(&self.factors) {
+            let shape: Vec<usize> = f.axes.iter().map(|&k| self.meta.axes[k].count).collect();
+            let array = ArrayD::from_shape_vec(IxDyn(&shape), cells.clone())
+                .expect("factor length matches its axes");
+            npz.add_array(f.array_name(), &array)
                 .map_err(std::io::Error::other)?;
-            for (f, cells) in self.meta.factors.iter().zip(&self.factors) {
-                let shape: Vec<usize> = f.axes.iter().map(|&k| self.meta.axes[k].count).collect();
-                let array = ArrayD::from_shape_vec(IxDyn(&shape), cells.clone())
-                    .expect("factor length matches its axes");
-                npz.add_array(f.array_name(), &array)
-                    .map_err(std::io::Error::other)?;
-            }
-            npz.finish().map_err(std::io::Error::other)?;
-            Ok(())
-        })
+        }
+        npz.finish().map_err(std::io::Error::other)?;
+        Ok(())
     }
 
     /// Writes the occupancy alone as `.npy`, atomically.

@@ -66,6 +66,7 @@ fn query_flags_agree_with_the_computed_cells() {
         }
     }
     let configs = f.write("configs.csv", &csv);
+    // The point clouds, as the C-space was computed (query's default is the surfaces).
     let out = run_ok(&[
         "query",
         s(&task),
@@ -73,6 +74,8 @@ fn query_flags_agree_with_the_computed_cells() {
         s(&configs),
         "--format",
         "csv",
+        "--method",
+        "point-cloud",
     ]);
     let mut lines = out.lines();
     assert_eq!(lines.next().unwrap(), "x,y,distance:ball:block,collision");
