@@ -53,6 +53,11 @@
 #![warn(missing_docs)]
 
 mod checkpoint;
+/// The `cspace` command line, behind the `cli` feature: the binary's `main` and the Python
+/// package's `cspace` console script both run it. Not part of the library's API.
+#[cfg(feature = "cli")]
+#[doc(hidden)]
+pub mod cli;
 pub mod collision;
 pub mod compute;
 pub mod cspace;

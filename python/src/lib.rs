@@ -94,6 +94,18 @@ fn _cspace_from_npz(py: Python<'_>, bytes: Vec<u8>) -> PyResult<CSpace> {
     Ok(CSpace { inner })
 }
 
+/// Runs the `cspace` command line on `argv` (the program's name first) and returns its exit
+/// status: the package's `cspace` console script. The work runs with the GIL released.
+#[pyfunction]
+fn _run_cli(py: Python<'_>, argv: Vec<String>) -> i32 {
+    let code = py.detach(|| cspace::cli::main(argv));
+    if code == std::process::ExitCode::SUCCESS {
+        0
+    } else {
+        1
+    }
+}
+
 /// Where two C-spaces over the same grid differ: a dict with "cells", "occupied_either",
 /// "only_first", "only_second" and, per pair with factors in both, the differing cells its
 /// factors account for ("pairs").
@@ -125,6 +137,7 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_store_box, m)?)?;
     m.add_function(wrap_pyfunction!(_cspace_from_npz, m)?)?;
+    m.add_function(wrap_pyfunction!(_run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(write_example, m)?)?;
     let py = m.py();
     m.add("CspaceError", py.get_type::<CspaceError>())?;

@@ -512,3 +512,20 @@ def test_errors_are_python_s_own_where_python_code_catches_them(computed, tmp_pa
         with pytest.raises(cspace.OutputError, match="ending in .npz"):
             computed.save(tmp_path / name)
         assert not (tmp_path / name).exists()
+
+
+def test_the_package_installs_the_cspace_command(task, tmp_path):
+    """One install gives the module and the `cspace` command, served by the same extension:
+    its output is the binary's, byte for byte."""
+    script = os.path.join(os.path.dirname(sys.executable), "cspace")
+    assert os.path.exists(script), "pip install ./python installs the cspace command"
+    version = subprocess.run([script, "--version"], capture_output=True, text=True, check=True)
+    assert version.stdout.strip() == f"cspace {cspace.__version__}"
+    ours, theirs = tmp_path / "script.npz", tmp_path / "binary.npz"
+    subprocess.run([script, "compute", task, "--out", str(ours), "--quiet"], check=True)
+    binary = os.environ.get("CSPACE_CLI")
+    if binary:
+        subprocess.run([binary, "compute", task, "--out", str(theirs), "--quiet"], check=True)
+        assert ours.read_bytes() == theirs.read_bytes()
+    failed = subprocess.run([script, "info", str(tmp_path / "missing.toml")], capture_output=True, text=True)
+    assert failed.returncode == 1 and failed.stderr.startswith("error:"), failed.stderr

@@ -2,9 +2,9 @@
 //! own density. Speed is measured here, not in tests: the machines are shared and noisy.
 
 use super::{MethodArgs, SceneArgs};
-use cspace::collision::Variant;
-use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::{compute, ComputeOptions, Engine, Method};
+use crate::collision::Variant;
+use crate::scene::{parse_config, LoadOptions, Scene};
+use crate::{compute, ComputeOptions, Engine, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -48,7 +48,7 @@ pub(super) fn peak_memory() -> Option<u64> {
 struct Run {
     wall: f64,
     cpu: Option<f64>,
-    cspace: cspace::cspace::CSpace,
+    cspace: crate::cspace::CSpace,
 }
 
 fn timed(

@@ -4,14 +4,14 @@
 
 use super::bench::peak_memory;
 use super::{MethodArgs, SceneArgs};
-use cspace::plan::{
+use crate::plan::{
     astar, decomposed, prm, rrt_connect, rrt_star, ContinuousOptions, ContinuousStatus, Cost,
     Limits, MotionSpace, Neighbourhood, PlanStatus,
 };
-use cspace::planning::Planner;
-use cspace::scene::parse_config;
-use cspace::verify::Certifier;
-use cspace::{ComputeOptions, Engine};
+use crate::planning::Planner;
+use crate::scene::parse_config;
+use crate::verify::Certifier;
+use crate::{ComputeOptions, Engine};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -33,10 +33,10 @@ pub struct Args {
     #[arg(long, default_value = "20")]
     seeds: u64,
     /// Samples each continuous run may draw.
-    #[arg(long, default_value_t = cspace::planning::DEFAULT_ITERATIONS)]
+    #[arg(long, default_value_t = crate::planning::DEFAULT_ITERATIONS)]
     max_iterations: usize,
     /// Axis speed for the grid planners' time cost (task units per second).
-    #[arg(long, default_value_t = cspace::planning::DEFAULT_SPEED)]
+    #[arg(long, default_value_t = crate::planning::DEFAULT_SPEED)]
     speed: f64,
     #[command(flatten)]
     method: MethodArgs,
@@ -73,7 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     scene.check_config(&start, "--start")?;
     scene.check_config(&goal, "--goal")?;
     let cspace = match &args.cspace {
-        Some(path) => cspace::store::read(path)?,
+        Some(path) => crate::store::read(path)?,
         None => {
             let options = ComputeOptions {
                 engine: Engine::Fast,
@@ -85,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 cancel: None,
                 occupancy_only: false,
             };
-            cspace::compute(&scene, &options, &|_| {})?
+            crate::compute(&scene, &options, &|_| {})?
         }
     };
     anyhow::ensure!(
@@ -109,7 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cspace.cell_of(&start, "--start")?,
         cspace.cell_of(&goal, "--goal")?,
     );
-    let grid = cspace::planning::grid(&cspace);
+    let grid = crate::planning::grid(&cspace);
     let cost = Cost::Time {
         steps: cspace.meta().axes.iter().map(|a| a.step).collect(),
         speeds: vec![args.speed; n],
@@ -140,7 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         before.map_or("?".into(), mib),
     );
     if n % 2 == 0 && n >= 2 {
-        let groups = cspace::planning::default_order(n);
+        let groups = crate::planning::default_order(n);
         let clock = Instant::now();
         let status = decomposed(
             &grid,
@@ -168,7 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 type Search = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
 
 fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64]) {
-    let step = cspace::plan::default_step(space.ranges());
+    let step = crate::plan::default_step(space.ranges());
     let planners: [(Planner, Search); 3] = [
         (Planner::RrtConnect, rrt_connect),
         (Planner::RrtStar, rrt_star),

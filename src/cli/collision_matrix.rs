@@ -1,5 +1,5 @@
 use super::SceneArgs;
-use cspace::collision::matrix::{collision_matrix, srdf, MatrixOptions, Reason};
+use crate::collision::matrix::{collision_matrix, srdf, MatrixOptions, Reason};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -55,7 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     );
     let text = srdf(scene.robot_name(), &matrix, &comment);
-    cspace::files::write_atomically(&args.out, |f| std::io::Write::write_all(f, text.as_bytes()))?;
+    crate::files::write_atomically(&args.out, |f| std::io::Write::write_all(f, text.as_bytes()))?;
     let count = |r: Reason| matrix.disabled.iter().filter(|p| p.reason == r).count();
     println!(
         "wrote {}: {} of {} pairs disabled ({} adjacent, {} in collision by default, {} always, \

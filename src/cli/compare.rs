@@ -1,5 +1,5 @@
-use cspace::cspace::compare;
-use cspace::cspace::Regions;
+use crate::cspace::compare;
+use crate::cspace::Regions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -22,11 +22,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let (a, b) = (
-        cspace::store::open(&args.first)?,
-        cspace::store::open(&args.second)?,
+        crate::store::open(&args.first)?,
+        crate::store::open(&args.second)?,
     );
     let c = compare(&a, &b)?;
-    let describe = |m: &cspace::cspace::Meta| {
+    let describe = |m: &crate::cspace::Meta| {
         format!(
             "{}, {} engine, d_m {} m",
             m.method, m.engine, m.point_spacing

@@ -2,8 +2,8 @@
 
 use super::study::spacing_rows;
 use super::SceneArgs;
-use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::{compute, ComputeOptions, Method};
+use crate::scene::{parse_config, LoadOptions, Scene};
+use crate::{compute, ComputeOptions, Method};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;

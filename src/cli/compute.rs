@@ -1,8 +1,8 @@
 use super::{MethodArgs, SceneArgs};
+use crate::collision::Variant;
+use crate::scene::{parse_config, LoadOptions, Scene};
+use crate::{compute, work, ComputeOptions, Engine, Method};
 use anyhow::Context;
-use cspace::collision::Variant;
-use cspace::scene::{parse_config, LoadOptions, Scene};
-use cspace::{compute, work, ComputeOptions, Engine, Method};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -86,9 +86,9 @@ enum EngineArg {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(n) = args.threads {
         anyhow::ensure!(
-            (1..=cspace::MAX_THREADS).contains(&n),
+            (1..=crate::MAX_THREADS).contains(&n),
             "--threads {n}: give 1 to {}",
-            cspace::MAX_THREADS
+            crate::MAX_THREADS
         );
     }
     let steps = args
@@ -112,14 +112,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let checkpoint = checkpoint_dir(&args, &inputs)?;
     let old = match &args.reuse {
         Some(_) if engine != Engine::Fast => anyhow::bail!("--reuse needs the fast engine"),
-        Some(path) => Some(cspace::store::read(path)?),
+        Some(path) => Some(crate::store::read(path)?),
         None => None,
     };
     let method = args.method.method()?;
     if args.paper_literal && method != Method::PointCloud {
         anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");
     }
-    if cspace::store::is_zarr(&args.out) {
+    if crate::store::is_zarr(&args.out) {
         return into_store(&args, scene, engine, method, old.is_some());
     }
     anyhow::ensure!(
@@ -150,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .write_npz(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(dir) = &checkpoint {
-        cspace::compute::discard_checkpoint(dir)?;
+        crate::compute::discard_checkpoint(dir)?;
     }
     report(&args, &scene, &cspace);
     Ok(ExitCode::SUCCESS)
@@ -196,7 +196,7 @@ fn checkpoint_dir(args: &Args, inputs: &[PathBuf]) -> anyhow::Result<Option<Path
             "--checkpoint {}: holds an input of this command; choose another directory",
             dir.display()
         );
-        let foreign = cspace::compute::checkpoint_foreign_files(dir);
+        let foreign = crate::compute::checkpoint_foreign_files(dir);
         anyhow::ensure!(
             foreign.is_empty(),
             "--checkpoint {}: holds files that are not checkpoint pieces (such as {}); its \
@@ -255,7 +255,7 @@ fn into_store(
         &args.out,
         scene,
         method,
-        cspace::store::StoreOptions {
+        crate::store::StoreOptions {
             certify_motion: args.certify_motion,
             occupancy_only: args.occupancy_only,
         },
@@ -271,7 +271,7 @@ fn into_store(
 
 /// What was written and how it went: cells, occupancy, speed, the fast engine's work, the
 /// pairs that collide everywhere, and what was resumed or reused.
-fn report(args: &Args, scene: &Scene, cspace: &cspace::cspace::CSpace) {
+fn report(args: &Args, scene: &Scene, cspace: &crate::cspace::CSpace) {
     let cells = scene.cell_count();
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let seconds = cspace.meta().compute_seconds;

@@ -1,5 +1,5 @@
+use crate::scene::example::{write_double_turret, write_narrow_passage};
 use anyhow::Context;
-use cspace::scene::example::{write_double_turret, write_narrow_passage};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -1,5 +1,5 @@
+use crate::cspace::Regions;
 use anyhow::Context;
-use cspace::cspace::Regions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,8 +17,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &[(Some(&args.npy), "--npy")],
         std::slice::from_ref(&args.file),
     )?;
-    let source = cspace::store::open(&args.file)?;
-    cspace::cspace::regions::write_npy(&source, &args.npy)
+    let source = crate::store::open(&args.file)?;
+    crate::cspace::regions::write_npy(&source, &args.npy)
         .with_context(|| format!("writing {}", args.npy.display()))?;
     println!(
         "wrote {}: uint8 array of shape {:?}",

@@ -1,8 +1,8 @@
 use super::SceneArgs;
-use cspace::cspace::regions::Checked;
-use cspace::cspace::Meta;
-use cspace::cspace::Regions;
-use cspace::scene::{Scene, SkipReason};
+use crate::cspace::regions::Checked;
+use crate::cspace::Meta;
+use crate::cspace::Regions;
+use crate::scene::{Scene, SkipReason};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,7 +24,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .file
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("npz"))
-        || cspace::store::is_zarr(&args.file);
+        || crate::store::is_zarr(&args.file);
     if is_npz {
         if args.json {
             anyhow::bail!(
@@ -32,9 +32,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 args.file.display()
             );
         }
-        let source = cspace::store::open(&args.file)?;
+        let source = crate::store::open(&args.file)?;
         let bar = super::progress_bar(0, source.blocks().len() < 64, "checking");
-        let checked = cspace::cspace::regions::check(&source, &args.file, &|done, of| {
+        let checked = crate::cspace::regions::check(&source, &args.file, &|done, of| {
             bar.set_length(of as u64);
             bar.set_position(done as u64)
         })?;
@@ -42,7 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         print_cspace(source.meta(), checked);
     } else if args.json {
         let scene = args.scene.load(&args.file)?;
-        let description = cspace::scene::describe::SceneDescription::of(&scene);
+        let description = crate::scene::describe::SceneDescription::of(&scene);
         println!("{}", serde_json::to_string(&description)?);
     } else {
         print_task(&*args.scene.load(&args.file)?);
@@ -50,7 +50,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_axes<'a>(axes: impl Iterator<Item = &'a cspace::scene::GridAxis>) {
+fn print_axes<'a>(axes: impl Iterator<Item = &'a crate::scene::GridAxis>) {
     println!("axes:");
     for (k, a) in axes.enumerate() {
         let unit = a.unit.name();

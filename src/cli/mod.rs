@@ -1,5 +1,8 @@
 //! Command-line parsing and one file per subcommand. Glue only: every decision a library user
-//! would need lives in the library.
+//! would need lives in the library. Compiled into the library (feature `cli`) so that the
+//! binary and the Python package's console script run the same command line; only
+//! [`main`] is for them.
+#![allow(missing_docs)]
 
 mod bench;
 mod bench_plan;
@@ -22,8 +25,8 @@ mod verify;
 mod view;
 mod xacro;
 
+use crate::Setting;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use cspace::Setting;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -110,25 +113,25 @@ fn parse_xacro_arg(text: &str) -> Result<(String, String), String> {
 impl SceneArgs {
     /// Loads `task` as written (its own steps and spacing), shared so that engines and
     /// oracles can hold it.
-    fn load(&self, task: &std::path::Path) -> cspace::Result<Arc<cspace::scene::Scene>> {
-        let scene = cspace::scene::Scene::load(task, &self.options())?;
+    fn load(&self, task: &std::path::Path) -> crate::Result<Arc<crate::scene::Scene>> {
+        let scene = crate::scene::Scene::load(task, &self.options())?;
         warn_skipped_srdf(&scene);
         Ok(Arc::new(scene))
     }
 
     /// Loads `task` for the C-space `file` whose metadata is `meta`, at its steps and point
-    /// spacing (see [`cspace::planning::load_for_cspace`]).
+    /// spacing (see [`crate::planning::load_for_cspace`]).
     fn load_for(
         &self,
         task: &std::path::Path,
-        meta: &cspace::cspace::Meta,
+        meta: &crate::cspace::Meta,
         file: &std::path::Path,
-    ) -> cspace::Result<Arc<cspace::scene::Scene>> {
-        cspace::planning::load_for_cspace(task, &self.options(), meta, file).map(Arc::new)
+    ) -> crate::Result<Arc<crate::scene::Scene>> {
+        crate::planning::load_for_cspace(task, &self.options(), meta, file).map(Arc::new)
     }
 
-    fn options(&self) -> cspace::scene::LoadOptions {
-        cspace::scene::LoadOptions {
+    fn options(&self) -> crate::scene::LoadOptions {
+        crate::scene::LoadOptions {
             package_paths: self.package_paths.clone(),
             max_points: self.max_points,
             xacro_args: self.xacro_args.clone(),
@@ -160,7 +163,7 @@ fn flag(setting: Setting) -> String {
 }
 
 /// Says on stderr which SRDF entries were skipped for naming links the robot lacks.
-fn warn_skipped_srdf(scene: &cspace::scene::Scene) {
+fn warn_skipped_srdf(scene: &crate::scene::Scene) {
     let skipped = &scene.srdf().skipped;
     if !skipped.is_empty() {
         eprintln!(
@@ -185,39 +188,39 @@ fn warn_skipped_srdf(scene: &cspace::scene::Scene) {
 /// A library error as the command line says it: the setting, the configuration or the task
 /// field at fault by its flag, and the planning limits its message names by their flags.
 /// A location that is no flag of the command (`path row 3`) is left as it is.
-fn with_flags(e: cspace::Error) -> anyhow::Error {
+fn with_flags(e: crate::Error) -> anyhow::Error {
     let located = |name: String| match name.as_str() {
         "start" | "goal" => format!("--{name}"),
         _ => name,
     };
     match e {
-        cspace::Error::Setting { setting, message } => {
-            let message = cspace::planning::PLAN_SETTINGS
+        crate::Error::Setting { setting, message } => {
+            let message = crate::planning::PLAN_SETTINGS
                 .iter()
                 .filter(|s| s.name().contains('_'))
                 .fold(message, |m, &s| m.replace(s.name(), &flag(s)));
             anyhow::anyhow!("{}: {message}", flag(setting))
         }
-        cspace::Error::Config { location, message } => cspace::Error::Config {
+        crate::Error::Config { location, message } => crate::Error::Config {
             location: located(location),
             message,
         }
         .into(),
-        cspace::Error::Blocked {
+        crate::Error::Blocked {
             location,
             shown,
             pairs,
-        } => cspace::Error::Blocked {
+        } => crate::Error::Blocked {
             location: located(location),
             shown,
             pairs,
         }
         .into(),
-        cspace::Error::TaskField {
+        crate::Error::TaskField {
             path,
             field,
             message,
-        } if field == Setting::Steps.name() => cspace::Error::TaskField {
+        } if field == Setting::Steps.name() => crate::Error::TaskField {
             path,
             field: flag(Setting::Steps),
             message,
@@ -249,14 +252,14 @@ enum MethodArg {
 
 impl MethodArgs {
     /// The method given, `None` when neither flag is.
-    fn given(&self) -> anyhow::Result<Option<cspace::Method>> {
+    fn given(&self) -> anyhow::Result<Option<crate::Method>> {
         match (self.method, self.solid) {
             (Some(MethodArg::PointCloud), true) => {
                 anyhow::bail!("--solid goes with --method surface: point clouds are already solid or hollow by their sampling")
             }
-            (Some(MethodArg::PointCloud), false) => Ok(Some(cspace::Method::PointCloud)),
+            (Some(MethodArg::PointCloud), false) => Ok(Some(crate::Method::PointCloud)),
             (Some(MethodArg::Surface), solid) | (None, solid @ true) => {
-                Ok(Some(cspace::Method::Surface { solid }))
+                Ok(Some(crate::Method::Surface { solid }))
             }
             (None, false) => Ok(None),
         }
@@ -264,16 +267,16 @@ impl MethodArgs {
 
     /// The method given, or `default`; `--solid` alone is the solid surfaces where the
     /// default is a surface method, and refused where it is the point clouds.
-    fn method_or(&self, default: cspace::Method) -> anyhow::Result<cspace::Method> {
-        if self.method.is_none() && self.solid && default == cspace::Method::PointCloud {
+    fn method_or(&self, default: crate::Method) -> anyhow::Result<crate::Method> {
+        if self.method.is_none() && self.solid && default == crate::Method::PointCloud {
             anyhow::bail!("--solid goes with --method surface: this command measures point clouds by default, which are already solid or hollow by their sampling");
         }
         Ok(self.given()?.unwrap_or(default))
     }
 
     /// The method of a C-space: given, or `ComputeOptions`'s default.
-    fn method(&self) -> anyhow::Result<cspace::Method> {
-        self.method_or(cspace::ComputeOptions::default().method)
+    fn method(&self) -> anyhow::Result<crate::Method> {
+        self.method_or(crate::ComputeOptions::default().method)
     }
 }
 
@@ -282,11 +285,11 @@ impl MethodArgs {
 fn check_outputs(
     outputs: &[(Option<&std::path::Path>, &str)],
     inputs: &[PathBuf],
-) -> cspace::Result<()> {
+) -> crate::Result<()> {
     let mut earlier: Vec<PathBuf> = inputs.to_vec();
     for &(path, flag) in outputs {
         let Some(path) = path else { continue };
-        cspace::files::check_output(path, flag, &earlier)?;
+        crate::files::check_output(path, flag, &earlier)?;
         earlier.push(path.to_path_buf());
     }
     Ok(())
@@ -294,7 +297,7 @@ fn check_outputs(
 
 /// One positive value per axis from `text`: one value for all axes, or one each.
 fn per_axis(text: &str, what: &str, axes: usize) -> anyhow::Result<Vec<f64>> {
-    let v = cspace::scene::parse_config(text, what)?;
+    let v = crate::scene::parse_config(text, what)?;
     let v = match v.len() {
         1 => vec![v[0]; axes],
         k if k == axes => v,
@@ -328,18 +331,44 @@ fn progress_bar(len: u64, quiet: bool, what: &'static str) -> indicatif::Progres
 
 /// The command line, with a negative number taken as a flag's value wherever one is expected,
 /// so that `--time-limit -5` is refused by the flag's own check, not as an unknown argument.
-fn command_line() -> Cli {
+fn command_line(args: Vec<String>) -> Cli {
     fn negatives(command: clap::Command) -> clap::Command {
         command
             .allow_negative_numbers(true)
             .mut_subcommands(negatives)
     }
-    let matches = negatives(Cli::command()).get_matches();
+    let matches = negatives(Cli::command()).get_matches_from(args);
     Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
 }
 
-pub fn run() -> anyhow::Result<ExitCode> {
-    match command_line().command {
+/// The command line run on `args` (the program's name first), as the `cspace` binary runs
+/// it: errors printed as `error: ...` with exit status 1, clap's usage errors with 2.
+pub fn main(args: Vec<String>) -> ExitCode {
+    // Rust ignores SIGPIPE, so that `cspace info F.npz | head -1` made every print panic
+    // once the reader had gone; the default action ends the process quietly, as Unix tools do.
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition, before the command starts any thread.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    // SIGINT and SIGTERM: temporaries being written are removed, so that an interrupted
+    // command leaves nothing behind; finished checkpoints stay for the next run.
+    let _ = ctrlc::set_handler(|| {
+        crate::files::remove_temporaries();
+        eprintln!("interrupted");
+        std::process::exit(130);
+    });
+    match run(args) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Vec<String>) -> anyhow::Result<ExitCode> {
+    match command_line(args).command {
         Command::Example(a) => example::run(a),
         Command::Compute(a) => compute::run(a),
         Command::Info(a) => info::run(a),

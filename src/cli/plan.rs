@@ -1,12 +1,12 @@
 use super::{flag, with_flags, MethodArgs, SceneArgs};
-use anyhow::Context;
-use cspace::collision::Oracles;
-use cspace::cspace::Regions;
-use cspace::plan::Neighbourhood;
-use cspace::planning::{
+use crate::collision::Oracles;
+use crate::cspace::Regions;
+use crate::plan::Neighbourhood;
+use crate::planning::{
     CostKind, PlanOutcome, PlanRequest, PlanStatus, Planner, SpeedSource, StoredGrid,
 };
-use cspace::scene::{parse_config, Scene};
+use crate::scene::{parse_config, Scene};
+use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -122,7 +122,7 @@ fn parse_planner(name: &str) -> Result<Planner, String> {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let planner = args.planner;
     let stored = match (&args.cspace, planner.needs_grid()) {
-        (Some(file), true) => Some((cspace::store::open(file)?, file.as_path())),
+        (Some(file), true) => Some((crate::store::open(file)?, file.as_path())),
         _ => None,
     };
     let scene = match &stored {
@@ -153,7 +153,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let oracles = Oracles::new(scene.clone());
     let grid = stored.as_ref().map(|(opened, _)| StoredGrid::from(opened));
-    let outcome = cspace::planning::plan(&oracles, grid, &request).map_err(with_flags)?;
+    let outcome = crate::planning::plan(&oracles, grid, &request).map_err(with_flags)?;
     if let Some(e) = outcome.refusal(&request) {
         return Err(with_flags(e));
     }
@@ -188,7 +188,7 @@ fn request(args: &Args, axes: usize) -> anyhow::Result<PlanRequest> {
         order: args
             .order
             .as_deref()
-            .map(cspace::planning::parse_order)
+            .map(crate::planning::parse_order)
             .transpose()
             .map_err(with_flags)?,
         neighbourhood: args.neighbourhood.map(|n| match n {
@@ -320,7 +320,7 @@ fn report_found(outcome: &PlanOutcome, args: &Args) {
         }
         SpeedSource::Default => format!(
             "{} task units/s (no velocity limit on every axis)",
-            cspace::planning::DEFAULT_SPEED
+            crate::planning::DEFAULT_SPEED
         ),
     };
     println!(
@@ -335,9 +335,9 @@ fn report_found(outcome: &PlanOutcome, args: &Args) {
 /// Writes the path (`--out`) and its motion profile (`--profile`).
 fn write_outputs(args: &Args, scene: &Scene, outcome: &PlanOutcome) -> anyhow::Result<()> {
     let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
-    let periods = cspace::planning::periods(scene);
+    let periods = crate::planning::periods(scene);
     if let Some(out) = &args.out {
-        let csv = cspace::profile::path_csv(&names, &outcome.times, &outcome.path, &periods);
+        let csv = crate::profile::path_csv(&names, &outcome.times, &outcome.path, &periods);
         write(out, &csv)?;
         println!("wrote {}", out.display());
     }
@@ -351,12 +351,12 @@ fn write_outputs(args: &Args, scene: &Scene, outcome: &PlanOutcome) -> anyhow::R
             .transpose()
     };
     let max_speeds = per_axis(&args.max_speed, "--max-speed")?.unwrap_or(outcome.speeds.clone());
-    let accels = cspace::planning::axis_accelerations(
+    let accels = crate::planning::axis_accelerations(
         scene,
         per_axis(&args.max_accel, "--max-accel")?.as_deref(),
     );
     let profile =
-        cspace::planning::motion_profile(scene, &outcome.path, &max_speeds, &accels, args.dt)
+        crate::planning::motion_profile(scene, &outcome.path, &max_speeds, &accels, args.dt)
             .map_err(with_flags)?;
     write(out, &profile.to_csv(&names))?;
     let shown = |v: &[f64]| {

@@ -1,9 +1,9 @@
 use super::{MethodArgs, SceneArgs};
+use crate::collision::{QueryReport, Variant};
+use crate::cspace::Regions;
+use crate::planning::BlockingPairs;
+use crate::scene::{parse_config, read_configs};
 use anyhow::Context;
-use cspace::collision::{QueryReport, Variant};
-use cspace::cspace::Regions;
-use cspace::planning::BlockingPairs;
-use cspace::scene::{parse_config, read_configs};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -51,7 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .file
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("npz"))
-        || cspace::store::is_zarr(&args.file)
+        || crate::store::is_zarr(&args.file)
     {
         return stored(&args, single);
     }
@@ -80,11 +80,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // The exact surfaces by default, as `verify` and `plan` check (see
     // `verify::DEFAULT_METHOD`); `--paper-literal` is the point clouds' CheckLap.
     let method = if args.paper_literal && args.method.given()?.is_none() {
-        cspace::Method::PointCloud
+        crate::Method::PointCloud
     } else {
-        args.method.method_or(cspace::verify::DEFAULT_METHOD)?
+        args.method.method_or(crate::verify::DEFAULT_METHOD)?
     };
-    let mut reports = cspace::query(&scene, method, variant, &configs, None)?;
+    let mut reports = crate::query(&scene, method, variant, &configs, None)?;
     if args.blocking {
         if args.format == Format::Csv {
             anyhow::bail!("--blocking lists pairs, which the CSV's fixed columns cannot: use JSON");
@@ -108,7 +108,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// The configurations asked for, over the axes named `axes`.
-fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
+fn configurations(args: &Args, axes: &[&str]) -> crate::Result<Vec<Vec<f64>>> {
     match (&args.config, &args.configs) {
         (Some(c), _) => Ok(vec![parse_config(c, "--config")?]),
         (None, Some(path)) => read_configs(path, axes),
@@ -119,7 +119,7 @@ fn configurations(args: &Args, axes: &[&str]) -> cspace::Result<Vec<Vec<f64>>> {
 /// Reads cells of a stored C-space: whether each configuration's cell is occupied and which
 /// pairs block it.
 fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
-    let source = cspace::store::open(&args.file)?;
+    let source = crate::store::open(&args.file)?;
     let meta = source.meta();
     let names: Vec<&str> = meta.axes.iter().map(|a| a.joint.as_str()).collect();
     let configs = configurations(args, &names)?;
@@ -129,7 +129,7 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
     };
     let namer = BlockingPairs::new(&source, scene.as_ref());
     if args.blocking && !namer.can_name() {
-        if args.task.is_some() && cspace::Method::from_name(&meta.method).is_none() {
+        if args.task.is_some() && crate::Method::from_name(&meta.method).is_none() {
             anyhow::bail!(
                 "{}: its method `{}` is not one this version knows",
                 args.file.display(),
@@ -156,7 +156,7 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    let store = matches!(source, cspace::store::Opened::Store(_));
+    let store = matches!(source, crate::store::Opened::Store(_));
     let mut rows = Vec::new();
     for (k, c) in configs.iter().enumerate() {
         let location = match &args.configs {
@@ -168,7 +168,7 @@ fn stored(args: &Args, single: bool) -> anyhow::Result<ExitCode> {
         }
         let index = meta.cell_of(c, &location)?;
         let (collision, blocking) = if (store && !args.blocking) || !namer.can_name() {
-            (cspace::cspace::regions::occupied(&source, &index)?, None)
+            (crate::cspace::regions::occupied(&source, &index)?, None)
         } else {
             let (collision, by) = namer
                 .at(&index)

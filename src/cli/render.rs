@@ -1,16 +1,16 @@
 use super::section_args::{parse_at, parse_axes};
 use super::{MethodArgs, SceneArgs};
-use cspace::collision::Oracle;
-use cspace::cspace::Regions;
-use cspace::explore::stored_section;
-use cspace::planning::BlockingPairs;
-use cspace::render::{
+use crate::collision::Oracle;
+use crate::cspace::Regions;
+use crate::explore::stored_section;
+use crate::planning::BlockingPairs;
+use crate::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle,
     SliceOptions, SliceStyle, View, VolumeOptions,
 };
-use cspace::scene::{parse_config, read_path, read_rows};
-use cspace::store::Opened;
-use cspace::Method;
+use crate::scene::{parse_config, read_path, read_rows};
+use crate::store::Opened;
+use crate::Method;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -181,7 +181,7 @@ fn slice(a: SliceArgs) -> anyhow::Result<()> {
     inputs.extend(a.path.clone());
     inputs.extend(a.naming.task.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
-    let source = cspace::store::open(&a.cspace)?;
+    let source = crate::store::open(&a.cspace)?;
     let axes = &source.meta().axes;
     let free = parse_axes(&a.axes, axes, 2)?;
     let at = parse_at(&a.at, axes, &free)?;
@@ -220,7 +220,7 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
     let mut inputs = vec![a.cspace.clone()];
     inputs.extend(a.naming.task.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
-    let source = cspace::store::open(&a.cspace)?;
+    let source = crate::store::open(&a.cspace)?;
     let axes = &source.meta().axes;
     let free = parse_axes(&a.axes, axes, 3)?;
     let naming = a.naming.oracle(&source, &a.cspace)?;
@@ -252,7 +252,7 @@ fn volume(a: VolumeArgs) -> anyhow::Result<()> {
                 &parse_at(at, axes, &free)?,
             )
         })
-        .collect::<cspace::Result<Vec<_>>>()?;
+        .collect::<crate::Result<Vec<_>>>()?;
     let options = VolumeOptions {
         azimuth: a.azimuth,
         elevation: a.elevation,
@@ -293,7 +293,7 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
     inputs.push(a.path.clone());
     super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
     let method = a.method.method()?;
-    let cspace::scene::PathFile {
+    let crate::scene::PathFile {
         times,
         configs: path,
     } = read_path(&a.path, &scene.axis_names())?;
@@ -311,7 +311,7 @@ fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
         .iter()
         .map(|x| a.resolution.unwrap_or(x.step / 10.0))
         .collect();
-    let trace = cspace::verify::trace(&Oracle::new(scene.clone(), method), &path, &resolution)?;
+    let trace = crate::verify::trace(&Oracle::new(scene.clone(), method), &path, &resolution)?;
     trace_plot(&trace, times.as_deref(), scene.safe_distance(), &a.out)?;
     println!(
         "wrote {}: {} samples, {} pairs ({} method)",

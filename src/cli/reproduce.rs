@@ -1,5 +1,5 @@
 use super::study::{reproduce, ReproduceOptions};
-use cspace::scene::parse_config;
+use crate::scene::parse_config;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;

@@ -1,9 +1,9 @@
 //! The section options of `render slice` and `render volume`: `--axes 1,2` (1-based axis
 //! numbers) and `--at 3=160,4=16` (the held axes' grid values), parsed into what
-//! [`cspace::render::Section::new`] takes. Command-line syntax, so the binary's.
+//! [`crate::render::Section::new`] takes. Command-line syntax, so the binary's.
 
-use cspace::scene::GridAxis;
-use cspace::{Error, Result};
+use crate::scene::GridAxis;
+use crate::{Error, Result};
 
 fn bad(location: &str, message: String) -> Error {
     Error::Config {
@@ -115,7 +115,7 @@ pub fn parse_at(text: &str, axes: &[GridAxis], free: &[usize]) -> Result<Vec<usi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cspace::scene::Unit;
+    use crate::scene::Unit;
 
     fn axes() -> Vec<GridAxis> {
         vec![

@@ -1,10 +1,10 @@
 //! `cspace compute TASK --out cs.zarr [--shard K/N | --finish]`: the units of a Zarr store
 //! run here, skipping those already done, with a progress bar over units.
 
+use crate::scene::Scene;
+use crate::store::{Store, StoreOptions, Unit};
+use crate::Method;
 use anyhow::Context;
-use cspace::scene::Scene;
-use cspace::store::{Store, StoreOptions, Unit};
-use cspace::Method;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;

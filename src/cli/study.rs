@@ -4,21 +4,21 @@
 //! (`README.md` with the pictures and tables). Also the comparison of the two ways across
 //! spacings on its own ([`spacing_rows`]), which `cspace compare-spacing` prints.
 
-use cspace::collision::Oracles;
-use cspace::cspace::{compare, CSpace, Comparison};
-use cspace::planning::{self, PlanRequest, PlanStatus, Planner, StoredGrid};
-use cspace::profile::{path_csv, Profile};
-use cspace::render::{
+use crate::collision::Oracles;
+use crate::cspace::{compare, CSpace, Comparison};
+use crate::planning::{self, PlanRequest, PlanStatus, Planner, StoredGrid};
+use crate::profile::{path_csv, Profile};
+use crate::render::{
     profile_plot, render_scene, render_slice, render_volume_sheet, trace_plot, BodyStyle, Section,
     SliceOptions, SliceStyle, View, VolumeOptions,
 };
-use cspace::scene::example::{
+use crate::scene::example::{
     write_double_turret, GOAL, PAPER_HOURS_4D, PAPER_MINUTES_3D_POINTS, PAPER_MINUTES_3D_SURFACE,
     PAPER_POINTS, START,
 };
-use cspace::scene::{LoadOptions, Scene};
-use cspace::verify::{clearance, trace, Trace};
-use cspace::{compute, ComputeOptions, Engine, Error, Method, Result};
+use crate::scene::{LoadOptions, Scene};
+use crate::verify::{clearance, trace, Trace};
+use crate::{compute, ComputeOptions, Engine, Error, Method, Result};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Arc;
@@ -196,7 +196,7 @@ fn computing_times(
     let (reference3, reference3_seconds) = timed(
         &slice_scene,
         ComputeOptions {
-            engine: Engine::Reference(cspace::collision::Variant::Corrected),
+            engine: Engine::Reference(crate::collision::Variant::Corrected),
             ..fast(Method::PointCloud, options.threads)
         },
     )?;
@@ -355,7 +355,7 @@ fn paper_paths(
                     "| {} | {} | {:.1} | {:.0} s | {:.1} s | {:.2} mm, {}-{}{} |",
                     p.label,
                     p.found,
-                    cspace::plan::path_length(&cspace::verify::axis_ranges(scene.axes()), &p.path),
+                    crate::plan::path_length(&crate::verify::axis_ranges(scene.axes()), &p.path),
                     p.times.last().copied().unwrap_or(0.0),
                     p.profile.times.last().copied().unwrap_or(0.0),
                     c.distance * 1e3,
@@ -591,7 +591,7 @@ fn plan_and_verify(
         });
     }
     let accelerations = vec![planning::DEFAULT_ACCELERATION; n];
-    let surfaces = oracles.get(cspace::verify::DEFAULT_METHOD, false);
+    let surfaces = oracles.get(crate::verify::DEFAULT_METHOD, false);
     Ok(Planned {
         label: label.into(),
         file: String::new(),
@@ -606,7 +606,7 @@ fn plan_and_verify(
         trace: Some(trace(
             &surfaces,
             &outcome.path,
-            &cspace::verify::default_resolution(scene),
+            &crate::verify::default_resolution(scene),
         )?),
         times: outcome.times,
         path: outcome.path,

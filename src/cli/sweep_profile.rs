@@ -1,6 +1,6 @@
 use super::SceneArgs;
+use crate::profile::{sweep_profile, SweepTiming};
 use anyhow::Context;
-use cspace::profile::{sweep_profile, SweepTiming};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -105,13 +105,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cells = scene.cell_count();
     // At least one row a cell, each at least a digit and a comma per column.
     let at_least = cells.saturating_mul(2 * (n as u64 + 2));
-    let free = cspace::files::free_disk_space(&args.out);
+    let free = crate::files::free_disk_space(&args.out);
     let limit = args
         .max_bytes
         .unwrap_or(16 << 30)
         .min(free.unwrap_or(u64::MAX));
     if at_least > limit {
-        return Err(cspace::Error::TooLarge {
+        return Err(crate::Error::TooLarge {
             what: format!("the sweep profile of {cells} cells"),
             estimate: format!("at least {at_least} bytes of CSV"),
             limit: format!(
@@ -128,7 +128,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let bar = super::progress_bar(cells, args.quiet, "cells");
     // Written beside the target and renamed, so that an interrupted run leaves no half file.
-    let mut partial = cspace::files::Temporary::create(&args.out, "partial")?;
+    let mut partial = crate::files::Temporary::create(&args.out, "partial")?;
     let mut out = std::io::BufWriter::new(partial.file());
     let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
     writeln!(out, "time,{},cell", names.join(","))?;

@@ -1,7 +1,7 @@
 use super::{MethodArgs, SceneArgs};
-use cspace::collision::Oracle;
-use cspace::scene::read_path;
-use cspace::verify::verify;
+use crate::collision::Oracle;
+use crate::scene::read_path;
+use crate::verify::verify;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,13 +33,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scene = args.scene.load(&args.task)?;
     let resolution = match args.resolution {
         Some(r) => vec![r; scene.axes().len()],
-        None => cspace::verify::default_resolution(&scene),
+        None => crate::verify::default_resolution(&scene),
     };
     let path = read_path(&args.path, &scene.axis_names())?.configs;
     for (k, c) in path.iter().enumerate() {
         scene.check_config(c, &format!("{} row {}", args.path.display(), k + 1))?;
     }
-    let method = args.method.method_or(cspace::verify::DEFAULT_METHOD)?;
+    let method = args.method.method_or(crate::verify::DEFAULT_METHOD)?;
     let Some(c) = verify(&Oracle::new(scene.clone(), method), &path, &resolution)? else {
         anyhow::bail!(
             "{}: the path has no configuration with a checked pair",

@@ -3,18 +3,18 @@
 //! HTML file. The page (`viewer/`) and three.js are compiled into the binary: nothing is
 //! fetched at run time. The server answers a fixed set of routes and nothing else, so no
 //! request can reach a file; every answer to the page's questions comes from the library
-//! (`explore`, `cspace::section`, `planning`, `verify`).
+//! (`explore`, `crate::section`, `planning`, `verify`).
 
 use super::{MethodArgs, SceneArgs};
+use crate::collision::{Oracle, Oracles};
+use crate::cspace::section::Section;
+use crate::cspace::{Meta, Regions};
+use crate::plan::Neighbourhood;
+use crate::planning::{self, CostKind, PlanRequest, PlanStatus, Planner, StoredGrid};
+use crate::scene::describe::SceneDescription;
+use crate::scene::{parse_config, read_path, Scene};
+use crate::Method;
 use anyhow::Context;
-use cspace::collision::{Oracle, Oracles};
-use cspace::cspace::section::Section;
-use cspace::cspace::{Meta, Regions};
-use cspace::plan::Neighbourhood;
-use cspace::planning::{self, CostKind, PlanRequest, PlanStatus, Planner, StoredGrid};
-use cspace::scene::describe::SceneDescription;
-use cspace::scene::{parse_config, read_path, Scene};
-use cspace::Method;
 use serde_json::{json, Value};
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -80,7 +80,7 @@ struct Viewer {
     oracle: Arc<Oracle>,
     /// Every method's oracle, built when first asked for: plans and verification.
     oracles: Oracles,
-    stored: Option<cspace::store::Opened>,
+    stored: Option<crate::store::Opened>,
     /// Names the pairs blocking the cells of a stored C-space without factors.
     naming: Option<Arc<Oracle>>,
     /// The page's data: the scene, the axes, the path with its clearance, the start cell.
@@ -89,7 +89,7 @@ struct Viewer {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stored = match &args.cspace {
-        Some(file) => Some(cspace::store::open(file)?),
+        Some(file) => Some(crate::store::open(file)?),
         None => None,
     };
     let scene = match (&stored, &args.cspace) {
@@ -143,7 +143,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "title": args.task.display().to_string(),
         "axes": scene.axes(),
         "description": SceneDescription::of(&scene),
-        "pairs": cspace::explore::pair_names(&oracle),
+        "pairs": crate::explore::pair_names(&oracle),
         "moving": scene.bodies().iter().map(|b| b.is_moving()).collect::<Vec<_>>(),
         "safe_distance": scene.safe_distance(),
         "method": method.name(),
@@ -208,10 +208,10 @@ fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
 /// oracle, with the time of every replayed sample at the axis speeds (the library's, as
 /// `plan` takes them), each move at its slowest axis; and the path verified as `cspace
 /// verify` and Python's `Scene.verify` verify it by default (`clearance`).
-fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> cspace::Result<Value> {
+fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Result<Value> {
     let scene = oracle.scene();
-    let resolution = cspace::verify::default_resolution(scene);
-    let trace = cspace::verify::trace(oracle, path, &resolution)?;
+    let resolution = crate::verify::default_resolution(scene);
+    let trace = crate::verify::trace(oracle, path, &resolution)?;
     let (speeds, _) = planning::axis_speeds(scene, None);
     let times = planning::time_path(scene, path, &speeds)?.times;
     let at_time = |along: f64| {
@@ -234,8 +234,8 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> cspace::R
                 .map_or((f64::INFINITY, 0), |(d, p)| (d, p))
         })
         .unzip();
-    let verifier = oracles.get(cspace::verify::DEFAULT_METHOD, false);
-    let clearance = cspace::verify::verify(&verifier, path, &resolution)?;
+    let verifier = oracles.get(crate::verify::DEFAULT_METHOD, false);
+    let clearance = crate::verify::verify(&verifier, path, &resolution)?;
     Ok(json!({
         "configs": path,
         "along": trace.along,
@@ -248,7 +248,7 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> cspace::R
     }))
 }
 
-fn path_json(viewer: &Viewer, path: &[Vec<f64>]) -> cspace::Result<Value> {
+fn path_json(viewer: &Viewer, path: &[Vec<f64>]) -> crate::Result<Value> {
     path_data(&viewer.oracle, &viewer.oracles, path)
 }
 
@@ -384,11 +384,11 @@ fn section(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
 }
 
 fn section_at(viewer: &Viewer, axes: &[usize], at: &[usize]) -> anyhow::Result<Section> {
-    let grid = cspace::grid::GridShape {
+    let grid = crate::grid::GridShape {
         counts: viewer.scene.axes().iter().map(|a| a.count).collect(),
         wraps: viewer.scene.axes().iter().map(|a| a.wraps).collect(),
     };
-    cspace::explore::check_section(&grid, axes, at)?;
+    crate::explore::check_section(&grid, axes, at)?;
     anyhow::ensure!(axes.len() == 2, "axes: a section has two axes");
     let cells = grid.over(axes).cells();
     anyhow::ensure!(
@@ -396,8 +396,8 @@ fn section_at(viewer: &Viewer, axes: &[usize], at: &[usize]) -> anyhow::Result<S
         "a section of {cells} cells is more than the {MAX_SECTION_CELLS} served"
     );
     Ok(match &viewer.stored {
-        Some(c) => cspace::explore::stored_section(c, viewer.naming.as_deref(), axes, at)?,
-        None => cspace::explore::section(&viewer.oracle, axes, at)?,
+        Some(c) => crate::explore::stored_section(c, viewer.naming.as_deref(), axes, at)?,
+        None => crate::explore::section(&viewer.oracle, axes, at)?,
     })
 }
 
@@ -409,9 +409,9 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
         .map(|(&i, a)| a.value(i))
         .collect();
     let clock = Instant::now();
-    let state = cspace::explore::config_state(&viewer.oracle, &config)?;
+    let state = crate::explore::config_state(&viewer.oracle, &config)?;
     let occupied = match &viewer.stored {
-        Some(c) => cspace::cspace::regions::occupied(c, &at)?,
+        Some(c) => crate::cspace::regions::occupied(c, &at)?,
         None => state.pairs.iter().any(|p| p.blocking),
     };
     let mut answer = serde_json::to_value(&state)?;
@@ -432,7 +432,7 @@ fn cell(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
 }
 
 /// A plan between two cells: the request's settings by the library's names
-/// ([`cspace::planning::Setting::name`]), each a query parameter (`planner=rrt-connect`,
+/// ([`crate::planning::Setting::name`]), each a query parameter (`planner=rrt-connect`,
 /// `seed=5`, `order=1,2:3,4`, `speeds=1,2,1,2`), planned by the library as the CLI's `plan`
 /// and Python's `Scene.plan` plan it.
 fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {

@@ -1,5 +1,5 @@
-use cspace::scene::packages::PackageIndex;
-use cspace::scene::xacro::expand_with_messages;
+use crate::scene::packages::PackageIndex;
+use crate::scene::xacro::expand_with_messages;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
