@@ -18,6 +18,7 @@ use crate::{Error, Result};
 use ndarray::{ArrayD, IxDyn};
 mod npz;
 
+#[cfg(feature = "zarr")]
 pub(crate) use npz::check_meta;
 pub use npz::read_npz_bytes;
 

@@ -6,9 +6,10 @@
 //! axis) and anchored at the start exactly as the user gave it, so that a controller
 //! handed the path never turns a full revolution between two equal poses.
 
+#[cfg(feature = "zarr")]
+use super::request::DEFAULT_CHUNK_CACHE_MIB;
 use super::request::{
-    axis_speeds, default_order, CostKind, PlanRequest, Planner, SpeedSource,
-    DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS,
+    axis_speeds, default_order, CostKind, PlanRequest, Planner, SpeedSource, DEFAULT_ITERATIONS,
 };
 use super::{check_cspace_matches, BlockingPairs, GridPlanner};
 use crate::collision::{Method, Oracles};
