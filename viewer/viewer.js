@@ -24,7 +24,19 @@
   async function api(path) {
     if (offline) throw new Error("this exported page has no server: run `cspace view` for " + path.split("?")[0]);
     state.requests += 1;
-    const response = await fetch(path);
+    let response;
+    try {
+      response = await fetch(path);
+    } catch (e) {
+      // The server is gone (stopped, or the network): say so rather than "ready".
+      $("status").textContent = "server unreachable";
+      $("status").dataset.unreachable = "1";
+      throw new Error(`the server does not answer (${path.split("?")[0]}): is \`cspace view\` still running?`);
+    }
+    if ($("status").dataset.unreachable) {
+      delete $("status").dataset.unreachable;
+      $("status").textContent = "ready";
+    }
     let body;
     try { body = await response.json(); } catch (e) { throw new Error(path + ": " + response.status + " " + response.statusText); }
     if (!response.ok || body.error) throw new Error(body.error || response.statusText);
@@ -39,9 +51,21 @@
   const cellValues = (cell) => cell.map((i, k) => value(k, i));
   const fmt = (v) => (Number.isInteger(v) ? String(v) : Math.abs(v) >= 100 ? v.toFixed(1) : Math.abs(v) >= 1 ? v.toFixed(2) : v.toFixed(4));
   const pairName = (p) => state.data.pairs[p];
+  // The colours of the pairs a section shows: its present pairs spread evenly round the hue
+  // circle, alternately lighter and darker, so that two pairs of one section never share a
+  // colour (a fixed hue per pair gave g1–o1 and g2–o4 the same magenta).
+  let palette = new Map();
+  function choosePalette(labels) {
+    const present = [...new Set(labels)].filter((l) => l !== 0 && l !== UNKNOWN).sort((a, b) => a - b);
+    palette = new Map(present.map((l, i) => {
+      const hue = (i * 360) / Math.max(present.length, 1) + 10;
+      return [l, `hsl(${hue.toFixed(1)}, 68%, ${i % 2 ? 40 : 58}%)`];
+    }));
+    rgbCache.clear();
+    return present;
+  }
   function colour(k) {
-    const hue = (k * 137.508) % 360;
-    return `hsl(${hue.toFixed(1)}, 62%, 52%)`;
+    return palette.get(k + 1) || `hsl(${((k * 137.508) % 360).toFixed(1)}, 62%, 52%)`;
   }
   const rgbCache = new Map();
   function rgb(label) {
@@ -88,7 +112,8 @@
   function buildScene() {
     const host = $("scene");
     const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-    renderer.setPixelRatio(1);
+    // Sharp on high-DPI screens: the canvas at the device's pixel ratio.
+    renderer.setPixelRatio(window.devicePixelRatio || 1);
     renderer.setSize(host.clientWidth, host.clientHeight);
     host.appendChild(renderer.domElement);
     const scene = new THREE.Scene();
@@ -222,6 +247,9 @@
   function label(i, j) { return state.section.labels[i * state.section.shape[1] + j]; }
   let sectionImage = null;
   function paintSection() {
+    const present = choosePalette(state.section.labels);
+    if (state.section.labels.includes(UNKNOWN)) present.push(UNKNOWN);
+    labelAxes();
     const g = sectionGeometry();
     const ctx = canvas.getContext("2d");
     const image = ctx.createImageData(g.w, g.h);
@@ -238,13 +266,19 @@
     drawOverlay();
     const legend = $("legend");
     legend.innerHTML = "";
-    const present = [...new Set(state.section.labels)].filter((l) => l !== 0).sort((a, b) => a - b);
     for (const l of present) {
       const item = document.createElement("span");
       item.innerHTML = `<i style="background:${l === UNKNOWN ? "#777" : colour(l - 1)}"></i>${l === UNKNOWN ? "occupied" : state.section.names[l - 1]}`;
       legend.appendChild(item);
     }
     if (present.length === 0) legend.textContent = "every cell of this section is free";
+  }
+  // The section's axes named beside it, with their units and ranges.
+  function labelAxes() {
+    const [ax, ay] = state.section.axes;
+    const range = (k) => `${axis(k).joint} (${unit(k).trim() || "m"}): ${fmt(value(k, 0))} … ${fmt(value(k, axis(k).count - 1))}`;
+    $("section-x-label").textContent = `→ ${range(ax)}`;
+    $("section-y-label").textContent = `↑ ${range(ay)}`;
   }
   // Where the current configuration and the path lie on the section (fractional cells).
   function fractional(values, k) { return (values[k] - axis(k).start) / axis(k).step + 0.5; }
@@ -579,6 +613,10 @@
     $("set-goal").addEventListener("click", () => { state.goal = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `goal [${state.goal}]`; });
     $("plan").addEventListener("click", () => planHere().catch((e) => { $("plan-info").textContent = ""; showError(e.message); }));
     for (const id of ["set-start", "set-goal", "plan", "planner"]) $(id).disabled = offline;
+    // Grid planners search a stored C-space: without one they are not offered.
+    if (!d.stored) {
+      for (const option of [...$("planner").options]) if (option.value.startsWith("astar")) option.remove();
+    }
     if (d.path) setPath(d.path); else drawClearance();
     await showCell(state.cell, "shown");
     $("status").textContent = offline ? "exported page (no server)" : "ready";

@@ -325,3 +325,48 @@ def test_an_export_over_every_axis_pair_shows_the_library_s_sections(example, br
     assert ("occupied" in after["info"].split("\n")[1]) == occupied
     assert problems == []
     page.context.close()
+
+
+def start_server(*args):
+    process = subprocess.Popen([CLI, "view", *map(str, args), "--port", "0"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = process.stdout.readline()
+    match = re.search(r"(http://127\.0\.0\.1:\d+/)", line)
+    assert match, line + process.stderr.read()
+    return process, match.group(1)
+
+
+def test_the_section_is_labelled_its_pairs_coloured_apart_and_the_page_sharp(example, server, browser):
+    """Axis names and ranges beside the section; every pair in the legend a colour of its
+    own; the 3-D canvas at the device's pixel ratio; a viewport tag for phones."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1100}, device_scale_factor=2)
+    page = context.new_page()
+    page.goto(server)
+    page.wait_for_selector("body[data-ready='1']", timeout=60000)
+    joints = page.evaluate("window.cspaceViewer.state.data.axes.map(a => a.joint)")
+    assert joints[0] in page.inner_text("#section-x-label") and "°" in page.inner_text("#section-x-label")
+    assert joints[1] in page.inner_text("#section-y-label")
+    page.select_option("#axis-y", "2")
+    page.wait_for_function("window.cspaceViewer.state.section.axes.join() === '0,2'")
+    assert joints[2] in page.inner_text("#section-y-label")
+    colours = page.evaluate("[...document.querySelectorAll('#legend i')].map(i => getComputedStyle(i).backgroundColor)")
+    assert len(colours) >= 2 and len(set(colours)) == len(colours), colours
+    ratio = page.evaluate("(() => { const c = document.querySelector('#scene canvas'); return c.width / c.clientWidth; })()")
+    assert abs(ratio - 2) < 0.01, ratio
+    assert page.evaluate("document.querySelector('meta[name=viewport]') !== null")
+    context.close()
+
+
+def test_a_stopped_server_is_said_and_grid_planners_need_a_stored_c_space(example, browser):
+    process, url = start_server(example / "dt" / "task.toml")
+    try:
+        page, problems = open_page(browser, url)
+        offered = page.evaluate("[...document.getElementById('planner').options].map(o => o.value)")
+        assert offered and not any(p.startswith("astar") for p in offered), offered
+    finally:
+        process.kill()
+        process.wait()
+    page.evaluate("window.cspaceViewer.setCell([1, 0, 0, 0], 'after').catch(() => {})")
+    page.wait_for_function("document.getElementById('status').innerText === 'server unreachable'")
+    assert "does not answer" in page.inner_text("#error")
+    page.context.close()
