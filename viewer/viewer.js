@@ -167,16 +167,40 @@
     });
     Object.assign(view, { renderer, scene, camera });
     poseBodies(cellValues(state.cell));
-    const box = new THREE.Box3().setFromObject(scene);
+    // The bodies alone are framed: the hidden markers (a unit sphere at the origin) made the
+    // fit a 2 m cube, in which the turrets filled a quarter of the view.
+    const box = new THREE.Box3();
+    for (const b of view.bodies) box.expandByObject(b.group);
     const centre = box.getCenter(new THREE.Vector3());
     const size = box.getSize(new THREE.Vector3()).length() || 1;
     view.size = size;
-    camera.position.copy(centre).add(new THREE.Vector3(0.9, -1.3, 0.8).multiplyScalar(size * 0.5));
-    camera.lookAt(centre);
+    view.box = box;
+    // A floor grid under the bodies and the world's axes at the origin, to the scene's scale.
+    const step = Math.pow(10, Math.floor(Math.log10(size / 2)));
+    const grid = new THREE.GridHelper(Math.ceil(size / step) * step * 2, Math.ceil(size / step) * 2, 0xb8bec6, 0xd4d8dd);
+    grid.rotateX(Math.PI / 2);
+    grid.position.set(centre.x, centre.y, box.min.z);
+    scene.add(grid);
+    // Muted x (red-brown), y (green), z (blue): the blocking pair alone is drawn bright red.
+    const axes = new THREE.AxesHelper(size / 4);
+    axes.setColors(new THREE.Color(0xa86a5a), new THREE.Color(0x5a9a5a), new THREE.Color(0x5a6aa8));
+    scene.add(axes);
     view.controls = new THREE.OrbitControls(camera, renderer.domElement);
-    view.controls.target.copy(centre);
     view.controls.addEventListener("change", draw3d);
-    view.controls.update();
+    view.home = () => {
+      // Far enough that the bounding sphere fits the narrower of the two fields of view.
+      const radius = size / 2;
+      const vertical = (camera.fov * Math.PI) / 180;
+      const horizontal = 2 * Math.atan(Math.tan(vertical / 2) * camera.aspect);
+      const distance = radius / Math.sin(Math.min(vertical, horizontal) / 2);
+      camera.position.copy(centre).add(new THREE.Vector3(0.55, -0.75, 0.45).normalize().multiplyScalar(distance));
+      camera.lookAt(centre);
+      view.controls.target.copy(centre);
+      view.controls.update();
+      draw3d();
+    };
+    view.home();
+    $("reset-view").addEventListener("click", () => view.home());
     window.addEventListener("resize", () => {
       renderer.setSize(host.clientWidth, host.clientHeight);
       camera.aspect = host.clientWidth / host.clientHeight;
@@ -622,6 +646,6 @@
     $("status").textContent = offline ? "exported page (no server)" : "ready";
     document.body.dataset.ready = "1";
   }
-  window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection };
+  window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection, view };
   start().catch((e) => { showError(e.message); $("status").textContent = "failed"; });
 })();

@@ -370,3 +370,32 @@ def test_a_stopped_server_is_said_and_grid_planners_need_a_stored_c_space(exampl
     page.wait_for_function("document.getElementById('status').innerText === 'server unreachable'")
     assert "does not answer" in page.inner_text("#error")
     page.context.close()
+
+
+def test_the_camera_frames_every_body_and_resets(server, browser):
+    """Every body's box, corner by corner, projects inside the view, and fills a good part
+    of it; after an orbit, reset view frames them again."""
+    page, problems = open_page(browser, server)
+    inside = """() => {
+        const v = window.cspaceViewer.view;
+        v.camera.updateMatrixWorld();
+        let lo = [1, 1], hi = [-1, -1], all = true;
+        for (const b of v.bodies) {
+            const box = new THREE.Box3().setFromObject(b.group);
+            for (const x of [box.min.x, box.max.x]) for (const y of [box.min.y, box.max.y]) for (const z of [box.min.z, box.max.z]) {
+                const p = new THREE.Vector3(x, y, z).project(v.camera);
+                all = all && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1;
+                lo = [Math.min(lo[0], p.x), Math.min(lo[1], p.y)]; hi = [Math.max(hi[0], p.x), Math.max(hi[1], p.y)];
+            }
+        }
+        return {all, span: Math.max(hi[0] - lo[0], hi[1] - lo[1])};
+    }"""
+    framed = page.evaluate(inside)
+    assert framed["all"] and framed["span"] > 0.6, framed
+    page.evaluate("(() => { const v = window.cspaceViewer.view; v.camera.position.multiplyScalar(8); v.controls.update(); })()")
+    assert page.evaluate(inside)["span"] < 0.6
+    page.click("#reset-view")
+    framed = page.evaluate(inside)
+    assert framed["all"] and framed["span"] > 0.6, framed
+    assert problems == []
+    page.context.close()
