@@ -534,19 +534,55 @@
     ctx.strokeStyle = "#000"; ctx.beginPath();
     ctx.moveTo(X(p.times[state.sample]), top); ctx.lineTo(X(p.times[state.sample]), bottom); ctx.stroke();
   }
+  // The grid cell nearest `values` (task units), each axis clamped or wrapped.
+  function nearestCell(values) {
+    return values.map((v, k) => {
+      const a = axis(k);
+      const i = Math.round((v - a.start) / a.step);
+      return a.wraps ? ((i % a.count) + a.count) % a.count : Math.min(a.count - 1, Math.max(0, i));
+    });
+  }
+  // Plays the path in real time at the chosen speed (a 75 s path takes 75 s at 1x, 7.5 s at
+  // 10x), the sliders, the cell and the section following the robots (the section reloaded
+  // at most every 250 ms).
   function play() {
     if (!state.path) { showError("no path to play: give --path, or plan one"); return; }
     state.playing = !state.playing;
     $("play").textContent = state.playing ? "pause" : "play";
-    if (state.sample >= state.path.samples.length - 1) state.sample = 0;
-    const steps = state.path.samples.length;
-    const perFrame = Math.max(1, Math.round(steps / 240));
-    const tick = () => {
+    const p = state.path;
+    const steps = p.samples.length;
+    if (state.sample >= steps - 1) state.sample = 0;
+    delete $("time").dataset.done;
+    const speed = Number($("speed").value) || 1;
+    const startedAt = performance.now() - (p.times[state.sample] * 1000) / speed;
+    let lastFollow = 0, following = false;
+    const tick = (now) => {
       if (!state.playing) return;
-      const next = Math.min(steps - 1, state.sample + perFrame);
-      $("timeline").value = next;
+      const t = ((now - startedAt) / 1000) * speed;
+      let next = state.sample;
+      while (next < steps - 1 && p.times[next + 1] <= t) next++;
       showSample(next);
-      if (next >= steps - 1) { state.playing = false; $("play").textContent = "play"; $("time").dataset.done = "1"; return; }
+      if (!following && now - lastFollow > 250 && !offline) {
+        following = true;
+        lastFollow = now;
+        setCell(nearestCell(p.samples[next]), "path").catch(() => {}).finally(() => { following = false; });
+      } else if (offline) {
+        state.cell = state.cell.map((i, k) => (state.axes.includes(k) ? nearestCell(p.samples[next])[k] : i));
+        updateSliders();
+      }
+      if (next >= steps - 1) {
+        state.playing = false;
+        $("play").textContent = "play";
+        // The controls end where the robots end, whatever the throttle skipped.
+        const end = nearestCell(p.samples[steps - 1]);
+        const done = () => {
+          showSample(steps - 1);
+          $("time").dataset.done = "1";
+        };
+        if (offline) done();
+        else setCell(end, "path end").catch(() => {}).finally(done);
+        return;
+      }
       requestAnimationFrame(tick);
     };
     requestAnimationFrame(tick);
@@ -632,6 +668,13 @@
     canvas.addEventListener("click", (e) => { const cell = cellUnder(e); if (cell) setCell(cell, "clicked").catch((err) => showError(err.message)); });
     $("circular").addEventListener("change", paintSection);
     $("play").addEventListener("click", play);
+    // Space plays and pauses, as in video players (not while typing in a field).
+    document.addEventListener("keydown", (e) => {
+      if (e.code === "Space" && !["INPUT", "SELECT", "TEXTAREA"].includes(document.activeElement.tagName)) {
+        e.preventDefault();
+        play();
+      }
+    });
     $("timeline").addEventListener("input", (e) => { if (state.path) showSample(Number(e.target.value)); });
     $("set-start").addEventListener("click", () => { state.start = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `start [${state.start}]`; });
     $("set-goal").addEventListener("click", () => { state.goal = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `goal [${state.goal}]`; });

@@ -177,6 +177,7 @@ def test_moving_a_slider_changes_the_section(server, browser):
 
 def test_the_path_animation_reaches_the_goal(example, server, browser):
     page, problems = open_page(browser, server)
+    page.select_option("#speed", "20")
     page.click("#play")
     page.wait_for_selector("#time[data-done='1']", timeout=60000)
     state = page.evaluate("({sample: window.cspaceViewer.state.sample, n: window.cspaceViewer.state.path.samples.length, posed: window.cspaceViewer.state.posed})")
@@ -224,6 +225,7 @@ def test_the_exported_page_works_from_a_file_with_the_network_off(example, brows
     page.mouse.click(*section_pixel(page, i, j))
     page.wait_for_function(f"document.getElementById('cell-info').innerText.includes('[{i}, {j}')")
     assert "blocked by" in page.inner_text("#cell-info")
+    page.select_option("#speed", "20")
     page.click("#play")
     page.wait_for_selector("#time[data-done='1']", timeout=60000)
     # The second embedded section, and a section not embedded says so.
@@ -397,5 +399,34 @@ def test_the_camera_frames_every_body_and_resets(server, browser):
     page.click("#reset-view")
     framed = page.evaluate(inside)
     assert framed["all"] and framed["span"] > 0.6, framed
+    assert problems == []
+    page.context.close()
+
+
+def test_play_runs_in_the_path_s_time_and_the_controls_follow(example, server, browser):
+    """At 10x a path of T seconds plays in about T/10 s, and while it plays the sliders and
+    the cell follow the robots; space pauses it."""
+    page, problems = open_page(browser, server)
+    duration = page.evaluate("window.cspaceViewer.state.path.times.at(-1)")
+    before = page.evaluate("window.cspaceViewer.state.cell.slice()")
+    page.select_option("#speed", "10")
+    started = time.time()
+    page.click("#play")
+    page.wait_for_function("window.cspaceViewer.state.cell.join() !== " + json.dumps(",".join(map(str, before))), timeout=30000)
+    page.wait_for_selector("#time[data-done='1']", timeout=120000)
+    took = time.time() - started
+    assert 0.7 * duration / 10 <= took <= 1.6 * duration / 10 + 1.5, (took, duration)
+    final = page.evaluate("window.cspaceViewer.state.path.samples.at(-1)")
+    page.wait_for_timeout(600)
+    cell = page.evaluate("window.cspaceViewer.state.cell")
+    axes = page.evaluate("window.cspaceViewer.state.data.axes")
+    expected = [round((v - a["start"]) / a["step"]) % a["count"] for v, a in zip(final, axes)]
+    assert cell == expected, (cell, expected)
+    page.select_option("#speed", "1")
+    page.locator("#section").click(position={"x": 5, "y": 5})
+    page.keyboard.press("Space")
+    page.wait_for_function("window.cspaceViewer.state.playing === true")
+    page.keyboard.press("Space")
+    assert page.evaluate("window.cspaceViewer.state.playing") is False
     assert problems == []
     page.context.close()
