@@ -204,14 +204,17 @@ fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
         .collect()
 }
 
-/// A path for the page: its clearance replayed at a tenth of each step by the viewer's
-/// oracle, with the time of every replayed sample at the axis speeds (the library's, as
-/// `plan` takes them), each move at its slowest axis; and the path verified as `cspace
-/// verify` and Python's `Scene.verify` verify it by default (`clearance`).
+/// A path for the page: its clearance replayed at a tenth of each step by the verifying
+/// method (the exact surfaces, as `cspace verify` and Python's `Scene.verify` verify it by
+/// default: the viewer's point-cloud oracle took 5 s to trace an RRT-Connect path the CLI
+/// plans in 0.1 s), with the time of every replayed sample at the axis speeds (the
+/// library's, as `plan` takes them), each move at its slowest axis; and the path verified
+/// (`clearance`).
 fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Result<Value> {
     let scene = oracle.scene();
     let resolution = crate::verify::default_resolution(scene);
-    let trace = crate::verify::trace(oracle, path, &resolution)?;
+    let verifier = oracles.get(crate::verify::DEFAULT_METHOD, false);
+    let trace = crate::verify::trace(&verifier, path, &resolution)?;
     let (speeds, _) = planning::axis_speeds(scene, None);
     let times = planning::time_path(scene, path, &speeds)?.times;
     let at_time = |along: f64| {
@@ -234,7 +237,6 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Re
                 .map_or((f64::INFINITY, 0), |(d, p)| (d, p))
         })
         .unzip();
-    let verifier = oracles.get(crate::verify::DEFAULT_METHOD, false);
     let clearance = crate::verify::verify(&verifier, path, &resolution)?;
     Ok(json!({
         "configs": path,
