@@ -412,6 +412,7 @@
         drawOverlay();
         await showCell(cell, why);
       }
+      writeUrl();
       clearError();
     } catch (e) {
       showError(e.message);
@@ -484,8 +485,22 @@
   }
 
   // ---- the path -------------------------------------------------------------------------
+  // The path as `cspace plan --out` writes it (a header of the axes' joints, one
+  // configuration a row, task units), offered for download.
+  function pathCsv(path) {
+    const header = ["time", ...state.data.axes.map((a) => a.joint)].join(",");
+    const times = path.configs.map((_, k) => {
+      const at = path.along.indexOf(k);
+      return at >= 0 ? path.times[at] : k;
+    });
+    const rows = path.configs.map((c, k) => [times[k], ...c].join(","));
+    return [header, ...rows].join("\n") + "\n";
+  }
   function setPath(path) {
     state.path = path;
+    const link = $("download-path");
+    link.href = URL.createObjectURL(new Blob([pathCsv(path)], { type: "text/csv" }));
+    link.hidden = false;
     state.sample = 0;
     const t = $("timeline");
     t.max = Math.max(0, path.samples.length - 1);
@@ -591,7 +606,16 @@
     if (!state.start || !state.goal) { showError("set a start and a goal first (the buttons use the current cell)"); return; }
     const planner = $("planner").value;
     $("plan-info").textContent = `planning with ${planner}…`;
-    const answer = await api(`/api/plan?start=${state.start.join(",")}&goal=${state.goal.join(",")}&planner=${planner}`);
+    // Busy until the answer is here: a second request while one runs is not sent.
+    $("plan").disabled = true;
+    document.body.dataset.busy = "1";
+    let answer;
+    try {
+      answer = await api(`/api/plan?start=${state.start.join(",")}&goal=${state.goal.join(",")}&planner=${planner}`);
+    } finally {
+      $("plan").disabled = false;
+      delete document.body.dataset.busy;
+    }
     $("plan-info").textContent = `${planner}: ${answer.configs.length} configurations in ${(answer.seconds * 1000).toFixed(0)} ms; every sample's clearance below`;
     clearError();
     setPath(answer);
@@ -649,7 +673,7 @@
         clearError();
         state.axes = chosen;
         updateSliders();
-        loadSection().then(() => showCell(state.cell, "shown")).catch((e) => showError(e.message));
+        loadSection().then(() => { writeUrl(); return showCell(state.cell, "shown"); }).catch((e) => showError(e.message));
       });
     }
   }
@@ -685,9 +709,32 @@
       for (const option of [...$("planner").options]) if (option.value.startsWith("astar")) option.remove();
     }
     if (d.path) setPath(d.path); else drawClearance();
+    await restoreFromUrl();
     await showCell(state.cell, "shown");
     $("status").textContent = offline ? "exported page (no server)" : "ready";
     document.body.dataset.ready = "1";
+  }
+  // The view's state in the URL (#axes=0,2&cell=20,5,80,8), so that a view can be shared:
+  // written as it changes, read when the page opens.
+  function writeUrl() {
+    const hash = `#axes=${state.axes.join(",")}&cell=${state.cell.join(",")}`;
+    if (location.hash !== hash) history.replaceState(null, "", hash);
+  }
+  async function restoreFromUrl() {
+    const params = new URLSearchParams(location.hash.slice(1));
+    const numbers = (name) => (params.get(name) || "").split(",").filter((x) => x !== "").map(Number);
+    const axes = numbers("axes"), cell = numbers("cell");
+    const n = state.data.axes.length;
+    if (axes.length === 2 && axes.every((k) => Number.isInteger(k) && k >= 0 && k < n) && axes[0] !== axes[1]
+        && (!offline || state.data.sections.some((s) => s.axes[0] === axes[0] && s.axes[1] === axes[1]))) {
+      state.axes = axes;
+      $("axis-x").value = axes[0];
+      $("axis-y").value = axes[1];
+      updateSliders();
+      await loadSection();
+    }
+    if (cell.length === n) await setCell(cell, "from the URL").catch(() => {});
+    writeUrl();
   }
   window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection, view };
   start().catch((e) => { showError(e.message); $("status").textContent = "failed"; });

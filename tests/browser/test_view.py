@@ -430,3 +430,38 @@ def test_play_runs_in_the_path_s_time_and_the_controls_follow(example, server, b
     assert page.evaluate("window.cspaceViewer.state.playing") is False
     assert problems == []
     page.context.close()
+
+
+def test_a_planned_path_downloads_and_a_shared_url_restores_the_view(example, server, browser, tmp_path):
+    """Plan from the page (busy while it runs), download the path as CSV and verify it with
+    the CLI; a URL carrying axes and cell opens the page on that view."""
+    page, problems = open_page(browser, server)
+    page.evaluate("window.cspaceViewer.setCell([20, 5, 80, 8], 'start')")
+    page.click("#set-start")
+    page.evaluate("window.cspaceViewer.setCell([132, 5, 5, 0], 'goal')")
+    page.click("#set-goal")
+    page.select_option("#planner", "rrt-connect")
+    page.click("#plan")
+    # Busy (the button disabled) until the answer is here, then the planned path is shown.
+    page.wait_for_function("document.getElementById('plan-info').innerText.startsWith('rrt-connect:')", timeout=60000)
+    assert page.evaluate("document.body.dataset.busy") is None
+    assert page.evaluate("document.getElementById('plan').disabled") is False
+    with page.expect_download() as download:
+        page.click("#download-path")
+    csv = tmp_path / "planned.csv"
+    download.value.save_as(csv)
+    text = csv.read_text()
+    assert text.startswith("time,traverse1,elevation1,traverse2,elevation2\n"), text[:80]
+    verified = run("verify", str(example / "dt" / "task.toml"), str(csv))
+    assert "safe" in verified or "clearance" in verified, verified
+    url = page.url
+    assert "#axes=" in url and "&cell=132,5,5,0" in url, url
+    page.context.close()
+    page, problems = open_page(browser, server + "#axes=0,2&cell=30,5,60,8")
+    state = page.evaluate("({axes: window.cspaceViewer.state.axes, cell: window.cspaceViewer.state.cell, section: window.cspaceViewer.state.section.axes})")
+    assert state == {"axes": [0, 2], "cell": [30, 5, 60, 8], "section": [0, 2]}, state
+    page.context.close()
+    page, problems = open_page(browser, server + "#axes=0,9&cell=1,2")
+    assert page.evaluate("window.cspaceViewer.state.axes") == [0, 1]
+    assert problems == []
+    page.context.close()
