@@ -201,6 +201,16 @@
     };
     view.home();
     $("reset-view").addEventListener("click", () => view.home());
+    // The body under the mouse, named: nothing else in the 3-D view says which box is o4.
+    const raycaster = new THREE.Raycaster();
+    renderer.domElement.addEventListener("mousemove", (e) => {
+      const r = renderer.domElement.getBoundingClientRect();
+      const at = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+      raycaster.setFromCamera(at, camera);
+      const hit = raycaster.intersectObjects(view.bodies.map((b) => b.group), true)[0];
+      const b = hit ? view.bodies.findIndex((body) => body.group === hit.object.parent) : -1;
+      $("body-name").textContent = b >= 0 ? state.data.description.bodies[b].name : "";
+    });
     window.addEventListener("resize", () => {
       renderer.setSize(host.clientWidth, host.clientHeight);
       camera.aspect = host.clientWidth / host.clientHeight;

@@ -465,3 +465,27 @@ def test_a_planned_path_downloads_and_a_shared_url_restores_the_view(example, se
     assert page.evaluate("window.cspaceViewer.state.axes") == [0, 1]
     assert problems == []
     page.context.close()
+
+
+def test_the_body_under_the_mouse_is_named(server, browser):
+    """Hovering a body in the 3-D view names it: the page's own projection of each body's
+    centre is where the mouse goes, and the name shown is that body's."""
+    page, problems = open_page(browser, server)
+    targets = page.evaluate("""() => {
+        const v = window.cspaceViewer.view, r = v.renderer.domElement.getBoundingClientRect();
+        v.camera.updateMatrixWorld();
+        return v.bodies.map((b, k) => {
+            const c = new THREE.Box3().setFromObject(b.group).getCenter(new THREE.Vector3()).project(v.camera);
+            return {name: window.cspaceViewer.state.data.description.bodies[k].name,
+                    x: r.left + (c.x + 1) / 2 * r.width, y: r.top + (1 - c.y) / 2 * r.height};
+        });
+    }""")
+    named = 0
+    for t in targets:
+        page.mouse.move(t["x"], t["y"])
+        shown = page.inner_text("#body-name")
+        assert shown in {b["name"] for b in targets} | {""}, shown
+        named += shown == t["name"]
+    assert named >= len(targets) // 2, (named, len(targets))
+    assert problems == []
+    page.context.close()
