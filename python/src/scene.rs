@@ -166,26 +166,31 @@ impl Scene {
 }
 
 impl Scene {
-    fn from_text(
+    /// The scene of the task file `path`, or of the task text `text` named `path` (a dict's),
+    /// loaded with `options`, and recorded as made so (for pickling).
+    fn made_from(
         py: Python<'_>,
-        text: String,
         path: PathBuf,
+        text: Option<String>,
         options: cspace::scene::LoadOptions,
     ) -> PyResult<Scene> {
-        let made = Made {
-            path: path.clone(),
-            text: Some(text.clone()),
-            package_paths: options.package_paths.clone(),
-            xacro_args: options.xacro_args.iter().cloned().collect(),
-            steps: options.steps.clone(),
-        };
         let cancel = AtomicBool::new(false);
         let scene = off_the_gil(
             py,
             &cancel,
-            || Loaded::from_text(&text, &path, &options),
+            || match &text {
+                Some(text) => Loaded::from_text(text, &path, &options),
+                None => Loaded::load(&path, &options),
+            },
             |_| Ok(()),
         )?;
+        let made = Made {
+            path,
+            text,
+            package_paths: options.package_paths.clone(),
+            xacro_args: options.xacro_args.iter().cloned().collect(),
+            steps: options.steps.clone(),
+        };
         Ok(Scene::new(scene, made))
     }
 }
@@ -226,22 +231,7 @@ impl Scene {
             Some(xacro_args),
             steps.map(Steps::PerAxis),
         );
-        let scene = match text {
-            Some(text) => Scene::from_text(py, text, path.clone(), options)?,
-            None => {
-                let made = Made {
-                    path: path.clone(),
-                    text: None,
-                    package_paths: options.package_paths.clone(),
-                    xacro_args: options.xacro_args.iter().cloned().collect(),
-                    steps: options.steps.clone(),
-                };
-                let cancel = AtomicBool::new(false);
-                let loaded =
-                    off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
-                Scene::new(loaded, made)
-            }
-        };
+        let scene = Scene::made_from(py, path.clone(), text, options)?;
         if scene.inner.input_hash() != input_hash {
             return Err(raise(Error::TaskField {
                 path,
@@ -270,17 +260,12 @@ impl Scene {
         xacro_args: Option<BTreeMap<String, String>>,
         steps: Option<Steps>,
     ) -> PyResult<Scene> {
-        let options = load_options(package_paths, xacro_args, steps);
-        let made = Made {
-            path: path.clone(),
-            text: None,
-            package_paths: options.package_paths.clone(),
-            xacro_args: options.xacro_args.iter().cloned().collect(),
-            steps: options.steps.clone(),
-        };
-        let cancel = AtomicBool::new(false);
-        let scene = off_the_gil(py, &cancel, || Loaded::load(&path, &options), |_| Ok(()))?;
-        Ok(Scene::new(scene, made))
+        Scene::made_from(
+            py,
+            path,
+            None,
+            load_options(package_paths, xacro_args, steps),
+        )
     }
 
     /// Builds a scene from a task given as a dict (the task file's tables and arrays as
@@ -311,8 +296,12 @@ impl Scene {
         };
         let value: toml::Value = serde_json::from_str(&json).map_err(|e| syntax(e.to_string()))?;
         let text = toml::to_string(&value).map_err(|e| syntax(e.to_string()))?;
-        let options = load_options(package_paths, xacro_args, steps);
-        Scene::from_text(py, text, path, options)
+        Scene::made_from(
+            py,
+            path,
+            Some(text),
+            load_options(package_paths, xacro_args, steps),
+        )
     }
 
     /// The grid's axes in task order: dicts with `joint`, `start`, `step`, `count`,
