@@ -2,7 +2,7 @@
 paper's example, 10,000 random grid configurations, exact surface distances for all 24 pairs;
 then the same configurations one call each, as a planner written in Python asks them, against
 the work of one configuration on one thread (the batch timed in a process whose pool has one
-thread, RAYON_NUM_THREADS=1): the call's overhead.
+thread, RAYON_NUM_THREADS=1), and the single calls in that process too: the call's overhead.
 
     python3 bench/python_query.py [--cspace target/release/cspace] [--configs 10000] [--method surface]
 
@@ -58,15 +58,18 @@ def main():
         # The work of one configuration on one thread, as a single call does it: the batch
         # timed again in a process whose pool has one thread.
         np.save(os.path.join(work, "configs.npy"), configs)
-        one_thread = float(subprocess.run(
+        one_thread, per_call_one_thread = map(float, subprocess.run(
             [sys.executable, "-c",
              "import sys, time, numpy as np, cspace\n"
              "s = cspace.Scene.load(sys.argv[1]); q = np.load(sys.argv[2])\n"
              "t = time.perf_counter(); s.query(q, method=sys.argv[3])\n"
-             "print((time.perf_counter() - t) / len(q))",
+             "batch = (time.perf_counter() - t) / len(q)\n"
+             "t = time.perf_counter()\n"
+             "for c in q[:2000]: s.query(c, method=sys.argv[3])\n"
+             "print(batch, (time.perf_counter() - t) / len(q[:2000]))",
              task, os.path.join(work, "configs.npy"), args.method],
             check=True, capture_output=True, text=True, env={**os.environ, "RAYON_NUM_THREADS": "1"},
-        ).stdout)
+        ).stdout.split())
 
         singles = configs[: min(2000, len(configs))]
         started = time.perf_counter()
@@ -87,7 +90,9 @@ def main():
     print(f"Python / CLI: {python / cli:.3f}; largest distance disagreement {worst:.1e} m; flags agree: {flags_agree}")
     print(f"one configuration per call ({len(singles)} calls): {per_call * 1e3:.3f} ms a call against "
           f"{one_thread * 1e3:.3f} ms of work a configuration on one thread: {per_call / one_thread:.2f}x, "
-          f"overhead {(per_call - one_thread) * 1e6:.0f} us a call")
+          f"(the pairs run in parallel)")
+    print(f"  on one thread too: {per_call_one_thread * 1e3:.4f} ms a call against {one_thread * 1e3:.4f} ms of "
+          f"work: {per_call_one_thread / one_thread:.3f}x, overhead {(per_call_one_thread - one_thread) * 1e6:.1f} us a call")
     if worst > 1e-9 or not flags_agree:
         sys.exit("Python and the CLI disagree")
 

@@ -3,10 +3,11 @@ a section on demand (no stored C-space) and from a stored one, a hover's distanc
 pair's exact distance and the closest pair's points), and a pose update in the page (forward
 kinematics and a three.js frame in headless Chromium, SwiftShader WebGL).
 
-    python3 bench/view_latency.py [--cspace target/release/cspace] [--runs 20] [--screenshots docs]
+    python3 bench/view_latency.py [--cspace target/release/cspace] [--runs 20]
 
-Needs Playwright for Python and /usr/bin/chromium for the page figures and screenshots
-(skipped with a message otherwise). Times are wall clock per request over loopback (urllib,
+Needs Playwright for Python and /usr/bin/chromium for the page figures (skipped with a
+message otherwise); the README's screenshots are taken by the browser tests
+(`CSPACE_SCREENSHOTS=docs pytest tests/browser -k readme`). Times are wall clock per request over loopback (urllib,
 one request at a time), median and range over --runs requests.
 """
 import argparse
@@ -53,7 +54,6 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--cspace", default=os.path.join(here, "..", "target", "release", "cspace"))
     parser.add_argument("--runs", type=int, default=20)
-    parser.add_argument("--screenshots", help="directory to write the README's screenshots into")
     args = parser.parse_args()
     cli = args.cspace
     with tempfile.TemporaryDirectory() as d:
@@ -84,10 +84,41 @@ def main():
             servers.append(stored)
             times, _ = timed(f"{stored_url}api/section?axes=0,2&at={at}", args.runs)
             row("section from the stored C-space, 180 x 180", times)
+            plan_figures(cli, task, stored_url, args.runs)
             page_figures(stored_url, args)
         finally:
             for s in servers:
                 s.terminate()
+
+
+def plan_figures(cli, task, url, runs):
+    """The page's plan request (the plan, its clearance replayed for the plot) against `cspace
+    plan` for the same request (the whole process: loading and the plan) and against `cspace
+    plan` then `cspace verify` (which replays it as the page does), `runs` times each, seeds 1..,
+    one after the other."""
+    cells = {"start": [20, 5, 80, 8], "goal": [132, 5, 5, 0]}
+    values = {k: ",".join(str(i * 2 if n % 2 == 0 else i * 2 - 10) for n, i in enumerate(c)) for k, c in cells.items()}
+    page, command, verified = [], [], []
+    for seed in range(1, runs + 1):
+        t = time.perf_counter()
+        with urllib.request.urlopen(
+            f"{url}api/plan?start={','.join(map(str, cells['start']))}&goal={','.join(map(str, cells['goal']))}"
+            f"&planner=rrt-connect&seed={seed}"
+        ) as r:
+            json.loads(r.read())
+        page.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        out = os.path.join(os.path.dirname(task), "planned.csv")
+        subprocess.run([cli, "plan", task, "--start", values["start"], "--goal", values["goal"],
+                        "--planner", "rrt-connect", "--seed", str(seed), "--out", out], check=True, capture_output=True)
+        command.append(time.perf_counter() - t)
+        subprocess.run([cli, "verify", task, out], check=True, capture_output=True)
+        verified.append(time.perf_counter() - t)
+    ratio = statistics.median(page) / statistics.median(command)
+    row("plan from the page, rrt-connect (plan + its clearance replayed for the plot)", page,
+        f"{ratio:.2f}x `cspace plan`, {statistics.median(page) / statistics.median(verified):.2f}x plan + verify")
+    row("cspace plan, the same request (whole process)", command)
+    row("cspace plan + cspace verify (the path and its clearance, as the page shows them)", verified)
 
 
 def page_figures(url, args):
@@ -109,23 +140,6 @@ def page_figures(url, args):
             " const t = []; for (let k = 0; k < 100; k++) { c[0] += 2; const a = performance.now(); v.poseBodies(c); t.push(performance.now() - a); }"
             " t.sort((x, y) => x - y); return [t[50], t[0], t[99]]; })()")
         print(f"| pose update in the page (forward kinematics + one three.js frame, SwiftShader) | {poses[0]:.1f} ms | {poses[1]:.1f}–{poses[2]:.1f} ms | 100 updates |")
-        if args.screenshots:
-            os.makedirs(args.screenshots, exist_ok=True)
-            page.select_option("#axis-y", "2")
-            page.wait_for_function("window.cspaceViewer.state.section.axes.join() === '0,2'")
-            # A cell of the section blocked by a pair other than the hulls' (so that the
-            # highlighted bodies are a gun barrel and an obstacle), near the middle of its region.
-            page.evaluate(
-                "(() => { const v = window.cspaceViewer, s = v.state.section, ny = s.shape[1];"
-                " const cells = s.labels.map((l, k) => [l, k]).filter(([l]) => l > 0 && s.names[l - 1].startsWith('g1-o'));"
-                " const k = cells[Math.floor(cells.length / 2)][1]; const c = v.state.cell.slice();"
-                " c[s.axes[0]] = Math.floor(k / ny); c[s.axes[1]] = k % ny; return v.setCell(c, 'clicked'); })()")
-            page.wait_for_function("document.getElementById('cell-info').innerText.includes('nearest pairs')")
-            page.screenshot(path=os.path.join(args.screenshots, "view-section.png"))
-            page.check("#circular")
-            page.evaluate("window.cspaceViewer.showSample(Math.floor(window.cspaceViewer.state.path.samples.length * 0.45))")
-            page.screenshot(path=os.path.join(args.screenshots, "view-path.png"))
-            print(f"(screenshots in {args.screenshots})")
         browser.close()
 
 

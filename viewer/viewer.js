@@ -9,6 +9,7 @@
   const state = {
     data: null, axes: [0, 1], cell: [], section: null, path: null, sample: 0,
     playing: false, start: null, goal: null, info: null, requests: 0,
+    free: new Map(), planning: null,
   };
 
   // ---- errors: shown in the page, never a blank screen --------------------------------
@@ -87,7 +88,8 @@
   }
   function linkPoses(values) {
     const d = state.data.description;
-    const q = d.joints.map((j) => j.value);
+    // Joints no axis drives keep the task's values unless moved with their own sliders.
+    const q = d.joints.map((j, k) => (state.free.has(k) ? state.free.get(k) : j.value));
     d.axes.forEach((a, k) => { q[a.joint] = internal(k, values[k]); });
     for (const j of d.mimic_order) {
       const [leader, multiplier, offset] = d.joints[j].mimic;
@@ -167,10 +169,41 @@
     });
     Object.assign(view, { renderer, scene, camera });
     poseBodies(cellValues(state.cell));
-    // The bodies alone are framed: the hidden markers (a unit sphere at the origin) made the
-    // fit a 2 m cube, in which the turrets filled a quarter of the view.
+    // The bodies alone are framed (the hidden markers, a unit sphere at the origin, made the
+    // fit a 2 m cube, in which the turrets filled a quarter of the view), wherever the axes
+    // take them: each body's bounding sphere at the current pose and at 256 spread over the
+    // grid, so that an arm clicked to another cell stays in view.
     const box = new THREE.Box3();
     for (const b of view.bodies) box.expandByObject(b.group);
+    const spheres = view.bodies.map((b) => {
+      const local = new THREE.Box3();
+      for (const mesh of b.group.children) {
+        mesh.geometry.computeBoundingBox();
+        local.union(mesh.geometry.boundingBox.clone().applyMatrix4(mesh.matrix));
+      }
+      return local.isEmpty() ? null : local.getBoundingSphere(new THREE.Sphere());
+    });
+    const reach = [];
+    let seed = 12345;
+    const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    for (let n = 0; n < 256; n++) {
+      const values = state.data.axes.map((a) => a.start + Math.floor(random() * a.count) * a.step);
+      const poses = linkPoses(values);
+      d.bodies.forEach((body, b) => {
+        if (!spheres[b]) return;
+        const centre = spheres[b].center.clone().applyMatrix4(poses[body.link]);
+        reach.push([centre, spheres[b].radius]);
+        box.expandByPoint(centre.clone().addScalar(spheres[b].radius));
+        box.expandByPoint(centre.clone().addScalar(-spheres[b].radius));
+      });
+    }
+    // What the view must hold: the bodies' boxes at the current pose, corner by corner, and
+    // their spheres wherever the axes take them.
+    const current = new THREE.Box3();
+    for (const b of view.bodies) current.expandByObject(b.group);
+    for (const x of [current.min.x, current.max.x]) for (const y of [current.min.y, current.max.y]) for (const z of [current.min.z, current.max.z]) {
+      reach.push([new THREE.Vector3(x, y, z), 0]);
+    }
     const centre = box.getCenter(new THREE.Vector3());
     const size = box.getSize(new THREE.Vector3()).length() || 1;
     view.size = size;
@@ -187,20 +220,52 @@
     scene.add(axes);
     view.controls = new THREE.OrbitControls(camera, renderer.domElement);
     view.controls.addEventListener("change", draw3d);
+    // A moved camera goes into the URL (once the mouse rests), so a shared view shows it.
+    let cameraTimer = null;
+    view.controls.addEventListener("end", () => {
+      state.cameraMoved = true;
+      clearTimeout(cameraTimer);
+      cameraTimer = setTimeout(writeUrl, 150);
+    });
     view.home = () => {
-      // Far enough that the bounding sphere fits the narrower of the two fields of view.
-      const radius = size / 2;
-      const vertical = (camera.fov * Math.PI) / 180;
-      const horizontal = 2 * Math.atan(Math.tan(vertical / 2) * camera.aspect);
-      const distance = radius / Math.sin(Math.min(vertical, horizontal) / 2);
-      camera.position.copy(centre).add(new THREE.Vector3(0.55, -0.75, 0.45).normalize().multiplyScalar(distance));
+      // As near as lets all of `reach` project inside the view (a sphere round its box
+      // framed an arm at half the size), with a margin of 5 %.
+      const vertical = Math.tan((camera.fov * Math.PI) / 360) * 0.95;
+      const horizontal = vertical * camera.aspect;
+      const direction = new THREE.Vector3(0.55, -0.75, 0.45).normalize();
+      camera.position.copy(centre).add(direction);
+      camera.lookAt(centre);
+      camera.updateMatrixWorld();
+      const toCamera = camera.matrixWorldInverse.clone().setPosition(0, 0, 0);
+      let distance = 0;
+      for (const [point, radius] of reach) {
+        const p = point.clone().sub(centre).applyMatrix4(toCamera);
+        distance = Math.max(distance, p.z + radius + (Math.abs(p.x) + radius) / horizontal, p.z + radius + (Math.abs(p.y) + radius) / vertical);
+      }
+      camera.position.copy(centre).add(direction.multiplyScalar(distance || size));
       camera.lookAt(centre);
       view.controls.target.copy(centre);
       view.controls.update();
       draw3d();
     };
     view.home();
-    $("reset-view").addEventListener("click", () => view.home());
+    view.look = (position, target) => {
+      camera.position.set(...position);
+      view.controls.target.set(...target);
+      camera.lookAt(view.controls.target);
+      view.controls.update();
+      draw3d();
+    };
+    $("reset-view").addEventListener("click", () => { view.home(); state.cameraMoved = false; writeUrl(); });
+    $("screenshot").addEventListener("click", () => {
+      draw3d();
+      const link = document.createElement("a");
+      link.download = `${state.data.title || "cspace"}-view.png`.replace(/[^\w.-]+/g, "_");
+      link.href = renderer.domElement.toDataURL("image/png");
+      document.body.appendChild(link);
+      link.click();
+      link.remove();
+    });
     // The body under the mouse, named: nothing else in the 3-D view says which box is o4.
     const raycaster = new THREE.Raycaster();
     renderer.domElement.addEventListener("mousemove", (e) => {
@@ -216,6 +281,7 @@
       camera.aspect = host.clientWidth / host.clientHeight;
       camera.updateProjectionMatrix();
       draw3d();
+      drawClearance();
     });
   }
   function draw3d() { view.renderer.render(view.scene, view.camera); }
@@ -302,7 +368,11 @@
     legend.innerHTML = "";
     for (const l of present) {
       const item = document.createElement("span");
-      item.innerHTML = `<i style="background:${l === UNKNOWN ? "#777" : colour(l - 1)}"></i>${l === UNKNOWN ? "occupied" : state.section.names[l - 1]}`;
+      const name = l === UNKNOWN ? "occupied" : state.section.names[l - 1];
+      const swatch = document.createElement("i");
+      swatch.style.background = l === UNKNOWN ? "#777" : colour(l - 1);
+      item.append(swatch, name);
+      item.title = name;
       legend.appendChild(item);
     }
     if (present.length === 0) legend.textContent = "every cell of this section is free";
@@ -470,6 +540,8 @@
     state.data.axes.forEach((a, k) => {
       const name = document.createElement("label");
       name.textContent = a.joint;
+      name.title = a.joint;
+      name.htmlFor = `slider-${k}`;
       const input = document.createElement("input");
       input.type = "range"; input.min = 0; input.max = a.count - 1; input.step = 1; input.id = `slider-${k}`;
       const shown = document.createElement("span");
@@ -482,6 +554,54 @@
       host.append(name, input, shown);
     });
     updateSliders();
+    buildFreeSliders();
+  }
+  // A slider for every joint the task holds (not an axis, not a mimic): moving one shows
+  // the robots so posed, but the section, distances and plans stay the task's, and the page
+  // says so while any joint is off its task value.
+  function buildFreeSliders() {
+    const d = state.data.description;
+    const driven = new Set(d.axes.map((a) => a.joint));
+    const free = d.joints.map((j, k) => [j, k]).filter(([j, k]) => j.limits && !j.mimic && !driven.has(k));
+    $("free-joints").hidden = free.length === 0;
+    const host = $("free-sliders");
+    host.innerHTML = "";
+    for (const [j, k] of free) {
+      const [lower, upper] = j.limits;
+      const degrees = j.kind !== "prismatic";
+      const shownValue = (v) => (degrees ? `${fmt((v * 180) / Math.PI)}°` : `${fmt(v)} m`);
+      const name = document.createElement("label");
+      name.textContent = j.name; name.title = j.name; name.htmlFor = `free-${k}`;
+      const input = document.createElement("input");
+      input.type = "range"; input.id = `free-${k}`;
+      input.min = lower; input.max = upper; input.step = (upper - lower) / 1000; input.value = j.value;
+      const shown = document.createElement("span");
+      shown.textContent = shownValue(j.value);
+      input.addEventListener("input", () => {
+        const v = Number(input.value);
+        if (Math.abs(v - j.value) < 1e-12) state.free.delete(k); else state.free.set(k, v);
+        shown.textContent = shownValue(v);
+        freeMoved();
+      });
+      host.append(name, input, shown);
+    }
+    $("free-reset").onclick = () => {
+      state.free.clear();
+      for (const [j, k] of free) $(`free-${k}`).value = j.value;
+      buildFreeSliders();
+      freeMoved();
+    };
+  }
+  function freeMoved() {
+    const d = state.data.description;
+    const moved = [...state.free.keys()].map((k) => d.joints[k].name);
+    const warning = $("free-warning");
+    warning.hidden = moved.length === 0;
+    warning.textContent = moved.length
+      ? `looking only: ${moved.join(", ")} off the task's values; the section, the distances and plans are for the task's values`
+      : "";
+    document.body.dataset.freeMoved = moved.length ? "1" : "";
+    poseBodies(state.posed || cellValues(state.cell));
   }
   function updateSliders() {
     state.data.axes.forEach((a, k) => {
@@ -536,12 +656,17 @@
     return poses;
   }
   function drawClearance() {
-    const c = $("clearance"), ctx = c.getContext("2d");
-    ctx.clearRect(0, 0, c.width, c.height);
+    // Drawn at the canvas's own width and the device's pixel ratio: sharp, its text unscaled.
+    const c = $("clearance"), ctx = c.getContext("2d"), ratio = window.devicePixelRatio || 1;
+    const width = c.clientWidth || 1100, height = c.clientHeight || 170;
+    if (c.width !== Math.round(width * ratio)) c.width = Math.round(width * ratio);
+    if (c.height !== Math.round(height * ratio)) c.height = Math.round(height * ratio);
+    ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
+    ctx.clearRect(0, 0, width, height);
     const p = state.path;
     ctx.fillStyle = "#555"; ctx.font = "12px sans-serif";
     if (!p) { ctx.fillText("no path: give --path, or set a start and a goal and plan", 10, 20); return; }
-    const left = 60, right = c.width - 10, top = 14, bottom = c.height - 22;
+    const left = 60, right = width - 10, top = 14, bottom = height - 22;
     const finite = p.min_distance.filter(Number.isFinite);
     const high = Math.max(state.data.safe_distance * 2, ...finite) * 1.05;
     const end = p.times[p.times.length - 1] || 1;
@@ -558,6 +683,28 @@
     ctx.stroke(); ctx.lineWidth = 1;
     ctx.strokeStyle = "#000"; ctx.beginPath();
     ctx.moveTo(X(p.times[state.sample]), top); ctx.lineTo(X(p.times[state.sample]), bottom); ctx.stroke();
+    // The smallest clearance marked and named: where the path comes closest.
+    let lowest = 0;
+    p.min_distance.forEach((d, k) => { if (d < p.min_distance[lowest]) lowest = k; });
+    const mx = X(p.times[lowest]), my = Y(Math.min(p.min_distance[lowest], high));
+    ctx.fillStyle = "#d62828"; ctx.beginPath(); ctx.arc(mx, my, 4.5, 0, 2 * Math.PI); ctx.fill();
+    const text = `min ${(p.min_distance[lowest] * 1000).toFixed(2)} mm at ${p.times[lowest].toFixed(2)} s (${pairName(p.min_pair[lowest])})`;
+    ctx.font = "12px sans-serif";
+    const textWidth = ctx.measureText(text).width;
+    ctx.fillText(text, Math.min(Math.max(left + 4, mx + 8), right - textWidth - 4), Math.max(top + 26, Math.min(bottom - 4, my - 8)));
+    // In CSS pixels from the canvas's corner, for the hover and the tests.
+    state.clearanceMinimum = { sample: lowest, x: mx, y: my };
+    state.clearanceLayout = { left, right, end };
+  }
+  // Hovering the clearance plot seeks the path there (while it is not playing).
+  function seekClearance(event) {
+    const p = state.path, layout = state.clearanceLayout;
+    if (!p || !layout || state.playing) return;
+    const x = event.clientX - $("clearance").getBoundingClientRect().left;
+    const t = Math.min(Math.max((x - layout.left) / (layout.right - layout.left), 0), 1) * layout.end;
+    let k = 0;
+    while (k < p.times.length - 1 && Math.abs(p.times[k + 1] - t) <= Math.abs(p.times[k] - t)) k++;
+    if (k !== state.sample) showSample(k);
   }
   // The grid cell nearest `values` (task units), each axis clamped or wrapped.
   function nearestCell(values) {
@@ -615,17 +762,26 @@
   async function planHere() {
     if (!state.start || !state.goal) { showError("set a start and a goal first (the buttons use the current cell)"); return; }
     const planner = $("planner").value;
+    const rounds = $("shortcut").value.trim();
+    if (rounds !== "" && !/^\d+$/.test(rounds)) { showError(`shortcut: \`${rounds}\` is not a whole number of rounds`); return; }
     $("plan-info").textContent = `planning with ${planner}…`;
-    // Busy until the answer is here: a second request while one runs is not sent.
+    // Busy until the answer is here: a second request while one runs is not sent; cancel
+    // stops it on the server.
+    const token = `p${Date.now().toString(36)}${Math.floor(Math.random() * 1e9).toString(36)}`;
+    state.planning = token;
     $("plan").disabled = true;
+    $("cancel-plan").hidden = false;
     document.body.dataset.busy = "1";
     let answer;
     try {
-      answer = await api(`/api/plan?start=${state.start.join(",")}&goal=${state.goal.join(",")}&planner=${planner}`);
+      answer = await api(`/api/plan?start=${state.start.join(",")}&goal=${state.goal.join(",")}&planner=${planner}&request=${token}` + (rounds !== "" ? `&shortcut=${rounds}` : ""));
     } finally {
+      state.planning = null;
       $("plan").disabled = false;
+      $("cancel-plan").hidden = true;
       delete document.body.dataset.busy;
     }
+    if (answer.cancelled) { $("plan-info").textContent = `${planner}: cancelled`; return; }
     $("plan-info").textContent = `${planner}: ${answer.configs.length} configurations in ${(answer.seconds * 1000).toFixed(0)} ms; every sample's clearance below`;
     clearError();
     setPath(answer);
@@ -687,6 +843,11 @@
       });
     }
   }
+  async function cancelPlan() {
+    if (!state.planning) return;
+    $("plan-info").textContent = "cancelling…";
+    await api(`/api/cancel?request=${state.planning}`);
+  }
   async function start() {
     state.data = offline ? window.CSPACE_DATA : await api("/api/scene");
     const d = state.data;
@@ -713,7 +874,9 @@
     $("set-start").addEventListener("click", () => { state.start = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `start [${state.start}]`; });
     $("set-goal").addEventListener("click", () => { state.goal = state.cell.slice(); drawOverlay(); $("plan-info").textContent = `goal [${state.goal}]`; });
     $("plan").addEventListener("click", () => planHere().catch((e) => { $("plan-info").textContent = ""; showError(e.message); }));
-    for (const id of ["set-start", "set-goal", "plan", "planner"]) $(id).disabled = offline;
+    $("cancel-plan").addEventListener("click", () => cancelPlan().catch((e) => showError(e.message)));
+    $("clearance").addEventListener("mousemove", seekClearance);
+    for (const id of ["set-start", "set-goal", "plan", "planner", "shortcut"]) $(id).disabled = offline;
     // Grid planners search a stored C-space: without one they are not offered.
     if (!d.stored) {
       for (const option of [...$("planner").options]) if (option.value.startsWith("astar")) option.remove();
@@ -727,13 +890,22 @@
   // The view's state in the URL (#axes=0,2&cell=20,5,80,8), so that a view can be shared:
   // written as it changes, read when the page opens.
   function writeUrl() {
-    const hash = `#axes=${state.axes.join(",")}&cell=${state.cell.join(",")}`;
+    let hash = `#axes=${state.axes.join(",")}&cell=${state.cell.join(",")}`;
+    if (state.cameraMoved && view.camera) {
+      const r = (v) => Number(v.toFixed(4));
+      const p = view.camera.position, t = view.controls.target;
+      hash += `&camera=${[p.x, p.y, p.z, t.x, t.y, t.z].map(r).join(",")}`;
+    }
     if (location.hash !== hash) history.replaceState(null, "", hash);
   }
   async function restoreFromUrl() {
     const params = new URLSearchParams(location.hash.slice(1));
     const numbers = (name) => (params.get(name) || "").split(",").filter((x) => x !== "").map(Number);
-    const axes = numbers("axes"), cell = numbers("cell");
+    const axes = numbers("axes"), cell = numbers("cell"), camera = numbers("camera");
+    if (camera.length === 6 && camera.every(Number.isFinite)) {
+      view.look(camera.slice(0, 3), camera.slice(3));
+      state.cameraMoved = true;
+    }
     const n = state.data.axes.length;
     if (axes.length === 2 && axes.every((k) => Number.isInteger(k) && k >= 0 && k < n) && axes[0] !== axes[1]
         && (!offline || state.data.sections.some((s) => s.axes[0] === axes[0] && s.axes[1] === axes[1]))) {
@@ -746,6 +918,6 @@
     if (cell.length === n) await setCell(cell, "from the URL").catch(() => {});
     writeUrl();
   }
-  window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection, view };
+  window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection, view, writeUrl };
   start().catch((e) => { showError(e.message); $("status").textContent = "failed"; });
 })();

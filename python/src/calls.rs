@@ -12,6 +12,34 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+/// Runs `work`, which is known to be brief (a few milliseconds at most), with the GIL released
+/// and no thread of its own: Ctrl-C is not polled, so that a call costs its work plus a few
+/// microseconds (a one-configuration query from a planner's loop). With one thread to run on,
+/// `work(false)` runs on the calling thread (handing it to the pool's one thread and back
+/// cost some 30 us a call); otherwise `work(true)` runs in the package's pool, in parallel.
+/// Longer work goes through [`off_the_gil`].
+pub(crate) fn briefly<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(bool) -> Result<T, Error> + Send,
+) -> PyResult<T> {
+    let pool = worker_pool()?;
+    py.detach(|| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            if pool.current_num_threads() == 1 {
+                work(false)
+            } else {
+                pool.install(|| work(true))
+            }
+        }))
+    })
+    .map_err(|_| panicked())?
+    .map_err(raise)
+}
+
+fn panicked() -> PyErr {
+    PyRuntimeError::new_err("cspace panicked (a bug): please report it with the inputs")
+}
+
 /// Any serde value as the Python value `json.loads` makes of it (dicts, lists, numbers).
 pub(crate) fn to_python<'py>(
     py: Python<'py>,
@@ -104,9 +132,7 @@ pub(crate) fn off_the_gil<T: Send>(
         match (failure, outcome) {
             (Some(e), _) => Err(e),
             (None, Ok(result)) => result.map_err(raise),
-            (None, Err(_)) => Err(PyRuntimeError::new_err(
-                "cspace panicked (a bug): please report it with the inputs",
-            )),
+            (None, Err(_)) => Err(panicked()),
         }
     })
 }

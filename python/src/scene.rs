@@ -1,7 +1,9 @@
 //! `cspace.Scene`: a task loaded, and every call on it (compute, query, plan, verify,
 //! profile, stores).
 
-use crate::calls::{load_options, off_the_gil, optional_method, parse_method, to_python, Steps};
+use crate::calls::{
+    briefly, load_options, off_the_gil, optional_method, parse_method, to_python, Steps,
+};
 use crate::cspace_class::CSpace;
 use crate::errors::raise;
 use cspace::collision::{Oracles, Variant};
@@ -15,6 +17,11 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
+
+/// Exact-surface queries of at most this many configurations run without a thread of their
+/// own ([`briefly`]): some 0.2 ms each on the paper's example, a few milliseconds on an arm
+/// among shelves, too short for Ctrl-C to matter.
+const BRIEF_SURFACE_QUERY: usize = 16;
 
 /// A task and everything it refers to, loaded and checked: the robots' bodies with their
 /// point clouds and pieces, the grid's axes, and the pairs to check.
@@ -454,15 +461,26 @@ impl Scene {
             Variant::Corrected
         };
         let cancel = AtomicBool::new(false);
-        let reports = off_the_gil(
-            py,
-            &cancel,
-            || {
-                self.query_engine(method, variant)
-                    .query(&configs, Some(&cancel))
-            },
-            |_| Ok(()),
-        )?;
+        let engine = self.query_engine(method, variant);
+        // A few exact-surface configurations take well under a millisecond each: run where
+        // the call is, without a thread of its own, so a planner asking one state at a time
+        // pays microseconds a call. Anything longer can be interrupted with Ctrl-C.
+        let reports = if matches!(method, Method::Surface { .. }) && rows <= BRIEF_SURFACE_QUERY {
+            briefly(py, |parallel| {
+                if parallel {
+                    engine.query(&configs, None)
+                } else {
+                    engine.query_here(&configs)
+                }
+            })?
+        } else {
+            off_the_gil(
+                py,
+                &cancel,
+                || engine.query(&configs, Some(&cancel)),
+                |_| Ok(()),
+            )?
+        };
         let pairs = self.inner.pairs().len();
         let distances: Vec<f64> = reports
             .iter()

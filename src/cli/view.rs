@@ -16,10 +16,12 @@ use crate::scene::{parse_config, read_path, Scene};
 use crate::Method;
 use anyhow::Context;
 use serde_json::{json, Value};
+use std::collections::BTreeMap;
 use std::net::IpAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 const PAGE: &str = include_str!("../../viewer/index.html");
@@ -85,7 +87,13 @@ struct Viewer {
     naming: Option<Arc<Oracle>>,
     /// The page's data: the scene, the axes, the path with its clearance, the start cell.
     data: Value,
+    /// The plans running for the page, by the token it gave them, so that another request
+    /// can stop one (`/api/cancel`).
+    running: Mutex<BTreeMap<String, Arc<AtomicBool>>>,
 }
+
+/// Plans that may run at once, each on one of the server's workers.
+const MAX_RUNNING_PLANS: usize = 16;
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stored = match &args.cspace {
@@ -158,6 +166,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         stored,
         naming,
         data,
+        running: Mutex::new(BTreeMap::new()),
     };
     if let Some(out) = &args.export {
         return export(&viewer, &args, out);
@@ -237,7 +246,8 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Re
                 .map_or((f64::INFINITY, 0), |(d, p)| (d, p))
         })
         .unzip();
-    let clearance = crate::verify::verify(&verifier, path, &resolution)?;
+    // The trace's own minimum: verifying replayed the path a second time.
+    let clearance = crate::verify::clearance(&trace, scene.safe_distance());
     Ok(json!({
         "configs": path,
         "along": trace.along,
@@ -318,6 +328,7 @@ fn route(viewer: &Viewer, url: &str) -> Reply {
         "/api/section" => json_reply(section(viewer, query)),
         "/api/cell" => json_reply(cell(viewer, query)),
         "/api/plan" => json_reply(plan(viewer, query)),
+        "/api/cancel" => json_reply(cancel(viewer, query)),
         _ => error(404, &format!("{path}: not served here")),
     }
 }
@@ -449,7 +460,35 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
     };
     let request = plan_request(query, values("start")?, values("goal")?)?;
     let grid = viewer.stored.as_ref().map(StoredGrid::from);
-    let outcome = planning::plan(&viewer.oracles, grid, &request)?;
+    let outcome = match parameter(query, "request") {
+        Ok(token) => {
+            let token = plan_token(token)?;
+            let stop = Arc::new(AtomicBool::new(false));
+            {
+                let mut running = viewer.running.lock().unwrap_or_else(|e| e.into_inner());
+                if running.contains_key(&token) {
+                    anyhow::bail!("request: a plan `{token}` is running already");
+                }
+                if running.len() >= MAX_RUNNING_PLANS {
+                    anyhow::bail!(
+                        "{MAX_RUNNING_PLANS} plans are running: cancel one or wait for it"
+                    );
+                }
+                running.insert(token.clone(), stop.clone());
+            }
+            let outcome = planning::plan_until(&viewer.oracles, grid, &request, Some(stop));
+            viewer
+                .running
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .remove(&token);
+            match outcome {
+                Err(crate::Error::Interrupted) => return Ok(json!({ "cancelled": true })),
+                other => other?,
+            }
+        }
+        Err(_) => planning::plan(&viewer.oracles, grid, &request)?,
+    };
     if let Some(e) = outcome.refusal(&request) {
         return Err(e.into());
     }
@@ -460,6 +499,30 @@ fn plan(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
     answer["seconds"] = json!(outcome.seconds);
     answer["status"] = json!(outcome.status.name());
     Ok(answer)
+}
+
+/// A plan's token as the page gives it: at most 64 letters, digits, `-` or `_`.
+fn plan_token(token: &str) -> anyhow::Result<String> {
+    if token.is_empty()
+        || token.len() > 64
+        || !token
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        anyhow::bail!("request: `{token}` is not a token (1 to 64 letters, digits, - or _)");
+    }
+    Ok(token.into())
+}
+
+/// Stops the running plan of the token `request`; whether one was running.
+fn cancel(viewer: &Viewer, query: &str) -> anyhow::Result<Value> {
+    let token = plan_token(parameter(query, "request")?)?;
+    let running = viewer.running.lock().unwrap_or_else(|e| e.into_inner());
+    let found = running.get(&token);
+    if let Some(stop) = found {
+        stop.store(true, Ordering::Relaxed);
+    }
+    Ok(json!({ "cancelled": found.is_some() }))
 }
 
 /// The plan request of a query's parameters, parsed as the library names them.

@@ -194,6 +194,24 @@ impl QueryEngine {
         };
         answered.ok_or(Error::Interrupted)
     }
+
+    /// [`QueryEngine::query`] on the calling thread alone, one configuration after another:
+    /// no hand-off to a pool's threads, whose wake-ups cost tens of microseconds a call when
+    /// the answers take a fraction of a millisecond (one configuration asked at a time, with
+    /// one thread to run on).
+    pub fn query_here(&self, configs: &[Vec<f64>]) -> Result<Vec<QueryReport>> {
+        for (k, c) in configs.iter().enumerate() {
+            self.scene
+                .check_config(c, &format!("configuration {}", k + 1))?;
+        }
+        Ok(configs
+            .iter()
+            .map(|c| match &self.engine {
+                Answers::PointCloud(e) => e.query(c),
+                Answers::Surface(e) => e.query_with(c, false),
+            })
+            .collect())
+    }
 }
 
 /// Every checked pair's exact distance and collision flag at each of `configs` (task units,

@@ -196,25 +196,36 @@ impl SurfaceReference {
     /// Distances come from the trees (exact, computed in the second body's frame),
     /// and so do the flags (`collides_pair_by_trees`).
     pub fn query(&self, config: &[f64]) -> QueryReport {
+        self.query_with(config, true)
+    }
+
+    /// [`SurfaceReference::query`], its pairs in parallel or, with `parallel` false, all on
+    /// the calling thread.
+    pub fn query_with(&self, config: &[f64], parallel: bool) -> QueryReport {
         let mut q = Vec::new();
         self.scene.joint_values(config, &mut q);
         // Pairs in parallel: one configuration's answer in a fraction of its CPU time (a CSV
         // of many also runs configurations in parallel).
-        let pairs: Vec<PairReport> = (0..self.scene.pairs().len())
-            .into_par_iter()
-            .map(|k| {
-                let p = &self.scene.pairs()[k];
-                let (pose_a, pose_b) = self.poses(k, &q);
-                let distance =
-                    self.trees[p.a].min_distance(&self.trees[p.b], &(pose_b.inverse() * pose_a));
-                PairReport {
-                    a: self.scene.bodies()[p.a].name.clone(),
-                    b: self.scene.bodies()[p.b].name.clone(),
-                    distance,
-                    collision: self.collides_pair_by_trees(k, &pose_a, &pose_b),
-                }
-            })
-            .collect();
+        let report = |k: usize| {
+            let p = &self.scene.pairs()[k];
+            let (pose_a, pose_b) = self.poses(k, &q);
+            let distance =
+                self.trees[p.a].min_distance(&self.trees[p.b], &(pose_b.inverse() * pose_a));
+            PairReport {
+                a: self.scene.bodies()[p.a].name.clone(),
+                b: self.scene.bodies()[p.b].name.clone(),
+                distance,
+                collision: self.collides_pair_by_trees(k, &pose_a, &pose_b),
+            }
+        };
+        let pairs: Vec<PairReport> = if parallel {
+            (0..self.scene.pairs().len())
+                .into_par_iter()
+                .map(report)
+                .collect()
+        } else {
+            (0..self.scene.pairs().len()).map(report).collect()
+        };
         QueryReport {
             config: config.to_vec(),
             collision: pairs.iter().any(|p| p.collision),

@@ -25,7 +25,9 @@ pub use request::{
     Planner, SpeedSource, DEFAULT_CHUNK_CACHE_MIB, DEFAULT_ITERATIONS, DEFAULT_METHOD,
     DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS, PLAN_SETTINGS,
 };
-pub use run::{plan, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid};
+pub use run::{
+    plan, plan_until, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid,
+};
 
 /// Axis speed (task units per second) of the time cost where the description does not give
 /// every axis a velocity limit.
@@ -265,14 +267,22 @@ pub(crate) fn search_grid(
     cost: &Cost,
     limits: Limits,
 ) -> GridPlan {
-    let full = || astar(grid, start, goal, neighbourhood, cost, limits);
+    let full = || astar(grid, start, goal, neighbourhood, cost, limits.clone());
     match planner {
         GridPlanner::Astar => GridPlan {
             status: full(),
             full_search: None,
         },
         GridPlanner::Decomposed(groups) => {
-            let status = decomposed(grid, groups, start, goal, neighbourhood, cost, limits);
+            let status = decomposed(
+                grid,
+                groups,
+                start,
+                goal,
+                neighbourhood,
+                cost,
+                limits.clone(),
+            );
             let full_search = matches!(status, GridStatus::Infeasible { .. }).then(full);
             GridPlan {
                 status,

@@ -23,6 +23,7 @@ use crate::verify::{axis_ranges, Certifier};
 use crate::Setting;
 use crate::{Error, Result};
 #[cfg(feature = "zarr")]
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -218,6 +219,32 @@ pub fn plan(
     stored: Option<StoredGrid<'_>>,
     request: &PlanRequest,
 ) -> Result<PlanOutcome> {
+    plan_until(oracles, stored, request, None)
+}
+
+/// [`plan`], stopped with [`Error::Interrupted`] once `stop` is set (a request cancelled
+/// from the page, Ctrl-C in Python): the search and the shortcutting see it within a
+/// motion check, a grid search within 1,024 expansions. A stopped plan calls nothing free.
+pub fn plan_until(
+    oracles: &Oracles,
+    stored: Option<StoredGrid<'_>>,
+    request: &PlanRequest,
+    stop: Option<Arc<AtomicBool>>,
+) -> Result<PlanOutcome> {
+    let stopped = || stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
+    let outcome = planned(oracles, stored, request, stop.clone())?;
+    if stopped() {
+        return Err(Error::Interrupted);
+    }
+    Ok(outcome)
+}
+
+fn planned(
+    oracles: &Oracles,
+    stored: Option<StoredGrid<'_>>,
+    request: &PlanRequest,
+    stop: Option<Arc<AtomicBool>>,
+) -> Result<PlanOutcome> {
     let scene = oracles.scene();
     request.check(scene)?;
     let (speeds, speed_source) = axis_speeds(scene, request.speeds.as_deref());
@@ -241,7 +268,13 @@ pub fn plan(
         shortcut: None,
         chunks: None,
     };
-    let new_certifier = || Certifier::from_oracle(oracles.get(request.method(), false));
+    let new_certifier = || {
+        let certifier = Certifier::from_oracle(oracles.get(request.method(), false));
+        match &stop {
+            Some(stop) => certifier.stopped_by(stop.clone()),
+            None => certifier,
+        }
+    };
     let (path, certifier) = if request.planner.needs_grid() {
         let Some(stored) = stored else {
             return Err(Setting::CSpace.refuse(format!(
@@ -250,7 +283,10 @@ pub fn plan(
                 request.planner.name()
             )));
         };
-        (on_grid(oracles, stored, request, &mut outcome)?, None)
+        (
+            on_grid(oracles, stored, request, &mut outcome, stop.clone())?,
+            None,
+        )
     } else {
         let certifier = new_certifier();
         (
@@ -289,6 +325,7 @@ fn on_grid(
     stored: StoredGrid<'_>,
     request: &PlanRequest,
     outcome: &mut PlanOutcome,
+    stop: Option<Arc<AtomicBool>>,
 ) -> Result<Option<Vec<Vec<f64>>>> {
     let scene = oracles.scene();
     let regions = stored.regions();
@@ -329,6 +366,7 @@ fn on_grid(
             cells: request.max_cells,
             seconds: request.time_limit,
             bytes: budget.map(|b| b.saturating_sub(held)),
+            stop: stop.clone(),
         };
         super::search_grid(
             grid,

@@ -50,6 +50,9 @@ pub struct JointDescription {
     pub value: f64,
     /// `[leader, multiplier, offset]`: the joint's value is `multiplier * q[leader] + offset`.
     pub mimic: Option<(usize, f64, f64)>,
+    /// `[lower, upper]` (rad or m): the description's limits, a full turn for a continuous
+    /// joint, none for a fixed one.
+    pub limits: Option<(f64, f64)>,
 }
 
 /// One axis of the grid.
@@ -156,6 +159,12 @@ impl SceneDescription {
                 axis: array(joint.axis),
                 value: scene.base_joint_values[j],
                 mimic: joint.mimic.map(|m| (m.leader, m.multiplier, m.offset)),
+                limits: match joint.kind {
+                    JointKind::Fixed => None,
+                    JointKind::Revolute { lower, upper }
+                    | JointKind::Prismatic { lower, upper } => Some((lower, upper)),
+                    JointKind::Continuous => Some((-std::f64::consts::PI, std::f64::consts::PI)),
+                },
             })
             .collect();
         let axes = scene

@@ -6,6 +6,7 @@ use crate::collision::Method;
 use crate::collision::Oracle;
 use crate::plan::{MotionSpace, Range};
 use crate::scene::{GridAxis, Scene};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 /// The continuous ranges of grid axes: the grid's, since the displacement gains bound
@@ -24,6 +25,7 @@ pub fn axis_ranges(axes: &[GridAxis]) -> Vec<Range> {
 pub struct Certifier {
     oracle: Arc<Oracle>,
     ranges: Vec<Range>,
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl Certifier {
@@ -36,7 +38,25 @@ impl Certifier {
     /// trees).
     pub fn from_oracle(oracle: Arc<Oracle>) -> Self {
         let ranges = axis_ranges(oracle.scene().axes());
-        Certifier { oracle, ranges }
+        Certifier {
+            oracle,
+            ranges,
+            stop: None,
+        }
+    }
+
+    /// Stops answering "free" once `stop` is set: every configuration and motion is then
+    /// called blocked, so a planner asked to stop runs out of samples at once and never
+    /// builds on an answer it was not given.
+    pub fn stopped_by(mut self, stop: Arc<AtomicBool>) -> Self {
+        self.stop = Some(stop);
+        self
+    }
+
+    fn stopped(&self) -> bool {
+        self.stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
     /// The oracle it asks.
@@ -51,10 +71,14 @@ impl MotionSpace for Certifier {
     }
 
     fn valid(&self, config: &[f64]) -> bool {
-        (0..self.oracle.scene().pairs().len()).all(|p| !self.oracle.pair_within(p, config))
+        !self.stopped()
+            && (0..self.oracle.scene().pairs().len()).all(|p| !self.oracle.pair_within(p, config))
     }
 
     fn motion_valid(&self, a: &[f64], b: &[f64]) -> bool {
+        if self.stopped() {
+            return false;
+        }
         let moves: Vec<f64> = self
             .ranges
             .iter()

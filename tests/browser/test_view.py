@@ -489,3 +489,282 @@ def test_the_body_under_the_mouse_is_named(server, browser):
     assert named >= len(targets) // 2, (named, len(targets))
     assert problems == []
     page.context.close()
+
+
+@pytest.fixture(scope="module")
+def long_names(tmp_path_factory):
+    """The narrow passage with long link and joint names, two of its four joints the task's
+    axes: the other two are joints the task holds, for the free sliders."""
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"{CHROMIUM} is missing: install Debian's chromium package")
+    d = tmp_path_factory.mktemp("names")
+    run("example", "narrow-passage", "--out", str(d))
+    urdf = d / "narrow_passage.urdf"
+    text = urdf.read_text()
+    for short, long in [("ball1", "left_arm_wrist_3_link_of_the_first_robot_in_the_cell"),
+                        ("ball2", "right_arm_forearm_link_of_the_second_robot_in_the_cell"),
+                        ('"x1"', '"left_arm_shoulder_pan_joint_of_the_first_robot"'),
+                        ('"y1"', '"left_arm_shoulder_lift_joint_of_the_first_robot"'),
+                        ('"x2"', '"right_arm_shoulder_pan_joint_of_the_second_robot"'),
+                        ('"y2"', '"right_arm_shoulder_lift_joint_of_the_second_robot"')]:
+        text = text.replace(short, long)
+    urdf.write_text(text)
+    (d / "task.toml").write_text(
+        'robot = "narrow_passage.urdf"\nsafe_distance = 0.0175\npoint_spacing = 0.02\nsampling = "surface"\n'
+        '[[axis]]\njoint = "left_arm_shoulder_pan_joint_of_the_first_robot"\nstart = -1\nend = 1\nstep = 0.1\n'
+        '[[axis]]\njoint = "left_arm_shoulder_lift_joint_of_the_first_robot"\nstart = -1\nend = 1\nstep = 0.1\n')
+    process, url = start_server(d / "task.toml", "--method", "surface")
+    yield url
+    process.kill()
+    process.wait()
+
+
+def overflowing(page, selector):
+    """The elements of `selector` whose text runs past their own box or their panel's."""
+    return page.evaluate("""(selector) => [...document.querySelectorAll(selector)].filter(e => {
+        const panel = e.closest('section, header').getBoundingClientRect(), box = e.getBoundingClientRect();
+        return e.scrollWidth > e.clientWidth + 1 || box.right > panel.right + 0.5 || box.left < panel.left - 0.5;
+    }).map(e => e.textContent)""", selector)
+
+
+def test_long_names_wrap_inside_their_panels(long_names, browser):
+    page, problems = open_page(browser, long_names)
+    page.evaluate("window.cspaceViewer.setCell([10, 10], 'middle')")
+    assert page.locator("#legend span").count() >= 1
+    assert "left_arm_wrist_3_link_of_the_first_robot_in_the_cell" in page.inner_text("#legend")
+    for selector in ["#legend span", "#sliders label", "#free-sliders label", "#title"]:
+        assert overflowing(page, selector) == [], selector
+    assert problems == []
+    page.context.close()
+
+
+def test_joints_the_task_holds_have_sliders_that_move_the_robots_and_say_so(long_names, browser):
+    """A free slider poses the robot it drives (the body moves in the 3-D view) and the page
+    says that the section and distances are the task's; back to the task's values clears it."""
+    page, problems = open_page(browser, long_names)
+    page.click("#free-joints summary")
+    names = page.evaluate("[...document.querySelectorAll('#free-sliders label')].map(l => l.textContent)")
+    assert names == ["right_arm_shoulder_pan_joint_of_the_second_robot", "right_arm_shoulder_lift_joint_of_the_second_robot"], names
+    where = """() => { const v = window.cspaceViewer, d = v.state.data.description;
+        const b = d.bodies.findIndex(b => b.name.startsWith('right_arm_forearm'));
+        return new THREE.Vector3().setFromMatrixPosition(v.view.bodies[b].group.matrix).toArray(); }"""
+    before = page.evaluate(where)
+    slider = page.locator("#free-sliders input").first
+    slider.evaluate("(e) => { e.value = 0.5; e.dispatchEvent(new Event('input')); }")
+    after = page.evaluate(where)
+    assert abs(after[0] - before[0] - 0.5) < 1e-6 and abs(after[1] - before[1]) < 1e-9, (before, after)
+    warning = page.inner_text("#free-warning")
+    assert "right_arm_shoulder_pan_joint_of_the_second_robot" in warning and "task's values" in warning
+    page.click("#free-reset")
+    assert page.evaluate(where) == before
+    assert page.locator("#free-warning").is_hidden()
+    assert problems == []
+    page.context.close()
+
+
+def test_a_phone_viewport_shows_both_panels(server, browser):
+    """At 390 x 844 the section and the 3-D view stack, each the width of the screen, and
+    nothing scrolls sideways; a tap on the section still picks its cell."""
+    context = browser.new_context(viewport={"width": 390, "height": 844}, device_scale_factor=3, is_mobile=True, has_touch=True)
+    page = context.new_page()
+    page.goto(server)
+    page.wait_for_selector("body[data-ready='1']", timeout=60000)
+    for selector, height in [("#section", 300), ("#scene canvas", 250), ("#clearance", 40)]:
+        box = page.locator(selector).bounding_box()
+        assert box["width"] >= 330 and box["x"] >= 0 and box["x"] + box["width"] <= 390 + 0.5, (selector, box)
+        assert box["height"] >= height, (selector, box)
+    assert page.evaluate("document.documentElement.scrollWidth") <= 390
+    ratio = page.evaluate("(() => { const c = document.querySelector('#scene canvas'); return c.width / c.clientWidth; })()")
+    assert abs(ratio - 3) < 0.01, ratio
+    page.locator("#section").tap(position={"x": 100, "y": 100})
+    page.wait_for_function("document.getElementById('cell-info').innerText.startsWith('clicked')")
+    context.close()
+
+
+def test_the_clearance_plot_seeks_the_path_and_marks_its_minimum(server, browser):
+    page, problems = open_page(browser, server)
+    minimum = page.evaluate("window.cspaceViewer.state.clearanceMinimum")
+    distances = page.evaluate("window.cspaceViewer.state.path.min_distance")
+    assert distances[minimum["sample"]] == min(distances)
+    page.locator("#clearance").scroll_into_view_if_needed()
+    box = page.locator("#clearance").bounding_box()
+    # The marker is red where the plot says the minimum is (the screenshot in CSS pixels).
+    png = page.locator("#clearance").screenshot()
+    from io import BytesIO
+    try:
+        from PIL import Image
+    except ImportError:
+        pytest.skip("Pillow is needed for the pixel checks")
+    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    y, x = round(minimum["y"]), round(minimum["x"])
+    r, g, b = rgb[y, x]
+    assert r > 150 and g < 90 and b < 90, (r, g, b)
+    # Hovering seeks: over the marker the path's minimum sample is shown, at the left its start.
+    page.mouse.move(box["x"] + minimum["x"], box["y"] + minimum["y"])
+    # A pixel of the plot spans several samples: the one shown is within a pixel's time.
+    page.wait_for_function("window.cspaceViewer.state.sample > 0")
+    times = page.evaluate("window.cspaceViewer.state.path.times")
+    layout = page.evaluate("window.cspaceViewer.state.clearanceLayout")
+    pixel = layout["end"] / (layout["right"] - layout["left"])
+    shown = page.evaluate("window.cspaceViewer.state.sample")
+    assert abs(times[shown] - times[minimum["sample"]]) <= 1.5 * pixel, (shown, minimum, pixel)
+    assert f"sample {shown + 1}/" in page.inner_text("#time")
+    page.mouse.move(box["x"] + 2, box["y"] + box["height"] / 2)
+    page.wait_for_function("window.cspaceViewer.state.sample === 0")
+    assert problems == []
+    page.context.close()
+
+
+def test_a_running_plan_is_cancelled_from_the_page(example, server, browser):
+    """A plan with far more shortcutting than it needs is busy until cancel stops it on the
+    server; the page says so and keeps its path. Cancel names its request: a token that is
+    not one is refused, one that is not running says so."""
+    page, problems = open_page(browser, server)
+    samples = page.evaluate("window.cspaceViewer.state.path.samples.length")
+    page.evaluate("window.cspaceViewer.setCell([20, 5, 80, 8], 'start')")
+    page.click("#set-start")
+    page.evaluate("window.cspaceViewer.setCell([132, 5, 5, 0], 'goal')")
+    page.click("#set-goal")
+    page.select_option("#planner", "rrt-connect")
+    page.fill("#shortcut", "100000000")
+    page.click("#plan")
+    page.wait_for_selector("#cancel-plan:not([hidden])")
+    assert page.evaluate("document.body.dataset.busy") == "1"
+    page.wait_for_timeout(500)
+    started = time.time()
+    page.click("#cancel-plan")
+    page.wait_for_function("document.getElementById('plan-info').innerText === 'rrt-connect: cancelled'", timeout=30000)
+    assert time.time() - started < 10
+    assert page.evaluate("document.body.dataset.busy") is None
+    assert page.locator("#cancel-plan").is_hidden()
+    assert page.evaluate("window.cspaceViewer.state.path.samples.length") == samples
+    import urllib.request
+    with urllib.request.urlopen(server + "api/cancel?request=nothing-running") as reply:
+        assert json.loads(reply.read()) == {"cancelled": False}
+    try:
+        urllib.request.urlopen(server + "api/cancel?request=" + "x" * 65)
+        raise AssertionError("a token of 65 characters was taken")
+    except urllib.error.HTTPError as e:
+        assert e.code == 400 and "not a token" in json.loads(e.read())["error"]
+    page.fill("#shortcut", "-3")
+    page.click("#plan")
+    assert "not a whole number" in page.inner_text("#error")
+    assert problems == []
+    page.context.close()
+
+
+def test_the_camera_goes_into_the_url_and_a_screenshot_downloads(server, browser, tmp_path):
+    page, problems = open_page(browser, server)
+    box = page.locator("#scene canvas").bounding_box()
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] / 2 + 120, box["y"] + box["height"] / 2 + 40, steps=8)
+    page.mouse.up()
+    page.wait_for_function("location.hash.includes('camera=')")
+    camera = page.evaluate("window.cspaceViewer.view.camera.position.toArray()")
+    url = page.url
+    with page.expect_download() as download:
+        page.click("#screenshot")
+    png = tmp_path / "view.png"
+    download.value.save_as(png)
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    assert (width, height) == tuple(page.evaluate("(() => { const c = document.querySelector('#scene canvas'); return [c.width, c.height]; })()"))
+    page.context.close()
+    page, problems = open_page(browser, url)
+    restored = page.evaluate("window.cspaceViewer.view.camera.position.toArray()")
+    assert all(abs(a - b) < 1e-3 for a, b in zip(camera, restored)), (camera, restored)
+    page.click("#reset-view")
+    assert "camera=" not in page.evaluate("location.hash")
+    assert problems == []
+    page.context.close()
+
+
+SHARED_ROBOTS = os.path.join(ROOT, "..", "shared", "robots")
+
+
+def body_share(page):
+    """The share of the 3-D view's pixels that are not its background."""
+    png = page.locator("#scene canvas").screenshot()
+    from io import BytesIO
+    try:
+        from PIL import Image
+    except ImportError:
+        pytest.skip("Pillow is needed for the pixel checks")
+    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    background = np.array([0xee, 0xf1, 0xf4])
+    return float(np.mean(np.abs(rgb - background).sum(axis=2) > 60))
+
+
+def screenshot(page, name, tmp_path):
+    """The page's screenshot: into CSPACE_SCREENSHOTS when it is set (the README's pictures
+    are made so: `CSPACE_SCREENSHOTS=docs pytest tests/browser -k readme`), else a temporary
+    directory."""
+    where = os.environ.get("CSPACE_SCREENSHOTS") or str(tmp_path)
+    os.makedirs(where, exist_ok=True)
+    page.screenshot(path=os.path.join(where, name))
+
+
+def test_the_readme_screenshots_of_the_example(server, browser, tmp_path):
+    """The README's pictures of the example: a cell blocked by a gun barrel and an obstacle,
+    clicked (the pair red in the 3-D view); the paper's path on the circular section."""
+    page, problems = open_page(browser, server)
+    page.select_option("#axis-y", "2")
+    page.wait_for_function("window.cspaceViewer.state.section.axes.join() === '0,2'")
+    page.evaluate(
+        "(() => { const v = window.cspaceViewer, s = v.state.section, ny = s.shape[1];"
+        " const cells = s.labels.map((l, k) => [l, k]).filter(([l]) => l > 0 && s.names[l - 1].startsWith('g1--o'));"
+        " const k = cells[Math.floor(cells.length / 2)][1]; const c = v.state.cell.slice();"
+        " c[s.axes[0]] = Math.floor(k / ny); c[s.axes[1]] = k % ny; return v.setCell(c, 'clicked'); })()")
+    page.wait_for_function("document.getElementById('cell-info').innerText.includes('nearest pairs')")
+    assert "blocked by g1" in page.inner_text("#cell-info")
+    assert red_pixels(page) > 200
+    screenshot(page, "view-section.png", tmp_path)
+    page.check("#circular")
+    page.evaluate("window.cspaceViewer.showSample(Math.floor(window.cspaceViewer.state.path.samples.length * 0.45))")
+    assert body_share(page) > 0.05
+    screenshot(page, "view-path.png", tmp_path)
+    assert problems == []
+    page.context.close()
+
+
+def test_the_readme_screenshot_of_the_ur5(browser, tmp_path):
+    """The README's picture of a real arm: the UR5 from its xacro and MoveIt SRDF (from
+    ../shared/robots, skipped when this clone has none), sections on demand, framed whole."""
+    if not os.path.isdir(SHARED_ROBOTS):
+        pytest.skip("../shared/robots is not here (a user's clone does not have it)")
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"{CHROMIUM} is missing: install Debian's chromium package")
+    robots = os.path.realpath(SHARED_ROBOTS)
+    task = tmp_path / "task.toml"
+    task.write_text(
+        f'robot = "{robots}/ur_description/urdf/ur5.xacro"\nsafe_distance = 0.01\npoint_spacing = 0.01\n'
+        '[[axis]]\njoint = "shoulder_pan_joint"\nstart = -180\nend = 180\nstep = 10\n'
+        '[[axis]]\njoint = "shoulder_lift_joint"\nstart = -180\nend = 0\nstep = 10\n'
+        '[[axis]]\njoint = "elbow_joint"\nstart = -180\nend = 180\nstep = 10\n'
+        f'[collision]\nsrdf = "{robots}/ur5_moveit_config/config/ur5.srdf"\n')
+    process, url = start_server(task, "--package-path", robots, "--method", "surface")
+    try:
+        page, problems = open_page(browser, url)
+        page.select_option("#axis-y", "2")
+        page.select_option("#axis-x", "1")
+        page.wait_for_function("window.cspaceViewer.state.section.axes.join() === '1,2'")
+        # An arm reaching up with its forearm folded back onto the base: the middle cell of
+        # that pair's region.
+        page.evaluate("(() => { const v = window.cspaceViewer, s = v.state.section, ny = s.shape[1];"
+                      " const cells = s.labels.map((l, k) => [l, k]).filter(([l]) => l > 0 && s.names[l - 1] === 'forearm_link--base_link_inertia');"
+                      " const k = cells[Math.floor(cells.length * 0.75)][1];"
+                      " const c = v.state.cell.slice(); c[1] = Math.floor(k / ny); c[2] = k % ny;"
+                      " return v.setCell(c, 'clicked'); })()")
+        page.wait_for_function("document.getElementById('cell-info').innerText.includes('nearest pairs')")
+        assert "blocked by" in page.inner_text("#cell-info")
+        screenshot(page, "view-ur5.png", tmp_path)
+        # Framed for wherever the arm goes: it is small when folded, but in view and red.
+        assert body_share(page) > 0.015
+        assert red_pixels(page) > 100
+        assert problems == []
+        page.context.close()
+    finally:
+        process.kill()
+        process.wait()

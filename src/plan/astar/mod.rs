@@ -7,6 +7,8 @@
 use super::{Grid, GridShape};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+use std::sync::Arc;
 
 /// Which cells neighbour a cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -179,7 +181,7 @@ fn check_end(grid: &Grid, cell: &[usize], what: &str) -> Result<(), String> {
 }
 
 /// Limits on a search; `Limits::default()` sets none.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct Limits {
     /// Cells expanded at most.
     pub cells: Option<usize>,
@@ -187,6 +189,9 @@ pub struct Limits {
     pub seconds: Option<f64>,
     /// Bytes the search's arrays may take ([`search_bytes`]).
     pub bytes: Option<u64>,
+    /// Ends the search (as a reached limit) once set, checked every 1,024 expansions: a
+    /// request cancelled from the page or by Ctrl-C.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// The number of moves from a cell of an `n`-axis grid, if it is countable in a `usize`.
@@ -347,9 +352,13 @@ pub fn astar(
         expanded += 1;
         let out_of_time = || {
             expanded % 1024 == 0
-                && limits
+                && (limits
                     .seconds
                     .is_some_and(|s| clock.elapsed().as_secs_f64() > s)
+                    || limits
+                        .stop
+                        .as_ref()
+                        .is_some_and(|s| s.load(AtomicOrdering::Relaxed)))
         };
         if limits.cells.is_some_and(|l| expanded >= l) || out_of_time() {
             return PlanStatus::LimitReached { expanded };
@@ -483,7 +492,7 @@ pub fn decomposed(
             &sub(&target),
             neighbourhood,
             &sub_cost,
-            limits,
+            limits.clone(),
         ) {
             PlanStatus::Found {
                 path: part,
