@@ -3,6 +3,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -44,3 +45,26 @@ def test_python_and_the_cli_write_the_same_bytes(tmp_path):
         cspace.Scene.load(task).compute(method=method).save(by_python)
         assert by_cli.read_bytes() == by_python.read_bytes(), method
         assert np.array_equal(cspace.load(by_cli).occupancy, cspace.load(by_python).occupancy)
+
+
+def test_the_package_readme_examples_run_as_written(tmp_path):
+    """python/README.md's examples, each saved as a script and run by a fresh interpreter as
+    a user runs it (its multiprocessing example spawns workers that import the script)."""
+    pytest.importorskip("dask.distributed")
+    text = open(os.path.join(ROOT, "python", "README.md")).read()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) == 3
+    outputs = []
+    for k, block in enumerate(blocks):
+        script = tmp_path / f"example{k}.py"
+        script.write_text(block)
+        done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-3000:]
+        outputs.append(done.stdout)
+    assert "free; closest pair" in outputs[0]
+    clearances = eval(outputs[1])
+    assert len(clearances) == 4 and all(isinstance(c, float) for c in clearances)
+    scene = cspace.Scene.load(cspace.write_example(tmp_path / "again"))
+    distances, _ = scene.query([[40, -10, 160, 16], [264, 0, 10, -10], [100, 20, 200, 30], [0, 0, 180, 0]])
+    assert clearances == [float(d) for d in distances.min(axis=1)]
+    assert outputs[2].startswith("(180, 36, 180, 36)")

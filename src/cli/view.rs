@@ -223,7 +223,7 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Re
     let scene = oracle.scene();
     let resolution = crate::verify::default_resolution(scene);
     let verifier = oracles.get(crate::verify::DEFAULT_METHOD, false);
-    let trace = crate::verify::trace(&verifier, path, &resolution)?;
+    let trace = crate::verify::trace_closest(&verifier, path, &resolution)?;
     let (speeds, _) = planning::axis_speeds(scene, None);
     let times = planning::time_path(scene, path, &speeds)?.times;
     let at_time = |along: f64| {
@@ -235,26 +235,15 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Re
         }
     };
     let sample_times: Vec<f64> = trace.along.iter().map(|&a| at_time(a)).collect();
-    let (minimum, closest): (Vec<f64>, Vec<usize>) = trace
-        .distances
-        .iter()
-        .map(|row| {
-            row.iter()
-                .enumerate()
-                .map(|(p, &d)| (d, p))
-                .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
-                .map_or((f64::INFINITY, 0), |(d, p)| (d, p))
-        })
-        .unzip();
     // The trace's own minimum: verifying replayed the path a second time.
-    let clearance = crate::verify::clearance(&trace, scene.safe_distance());
+    let clearance = crate::verify::clearance_of_closest(&trace, scene.safe_distance());
     Ok(json!({
         "configs": path,
         "along": trace.along,
         "times": sample_times,
         "samples": trace.configs,
-        "min_distance": minimum,
-        "min_pair": closest,
+        "min_distance": trace.distance,
+        "min_pair": trace.pair,
         "clearance": clearance,
         "clearance_method": verifier.method().name(),
     }))

@@ -143,6 +143,14 @@ impl Oracle {
         with_engine!(self, e => e.pair_distance(pair, config, &mut q))
     }
 
+    /// How far (m) the bodies of pair `pair` may come closer per unit (radian or metre) of
+    /// each of the pair's axes ([`crate::scene::Pair::axes`]): the displacement bound its
+    /// motion certificates use, so a distance measured at one configuration bounds it at
+    /// every other.
+    pub fn pair_gains(&self, pair: usize) -> &[f64] {
+        with_engine!(self, e => e.pair_gains(pair))
+    }
+
     /// Every checked pair's exact distance (m) at `config`, in the scene's pair order.
     pub fn distances(&self, config: &[f64]) -> Vec<f64> {
         (0..self.scene().pairs().len())
@@ -215,7 +223,7 @@ impl Oracle {
     pub fn pair_motion_free(&self, pair: usize, from: &[f64], moves: &[f64]) -> bool {
         let scene = self.scene();
         let p = &scene.pairs()[pair];
-        let gains = with_engine!(self, e => e.pair_gains(pair));
+        let gains = self.pair_gains(pair);
         let rate: f64 = p
             .axes
             .iter()
