@@ -452,7 +452,32 @@ def test_steps_load_the_task_at_the_grid_of_compute_step(tmp_path):
             cspace.Scene.load(full, steps=bad)
 
 
-def test_each_function_has_its_own_docstring():
+def public_docs():
+    """Every public name of the package, and every public member of Scene and CSpace, with
+    its docstring."""
+    docs = {}
+    for name in cspace.__all__:
+        if name == "__version__":
+            continue
+        obj = getattr(cspace, name)
+        docs[name] = (obj.__doc__ or "").strip()
+        if name in ("Scene", "CSpace"):
+            for attr in dir(obj):
+                if not attr.startswith("_"):
+                    docs[f"{name}.{attr}"] = (getattr(obj, attr).__doc__ or "").strip()
+    return docs
+
+
+def test_each_public_name_has_a_docstring_of_its_own():
+    """No public function, class, method or property goes without a docstring, and no two
+    share one (help(cspace.compare) once showed write_example's)."""
+    docs = public_docs()
+    assert len(docs) >= 40, sorted(docs)
+    assert [name for name, doc in docs.items() if not doc] == []
+    owners = {}
+    for name, doc in docs.items():
+        owners.setdefault(doc, []).append(name)
+    assert [names for names in owners.values() if len(names) > 1] == []
     assert "differ" in cspace.compare.__doc__ and "example" not in cspace.compare.__doc__
     assert "example" in cspace.write_example.__doc__
     assert issubclass(cspace.SettingError, ValueError) and issubclass(cspace.SettingError, cspace.CspaceError)

@@ -625,4 +625,46 @@ mod tests {
             "the goal a whole turn away, continuing the motion"
         );
     }
+
+    /// A plan whose stop is set ends as interrupted, by a continuous planner and by A* on a
+    /// stored C-space, and a stop left unset changes nothing.
+    #[test]
+    fn a_stopped_plan_is_interrupted_and_an_unstopped_one_unchanged() {
+        let (_dir, scene) = example_scene(&[10.0, 10.0, 10.0, 10.0]);
+        let oracles = Oracles::new(scene.clone());
+        let request = PlanRequest {
+            start: vec![40.0, -10.0, 160.0, 10.0],
+            goal: vec![260.0, 0.0, 10.0, -10.0],
+            planner: Planner::RrtConnect,
+            ..PlanRequest::default()
+        };
+        let stop = Arc::new(AtomicBool::new(true));
+        assert!(matches!(
+            plan_until(&oracles, None, &request, Some(stop.clone())),
+            Err(Error::Interrupted)
+        ));
+        let unstopped = plan_until(
+            &oracles,
+            None,
+            &request,
+            Some(Arc::new(AtomicBool::new(false))),
+        )
+        .unwrap();
+        assert_eq!(unstopped.path, plan(&oracles, None, &request).unwrap().path);
+        let c = crate::compute::compute(&scene, &crate::ComputeOptions::default(), &|_| {})
+            .unwrap();
+        let astar = PlanRequest {
+            planner: Planner::Astar,
+            ..request
+        };
+        let grid = || Some(StoredGrid::Memory(&c));
+        assert!(matches!(
+            plan_until(&oracles, grid(), &astar, Some(stop)),
+            Err(Error::Interrupted)
+        ));
+        assert_eq!(
+            plan(&oracles, grid(), &astar).unwrap().status,
+            PlanStatus::Found
+        );
+    }
 }
