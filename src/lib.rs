@@ -60,6 +60,7 @@ mod checkpoint;
 pub mod cli;
 pub mod collision;
 pub mod compute;
+pub mod coordinate;
 pub mod cspace;
 mod error;
 pub mod explore;

@@ -1,4 +1,4 @@
-use crate::scene::example::{write_double_turret, write_narrow_passage};
+use crate::scene::example::{write_coordination, write_double_turret, write_narrow_passage};
 use anyhow::Context;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -19,12 +19,16 @@ enum Name {
     DoubleTurret,
     /// Two balls on x-y slides that swap sides of a wall through narrow slots.
     NarrowPassage,
+    /// Three arms round a table, each on its own pick-and-place path across the middle
+    /// (`cspace coordinate`).
+    Coordination,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let files = match args.name {
         Name::DoubleTurret => write_double_turret(&args.out),
         Name::NarrowPassage => write_narrow_passage(&args.out),
+        Name::Coordination => write_coordination(&args.out, 3),
     }
     .context("writing the example")?;
     if files.meshes.is_empty() {

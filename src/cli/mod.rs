@@ -10,6 +10,7 @@ mod collision_matrix;
 mod compare;
 mod compare_spacing;
 mod compute;
+mod coordinate;
 mod example;
 mod export;
 mod info;
@@ -54,6 +55,9 @@ enum Command {
     Query(query::Args),
     /// Export the occupancy grid of an .npz file.
     Export(export::Args),
+    /// Robots on their own paths: the coordination space, the fewest-slot schedule (each
+    /// robot moving forward or waiting), its interlocks, verified by exact replay.
+    Coordinate(coordinate::Args),
     /// Plan a path between two configurations: A* on a computed C-space, or RRT-Connect,
     /// RRT* or PRM over the continuous ranges with certified motions.
     Plan(Box<plan::Args>),
@@ -374,6 +378,7 @@ fn run(args: Vec<String>) -> anyhow::Result<ExitCode> {
         Command::Info(a) => info::run(a),
         Command::Query(a) => query::run(a),
         Command::Export(a) => export::run(a),
+        Command::Coordinate(a) => coordinate::run(a),
         Command::Plan(a) => plan::run(*a),
         Command::Verify(a) => verify::run(a),
         Command::SweepProfile(a) => sweep_profile::run(a),

@@ -651,8 +651,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(unstopped.path, plan(&oracles, None, &request).unwrap().path);
-        let c = crate::compute::compute(&scene, &crate::ComputeOptions::default(), &|_| {})
-            .unwrap();
+        let c =
+            crate::compute::compute(&scene, &crate::ComputeOptions::default(), &|_| {}).unwrap();
         let astar = PlanRequest {
             planner: Planner::Astar,
             ..request

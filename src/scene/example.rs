@@ -241,3 +241,83 @@ pub const PAPER_HOURS_4D: f64 = 179.0;
 pub const PAPER_MINUTES_3D_POINTS: f64 = 298.5;
 /// See [`PAPER_HOURS_4D`].
 pub const PAPER_MINUTES_3D_SURFACE: f64 = 2414.5;
+
+/// Link lengths of the coordination example's arms (m): shoulder to elbow, elbow to tip.
+const ARM_LINKS: [f64; 2] = [0.35, 0.30];
+
+/// How far the coordination example's arm bases stand from the middle of the table (m):
+/// less than an arm's reach, so that every arm's path crosses the middle.
+const ARM_RING: f64 = 0.55;
+
+/// The coordination example's pick-and-place path of every arm (shoulder, elbow; degrees):
+/// from a pick on one side, folded back beside its base, over the middle of the table, to a
+/// place on the other side, folded again (so that no arm's ends are in another's way).
+const ARM_PATH: [[f64; 2]; 4] = [[-60.0, 110.0], [-15.0, 20.0], [15.0, -20.0], [60.0, -110.0]];
+
+/// Writes the coordination example into `dir`: `arms` arms (2 to 26) round a table, each a
+/// shoulder and an elbow turning about the vertical, every one on its own pick-and-place
+/// path (`<letter>.csv`) across the table's middle, where they would meet if they all moved
+/// at once. `arm.urdf`, the paths and `task.toml`, whose axes are the paths.
+pub fn write_coordination(dir: &Path, arms: usize) -> Result<ExampleFiles> {
+    if !(2..=26).contains(&arms) {
+        return Err(Error::Config {
+            location: "arms".into(),
+            message: format!("{arms}: give 2 to 26 arms"),
+        });
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let [upper, fore] = ARM_LINKS;
+    let urdf = format!(
+        "<?xml version=\"1.0\"?>\n<!-- Written by `cspace example coordination`. -->\n\
+         <robot name=\"arm\">\n  <link name=\"base\">\n    <collision><origin xyz=\"0 0 0.1\"/>\
+         <geometry><cylinder radius=\"0.05\" length=\"0.2\"/></geometry></collision>\n  </link>\n  \
+         <link name=\"upper\">\n    <collision><origin xyz=\"{:?} 0 0.03\"/><geometry><box size=\"{upper:?} 0.06 0.06\"/></geometry></collision>\n  </link>\n  \
+         <link name=\"fore\">\n    <collision><origin xyz=\"{:?} 0 0.03\"/><geometry><box size=\"{fore:?} 0.05 0.05\"/></geometry></collision>\n  </link>\n  \
+         <joint name=\"shoulder\" type=\"revolute\"><parent link=\"base\"/><child link=\"upper\"/>\
+         <origin xyz=\"0 0 0.2\"/><axis xyz=\"0 0 1\"/><limit lower=\"-2.6\" upper=\"2.6\" effort=\"1\" velocity=\"1.0\"/></joint>\n  \
+         <joint name=\"elbow\" type=\"revolute\"><parent link=\"upper\"/><child link=\"fore\"/>\
+         <origin xyz=\"{upper:?} 0 0.07\"/><axis xyz=\"0 0 1\"/><limit lower=\"-2.6\" upper=\"2.6\" effort=\"1\" velocity=\"1.5\"/></joint>\n\
+         </robot>\n",
+        upper / 2.0,
+        fore / 2.0
+    );
+    let urdf_path = dir.join("arm.urdf");
+    std::fs::write(&urdf_path, urdf).map_err(|e| Error::io(&urdf_path, e))?;
+    let mut task = format!(
+        "# {arms} arms round a table, each on its own pick-and-place path across the middle:\n\
+         # `cspace coordinate` finds when each may move so that they never meet.\n\
+         safe_distance = 0.01  # delta (m)\n\
+         point_spacing = 0.01\n\
+         sampling = \"surface\"\n\n\
+         [[obstacle]]\nname = \"table\"\nshape = \"box\"\nsize = [1.6, 1.6, 0.04]\nxyz = [0, 0, -0.02]\n"
+    );
+    for k in 0..arms {
+        let name = char::from(b'a' + k as u8);
+        let angle = std::f64::consts::TAU * k as f64 / arms as f64;
+        let (x, y) = (ARM_RING * angle.cos(), ARM_RING * angle.sin());
+        let yaw = angle + std::f64::consts::PI;
+        let _ = write!(
+            task,
+            "\n[[robot]]\ndescription = \"arm.urdf\"\nprefix = \"{name}_\"\n\
+             base = {{ xyz = [{x:.6}, {y:.6}, 0], rpy = [0, 0, {yaw:.6}] }}\n"
+        );
+        let mut csv = format!("{name}_shoulder,{name}_elbow\n");
+        for [s, e] in ARM_PATH {
+            let _ = writeln!(csv, "{s:?},{e:?}");
+        }
+        let csv_path = dir.join(format!("{name}.csv"));
+        std::fs::write(&csv_path, csv).map_err(|e| Error::io(&csv_path, e))?;
+    }
+    for k in 0..arms {
+        let name = char::from(b'a' + k as u8);
+        let _ = write!(task, "\n[[axis]]\npath = \"{name}.csv\"\n");
+    }
+    task.push_str("\n[coordination]\ndt = 0.05  # seconds a slot: each arm moves a slot's way at its top speed, or waits\n");
+    let task_path = dir.join("task.toml");
+    std::fs::write(&task_path, task).map_err(|e| Error::io(&task_path, e))?;
+    Ok(ExampleFiles {
+        task: task_path,
+        urdf: urdf_path,
+        meshes: Vec::new(),
+    })
+}

@@ -1,0 +1,771 @@
+//! Coordination of robots that each follow a path of their own (O'Donnell & Lozano-Pérez,
+//! 1989): one axis per robot, its position along its own path, and the question of *when*
+//! each may move so that they never meet.
+//!
+//! A coordination task is a task file whose axes are paths (`[[axis]] path = "left.csv"`,
+//! a CSV whose header names the robot's joints, in task units, one waypoint a row). Each
+//! robot runs its path at its top speed (every move at its slowest joint, as `plan` times
+//! paths) or waits; time is cut into slots of `dt` seconds ( `[coordination] dt`), so a
+//! robot's position is a whole number of slots along its path. This module owns:
+//!
+//! - loading ([`Coordination::load`]): the task's scene with the paths' moving joints as its
+//!   axes, each robot's waypoints and their times at top speed, checked;
+//! - the coordination space ([`space`]): per robot pair a 2-D factor over their two
+//!   positions, per robot a 1-D factor against the fixed scene and itself, each cell (a box
+//!   of path intervals) free only when certified by an exact distance and the displacement
+//!   bound over the box, never sampled; N robots cost O(N² · slots²), not slots^N;
+//! - the schedule ([`schedule`]): the fewest slots from all starts to all ends, each robot
+//!   moving forward or waiting, by A* over the positions, reading the factors, never forming
+//!   the N-D grid; infeasible coordination is proven (every reachable state explored) and
+//!   named by the robots and positions that block;
+//! - what a controller programmer needs ([`interlocks`], [`Schedule::rows`]): the waits, and
+//!   the time-stamped trajectory of every robot, piecewise linear in its joints between rows
+//!   so that `verify` replays it exactly.
+
+mod space;
+
+pub use space::{space, CoordinationSpace};
+
+use crate::collision::Oracle;
+use crate::scene::{LoadOptions, Scene};
+use crate::{Error, Result};
+use std::collections::{BinaryHeap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Slots a robot's path may take at most: the factors are slots² cells a pair.
+pub const MAX_SLOTS: usize = 4096;
+
+/// States the schedule search may visit before it gives up (and says so).
+pub const MAX_STATES: usize = 2_000_000;
+
+/// One robot on its path.
+#[derive(Debug, Clone)]
+pub struct RobotPath {
+    /// The robot's name: its path file's stem (`left` for `left.csv`).
+    pub name: String,
+    /// The path file.
+    pub file: PathBuf,
+    /// The scene's axes it moves (its joints), in the path file's column order.
+    pub axes: Vec<usize>,
+    /// The waypoints, task units over `axes`.
+    pub waypoints: Vec<Vec<f64>>,
+    /// When each waypoint is reached at top speed (s), from 0.
+    pub times: Vec<f64>,
+    /// Slots to run the whole path: the last one may be partly spent.
+    pub slots: usize,
+}
+
+impl RobotPath {
+    /// Its joint values (task units, over `axes`) at time `t` along its path at top speed.
+    pub fn at(&self, t: f64) -> Vec<f64> {
+        let last = self.times.len() - 1;
+        if t <= 0.0 {
+            return self.waypoints[0].clone();
+        }
+        if t >= self.times[last] {
+            return self.waypoints[last].clone();
+        }
+        let k = self.times.partition_point(|&w| w <= t).min(last) - 1;
+        let span = self.times[k + 1] - self.times[k];
+        let f = if span > 0.0 {
+            (t - self.times[k]) / span
+        } else {
+            1.0
+        };
+        self.waypoints[k]
+            .iter()
+            .zip(&self.waypoints[k + 1])
+            .map(|(a, b)| a + (b - a) * f)
+            .collect()
+    }
+
+    /// The time (s) its path takes at top speed.
+    pub fn duration(&self) -> f64 {
+        self.times[self.times.len() - 1]
+    }
+}
+
+/// A coordination task loaded: the scene and every robot on its path.
+#[derive(Debug, Clone)]
+pub struct Coordination {
+    /// The scene: its axes are the joints the paths move.
+    pub scene: Arc<Scene>,
+    /// The robots, in the task's axis order.
+    pub robots: Vec<RobotPath>,
+    /// Seconds a slot.
+    pub dt: f64,
+}
+
+/// Whether a task file's text has path axes (and is a coordination task).
+pub fn is_coordination(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| {
+        t.get("axis")
+            .and_then(|a| a.as_array())
+            .is_some_and(|axes| axes.iter().any(|a| a.get("path").is_some()))
+    })
+}
+
+impl Coordination {
+    /// Loads the coordination task at `task`: reads each path, builds the scene with the
+    /// joints the paths move as its axes (the others held at their first waypoint's value
+    /// or the task's `[joints]`), times every path at top speed and cuts it into slots.
+    pub fn load(task: &Path, options: &LoadOptions) -> Result<Coordination> {
+        let text = crate::files::read_text(task)?;
+        let field = |field: String, message: String| Error::TaskField {
+            path: task.into(),
+            field,
+            message,
+        };
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| Error::TaskSyntax {
+            path: task.into(),
+            message: e.to_string(),
+        })?;
+        let dir = task.parent().unwrap_or(Path::new("."));
+        let dt = match table.remove("coordination") {
+            None => 0.05,
+            Some(toml::Value::Table(mut c)) => {
+                let dt = match c.remove("dt") {
+                    None => 0.05,
+                    Some(v) => v
+                        .as_float()
+                        .or_else(|| v.as_integer().map(|i| i as f64))
+                        .ok_or_else(|| {
+                            field(
+                                "coordination.dt".into(),
+                                format!("{v}: give seconds, a number"),
+                            )
+                        })?,
+                };
+                if let Some(key) = c.keys().next() {
+                    return Err(field(
+                        format!("coordination.{key}"),
+                        "unknown key: [coordination] takes dt".into(),
+                    ));
+                }
+                dt
+            }
+            Some(other) => {
+                return Err(field(
+                    "coordination".into(),
+                    format!("{other}: a table, [coordination]"),
+                ))
+            }
+        };
+        if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
+            return Err(field(
+                "coordination.dt".into(),
+                format!("{dt}: give a slot of more than 0 and at most 10 seconds"),
+            ));
+        }
+        let axes = match table.remove("axis") {
+            Some(toml::Value::Array(a)) => a,
+            _ => {
+                return Err(field(
+                    "axis".into(),
+                    "a coordination task needs [[axis]] path = \"...\" entries, one a robot".into(),
+                ))
+            }
+        };
+        if axes.len() < 2 {
+            return Err(field(
+                "axis".into(),
+                format!("{} path: coordination needs two robots or more", axes.len()),
+            ));
+        }
+        let mut files = Vec::new();
+        for (k, axis) in axes.iter().enumerate() {
+            let at = |key: &str| format!("axis[{}].{key}", k + 1);
+            let Some(entry) = axis.as_table() else {
+                return Err(field(format!("axis[{}]", k + 1), "not a table".into()));
+            };
+            if let Some(key) = entry.keys().find(|key| *key != "path") {
+                let message = if key == "joint" {
+                    "a joint axis beside path axes: coordination takes robots on paths only (give the joint's robot a path)".into()
+                } else {
+                    "unknown key: a path axis takes `path`".to_string()
+                };
+                return Err(field(at(key), message));
+            }
+            let Some(path) = entry.get("path").and_then(|p| p.as_str()) else {
+                return Err(field(
+                    at("path"),
+                    "give the path's CSV file, a string".into(),
+                ));
+            };
+            files.push(dir.join(path));
+        }
+        // The paths' headers name the joints; their values the axes' ranges.
+        let mut read = Vec::new();
+        let mut owner: HashMap<String, usize> = HashMap::new();
+        for (k, file) in files.iter().enumerate() {
+            let (header, rows) = crate::scene::read_rows(file)?;
+            let source = file.display().to_string();
+            let named = header.first().is_some_and(|h| h == "time" || h == "length");
+            let joints: Vec<String> = header.iter().skip(usize::from(named)).cloned().collect();
+            if joints.is_empty() {
+                return Err(Error::Config {
+                    location: source,
+                    message: "no header naming the robot's joints (`shoulder,elbow`, or `time,shoulder,elbow` as `cspace plan` writes)".into(),
+                });
+            }
+            for j in &joints {
+                if let Some(other) = owner.insert(j.clone(), k) {
+                    return Err(Error::Config {
+                        location: source,
+                        message: format!(
+                            "joint `{j}` is driven by {} too: each joint belongs to one robot's path",
+                            files[other].display()
+                        ),
+                    });
+                }
+            }
+            if rows.len() < 2 {
+                return Err(Error::Config {
+                    location: source,
+                    message: format!("{} waypoint: a path needs two or more", rows.len()),
+                });
+            }
+            let waypoints: Vec<Vec<f64>> = rows
+                .into_iter()
+                .map(|r| r[usize::from(named)..].to_vec())
+                .collect();
+            read.push((joints, waypoints));
+        }
+        // The scene: every joint some path moves an axis over the path's range (its step the
+        // range: the grid is not used, the certificates are), the others fixed.
+        let mut derived = toml::Table::new();
+        derived.extend(table);
+        let mut joints_table = derived
+            .remove("joints")
+            .and_then(|j| j.as_table().cloned())
+            .unwrap_or_default();
+        let mut new_axes = Vec::new();
+        let mut moving: Vec<Vec<(usize, String)>> = Vec::new();
+        for (joints, waypoints) in &read {
+            let mut mine = Vec::new();
+            for (c, j) in joints.iter().enumerate() {
+                let values = waypoints.iter().map(|w| w[c]);
+                let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(v), h.max(v))
+                });
+                if !(lo.is_finite() && hi.is_finite()) {
+                    return Err(Error::Config {
+                        location: j.clone(),
+                        message: "a waypoint is not a finite number".into(),
+                    });
+                }
+                if hi > lo {
+                    let mut axis = toml::Table::new();
+                    axis.insert("joint".into(), j.clone().into());
+                    axis.insert("start".into(), lo.into());
+                    axis.insert("end".into(), hi.into());
+                    axis.insert("step".into(), (hi - lo).into());
+                    new_axes.push(toml::Value::Table(axis));
+                    mine.push((c, j.clone()));
+                } else {
+                    joints_table.insert(j.clone(), lo.into());
+                }
+            }
+            moving.push(mine);
+        }
+        if new_axes.is_empty() {
+            return Err(field("axis".into(), "no path moves any joint".into()));
+        }
+        derived.insert("axis".into(), toml::Value::Array(new_axes));
+        if !joints_table.is_empty() {
+            derived.insert("joints".into(), toml::Value::Table(joints_table));
+        }
+        let text = toml::to_string(&derived).expect("a TOML table serialises");
+        let scene = Arc::new(Scene::from_text(&text, task, options)?);
+        let (speeds, _) = crate::planning::axis_speeds(&scene, None);
+        let mut robots = Vec::new();
+        let mut next_axis = 0;
+        for (k, ((joints, waypoints), mine)) in read.into_iter().zip(moving).enumerate() {
+            let file = &files[k];
+            let axes: Vec<usize> = (next_axis..next_axis + mine.len()).collect();
+            next_axis += mine.len();
+            let waypoints: Vec<Vec<f64>> = waypoints
+                .iter()
+                .map(|w| mine.iter().map(|(c, _)| w[*c]).collect())
+                .collect();
+            // Each waypoint within the joints' limits, as any configuration given.
+            let mut config: Vec<f64> = scene.axes().iter().map(|a| a.start).collect();
+            for (row, w) in waypoints.iter().enumerate() {
+                for (&a, &v) in axes.iter().zip(w) {
+                    config[a] = v;
+                }
+                scene.check_config(&config, &format!("{} waypoint {}", file.display(), row + 1))?;
+            }
+            let mut times = vec![0.0];
+            for pair in waypoints.windows(2) {
+                let step = axes
+                    .iter()
+                    .zip(pair[0].iter().zip(&pair[1]))
+                    .map(|(&a, (x, y))| (y - x).abs() / speeds[a])
+                    .fold(0.0, f64::max);
+                times.push(times[times.len() - 1] + step);
+            }
+            let duration = times[times.len() - 1];
+            let slots = (duration / dt).ceil() as usize;
+            if slots > MAX_SLOTS {
+                return Err(Error::TooLarge {
+                    what: format!("the path {}", file.display()),
+                    estimate: format!("{slots} slots of {dt} s"),
+                    limit: format!("{MAX_SLOTS} slots"),
+                    advice: "give a longer [coordination] dt".into(),
+                });
+            }
+            let _ = joints;
+            robots.push(RobotPath {
+                name: file.file_stem().map_or_else(
+                    || format!("robot{}", k + 1),
+                    |s| s.to_string_lossy().into_owned(),
+                ),
+                file: file.clone(),
+                axes,
+                waypoints,
+                times,
+                slots: slots.max(1),
+            });
+        }
+        Ok(Coordination { scene, robots, dt })
+    }
+
+    /// The scene's configuration (task units, every axis) with robot `k` at time `times[k]`
+    /// along its path.
+    pub fn config_at(&self, times: &[f64]) -> Vec<f64> {
+        let mut config = vec![0.0; self.scene.axes().len()];
+        for (robot, &t) in self.robots.iter().zip(times) {
+            for (&a, v) in robot.axes.iter().zip(robot.at(t)) {
+                config[a] = v;
+            }
+        }
+        config
+    }
+
+    /// The robot whose path moves body `body`, or `None` for a body no path moves.
+    pub fn robot_of_body(&self, body: usize) -> Option<usize> {
+        let axes = &self.scene.bodies()[body].axes;
+        self.robots
+            .iter()
+            .position(|r| axes.iter().any(|a| r.axes.contains(a)))
+    }
+}
+
+/// A schedule: every robot's position (slots along its path) after each slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    /// Positions at slot 0, 1, ...: the first all zeros, the last every robot's end.
+    pub positions: Vec<Vec<usize>>,
+    /// Seconds a slot.
+    pub dt: f64,
+}
+
+impl Schedule {
+    /// The time (s) from the first start to the last robot's end.
+    pub fn makespan(&self, c: &Coordination) -> f64 {
+        // A robot's last slot is partly spent: it arrives when its path ends within it.
+        c.robots
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let arrived = self
+                    .positions
+                    .iter()
+                    .position(|p| p[k] == r.slots)
+                    .unwrap_or(0);
+                arrived.saturating_sub(1) as f64 * self.dt + r.duration()
+                    - (r.slots - 1) as f64 * self.dt
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The time-stamped trajectory of every robot: rows of (time, the scene's configuration),
+    /// one at every slot's start and one wherever a moving robot passes a waypoint within a
+    /// slot, so that between rows every joint moves linearly in time.
+    pub fn rows(&self, c: &Coordination) -> Vec<(f64, Vec<f64>)> {
+        let mut rows = Vec::new();
+        for (k, w) in self.positions.windows(2).enumerate() {
+            let start = k as f64 * self.dt;
+            let along = |f: f64| -> Vec<f64> {
+                w[0].iter()
+                    .zip(&w[1])
+                    .map(|(&a, &b)| (a as f64 + (b - a) as f64 * f) * self.dt)
+                    .collect()
+            };
+            let mut cuts = vec![0.0];
+            for (r, robot) in c.robots.iter().enumerate() {
+                if w[1][r] > w[0][r] {
+                    let t0 = w[0][r] as f64 * self.dt;
+                    for &t in &robot.times {
+                        if t > t0 && t < t0 + self.dt {
+                            cuts.push((t - t0) / self.dt);
+                        }
+                    }
+                }
+            }
+            cuts.sort_by(f64::total_cmp);
+            cuts.dedup();
+            for f in cuts {
+                rows.push((start + f * self.dt, c.config_at(&along(f))));
+            }
+        }
+        let last = &self.positions[self.positions.len() - 1];
+        let times: Vec<f64> = last.iter().map(|&p| p as f64 * self.dt).collect();
+        rows.push((
+            (self.positions.len() - 1) as f64 * self.dt,
+            c.config_at(&times),
+        ));
+        rows
+    }
+
+    /// Robot `k`'s own trajectory: (time, its joint values), a row at every slot's start and
+    /// at every waypoint it passes.
+    pub fn robot_rows(&self, c: &Coordination, k: usize) -> Vec<(f64, Vec<f64>)> {
+        self.rows(c)
+            .into_iter()
+            .map(|(t, config)| (t, c.robots[k].axes.iter().map(|&a| config[a]).collect()))
+            .collect()
+    }
+}
+
+/// How a schedule search ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScheduleOutcome {
+    /// The fewest slots.
+    Found(Schedule),
+    /// No schedule exists: every reachable state was explored. The furthest state reached
+    /// and what stops each of its robots.
+    Infeasible {
+        /// Positions (slots) of the furthest state reached.
+        positions: Vec<usize>,
+        /// `(robot, blocked by)`: `Some(other robot)` or `None` (the fixed scene or itself).
+        blocked: Vec<(usize, Option<usize>)>,
+    },
+    /// [`MAX_STATES`] states were visited without an answer.
+    LimitReached {
+        /// States visited.
+        states: usize,
+    },
+}
+
+#[derive(PartialEq, Eq)]
+struct Open {
+    f: usize,
+    g: usize,
+    progress: usize,
+    state: u32,
+}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        // Least f first; of equals, the furthest along (fewest needless waits), then the
+        // earliest made (deterministic).
+        other
+            .f
+            .cmp(&self.f)
+            .then(self.progress.cmp(&other.progress))
+            .then(other.state.cmp(&self.state))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The fewest-slot schedule: A* over the robots' positions from all zeros to every path's
+/// end; a slot moves any non-empty set of robots one slot forward, the others wait; a move
+/// is allowed when every robot's 1-D factor and every pair's 2-D factor is free at the
+/// boxes the move sweeps (a waiting robot's box is the one ahead of it). The heuristic, the
+/// most slots any robot has left, never overestimates: the schedule has the fewest slots.
+pub fn schedule(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
+    match search(c, space) {
+        ScheduleOutcome::Found(s) => ScheduleOutcome::Found(compact(space, s)),
+        other => other,
+    }
+}
+
+/// The boxes a slot sweeps from positions `p` with the robots of `moving` (a bit each)
+/// moving: a moving robot's slot ahead, a waiting one's box ahead of it too (its last at
+/// its end).
+fn slot_boxes(space: &CoordinationSpace, p: &[usize], moving: u32) -> Vec<usize> {
+    p.iter()
+        .zip(&space.slots)
+        .enumerate()
+        .map(|(k, (&at, &end))| {
+            if moving & (1 << k) != 0 {
+                at
+            } else {
+                at.min(end - 1)
+            }
+        })
+        .collect()
+}
+
+/// The robots that move from `from` to `to`, a bit each.
+fn moving_mask(from: &[usize], to: &[usize]) -> u32 {
+    from.iter()
+        .zip(to)
+        .enumerate()
+        .filter(|(_, (a, b))| b > a)
+        .fold(0, |m, (k, _)| m | (1 << k))
+}
+
+/// Whether the slot from `from` to `to` is allowed: each robot one slot forward or none,
+/// within its path, the boxes swept free.
+fn slot_allowed(space: &CoordinationSpace, from: &[usize], to: &[usize]) -> bool {
+    from.iter()
+        .zip(to)
+        .zip(&space.slots)
+        .all(|((&a, &b), &end)| (b == a || b == a + 1) && b <= end)
+        && space.free_at(&slot_boxes(space, from, moving_mask(from, to)))
+}
+
+/// The schedule with every robot's moves as early as the others let them be, the slots as
+/// many: a robot's wait followed later by a move becomes the move first, whenever the whole
+/// shifted schedule stays allowed, until none can be. A* finds the fewest slots but may
+/// spread a robot's waits (move, wait, move); after this a robot waits where it must, in
+/// one run, which is where an interlock goes.
+fn compact(space: &CoordinationSpace, mut s: Schedule) -> Schedule {
+    let n = space.slots.len();
+    let slots = s.positions.len() - 1;
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for k in 0..n {
+            for t in 0..slots {
+                let here = s.positions[t][k];
+                if here >= space.slots[k] || s.positions[t + 1][k] != here {
+                    continue;
+                }
+                let Some(u) = (t + 1..slots).find(|&u| s.positions[u + 1][k] > s.positions[u][k])
+                else {
+                    continue;
+                };
+                let mut tried = s.positions.clone();
+                for p in tried.iter_mut().take(u + 1).skip(t + 1) {
+                    p[k] += 1;
+                }
+                if (t..=u).all(|v| slot_allowed(space, &tried[v], &tried[v + 1])) {
+                    s.positions = tried;
+                    changed = true;
+                }
+            }
+        }
+    }
+    s
+}
+
+fn search(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
+    let n = c.robots.len();
+    let ends: Vec<usize> = c.robots.iter().map(|r| r.slots).collect();
+    let boxes = |p: &[usize], moving: u32| slot_boxes(space, p, moving);
+    let allowed = |b: &[usize]| space.free_at(b);
+    let h = |p: &[usize]| (0..n).map(|k| ends[k] - p[k]).max().unwrap_or(0);
+    let mut states: Vec<Vec<usize>> = vec![vec![0; n]];
+    let mut index: HashMap<Vec<usize>, u32> = HashMap::new();
+    index.insert(vec![0; n], 0);
+    let mut g = vec![0usize];
+    let mut parent = vec![u32::MAX];
+    let mut closed = vec![false];
+    let mut open = BinaryHeap::new();
+    open.push(Open {
+        f: h(&states[0]),
+        g: 0,
+        progress: 0,
+        state: 0,
+    });
+    let mut furthest = 0u32;
+    while let Some(Open { g: cost, state, .. }) = open.pop() {
+        let s = state as usize;
+        if closed[s] || cost > g[s] {
+            continue;
+        }
+        closed[s] = true;
+        let p = states[s].clone();
+        if p.iter().sum::<usize>() > states[furthest as usize].iter().sum::<usize>() {
+            furthest = state;
+        }
+        if p == ends {
+            let mut positions = vec![p];
+            let mut at = parent[s];
+            while at != u32::MAX {
+                positions.push(states[at as usize].clone());
+                at = parent[at as usize];
+            }
+            positions.reverse();
+            return ScheduleOutcome::Found(Schedule {
+                positions,
+                dt: c.dt,
+            });
+        }
+        if states.len() >= MAX_STATES {
+            return ScheduleOutcome::LimitReached {
+                states: states.len(),
+            };
+        }
+        let can_move: u32 = (0..n)
+            .filter(|&k| p[k] < ends[k])
+            .fold(0, |m, k| m | (1 << k));
+        // Every non-empty subset of the robots that can move.
+        let mut moving = can_move;
+        while moving != 0 {
+            if allowed(&boxes(&p, moving)) {
+                let next: Vec<usize> = (0..n)
+                    .map(|k| p[k] + usize::from(moving & (1 << k) != 0))
+                    .collect();
+                let id = match index.get(&next) {
+                    Some(&id) => id,
+                    None => {
+                        let id = states.len() as u32;
+                        index.insert(next.clone(), id);
+                        states.push(next.clone());
+                        g.push(usize::MAX);
+                        parent.push(u32::MAX);
+                        closed.push(false);
+                        id
+                    }
+                };
+                let i = id as usize;
+                if cost + 1 < g[i] {
+                    g[i] = cost + 1;
+                    parent[i] = state;
+                    open.push(Open {
+                        f: cost + 1 + h(&next),
+                        g: cost + 1,
+                        progress: next.iter().sum(),
+                        state: id,
+                    });
+                }
+            }
+            moving = (moving - 1) & can_move;
+        }
+    }
+    let positions = states[furthest as usize].clone();
+    let blocked = (0..n)
+        .filter(|&k| positions[k] < ends[k])
+        .map(|k| (k, space.blocker(k, &boxes(&positions, 1 << k))))
+        .collect();
+    ScheduleOutcome::Infeasible { positions, blocked }
+}
+
+/// A wait a controller must program: robot `waits` holds at `at` (s along its own path)
+/// until robot `for_robot` has passed `until` (s along its path).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Interlock {
+    /// The robot that waits (its name).
+    pub waits: String,
+    /// Where it waits: seconds along its own path at top speed.
+    pub at: f64,
+    /// From when to when it waits in the schedule (s).
+    pub from: f64,
+    /// See `from`.
+    pub to: f64,
+    /// The robot it waits for (its name), or `None` when no other robot blocks the box
+    /// ahead (a wait the schedule chose, not one it needs).
+    pub for_robot: Option<String>,
+    /// Where the robot waited for has to be before the waiting one goes on (s along its
+    /// path).
+    pub until: Option<f64>,
+}
+
+/// The waits of `schedule`: each run of slots in which a robot that has not finished stays
+/// where it is, with the robot whose factor blocks the box ahead of it in the slot before it
+/// goes on.
+pub fn interlocks(c: &Coordination, space: &CoordinationSpace, s: &Schedule) -> Vec<Interlock> {
+    let n = c.robots.len();
+    let mut out = Vec::new();
+    for k in 0..n {
+        let end = c.robots[k].slots;
+        let mut slot = 0;
+        while slot + 1 < s.positions.len() {
+            let here = s.positions[slot][k];
+            if here < end && s.positions[slot + 1][k] == here {
+                let first = slot;
+                while slot + 1 < s.positions.len() && s.positions[slot + 1][k] == here {
+                    slot += 1;
+                }
+                // Its move made one slot earlier (in its last waiting slot): the robot it
+                // would then meet, in that slot or the next.
+                let mut earlier = s.positions.clone();
+                if let Some(p) = earlier.get_mut(slot + 1) {
+                    p[k] += 1;
+                }
+                let blocker = (slot..(slot + 2).min(earlier.len() - 1)).find_map(|v| {
+                    let boxes = slot_boxes(
+                        space,
+                        &earlier[v],
+                        moving_mask(&earlier[v], &earlier[v + 1]),
+                    );
+                    (0..n).find(|&r| r != k && space.pair_blocked(k, r, &boxes))
+                });
+                let resumes = &s.positions[(slot + 1).min(s.positions.len() - 1)];
+                out.push(Interlock {
+                    waits: c.robots[k].name.clone(),
+                    at: here as f64 * s.dt,
+                    from: first as f64 * s.dt,
+                    to: (slot + 1) as f64 * s.dt,
+                    for_robot: blocker.map(|r| c.robots[r].name.clone()),
+                    until: blocker.map(|r| resumes[r] as f64 * s.dt),
+                });
+            }
+            slot += 1;
+        }
+    }
+    out
+}
+
+/// The schedule of every robot at top speed from the start, none waiting, if it is free;
+/// otherwise the first slot where it is not and the robots that meet there.
+pub fn uncoordinated(
+    c: &Coordination,
+    space: &CoordinationSpace,
+) -> std::result::Result<Schedule, (usize, Option<(usize, usize)>)> {
+    let n = c.robots.len();
+    let longest = c.robots.iter().map(|r| r.slots).max().unwrap_or(0);
+    let mut positions = Vec::new();
+    for slot in 0..=longest {
+        positions.push(
+            (0..n)
+                .map(|k| slot.min(c.robots[k].slots))
+                .collect::<Vec<_>>(),
+        );
+    }
+    for (slot, p) in positions.iter().enumerate().take(longest) {
+        let boxes: Vec<usize> = (0..n).map(|k| p[k].min(c.robots[k].slots - 1)).collect();
+        if !space.free_at(&boxes) {
+            let meet = (0..n)
+                .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
+                .find(|&(a, b)| space.pair_blocked(a, b, &boxes));
+            return Err((slot, meet));
+        }
+    }
+    Ok(Schedule {
+        positions,
+        dt: c.dt,
+    })
+}
+
+/// The clearance of a schedule replayed with exact distances: its rows replayed by
+/// [`crate::verify::verify`] at a tenth of the distance each axis moves in a slot at top
+/// speed.
+pub fn verify_schedule(
+    c: &Coordination,
+    oracle: &Oracle,
+    rows: &[(f64, Vec<f64>)],
+) -> Result<Option<crate::verify::Clearance>> {
+    let path: Vec<Vec<f64>> = rows.iter().map(|(_, q)| q.clone()).collect();
+    crate::verify::verify(oracle, &path, &replay_resolution(c))
+}
+
+/// A tenth of what each axis moves in a slot at top speed (task units).
+pub fn replay_resolution(c: &Coordination) -> Vec<f64> {
+    let (speeds, _) = crate::planning::axis_speeds(&c.scene, None);
+    speeds.iter().map(|v| v * c.dt / 10.0).collect()
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,148 @@
+use super::*;
+use crate::collision::Method;
+
+/// The coordination example with `arms` arms, at a coarse slot, written to a temporary
+/// directory (kept as long as the result).
+fn example(arms: usize, dt: f64) -> (tempfile::TempDir, Coordination) {
+    let dir = tempfile::tempdir().unwrap();
+    let files = crate::scene::example::write_coordination(dir.path(), arms).unwrap();
+    let text = std::fs::read_to_string(&files.task)
+        .unwrap()
+        .replace("dt = 0.05", &format!("dt = {dt}"));
+    std::fs::write(&files.task, text).unwrap();
+    let c = Coordination::load(&files.task, &LoadOptions::default()).unwrap();
+    (dir, c)
+}
+
+#[test]
+fn the_factors_equal_a_cell_by_cell_evaluation_of_the_dense_grid() {
+    // Three arms at a coarse slot: every cell of the 3-D grid decided by every body pair
+    // at it, against the factors combined.
+    let (_dir, c) = example(3, 0.4);
+    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let space = space(&c, &oracle);
+    let dense = space.dense_free().unwrap();
+    let grid = crate::grid::GridShape::open(&space.slots);
+    let checker = space::brute_force(&c, &oracle);
+    let mut blocked = 0;
+    for (i, &free) in dense.iter().enumerate() {
+        let cell = grid.unflat(i);
+        assert_eq!(free, !checker(&cell), "cell {cell:?}");
+        blocked += usize::from(!free);
+    }
+    assert!(
+        blocked > 0 && blocked < dense.len(),
+        "{blocked} of {} blocked",
+        dense.len()
+    );
+}
+
+#[test]
+fn the_schedule_is_the_fewest_slots_and_its_replay_keeps_delta() {
+    let (_dir, c) = example(3, 0.1);
+    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let space = space(&c, &oracle);
+    let ScheduleOutcome::Found(s) = schedule(&c, &space) else {
+        panic!("no schedule");
+    };
+    // Not all at once (they would meet), nor longer than one after another.
+    assert!(uncoordinated(&c, &space).is_err());
+    let longest = c.robots.iter().map(|r| r.slots).max().unwrap();
+    let total: usize = c.robots.iter().map(|r| r.slots).sum();
+    assert!(s.positions.len() - 1 > longest && s.positions.len() - 1 <= total);
+    for w in s.positions.windows(2) {
+        assert!(
+            w[0].iter().zip(&w[1]).all(|(a, b)| b == a || *b == a + 1),
+            "{w:?}"
+        );
+    }
+    let clearance = verify_schedule(&c, &oracle, &s.rows(&c)).unwrap().unwrap();
+    assert!(clearance.safe, "{clearance:?}");
+    assert!(!interlocks(&c, &space, &s).is_empty());
+}
+
+#[test]
+fn paths_that_end_in_each_other_s_way_are_infeasible_with_the_robots_named() {
+    let (dir, _) = example(2, 0.2);
+    // Both arms end pointing at the middle of the table: they can never both be there.
+    for name in ["a", "b"] {
+        std::fs::write(
+            dir.path().join(format!("{name}.csv")),
+            format!("{name}_shoulder,{name}_elbow\n-60,110\n0,0\n"),
+        )
+        .unwrap();
+    }
+    let c = Coordination::load(&dir.path().join("task.toml"), &LoadOptions::default()).unwrap();
+    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let space = space(&c, &oracle);
+    match schedule(&c, &space) {
+        ScheduleOutcome::Infeasible { positions, blocked } => {
+            assert!(!blocked.is_empty(), "{positions:?}");
+            assert!(blocked.iter().any(|(_, by)| by.is_some()), "{blocked:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_schedule_has_as_few_slots_as_a_search_of_the_dense_grid_finds() {
+    // Breadth first over every state of the dense grid, each slot's boxes decided cell by
+    // cell by every body pair: the fewest slots, against the schedule's.
+    let (_dir, c) = example(3, 0.12);
+    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let space = space(&c, &oracle);
+    let ScheduleOutcome::Found(s) = schedule(&c, &space) else {
+        panic!("no schedule");
+    };
+    let brute = space::brute_force(&c, &oracle);
+    let ends: Vec<usize> = space.slots.clone();
+    let mut seen = std::collections::HashSet::new();
+    let mut frontier = vec![vec![0usize; 3]];
+    seen.insert(frontier[0].clone());
+    let mut depth = 0;
+    while !frontier.contains(&ends) {
+        let mut next = Vec::new();
+        for p in &frontier {
+            for mask in 1u32..8 {
+                if (0..3).any(|k| mask & (1 << k) != 0 && p[k] == ends[k]) {
+                    continue;
+                }
+                let to: Vec<usize> = (0..3).map(|k| p[k] + usize::from(mask & (1 << k) != 0)).collect();
+                if !brute(&slot_boxes(&space, p, mask)) && seen.insert(to.clone()) {
+                    next.push(to);
+                }
+            }
+        }
+        assert!(!next.is_empty(), "the dense search finds no schedule");
+        frontier = next;
+        depth += 1;
+    }
+    assert_eq!(s.positions.len() - 1, depth);
+}
+
+#[test]
+fn a_cell_called_free_is_free_at_every_sample_within_it() {
+    let (_dir, c) = example(2, 0.2);
+    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let space = space(&c, &oracle);
+    let factor = space.factor(0, 1);
+    let delta = c.scene.safe_distance();
+    let mut checked = 0;
+    for a in 0..space.slots[0] {
+        for b in 0..space.slots[1] {
+            if factor[a * space.slots[1] + b] == 1 || space.alone[0][a] == 1 || space.alone[1][b] == 1 {
+                continue;
+            }
+            for i in 0..=4 {
+                for j in 0..=4 {
+                    let times = [(a as f64 + i as f64 / 4.0) * c.dt, (b as f64 + j as f64 / 4.0) * c.dt];
+                    let config = c.config_at(&times);
+                    let closest = oracle.distances(&config).into_iter().fold(f64::INFINITY, f64::min);
+                    assert!(closest > delta, "cell ({a}, {b}) at {times:?}: {closest}");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
