@@ -231,13 +231,13 @@ fn write_out(
     for l in locks {
         let _ = writeln!(
             table,
-            "{},{:?},{:?},{:?},{},{}",
+            "{},{:.4},{:.4},{:.4},{},{}",
             l.waits,
             l.at,
             l.from,
             l.to,
             l.for_robot.as_deref().unwrap_or(""),
-            l.until.map_or(String::new(), |u| format!("{u:?}"))
+            l.until.map_or(String::new(), |u| format!("{u:.4}"))
         );
     }
     write("interlocks.csv", table)?;

@@ -11,6 +11,9 @@ pub struct Args {
     /// Directory to write into (created if missing).
     #[arg(long)]
     out: PathBuf,
+    /// How many arms the coordination example has (2 to 26).
+    #[arg(long, default_value_t = 3)]
+    arms: usize,
 }
 
 #[derive(Clone, clap::ValueEnum)]
@@ -28,7 +31,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let files = match args.name {
         Name::DoubleTurret => write_double_turret(&args.out),
         Name::NarrowPassage => write_narrow_passage(&args.out),
-        Name::Coordination => write_coordination(&args.out, 3),
+        Name::Coordination => write_coordination(&args.out, args.arms),
     }
     .context("writing the example")?;
     if files.meshes.is_empty() {

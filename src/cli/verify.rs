@@ -30,10 +30,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "--resolution must be a positive step"
         );
     }
-    let scene = args.scene.load(&args.task)?;
-    let resolution = match args.resolution {
-        Some(r) => vec![r; scene.axes().len()],
-        None => crate::verify::default_resolution(&scene),
+    // A coordination task's schedule (`cspace coordinate --out`'s schedule.csv) is a path
+    // over every robot's joints, replayed at a tenth of a slot's move.
+    let coordination = crate::coordinate::is_coordination(&crate::files::read_text(&args.task)?)
+        .then(|| crate::coordinate::Coordination::load(&args.task, &args.scene.options()))
+        .transpose()?;
+    let scene = match &coordination {
+        Some(c) => c.scene.clone(),
+        None => args.scene.load(&args.task)?,
+    };
+    let resolution = match (args.resolution, &coordination) {
+        (Some(r), _) => vec![r; scene.axes().len()],
+        (None, Some(c)) => crate::coordinate::replay_resolution(c),
+        (None, None) => crate::verify::default_resolution(&scene),
     };
     let path = read_path(&args.path, &scene.axis_names())?.configs;
     for (k, c) in path.iter().enumerate() {
@@ -52,6 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         method.name(),
         match args.resolution {
             Some(r) => format!("{r} per axis"),
+            None if coordination.is_some() => "a tenth of a slot's move per axis".into(),
             None => "a tenth of a grid step per axis".into(),
         }
     );

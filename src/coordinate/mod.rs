@@ -226,6 +226,20 @@ impl Coordination {
                     message: format!("{} waypoint: a path needs two or more", rows.len()),
                 });
             }
+            // A time column is read only to be checked: the path is timed at top speed.
+            if named {
+                if let Some(k) = (1..rows.len()).find(|&k| rows[k][0] < rows[k - 1][0]) {
+                    return Err(Error::Config {
+                        location: format!("{source} row {}", k + 1),
+                        message: format!(
+                            "the {} goes back from {} to {}: a path's waypoints come in order",
+                            header[0],
+                            rows[k - 1][0],
+                            rows[k][0]
+                        ),
+                    });
+                }
+            }
             let waypoints: Vec<Vec<f64>> = rows
                 .into_iter()
                 .map(|r| r[usize::from(named)..].to_vec())
@@ -277,7 +291,53 @@ impl Coordination {
             derived.insert("joints".into(), toml::Value::Table(joints_table));
         }
         let text = toml::to_string(&derived).expect("a TOML table serialises");
-        let scene = Arc::new(Scene::from_text(&text, task, options)?);
+        // A path axis's range is its path's: a range the joint refuses is the path's fault,
+        // at the waypoint that leaves the limits.
+        let scene = Scene::from_text(&text, task, options).map_err(|e| match &e {
+            Error::TaskField { field, message, .. } if field.starts_with("axis[") => {
+                let number: Option<usize> = field["axis[".len()..]
+                    .split(']')
+                    .next()
+                    .and_then(|n| n.parse().ok());
+                let found = number.and_then(|n| {
+                    // The scene numbers its axes from 0.
+                    moving
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(robot, mine)| {
+                            mine.iter().map(move |(c, j)| (robot, *c, j.clone()))
+                        })
+                        .nth(n)
+                });
+                match found {
+                    Some((robot, column, joint)) => {
+                        let waypoints = &read[robot].1;
+                        let end = field.ends_with(".end");
+                        let extreme = waypoints.iter().map(|w| w[column]).fold(
+                            if end {
+                                f64::NEG_INFINITY
+                            } else {
+                                f64::INFINITY
+                            },
+                            |m, v| if end { m.max(v) } else { m.min(v) },
+                        );
+                        let row = waypoints
+                            .iter()
+                            .position(|w| w[column] == extreme)
+                            .unwrap_or(0);
+                        Error::Config {
+                            location: format!("{} waypoint {}", files[robot].display(), row + 1),
+                            message: format!(
+                                "{joint}: {extreme} is outside the joint's limits ({message})"
+                            ),
+                        }
+                    }
+                    None => e,
+                }
+            }
+            _ => e,
+        })?;
+        let scene = Arc::new(scene);
         let (speeds, _) = crate::planning::axis_speeds(&scene, None);
         let mut robots = Vec::new();
         let mut next_axis = 0;

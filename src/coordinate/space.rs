@@ -185,6 +185,9 @@ fn largest_moves(robot: &RobotPath, lo: f64, hi: f64, centre: f64) -> Vec<f64> {
     moves
 }
 
+/// An interval of a robot's path: from, to (s).
+type Span = (f64, f64);
+
 /// What a box is found to be.
 #[derive(Clone, Copy, PartialEq)]
 enum Found {
@@ -261,7 +264,7 @@ impl Checker<'_> {
             return Found::Unproven;
         }
         let halves = |(lo, hi): (f64, f64)| [(lo, (lo + hi) / 2.0), ((lo + hi) / 2.0, hi)];
-        let pieces: Vec<((f64, f64), Option<(f64, f64)>)> = match second {
+        let pieces: Vec<(Span, Option<Span>)> = match second {
             None => halves(first).into_iter().map(|f| (f, None)).collect(),
             Some(s) => halves(first)
                 .into_iter()

@@ -107,7 +107,9 @@ fn the_schedule_has_as_few_slots_as_a_search_of_the_dense_grid_finds() {
                 if (0..3).any(|k| mask & (1 << k) != 0 && p[k] == ends[k]) {
                     continue;
                 }
-                let to: Vec<usize> = (0..3).map(|k| p[k] + usize::from(mask & (1 << k) != 0)).collect();
+                let to: Vec<usize> = (0..3)
+                    .map(|k| p[k] + usize::from(mask & (1 << k) != 0))
+                    .collect();
                 if !brute(&slot_boxes(&space, p, mask)) && seen.insert(to.clone()) {
                     next.push(to);
                 }
@@ -130,14 +132,23 @@ fn a_cell_called_free_is_free_at_every_sample_within_it() {
     let mut checked = 0;
     for a in 0..space.slots[0] {
         for b in 0..space.slots[1] {
-            if factor[a * space.slots[1] + b] == 1 || space.alone[0][a] == 1 || space.alone[1][b] == 1 {
+            if factor[a * space.slots[1] + b] == 1
+                || space.alone[0][a] == 1
+                || space.alone[1][b] == 1
+            {
                 continue;
             }
             for i in 0..=4 {
                 for j in 0..=4 {
-                    let times = [(a as f64 + i as f64 / 4.0) * c.dt, (b as f64 + j as f64 / 4.0) * c.dt];
+                    let times = [
+                        (a as f64 + i as f64 / 4.0) * c.dt,
+                        (b as f64 + j as f64 / 4.0) * c.dt,
+                    ];
                     let config = c.config_at(&times);
-                    let closest = oracle.distances(&config).into_iter().fold(f64::INFINITY, f64::min);
+                    let closest = oracle
+                        .distances(&config)
+                        .into_iter()
+                        .fold(f64::INFINITY, f64::min);
                     assert!(closest > delta, "cell ({a}, {b}) at {times:?}: {closest}");
                     checked += 1;
                 }

@@ -254,6 +254,13 @@ const ARM_RING: f64 = 0.55;
 /// place on the other side, folded again (so that no arm's ends are in another's way).
 const ARM_PATH: [[f64; 2]; 4] = [[-60.0, 110.0], [-15.0, 20.0], [15.0, -20.0], [60.0, -110.0]];
 
+/// The radius of the coordination example's ring of `arms` arms: [`ARM_RING`], or past four
+/// arms what keeps neighbours' bases 0.8 m apart, so that each arm meets its neighbours and
+/// every arm's own path stays clear of the others' bases.
+fn arm_ring(arms: usize) -> f64 {
+    ARM_RING.max(0.4 / (std::f64::consts::PI / arms as f64).sin())
+}
+
 /// Writes the coordination example into `dir`: `arms` arms (2 to 26) round a table, each a
 /// shoulder and an elbow turning about the vertical, every one on its own pick-and-place
 /// path (`<letter>.csv`) across the table's middle, where they would meet if they all moved
@@ -283,18 +290,20 @@ pub fn write_coordination(dir: &Path, arms: usize) -> Result<ExampleFiles> {
     );
     let urdf_path = dir.join("arm.urdf");
     std::fs::write(&urdf_path, urdf).map_err(|e| Error::io(&urdf_path, e))?;
+    let table = 1.6_f64.max(2.0 * (arm_ring(arms) + 0.3));
     let mut task = format!(
         "# {arms} arms round a table, each on its own pick-and-place path across the middle:\n\
          # `cspace coordinate` finds when each may move so that they never meet.\n\
          safe_distance = 0.01  # delta (m)\n\
          point_spacing = 0.01\n\
          sampling = \"surface\"\n\n\
-         [[obstacle]]\nname = \"table\"\nshape = \"box\"\nsize = [1.6, 1.6, 0.04]\nxyz = [0, 0, -0.02]\n"
+         [[obstacle]]\nname = \"table\"\nshape = \"box\"\nsize = [{table:.3}, {table:.3}, 0.04]\nxyz = [0, 0, -0.02]\n"
     );
     for k in 0..arms {
         let name = char::from(b'a' + k as u8);
         let angle = std::f64::consts::TAU * k as f64 / arms as f64;
-        let (x, y) = (ARM_RING * angle.cos(), ARM_RING * angle.sin());
+        let ring = arm_ring(arms);
+        let (x, y) = (ring * angle.cos(), ring * angle.sin());
         let yaw = angle + std::f64::consts::PI;
         let _ = write!(
             task,
@@ -302,7 +311,13 @@ pub fn write_coordination(dir: &Path, arms: usize) -> Result<ExampleFiles> {
              base = {{ xyz = [{x:.6}, {y:.6}, 0], rpy = [0, 0, {yaw:.6}] }}\n"
         );
         let mut csv = format!("{name}_shoulder,{name}_elbow\n");
-        for [s, e] in ARM_PATH {
+        // Every other arm the other way round: neighbours swing toward each other (moving
+        // all alike, a ring of arms turns like a wheel and none meets another).
+        let mut path = ARM_PATH;
+        if k % 2 == 1 {
+            path.reverse();
+        }
+        for [s, e] in path {
             let _ = writeln!(csv, "{s:?},{e:?}");
         }
         let csv_path = dir.join(format!("{name}.csv"));

@@ -3,6 +3,7 @@
 mod bad_input;
 mod closed_form;
 mod compute;
+mod coordinate;
 mod errors;
 mod example;
 mod fast;

@@ -3,6 +3,7 @@
 //! Every case must end with exit status 1 (2 for clap's own usage errors), an `error:`
 //! message that names the file or flag and the field or line at fault, and no panic.
 
+mod coordination;
 mod second_round;
 
 use crate::fixture::{s, Fixture, BALL_URDF};
@@ -211,6 +212,7 @@ fn cases() -> Vec<Case> {
         second_round::checkpoints_and_profiles_cases(),
         second_round::xacro_and_xml_cases(),
         second_round::srdf_matrix_and_composed_cases(),
+        coordination::coordination_cases(),
     ]
     .into_iter()
     .flatten()

@@ -1,0 +1,119 @@
+//! Bad inputs: coordination tasks (`cspace coordinate`): paths and the task's path axes.
+
+use super::*;
+
+/// The coordination example (three arms) written into the fixture, then `edit` applied to
+/// the file `name` in it; the command's arguments.
+fn coordination(f: &Fixture, name: &str, edit: impl FnOnce(String) -> String) -> Vec<String> {
+    let dir = f.path("cell");
+    cspace::scene::example::write_coordination(&dir, 3).unwrap();
+    let file = dir.join(name);
+    let text = std::fs::read_to_string(&file).unwrap();
+    std::fs::write(&file, edit(text)).unwrap();
+    args(&["coordinate", s(&dir.join("task.toml"))])
+}
+
+/// Bad inputs: coordination tasks and their paths. Long because it is a table.
+pub(super) fn coordination_cases() -> Vec<Case> {
+    vec![
+        case(
+            "coordination path leaves its joint limits",
+            |f| coordination(f, "a.csv", |t| t.replace("-60.0,110.0", "-60.0,170.0")),
+            &["a.csv waypoint 1", "a_elbow", "outside the joint's limits"],
+        ),
+        case(
+            "coordination path columns are not the robot's joints",
+            |f| coordination(f, "a.csv", |t| t.replace("a_elbow", "a_wrist")),
+            &["a_wrist"],
+        ),
+        case(
+            "coordination path with a single waypoint",
+            |f| {
+                coordination(f, "b.csv", |t| {
+                    t.lines().take(2).collect::<Vec<_>>().join("\n")
+                })
+            },
+            &["b.csv", "1 waypoint: a path needs two or more"],
+        ),
+        case(
+            "coordination path whose time stamps go back",
+            |f| {
+                coordination(f, "c.csv", |_| {
+                    "time,c_shoulder,c_elbow\n0,-60,110\n2,-15,20\n1,15,-20\n".into()
+                })
+            },
+            &["c.csv row 3", "the time goes back from 2 to 1"],
+        ),
+        case(
+            "coordination path with a value that is not a number",
+            |f| coordination(f, "a.csv", |t| t.replace("-15.0", "x")),
+            &["a.csv", "`x`"],
+        ),
+        case(
+            "coordination joint driven by two paths",
+            |f| coordination(f, "b.csv", |t| t.replace("b_shoulder", "a_shoulder")),
+            &["b.csv", "joint `a_shoulder` is driven by", "a.csv"],
+        ),
+        case(
+            "coordination path file missing",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t.replace("\"c.csv\"", "\"nowhere.csv\"")
+                })
+            },
+            &["nowhere.csv"],
+        ),
+        case(
+            "coordination joint axis beside path axes",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t + "\n[[axis]]\njoint = \"a_shoulder\"\n"
+                })
+            },
+            &["axis[4].joint", "a joint axis beside path axes"],
+        ),
+        case(
+            "coordination with one robot",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t.replace("[[axis]]\npath = \"b.csv\"\n", "")
+                        .replace("[[axis]]\npath = \"c.csv\"\n", "")
+                })
+            },
+            &["axis", "1 path: coordination needs two robots or more"],
+        ),
+        case(
+            "coordination slot of no time",
+            |f| coordination(f, "task.toml", |t| t.replace("dt = 0.05", "dt = 0")),
+            &["coordination.dt", "give a slot of more than 0"],
+        ),
+        case(
+            "coordination slot not a number",
+            |f| coordination(f, "task.toml", |t| t.replace("dt = 0.05", "dt = \"fast\"")),
+            &["coordination.dt", "give seconds"],
+        ),
+        case(
+            "coordination slots too many",
+            |f| coordination(f, "task.toml", |t| t.replace("dt = 0.05", "dt = 0.0001")),
+            &["a.csv", "slots", "give a longer [coordination] dt"],
+        ),
+        case(
+            "coordination unknown key",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t.replace("dt = 0.05", "dt = 0.05\nspeed = 2")
+                })
+            },
+            &["coordination.speed", "unknown key"],
+        ),
+        case(
+            "coordination output over an input",
+            |f| {
+                let mut a = coordination(f, "a.csv", |t| t);
+                a.extend(args(&["--out", s(&f.path("cell"))]));
+                a
+            },
+            &["--out"],
+        ),
+    ]
+}
