@@ -15,7 +15,8 @@ pub struct Args {
     task: PathBuf,
     /// Directory to write the schedule into: every robot's trajectory (CSV and ROS
     /// JointTrajectory YAML), `schedule.csv` (all robots, `cspace verify` replays it), the
-    /// interlocks and the coordination space (`coordination.npz`).
+    /// interlocks, the coordination space (`coordination.npz`), each robot pair's
+    /// coordination diagram (`diagram-A--B.png`) and the timeline (`timeline.png`).
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
@@ -241,6 +242,21 @@ fn write_out(
         );
     }
     write("interlocks.csv", table)?;
+    // The pictures: every robot pair's coordination diagram, and the timeline.
+    for &((a, b), _) in &space.pairs {
+        crate::render::coordination_diagram(
+            c,
+            space,
+            s,
+            a,
+            b,
+            &out.join(format!(
+                "diagram-{}--{}.png",
+                c.robots[a].name, c.robots[b].name
+            )),
+        )?;
+    }
+    crate::render::timeline(c, s, locks, &out.join("timeline.png"))?;
     let file = std::fs::File::create(out.join("coordination.npz"))
         .with_context(|| format!("writing {}", out.join("coordination.npz").display()))?;
     let mut npz = ndarray_npy::NpzWriter::new(file);

@@ -25,6 +25,9 @@ pub struct CoordinationSpace {
     /// Per robot pair `(a, b)`, `a < b`: `slots[a] x slots[b]` cells, row-major, 1 where the
     /// two robots are blocked with `a` in the row's slot and `b` in the column's.
     pub pairs: Vec<((usize, usize), Vec<u8>)>,
+    /// Per robot pair, in `pairs`' order: each cell's first blocking body pair (its index
+    /// into the scene's pairs, plus one), 0 where free: what colours a diagram.
+    pub labels: Vec<Vec<u32>>,
     /// Cells called blocked without a collision found in them, only for want of a
     /// certificate within [`SUBDIVISIONS`] cuts.
     pub unproven: u64,
@@ -139,15 +142,21 @@ pub fn space(c: &Coordination, oracle: &Oracle) -> CoordinationSpace {
         .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
         .map(|(a, b)| ((a, b), vec![0; slots[a] * slots[b]]))
         .collect();
+    let mut labels: Vec<Vec<u32>> = pairs.iter().map(|(_, f)| vec![0; f.len()]).collect();
     for (job, cells) in jobs.iter().zip(blocked) {
         let target = match job.b {
             None => &mut alone[job.a],
             Some(b) => {
-                &mut pairs
-                    .iter_mut()
-                    .find(|(k, _)| *k == (job.a, b))
-                    .expect("every robot pair has a factor")
-                    .1
+                let k = pairs
+                    .iter()
+                    .position(|(k, _)| *k == (job.a, b))
+                    .expect("every robot pair has a factor");
+                for (l, &cell) in labels[k].iter_mut().zip(&cells) {
+                    if cell == 1 && *l == 0 {
+                        *l = job.pair as u32 + 1;
+                    }
+                }
+                &mut pairs[k].1
             }
         };
         for (t, cell) in target.iter_mut().zip(cells) {
@@ -158,6 +167,7 @@ pub fn space(c: &Coordination, oracle: &Oracle) -> CoordinationSpace {
         slots,
         alone,
         pairs,
+        labels,
         unproven: unproven.into_inner(),
         distances: measured.into_inner(),
     }

@@ -8,6 +8,7 @@
 //! PNGs are encoded by the `image` crate from our own pixel buffer, so that the same inputs
 //! give the same bytes.
 
+mod coordination;
 mod plots;
 mod raster;
 mod scene;
@@ -15,6 +16,7 @@ mod slice;
 mod volume;
 
 pub use crate::cspace::section::{Section, UNKNOWN};
+pub use coordination::{coordination_diagram, timeline};
 pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, BodyStyle, ClosestPair, View};
 pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};
