@@ -198,8 +198,56 @@ impl Coordination {
         // The paths' headers name the joints; their values the axes' ranges.
         let mut read = Vec::new();
         let mut owner: HashMap<String, usize> = HashMap::new();
+        // JointTrajectory files hold radians and metres: their joints' task units are found
+        // in a first loading of the scene with those joints as axes.
+        let trajectories: Vec<Option<(Vec<String>, Vec<Vec<f64>>)>> = files
+            .iter()
+            .map(|f| is_yaml(f).then(|| read_joint_trajectory(f)).transpose())
+            .collect::<Result<_>>()?;
+        let units = if trajectories.iter().any(Option::is_some) {
+            let mut probe = table.clone();
+            let axes: Vec<toml::Value> = trajectories
+                .iter()
+                .flatten()
+                .flat_map(|(header, _)| header[1..].iter())
+                .map(|j| {
+                    let mut axis = toml::Table::new();
+                    axis.insert("joint".into(), j.clone().into());
+                    axis.insert("step".into(), 1000.into());
+                    toml::Value::Table(axis)
+                })
+                .collect();
+            probe.insert("axis".into(), toml::Value::Array(axes));
+            let text = toml::to_string(&probe).expect("a TOML table serialises");
+            let scene = Scene::from_text(&text, task, options)?;
+            scene
+                .axes()
+                .iter()
+                .map(|a| (a.joint.clone(), a.unit))
+                .collect::<HashMap<_, _>>()
+        } else {
+            HashMap::new()
+        };
         for (k, file) in files.iter().enumerate() {
-            let (header, rows) = crate::scene::read_rows(file)?;
+            let (header, rows) = match &trajectories[k] {
+                Some((header, rows)) => {
+                    let rows = rows
+                        .iter()
+                        .map(|r| {
+                            std::iter::once(r[0])
+                                .chain(
+                                    header[1..]
+                                        .iter()
+                                        .zip(&r[1..])
+                                        .map(|(j, &v)| units[j].from_internal(v)),
+                                )
+                                .collect()
+                        })
+                        .collect();
+                    (header.clone(), rows)
+                }
+                None => crate::scene::read_rows(file)?,
+            };
             let source = file.display().to_string();
             let named = header.first().is_some_and(|h| h == "time" || h == "length");
             let joints: Vec<String> = header.iter().skip(usize::from(named)).cloned().collect();
@@ -411,6 +459,91 @@ impl Coordination {
             .iter()
             .position(|r| axes.iter().any(|a| r.axes.contains(a)))
     }
+}
+
+fn is_yaml(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"))
+}
+
+/// A ROS `trajectory_msgs/JointTrajectory` in YAML, as `ros2 topic echo` prints it (the
+/// first message of several, `---` apart) or MoveIt writes one: a header `time` then its
+/// joints, and a row a point, `time_from_start` in seconds, then positions (radians and
+/// metres). Refuses a point whose positions do not match the joints, and time stamps that
+/// go back.
+fn read_joint_trajectory(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    use saphyr::{Scalar, Yaml};
+    let source = path.display().to_string();
+    let bad = |location: String, message: String| Error::Config { location, message };
+    let text = crate::files::read_text(path)?;
+    let documents =
+        ::xacro::yaml::parse(&text).map_err(|e| bad(source.clone(), format!("not YAML: {e}")))?;
+    let Some(message) = documents
+        .iter()
+        .find(|d| d.as_mapping_get("joint_names").is_some())
+    else {
+        return Err(bad(
+            source,
+            "no `joint_names:`: not a JointTrajectory".into(),
+        ));
+    };
+    let number = |y: &Yaml| match y {
+        Yaml::Value(Scalar::Integer(i)) => Some(*i as f64),
+        Yaml::Value(Scalar::FloatingPoint(f)) => Some(**f),
+        _ => None,
+    };
+    let list = |y: Option<&Yaml<'static>>| match y {
+        Some(Yaml::Sequence(items)) => Some(items.clone()),
+        _ => None,
+    };
+    let names = list(message.as_mapping_get("joint_names"))
+        .ok_or_else(|| bad(source.clone(), "`joint_names` is not a list".into()))?;
+    let mut header = vec!["time".to_string()];
+    for n in &names {
+        header.push(
+            n.as_str()
+                .ok_or_else(|| bad(source.clone(), "a joint name is not a string".into()))?
+                .to_string(),
+        );
+    }
+    let points = list(message.as_mapping_get("points"))
+        .ok_or_else(|| bad(source.clone(), "no `points:` list".into()))?;
+    let mut rows = Vec::new();
+    for (k, point) in points.iter().enumerate() {
+        let at = format!("{source} point {}", k + 1);
+        let positions = list(point.as_mapping_get("positions"))
+            .ok_or_else(|| bad(at.clone(), "no `positions:` list".into()))?;
+        if positions.len() != names.len() {
+            return Err(bad(
+                at,
+                format!("{} positions for {} joints", positions.len(), names.len()),
+            ));
+        }
+        let time = match point.as_mapping_get("time_from_start") {
+            None => 0.0,
+            Some(t) => {
+                let part = |key: &str| t.as_mapping_get(key).and_then(number).unwrap_or(0.0);
+                part("sec") + part("nanosec") * 1e-9 + part("secs") + part("nsecs") * 1e-9
+            }
+        };
+        let mut row = vec![time];
+        for p in &positions {
+            let v = number(p)
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(at.clone(), "a position is not a finite number".into()))?;
+            row.push(v);
+        }
+        if let Some(previous) = rows.last().map(|r: &Vec<f64>| r[0]) {
+            if time < previous {
+                return Err(bad(
+                    at,
+                    format!("time_from_start goes back from {previous} to {time} s: a trajectory's points come in order"),
+                ));
+            }
+        }
+        rows.push(row);
+    }
+    Ok((header, rows))
 }
 
 /// A schedule: every robot's position (slots along its path) after each slot.

@@ -71,3 +71,46 @@ fn robots_whose_paths_end_in_each_other_s_way_are_reported_infeasible() {
         "{stderr}"
     );
 }
+
+/// The example's path of arm `a` as a ROS JointTrajectory (radians), as `ros2 topic echo`
+/// prints one.
+pub fn a_trajectory_yaml(times: [&str; 4]) -> String {
+    let rad = |d: f64| d.to_radians();
+    let mut yaml = String::from("header:\n  stamp:\n    sec: 0\n    nanosec: 0\n  frame_id: ''\njoint_names:\n- a_shoulder\n- a_elbow\npoints:\n");
+    for ((s, e), t) in [(-60.0, 110.0), (-15.0, 20.0), (15.0, -20.0), (60.0, -110.0)]
+        .into_iter()
+        .zip(times)
+    {
+        yaml += &format!(
+            "- positions:\n  - {:?}\n  - {:?}\n  velocities: []\n  accelerations: []\n  effort: []\n  time_from_start:\n    sec: {t}\n    nanosec: 0\n",
+            rad(s),
+            rad(e)
+        );
+    }
+    yaml + "---\n"
+}
+
+#[test]
+fn a_path_given_as_a_ros_joint_trajectory_is_the_same_path() {
+    let f = Fixture::new();
+    let dir = f.path("cell");
+    run_ok(&["example", "coordination", "--out", s(&dir)]);
+    let task = dir.join("task.toml");
+    let by_csv = run_ok(&["coordinate", s(&task)]);
+    std::fs::write(dir.join("a.yaml"), a_trajectory_yaml(["0", "1", "2", "3"])).unwrap();
+    let text = std::fs::read_to_string(&task)
+        .unwrap()
+        .replace("\"a.csv\"", "\"a.yaml\"");
+    std::fs::write(&task, text).unwrap();
+    let by_yaml = run_ok(&["coordinate", s(&task)]);
+    assert!(by_yaml.starts_with("a: "), "{by_yaml}");
+    // The same schedule: its makespan and every wait.
+    let schedule = |t: &str| {
+        t.lines()
+            .filter(|l| l.starts_with("schedule:") || l.contains(" waits at "))
+            .map(|l| l.split(", found in").next().unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    assert!(schedule(&by_csv).len() > 2, "{by_csv}");
+    assert_eq!(schedule(&by_csv), schedule(&by_yaml));
+}

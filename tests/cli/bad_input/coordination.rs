@@ -107,6 +107,43 @@ pub(super) fn coordination_cases() -> Vec<Case> {
             &["coordination.speed", "unknown key"],
         ),
         case(
+            "coordination joint trajectory whose time stamps go back",
+            |f| {
+                let mut a = coordination(f, "task.toml", |t| t.replace("\"a.csv\"", "\"a.yaml\""));
+                std::fs::write(
+                    f.path("cell/a.yaml"),
+                    crate::coordinate::a_trajectory_yaml(["0", "2", "1", "3"]),
+                )
+                .unwrap();
+                a.truncate(2);
+                a
+            },
+            &["a.yaml point 3", "time_from_start goes back from 2 to 1 s"],
+        ),
+        case(
+            "coordination joint trajectory with positions for other joints",
+            |f| {
+                let a = coordination(f, "task.toml", |t| t.replace("\"a.csv\"", "\"a.yaml\""));
+                let yaml = crate::coordinate::a_trajectory_yaml(["0", "1", "2", "3"]).replacen(
+                    "  - -1.0471975511965976\n",
+                    "",
+                    1,
+                );
+                std::fs::write(f.path("cell/a.yaml"), yaml).unwrap();
+                a
+            },
+            &["a.yaml point 1", "1 positions for 2 joints"],
+        ),
+        case(
+            "coordination yaml that is not a joint trajectory",
+            |f| {
+                let a = coordination(f, "task.toml", |t| t.replace("\"a.csv\"", "\"a.yaml\""));
+                std::fs::write(f.path("cell/a.yaml"), "joint_limits:\n  a: {}\n").unwrap();
+                a
+            },
+            &["a.yaml", "no `joint_names:`: not a JointTrajectory"],
+        ),
+        case(
             "coordination output over an input",
             |f| {
                 let mut a = coordination(f, "a.csv", |t| t);
