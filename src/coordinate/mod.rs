@@ -200,7 +200,7 @@ impl Coordination {
         let mut owner: HashMap<String, usize> = HashMap::new();
         // JointTrajectory files hold radians and metres: their joints' task units are found
         // in a first loading of the scene with those joints as axes.
-        let trajectories: Vec<Option<(Vec<String>, Vec<Vec<f64>>)>> = files
+        let trajectories: Vec<Option<Table>> = files
             .iter()
             .map(|f| is_yaml(f).then(|| read_joint_trajectory(f)).transpose())
             .collect::<Result<_>>()?;
@@ -461,6 +461,10 @@ impl Coordination {
     }
 }
 
+/// A path file read: its header (the joints, after a `time` column when it has one) and
+/// its rows.
+type Table = (Vec<String>, Vec<Vec<f64>>);
+
 fn is_yaml(path: &Path) -> bool {
     path.extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"))
@@ -471,7 +475,7 @@ fn is_yaml(path: &Path) -> bool {
 /// joints, and a row a point, `time_from_start` in seconds, then positions (radians and
 /// metres). Refuses a point whose positions do not match the joints, and time stamps that
 /// go back.
-fn read_joint_trajectory(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+fn read_joint_trajectory(path: &Path) -> Result<Table> {
     use saphyr::{Scalar, Yaml};
     let source = path.display().to_string();
     let bad = |location: String, message: String| Error::Config { location, message };
