@@ -1,13 +1,11 @@
 //! `cspace coordinate`: robots on their own paths, when each may move (`crate::coordinate`).
 
 use super::SceneArgs;
-use crate::collision::{Method, Oracle};
 use crate::coordinate::{self, Coordination, ScheduleOutcome};
 use anyhow::Context;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -24,7 +22,6 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let clock = Instant::now();
     let c = Coordination::load(&args.task, &args.scene.options())?;
     if let Some(out) = &args.out {
         let mut inputs = c.scene.input_files().to_vec();
@@ -49,41 +46,27 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             c.dt
         );
     }
-    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
-    let loaded = clock.elapsed().as_secs_f64();
-    let space = coordinate::space(&c, &oracle);
-    let computed = clock.elapsed().as_secs_f64();
+    let report = coordinate::coordinate(&c)?;
+    let space = &report.space;
     let cells: usize = space.pairs.iter().map(|(_, f)| f.len()).sum::<usize>()
         + space.alone.iter().map(Vec::len).sum::<usize>();
+    let blocked = |f: &[u8]| f.iter().filter(|&&x| x == 1).count();
     println!(
         "coordination space: {} factors over {} robots ({} cells, {} blocked, {} of them unproven), {} exact distances, {:.2} s",
         space.pairs.len() + space.alone.len(),
         c.robots.len(),
         cells,
-        space.pairs.iter().map(|(_, f)| f.iter().filter(|&&x| x == 1).count()).sum::<usize>()
-            + space.alone.iter().map(|f| f.iter().filter(|&&x| x == 1).count()).sum::<usize>(),
+        space.pairs.iter().map(|(_, f)| blocked(f)).sum::<usize>()
+            + space.alone.iter().map(|f| blocked(f)).sum::<usize>(),
         space.unproven,
         space.distances,
-        computed - loaded
+        report.seconds.0
     );
-    for (k, r) in c.robots.iter().enumerate() {
-        if let Some(slot) = space.alone[k].iter().position(|&x| x == 1) {
-            anyhow::bail!(
-                "{} is blocked on its own path (by the fixed scene or itself) at {:.2} s: no schedule can help; plan its path again",
-                r.name,
-                slot as f64 * c.dt
-            );
-        }
-    }
-    let sequential: f64 = c.robots.iter().map(|r| r.duration()).sum();
-    let together = c.robots.iter().map(|r| r.duration()).fold(0.0, f64::max);
-    let outcome = coordinate::schedule(&c, &space);
-    let searched = clock.elapsed().as_secs_f64();
-    let s = match outcome {
+    let s = match &report.outcome {
         ScheduleOutcome::Found(s) => s,
         ScheduleOutcome::Infeasible { positions, blocked } => {
             let mut why = String::new();
-            for (k, by) in blocked {
+            for &(k, by) in blocked {
                 let _ = write!(
                     why,
                     "\n  {} at {:.2} s of its path: blocked by {}",
@@ -109,23 +92,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     let makespan = s.makespan(&c);
+    let (together, meeting) = report.together;
     println!(
-        "schedule: makespan {makespan:.2} s ({} slots, found in {:.3} s); one robot after another {sequential:.2} s ({:.2}x); all at once {together:.2} s{}",
+        "schedule: makespan {makespan:.2} s ({} slots, found in {:.3} s); one robot after another {:.2} s ({:.2}x); all at once {together:.2} s{}",
         s.positions.len() - 1,
-        searched - computed,
-        sequential / makespan,
-        match coordinate::uncoordinated(&c, &space) {
-            Ok(_) => ", free".to_string(),
-            Err((slot, meet)) => format!(
+        report.seconds.1,
+        report.sequential,
+        report.sequential / makespan,
+        match meeting {
+            None => ", free".to_string(),
+            Some((slot, meet)) => format!(
                 ", collides{} at {:.2} s",
                 meet.map_or(String::new(), |(a, b)| format!(" ({} and {})", c.robots[a].name, c.robots[b].name)),
                 slot as f64 * c.dt
             ),
         }
     );
-    let locks = coordinate::interlocks(&c, &space, &s);
-    println!("interlocks ({}):", locks.len());
-    for l in &locks {
+    println!("interlocks ({}):", report.interlocks.len());
+    for l in &report.interlocks {
         println!(
             "  {} waits at {:.2} s of its path ({:.2}-{:.2} s){}",
             l.waits,
@@ -138,20 +122,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    let rows = s.rows(&c);
-    let clearance =
-        coordinate::verify_schedule(&c, &oracle, &rows)?.context("no pair is checked")?;
+    let rows = &report.rows;
+    let clearance = report.clearance.as_ref().context("no pair is checked")?;
     println!(
         "verified: {} samples, minimum clearance {:.2} mm between {} and {} at {:.2} s: {}",
         clearance.samples,
         clearance.distance * 1e3,
         clearance.a,
         clearance.b,
-        rows_time(&rows, clearance.along),
+        rows_time(rows, clearance.along),
         if clearance.safe { "safe" } else { "NOT SAFE" }
     );
     if let Some(out) = &args.out {
-        write_out(&c, &space, &s, &locks, out)?;
+        write_out(&c, space, s, &report.interlocks, out)?;
         println!("wrote {}", out.display());
     }
     Ok(if clearance.safe {

@@ -29,7 +29,7 @@ pub use space::{space, CoordinationSpace};
 use crate::collision::Oracle;
 use crate::scene::{LoadOptions, Scene};
 use crate::{Error, Result};
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BTreeMap, BinaryHeap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -86,6 +86,16 @@ impl RobotPath {
     }
 }
 
+/// A path given by a program instead of a file: the robot's joints and its waypoints (task
+/// units, one value a joint).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GivenPath {
+    /// The joints, as a path file's header names them.
+    pub joints: Vec<String>,
+    /// The waypoints.
+    pub waypoints: Vec<Vec<f64>>,
+}
+
 /// A coordination task loaded: the scene and every robot on its path.
 #[derive(Debug, Clone)]
 pub struct Coordination {
@@ -111,6 +121,17 @@ impl Coordination {
     /// joints the paths move as its axes (the others held at their first waypoint's value
     /// or the task's `[joints]`), times every path at top speed and cuts it into slots.
     pub fn load(task: &Path, options: &LoadOptions) -> Result<Coordination> {
+        Coordination::load_with(task, options, &BTreeMap::new())
+    }
+
+    /// [`Coordination::load`], with some paths given instead of read: `given` maps a path as
+    /// the task names it (`a.csv`) to its joints and waypoints (task units), so that a
+    /// program (Python, with arrays) needs no file for them.
+    pub fn load_with(
+        task: &Path,
+        options: &LoadOptions,
+        given: &BTreeMap<String, GivenPath>,
+    ) -> Result<Coordination> {
         let text = crate::files::read_text(task)?;
         let field = |field: String, message: String| Error::TaskField {
             path: task.into(),
@@ -174,6 +195,7 @@ impl Coordination {
             ));
         }
         let mut files = Vec::new();
+        let mut named = Vec::new();
         for (k, axis) in axes.iter().enumerate() {
             let at = |key: &str| format!("axis[{}].{key}", k + 1);
             let Some(entry) = axis.as_table() else {
@@ -194,6 +216,16 @@ impl Coordination {
                 ));
             };
             files.push(dir.join(path));
+            named.push(path.to_string());
+        }
+        if let Some(unused) = given.keys().find(|k| !named.contains(k)) {
+            return Err(field(
+                "axis".into(),
+                format!(
+                    "a path `{unused}` is given, but no axis names it (they name {})",
+                    named.join(", ")
+                ),
+            ));
         }
         // The paths' headers name the joints; their values the axes' ranges.
         let mut read = Vec::new();
@@ -202,7 +234,12 @@ impl Coordination {
         // in a first loading of the scene with those joints as axes.
         let trajectories: Vec<Option<Table>> = files
             .iter()
-            .map(|f| is_yaml(f).then(|| read_joint_trajectory(f)).transpose())
+            .zip(&named)
+            .map(|(f, n)| {
+                (is_yaml(f) && !given.contains_key(n))
+                    .then(|| read_joint_trajectory(f))
+                    .transpose()
+            })
             .collect::<Result<_>>()?;
         let units = if trajectories.iter().any(Option::is_some) {
             let mut probe = table.clone();
@@ -246,7 +283,10 @@ impl Coordination {
                         .collect();
                     (header.clone(), rows)
                 }
-                None => crate::scene::read_rows(file)?,
+                None => match given.get(&named[k]) {
+                    Some(g) => (g.joints.clone(), g.waypoints.clone()),
+                    None => crate::scene::read_rows(file)?,
+                },
             };
             let source = file.display().to_string();
             let named = header.first().is_some_and(|h| h == "time" || h == "length");
@@ -915,12 +955,15 @@ pub fn interlocks(c: &Coordination, space: &CoordinationSpace, s: &Schedule) -> 
     out
 }
 
+/// Where robots meet: a slot, and the two robots (when a pair, not one robot alone).
+pub type Meeting = (usize, Option<(usize, usize)>);
+
 /// The schedule of every robot at top speed from the start, none waiting, if it is free;
 /// otherwise the first slot where it is not and the robots that meet there.
 pub fn uncoordinated(
     c: &Coordination,
     space: &CoordinationSpace,
-) -> std::result::Result<Schedule, (usize, Option<(usize, usize)>)> {
+) -> std::result::Result<Schedule, Meeting> {
     let n = c.robots.len();
     let longest = c.robots.iter().map(|r| r.slots).max().unwrap_or(0);
     let mut positions = Vec::new();
@@ -943,6 +986,74 @@ pub fn uncoordinated(
     Ok(Schedule {
         positions,
         dt: c.dt,
+    })
+}
+
+/// Everything a coordination answers, as `cspace coordinate` and Python's
+/// `cspace.coordinate` report it.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// The coordination space.
+    pub space: CoordinationSpace,
+    /// The schedule search's end.
+    pub outcome: ScheduleOutcome,
+    /// The schedule's waits (empty without a schedule).
+    pub interlocks: Vec<Interlock>,
+    /// The schedule's rows (time, the scene's configuration; empty without a schedule).
+    pub rows: Vec<(f64, Vec<f64>)>,
+    /// The schedule replayed with exact distances.
+    pub clearance: Option<crate::verify::Clearance>,
+    /// Every robot one after another (s).
+    pub sequential: f64,
+    /// Every robot at once, none waiting (s), and whether that collides: the slot and the
+    /// robots that meet there.
+    pub together: (f64, Option<Meeting>),
+    /// Seconds the coordination space and the schedule search took.
+    pub seconds: (f64, f64),
+}
+
+/// The coordination of `c`: its space by the exact surfaces, the schedule, its interlocks
+/// and its replay. A robot blocked on its own path (by the fixed scene or itself) is refused:
+/// no schedule can help it.
+pub fn coordinate(c: &Coordination) -> Result<Report> {
+    let clock = std::time::Instant::now();
+    let oracle = Oracle::new(c.scene.clone(), crate::verify::DEFAULT_METHOD);
+    let space = space(c, &oracle);
+    let computed = clock.elapsed().as_secs_f64();
+    for (k, r) in c.robots.iter().enumerate() {
+        if let Some(slot) = space.alone[k].iter().position(|&x| x == 1) {
+            return Err(Error::Config {
+                location: r.file.display().to_string(),
+                message: format!(
+                    "{} is blocked on its own path (by the fixed scene or itself) at {:.2} s: no schedule can help; plan its path again",
+                    r.name,
+                    slot as f64 * c.dt
+                ),
+            });
+        }
+    }
+    let outcome = schedule(c, &space);
+    let searched = clock.elapsed().as_secs_f64() - computed;
+    let (interlocks, rows, clearance) = match &outcome {
+        ScheduleOutcome::Found(s) => {
+            let rows = s.rows(c);
+            let clearance = verify_schedule(c, &oracle, &rows)?;
+            (interlocks(c, &space, s), rows, clearance)
+        }
+        _ => (Vec::new(), Vec::new(), None),
+    };
+    Ok(Report {
+        sequential: c.robots.iter().map(|r| r.duration()).sum(),
+        together: (
+            c.robots.iter().map(|r| r.duration()).fold(0.0, f64::max),
+            uncoordinated(c, &space).err(),
+        ),
+        space,
+        outcome,
+        interlocks,
+        rows,
+        clearance,
+        seconds: (computed, searched),
     })
 }
 
