@@ -33,7 +33,9 @@ from ._cspace import (
     XacroError,
     __version__,
     compare,
+    coordinate,
     load,
+    write_coordination_example,
     write_example,
 )
 
@@ -57,6 +59,8 @@ __all__ = [
     "XacroError",
     "__version__",
     "compare",
+    "coordinate",
     "load",
+    "write_coordination_example",
     "write_example",
 ]

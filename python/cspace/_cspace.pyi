@@ -181,5 +181,15 @@ def read_store_box(path: _Path, array: str, starts: Sequence[int], stops: Sequen
 
 def compare(first: CSpace, second: CSpace) -> dict[str, Any]:
     """Where two C-spaces over the same grid differ, cell counts and per pair."""
+def coordinate(
+    task: _Path,
+    paths: Optional[dict[str, tuple[Sequence[str], Any]]] = None,
+    package_paths: Optional[Sequence[_Path]] = None,
+    xacro_args: Optional[dict[str, str]] = None,
+) -> dict[str, Any]:
+    """Robots on their own paths: the coordination space, the fewest-slot schedule, its
+    interlocks and its replay; some paths may be given as (joints, waypoints) arrays."""
+def write_coordination_example(directory: _Path, arms: int = 3) -> str:
+    """Writes the coordination example (arms round a table, each on its own path)."""
 def write_example(directory: _Path) -> str:
     """Writes the paper's double-turret example into directory; returns the task's path."""

@@ -5,6 +5,7 @@
 //! [`cspace::Error`].
 
 mod calls;
+mod coordination;
 mod cspace_class;
 mod errors;
 mod scene;
@@ -134,6 +135,11 @@ fn _cspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scene>()?;
     m.add_class::<CSpace>()?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(coordination::coordinate, m)?)?;
+    m.add_function(wrap_pyfunction!(
+        coordination::write_coordination_example,
+        m
+    )?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_store_box, m)?)?;
     m.add_function(wrap_pyfunction!(_cspace_from_npz, m)?)?;

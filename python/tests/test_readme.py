@@ -53,7 +53,7 @@ def test_the_package_readme_examples_run_as_written(tmp_path):
     pytest.importorskip("dask.distributed")
     text = open(os.path.join(ROOT, "python", "README.md")).read()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert len(blocks) == 3
+    assert len(blocks) == 4
     outputs = []
     for k, block in enumerate(blocks):
         script = tmp_path / f"example{k}.py"
@@ -68,3 +68,4 @@ def test_the_package_readme_examples_run_as_written(tmp_path):
     distances, _ = scene.query([[40, -10, 160, 16], [264, 0, 10, -10], [100, 20, 200, 30], [0, 0, 180, 0]])
     assert clearances == [float(d) for d in distances.min(axis=1)]
     assert outputs[2].startswith("(180, 36, 180, 36)")
+    assert outputs[3].startswith("found ") and "(53, 53)" in outputs[3]

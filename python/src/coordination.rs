@@ -1,0 +1,160 @@
+//! `cspace.coordinate`: robots on their own paths (the library's `coordinate`), as a dict of
+//! numbers, lists and numpy arrays.
+
+use crate::calls::{load_options, off_the_gil, to_python};
+use crate::errors::raise;
+use cspace::coordinate::{Coordination, GivenPath, ScheduleOutcome};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+/// Robots that each follow a path of their own: when each may move so that they never meet.
+///
+/// `task` is a coordination task (its axes are paths, `[[axis]] path = "a.csv"`); `paths`
+/// may give some of them as arrays instead of files: `{"a.csv": (["a_shoulder", "a_elbow"],
+/// waypoints)}`, the waypoints an `(n, joints)` array in task units. Returns a dict:
+/// "robots" (name, joints, duration at top speed, slots), "dt", "factors" (per robot pair
+/// "a--b", a `uint8` array over the two robots' slots, 1 where blocked), "alone", "unproven",
+/// "status" ("found", "infeasible", "limit-reached"), "sequential" and "together" (the times
+/// of one robot after another and of all at once) with "together_collides"; when found,
+/// "makespan", "schedule" (each slot's positions, `(slots + 1, robots)`), "times" and
+/// "configs" (the trajectory of all robots, every axis), "axes", "interlocks" and
+/// "clearance" (the schedule replayed with exact distances); when infeasible, "positions"
+/// and "blocked" (robot, and the robot that blocks it or None).
+#[pyfunction]
+#[pyo3(signature = (task, paths=None, package_paths=None, xacro_args=None))]
+pub(crate) fn coordinate<'py>(
+    py: Python<'py>,
+    task: PathBuf,
+    paths: Option<BTreeMap<String, (Vec<String>, Bound<'py, PyAny>)>>,
+    package_paths: Option<Vec<PathBuf>>,
+    xacro_args: Option<BTreeMap<String, String>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut given = BTreeMap::new();
+    for (name, (joints, waypoints)) in paths.unwrap_or_default() {
+        let array = py
+            .import("numpy")?
+            .call_method1("ascontiguousarray", (waypoints, "float64"))?
+            .cast_into::<PyArrayDyn<f64>>()?;
+        let shape = array.shape().to_vec();
+        if shape.len() != 2 || shape[1] != joints.len() {
+            return Err(raise(cspace::Error::Config {
+                location: format!("paths[{name:?}]"),
+                message: format!(
+                    "an array of shape {shape:?}: give (waypoints, {}), a column a joint",
+                    joints.len()
+                ),
+            }));
+        }
+        let flat = array.readonly().as_slice()?.to_vec();
+        let waypoints = flat.chunks(shape[1].max(1)).map(<[f64]>::to_vec).collect();
+        given.insert(name, GivenPath { joints, waypoints });
+    }
+    let options = load_options(package_paths, xacro_args, None);
+    let cancel = AtomicBool::new(false);
+    let (c, report) = off_the_gil(
+        py,
+        &cancel,
+        || {
+            let c = Coordination::load_with(&task, &options, &given)?;
+            let report = cspace::coordinate::coordinate(&c)?;
+            Ok((c, report))
+        },
+        |_| Ok(()),
+    )?;
+    let out = PyDict::new(py);
+    let robots: Vec<serde_json::Value> = c
+        .robots
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "name": r.name,
+                "file": r.file,
+                "joints": r.axes.iter().map(|&a| c.scene.axes()[a].joint.clone()).collect::<Vec<_>>(),
+                "duration": r.duration(),
+                "slots": r.slots,
+            })
+        })
+        .collect();
+    out.set_item("robots", to_python(py, &robots)?)?;
+    out.set_item("dt", c.dt)?;
+    let space = &report.space;
+    let factors = PyDict::new(py);
+    for ((a, b), cells) in &space.pairs {
+        let array =
+            PyArray::from_vec(py, cells.clone()).reshape(vec![space.slots[*a], space.slots[*b]])?;
+        factors.set_item(
+            format!("{}--{}", c.robots[*a].name, c.robots[*b].name),
+            array,
+        )?;
+    }
+    out.set_item("factors", factors)?;
+    let alone = PyDict::new(py);
+    for (r, cells) in c.robots.iter().zip(&space.alone) {
+        alone.set_item(&r.name, PyArray::from_vec(py, cells.clone()))?;
+    }
+    out.set_item("alone", alone)?;
+    out.set_item("unproven", space.unproven)?;
+    out.set_item("sequential", report.sequential)?;
+    out.set_item("together", report.together.0)?;
+    out.set_item("together_collides", report.together.1.is_some())?;
+    match &report.outcome {
+        ScheduleOutcome::Found(s) => {
+            out.set_item("status", "found")?;
+            out.set_item("makespan", s.makespan(&c))?;
+            let flat: Vec<i64> = s.positions.iter().flatten().map(|&p| p as i64).collect();
+            out.set_item(
+                "schedule",
+                PyArray::from_vec(py, flat).reshape(vec![s.positions.len(), c.robots.len()])?,
+            )?;
+            let axes = c.scene.axes().len();
+            out.set_item(
+                "times",
+                PyArray::from_vec(py, report.rows.iter().map(|r| r.0).collect()),
+            )?;
+            let flat: Vec<f64> = report
+                .rows
+                .iter()
+                .flat_map(|r| r.1.iter().copied())
+                .collect();
+            out.set_item(
+                "configs",
+                PyArray::from_vec(py, flat).reshape(vec![report.rows.len(), axes])?,
+            )?;
+            out.set_item("axes", c.scene.axis_names())?;
+            out.set_item("interlocks", to_python(py, &report.interlocks)?)?;
+            out.set_item("clearance", to_python(py, &report.clearance)?)?;
+        }
+        ScheduleOutcome::Infeasible { positions, blocked } => {
+            out.set_item("status", "infeasible")?;
+            out.set_item("positions", positions.clone())?;
+            let named: Vec<(String, Option<String>)> = blocked
+                .iter()
+                .map(|&(k, by)| {
+                    (
+                        c.robots[k].name.clone(),
+                        by.map(|r| c.robots[r].name.clone()),
+                    )
+                })
+                .collect();
+            out.set_item("blocked", named)?;
+        }
+        ScheduleOutcome::LimitReached { states } => {
+            out.set_item("status", "limit-reached")?;
+            out.set_item("states", *states)?;
+        }
+    }
+    Ok(out)
+}
+
+/// Writes the coordination example (`arms` arms round a table, each on its own path) into
+/// `directory` and returns the task file's path.
+#[pyfunction]
+#[pyo3(signature = (directory, arms=3))]
+pub(crate) fn write_coordination_example(directory: PathBuf, arms: usize) -> PyResult<PathBuf> {
+    let files = cspace::scene::example::write_coordination(&directory, arms).map_err(raise)?;
+    Ok(files.task)
+}

@@ -1,0 +1,56 @@
+"""`cspace.coordinate`: robots on their own paths, from Python, paths from files or arrays."""
+import numpy as np
+import pytest
+
+import cspace
+
+A_PATH = np.array([[-60, 110], [-15, 20], [15, -20], [60, -110]], float)
+
+
+@pytest.fixture(scope="module")
+def example(tmp_path_factory):
+    return cspace.write_coordination_example(tmp_path_factory.mktemp("cell") / "cell")
+
+
+def test_the_example_is_scheduled_safe_and_faster_than_one_after_another(example):
+    r = cspace.coordinate(example)
+    assert r["status"] == "found"
+    assert r["together_collides"] and r["makespan"] < r["sequential"]
+    assert set(r["factors"]) == {"a--b", "a--c", "b--c"}
+    slots = [robot["slots"] for robot in r["robots"]]
+    assert r["factors"]["a--b"].shape == (slots[0], slots[1]) and r["factors"]["a--b"].dtype == np.uint8
+    schedule = r["schedule"]
+    assert (schedule[0] == 0).all() and list(schedule[-1]) == slots
+    steps = np.diff(schedule, axis=0)
+    assert ((steps == 0) | (steps == 1)).all() and (steps.sum(axis=1) > 0).all()
+    # Every slot's boxes free in every pair's factor: a moving robot's slot ahead, a waiting
+    # one's box ahead of it too (its last at its end).
+    for before, after in zip(schedule[:-1], schedule[1:]):
+        boxes = [p if q > p else min(p, s - 1) for p, q, s in zip(before, after, slots)]
+        for name, factor in r["factors"].items():
+            a, b = ("abc".index(name[0]), "abc".index(name[-1]))
+            assert factor[boxes[a], boxes[b]] == 0, (name, before, after)
+    assert r["clearance"]["safe"] and r["clearance"]["distance"] > 0.01
+    assert r["configs"].shape == (len(r["times"]), len(r["axes"]))
+    assert any(lock["for_robot"] for lock in r["interlocks"])
+
+
+def test_a_path_given_as_an_array_is_the_path_of_the_file(example):
+    by_file = cspace.coordinate(example)
+    by_array = cspace.coordinate(example, paths={"a.csv": (["a_shoulder", "a_elbow"], A_PATH)})
+    assert by_array["makespan"] == by_file["makespan"]
+    assert np.array_equal(by_array["schedule"], by_file["schedule"])
+    for name, factor in by_file["factors"].items():
+        assert np.array_equal(by_array["factors"][name], factor), name
+
+
+@pytest.mark.parametrize("paths, error, says", [
+    ({"z.csv": (["a_shoulder", "a_elbow"], A_PATH)}, cspace.TaskError, "no axis names it"),
+    ({"a.csv": (["a_shoulder", "a_elbow"], A_PATH[:1])}, cspace.ConfigError, "a path needs two or more"),
+    ({"a.csv": (["a_shoulder", "a_elbow"], A_PATH[:, :1])}, cspace.ConfigError, "a column a joint"),
+    ({"a.csv": (["a_shoulder", "a_elbow"], A_PATH * 3)}, cspace.ConfigError, "outside the joint's limits"),
+    ({"a.csv": (["a_shoulder", "a_elbow"], np.full((2, 2), np.nan))}, cspace.ConfigError, "not a finite number"),
+])
+def test_bad_paths_are_refused_with_the_path_named(example, paths, error, says):
+    with pytest.raises(error, match=says):
+        cspace.coordinate(example, paths=paths)
