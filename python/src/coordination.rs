@@ -11,6 +11,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
+/// A path given as an array: its joints, and its `(waypoints, joints)` array.
+type GivenArray<'py> = (Vec<String>, Bound<'py, PyAny>);
+
 /// Robots that each follow a path of their own: when each may move so that they never meet.
 ///
 /// `task` is a coordination task (its axes are paths, `[[axis]] path = "a.csv"`); `paths`
@@ -29,7 +32,7 @@ use std::sync::atomic::AtomicBool;
 pub(crate) fn coordinate<'py>(
     py: Python<'py>,
     task: PathBuf,
-    paths: Option<BTreeMap<String, (Vec<String>, Bound<'py, PyAny>)>>,
+    paths: Option<BTreeMap<String, GivenArray<'py>>>,
     package_paths: Option<Vec<PathBuf>>,
     xacro_args: Option<BTreeMap<String, String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
