@@ -17,7 +17,7 @@ pub struct Profile {
 }
 
 /// A rest-to-rest trapezoid over distance 1: (time to cruise, cruise time, peak speed).
-fn trapezoid(v: f64, a: f64) -> (f64, f64, f64) {
+pub(crate) fn trapezoid(v: f64, a: f64) -> (f64, f64, f64) {
     let ramp = v / a;
     if a * ramp * ramp >= 1.0 {
         // Never reaches v: a triangle.
@@ -28,7 +28,7 @@ fn trapezoid(v: f64, a: f64) -> (f64, f64, f64) {
     }
 }
 
-fn s_at(t: f64, (ramp, cruise, peak): (f64, f64, f64)) -> f64 {
+pub(crate) fn s_at(t: f64, (ramp, cruise, peak): (f64, f64, f64)) -> f64 {
     let a = peak / ramp;
     if t <= ramp {
         0.5 * a * t * t

@@ -24,7 +24,7 @@ type GivenArray<'py> = (Vec<String>, Bound<'py, PyAny>);
 /// "status" ("found", "infeasible", "limit-reached"), "sequential" and "together" (the times
 /// of one robot after another and of all at once) with "together_collides"; when found,
 /// "makespan", "schedule" (each slot's positions, `(slots + 1, robots)`), "times" and
-/// "configs" (the trajectory of all robots, every axis), "axes", "interlocks" and
+/// "configs" (the trajectory of all robots, every axis, every quarter slot), "axes", "interlocks" and
 /// "clearance" (the schedule replayed with exact distances); when infeasible, "positions"
 /// and "blocked" (robot, and the robot that blocks it or None).
 #[pyfunction]
@@ -114,18 +114,15 @@ pub(crate) fn coordinate<'py>(
                 PyArray::from_vec(py, flat).reshape(vec![s.positions.len(), c.robots.len()])?,
             )?;
             let axes = c.scene.axes().len();
+            let rows = &report.rows;
             out.set_item(
                 "times",
-                PyArray::from_vec(py, report.rows.iter().map(|r| r.0).collect()),
+                PyArray::from_vec(py, rows.iter().map(|r| r.0).collect()),
             )?;
-            let flat: Vec<f64> = report
-                .rows
-                .iter()
-                .flat_map(|r| r.1.iter().copied())
-                .collect();
+            let flat: Vec<f64> = rows.iter().flat_map(|r| r.1.iter().copied()).collect();
             out.set_item(
                 "configs",
-                PyArray::from_vec(py, flat).reshape(vec![report.rows.len(), axes])?,
+                PyArray::from_vec(py, flat).reshape(vec![rows.len(), axes])?,
             )?;
             out.set_item("axes", c.scene.axis_names())?;
             out.set_item("interlocks", to_python(py, &report.interlocks)?)?;

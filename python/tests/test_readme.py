@@ -68,4 +68,4 @@ def test_the_package_readme_examples_run_as_written(tmp_path):
     distances, _ = scene.query([[40, -10, 160, 16], [264, 0, 10, -10], [100, 20, 200, 30], [0, 0, 180, 0]])
     assert clearances == [float(d) for d in distances.min(axis=1)]
     assert outputs[2].startswith("(180, 36, 180, 36)")
-    assert outputs[3].startswith("found ") and "(53, 53)" in outputs[3]
+    assert outputs[3].startswith("found ") and "(74, 74)" in outputs[3]

@@ -36,7 +36,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .map(|&a| c.scene.axes()[a].joint.as_str())
             .collect();
         println!(
-            "{}: {} ({}), {} waypoints, {:.2} s at top speed, {} slots of {} s",
+            "{}: {} ({}), {} waypoints, {:.2} s on its own (at rest at each waypoint), {} slots of at most {} s",
             r.name,
             r.file.display(),
             joints.join(", "),
@@ -71,12 +71,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     why,
                     "\n  {} at {:.2} s of its path: blocked by {}",
                     c.robots[k].name,
-                    positions[k] as f64 * c.dt,
+                    c.robots[k].slot_time(positions[k] as f64),
                     match by {
                         Some(r) => format!(
                             "{} at {:.2} s of its path",
                             c.robots[r].name,
-                            positions[r] as f64 * c.dt
+                            c.robots[r].slot_time(positions[r] as f64)
                         ),
                         None => "the fixed scene or itself".into(),
                     }
@@ -94,8 +94,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let makespan = s.makespan(&c);
     let (together, meeting) = report.together;
     println!(
-        "schedule: makespan {makespan:.2} s ({} slots, found in {:.3} s); one robot after another {:.2} s ({:.2}x); all at once {together:.2} s{}",
+        "schedule: makespan {makespan:.2} s ({} slots{}, found in {:.3} s); one robot after another {:.2} s ({:.2}x); all at once {together:.2} s{}",
         s.positions.len() - 1,
+        if s.bound > 1.0 {
+            format!(", at most {}x the fewest", s.bound)
+        } else {
+            String::new()
+        },
         report.seconds.1,
         report.sequential,
         report.sequential / makespan,
@@ -134,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if clearance.safe { "safe" } else { "NOT SAFE" }
     );
     if let Some(out) = &args.out {
-        write_out(&c, space, s, &report.interlocks, out)?;
+        write_out(&c, space, s, &report.rows, &report.interlocks, out)?;
         println!("wrote {}", out.display());
     }
     Ok(if clearance.safe {
@@ -157,6 +162,7 @@ fn write_out(
     c: &Coordination,
     space: &coordinate::CoordinationSpace,
     s: &coordinate::Schedule,
+    rows: &[(f64, Vec<f64>)],
     locks: &[coordinate::Interlock],
     out: &std::path::Path,
 ) -> anyhow::Result<()> {
@@ -167,13 +173,17 @@ fn write_out(
     };
     let axes = c.scene.axis_names();
     let mut all = format!("time,{}\n", axes.join(","));
-    for (t, q) in s.rows(c) {
-        let _ = writeln!(all, "{t:?},{}", join(&q));
+    for (t, q) in rows {
+        let _ = writeln!(all, "{t:?},{}", join(q));
     }
     write("schedule.csv", all)?;
-    for (k, r) in c.robots.iter().enumerate() {
+    // What a controller runs, every quarter slot.
+    for r in &c.robots {
         let joints: Vec<&str> = r.axes.iter().map(|&a| axes[a]).collect();
-        let rows = s.robot_rows(c, k);
+        let rows: Vec<(f64, Vec<f64>)> = rows
+            .iter()
+            .map(|(t, q)| (*t, r.axes.iter().map(|&a| q[a]).collect()))
+            .collect();
         let mut csv = format!("time,{}\n", joints.join(","));
         for (t, q) in &rows {
             let _ = writeln!(csv, "{t:?},{}", join(q));

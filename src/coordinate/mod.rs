@@ -50,9 +50,16 @@ pub struct RobotPath {
     pub axes: Vec<usize>,
     /// The waypoints, task units over `axes`.
     pub waypoints: Vec<Vec<f64>>,
-    /// When each waypoint is reached at top speed (s), from 0.
+    /// When each waypoint is reached on its own timing (s), from 0: each straight segment
+    /// from rest to rest with the trapezoid its joints share, within their velocity and
+    /// acceleration limits, so that the robot may wait at any waypoint and only there.
     pub times: Vec<f64>,
-    /// Slots to run the whole path: the last one may be partly spent.
+    /// Each segment's trapezoid over its length (time to cruise, cruise time, peak rate).
+    pub shapes: Vec<(f64, f64, f64)>,
+    /// The slot each segment starts at: segment `k` is cut into slots of equal time, no
+    /// longer than `dt`, from `first_slots[k]` to `first_slots[k + 1]`.
+    pub first_slots: Vec<usize>,
+    /// Slots to run the whole path.
     pub slots: usize,
 }
 
@@ -67,12 +74,7 @@ impl RobotPath {
             return self.waypoints[last].clone();
         }
         let k = self.times.partition_point(|&w| w <= t).min(last) - 1;
-        let span = self.times[k + 1] - self.times[k];
-        let f = if span > 0.0 {
-            (t - self.times[k]) / span
-        } else {
-            1.0
-        };
+        let f = crate::profile::s_at(t - self.times[k], self.shapes[k]).clamp(0.0, 1.0);
         self.waypoints[k]
             .iter()
             .zip(&self.waypoints[k + 1])
@@ -80,7 +82,30 @@ impl RobotPath {
             .collect()
     }
 
-    /// The time (s) its path takes at top speed.
+    /// Where (s along its own timing) the robot is `p` slots along, `p` fractional: each
+    /// slot of a segment covers an equal share of the segment's time.
+    pub fn slot_time(&self, p: f64) -> f64 {
+        let k = self
+            .first_slots
+            .partition_point(|&f| f as f64 <= p)
+            .clamp(1, self.times.len() - 1)
+            - 1;
+        let (first, next) = (self.first_slots[k] as f64, self.first_slots[k + 1] as f64);
+        let share = if next > first {
+            ((p - first) / (next - first)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        self.times[k] + (self.times[k + 1] - self.times[k]) * share
+    }
+
+    /// Whether the robot is at rest `p` slots along (at a waypoint): the only places it may
+    /// wait.
+    pub fn rests_at(&self, p: usize) -> bool {
+        self.first_slots.binary_search(&p).is_ok()
+    }
+
+    /// The time (s) its path takes on its own timing.
     pub fn duration(&self) -> f64 {
         self.times[self.times.len() - 1]
     }
@@ -427,9 +452,10 @@ impl Coordination {
         })?;
         let scene = Arc::new(scene);
         let (speeds, _) = crate::planning::axis_speeds(&scene, None);
+        let accels = crate::planning::axis_accelerations(&scene, None);
         let mut robots = Vec::new();
         let mut next_axis = 0;
-        for (k, ((joints, waypoints), mine)) in read.into_iter().zip(moving).enumerate() {
+        for (k, ((_, waypoints), mine)) in read.into_iter().zip(moving).enumerate() {
             let file = &files[k];
             let axes: Vec<usize> = (next_axis..next_axis + mine.len()).collect();
             next_axis += mine.len();
@@ -446,16 +472,36 @@ impl Coordination {
                 scene.check_config(&config, &format!("{} waypoint {}", file.display(), row + 1))?;
             }
             let mut times = vec![0.0];
+            let mut shapes = Vec::new();
             for pair in waypoints.windows(2) {
-                let step = axes
-                    .iter()
-                    .zip(pair[0].iter().zip(&pair[1]))
-                    .map(|(&a, (x, y))| (y - x).abs() / speeds[a])
-                    .fold(0.0, f64::max);
-                times.push(times[times.len() - 1] + step);
+                let limit = |limits: &[f64], share: f64| {
+                    axes.iter()
+                        .zip(pair[0].iter().zip(&pair[1]))
+                        .filter(|(_, (x, y))| x != y)
+                        .map(|(&a, (x, y))| share * limits[a] / (y - x).abs())
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let shape = if pair[0] == pair[1] {
+                    (0.0, 0.0, 1.0)
+                } else {
+                    crate::profile::trapezoid(limit(&speeds, 1.0), limit(&accels, 1.0))
+                };
+                times.push(times[times.len() - 1] + 2.0 * shape.0 + shape.1);
+                shapes.push(shape);
             }
-            let duration = times[times.len() - 1];
-            let slots = (duration / dt).ceil() as usize;
+            if axes.is_empty() {
+                return Err(Error::Config {
+                    location: file.display().to_string(),
+                    message: "the path moves none of its joints".into(),
+                });
+            }
+            let mut first_slots = vec![0];
+            for w in times.windows(2) {
+                let n = ((w[1] - w[0]) / dt).ceil() as usize;
+                first_slots
+                    .push(first_slots[first_slots.len() - 1] + n.max(usize::from(w[1] > w[0])));
+            }
+            let slots = first_slots[first_slots.len() - 1];
             if slots > MAX_SLOTS {
                 return Err(Error::TooLarge {
                     what: format!("the path {}", file.display()),
@@ -464,7 +510,6 @@ impl Coordination {
                     advice: "give a longer [coordination] dt".into(),
                 });
             }
-            let _ = joints;
             robots.push(RobotPath {
                 name: file.file_stem().map_or_else(
                     || format!("robot{}", k + 1),
@@ -474,6 +519,8 @@ impl Coordination {
                 axes,
                 waypoints,
                 times,
+                shapes,
+                first_slots,
                 slots: slots.max(1),
             });
         }
@@ -597,62 +644,46 @@ pub struct Schedule {
     pub positions: Vec<Vec<usize>>,
     /// Seconds a slot.
     pub dt: f64,
+    /// How many times the fewest slots it may take at most: 1 when the search proved it the
+    /// fewest, more when that search ran out of states and a weighted one answered.
+    pub bound: f64,
 }
 
 impl Schedule {
     /// The time (s) from the first start to the last robot's end.
     pub fn makespan(&self, c: &Coordination) -> f64 {
-        // A robot's last slot is partly spent: it arrives when its path ends within it.
-        c.robots
-            .iter()
-            .enumerate()
-            .map(|(k, r)| {
-                let arrived = self
-                    .positions
-                    .iter()
-                    .position(|p| p[k] == r.slots)
-                    .unwrap_or(0);
-                arrived.saturating_sub(1) as f64 * self.dt + r.duration()
-                    - (r.slots - 1) as f64 * self.dt
-            })
-            .fold(0.0, f64::max)
+        // A robot's last slot ends where its path does.
+        let arrived = |k: usize| {
+            self.positions
+                .iter()
+                .position(|p| p[k] == c.robots[k].slots)
+                .unwrap_or(0)
+        };
+        (0..c.robots.len()).map(arrived).max().unwrap_or(0) as f64 * self.dt
     }
 
-    /// The time-stamped trajectory of every robot: rows of (time, the scene's configuration),
-    /// one at every slot's start and one wherever a moving robot passes a waypoint within a
-    /// slot, so that between rows every joint moves linearly in time.
+    /// The time-stamped trajectory of every robot: rows of (time, the scene's configuration)
+    /// every quarter slot, each robot where its own timing puts it (a waiting one at rest at
+    /// a waypoint).
     pub fn rows(&self, c: &Coordination) -> Vec<(f64, Vec<f64>)> {
         let mut rows = Vec::new();
+        let at = |from: &[usize], to: &[usize], f: f64| -> Vec<f64> {
+            c.robots
+                .iter()
+                .enumerate()
+                .map(|(k, r)| r.slot_time(from[k] as f64 + (to[k] - from[k]) as f64 * f))
+                .collect()
+        };
         for (k, w) in self.positions.windows(2).enumerate() {
-            let start = k as f64 * self.dt;
-            let along = |f: f64| -> Vec<f64> {
-                w[0].iter()
-                    .zip(&w[1])
-                    .map(|(&a, &b)| (a as f64 + (b - a) as f64 * f) * self.dt)
-                    .collect()
-            };
-            let mut cuts = vec![0.0];
-            for (r, robot) in c.robots.iter().enumerate() {
-                if w[1][r] > w[0][r] {
-                    let t0 = w[0][r] as f64 * self.dt;
-                    for &t in &robot.times {
-                        if t > t0 && t < t0 + self.dt {
-                            cuts.push((t - t0) / self.dt);
-                        }
-                    }
-                }
-            }
-            cuts.sort_by(f64::total_cmp);
-            cuts.dedup();
-            for f in cuts {
-                rows.push((start + f * self.dt, c.config_at(&along(f))));
+            for q in 0..4 {
+                let f = q as f64 / 4.0;
+                rows.push(((k as f64 + f) * self.dt, c.config_at(&at(&w[0], &w[1], f))));
             }
         }
         let last = &self.positions[self.positions.len() - 1];
-        let times: Vec<f64> = last.iter().map(|&p| p as f64 * self.dt).collect();
         rows.push((
             (self.positions.len() - 1) as f64 * self.dt,
-            c.config_at(&times),
+            c.config_at(&at(last, last, 0.0)),
         ));
         rows
     }
@@ -719,8 +750,17 @@ impl PartialOrd for Open {
 /// boxes the move sweeps (a waiting robot's box is the one ahead of it). The heuristic, the
 /// most slots any robot has left, never overestimates: the schedule has the fewest slots.
 pub fn schedule(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
-    match search(c, space) {
-        ScheduleOutcome::Found(s) => ScheduleOutcome::Found(compact(space, s)),
+    // Past MAX_STATES the fewest slots are given up for a schedule within a known factor of
+    // them (weighted A*: f = g + w h finds one of at most w times the fewest).
+    let mut outcome = search(c, space, 1);
+    for weight in [2, 4, 16] {
+        if !matches!(outcome, ScheduleOutcome::LimitReached { .. }) {
+            break;
+        }
+        outcome = search(c, space, weight);
+    }
+    match outcome {
+        ScheduleOutcome::Found(s) => ScheduleOutcome::Found(compact(c, space, s)),
         other => other,
     }
 }
@@ -753,11 +793,11 @@ fn moving_mask(from: &[usize], to: &[usize]) -> u32 {
 
 /// Whether the slot from `from` to `to` is allowed: each robot one slot forward or none,
 /// within its path, the boxes swept free.
-fn slot_allowed(space: &CoordinationSpace, from: &[usize], to: &[usize]) -> bool {
+fn slot_allowed(c: &Coordination, space: &CoordinationSpace, from: &[usize], to: &[usize]) -> bool {
     from.iter()
         .zip(to)
-        .zip(&space.slots)
-        .all(|((&a, &b), &end)| (b == a || b == a + 1) && b <= end)
+        .zip(&c.robots)
+        .all(|((&a, &b), r)| (b == a + 1 || (b == a && r.rests_at(a))) && b <= r.slots)
         && space.free_at(&slot_boxes(space, from, moving_mask(from, to)))
 }
 
@@ -766,7 +806,7 @@ fn slot_allowed(space: &CoordinationSpace, from: &[usize], to: &[usize]) -> bool
 /// shifted schedule stays allowed, until none can be. A* finds the fewest slots but may
 /// spread a robot's waits (move, wait, move); after this a robot waits where it must, in
 /// one run, which is where an interlock goes.
-fn compact(space: &CoordinationSpace, mut s: Schedule) -> Schedule {
+fn compact(c: &Coordination, space: &CoordinationSpace, mut s: Schedule) -> Schedule {
     let n = space.slots.len();
     let slots = s.positions.len() - 1;
     let mut changed = true;
@@ -786,7 +826,7 @@ fn compact(space: &CoordinationSpace, mut s: Schedule) -> Schedule {
                 for p in tried.iter_mut().take(u + 1).skip(t + 1) {
                     p[k] += 1;
                 }
-                if (t..=u).all(|v| slot_allowed(space, &tried[v], &tried[v + 1])) {
+                if (t..=u).all(|v| slot_allowed(c, space, &tried[v], &tried[v + 1])) {
                     s.positions = tried;
                     changed = true;
                 }
@@ -796,7 +836,7 @@ fn compact(space: &CoordinationSpace, mut s: Schedule) -> Schedule {
     s
 }
 
-fn search(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
+fn search(c: &Coordination, space: &CoordinationSpace, weight: usize) -> ScheduleOutcome {
     let n = c.robots.len();
     let ends: Vec<usize> = c.robots.iter().map(|r| r.slots).collect();
     let boxes = |p: &[usize], moving: u32| slot_boxes(space, p, moving);
@@ -810,7 +850,7 @@ fn search(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
     let mut closed = vec![false];
     let mut open = BinaryHeap::new();
     open.push(Open {
-        f: h(&states[0]),
+        f: weight * h(&states[0]),
         g: 0,
         progress: 0,
         state: 0,
@@ -837,6 +877,7 @@ fn search(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
             return ScheduleOutcome::Found(Schedule {
                 positions,
                 dt: c.dt,
+                bound: weight as f64,
             });
         }
         if states.len() >= MAX_STATES {
@@ -847,10 +888,14 @@ fn search(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
         let can_move: u32 = (0..n)
             .filter(|&k| p[k] < ends[k])
             .fold(0, |m, k| m | (1 << k));
+        // A robot between waypoints is under way: it may not wait there.
+        let must_move: u32 = (0..n)
+            .filter(|&k| !c.robots[k].rests_at(p[k]))
+            .fold(0, |m, k| m | (1 << k));
         // Every non-empty subset of the robots that can move.
         let mut moving = can_move;
         while moving != 0 {
-            if allowed(&boxes(&p, moving)) {
+            if moving & must_move == must_move && allowed(&boxes(&p, moving)) {
                 let next: Vec<usize> = (0..n)
                     .map(|k| p[k] + usize::from(moving & (1 << k) != 0))
                     .collect();
@@ -871,7 +916,7 @@ fn search(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
                     g[i] = cost + 1;
                     parent[i] = state;
                     open.push(Open {
-                        f: cost + 1 + h(&next),
+                        f: cost + 1 + weight * h(&next),
                         g: cost + 1,
                         progress: next.iter().sum(),
                         state: id,
@@ -925,13 +970,13 @@ pub fn interlocks(c: &Coordination, space: &CoordinationSpace, s: &Schedule) -> 
                 while slot + 1 < s.positions.len() && s.positions[slot + 1][k] == here {
                     slot += 1;
                 }
-                // Its move made one slot earlier (in its last waiting slot): the robot it
-                // would then meet, in that slot or the next.
+                // Its whole way on made one slot earlier (not waiting in its last waiting
+                // slot): the first robot it would then meet.
                 let mut earlier = s.positions.clone();
-                if let Some(p) = earlier.get_mut(slot + 1) {
-                    p[k] += 1;
+                for p in earlier.iter_mut().skip(slot + 1) {
+                    p[k] = (p[k] + 1).min(end);
                 }
-                let blocker = (slot..(slot + 2).min(earlier.len() - 1)).find_map(|v| {
+                let blocker = (slot..earlier.len() - 1).find_map(|v| {
                     let boxes = slot_boxes(
                         space,
                         &earlier[v],
@@ -942,11 +987,11 @@ pub fn interlocks(c: &Coordination, space: &CoordinationSpace, s: &Schedule) -> 
                 let resumes = &s.positions[(slot + 1).min(s.positions.len() - 1)];
                 out.push(Interlock {
                     waits: c.robots[k].name.clone(),
-                    at: here as f64 * s.dt,
+                    at: c.robots[k].slot_time(here as f64),
                     from: first as f64 * s.dt,
                     to: (slot + 1) as f64 * s.dt,
                     for_robot: blocker.map(|r| c.robots[r].name.clone()),
-                    until: blocker.map(|r| resumes[r] as f64 * s.dt),
+                    until: blocker.map(|r| c.robots[r].slot_time(resumes[r] as f64)),
                 });
             }
             slot += 1;
@@ -986,6 +1031,7 @@ pub fn uncoordinated(
     Ok(Schedule {
         positions,
         dt: c.dt,
+        bound: 1.0,
     })
 }
 
@@ -1043,9 +1089,12 @@ pub fn coordinate(c: &Coordination) -> Result<Report> {
         _ => (Vec::new(), Vec::new(), None),
     };
     Ok(Report {
-        sequential: c.robots.iter().map(|r| r.duration()).sum(),
+        sequential: c.robots.iter().map(|r| r.slots as f64 * c.dt).sum(),
         together: (
-            c.robots.iter().map(|r| r.duration()).fold(0.0, f64::max),
+            c.robots
+                .iter()
+                .map(|r| r.slots as f64 * c.dt)
+                .fold(0.0, f64::max),
             uncoordinated(c, &space).err(),
         ),
         space,

@@ -210,9 +210,12 @@ impl Checker<'_> {
     /// Whether the cell (robot `job.a` in slot `row`, robot `job.b` in slot `column`) is
     /// blocked for the job's body pair.
     fn cell_blocked(&self, job: &Job, row: usize, column: Option<usize>) -> bool {
-        let dt = self.c.dt;
-        let span = |slot: usize| (slot as f64 * dt, (slot + 1) as f64 * dt);
-        match self.examine(job, span(row), column.map(span), SUBDIVISIONS) {
+        let span = |robot: usize, slot: usize| {
+            let r = &self.c.robots[robot];
+            (r.slot_time(slot as f64), r.slot_time(slot as f64 + 1.0))
+        };
+        let second = job.b.zip(column).map(|(b, column)| span(b, column));
+        match self.examine(job, span(job.a, row), second, SUBDIVISIONS) {
             Found::Free => false,
             Found::Collides => true,
             Found::Unproven => {

@@ -55,6 +55,14 @@ fn the_schedule_is_the_fewest_slots_and_its_replay_keeps_delta() {
             w[0].iter().zip(&w[1]).all(|(a, b)| b == a || *b == a + 1),
             "{w:?}"
         );
+        // A robot waits only at rest, at a waypoint: its own timing there is at rest, so
+        // stopping and going on keeps its acceleration limits.
+        for (k, r) in c.robots.iter().enumerate() {
+            assert!(
+                w[1][k] > w[0][k] || r.rests_at(w[0][k]),
+                "robot {k} waits under way: {w:?}"
+            );
+        }
     }
     let clearance = verify_schedule(&c, &oracle, &s.rows(&c)).unwrap().unwrap();
     assert!(clearance.safe, "{clearance:?}");
@@ -104,7 +112,11 @@ fn the_schedule_has_as_few_slots_as_a_search_of_the_dense_grid_finds() {
         let mut next = Vec::new();
         for p in &frontier {
             for mask in 1u32..8 {
-                if (0..3).any(|k| mask & (1 << k) != 0 && p[k] == ends[k]) {
+                // Within its path, and a robot between waypoints keeps moving.
+                if (0..3).any(|k| {
+                    let moving = mask & (1 << k) != 0;
+                    (moving && p[k] == ends[k]) || (!moving && !c.robots[k].rests_at(p[k]))
+                }) {
                     continue;
                 }
                 let to: Vec<usize> = (0..3)
@@ -141,8 +153,8 @@ fn a_cell_called_free_is_free_at_every_sample_within_it() {
             for i in 0..=4 {
                 for j in 0..=4 {
                     let times = [
-                        (a as f64 + i as f64 / 4.0) * c.dt,
-                        (b as f64 + j as f64 / 4.0) * c.dt,
+                        c.robots[0].slot_time(a as f64 + i as f64 / 4.0),
+                        c.robots[1].slot_time(b as f64 + j as f64 / 4.0),
                     ];
                     let config = c.config_at(&times);
                     let closest = oracle

@@ -291,9 +291,24 @@ pub fn write_coordination(dir: &Path, arms: usize) -> Result<ExampleFiles> {
     let urdf_path = dir.join("arm.urdf");
     std::fs::write(&urdf_path, urdf).map_err(|e| Error::io(&urdf_path, e))?;
     let table = 1.6_f64.max(2.0 * (arm_ring(arms) + 0.3));
+    // MoveIt's joint_limits.yaml: what each joint may do (rad/s, rad/s^2).
+    let mut limits = String::from("joint_limits:\n");
+    for k in 0..arms {
+        let name = char::from(b'a' + k as u8);
+        for (joint, v, a) in [("shoulder", 1.0, 3.0), ("elbow", 1.5, 4.5)] {
+            let _ = write!(
+                limits,
+                "  {name}_{joint}:\n    has_velocity_limits: true\n    max_velocity: {v:?}\n    \
+                 has_acceleration_limits: true\n    max_acceleration: {a:?}\n"
+            );
+        }
+    }
+    let limits_path = dir.join("joint_limits.yaml");
+    std::fs::write(&limits_path, limits).map_err(|e| Error::io(&limits_path, e))?;
     let mut task = format!(
         "# {arms} arms round a table, each on its own pick-and-place path across the middle:\n\
          # `cspace coordinate` finds when each may move so that they never meet.\n\
+         joint_limits = \"joint_limits.yaml\"  # velocities and accelerations\n\
          safe_distance = 0.01  # delta (m)\n\
          point_spacing = 0.01\n\
          sampling = \"surface\"\n\n\
