@@ -35,13 +35,15 @@ def main():
             out = done.stdout + done.stderr
             slots = [int(s) for s in re.findall(r"(\d+) slots of", out)]
             space = re.search(r"\((\d+) cells.*?, ([\d.]+) s\n", out)
-            found = re.search(r"makespan ([\d.]+) s \((\d+) slots, found in ([\d.]+) s\); one robot after another ([\d.]+) s.*?all at once ([\d.]+) s(, \w+)", out)
+            found = re.search(r"makespan ([\d.]+) s \((\d+) slots[^)]*?, found in ([\d.]+) s\); one robot after another ([\d.]+) s.*?all at once ([\d.]+) s(, \w+)", out)
             dense = math.prod(slots)
             if not found:
                 print(f"| {n} | {space.group(1)} | {dense:.3g} | {space.group(2)} s | - | {whole:.2f} s | {out.strip().splitlines()[-1]} | | |")
                 continue
+            bound = re.search(r"at most ([\d.]+)x the fewest", out)
+            how = f" (prioritised, at most {bound.group(1)}x the fewest)" if bound else ""
             print(f"| {n} | {space.group(1)} | {dense:.3g} | {space.group(2)} s | {found.group(3)} s | {whole:.2f} s | "
-                  f"{found.group(1)} s | {found.group(4)} s | {found.group(5)} s{found.group(6).replace(',', '')} |")
+                  f"{found.group(1)} s{how} | {found.group(4)} s | {found.group(5)} s{found.group(6).replace(',', '')} |")
 
 
 if __name__ == "__main__":

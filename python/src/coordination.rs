@@ -108,6 +108,7 @@ pub(crate) fn coordinate<'py>(
         ScheduleOutcome::Found(s) => {
             out.set_item("status", "found")?;
             out.set_item("makespan", s.makespan(&c))?;
+            out.set_item("bound", s.bound)?;
             let flat: Vec<i64> = s.positions.iter().flatten().map(|&p| p as i64).collect();
             out.set_item(
                 "schedule",
@@ -142,7 +143,7 @@ pub(crate) fn coordinate<'py>(
                 .collect();
             out.set_item("blocked", named)?;
         }
-        ScheduleOutcome::LimitReached { states } => {
+        ScheduleOutcome::LimitReached { states, .. } => {
             out.set_item("status", "limit-reached")?;
             out.set_item("states", *states)?;
         }

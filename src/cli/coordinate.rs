@@ -85,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             eprintln!("infeasible: no schedule moves every robot to its path's end (every reachable state explored); the furthest reached:{why}");
             return Ok(ExitCode::from(2));
         }
-        ScheduleOutcome::LimitReached { states } => {
+        ScheduleOutcome::LimitReached { states, .. } => {
             anyhow::bail!(
                 "no schedule found within {states} states: give a longer [coordination] dt"
             )
@@ -97,7 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "schedule: makespan {makespan:.2} s ({} slots{}, found in {:.3} s); one robot after another {:.2} s ({:.2}x); all at once {together:.2} s{}",
         s.positions.len() - 1,
         if s.bound > 1.0 {
-            format!(", at most {}x the fewest", s.bound)
+            format!(", prioritised robot by robot: at most {:.3}x the fewest", s.bound)
         } else {
             String::new()
         },

@@ -645,7 +645,9 @@ pub struct Schedule {
     /// Seconds a slot.
     pub dt: f64,
     /// How many times the fewest slots it may take at most: 1 when the search proved it the
-    /// fewest, more when that search ran out of states and a weighted one answered.
+    /// fewest; more when the search ran out of states and prioritised planning (each robot
+    /// through the schedules of the ones before it) answered, over the fewest slots the
+    /// search had proved any schedule needs.
     pub bound: f64,
 }
 
@@ -715,6 +717,9 @@ pub enum ScheduleOutcome {
     LimitReached {
         /// States visited.
         states: usize,
+        /// The fewest slots any schedule can take, as far as the search got: the least
+        /// f (slots so far plus the most any robot has left) of the states still open.
+        reached: usize,
     },
 }
 
@@ -750,14 +755,24 @@ impl PartialOrd for Open {
 /// boxes the move sweeps (a waiting robot's box is the one ahead of it). The heuristic, the
 /// most slots any robot has left, never overestimates: the schedule has the fewest slots.
 pub fn schedule(c: &Coordination, space: &CoordinationSpace) -> ScheduleOutcome {
-    // Past MAX_STATES the fewest slots are given up for a schedule within a known factor of
-    // them (weighted A*: f = g + w h finds one of at most w times the fewest).
-    let mut outcome = search(c, space, 1);
-    for weight in [2, 4, 16] {
-        if !matches!(outcome, ScheduleOutcome::LimitReached { .. }) {
-            break;
+    // Prioritised planning first (one robot after another in the task's order, each the
+    // earliest through the ones before it): a schedule to beat, so that A* pushes no state
+    // that cannot. When A* runs out of states the prioritised schedule stands, with the
+    // bound A* proved: its slots over the least f A* had reached, which no schedule beats.
+    // (Weighted A*, f = g + 2h or 4h, ran out of states on six arms round a table too.)
+    let fallback = prioritised(c, space);
+    let mut outcome = search(c, space, fallback.as_ref().map(|s| s.positions.len() - 1));
+    match (&outcome, fallback) {
+        (ScheduleOutcome::LimitReached { reached, .. }, Some(mut s)) => {
+            s.bound = (s.positions.len() - 1) as f64 / (*reached).max(1) as f64;
+            outcome = ScheduleOutcome::Found(s);
         }
-        outcome = search(c, space, weight);
+        // Nothing shorter exists: the prioritised schedule has the fewest slots.
+        (ScheduleOutcome::Infeasible { .. }, Some(mut s)) => {
+            s.bound = 1.0;
+            outcome = ScheduleOutcome::Found(s);
+        }
+        _ => {}
     }
     match outcome {
         ScheduleOutcome::Found(s) => ScheduleOutcome::Found(compact(c, space, s)),
@@ -836,7 +851,89 @@ fn compact(c: &Coordination, space: &CoordinationSpace, mut s: Schedule) -> Sche
     s
 }
 
-fn search(c: &Coordination, space: &CoordinationSpace, weight: usize) -> ScheduleOutcome {
+/// The box robot `k` sweeps in slot `t` of `positions` (its row of positions per slot, held
+/// at its end past the last).
+fn box_of(positions: &[usize], t: usize, end: usize) -> usize {
+    let here = positions[t.min(positions.len() - 1)];
+    let next = positions[(t + 1).min(positions.len() - 1)];
+    if next > here {
+        here
+    } else {
+        here.min(end - 1)
+    }
+}
+
+/// Prioritised planning: each robot in turn, the earliest arrival over (slot, position)
+/// through the schedules of the robots before it, waiting only at waypoints, and staying
+/// clear of them at its end until they are done. `None` when a robot finds no way within
+/// the horizon (every robot's slots together, twice).
+fn prioritised(c: &Coordination, space: &CoordinationSpace) -> Option<Schedule> {
+    let n = c.robots.len();
+    let horizon = 2 * c.robots.iter().map(|r| r.slots).sum::<usize>() + 1;
+    let mut placed: Vec<(usize, Vec<usize>)> = Vec::new();
+    for k in 0..n {
+        let end = c.robots[k].slots;
+        let clear = |t: usize, mine: usize, moving: bool| -> bool {
+            let b = if moving { mine } else { mine.min(end - 1) };
+            space.alone[k][b] == 0
+                && placed.iter().all(|(r, row)| {
+                    let mut boxes = vec![0; n];
+                    boxes[k] = b;
+                    boxes[*r] = box_of(row, t, c.robots[*r].slots);
+                    !space.pair_blocked(k, *r, &boxes)
+                })
+        };
+        let done_by = placed.iter().map(|(_, row)| row.len()).max().unwrap_or(0);
+        // parent[t][p]: the position at slot t - 1 from which p was reached at slot t.
+        let mut reached: Vec<Vec<Option<usize>>> = vec![vec![None; end + 1]; horizon + 1];
+        reached[0][0] = Some(0);
+        let mut arrival = None;
+        'slots: for t in 0..horizon {
+            for p in 0..=end {
+                if reached[t][p].is_none() {
+                    continue;
+                }
+                if p == end && (t..done_by.max(t + 1)).all(|u| clear(u, end, false)) {
+                    arrival = Some(t);
+                    break 'slots;
+                }
+                if p < end && clear(t, p, true) {
+                    reached[t + 1][p + 1].get_or_insert(p);
+                }
+                if (p == end || c.robots[k].rests_at(p)) && clear(t, p, false) {
+                    reached[t + 1][p].get_or_insert(p);
+                }
+            }
+        }
+        let arrival = arrival?;
+        let mut row = vec![end; arrival + 1];
+        let mut p = end;
+        for t in (1..=arrival).rev() {
+            row[t] = p;
+            p = reached[t][p].expect("a reached state has a parent");
+        }
+        row[0] = 0;
+        placed.push((k, row));
+    }
+    let slots = placed.iter().map(|(_, row)| row.len()).max().unwrap_or(1);
+    let positions = (0..slots)
+        .map(|t| {
+            placed
+                .iter()
+                .map(|(k, row)| row.get(t).copied().unwrap_or(c.robots[*k].slots))
+                .collect()
+        })
+        .collect();
+    Some(Schedule {
+        positions,
+        dt: c.dt,
+        bound: f64::INFINITY,
+    })
+}
+
+/// A* for the fewest slots, pushing no state whose f reaches `beat` slots (a schedule of
+/// that many is known); `Infeasible` then means none of fewer slots exists.
+fn search(c: &Coordination, space: &CoordinationSpace, beat: Option<usize>) -> ScheduleOutcome {
     let n = c.robots.len();
     let ends: Vec<usize> = c.robots.iter().map(|r| r.slots).collect();
     let boxes = |p: &[usize], moving: u32| slot_boxes(space, p, moving);
@@ -850,13 +947,16 @@ fn search(c: &Coordination, space: &CoordinationSpace, weight: usize) -> Schedul
     let mut closed = vec![false];
     let mut open = BinaryHeap::new();
     open.push(Open {
-        f: weight * h(&states[0]),
+        f: h(&states[0]),
         g: 0,
         progress: 0,
         state: 0,
     });
     let mut furthest = 0u32;
-    while let Some(Open { g: cost, state, .. }) = open.pop() {
+    while let Some(Open {
+        f, g: cost, state, ..
+    }) = open.pop()
+    {
         let s = state as usize;
         if closed[s] || cost > g[s] {
             continue;
@@ -877,12 +977,13 @@ fn search(c: &Coordination, space: &CoordinationSpace, weight: usize) -> Schedul
             return ScheduleOutcome::Found(Schedule {
                 positions,
                 dt: c.dt,
-                bound: weight as f64,
+                bound: 1.0,
             });
         }
         if states.len() >= MAX_STATES {
             return ScheduleOutcome::LimitReached {
                 states: states.len(),
+                reached: f,
             };
         }
         let can_move: u32 = (0..n)
@@ -912,11 +1013,11 @@ fn search(c: &Coordination, space: &CoordinationSpace, weight: usize) -> Schedul
                     }
                 };
                 let i = id as usize;
-                if cost + 1 < g[i] {
+                if cost + 1 < g[i] && beat.is_none_or(|b| cost + 1 + h(&next) < b) {
                     g[i] = cost + 1;
                     parent[i] = state;
                     open.push(Open {
-                        f: cost + 1 + weight * h(&next),
+                        f: cost + 1 + h(&next),
                         g: cost + 1,
                         progress: next.iter().sum(),
                         state: id,

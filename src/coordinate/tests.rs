@@ -169,3 +169,27 @@ fn a_cell_called_free_is_free_at_every_sample_within_it() {
     }
     assert!(checked > 1000, "{checked}");
 }
+
+#[test]
+fn prioritised_planning_gives_an_allowed_schedule_no_shorter_than_the_fewest() {
+    let (_dir, c) = example(3, 0.1);
+    let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let space = space(&c, &oracle);
+    let ScheduleOutcome::Found(best) = schedule(&c, &space) else {
+        panic!("no schedule");
+    };
+    let s = prioritised(&c, &space).expect("a prioritised schedule");
+    assert!(s.bound.is_infinite(), "no bound until a search gives one");
+    assert_eq!(s.positions[0], vec![0; 3]);
+    assert_eq!(s.positions[s.positions.len() - 1], space.slots);
+    for w in s.positions.windows(2) {
+        assert!(slot_allowed(&c, &space, &w[0], &w[1]), "{w:?}");
+    }
+    assert!(s.positions.len() >= best.positions.len());
+    assert!(
+        verify_schedule(&c, &oracle, &s.rows(&c))
+            .unwrap()
+            .unwrap()
+            .safe
+    );
+}
