@@ -17,6 +17,11 @@ pub struct Args {
     /// coordination diagram (`diagram-A--B.png`) and the timeline (`timeline.png`).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also compute the dense N-D grid (every robot's slots, each cell decided by every body
+    /// pair), time it against the factors and check the two agree: a benchmark, refused
+    /// past 10^7 cells.
+    #[arg(long)]
+    dense: bool,
     #[command(flatten)]
     scene: SceneArgs,
 }
@@ -62,6 +67,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         space.distances,
         report.seconds.0
     );
+    if args.dense {
+        let clock = std::time::Instant::now();
+        let oracle = crate::collision::Oracle::new(c.scene.clone(), crate::verify::DEFAULT_METHOD);
+        let grid = coordinate::dense(&c, &oracle).context(
+            "--dense: the dense grid has more than 10^7 cells (the product of the robots' slots)",
+        )?;
+        let seconds = clock.elapsed().as_secs_f64();
+        let same = space.dense_free().as_deref() == Some(&grid[..]);
+        println!(
+            "dense grid: {} cells in {seconds:.2} s, {:.1}x the factors' time; the same free cells: {same}",
+            grid.len(),
+            seconds / report.seconds.0.max(1e-9)
+        );
+        anyhow::ensure!(
+            same,
+            "the dense grid and the factors disagree: please report it with the task"
+        );
+    }
     let s = match &report.outcome {
         ScheduleOutcome::Found(s) => s,
         ScheduleOutcome::Infeasible { positions, blocked } => {

@@ -24,7 +24,7 @@
 
 mod space;
 
-pub use space::{space, CoordinationSpace};
+pub use space::{dense, space, CoordinationSpace};
 
 use crate::collision::Oracle;
 use crate::scene::{LoadOptions, Scene};

@@ -296,13 +296,31 @@ impl Checker<'_> {
     }
 }
 
-/// For tests: whether the N-D cell `cell` (one slot a robot) is blocked, every body pair
-/// decided at the cell itself, as a dense grid would be computed.
-#[cfg(test)]
+/// The free cells of the dense N-D grid (every robot's slots, row-major), each decided by
+/// every body pair at the cell itself, as a coordination space without factors is computed:
+/// what the factors are measured against. `None` past 10^7 cells.
+pub fn dense(c: &Coordination, oracle: &Oracle) -> Option<Vec<bool>> {
+    let slots: Vec<usize> = c.robots.iter().map(|r| r.slots).collect();
+    let cells = slots
+        .iter()
+        .try_fold(1usize, |n, &s| n.checked_mul(s))
+        .filter(|&n| n <= 10_000_000)?;
+    let grid = crate::grid::GridShape::open(&slots);
+    let blocked = brute_force(c, oracle);
+    Some(
+        (0..cells)
+            .into_par_iter()
+            .map(|i| !blocked(&grid.unflat(i)))
+            .collect(),
+    )
+}
+
+/// Whether the N-D cell `cell` (one slot a robot) is blocked, every body pair decided at
+/// the cell itself.
 pub(super) fn brute_force<'a>(
     c: &'a Coordination,
     oracle: &'a Oracle,
-) -> impl Fn(&[usize]) -> bool + 'a {
+) -> impl Fn(&[usize]) -> bool + Sync + 'a {
     move |cell: &[usize]| {
         let measured = std::sync::atomic::AtomicU64::new(0);
         let unproven = std::sync::atomic::AtomicU64::new(0);
