@@ -51,6 +51,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             c.dt
         );
     }
+    // The dense grid refused before any work, not after the factors.
+    let dense_cells = c
+        .robots
+        .iter()
+        .try_fold(1usize, |n, r| n.checked_mul(r.slots))
+        .filter(|&n| n <= 10_000_000);
+    if args.dense && dense_cells.is_none() {
+        anyhow::bail!(
+            "--dense: the dense grid has more than 10^7 cells (the product of the robots' slots)"
+        );
+    }
     let report = coordinate::coordinate(&c)?;
     let space = &report.space;
     let cells: usize = space.pairs.iter().map(|(_, f)| f.len()).sum::<usize>()

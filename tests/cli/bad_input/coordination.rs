@@ -144,6 +144,15 @@ pub(super) fn coordination_cases() -> Vec<Case> {
             &["a.yaml", "no `joint_names:`: not a JointTrajectory"],
         ),
         case(
+            "coordination dense grid too large",
+            |f| {
+                let dir = f.path("cell");
+                cspace::scene::example::write_coordination(&dir, 4).unwrap();
+                args(&["coordinate", s(&dir.join("task.toml")), "--dense"])
+            },
+            &["--dense", "more than 10^7 cells"],
+        ),
+        case(
             "coordination output over an input",
             |f| {
                 let mut a = coordination(f, "a.csv", |t| t);
