@@ -100,11 +100,11 @@ fn _cspace_from_npz(py: Python<'_>, bytes: Vec<u8>) -> PyResult<CSpace> {
 #[pyfunction]
 fn _run_cli(py: Python<'_>, argv: Vec<String>) -> i32 {
     let code = py.detach(|| cspace::cli::main(argv));
-    if code == std::process::ExitCode::SUCCESS {
-        0
-    } else {
-        1
-    }
+    // ExitCode hides its number but compares: the one it equals (2 for an infeasible
+    // coordination, 1 for an error, ...), as the binary would exit.
+    (0..=255u8)
+        .find(|&k| code == std::process::ExitCode::from(k))
+        .map_or(1, i32::from)
 }
 
 /// Where two C-spaces over the same grid differ: a dict with "cells", "occupied_either",

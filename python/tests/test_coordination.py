@@ -54,3 +54,22 @@ def test_a_path_given_as_an_array_is_the_path_of_the_file(example):
 def test_bad_paths_are_refused_with_the_path_named(example, paths, error, says):
     with pytest.raises(error, match=says):
         cspace.coordinate(example, paths=paths)
+
+
+def test_the_console_script_exits_as_the_binary_does(tmp_path):
+    """An infeasible coordination exits 2 from the package's `cspace` command, as from the
+    binary, and a bad task 1."""
+    import os
+    import subprocess
+    import sys
+
+    script = os.path.join(os.path.dirname(sys.executable), "cspace")
+    if not os.path.exists(script):
+        pytest.skip("the package's console script is not installed beside this Python")
+    task = cspace.write_coordination_example(tmp_path / "cell", arms=2)
+    for name in ["a", "b"]:
+        (tmp_path / "cell" / f"{name}.csv").write_text(f"{name}_shoulder,{name}_elbow\n-60,110\n0,0\n")
+    done = subprocess.run([script, "coordinate", str(task)], capture_output=True, text=True)
+    assert done.returncode == 2 and "infeasible" in done.stderr, done.stderr
+    done = subprocess.run([script, "coordinate", str(tmp_path / "nothing.toml")], capture_output=True, text=True)
+    assert done.returncode == 1 and done.stderr.startswith("error:"), done.stderr
