@@ -168,29 +168,9 @@ impl Coordination {
             message: e.to_string(),
         })?;
         let dir = task.parent().unwrap_or(Path::new("."));
-        let dt = match table.remove("coordination") {
-            None => 0.05,
-            Some(toml::Value::Table(mut c)) => {
-                let dt = match c.remove("dt") {
-                    None => 0.05,
-                    Some(v) => v
-                        .as_float()
-                        .or_else(|| v.as_integer().map(|i| i as f64))
-                        .ok_or_else(|| {
-                            field(
-                                "coordination.dt".into(),
-                                format!("{v}: give seconds, a number"),
-                            )
-                        })?,
-                };
-                if let Some(key) = c.keys().next() {
-                    return Err(field(
-                        format!("coordination.{key}"),
-                        "unknown key: [coordination] takes dt".into(),
-                    ));
-                }
-                dt
-            }
+        let mut settings = match table.remove("coordination") {
+            None => toml::Table::new(),
+            Some(toml::Value::Table(c)) => c,
             Some(other) => {
                 return Err(field(
                     "coordination".into(),
@@ -198,10 +178,31 @@ impl Coordination {
                 ))
             }
         };
-        if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
+        let mut seconds = |key: &str, default: Option<f64>| -> Result<Option<f64>> {
+            match settings.remove(key) {
+                None => Ok(default),
+                Some(v) => v
+                    .as_float()
+                    .or_else(|| v.as_integer().map(|i| i as f64))
+                    .filter(|s| s.is_finite() && *s > 0.0 && *s <= 10.0)
+                    .map(Some)
+                    .ok_or_else(|| {
+                        field(
+                            format!("coordination.{key}"),
+                            format!("{v}: give seconds, more than 0 and at most 10"),
+                        )
+                    }),
+            }
+        };
+        let dt = seconds("dt", Some(0.05))?.expect("dt has a default");
+        // A stop every `rest_every` seconds at most: each segment cut into as many straight
+        // pieces, each from rest to rest, so that a robot may wait within a long segment too
+        // (at the cost of the stops).
+        let rest_every = seconds("rest_every", None)?;
+        if let Some(key) = settings.keys().next() {
             return Err(field(
-                "coordination.dt".into(),
-                format!("{dt}: give a slot of more than 0 and at most 10 seconds"),
+                format!("coordination.{key}"),
+                "unknown key: [coordination] takes dt and rest_every".into(),
             ));
         }
         let axes = match table.remove("axis") {
@@ -463,6 +464,10 @@ impl Coordination {
                 .iter()
                 .map(|w| mine.iter().map(|(c, _)| w[*c]).collect())
                 .collect();
+            let waypoints = match rest_every {
+                None => waypoints,
+                Some(every) => with_rests(&waypoints, &axes, &speeds, &accels, every),
+            };
             // Each waypoint within the joints' limits, as any configuration given.
             let mut config: Vec<f64> = scene.axes().iter().map(|a| a.start).collect();
             for (row, w) in waypoints.iter().enumerate() {
@@ -474,19 +479,8 @@ impl Coordination {
             let mut times = vec![0.0];
             let mut shapes = Vec::new();
             for pair in waypoints.windows(2) {
-                let limit = |limits: &[f64], share: f64| {
-                    axes.iter()
-                        .zip(pair[0].iter().zip(&pair[1]))
-                        .filter(|(_, (x, y))| x != y)
-                        .map(|(&a, (x, y))| share * limits[a] / (y - x).abs())
-                        .fold(f64::INFINITY, f64::min)
-                };
-                let shape = if pair[0] == pair[1] {
-                    (0.0, 0.0, 1.0)
-                } else {
-                    crate::profile::trapezoid(limit(&speeds, 1.0), limit(&accels, 1.0))
-                };
-                times.push(times[times.len() - 1] + 2.0 * shape.0 + shape.1);
+                let (shape, duration) = segment(&pair[0], &pair[1], &axes, &speeds, &accels);
+                times.push(times[times.len() - 1] + duration);
                 shapes.push(shape);
             }
             if axes.is_empty() {
@@ -546,6 +540,65 @@ impl Coordination {
             .iter()
             .position(|r| axes.iter().any(|a| r.axes.contains(a)))
     }
+}
+
+/// The segment's trapezoid and duration from `a` to `b` over `axes` (task units), within
+/// the axes' velocity and acceleration limits.
+fn segment(
+    a: &[f64],
+    b: &[f64],
+    axes: &[usize],
+    speeds: &[f64],
+    accels: &[f64],
+) -> ((f64, f64, f64), f64) {
+    let limit = |limits: &[f64]| {
+        axes.iter()
+            .zip(a.iter().zip(b))
+            .filter(|(_, (x, y))| x != y)
+            .map(|(&k, (x, y))| limits[k] / (y - x).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    if a == b {
+        return ((0.0, 0.0, 1.0), 0.0);
+    }
+    let shape = crate::profile::trapezoid(limit(speeds), limit(accels));
+    (shape, 2.0 * shape.0 + shape.1)
+}
+
+/// `waypoints` with each segment cut into the fewest equal pieces whose own rest-to-rest
+/// durations are at most `every` seconds (or pieces of a thousandth, at most).
+fn with_rests(
+    waypoints: &[Vec<f64>],
+    axes: &[usize],
+    speeds: &[f64],
+    accels: &[f64],
+    every: f64,
+) -> Vec<Vec<f64>> {
+    let mut out = vec![waypoints[0].clone()];
+    for w in waypoints.windows(2) {
+        let mut pieces = 1;
+        while pieces < 1000 {
+            let end: Vec<f64> = w[0]
+                .iter()
+                .zip(&w[1])
+                .map(|(a, b)| a + (b - a) / pieces as f64)
+                .collect();
+            if segment(&w[0], &end, axes, speeds, accels).1 <= every {
+                break;
+            }
+            pieces += 1;
+        }
+        for p in 1..=pieces {
+            let f = p as f64 / pieces as f64;
+            out.push(
+                w[0].iter()
+                    .zip(&w[1])
+                    .map(|(a, b)| a + (b - a) * f)
+                    .collect(),
+            );
+        }
+    }
+    out
 }
 
 /// A path file read: its header (the joints, after a `time` column when it has one) and

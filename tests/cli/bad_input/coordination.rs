@@ -85,12 +85,24 @@ pub(super) fn coordination_cases() -> Vec<Case> {
         case(
             "coordination slot of no time",
             |f| coordination(f, "task.toml", |t| t.replace("dt = 0.05", "dt = 0")),
-            &["coordination.dt", "give a slot of more than 0"],
+            &[
+                "coordination.dt",
+                "give seconds, more than 0 and at most 10",
+            ],
         ),
         case(
             "coordination slot not a number",
             |f| coordination(f, "task.toml", |t| t.replace("dt = 0.05", "dt = \"fast\"")),
             &["coordination.dt", "give seconds"],
+        ),
+        case(
+            "coordination rests every negative time",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t.replace("dt = 0.05", "dt = 0.05\nrest_every = -1")
+                })
+            },
+            &["coordination.rest_every", "give seconds"],
         ),
         case(
             "coordination slots too many",
