@@ -1,8 +1,9 @@
 //! The `cspace` Python package's native module (`cspace._cspace`): thin wrappers over the
 //! library's public API, and nothing the library does not do. Long work runs with the GIL
-//! released on a thread of its own, while the calling thread polls for Ctrl-C (and reports
-//! progress) every 50 ms; errors become one Python exception class per kind of
-//! [`cspace::Error`].
+//! released on a thread of its own, which signals the calling thread when it ends; the calling
+//! thread checks for Ctrl-C (and reports progress) every 50 ms meanwhile (brief calls run where
+//! they are called, see `calls::briefly`); errors become one Python exception class per kind
+//! of [`cspace::Error`].
 
 mod calls;
 mod coordination;

@@ -11,7 +11,7 @@ pub struct Args {
     /// Directory to write into (created if missing).
     #[arg(long)]
     out: PathBuf,
-    /// How many arms the coordination example has (2 to 26).
+    /// How many arms the coordination example has (2 to 12).
     #[arg(long, default_value_t = 3)]
     arms: usize,
 }

@@ -36,6 +36,14 @@ use std::sync::Arc;
 /// Slots a robot's path may take at most: the factors are slots² cells a pair.
 pub const MAX_SLOTS: usize = 4096;
 
+/// Robots a coordination may have: the search tries every set of them that may move (2^N
+/// a state), and keeps the set as bits.
+pub const MAX_ROBOTS: usize = 12;
+
+/// Cells the factors may have together (slots² a robot pair): 10^8 bytes of factors and
+/// some 10^8 certified boxes to decide.
+pub const MAX_FACTOR_CELLS: u64 = 100_000_000;
+
 /// States the schedule search may visit before it gives up (and says so).
 pub const MAX_STATES: usize = 2_000_000;
 
@@ -214,6 +222,15 @@ impl Coordination {
                 ))
             }
         };
+        if axes.len() > MAX_ROBOTS {
+            return Err(field(
+                "axis".into(),
+                format!(
+                    "{} paths: coordination takes {MAX_ROBOTS} robots at most",
+                    axes.len()
+                ),
+            ));
+        }
         if axes.len() < 2 {
             return Err(field(
                 "axis".into(),
@@ -518,6 +535,18 @@ impl Coordination {
                 slots: slots.max(1),
             });
         }
+        let cells: u64 = (0..robots.len())
+            .flat_map(|a| (a + 1..robots.len()).map(move |b| (a, b)))
+            .map(|(a, b)| robots[a].slots as u64 * robots[b].slots as u64)
+            .sum();
+        if cells > MAX_FACTOR_CELLS {
+            return Err(Error::TooLarge {
+                what: "the coordination space".into(),
+                estimate: format!("{cells} cells of robot-pair factors"),
+                limit: format!("{MAX_FACTOR_CELLS} cells"),
+                advice: "give a longer [coordination] dt".into(),
+            });
+        }
         Ok(Coordination { scene, robots, dt })
     }
 
@@ -670,6 +699,12 @@ fn read_joint_trajectory(path: &Path) -> Result<Table> {
                 part("sec") + part("nanosec") * 1e-9 + part("secs") + part("nsecs") * 1e-9
             }
         };
+        if !(time.is_finite() && time >= 0.0) {
+            return Err(bad(
+                at,
+                format!("time_from_start {time}: give a time from 0 on"),
+            ));
+        }
         let mut row = vec![time];
         for p in &positions {
             let v = number(p)
@@ -741,15 +776,6 @@ impl Schedule {
             c.config_at(&at(last, last, 0.0)),
         ));
         rows
-    }
-
-    /// Robot `k`'s own trajectory: (time, its joint values), a row at every slot's start and
-    /// at every waypoint it passes.
-    pub fn robot_rows(&self, c: &Coordination, k: usize) -> Vec<(f64, Vec<f64>)> {
-        self.rows(c)
-            .into_iter()
-            .map(|(t, config)| (t, c.robots[k].axes.iter().map(|&a| config[a]).collect()))
-            .collect()
     }
 }
 

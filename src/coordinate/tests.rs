@@ -38,7 +38,7 @@ fn the_factors_equal_a_cell_by_cell_evaluation_of_the_dense_grid() {
 }
 
 #[test]
-fn the_schedule_is_the_fewest_slots_and_its_replay_keeps_delta() {
+fn the_schedule_moves_forward_waits_at_rest_and_its_replay_keeps_delta() {
     let (_dir, c) = example(3, 0.1);
     let oracle = Oracle::new(c.scene.clone(), Method::Surface { solid: false });
     let space = space(&c, &oracle);

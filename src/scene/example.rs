@@ -261,15 +261,15 @@ fn arm_ring(arms: usize) -> f64 {
     ARM_RING.max(0.4 / (std::f64::consts::PI / arms as f64).sin())
 }
 
-/// Writes the coordination example into `dir`: `arms` arms (2 to 26) round a table, each a
+/// Writes the coordination example into `dir`: `arms` arms (2 to 12) round a table, each a
 /// shoulder and an elbow turning about the vertical, every one on its own pick-and-place
 /// path (`<letter>.csv`) across the table's middle, where they would meet if they all moved
 /// at once. `arm.urdf`, the paths and `task.toml`, whose axes are the paths.
 pub fn write_coordination(dir: &Path, arms: usize) -> Result<ExampleFiles> {
-    if !(2..=26).contains(&arms) {
+    if !(2..=crate::coordinate::MAX_ROBOTS).contains(&arms) {
         return Err(Error::Config {
             location: "arms".into(),
-            message: format!("{arms}: give 2 to 26 arms"),
+            message: format!("{arms}: give 2 to {} arms", crate::coordinate::MAX_ROBOTS),
         });
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;

@@ -93,15 +93,20 @@ def section_pixel(page, i, j):
     return box["x"] + (i + 0.5) / nx * box["width"], box["y"] + box["height"] - (j + 0.5) / ny * box["height"]
 
 
-def red_pixels(page):
-    """Pixels of the scene's canvas in the blocking pair's red (0xd62828, lit)."""
-    png = page.locator("#scene canvas").screenshot()
+def pixels(page, selector):
+    """The element's screenshot as an (h, w, 3) array of ints; skips without Pillow."""
+    png = page.locator(selector).screenshot()
     from io import BytesIO
     try:
         from PIL import Image
     except ImportError:
         pytest.skip("Pillow is needed for the pixel checks")
-    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    return np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+
+
+def red_pixels(page):
+    """Pixels of the scene's canvas in the blocking pair's red (0xd62828, lit)."""
+    rgb = pixels(page, "#scene canvas")
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     return int(np.sum((r > 120) & (r > 2.2 * g) & (r > 2.2 * b)))
 
@@ -589,13 +594,7 @@ def test_the_clearance_plot_seeks_the_path_and_marks_its_minimum(server, browser
     page.locator("#clearance").scroll_into_view_if_needed()
     box = page.locator("#clearance").bounding_box()
     # The marker is red where the plot says the minimum is (the screenshot in CSS pixels).
-    png = page.locator("#clearance").screenshot()
-    from io import BytesIO
-    try:
-        from PIL import Image
-    except ImportError:
-        pytest.skip("Pillow is needed for the pixel checks")
-    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    rgb = pixels(page, "#clearance")
     y, x = round(minimum["y"]), round(minimum["x"])
     r, g, b = rgb[y, x]
     assert r > 150 and g < 90 and b < 90, (r, g, b)
@@ -686,13 +685,7 @@ SHARED_ROBOTS = os.path.join(ROOT, "..", "shared", "robots")
 
 def body_share(page):
     """The share of the 3-D view's pixels that are not its background."""
-    png = page.locator("#scene canvas").screenshot()
-    from io import BytesIO
-    try:
-        from PIL import Image
-    except ImportError:
-        pytest.skip("Pillow is needed for the pixel checks")
-    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    rgb = pixels(page, "#scene canvas")
     background = np.array([0xee, 0xf1, 0xf4])
     return float(np.mean(np.abs(rgb - background).sum(axis=2) > 60))
 

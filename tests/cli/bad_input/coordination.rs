@@ -147,6 +147,47 @@ pub(super) fn coordination_cases() -> Vec<Case> {
             &["a.yaml point 1", "1 positions for 2 joints"],
         ),
         case(
+            "coordination joint trajectory with a time that is not a number",
+            |f| {
+                let a = coordination(f, "task.toml", |t| t.replace("\"a.csv\"", "\"a.yaml\""));
+                let yaml = crate::coordinate::a_trajectory_yaml(["0", "1", "2", ".nan"]);
+                std::fs::write(f.path("cell/a.yaml"), yaml).unwrap();
+                a
+            },
+            &[
+                "a.yaml point 4",
+                "time_from_start NaN: give a time from 0 on",
+            ],
+        ),
+        case(
+            "coordination with more robots than it takes",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t + &"\n[[axis]]\npath = \"a.csv\"\n".repeat(10)
+                })
+            },
+            &["axis", "13 paths: coordination takes 12 robots at most"],
+        ),
+        case(
+            "coordination factors too large",
+            |f| {
+                // Twelve arms of some 3,600 slots each: 66 factors of 13 million cells.
+                let dir = f.path("cell");
+                cspace::scene::example::write_coordination(&dir, 12).unwrap();
+                let task = dir.join("task.toml");
+                let text = std::fs::read_to_string(&task)
+                    .unwrap()
+                    .replace("dt = 0.05", "dt = 0.001");
+                std::fs::write(&task, text).unwrap();
+                args(&["coordinate", s(&task)])
+            },
+            &[
+                "the coordination space",
+                "cells of robot-pair factors",
+                "give a longer [coordination] dt",
+            ],
+        ),
+        case(
             "coordination yaml that is not a joint trajectory",
             |f| {
                 let a = coordination(f, "task.toml", |t| t.replace("\"a.csv\"", "\"a.yaml\""));
