@@ -186,6 +186,22 @@ fn store_template() -> Option<&'static StoreTemplate> {
         .get_or_init(|| {
             let dir = scratch_dir("store-template");
             let _ = std::fs::remove_dir_all(&dir);
+            // The templates of processes that have ended: each process keeps its own to
+            // its end (tests beside each other read it), so the next one clears them.
+            let prefix = "cspace-fuzz-store-template-";
+            for entry in std::fs::read_dir(std::env::temp_dir())
+                .into_iter()
+                .flatten()
+                .flatten()
+            {
+                let name = entry.file_name().to_string_lossy().into_owned();
+                let ended = name
+                    .strip_prefix(prefix)
+                    .is_some_and(|pid| !std::path::Path::new("/proc").join(pid).exists());
+                if ended && std::path::Path::new("/proc/self").exists() {
+                    let _ = std::fs::remove_dir_all(entry.path());
+                }
+            }
             let files = crate::scene::example::write_double_turret(&dir.join("dt")).ok()?;
             let task = std::fs::read_to_string(&files.task).ok()?;
             let task = task
@@ -321,7 +337,9 @@ mod tests {
                 target(&bytes);
             }
         }
-        for target in ["scene", "xacro", "checkpoint", "store", "store-template"] {
+        // Not the store template: it is the process's, built once and read by other tests
+        // running beside this one (removing it here failed them now and then).
+        for target in ["scene", "xacro", "checkpoint", "store"] {
             let dir = super::scratch_dir(target);
             if dir.exists() {
                 std::fs::remove_dir_all(&dir).unwrap();
