@@ -58,7 +58,7 @@ def test_the_package_readme_examples_run_as_written(tmp_path):
     for k, block in enumerate(blocks):
         script = tmp_path / f"example{k}.py"
         script.write_text(block)
-        done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+        done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=120)
         assert done.returncode == 0, done.stderr[-3000:]
         outputs.append(done.stdout)
     assert "free; closest pair" in outputs[0]
