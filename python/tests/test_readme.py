@@ -2,6 +2,7 @@
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 
@@ -47,6 +48,22 @@ def test_python_and_the_cli_write_the_same_bytes(tmp_path):
         assert np.array_equal(cspace.load(by_cli).occupancy, cspace.load(by_python).occupancy)
 
 
+def run_with_tracebacks_on_hang(script, cwd, timeout=120):
+    """Runs ``script``; one still running after ``timeout`` s is sent SIGABRT, on which the
+    interpreter's fault handler prints every thread's stack, so that a hang (the Dask example
+    hung once in CI and never again in 60 tries) fails with where it hung."""
+    env = dict(os.environ, PYTHONFAULTHANDLER="1")
+    child = subprocess.Popen([sys.executable, str(script)], cwd=cwd, env=env, text=True,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        stdout, stderr = child.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        child.send_signal(signal.SIGABRT)
+        stdout, stderr = child.communicate()
+        stderr = f"{script.name} still running after {timeout} s; its threads:\n{stderr}"
+    return stdout, stderr, child.returncode
+
+
 def test_the_package_readme_examples_run_as_written(tmp_path):
     """python/README.md's examples, each saved as a script and run by a fresh interpreter as
     a user runs it (its multiprocessing example spawns workers that import the script)."""
@@ -58,9 +75,9 @@ def test_the_package_readme_examples_run_as_written(tmp_path):
     for k, block in enumerate(blocks):
         script = tmp_path / f"example{k}.py"
         script.write_text(block)
-        done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=120)
-        assert done.returncode == 0, done.stderr[-3000:]
-        outputs.append(done.stdout)
+        stdout, stderr, returncode = run_with_tracebacks_on_hang(script, tmp_path)
+        assert returncode == 0, stderr[-6000:]
+        outputs.append(stdout)
     assert "free; closest pair" in outputs[0]
     clearances = eval(outputs[1])
     assert len(clearances) == 4 and all(isinstance(c, float) for c in clearances)
