@@ -117,6 +117,32 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// Refuses an output directory that is a file, whose parent does not exist, or that holds
+/// one of the command's `inputs` under a name in `writes` (the files the command writes
+/// there); every file it writes is then checked as [`check_output`] checks one.
+pub fn check_output_dir(
+    dir: &Path,
+    flag: &str,
+    inputs: &[PathBuf],
+    writes: &[String],
+) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Output {
+            path: dir.into(),
+            flag: flag.into(),
+            message: "is a file: give a directory".into(),
+        });
+    }
+    if dir.is_dir() {
+        for name in writes {
+            check_output(&dir.join(name), flag, inputs)?;
+        }
+        Ok(())
+    } else {
+        check_output(dir, flag, inputs)
+    }
+}
+
 /// Refuses an output path that is one of the command's `inputs`, or whose directory does not
 /// exist or cannot be written; checked before the work starts, so that a bad `--out` loses
 /// nothing. `flag` names the output in the message.

@@ -186,9 +186,11 @@ def coordinate(
     paths: Optional[dict[str, tuple[Sequence[str], Any]]] = None,
     package_paths: Optional[Sequence[_Path]] = None,
     xacro_args: Optional[dict[str, str]] = None,
+    out: Optional[_Path] = None,
 ) -> dict[str, Any]:
     """Robots on their own paths: the coordination space, the fewest-slot schedule, its
-    interlocks and its replay; some paths may be given as (joints, waypoints) arrays."""
+    interlocks and its replay; some paths may be given as (joints, waypoints) arrays;
+    ``out`` a directory for the files `cspace coordinate --out` writes."""
 def write_coordination_example(directory: _Path, arms: int = 3) -> str:
     """Writes the coordination example (arms round a table, each on its own path)."""
 def write_example(directory: _Path) -> str:

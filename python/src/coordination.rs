@@ -27,14 +27,20 @@ type GivenArray<'py> = (Vec<String>, Bound<'py, PyAny>);
 /// "configs" (the trajectory of all robots, every axis, every quarter slot), "axes", "interlocks" and
 /// "clearance" (the schedule replayed with exact distances); when infeasible, "positions"
 /// and "blocked" (robot, and the robot that blocks it or None).
+///
+/// `out`, a directory, receives what `cspace coordinate --out` writes there (the schedule,
+/// every robot's trajectory as CSV and JointTrajectory YAML, the interlocks, the
+/// coordination space and the pictures) when a schedule is found; it is checked before
+/// any work.
 #[pyfunction]
-#[pyo3(signature = (task, paths=None, package_paths=None, xacro_args=None))]
+#[pyo3(signature = (task, paths=None, package_paths=None, xacro_args=None, out=None))]
 pub(crate) fn coordinate<'py>(
     py: Python<'py>,
     task: PathBuf,
     paths: Option<BTreeMap<String, GivenArray<'py>>>,
     package_paths: Option<Vec<PathBuf>>,
     xacro_args: Option<BTreeMap<String, String>>,
+    out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut given = BTreeMap::new();
     for (name, (joints, waypoints)) in paths.unwrap_or_default() {
@@ -63,12 +69,25 @@ pub(crate) fn coordinate<'py>(
         &cancel,
         || {
             let c = Coordination::load_with(&task, &options, &given)?;
+            if let Some(dir) = &out {
+                cspace::coordinate::check_plan_dir(&c, &task, dir, "out")?;
+            }
             let report = cspace::coordinate::coordinate(&c)?;
+            if let (Some(dir), ScheduleOutcome::Found(s)) = (&out, &report.outcome) {
+                cspace::coordinate::write_plan(&c, &report, s, dir)?;
+                cspace::render::coordination_pictures(
+                    &c,
+                    &report.space,
+                    s,
+                    &report.interlocks,
+                    dir,
+                )?;
+            }
             Ok((c, report))
         },
         |_| Ok(()),
     )?;
-    let out = PyDict::new(py);
+    let answer = PyDict::new(py);
     let robots: Vec<serde_json::Value> = c
         .robots
         .iter()
@@ -82,8 +101,8 @@ pub(crate) fn coordinate<'py>(
             })
         })
         .collect();
-    out.set_item("robots", to_python(py, &robots)?)?;
-    out.set_item("dt", c.dt)?;
+    answer.set_item("robots", to_python(py, &robots)?)?;
+    answer.set_item("dt", c.dt)?;
     let space = &report.space;
     let factors = PyDict::new(py);
     for ((a, b), cells) in &space.pairs {
@@ -94,44 +113,44 @@ pub(crate) fn coordinate<'py>(
             array,
         )?;
     }
-    out.set_item("factors", factors)?;
+    answer.set_item("factors", factors)?;
     let alone = PyDict::new(py);
     for (r, cells) in c.robots.iter().zip(&space.alone) {
         alone.set_item(&r.name, PyArray::from_vec(py, cells.clone()))?;
     }
-    out.set_item("alone", alone)?;
-    out.set_item("unproven", space.unproven)?;
-    out.set_item("sequential", report.sequential)?;
-    out.set_item("together", report.together.0)?;
-    out.set_item("together_collides", report.together.1.is_some())?;
+    answer.set_item("alone", alone)?;
+    answer.set_item("unproven", space.unproven)?;
+    answer.set_item("sequential", report.sequential)?;
+    answer.set_item("together", report.together.0)?;
+    answer.set_item("together_collides", report.together.1.is_some())?;
     match &report.outcome {
         ScheduleOutcome::Found(s) => {
-            out.set_item("status", "found")?;
-            out.set_item("makespan", s.makespan(&c))?;
-            out.set_item("bound", s.bound)?;
+            answer.set_item("status", "found")?;
+            answer.set_item("makespan", s.makespan(&c))?;
+            answer.set_item("bound", s.bound)?;
             let flat: Vec<i64> = s.positions.iter().flatten().map(|&p| p as i64).collect();
-            out.set_item(
+            answer.set_item(
                 "schedule",
                 PyArray::from_vec(py, flat).reshape(vec![s.positions.len(), c.robots.len()])?,
             )?;
             let axes = c.scene.axes().len();
             let rows = &report.rows;
-            out.set_item(
+            answer.set_item(
                 "times",
                 PyArray::from_vec(py, rows.iter().map(|r| r.0).collect()),
             )?;
             let flat: Vec<f64> = rows.iter().flat_map(|r| r.1.iter().copied()).collect();
-            out.set_item(
+            answer.set_item(
                 "configs",
                 PyArray::from_vec(py, flat).reshape(vec![rows.len(), axes])?,
             )?;
-            out.set_item("axes", c.scene.axis_names())?;
-            out.set_item("interlocks", to_python(py, &report.interlocks)?)?;
-            out.set_item("clearance", to_python(py, &report.clearance)?)?;
+            answer.set_item("axes", c.scene.axis_names())?;
+            answer.set_item("interlocks", to_python(py, &report.interlocks)?)?;
+            answer.set_item("clearance", to_python(py, &report.clearance)?)?;
         }
         ScheduleOutcome::Infeasible { positions, blocked } => {
-            out.set_item("status", "infeasible")?;
-            out.set_item("positions", positions.clone())?;
+            answer.set_item("status", "infeasible")?;
+            answer.set_item("positions", positions.clone())?;
             let named: Vec<(String, Option<String>)> = blocked
                 .iter()
                 .map(|&(k, by)| {
@@ -141,14 +160,14 @@ pub(crate) fn coordinate<'py>(
                     )
                 })
                 .collect();
-            out.set_item("blocked", named)?;
+            answer.set_item("blocked", named)?;
         }
         ScheduleOutcome::LimitReached { states, .. } => {
-            out.set_item("status", "limit-reached")?;
-            out.set_item("states", *states)?;
+            answer.set_item("status", "limit-reached")?;
+            answer.set_item("states", *states)?;
         }
     }
-    Ok(out)
+    Ok(answer)
 }
 
 /// Writes the coordination example (`arms` arms round a table, each on its own path) into

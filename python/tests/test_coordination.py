@@ -1,4 +1,8 @@
 """`cspace.coordinate`: robots on their own paths, from Python, paths from files or arrays."""
+import os
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -73,3 +77,27 @@ def test_the_console_script_exits_as_the_binary_does(tmp_path):
     assert done.returncode == 2 and "infeasible" in done.stderr, done.stderr
     done = subprocess.run([script, "coordinate", str(tmp_path / "nothing.toml")], capture_output=True, text=True)
     assert done.returncode == 1 and done.stderr.startswith("error:"), done.stderr
+
+
+def test_out_writes_the_plan_the_cli_writes(example, tmp_path):
+    r = cspace.coordinate(example, out=tmp_path / "plan")
+    assert r["status"] == "found"
+    written = sorted(p.name for p in (tmp_path / "plan").iterdir())
+    assert "coordination.npz" in written and "timeline.png" in written and "diagram-a--c.png" in written
+    plan = np.load(tmp_path / "plan" / "coordination.npz")
+    assert np.array_equal(plan["schedule"], r["schedule"])
+    assert np.array_equal(plan["pair/a--b"], r["factors"]["a--b"])
+    cli = os.environ.get("CSPACE_CLI") or shutil.which("cspace")
+    if cli:
+        subprocess.run([cli, "coordinate", str(example), "--out", str(tmp_path / "by-cli")],
+                       check=True, capture_output=True)
+        for name in written:
+            assert (tmp_path / "plan" / name).read_bytes() == (tmp_path / "by-cli" / name).read_bytes(), name
+
+
+def test_an_out_that_cannot_be_a_plan_is_refused_before_any_work(example, tmp_path):
+    (tmp_path / "a-file").write_text("x")
+    with pytest.raises(cspace.OutputError, match="is a file: give a directory"):
+        cspace.coordinate(example, out=tmp_path / "a-file")
+    with pytest.raises(cspace.OutputError, match="does not exist"):
+        cspace.coordinate(example, out=tmp_path / "nowhere" / "plan")

@@ -29,10 +29,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let c = Coordination::load(&args.task, &args.scene.options())?;
     if let Some(out) = &args.out {
-        let mut inputs = c.scene.input_files().to_vec();
-        inputs.push(args.task.clone());
-        inputs.extend(c.robots.iter().map(|r| r.file.clone()));
-        crate::files::check_output(out, "--out", &inputs)?;
+        coordinate::check_plan_dir(&c, &args.task, out, "--out")?;
     }
     for r in &c.robots {
         let joints: Vec<&str> = r
@@ -173,7 +170,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if clearance.safe { "safe" } else { "NOT SAFE" }
     );
     if let Some(out) = &args.out {
-        write_out(&c, space, s, &report.rows, &report.interlocks, out)?;
+        coordinate::write_plan(&c, &report, s, out)?;
+        crate::render::coordination_pictures(&c, space, s, &report.interlocks, out)?;
         println!("wrote {}", out.display());
     }
     Ok(if clearance.safe {
@@ -190,130 +188,4 @@ fn rows_time(rows: &[(f64, Vec<f64>)], along: f64) -> f64 {
         Some(next) => rows[k].0 + (next.0 - rows[k].0) * (along - k as f64),
         None => rows[k].0,
     }
-}
-
-fn write_out(
-    c: &Coordination,
-    space: &coordinate::CoordinationSpace,
-    s: &coordinate::Schedule,
-    rows: &[(f64, Vec<f64>)],
-    locks: &[coordinate::Interlock],
-    out: &std::path::Path,
-) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let write = |name: &str, text: String| -> anyhow::Result<()> {
-        let path = out.join(name);
-        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
-    };
-    let axes = c.scene.axis_names();
-    let mut all = format!("time,{}\n", axes.join(","));
-    for (t, q) in rows {
-        let _ = writeln!(all, "{t:?},{}", join(q));
-    }
-    write("schedule.csv", all)?;
-    // What a controller runs, every quarter slot.
-    for r in &c.robots {
-        let joints: Vec<&str> = r.axes.iter().map(|&a| axes[a]).collect();
-        let rows: Vec<(f64, Vec<f64>)> = rows
-            .iter()
-            .map(|(t, q)| (*t, r.axes.iter().map(|&a| q[a]).collect()))
-            .collect();
-        let mut csv = format!("time,{}\n", joints.join(","));
-        for (t, q) in &rows {
-            let _ = writeln!(csv, "{t:?},{}", join(q));
-        }
-        write(&format!("{}.trajectory.csv", r.name), csv)?;
-        // ROS trajectory_msgs/JointTrajectory, as `ros2 topic echo` prints one: radians
-        // and metres.
-        let mut yaml = format!(
-            "joint_names: [{}]\npoints:\n",
-            joints
-                .iter()
-                .map(|j| format!("'{j}'"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        for (t, q) in &rows {
-            let internal: Vec<f64> = r
-                .axes
-                .iter()
-                .zip(q)
-                .map(|(&a, &v)| c.scene.axes()[a].to_internal(v))
-                .collect();
-            let sec = t.floor();
-            let _ = write!(
-                yaml,
-                "- positions: [{}]\n  time_from_start: {{sec: {}, nanosec: {}}}\n",
-                internal
-                    .iter()
-                    .map(|v| format!("{v:?}"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                sec as u64,
-                ((t - sec) * 1e9).round() as u64
-            );
-        }
-        write(&format!("{}.trajectory.yaml", r.name), yaml)?;
-    }
-    let mut table = String::from("waits,at_s,from_s,to_s,for,until_s\n");
-    for l in locks {
-        let _ = writeln!(
-            table,
-            "{},{:.4},{:.4},{:.4},{},{}",
-            l.waits,
-            l.at,
-            l.from,
-            l.to,
-            l.for_robot.as_deref().unwrap_or(""),
-            l.until.map_or(String::new(), |u| format!("{u:.4}"))
-        );
-    }
-    write("interlocks.csv", table)?;
-    // The pictures: every robot pair's coordination diagram, and the timeline.
-    for &((a, b), _) in &space.pairs {
-        crate::render::coordination_diagram(
-            c,
-            space,
-            s,
-            a,
-            b,
-            &out.join(format!(
-                "diagram-{}--{}.png",
-                c.robots[a].name, c.robots[b].name
-            )),
-        )?;
-    }
-    crate::render::timeline(c, s, locks, &out.join("timeline.png"))?;
-    let file = std::fs::File::create(out.join("coordination.npz"))
-        .with_context(|| format!("writing {}", out.join("coordination.npz").display()))?;
-    let mut npz = ndarray_npy::NpzWriter::new(file);
-    for (k, r) in c.robots.iter().enumerate() {
-        npz.add_array(
-            format!("alone/{}", r.name),
-            &ndarray::Array1::from(space.alone[k].clone()),
-        )?;
-    }
-    for ((a, b), cells) in &space.pairs {
-        let array =
-            ndarray::Array2::from_shape_vec((space.slots[*a], space.slots[*b]), cells.clone())?;
-        npz.add_array(
-            format!("pair/{}--{}", c.robots[*a].name, c.robots[*b].name),
-            &array,
-        )?;
-    }
-    let positions = ndarray::Array2::from_shape_vec(
-        (s.positions.len(), c.robots.len()),
-        s.positions.iter().flatten().map(|&p| p as u32).collect(),
-    )?;
-    npz.add_array("schedule", &positions)?;
-    npz.finish()?;
-    Ok(())
-}
-
-fn join(values: &[f64]) -> String {
-    values
-        .iter()
-        .map(|v| format!("{v:?}"))
-        .collect::<Vec<_>>()
-        .join(",")
 }

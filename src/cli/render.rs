@@ -33,6 +33,27 @@ enum What {
     Clearance(ClearanceArgs),
     /// A motion profile (`cspace plan --profile`): positions over time.
     Profile(ProfileArgs),
+    /// A coordination (`cspace coordinate --out PLAN`): a robot pair's coordination
+    /// diagram, or the timeline of every robot.
+    Coordination(CoordinationArgs),
+}
+
+#[derive(clap::Args)]
+struct CoordinationArgs {
+    /// The coordination task.
+    task: PathBuf,
+    /// The directory `cspace coordinate --out` wrote.
+    #[arg(long)]
+    plan: PathBuf,
+    /// The robot pair whose diagram to draw, e.g. a,b (their path files' stems); without
+    /// it, the timeline.
+    #[arg(long)]
+    pair: Option<String>,
+    /// The picture (.png or .svg).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    scene: SceneArgs,
 }
 
 #[derive(clap::Args)]
@@ -172,8 +193,44 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         What::Scene(a) => scene(a),
         What::Clearance(a) => clearance(a),
         What::Profile(a) => profile(a),
+        What::Coordination(a) => coordination(a),
     }?;
     Ok(ExitCode::SUCCESS)
+}
+
+fn coordination(a: CoordinationArgs) -> anyhow::Result<()> {
+    let c = crate::coordinate::Coordination::load(&a.task, &a.scene.options())?;
+    let mut inputs = c.scene.input_files().to_vec();
+    inputs.push(a.task.clone());
+    inputs.extend(c.robots.iter().map(|r| r.file.clone()));
+    inputs.push(a.plan.join(crate::coordinate::PLAN_FILE));
+    super::check_outputs(&[(Some(&a.out), "--out")], &inputs)?;
+    let (space, schedule) = crate::coordinate::read_plan(&c, &a.plan)?;
+    match &a.pair {
+        Some(text) => {
+            let robot = |name: &str| {
+                c.robots.iter().position(|r| r.name == name).ok_or_else(|| {
+                    let names: Vec<&str> = c.robots.iter().map(|r| r.name.as_str()).collect();
+                    anyhow::anyhow!(
+                        "--pair {text}: no robot {name:?}; the task's robots are {}",
+                        names.join(", ")
+                    )
+                })
+            };
+            let (first, second) = text
+                .split_once(',')
+                .ok_or_else(|| anyhow::anyhow!("--pair {text}: give two robots, e.g. a,b"))?;
+            let (ra, rb) = (robot(first.trim())?, robot(second.trim())?);
+            anyhow::ensure!(ra != rb, "--pair {text}: give two different robots");
+            crate::render::coordination_diagram(&c, &space, &schedule, ra, rb, &a.out)?;
+        }
+        None => {
+            let locks = crate::coordinate::interlocks(&c, &space, &schedule);
+            crate::render::timeline(&c, &schedule, &locks, &a.out)?;
+        }
+    }
+    println!("wrote {}", a.out.display());
+    Ok(())
 }
 
 fn slice(a: SliceArgs) -> anyhow::Result<()> {

@@ -22,8 +22,13 @@
 //!   the time-stamped trajectory of every robot, piecewise linear in its joints between rows
 //!   so that `verify` replays it exactly.
 
+mod plan_files;
 mod space;
 
+pub use plan_files::{
+    check_plan_dir, fingerprint, interlock_table, plan_file_names, read_plan, write_plan,
+    PLAN_FILE, PLAN_VERSION,
+};
 pub use space::{dense, space, CoordinationSpace};
 
 use crate::collision::Oracle;
@@ -887,7 +892,12 @@ fn moving_mask(from: &[usize], to: &[usize]) -> u32 {
 
 /// Whether the slot from `from` to `to` is allowed: each robot one slot forward or none,
 /// within its path, the boxes swept free.
-fn slot_allowed(c: &Coordination, space: &CoordinationSpace, from: &[usize], to: &[usize]) -> bool {
+pub(crate) fn slot_allowed(
+    c: &Coordination,
+    space: &CoordinationSpace,
+    from: &[usize],
+    to: &[usize],
+) -> bool {
     from.iter()
         .zip(to)
         .zip(&c.robots)

@@ -193,3 +193,151 @@ fn prioritised_planning_gives_an_allowed_schedule_no_shorter_than_the_fewest() {
             .safe
     );
 }
+
+/// `npz` rewritten with `edit` applied to its array `name` (u8 or u32 cells).
+fn rewrite_npz(npz: &Path, edit: impl Fn(&str, &mut Vec<u64>)) {
+    use ndarray::{ArrayD, IxDyn};
+    let names = ndarray_npy::NpzReader::new(std::fs::File::open(npz).unwrap())
+        .unwrap()
+        .names()
+        .unwrap();
+    let mut reader = ndarray_npy::NpzReader::new(std::fs::File::open(npz).unwrap()).unwrap();
+    let out = npz.with_extension("edited");
+    let mut writer = ndarray_npy::NpzWriter::new(std::fs::File::create(&out).unwrap());
+    for name in names {
+        let key = name.trim_end_matches(".npy").to_string();
+        macro_rules! pass {
+            ($t:ty) => {
+                if let Ok(a) = reader.by_name::<ndarray::OwnedRepr<$t>, IxDyn>(&name) {
+                    let shape = a.shape().to_vec();
+                    let mut values: Vec<u64> = a.iter().map(|&v| v as u64).collect();
+                    edit(&key, &mut values);
+                    let cells: Vec<$t> = values.iter().map(|&v| v as $t).collect();
+                    writer
+                        .add_array(
+                            key.as_str(),
+                            &ArrayD::from_shape_vec(IxDyn(&shape), cells).unwrap(),
+                        )
+                        .unwrap();
+                    continue;
+                }
+            };
+        }
+        pass!(u8);
+        pass!(u32);
+        pass!(u64);
+        let a: ArrayD<f64> = reader.by_name(&name).unwrap();
+        writer.add_array(key.as_str(), &a).unwrap();
+    }
+    writer.finish().unwrap();
+    std::fs::rename(out, npz).unwrap();
+}
+
+#[test]
+fn a_plan_reads_back_as_written_and_an_altered_one_is_refused() {
+    let (dir, c) = example(3, 0.2);
+    let report = coordinate(&c).unwrap();
+    let ScheduleOutcome::Found(s) = &report.outcome else {
+        panic!("no schedule");
+    };
+    let plan = dir.path().join("plan");
+    write_plan(&c, &report, s, &plan).unwrap();
+    let (space, schedule) = read_plan(&c, &plan).unwrap();
+    assert_eq!(schedule, *s);
+    assert_eq!(
+        (
+            &space.slots,
+            &space.alone,
+            &space.pairs,
+            &space.labels,
+            space.unproven
+        ),
+        (
+            &report.space.slots,
+            &report.space.alone,
+            &report.space.pairs,
+            &report.space.labels,
+            report.space.unproven
+        )
+    );
+    let npz = plan.join(PLAN_FILE);
+    let written = std::fs::read(&npz).unwrap();
+    let refused = |edit: &dyn Fn(&str, &mut Vec<u64>), expect: &str| {
+        std::fs::write(&npz, &written).unwrap();
+        rewrite_npz(&npz, edit);
+        let e = read_plan(&c, &plan).unwrap_err().to_string();
+        assert!(e.contains(expect), "{expect}: {e}");
+    };
+    // A blocked cell the schedule passes near, freed without its label.
+    let (a, b) = (0, 1);
+    let slots_b = c.robots[b].slots;
+    let cell = s
+        .positions
+        .iter()
+        .flat_map(|p| {
+            [p[a].saturating_sub(1), p[a], p[a] + 1]
+                .into_iter()
+                .map(move |x| (x, p[b]))
+        })
+        .map(|(x, y)| x.min(c.robots[a].slots - 1) * slots_b + y.min(slots_b - 1))
+        .find(|&i| report.space.pairs[0].1[i] == 1)
+        .expect("the schedule passes near a blocked cell of a and b");
+    refused(
+        &|name, v| {
+            if name == "pair/a--b" {
+                v[cell] = 0;
+            }
+        },
+        "does not name the pair blocking",
+    );
+    refused(
+        &|name, v| {
+            if name == "pair/a--b" {
+                v[cell] = 2
+            }
+        },
+        "0 or 1",
+    );
+    // The schedule altered: a robot skipping a slot, then every cell on the schedule
+    // blocked (labels too) so that its slots meet.
+    refused(
+        &|name, v| {
+            if name == "schedule" {
+                v[3 * 3] += 1;
+            }
+        },
+        "is not allowed by the factors",
+    );
+    refused(
+        &|name, v| {
+            if name == "pair/a--b" || name == "labels/a--b" {
+                v.iter_mut().for_each(|x| *x = 1);
+            }
+        },
+        "is not allowed by the factors",
+    );
+    refused(
+        &|name, v| {
+            if name == "version" {
+                v[0] = 9
+            }
+        },
+        "version [9]",
+    );
+    refused(
+        &|name, v| {
+            if name == "inputs" {
+                v[0] ^= 1
+            }
+        },
+        "written for other inputs",
+    );
+    refused(
+        &|name, v| {
+            if name == "slots" {
+                v[0] += 1
+            }
+        },
+        "slots",
+    );
+}

@@ -3,7 +3,7 @@
 //! blocks it, the schedule drawn through it with its waits marked) and the timeline of every
 //! robot (moving, waiting, and for whom).
 
-use super::{colour, draw_error, save_vector, text, tick, Vector};
+use super::{colour, draw_error, save_vector, text, tick, vector_svg, Vector};
 use crate::coordinate::{Coordination, CoordinationSpace, Interlock, Schedule};
 use crate::Result;
 use plotters::coord::Shift;
@@ -25,7 +25,8 @@ struct Diagram<'a> {
     b: usize,
 }
 
-/// Draws the coordination diagram of robots `a` and `b` (`a < b`) into `out` (PNG or SVG).
+/// Draws the coordination diagram of robots `a` and `b` (either order) into `out` (PNG or
+/// SVG).
 pub fn coordination_diagram(
     c: &Coordination,
     space: &CoordinationSpace,
@@ -34,16 +35,52 @@ pub fn coordination_diagram(
     b: usize,
     out: &Path,
 ) -> Result<()> {
-    save_vector(
-        out,
-        &Diagram {
+    save_vector(out, &Diagram::new(c, space, schedule, a, b))
+}
+
+/// [`coordination_diagram`] as SVG text, for the page.
+pub fn coordination_diagram_svg(
+    c: &Coordination,
+    space: &CoordinationSpace,
+    schedule: &Schedule,
+    a: usize,
+    b: usize,
+) -> Result<String> {
+    vector_svg(&Diagram::new(c, space, schedule, a, b))
+}
+
+/// Writes every robot pair's diagram (`diagram-A--B.png`) and the timeline (`timeline.png`)
+/// into directory `out`: the pictures of a plan directory.
+pub fn coordination_pictures(
+    c: &Coordination,
+    space: &CoordinationSpace,
+    schedule: &Schedule,
+    interlocks: &[Interlock],
+    out: &Path,
+) -> Result<()> {
+    for &((a, b), _) in &space.pairs {
+        let name = format!("diagram-{}--{}.png", c.robots[a].name, c.robots[b].name);
+        coordination_diagram(c, space, schedule, a, b, &out.join(name))?;
+    }
+    timeline(c, schedule, interlocks, &out.join("timeline.png"))
+}
+
+impl<'a> Diagram<'a> {
+    fn new(
+        c: &'a Coordination,
+        space: &'a CoordinationSpace,
+        schedule: &'a Schedule,
+        a: usize,
+        b: usize,
+    ) -> Diagram<'a> {
+        Diagram {
             c,
             space,
             schedule,
             a: a.min(b),
             b: a.max(b),
-        },
-    )
+        }
+    }
 }
 
 impl Vector for Diagram<'_> {
@@ -191,6 +228,19 @@ pub fn timeline(
             interlocks,
         },
     )
+}
+
+/// [`timeline`] as SVG text, for the page.
+pub fn timeline_svg(
+    c: &Coordination,
+    schedule: &Schedule,
+    interlocks: &[Interlock],
+) -> Result<String> {
+    vector_svg(&Timeline {
+        c,
+        schedule,
+        interlocks,
+    })
 }
 
 impl Vector for Timeline<'_> {

@@ -16,7 +16,9 @@ mod slice;
 mod volume;
 
 pub use crate::cspace::section::{Section, UNKNOWN};
-pub use coordination::{coordination_diagram, timeline};
+pub use coordination::{
+    coordination_diagram, coordination_diagram_svg, coordination_pictures, timeline, timeline_svg,
+};
 pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, BodyStyle, ClosestPair, View};
 pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};
@@ -198,17 +200,19 @@ fn save_vector(path: &Path, picture: &impl Vector) -> Result<()> {
             canvas.draw(|root| picture.draw(&root))?;
             canvas.save(path)
         }
-        Format::Svg => {
-            fonts();
-            let mut svg = String::new();
-            {
-                let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-                picture.draw(&root)?;
-                root.present().map_err(draw_error)?;
-            }
-            write_atomic(path, svg.as_bytes())
-        }
+        Format::Svg => write_atomic(path, vector_svg(picture)?.as_bytes()),
     }
+}
+
+fn vector_svg(picture: &impl Vector) -> Result<String> {
+    fonts();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, picture.size()).into_drawing_area();
+        picture.draw(&root)?;
+        root.present().map_err(draw_error)?;
+    }
+    Ok(svg)
 }
 
 #[cfg(test)]

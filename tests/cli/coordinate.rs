@@ -35,6 +35,50 @@ fn the_example_s_schedule_is_written_and_verify_replays_it_safe() {
         verified.contains("safe: the clearance stays above"),
         "{verified}"
     );
+    // The pictures drawn again from the plan, as `cspace coordinate` drew them.
+    let timeline = f.path("timeline.png");
+    run_ok(&[
+        "render",
+        "coordination",
+        s(&task),
+        "--plan",
+        s(&out),
+        "--out",
+        s(&timeline),
+    ]);
+    assert_eq!(
+        std::fs::read(&timeline).unwrap(),
+        std::fs::read(out.join("timeline.png")).unwrap()
+    );
+    let diagram = f.path("diagram.png");
+    run_ok(&[
+        "render",
+        "coordination",
+        s(&task),
+        "--plan",
+        s(&out),
+        "--pair",
+        "c,a",
+        "--out",
+        s(&diagram),
+    ]);
+    assert_eq!(
+        std::fs::read(&diagram).unwrap(),
+        std::fs::read(out.join("diagram-a--c.png")).unwrap()
+    );
+    let svg = f.path("diagram.svg");
+    run_ok(&[
+        "render",
+        "coordination",
+        s(&task),
+        "--plan",
+        s(&out),
+        "--pair",
+        "a,b",
+        "--out",
+        s(&svg),
+    ]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
     // The same inputs, the same bytes.
     let again = f.path("again");
     run_ok(&["coordinate", s(&task), "--out", s(&again)]);

@@ -206,13 +206,110 @@ pub(super) fn coordination_cases() -> Vec<Case> {
             &["--dense", "more than 10^7 cells"],
         ),
         case(
-            "coordination output over an input",
+            "coordination plan file over an input",
             |f| {
-                let mut a = coordination(f, "a.csv", |t| t);
+                let mut a = coordination(f, "task.toml", |t| {
+                    t.replace("\"a.csv\"", "\"interlocks.csv\"")
+                });
+                std::fs::copy(f.path("cell/a.csv"), f.path("cell/interlocks.csv")).unwrap();
                 a.extend(args(&["--out", s(&f.path("cell"))]));
                 a
             },
-            &["--out"],
+            &["--out", "interlocks.csv", "is an input"],
+        ),
+        case(
+            "coordination output directory is a file",
+            |f| {
+                let mut a = coordination(f, "a.csv", |t| t);
+                a.extend(args(&["--out", s(&f.path("cell/a.csv"))]));
+                a
+            },
+            &["--out", "is a file: give a directory"],
+        ),
+        case(
+            "render coordination of a plan whose obstacle moved since",
+            |f| {
+                let a = rendered_plan(f, &["--out", "t.png"]);
+                let task = f.path("cell/task.toml");
+                let text = std::fs::read_to_string(&task).unwrap();
+                let moved = text.replace("xyz = [0, 0, -0.02]", "xyz = [0, 0, -0.03]");
+                assert_ne!(moved, text, "the example has a table to move");
+                std::fs::write(&task, moved).unwrap();
+                a
+            },
+            &[
+                "coordination.npz",
+                "written for other inputs",
+                "coordinate it again",
+            ],
+        ),
+        case(
+            "render coordination of a damaged plan",
+            |f| {
+                let a = rendered_plan(f, &["--out", "t.png"]);
+                let npz = f.path("plan/coordination.npz");
+                let bytes = std::fs::read(&npz).unwrap();
+                std::fs::write(&npz, &bytes[..bytes.len() / 2]).unwrap();
+                a
+            },
+            &["coordination.npz", "not a coordination plan"],
+        ),
+        case(
+            "render coordination without a plan",
+            |f| {
+                let a = rendered_plan(f, &["--out", "t.png"]);
+                std::fs::remove_file(f.path("plan/coordination.npz")).unwrap();
+                a
+            },
+            &["coordination.npz", "No such file"],
+        ),
+        case(
+            "render coordination of a robot not in the task",
+            |f| rendered_plan(f, &["--pair", "a,z", "--out", "d.png"]),
+            &["--pair a,z", "no robot \"z\"", "a, b, c"],
+        ),
+        case(
+            "render coordination of one robot",
+            |f| rendered_plan(f, &["--pair", "b,b", "--out", "d.png"]),
+            &["--pair b,b", "two different robots"],
+        ),
+        case(
+            "render coordination over its plan",
+            |f| {
+                let out = s(&f.path("plan/coordination.npz")).to_string();
+                rendered_plan(f, &["--out", &out])
+            },
+            &["--out", "is an input"],
         ),
     ]
+}
+
+/// The coordination example coordinated into `plan/` (by the library, as `cspace coordinate
+/// --out` does); `cspace render coordination` of it with `more` arguments, outputs relative
+/// to the fixture.
+fn rendered_plan(f: &Fixture, more: &[&str]) -> Vec<String> {
+    let dir = f.path("cell");
+    cspace::scene::example::write_coordination(&dir, 3).unwrap();
+    let task = dir.join("task.toml");
+    let c = cspace::coordinate::Coordination::load(&task, &Default::default()).unwrap();
+    let report = cspace::coordinate::coordinate(&c).unwrap();
+    let cspace::coordinate::ScheduleOutcome::Found(schedule) = &report.outcome else {
+        panic!("the example has a schedule");
+    };
+    cspace::coordinate::write_plan(&c, &report, schedule, &f.path("plan")).unwrap();
+    let mut a = args(&[
+        "render",
+        "coordination",
+        s(&task),
+        "--plan",
+        s(&f.path("plan")),
+    ]);
+    for m in more {
+        a.push(if m.ends_with(".png") && !m.contains('/') {
+            s(&f.path(m)).to_string()
+        } else {
+            m.to_string()
+        });
+    }
+    a
 }
