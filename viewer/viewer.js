@@ -79,6 +79,153 @@
     return px;
   }
 
+  // ---- coordination: robots on their own paths ------------------------------------------
+  // A coordination task's page (`cspace view TASK --plan PLAN`): the path is the schedule;
+  // each robot pair's coordination diagram (one robot's slots along its path against the
+  // other's, cells coloured by the body pair blocking them) with the schedule drawn through
+  // it, and every robot's timeline (moving, waiting) with the interlocks.
+  const co = { pair: 0, image: null, palette: new Map() };
+  const coordination = () => state.data.coordination;
+  // Each robot's position along its path (fractional slots) at time t of the schedule.
+  function positionsAt(t) {
+    const d = coordination(), rows = d.schedule;
+    const k = Math.min(Math.max(Math.floor(t / d.dt), 0), rows.length - 1);
+    const next = rows[Math.min(k + 1, rows.length - 1)], f = Math.min(Math.max(t / d.dt - k, 0), 1);
+    return rows[k].map((p, r) => p + (next[r] - p) * f);
+  }
+  function buildCoordination() {
+    const d = coordination();
+    if (!d) return;
+    $("coordination-panel").hidden = false;
+    const select = $("coordination-pair");
+    d.pairs.forEach((p, k) => select.add(new Option(`${d.robots[p.a].name} × ${d.robots[p.b].name}`, k)));
+    select.addEventListener("change", () => {
+      co.pair = Number(select.value);
+      $("coordination-hover").textContent = "hover the diagram; click it to pose the two robots there";
+      paintDiagram();
+    });
+    const diagram = $("coordination-diagram");
+    diagram.addEventListener("mousemove", (e) => describeDiagramCell(diagramCellUnder(e), false));
+    diagram.addEventListener("click", (e) => describeDiagramCell(diagramCellUnder(e), true));
+    $("coordination-info").textContent = `makespan ${d.makespan.toFixed(2)} s; one robot after another ${d.sequential.toFixed(2)} s (${(d.sequential / d.makespan).toFixed(2)}×)`;
+    $("interlocks").textContent = d.interlocks.length
+      ? "interlocks:\n" + d.interlocks.map((l) => `${l.waits} waits at ${l.at.toFixed(2)} s of its path (${l.from.toFixed(2)}–${l.to.toFixed(2)} s)` +
+          (l.for_robot ? ` until ${l.for_robot} has passed ${l.until.toFixed(2)} s of its path` : " (the schedule's choice)")).join("\n")
+      : "no interlocks: no robot waits";
+    paintDiagram();
+  }
+  function paintDiagram() {
+    const d = coordination(), p = d.pairs[co.pair];
+    const nx = d.robots[p.a].slots, ny = d.robots[p.b].slots;
+    const present = [...new Set(p.labels)].filter((l) => l !== 0).sort((a, b) => a - b);
+    co.palette = new Map(present.map((l, i) => [l, `hsl(${((i * 360) / Math.max(present.length, 1) + 10).toFixed(1)}, 68%, ${i % 2 ? 40 : 58}%)`]));
+    const c = $("coordination-diagram"), w = c.width, h = c.height;
+    const image = c.getContext("2d").createImageData(w, h);
+    const pixel = new Map([[0, [255, 255, 255]]]);
+    for (const [l, css] of co.palette) {
+      const probe = document.createElement("canvas").getContext("2d");
+      probe.fillStyle = css; probe.fillRect(0, 0, 1, 1);
+      pixel.set(l, Array.from(probe.getImageData(0, 0, 1, 1).data.slice(0, 3)));
+    }
+    for (let py = 0; py < h; py++) {
+      const j = Math.min(ny - 1, Math.floor(((h - py - 0.5) / h) * ny));
+      for (let px = 0; px < w; px++) {
+        const i = Math.min(nx - 1, Math.floor(((px + 0.5) / w) * nx));
+        const rgbValue = pixel.get(p.labels[i * ny + j]), o = 4 * (py * w + px);
+        image.data[o] = rgbValue[0]; image.data[o + 1] = rgbValue[1]; image.data[o + 2] = rgbValue[2]; image.data[o + 3] = 255;
+      }
+    }
+    co.image = image;
+    const legend = $("coordination-legend");
+    legend.innerHTML = "";
+    for (const l of present) {
+      const item = document.createElement("span"), swatch = document.createElement("i");
+      swatch.style.background = co.palette.get(l);
+      item.append(swatch, pairName(l - 1));
+      legend.appendChild(item);
+    }
+    if (!present.length) legend.textContent = "these two robots never meet";
+    drawCoordination();
+  }
+  function drawCoordination() {
+    const d = coordination();
+    if (!d || !co.image) return;
+    const p = d.pairs[co.pair], nx = d.robots[p.a].slots, ny = d.robots[p.b].slots;
+    const c = $("coordination-diagram"), ctx = c.getContext("2d"), w = c.width, h = c.height;
+    ctx.putImageData(co.image, 0, 0);
+    const X = (i) => (i / nx) * w, Y = (j) => h - (j / ny) * h;
+    // The schedule: the pair's positions after each slot; a wait drawn in orange.
+    ctx.lineWidth = 2.5;
+    d.schedule.forEach((row, k) => {
+      if (k === 0) return;
+      const before = d.schedule[k - 1];
+      const waits = [p.a, p.b].some((r) => row[r] === before[r] && row[r] < d.robots[r].slots);
+      ctx.strokeStyle = waits ? "#e67814" : "#111";
+      ctx.beginPath(); ctx.moveTo(X(before[p.a]), Y(before[p.b])); ctx.lineTo(X(row[p.a]), Y(row[p.b])); ctx.stroke();
+    });
+    ctx.lineWidth = 1;
+    if (state.path) {
+      const at = positionsAt(state.path.times[state.sample]);
+      ctx.beginPath(); ctx.arc(X(at[p.a]), Y(at[p.b]), 5, 0, 2 * Math.PI);
+      ctx.fillStyle = "#d62828"; ctx.fill(); ctx.strokeStyle = "#fff"; ctx.lineWidth = 2; ctx.stroke(); ctx.lineWidth = 1;
+      co.marker = { x: X(at[p.a]), y: Y(at[p.b]) };
+    }
+    ctx.fillStyle = "#333"; ctx.font = "12px sans-serif";
+    ctx.fillText(`→ ${d.robots[p.a].name} (${nx} slots)`, 6, h - 6);
+    ctx.save(); ctx.translate(14, h - 60); ctx.rotate(-Math.PI / 2); ctx.fillText(`→ ${d.robots[p.b].name} (${ny} slots)`, 0, 0); ctx.restore();
+    drawTimeline();
+  }
+  function diagramCellUnder(event) {
+    const d = coordination(), p = d.pairs[co.pair], c = $("coordination-diagram"), r = c.getBoundingClientRect();
+    const x = (event.clientX - r.left) / r.width, y = 1 - (event.clientY - r.top) / r.height;
+    if (x < 0 || y < 0 || x >= 1 || y >= 1) return null;
+    return [Math.floor(x * d.robots[p.a].slots), Math.floor(y * d.robots[p.b].slots)];
+  }
+  // A diagram cell named (and, on a click, the two robots posed at its slots' middles, the
+  // others where the schedule has them now).
+  function describeDiagramCell(cell, pose) {
+    if (!cell) return;
+    const d = coordination(), p = d.pairs[co.pair], [i, j] = cell;
+    const l = p.labels[i * d.robots[p.b].slots + j];
+    const ra = d.robots[p.a], rb = d.robots[p.b];
+    $("coordination-hover").textContent = `${ra.name} in slot ${i + 1}/${ra.slots}, ${rb.name} in slot ${j + 1}/${rb.slots}: ` +
+      (l ? `blocked by ${pairName(l - 1)}` : "free");
+    if (!pose) return;
+    const values = (state.posed || cellValues(state.cell)).slice();
+    [[ra, i], [rb, j]].forEach(([r, slot]) => r.axes.forEach((k, n) => { values[k] = r.slot_configs[slot][n]; }));
+    state.posed = values;
+    poseBodies(values);
+    highlight(l ? [l - 1] : [], null);
+    $("scene-info").textContent = `posed from the coordination diagram: ${$("coordination-hover").textContent}`;
+    drawOverlay();
+  }
+  function drawTimeline() {
+    const d = coordination();
+    const { ctx, width, height } = sharpCanvas($("coordination-timeline"), 600, 160);
+    const left = 80, right = width - 10, top = 16, n = d.robots.length;
+    const row = Math.min(28, (height - top - 24) / n), end = (d.schedule.length - 1) * d.dt;
+    const X = (t) => left + (t / end) * (right - left);
+    ctx.font = "12px sans-serif";
+    d.robots.forEach((r, k) => {
+      const y = top + k * row;
+      ctx.fillStyle = "#333"; ctx.fillText(r.name, 4, y + row * 0.65);
+      d.schedule.forEach((now, s) => {
+        if (s === 0) return;
+        const before = d.schedule[s - 1];
+        if (before[k] >= r.slots) return;
+        ctx.fillStyle = now[k] > before[k] ? "#3c6eb4" : "#e67814";
+        ctx.fillRect(X((s - 1) * d.dt), y + 3, X(s * d.dt) - X((s - 1) * d.dt) + 0.5, row - 6);
+      });
+    });
+    ctx.fillStyle = "#555";
+    ctx.fillText("0 s", left, top + n * row + 14);
+    ctx.fillText(`${end.toFixed(2)} s   blue: moving, orange: waiting`, right - 260, top + n * row + 14);
+    if (state.path) {
+      const t = state.path.times[state.sample];
+      ctx.strokeStyle = "#000"; ctx.beginPath(); ctx.moveTo(X(t), top); ctx.lineTo(X(t), top + n * row); ctx.stroke();
+    }
+  }
+
   // ---- forward kinematics (the scene description's joints) ----------------------------
   let linkCount = 0;
   function matrixOf(rows) {
@@ -653,16 +800,22 @@
     highlight(below ? [pair] : [], null);
     $("scene-info").textContent = `path at t = ${p.times[s].toFixed(2)} s: closest ${pairName(pair)} at ${(p.min_distance[s] * 1000).toFixed(2)} mm` + (below ? " (below delta: red)" : "");
     drawClearance();
+    drawCoordination();
     return poses;
   }
-  function drawClearance() {
-    // Drawn at the canvas's own width and the device's pixel ratio: sharp, its text unscaled.
-    const c = $("clearance"), ctx = c.getContext("2d"), ratio = window.devicePixelRatio || 1;
-    const width = c.clientWidth || 1100, height = c.clientHeight || 170;
+  // A plot canvas cleared for drawing at its own CSS size and the device's pixel ratio:
+  // sharp, its text unscaled.
+  function sharpCanvas(c, defaultWidth, defaultHeight) {
+    const ctx = c.getContext("2d"), ratio = window.devicePixelRatio || 1;
+    const width = c.clientWidth || defaultWidth, height = c.clientHeight || defaultHeight;
     if (c.width !== Math.round(width * ratio)) c.width = Math.round(width * ratio);
     if (c.height !== Math.round(height * ratio)) c.height = Math.round(height * ratio);
     ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
     ctx.clearRect(0, 0, width, height);
+    return { ctx, width, height };
+  }
+  function drawClearance() {
+    const { ctx, width, height } = sharpCanvas($("clearance"), 1100, 170);
     const p = state.path;
     ctx.fillStyle = "#555"; ctx.font = "12px sans-serif";
     if (!p) { ctx.fillText("no path: give --path, or set a start and a goal and plan", 10, 20); return; }
@@ -673,7 +826,7 @@
     const X = (t) => left + (t / end) * (right - left), Y = (d) => bottom - (d / high) * (bottom - top);
     ctx.strokeStyle = "#ccc"; ctx.strokeRect(left, top, right - left, bottom - top);
     ctx.fillText(`${(high * 1000).toFixed(0)} mm`, 4, top + 8); ctx.fillText("0", 40, bottom);
-    ctx.fillText("clearance (smallest pair distance) over time, each move at the axis speeds", left + 6, top + 12);
+    ctx.fillText(coordination() ? "clearance (smallest pair distance) over the schedule's time" : "clearance (smallest pair distance) over time, each move at the axis speeds", left + 6, top + 12);
     ctx.fillText(`${end.toFixed(1)} s`, right - 34, bottom + 14); ctx.fillText("0 s", left, bottom + 14);
     ctx.strokeStyle = "#d62828"; ctx.setLineDash([6, 4]); ctx.beginPath();
     ctx.moveTo(left, Y(state.data.safe_distance)); ctx.lineTo(right, Y(state.data.safe_distance)); ctx.stroke();
@@ -881,6 +1034,7 @@
     if (!d.stored) {
       for (const option of [...$("planner").options]) if (option.value.startsWith("astar")) option.remove();
     }
+    buildCoordination();
     if (d.path) setPath(d.path); else drawClearance();
     await restoreFromUrl();
     await showCell(state.cell, "shown");
@@ -918,6 +1072,6 @@
     if (cell.length === n) await setCell(cell, "from the URL").catch(() => {});
     writeUrl();
   }
-  window.cspaceViewer = { state, setCell, linkPoses, poseBodies, play, showSample, loadSection, view, writeUrl };
+  window.cspaceViewer = { state, co, setCell, linkPoses, poseBodies, play, showSample, loadSection, view, writeUrl };
   start().catch((e) => { showError(e.message); $("status").textContent = "failed"; });
 })();

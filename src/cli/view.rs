@@ -68,6 +68,11 @@ pub struct Args {
     /// start, or every axis at its first value.
     #[arg(long, allow_hyphen_values = true)]
     at: Option<String>,
+    /// For a coordination task: the plan `cspace coordinate --out` wrote, whose schedule the
+    /// page plays and whose coordination diagrams and timeline it shows (without it, the
+    /// task is coordinated when the server starts).
+    #[arg(long)]
+    plan: Option<PathBuf>,
     /// How distances are measured when no C-space is given (with --cspace, its method).
     #[command(flatten)]
     method: MethodArgs,
@@ -96,21 +101,55 @@ struct Viewer {
 const MAX_RUNNING_PLANS: usize = 16;
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let coordination = if crate::coordinate::is_coordination(&crate::files::read_text(&args.task)?)
+    {
+        for (given, flag) in [
+            (args.cspace.is_some(), "--cspace"),
+            (args.path.is_some(), "--path"),
+        ] {
+            anyhow::ensure!(
+                !given,
+                "{flag}: a coordination task's page shows its schedule; give its plan with --plan (cspace coordinate --out)"
+            );
+        }
+        Some(Coordinated::load(&args)?)
+    } else {
+        anyhow::ensure!(
+            args.plan.is_none(),
+            "--plan: {} is not a coordination task (its axes are joints, not paths)",
+            args.task.display()
+        );
+        None
+    };
     let stored = match &args.cspace {
         Some(file) => Some(crate::store::open(file)?),
         None => None,
     };
-    let scene = match (&stored, &args.cspace) {
-        (Some(c), Some(file)) => args.scene.load_for(&args.task, c.meta(), file)?,
+    let scene = match (&stored, &args.cspace, &coordination) {
+        (_, _, Some(c)) => c.c.scene.clone(),
+        (Some(c), Some(file), _) => args.scene.load_for(&args.task, c.meta(), file)?,
         _ => args.scene.load(&args.task)?,
     };
     let mut inputs = scene.input_files().to_vec();
     inputs.extend(args.cspace.clone());
     inputs.extend(args.path.clone());
+    if let Some(c) = &coordination {
+        inputs.extend(c.c.robots.iter().map(|r| r.file.clone()));
+        inputs.extend(
+            args.plan
+                .iter()
+                .map(|p| p.join(crate::coordinate::PLAN_FILE)),
+        );
+    }
     super::check_outputs(&[(args.export.as_deref(), "--export")], &inputs)?;
-    let method = match &stored {
-        Some(c) => stored_method(c.meta())?,
-        None => args.method.method()?,
+    // A coordination is decided by exact surfaces: its page measures as its plan did.
+    let method = match (&stored, &coordination) {
+        (Some(c), _) => stored_method(c.meta())?,
+        (None, Some(_)) => args
+            .method
+            .given()?
+            .unwrap_or(crate::verify::DEFAULT_METHOD),
+        (None, None) => args.method.method()?,
     };
     let oracles = Oracles::new(scene.clone());
     let oracle = oracles.get(method, false);
@@ -119,8 +158,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .naming_oracle()
             .cloned()
     });
-    let path = match &args.path {
-        Some(file) => {
+    let path = match (&args.path, &coordination) {
+        (_, Some(c)) => Some(c.rows.iter().map(|(_, q)| q.clone()).collect()),
+        (Some(file), None) => {
             let configs = read_path(file, &scene.axis_names())?.configs;
             for (k, c) in configs.iter().enumerate() {
                 scene.check_config(c, &format!("{} row {}", file.display(), k + 1))?;
@@ -132,7 +172,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
             Some(configs)
         }
-        None => None,
+        (None, None) => None,
     };
     let at = match (&args.at, &path) {
         (Some(text), _) => {
@@ -143,9 +183,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (None, Some(path)) => nearest_cell(&scene, &path[0]),
         (None, None) => vec![0; scene.axes().len()],
     };
-    let path_data = match &path {
-        Some(p) => path_data(&oracle, &oracles, p)?,
-        None => Value::Null,
+    let path_data = match (&path, &coordination) {
+        (Some(p), Some(c)) => {
+            let times: Vec<f64> = c.rows.iter().map(|(t, _)| *t).collect();
+            let resolution = crate::coordinate::replay_resolution(&c.c);
+            path_data(&oracle, &oracles, p, Some((&times, &resolution)))?
+        }
+        (Some(p), None) => path_data(&oracle, &oracles, p, None)?,
+        (None, _) => Value::Null,
     };
     let data = json!({
         "title": args.task.display().to_string(),
@@ -158,6 +203,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "stored": stored.is_some(),
         "at": at,
         "path": path_data,
+        "coordination": coordination.as_ref().map(Coordinated::page_data),
     });
     let viewer = Viewer {
         scene,
@@ -219,13 +265,101 @@ fn nearest_cell(scene: &Scene, config: &[f64]) -> Vec<usize> {
 /// plans in 0.1 s), with the time of every replayed sample at the axis speeds (the
 /// library's, as `plan` takes them), each move at its slowest axis; and the path verified
 /// (`clearance`).
-fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Result<Value> {
+/// A coordination task on the page: its robots, their plan (read or computed) and the
+/// schedule's rows, which the page plays as its path.
+struct Coordinated {
+    c: crate::coordinate::Coordination,
+    space: crate::coordinate::CoordinationSpace,
+    schedule: crate::coordinate::Schedule,
+    rows: Vec<(f64, Vec<f64>)>,
+}
+
+impl Coordinated {
+    fn load(args: &Args) -> anyhow::Result<Coordinated> {
+        use crate::coordinate::{self, ScheduleOutcome};
+        let c = coordinate::Coordination::load(&args.task, &args.scene.options())?;
+        let (space, schedule) = match &args.plan {
+            Some(dir) => coordinate::read_plan(&c, dir)?,
+            None => {
+                eprintln!(
+                    "coordinating {} (give --plan to show one computed before)",
+                    args.task.display()
+                );
+                let report = coordinate::coordinate(&c)?;
+                match report.outcome {
+                    ScheduleOutcome::Found(s) => (report.space, s),
+                    _ => anyhow::bail!(
+                        "{}: no schedule (cspace coordinate says why): the page shows a schedule",
+                        args.task.display()
+                    ),
+                }
+            }
+        };
+        let rows = schedule.rows(&c);
+        Ok(Coordinated {
+            c,
+            space,
+            schedule,
+            rows,
+        })
+    }
+
+    /// What the page draws the coordination diagrams and the timeline from: per robot its
+    /// axes and its configuration at each slot's middle, per robot pair the cells' blocking
+    /// body pairs (the scene's pair index plus one, 0 free), the schedule and its waits.
+    fn page_data(&self) -> Value {
+        let c = &self.c;
+        let robots: Vec<Value> = c
+            .robots
+            .iter()
+            .map(|r| {
+                let middles: Vec<Vec<f64>> = (0..r.slots)
+                    .map(|p| r.at(r.slot_time(p as f64 + 0.5)))
+                    .collect();
+                json!({"name": r.name, "axes": r.axes, "slots": r.slots, "slot_configs": middles})
+            })
+            .collect();
+        let pairs: Vec<Value> = self
+            .space
+            .pairs
+            .iter()
+            .zip(&self.space.labels)
+            .map(|(((a, b), _), labels)| json!({"a": a, "b": b, "labels": labels}))
+            .collect();
+        json!({
+            "dt": c.dt,
+            "robots": robots,
+            "pairs": pairs,
+            "schedule": self.schedule.positions,
+            "makespan": self.schedule.makespan(c),
+            "sequential": c.robots.iter().map(|r| r.slots as f64 * c.dt).sum::<f64>(),
+            "interlocks": crate::coordinate::interlocks(c, &self.space, &self.schedule),
+        })
+    }
+}
+
+/// The page's path: `path` replayed (at `given`'s resolution, else the default) with its
+/// closest pair at each sample, timed at the axis speeds or at `given`'s row times.
+fn path_data(
+    oracle: &Oracle,
+    oracles: &Oracles,
+    path: &[Vec<f64>],
+    given: Option<(&[f64], &[f64])>,
+) -> crate::Result<Value> {
     let scene = oracle.scene();
-    let resolution = crate::verify::default_resolution(scene);
+    let resolution = match given {
+        Some((_, r)) => r.to_vec(),
+        None => crate::verify::default_resolution(scene),
+    };
     let verifier = oracles.get(crate::verify::DEFAULT_METHOD, false);
     let trace = crate::verify::trace_closest(&verifier, path, &resolution)?;
-    let (speeds, _) = planning::axis_speeds(scene, None);
-    let times = planning::time_path(scene, path, &speeds)?.times;
+    let times = match given {
+        Some((t, _)) => t.to_vec(),
+        None => {
+            let (speeds, _) = planning::axis_speeds(scene, None);
+            planning::time_path(scene, path, &speeds)?.times
+        }
+    };
     let at_time = |along: f64| {
         let k = (along.floor() as usize).min(times.len().saturating_sub(2));
         match (times.get(k), times.get(k + 1)) {
@@ -250,7 +384,7 @@ fn path_data(oracle: &Oracle, oracles: &Oracles, path: &[Vec<f64>]) -> crate::Re
 }
 
 fn path_json(viewer: &Viewer, path: &[Vec<f64>]) -> crate::Result<Value> {
-    path_data(&viewer.oracle, &viewer.oracles, path)
+    path_data(&viewer.oracle, &viewer.oracles, path, None)
 }
 
 fn serve(viewer: Viewer, args: &Args) -> anyhow::Result<ExitCode> {

@@ -55,9 +55,10 @@ pub const MAX_STATES: usize = 2_000_000;
 /// One robot on its path.
 #[derive(Debug, Clone)]
 pub struct RobotPath {
-    /// The robot's name: its path file's stem (`left` for `left.csv`).
+    /// The robot's name: its path file's stem (`left` for `left.csv`), or for a joint axis
+    /// beside the paths the joint's name.
     pub name: String,
-    /// The path file.
+    /// The path file (the task file for a joint axis).
     pub file: PathBuf,
     /// The scene's axes it moves (its joints), in the path file's column order.
     pub axes: Vec<usize>,
@@ -244,18 +245,62 @@ impl Coordination {
         }
         let mut files = Vec::new();
         let mut named = Vec::new();
+        // A joint axis beside the paths: a robot of one joint that moves from the axis's
+        // start to its end (a turret slewing), its slots the joint's values in order.
+        let mut joint_axes: Vec<Option<(String, f64, f64)>> = Vec::new();
         for (k, axis) in axes.iter().enumerate() {
             let at = |key: &str| format!("axis[{}].{key}", k + 1);
             let Some(entry) = axis.as_table() else {
                 return Err(field(format!("axis[{}]", k + 1), "not a table".into()));
             };
-            if let Some(key) = entry.keys().find(|key| *key != "path") {
-                let message = if key == "joint" {
-                    "a joint axis beside path axes: coordination takes robots on paths only (give the joint's robot a path)".into()
-                } else {
-                    "unknown key: a path axis takes `path`".to_string()
+            if entry.contains_key("joint") {
+                if let Some(key) = entry
+                    .keys()
+                    .find(|key| !["joint", "start", "end"].contains(&key.as_str()))
+                {
+                    let message = if key == "step" {
+                        "a joint beside paths moves from its start to its end, cut into slots by [coordination] dt: it takes no step".to_string()
+                    } else {
+                        "unknown key: a joint axis beside paths takes `joint`, `start` and `end`"
+                            .to_string()
+                    };
+                    return Err(field(at(key), message));
+                }
+                let Some(joint) = entry.get("joint").and_then(|j| j.as_str()) else {
+                    return Err(field(at("joint"), "give the joint's name, a string".into()));
                 };
-                return Err(field(at(key), message));
+                let number = |key: &str| -> Result<f64> {
+                    entry
+                        .get(key)
+                        .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                        .filter(|v| v.is_finite())
+                        .ok_or_else(|| {
+                            field(
+                                at(key),
+                                format!(
+                                    "give where the joint {} (task units), a number",
+                                    if key == "start" { "starts" } else { "ends" }
+                                ),
+                            )
+                        })
+                };
+                let (start, end) = (number("start")?, number("end")?);
+                if start == end {
+                    return Err(field(
+                        at("end"),
+                        format!("{end} is the start too: a joint that does not move is held with [joints]"),
+                    ));
+                }
+                files.push(task.to_path_buf());
+                named.push(joint.to_string());
+                joint_axes.push(Some((joint.to_string(), start, end)));
+                continue;
+            }
+            if let Some(key) = entry.keys().find(|key| *key != "path") {
+                return Err(field(
+                    at(key),
+                    "unknown key: a path axis takes `path`".into(),
+                ));
             }
             let Some(path) = entry.get("path").and_then(|p| p.as_str()) else {
                 return Err(field(
@@ -265,13 +310,57 @@ impl Coordination {
             };
             files.push(dir.join(path));
             named.push(path.to_string());
+            joint_axes.push(None);
         }
-        if let Some(unused) = given.keys().find(|k| !named.contains(k)) {
+        // A robot's name: its path file's stem, or a joint axis's joint. Names key the plan's
+        // files and arrays, so two robots may not share one.
+        let names: Vec<String> = files
+            .iter()
+            .zip(&joint_axes)
+            .enumerate()
+            .map(|(k, (file, joint))| match joint {
+                Some((j, _, _)) => j.clone(),
+                None => file.file_stem().map_or_else(
+                    || format!("robot{}", k + 1),
+                    |s| s.to_string_lossy().into_owned(),
+                ),
+            })
+            .collect();
+        for (k, name) in names.iter().enumerate() {
+            if let Some(first) = names[..k].iter().position(|n| n == name) {
+                return Err(field(
+                    format!("axis[{}]", k + 1),
+                    format!("names robot `{name}` as axis[{}] does: each robot needs a name of its own (its path file's stem)", first + 1),
+                ));
+            }
+        }
+        // Where a robot's waypoint is, for messages: a path file's row, or a joint axis's
+        // start or end.
+        let waypoint_at = |robot: usize, row: usize| match &joint_axes[robot] {
+            Some(_) => format!(
+                "{} axis[{}].{}",
+                task.display(),
+                robot + 1,
+                if row == 0 { "start" } else { "end" }
+            ),
+            None => format!("{} waypoint {}", files[robot].display(), row + 1),
+        };
+        let path_names: Vec<&String> = named
+            .iter()
+            .zip(&joint_axes)
+            .filter(|(_, j)| j.is_none())
+            .map(|(n, _)| n)
+            .collect();
+        if let Some(unused) = given.keys().find(|k| !path_names.contains(k)) {
             return Err(field(
                 "axis".into(),
                 format!(
                     "a path `{unused}` is given, but no axis names it (they name {})",
-                    named.join(", ")
+                    path_names
+                        .iter()
+                        .map(|n| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             ));
         }
@@ -283,8 +372,9 @@ impl Coordination {
         let trajectories: Vec<Option<Table>> = files
             .iter()
             .zip(&named)
-            .map(|(f, n)| {
-                (is_yaml(f) && !given.contains_key(n))
+            .zip(&joint_axes)
+            .map(|((f, n), joint)| {
+                (joint.is_none() && is_yaml(f) && !given.contains_key(n))
                     .then(|| read_joint_trajectory(f))
                     .transpose()
             })
@@ -331,12 +421,18 @@ impl Coordination {
                         .collect();
                     (header.clone(), rows)
                 }
-                None => match given.get(&named[k]) {
-                    Some(g) => (g.joints.clone(), g.waypoints.clone()),
-                    None => crate::scene::read_rows(file)?,
+                None => match (&joint_axes[k], given.get(&named[k])) {
+                    (Some((joint, start, end)), _) => {
+                        (vec![joint.clone()], vec![vec![*start], vec![*end]])
+                    }
+                    (None, Some(g)) => (g.joints.clone(), g.waypoints.clone()),
+                    (None, None) => crate::scene::read_rows(file)?,
                 },
             };
-            let source = file.display().to_string();
+            let source = match &joint_axes[k] {
+                Some(_) => format!("{} axis[{}]", task.display(), k + 1),
+                None => file.display().to_string(),
+            };
             let named = header.first().is_some_and(|h| h == "time" || h == "length");
             let joints: Vec<String> = header.iter().skip(usize::from(named)).cloned().collect();
             if joints.is_empty() {
@@ -462,7 +558,7 @@ impl Coordination {
                             .position(|w| w[column] == extreme)
                             .unwrap_or(0);
                         Error::Config {
-                            location: format!("{} waypoint {}", files[robot].display(), row + 1),
+                            location: waypoint_at(robot, row),
                             message: format!(
                                 "{joint}: {extreme} is outside the joint's limits ({message})"
                             ),
@@ -496,7 +592,7 @@ impl Coordination {
                 for (&a, &v) in axes.iter().zip(w) {
                     config[a] = v;
                 }
-                scene.check_config(&config, &format!("{} waypoint {}", file.display(), row + 1))?;
+                scene.check_config(&config, &waypoint_at(k, row))?;
             }
             let mut times = vec![0.0];
             let mut shapes = Vec::new();
@@ -527,10 +623,7 @@ impl Coordination {
                 });
             }
             robots.push(RobotPath {
-                name: file.file_stem().map_or_else(
-                    || format!("robot{}", k + 1),
-                    |s| s.to_string_lossy().into_owned(),
-                ),
+                name: names[k].clone(),
                 file: file.clone(),
                 axes,
                 waypoints,

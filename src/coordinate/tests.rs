@@ -341,3 +341,40 @@ fn a_plan_reads_back_as_written_and_an_altered_one_is_refused() {
         "slots",
     );
 }
+
+#[test]
+fn a_joint_axis_beside_the_paths_is_the_path_from_its_start_to_its_end() {
+    // Arm c's shoulder as a joint axis (a turret slewing from -60 to 60 degrees, its elbow
+    // held) against the same motion as a two-waypoint path file.
+    let (dir, _) = example(3, 0.2);
+    let task = dir.path().join("task.toml");
+    let text = std::fs::read_to_string(&task)
+        .unwrap()
+        .replace("[coordination]", "[joints]\nc_elbow = 20\n\n[coordination]");
+    let as_path = text.replace("\"c.csv\"", "\"turret.csv\"");
+    std::fs::write(dir.path().join("turret.csv"), "c_shoulder\n-60\n60\n").unwrap();
+    let as_joint = text.replace(
+        "[[axis]]\npath = \"c.csv\"\n",
+        "[[axis]]\njoint = \"c_shoulder\"\nstart = -60\nend = 60\n",
+    );
+    let load = |text: &str, name: &str| {
+        let file = dir.path().join(name);
+        std::fs::write(&file, text).unwrap();
+        Coordination::load(&file, &LoadOptions::default()).unwrap()
+    };
+    let (by_path, by_joint) = (load(&as_path, "path.toml"), load(&as_joint, "joint.toml"));
+    assert_eq!(by_joint.robots[2].name, "c_shoulder");
+    assert_eq!(by_joint.robots[2].waypoints, by_path.robots[2].waypoints);
+    assert_eq!(by_joint.robots[2].times, by_path.robots[2].times);
+    let oracle = |c: &Coordination| Oracle::new(c.scene.clone(), Method::Surface { solid: false });
+    let (a, b) = (
+        space(&by_path, &oracle(&by_path)),
+        space(&by_joint, &oracle(&by_joint)),
+    );
+    assert_eq!((&a.pairs, &a.alone), (&b.pairs, &b.alone));
+    assert!(
+        a.pairs.iter().any(|((_, r), f)| *r == 2 && f.contains(&1)),
+        "the turret meets an arm"
+    );
+    assert_eq!(schedule(&by_path, &a), schedule(&by_joint, &b));
+}

@@ -40,12 +40,17 @@ def run(*args):
     return result.stdout
 
 
+def workspace(tmp_path_factory, name):
+    """A fresh directory for a fixture's files; skips without Chromium."""
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"{CHROMIUM} is missing: install Debian's chromium package")
+    return tmp_path_factory.mktemp(name)
+
+
 @pytest.fixture(scope="module")
 def example(tmp_path_factory):
     """The double turret at full density, its C-space and the paper's path planned on it."""
-    if not os.path.exists(CHROMIUM):
-        pytest.skip(f"{CHROMIUM} is missing: install Debian's chromium package")
-    d = tmp_path_factory.mktemp("view")
+    d = workspace(tmp_path_factory, "view")
     run("example", "double-turret", "--out", str(d / "dt"))
     run("compute", str(d / "dt" / "task.toml"), "--out", str(d / "dt.npz"))
     run("plan", str(d / "dt" / "task.toml"), "--cspace", str(d / "dt.npz"),
@@ -761,3 +766,80 @@ def test_the_readme_screenshot_of_the_ur5(browser, tmp_path):
     finally:
         process.kill()
         process.wait()
+
+
+@pytest.fixture(scope="module")
+def coordination(tmp_path_factory):
+    """The coordination example (three arms), coordinated into a plan, and its page."""
+    d = workspace(tmp_path_factory, "coordination")
+    run("example", "coordination", "--out", str(d / "cell"))
+    run("coordinate", str(d / "cell" / "task.toml"), "--out", str(d / "plan"))
+    process, url = start_server(d / "cell" / "task.toml", "--plan", d / "plan")
+    yield d, url
+    process.terminate()
+    process.wait(10)
+
+
+def test_a_coordination_s_page_shows_its_diagrams_and_schedule_for_the_readme(coordination, browser, tmp_path):
+    """The schedule plays as the path (on the schedule's own time), each pair's diagram is
+    the plan's factor cell by cell, and a click on a blocked cell poses the two robots there
+    with the pair the library names drawn red."""
+    d, url = coordination
+    plan = np.load(d / "plan" / "coordination.npz")
+    page, problems = open_page(browser, url)
+    assert page.locator("#coordination-panel").is_visible()
+    data = page.evaluate("window.cspaceViewer.state.data.coordination")
+    assert [r["name"] for r in data["robots"]] == ["a", "b", "c"]
+    assert np.array_equal(np.array(data["schedule"]), plan["schedule"])
+    for pair in data["pairs"]:
+        name = f"{data['robots'][pair['a']]['name']}--{data['robots'][pair['b']]['name']}"
+        assert np.array_equal(np.array(pair["labels"]).reshape(plan[f"labels/{name}"].shape), plan[f"labels/{name}"]), name
+    # The path is the schedule, on its own time: it ends at the makespan's slot count.
+    times = page.evaluate("window.cspaceViewer.state.path.times")
+    assert abs(times[-1] - (len(plan["schedule"]) - 1) * plan["dt"][0]) < 1e-9
+    assert "makespan 7.95 s" in page.inner_text("#coordination-info")
+    assert "a waits" in page.inner_text("#interlocks") and "until" in page.inner_text("#interlocks")
+    # The diagram's pixels: a blocked cell drawn coloured, a free one white.
+    labels = plan["labels/a--b"]
+    blocked = np.argwhere(labels > 0)
+    free = np.argwhere(labels == 0)
+    page.locator("#coordination-diagram").scroll_into_view_if_needed()
+    box = page.locator("#coordination-diagram").bounding_box()
+    nx, ny = labels.shape
+    at = lambda i, j: (box["x"] + (i + 0.5) / nx * box["width"], box["y"] + box["height"] - (j + 0.5) / ny * box["height"])
+    i, j = blocked[len(blocked) // 2]
+    page.mouse.click(*at(i, j))
+    hover = page.inner_text("#coordination-hover")
+    pair_name = page.evaluate(f"window.cspaceViewer.state.data.pairs[{int(labels[i, j]) - 1}]")
+    assert f"a in slot {i + 1}/{nx}, b in slot {j + 1}/{ny}: blocked by {pair_name}" in hover, hover
+    assert red_pixels(page) > 50
+    rgb = pixels(page, "#coordination-diagram")
+    h, w, _ = rgb.shape
+    # A free cell away from the schedule drawn through the diagram and its marker.
+    route = plan["schedule"][:, :2].astype(float)
+    fi, fj = max(free, key=lambda c: np.min(np.abs(route - c).max(axis=1)))
+    px = lambda i, j: rgb[min(h - 1, int(h - (j + 0.5) / ny * h)), min(w - 1, int((i + 0.5) / nx * w))]
+    assert (px(fi, fj) > 240).all() and not (px(i, j) > 240).all()
+    page.mouse.click(*at(fi, fj))
+    assert page.inner_text("#coordination-hover").endswith(": free")
+    # Playing the schedule moves the marker along the diagram and the timeline's cursor.
+    page.evaluate("window.cspaceViewer.showSample(0)")
+    first = page.evaluate("window.cspaceViewer.co.marker")
+    page.evaluate("window.cspaceViewer.showSample(window.cspaceViewer.state.path.samples.length - 1)")
+    last = page.evaluate("window.cspaceViewer.co.marker")
+    assert last["x"] > first["x"] and last["y"] < first["y"]
+    page.select_option("#coordination-pair", "2")
+    assert page.locator("#coordination-legend span").count() > 0
+    assert page.inner_text("#coordination-hover").startswith("hover the diagram")
+    screenshot(page, "view-coordination.png", tmp_path)
+    assert problems == []
+    page.context.close()
+    # The exported page shows the same, from a file with the network off.
+    run("view", str(d / "cell" / "task.toml"), "--plan", str(d / "plan"), "--export", str(tmp_path / "co.html"))
+    page, problems = open_page(browser, (tmp_path / "co.html").as_uri(), offline=True)
+    assert page.locator("#coordination-panel").is_visible()
+    assert "makespan 7.95 s" in page.inner_text("#coordination-info")
+    assert page.evaluate("window.cspaceViewer.state.data.coordination.schedule.length") == len(plan["schedule"])
+    assert problems == []
+    page.context.close()
+

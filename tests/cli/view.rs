@@ -234,7 +234,30 @@ fn bad_viewer_input_is_refused() {
     );
     let empty_path = f.write("empty.csv", "traverse1,elevation1,traverse2,elevation2\n");
     let out = f.path("page.html");
+    let cell = f.path("cell");
+    run_ok(&["example", "coordination", "--out", s(&cell)]);
+    let coordination = s(&cell.join("task.toml")).to_string();
+    let plan = f.path("plan");
+    run_ok(&["coordinate", &coordination, "--out", s(&plan)]);
+    let plan_file = s(&plan.join("coordination.npz")).to_string();
     for (args, says) in [
+        (
+            vec![coordination.as_str(), "--path", path.as_str()],
+            "--path: a coordination task's page shows its schedule",
+        ),
+        (
+            vec![coordination.as_str(), "--cspace", npz.as_str()],
+            "--cspace: a coordination task's page",
+        ),
+        (vec![task.as_str(), "--plan", s(&plan)], "--plan: "),
+        (
+            vec![coordination.as_str(), "--plan", s(&f.path("nowhere"))],
+            "coordination.npz",
+        ),
+        (
+            vec![coordination.as_str(), "--plan", s(&plan), "--export", &plan_file],
+            "--export",
+        ),
         (vec![task.as_str(), "--cspace", s(&other)], "another task"),
         (
             vec![task.as_str(), "--cspace", "missing.npz"],

@@ -13,6 +13,16 @@ fn coordination(f: &Fixture, name: &str, edit: impl FnOnce(String) -> String) ->
     args(&["coordinate", s(&dir.join("task.toml"))])
 }
 
+/// The coordination task `t` with robot c's path replaced by its shoulder joint as an axis
+/// (`keys` its start and end), its elbow held.
+fn with_turret(t: String, keys: &str) -> String {
+    t.replace(
+        "[[axis]]\npath = \"c.csv\"\n",
+        &format!("[[axis]]\njoint = \"c_shoulder\"\n{keys}"),
+    )
+    .replace("[coordination]", "[joints]\nc_elbow = 20\n\n[coordination]")
+}
+
 /// Bad inputs: coordination tasks and their paths. Long because it is a table.
 pub(super) fn coordination_cases() -> Vec<Case> {
     vec![
@@ -64,13 +74,60 @@ pub(super) fn coordination_cases() -> Vec<Case> {
             &["nowhere.csv"],
         ),
         case(
-            "coordination joint axis beside path axes",
+            "coordination joint axis beside paths with a step",
             |f| {
                 coordination(f, "task.toml", |t| {
-                    t + "\n[[axis]]\njoint = \"a_shoulder\"\n"
+                    with_turret(t, "start = -60\nend = 60\nstep = 2\n")
                 })
             },
-            &["axis[4].joint", "a joint axis beside path axes"],
+            &["axis[3].step", "it takes no step"],
+        ),
+        case(
+            "coordination joint axis beside paths that does not move",
+            |f| coordination(f, "task.toml", |t| with_turret(t, "start = 10\nend = 10\n")),
+            &["axis[3].end", "10 is the start too", "[joints]"],
+        ),
+        case(
+            "coordination joint axis beside paths without an end",
+            |f| coordination(f, "task.toml", |t| with_turret(t, "start = 10\n")),
+            &["axis[3].end", "give where the joint ends"],
+        ),
+        case(
+            "coordination joint axis beside paths beyond its limits",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    with_turret(t, "start = -60\nend = 600\n")
+                })
+            },
+            &[
+                "axis[3].end",
+                "c_shoulder: 600",
+                "outside the joint's limits",
+            ],
+        ),
+        case(
+            "coordination joint axis beside paths also on a path",
+            |f| {
+                coordination(f, "task.toml", |t| {
+                    t.replace(
+                        "[[axis]]\npath = \"a.csv\"\n",
+                        "[[axis]]\njoint = \"b_shoulder\"\nstart = 0\nend = 10\n",
+                    )
+                })
+            },
+            &["joint `b_shoulder` is driven by", "too"],
+        ),
+        case(
+            "coordination two robots of one name",
+            |f| {
+                let a = coordination(f, "task.toml", |t| {
+                    t.replace("\"b.csv\"", "\"other/a.csv\"")
+                });
+                std::fs::create_dir_all(f.path("cell/other")).unwrap();
+                std::fs::copy(f.path("cell/b.csv"), f.path("cell/other/a.csv")).unwrap();
+                a
+            },
+            &["axis[2]", "names robot `a` as axis[1] does"],
         ),
         case(
             "coordination with one robot",
