@@ -255,7 +255,13 @@ fn bad_viewer_input_is_refused() {
             "coordination.npz",
         ),
         (
-            vec![coordination.as_str(), "--plan", s(&plan), "--export", &plan_file],
+            vec![
+                coordination.as_str(),
+                "--plan",
+                s(&plan),
+                "--export",
+                &plan_file,
+            ],
             "--export",
         ),
         (vec![task.as_str(), "--cspace", s(&other)], "another task"),
