@@ -78,6 +78,18 @@ class Scene:
         paper_literal: bool = False,
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
         """Each pair's exact distance (m) and collision flag at each configuration."""
+    def free(
+        self, configs: npt.ArrayLike, method: Optional[str] = None, solid: bool = False
+    ) -> Any:
+        """Whether each configuration is free (no pair within delta), as the planners decide."""
+    def motion_free(
+        self,
+        a: Sequence[float],
+        b: Sequence[float],
+        method: Optional[str] = None,
+        solid: bool = False,
+    ) -> bool:
+        """Whether the straight motion from a to b is certified free over its whole length."""
     def plan(
         self,
         start: Sequence[float],

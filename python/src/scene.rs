@@ -496,6 +496,62 @@ impl Scene {
         PyTuple::new(py, [distances.into_any(), collides.into_any()])
     }
 
+    /// Whether each configuration is free, as the continuous planners decide it: no pair
+    /// within the safe distance by `method` ("surface" by default). One configuration gives
+    /// a bool, an `(n, axes)` array a bool array. A state validity checker for a planner of
+    /// one's own (OMPL's, say): the pairs are tried in turn and the first within delta ends
+    /// the check.
+    #[pyo3(signature = (configs, method=None, solid=false))]
+    fn free<'py>(
+        &self,
+        py: Python<'py>,
+        configs: &Bound<'py, PyAny>,
+        method: Option<&str>,
+        solid: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let method = optional_method(method, solid)?.unwrap_or(cspace::verify::DEFAULT_METHOD);
+        let (configs, one) = self.configs_of(py, configs, "configs")?;
+        for (k, c) in configs.iter().enumerate() {
+            self.inner
+                .check_config(c, &format!("configuration {}", k + 1))
+                .map_err(raise)?;
+        }
+        let certifier = cspace::verify::Certifier::from_oracle(self.oracles.get(method, false));
+        let free: Vec<bool> = briefly(py, |_| {
+            Ok(configs
+                .iter()
+                .map(|c| cspace::plan::MotionSpace::valid(&certifier, c))
+                .collect())
+        })?;
+        if one {
+            Ok(pyo3::types::PyBool::new(py, free[0]).to_owned().into_any())
+        } else {
+            Ok(PyArray::from_vec(py, free).into_any())
+        }
+    }
+
+    /// Whether the straight motion from `a` to `b` (task units; a circular axis the short way
+    /// round) is free over its whole length, certified as the continuous planners certify
+    /// every motion (conservative advancement on exact distances and the displacement
+    /// bound, not samples along it): a motion validator for a planner of one's own.
+    #[pyo3(signature = (a, b, method=None, solid=false))]
+    fn motion_free(
+        &self,
+        py: Python<'_>,
+        a: Vec<f64>,
+        b: Vec<f64>,
+        method: Option<&str>,
+        solid: bool,
+    ) -> PyResult<bool> {
+        let method = optional_method(method, solid)?.unwrap_or(cspace::verify::DEFAULT_METHOD);
+        self.inner.check_config(&a, "a").map_err(raise)?;
+        self.inner.check_config(&b, "b").map_err(raise)?;
+        let certifier = cspace::verify::Certifier::from_oracle(self.oracles.get(method, false));
+        briefly(py, |_| {
+            Ok(cspace::plan::MotionSpace::motion_valid(&certifier, &a, &b))
+        })
+    }
+
     /// Plans a path from `start` to `goal` (task units), as `cspace plan` plans it: the
     /// library's planner of that name, every setting left `None` at the library's default.
     ///

@@ -292,6 +292,36 @@ def test_a_continuous_planner_certifies_its_path(scene):
     assert np.all(np.diff(times) > 0) and np.allclose(positions[0], START)
 
 
+def test_free_and_motion_free_answer_as_the_planners_decide(scene, computed):
+    """A validity checker and a certified motion validator for a planner of one's own: a
+    configuration is free when no pair is within delta, the grid's free cells among them,
+    and a motion the planner's path makes is certified free."""
+    rng = np.random.default_rng(5)
+    value = lambda cell: [a["start"] + i * a["step"] for a, i in zip(scene.axes, cell)]
+    cells = np.concatenate([np.argwhere(computed.occupancy == k) for k in (0, 1)])
+    configs = [value(c) for c in cells[rng.choice(len(cells), 60, replace=False)]]
+    _, collides = scene.query(configs, method="surface")
+    answers = scene.free(configs)
+    assert answers.dtype == np.bool_ and answers.shape == (60,)
+    assert list(answers) == list(~collides.any(axis=1))
+    assert 0 < answers.sum() < 60
+    assert scene.free(START) is True and scene.free(GOAL) is True
+    status, path = scene.plan(START, GOAL, planner="rrt-connect", method="surface", seed=3)
+    assert all(scene.motion_free(list(a), list(b)) for a, b in zip(path[:-1], path[1:]))
+    assert scene.motion_free(START, START)
+    # Into a configuration that is not free: blocked.
+    blocked = configs[int(np.argmin(answers))]
+    assert not scene.motion_free(START, blocked)
+    with pytest.raises(cspace.ConfigError, match="configuration 2"):
+        scene.free([[0, 0, 0, 0], [0, 500, 0, 0]])
+    with pytest.raises(cspace.ConfigError, match="shape"):
+        scene.free(np.zeros((3, 2)))
+    with pytest.raises(cspace.ConfigError, match="^b"):
+        scene.motion_free(START, [np.nan, 0, 0, 0])
+    with pytest.raises(ValueError, match="method"):
+        scene.free(START, method="lidar")
+
+
 def test_a_blocked_start_names_its_pairs(scene, computed):
     occupied = np.argwhere(computed.occupancy == 1)[0]
     config = [a["start"] + i * a["step"] for a, i in zip(scene.axes, occupied)]

@@ -305,11 +305,16 @@ fn report_found(outcome: &PlanOutcome, args: &Args) {
     }
     if let Some(s) = outcome.shortcut {
         println!(
-            "shortcut ({} rounds, {} method): {} -> {} configurations",
+            "shortcut ({} of {} rounds, {} motions checked, {} taken, {} method): {} -> {} configurations, length {:.3} -> {:.3}",
             s.rounds,
+            s.asked,
+            s.checks,
+            s.taken,
             outcome.method.name(),
             s.before,
-            s.after
+            s.after,
+            s.length_before,
+            outcome.length
         );
     }
     let speeds: Vec<String> = outcome.speeds.iter().map(|x| format!("{x:.4}")).collect();

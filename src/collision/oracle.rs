@@ -138,9 +138,16 @@ impl Oracle {
     /// The exact distance (m) between the bodies of pair `pair` at `config` (task units,
     /// one value per axis); 0 when, with `solid`, one body is inside the other.
     pub fn pair_distance(&self, pair: usize, config: &[f64]) -> f64 {
+        self.pair_distance_capped(pair, config, f64::INFINITY)
+    }
+
+    /// [`Oracle::pair_distance`] where only distances below `cap` matter: the distance when
+    /// below `cap`, otherwise `cap`, found without measuring further once the bodies are
+    /// known to be `cap` apart.
+    pub fn pair_distance_capped(&self, pair: usize, config: &[f64], cap: f64) -> f64 {
         self.distance_queries.fetch_add(1, Ordering::Relaxed);
         let mut q = Vec::new();
-        with_engine!(self, e => e.pair_distance(pair, config, &mut q))
+        with_engine!(self, e => e.pair_distance_capped(pair, config, &mut q, cap))
     }
 
     /// How far (m) the bodies of pair `pair` may come closer per unit (radian or metre) of
@@ -233,7 +240,13 @@ impl Oracle {
         let mut t: f64 = 0.0;
         loop {
             let config: Vec<f64> = from.iter().zip(moves).map(|(x, m)| x + m * t).collect();
-            let spare = self.pair_distance(pair, &config) - scene.safe_distance() - SLACK;
+            // A distance that would carry the advancement past the end finishes the motion
+            // as well as any larger one: the search stops there.
+            let finish = scene.safe_distance()
+                + SLACK
+                + (rate * (1.0 - t) * (1.0 + 1e-9)).max(2.0 * MOTION_FLOOR);
+            let spare =
+                self.pair_distance_capped(pair, &config, finish) - scene.safe_distance() - SLACK;
             if spare <= MOTION_FLOOR {
                 return false;
             }

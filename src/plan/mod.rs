@@ -12,6 +12,7 @@ mod astar;
 mod continuous;
 mod prm;
 mod rrt;
+mod shortcut;
 
 pub use crate::grid::GridShape;
 pub use astar::{
@@ -22,8 +23,9 @@ pub use continuous::{
     default_step, distance, interpolate, path_length, ContinuousOptions, ContinuousStatus,
     MotionSpace, Range, DEFAULT_ITERATIONS, DEFAULT_SEED,
 };
-pub use prm::{prm, shortcut};
+pub use prm::prm;
 pub use rrt::{rrt_connect, rrt_star};
+pub use shortcut::{shortcut, ShortcutStats};
 
 /// Answers whether a cell is occupied without the grid in memory (a store read a chunk at
 /// a time). A cell it cannot read must answer occupied: a planner never crosses a cell it

@@ -1,4 +1,4 @@
-//! The probabilistic roadmap (Kavraki et al. 1996), and path shortcutting.
+//! The probabilistic roadmap (Kavraki et al. 1996).
 //!
 //! The roadmap grows in batches of free samples, each joined to its nearest neighbours by
 //! certified motions, until start and goal share a component; then Dijkstra on the roadmap.
@@ -6,10 +6,9 @@
 //! sample order, so the roadmap does not depend on the thread count.
 
 use super::continuous::{
-    found, k_nearest, path_length, prepare, sample, ContinuousOptions, ContinuousStatus,
-    MotionSpace,
+    found, k_nearest, prepare, sample, ContinuousOptions, ContinuousStatus, MotionSpace,
 };
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -153,32 +152,5 @@ fn dijkstra(
         path.push(nodes[i].clone());
     }
     path.reverse();
-    path
-}
-
-/// Shortens `path` by `rounds` random shortcuts: two of its configurations are drawn, and
-/// the stretch between them is replaced by one straight motion when that motion is
-/// certified free. The path only ever gets shorter, and every motion it gains is certified
-/// (motions it keeps are as safe as they were).
-pub fn shortcut(
-    space: &dyn MotionSpace,
-    path: &[Vec<f64>],
-    rounds: usize,
-    seed: u64,
-) -> Vec<Vec<f64>> {
-    let mut path = path.to_vec();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let ranges = space.ranges();
-    for _ in 0..rounds {
-        if path.len() < 3 {
-            break;
-        }
-        let i = rng.random_range(0..path.len() - 2);
-        let j = rng.random_range(i + 2..path.len());
-        let direct = super::continuous::distance(ranges, &path[i], &path[j]);
-        if direct < path_length(ranges, &path[i..=j]) && space.motion_valid(&path[i], &path[j]) {
-            path.drain(i + 1..j);
-        }
-    }
     path
 }

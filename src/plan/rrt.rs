@@ -271,7 +271,7 @@ mod tests {
             // Through the gap: at least the distance via (5, 5).
             let via = 2.0 * (4.0f64.powi(2) * 2.0).sqrt();
             assert!(length >= via - 1e-9, "{name}: {length}");
-            let shorter = prm::shortcut(&space, &path, 100, 1);
+            let (shorter, _) = super::super::shortcut(&space, &path, 100, 1);
             assert!(shorter.windows(2).all(|w| space.motion_valid(&w[0], &w[1])));
             assert!(path_length(&space.ranges, &shorter) <= length + 1e-12);
             // The same seed, the same path.

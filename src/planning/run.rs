@@ -123,14 +123,23 @@ pub struct FullSearch {
 }
 
 /// What shortcutting did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShortcutReport {
-    /// Rounds run.
+    /// Rounds asked for.
+    pub asked: usize,
+    /// Rounds run: fewer than asked when the path stopped getting shorter
+    /// ([`crate::plan::shortcut`]).
     pub rounds: usize,
+    /// Motions checked.
+    pub checks: usize,
+    /// Shortcuts taken.
+    pub taken: usize,
     /// Configurations before.
     pub before: usize,
     /// Configurations after.
     pub after: usize,
+    /// Length before (task units, Euclidean).
+    pub length_before: f64,
 }
 
 /// What a store's chunk cache read.
@@ -301,11 +310,15 @@ fn planned(
     let rounds = request.shortcut_rounds();
     let path = if rounds > 0 {
         let certifier = certifier.unwrap_or_else(new_certifier);
-        let shorter = plan::shortcut(&certifier, &path, rounds, request.seed());
+        let (shorter, stats) = plan::shortcut(&certifier, &path, rounds, request.seed());
         outcome.shortcut = Some(ShortcutReport {
-            rounds,
+            asked: rounds,
+            rounds: stats.rounds,
+            checks: stats.checks,
+            taken: stats.taken,
             before: path.len(),
             after: shorter.len(),
+            length_before: plan::path_length(&axis_ranges(scene.axes()), &path),
         });
         outcome.distance_queries = certifier.oracle().distance_queries();
         shorter

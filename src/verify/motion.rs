@@ -6,7 +6,7 @@ use crate::collision::Method;
 use crate::collision::Oracle;
 use crate::plan::{MotionSpace, Range};
 use crate::scene::{GridAxis, Scene};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// The continuous ranges of grid axes: the grid's, since the displacement gains bound
@@ -21,11 +21,24 @@ pub fn axis_ranges(axes: &[GridAxis]) -> Vec<Range> {
         .collect()
 }
 
+/// Where along a motion a collision is looked for before every pair is advanced over it,
+/// in bisection order.
+const PROBES: [f64; 7] = [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875];
+
 /// Free configurations and certified motions of a scene by one method.
+///
+/// A motion is refused as soon as something proves it blocked, which is most of what a
+/// shortcutting pass asks: first the pair that blocked the last refused motion is
+/// advanced along it (refused motions near each other are mostly blocked by the same
+/// pair), then a few configurations along it are tested for a collision ([`PROBES`]), and only then is every pair advanced
+/// over the whole motion. Each refusal is a collision found on the motion or a refused
+/// advancement, so the answers are those of advancing every pair; only their cost changes.
 pub struct Certifier {
     oracle: Arc<Oracle>,
     ranges: Vec<Range>,
     stop: Option<Arc<AtomicBool>>,
+    /// The pair that blocked the last refused motion (`usize::MAX`: none yet).
+    last_blocker: AtomicUsize,
 }
 
 impl Certifier {
@@ -42,6 +55,7 @@ impl Certifier {
             oracle,
             ranges,
             stop: None,
+            last_blocker: AtomicUsize::new(usize::MAX),
         }
     }
 
@@ -85,6 +99,71 @@ impl MotionSpace for Certifier {
             .zip(a.iter().zip(b))
             .map(|(r, (x, y))| r.delta(*x, *y))
             .collect();
-        self.oracle.motion_free(a, &moves)
+        let pairs = self.oracle.scene().pairs().len();
+        let blocked = |pair: usize| {
+            self.last_blocker.store(pair, Ordering::Relaxed);
+            false
+        };
+        let last = self.last_blocker.load(Ordering::Relaxed);
+        if last < pairs && !self.oracle.pair_motion_free(last, a, &moves) {
+            return blocked(last);
+        }
+        for f in PROBES {
+            let probe: Vec<f64> = a.iter().zip(&moves).map(|(x, m)| x + m * f).collect();
+            if let Some(pair) = (0..pairs).find(|&p| self.oracle.pair_within(p, &probe)) {
+                return blocked(pair);
+            }
+        }
+        match (0..pairs).find(|&p| p != last && !self.oracle.pair_motion_free(p, a, &moves)) {
+            Some(pair) => blocked(pair),
+            None => true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::example_scene;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Refusing early (the last blocker first, then the probes) changes what a motion
+        /// check costs, never its answer: every answer is that of advancing every pair over
+        /// the motion, whatever the motions asked before; and a motion called free keeps
+        /// every pair clear of delta at fine samples along it.
+        #[test]
+        fn early_refusals_leave_every_answer_as_advancing_every_pair_gives(
+            motions in prop::collection::vec(
+                ((0.0..358.0f64, -10.0..60.0f64, 0.0..358.0f64, -10.0..60.0f64),
+                 (-40.0..40.0f64, -20.0..20.0f64, -40.0..40.0f64, -20.0..20.0f64)), 1..6),
+        ) {
+            let (_dir, scene) = example_scene(&[2.0, 2.0, 2.0, 2.0]);
+            let certifier = Certifier::new(scene.clone(), Method::Surface { solid: false });
+            let oracle = certifier.oracle();
+            // Short motions, free or blocked about as often.
+            for ((a0, a1, a2, a3), (d0, d1, d2, d3)) in motions {
+                let elevation = |v: f64| v.clamp(-10.0, 60.0);
+                let a = vec![a0, a1, a2, a3];
+                let b = vec![a0 + d0, elevation(a1 + d1), a2 + d2, elevation(a3 + d3)];
+                let moves: Vec<f64> = certifier
+                    .ranges()
+                    .iter()
+                    .zip(a.iter().zip(&b))
+                    .map(|(r, (x, y))| r.delta(*x, *y))
+                    .collect();
+                let every_pair = (0..scene.pairs().len()).all(|p| oracle.pair_motion_free(p, &a, &moves));
+                let answer = certifier.motion_valid(&a, &b);
+                prop_assert_eq!(answer, every_pair);
+                if answer {
+                    for k in 0..=200 {
+                        let t = k as f64 / 200.0;
+                        let c: Vec<f64> = a.iter().zip(&moves).map(|(x, m)| x + m * t).collect();
+                        prop_assert!(oracle.distances(&c).iter().all(|&d| d > scene.safe_distance()), "t = {}", t);
+                    }
+                }
+            }
+        }
     }
 }

@@ -75,7 +75,7 @@ fn every_planner_crosses_the_narrow_passage_and_its_path_verifies() {
         "--out",
         s(&out),
     ]);
-    assert!(said.contains("shortcut (50 rounds"), "{said}");
+    assert!(said.contains(" of 50 rounds"), "{said}");
     assert!(rows(&out).len() < rows(&f.path("astar.csv")).len());
     let verified = run_ok(&["verify", s(&task), s(&out), "--method", "point-cloud"]);
     assert!(verified.contains("safe:"), "{verified}");

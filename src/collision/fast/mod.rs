@@ -439,11 +439,27 @@ impl<P: Primitive> FastEngine<P> {
     /// The exact distance (m) between the bodies of pair `pair` at `config` (task units):
     /// between point clouds or surfaces; 0 when, with `solid`, one body is inside the other.
     pub fn pair_distance(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> f64 {
+        self.pair_distance_capped(pair, config, q, f64::INFINITY)
+    }
+
+    /// [`FastEngine::pair_distance`] where only distances below `cap` matter: the distance
+    /// when below `cap`, else `cap` ([`SphereTree::min_distance_capped`]).
+    pub fn pair_distance_capped(
+        &self,
+        pair: usize,
+        config: &[f64],
+        q: &mut Vec<f64>,
+        cap: f64,
+    ) -> f64 {
         let p = &self.scene.pairs()[pair];
         self.scene.joint_values(config, q);
         let tree = self.scene.tree();
         let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
-        let distance = self.trees[p.a].min_distance(&self.trees[p.b], &(pose_b.inverse() * pose_a));
+        let distance = self.trees[p.a].min_distance_capped(
+            &self.trees[p.b],
+            &(pose_b.inverse() * pose_a),
+            cap,
+        );
         if self.inside(p, &pose_a, &pose_b) {
             0.0
         } else {

@@ -163,11 +163,31 @@ impl<P: Primitive> SphereTree<P> {
     /// Long because the branch and bound is one loop over a stack of node pairs whose
     /// pruning tests (spheres, witness planes, boxes, hulls) share the best distance so far.
     pub fn min_distance(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
+        self.min_distance_capped(other, self_to_other, f64::INFINITY)
+    }
+
+    /// [`SphereTree::min_distance`] where only distances below `cap` matter: the distance
+    /// when it is below `cap`, otherwise `cap` (a lower bound then). The branch and bound
+    /// starts with `cap` as its best, so two bodies whose root spheres (or hulls) are `cap`
+    /// apart cost one test: conservative advancement over a motion needs no more than the
+    /// distance that finishes it.
+    pub fn min_distance_capped(
+        &self,
+        other: &SphereTree<P>,
+        self_to_other: &DAffine3,
+        cap: f64,
+    ) -> f64 {
         if self.nodes.is_empty() || other.nodes.is_empty() {
-            return f64::INFINITY;
+            return f64::INFINITY.min(cap);
+        }
+        if cap.is_finite() && self.nodes[0].gap::<P>(&other.nodes[0], self_to_other, cap) >= cap {
+            return cap;
         }
         let found = self.floor(other, self_to_other);
         let floor = found.map_or(f64::NEG_INFINITY, |f| f.bound);
+        if floor >= cap {
+            return cap;
+        }
         // The pieces under GJK's closest points: when the floor is tight, they are the
         // closest pair (or as close), and the search ends at its first leaf. Without a
         // floor (overlapping hulls: a ball in a torus's hole), the leaves nearest each
@@ -188,7 +208,7 @@ impl<P: Primitive> SphereTree<P> {
                 )
             }
         };
-        let mut best = f64::INFINITY;
+        let mut best = cap;
         // The pair at `best`, the first of it placed.
         let mut closest: Option<(P, P)> = None;
         for (p, _) in self.leaf_items(near_self) {

@@ -558,6 +558,16 @@ proptest! {
             measured <= truth + 1e-12 && measured >= truth - HULL_TOLERANCE - 1e-12,
             "{measured} against {truth}"
         );
+        // Capped, the distance where it is below the cap and the cap where not: never
+        // above the distance, so an advancement on it stays conservative.
+        for cap in [truth * 0.5, truth * 0.99, truth * 1.01, truth * 2.0, 0.0] {
+            let capped = ta.min_distance_capped(&tb, &a_to_b, cap);
+            let expected = truth.min(cap);
+            prop_assert!(
+                capped <= expected + 1e-12 && capped >= expected - HULL_TOLERANCE - 1e-12,
+                "cap {cap}: {capped} against {expected}"
+            );
+        }
     }
 }
 
