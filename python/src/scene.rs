@@ -561,12 +561,15 @@ impl Scene {
     /// 0-based; consecutive pairs by default), `max_cells`, `time_limit` and
     /// `memory_limit` (MiB). Continuous planners ("rrt-connect", "rrt-star", "prm") certify
     /// every motion by exact distances (`method`, "surface" by default, or "point-cloud";
-    /// `solid`), with `seed` and `max_iterations`. `shortcut` rounds (0 on the grid, 200
-    /// otherwise by default) shorten the path, each motion certified.
+    /// `solid`), with `seed`, `max_iterations` and `time_limit` (their search and
+    /// shortcutting). `shortcut` rounds (0 on the grid, 200 otherwise by default, fewer
+    /// once they stop gaining) shorten the path, each motion certified.
     ///
     /// Returns `(status, path)`: `status` a dict whose "status" is "found", "infeasible",
     /// "limit-reached" or "too-large" (with "cost", "expanded", "iterations", "length",
-    /// "seconds" as they apply), `path` an `(n, axes)` array (empty unless found), unwrapped
+    /// "seconds", "shortcut_rounds" and "shortcut_checks" as they apply; a continuous
+    /// planner that gave up says whether the time limit stopped it, "timed_out", and how
+    /// close it came, "closest"), `path` an `(n, axes)` array (empty unless found), unwrapped
     /// on circular axes and starting at `start` exactly, as the CLI's CSV. A start or goal
     /// in collision raises `BlockedError` naming the blocking pairs.
     #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood=None, cost=None, speeds=None, method=None, solid=false, seed=None, max_iterations=None, shortcut=None, max_cells=None, time_limit=None, memory_limit=None))]
@@ -657,6 +660,14 @@ impl Scene {
         }
         if let Some(iterations) = outcome.iterations {
             report.set_item("iterations", iterations)?;
+        }
+        if let Some(gave_up) = outcome.gave_up {
+            report.set_item("timed_out", gave_up.timed_out)?;
+            report.set_item("closest", gave_up.closest)?;
+        }
+        if let Some(s) = outcome.shortcut {
+            report.set_item("shortcut_rounds", s.rounds)?;
+            report.set_item("shortcut_checks", s.checks)?;
         }
         if let Some(full) = outcome.full_search {
             report.set_item("full_search_found", full.steps.is_some())?;

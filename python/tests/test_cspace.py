@@ -284,8 +284,9 @@ def test_grid_planners_find_a_path_that_verifies(scene, computed):
 
 
 def test_a_continuous_planner_certifies_its_path(scene):
-    status, path = scene.plan(START, GOAL, planner="rrt-connect", method="surface", seed=3)
+    status, path = scene.plan(START, GOAL, planner="rrt-connect", method="surface", seed=3, time_limit=60)
     assert status["status"] == "found"
+    assert 0 < status["shortcut_rounds"] <= 200 and status["shortcut_checks"] <= status["shortcut_rounds"]
     assert scene.verify(path, method="surface")["safe"]
     times, positions = scene.profile(path, max_speed=[30.0], max_accel=[60.0])
     assert times.shape == (len(positions),) and positions.shape[1] == 4

@@ -64,7 +64,8 @@ pub struct Args {
     /// Grid planners: give up after expanding this many cells.
     #[arg(long)]
     max_cells: Option<usize>,
-    /// Grid planners: give up after this many seconds.
+    /// Give up after this many seconds: a grid search, or a continuous planner's search
+    /// and shortcutting (a path found stands, shortened as far as the time allowed).
     #[arg(long)]
     time_limit: Option<f64>,
     /// Grid planners: refuse a search whose arrays would take more than this (MiB), the
@@ -257,10 +258,31 @@ fn report_failure(outcome: &PlanOutcome, args: &Args, n: usize) {
             );
         }
         PlanStatus::LimitReached => {
+            let gave_up = outcome.gave_up.unwrap_or(crate::planning::GaveUp {
+                timed_out: false,
+                closest: None,
+            });
             println!(
-                "no path after {iterations} samples ({seconds:.2} s): sampling planners cannot \
-                 prove that none exists (try more --max-iterations, another --seed, or a grid \
-                 planner)"
+                "no path after {iterations} samples ({seconds:.2} s, {}){}: sampling planners \
+                 cannot prove that none exists (try {}, another --seed, or a grid planner)",
+                if gave_up.timed_out {
+                    "the --time-limit"
+                } else {
+                    "the --max-iterations budget"
+                },
+                match (gave_up.closest, outcome.planner) {
+                    (Some(d), Planner::RrtConnect) => {
+                        format!("; the two trees came within {d:.4} (task units) of each other")
+                    }
+                    (Some(d), _) =>
+                        format!("; the tree came within {d:.4} (task units) of the goal"),
+                    (None, _) => String::new(),
+                },
+                if gave_up.timed_out {
+                    "a longer --time-limit"
+                } else {
+                    "more --max-iterations"
+                }
             );
         }
         PlanStatus::TooLarge { bytes } => {

@@ -72,10 +72,16 @@ pub enum ContinuousStatus {
     InvalidStart,
     /// The goal is outside the ranges or not free.
     InvalidGoal,
-    /// No path within the iteration budget. Sampling planners cannot prove that none exists.
+    /// No path within the iteration budget or the time limit. Sampling planners cannot
+    /// prove that none exists.
     LimitReached {
         /// Iterations used.
         iterations: usize,
+        /// Whether the time limit ended the search (else the iteration budget).
+        timed_out: bool,
+        /// How close (task units, Euclidean) the search came: RRT-Connect's two trees to
+        /// each other, RRT*'s tree to the goal; `None` for PRM.
+        closest: Option<f64>,
     },
     /// The options cannot be planned with (a step that is not positive would never
     /// advance); nothing was searched.
@@ -89,6 +95,8 @@ pub struct ContinuousOptions {
     pub seed: u64,
     /// Samples to draw at most.
     pub max_iterations: usize,
+    /// When to stop searching, if not at the iteration budget.
+    pub deadline: Option<std::time::Instant>,
     /// Longest motion added in one extension (task units, Euclidean).
     pub step: f64,
     /// RRT*: samples drawn after the first solution, to improve it.
@@ -107,10 +115,19 @@ impl Default for ContinuousOptions {
         ContinuousOptions {
             seed: DEFAULT_SEED,
             max_iterations: DEFAULT_ITERATIONS,
+            deadline: None,
             step: 10.0,
             refine_iterations: 1_000,
             neighbours: 10,
         }
+    }
+}
+
+impl ContinuousOptions {
+    /// Whether the deadline has passed.
+    pub fn past_deadline(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
     }
 }
 

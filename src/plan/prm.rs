@@ -62,8 +62,13 @@ pub fn prm(
         if components.find(0) == components.find(1) {
             return found(space, dijkstra(&nodes, &edges, 0, 1), drawn);
         }
-        if drawn >= options.max_iterations {
-            return ContinuousStatus::LimitReached { iterations: drawn };
+        let timed_out = options.past_deadline();
+        if drawn >= options.max_iterations || timed_out {
+            return ContinuousStatus::LimitReached {
+                iterations: drawn,
+                timed_out,
+                closest: None,
+            };
         }
         let batch: Vec<Vec<f64>> = (0..BATCH.min(options.max_iterations - drawn))
             .map(|_| sample(ranges, &mut rng))

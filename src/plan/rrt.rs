@@ -47,7 +47,8 @@ impl Tree {
 enum Extend {
     Reached(usize),
     Advanced(usize),
-    Trapped,
+    /// No step: the tree's nearest node was this far from the target.
+    Trapped(f64),
 }
 
 /// One step of `tree` toward `q`.
@@ -55,7 +56,7 @@ fn extend(space: &dyn MotionSpace, tree: &mut Tree, q: &[f64], step: f64) -> Ext
     let near = tree.nearest(space, q);
     let new = steer(space.ranges(), &tree.nodes[near], q, step);
     if !space.valid(&new) || !space.motion_valid(&tree.nodes[near], &new) {
-        return Extend::Trapped;
+        return Extend::Trapped(distance(space.ranges(), &tree.nodes[near], q));
     }
     let reached = new == q;
     let i = tree.add(new, near);
@@ -81,7 +82,15 @@ pub fn rrt_connect(
     let ranges = space.ranges();
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut trees = [Tree::new(&start), Tree::new(&goal)];
+    let mut closest = distance(ranges, &start, &goal);
     for iteration in 1..=options.max_iterations {
+        if options.past_deadline() {
+            return ContinuousStatus::LimitReached {
+                iterations: iteration - 1,
+                timed_out: true,
+                closest: Some(closest),
+            };
+        }
         let q = sample(ranges, &mut rng);
         let (a, b) = trees.split_at_mut(1);
         let (grow, other) = if iteration % 2 == 1 {
@@ -90,14 +99,17 @@ pub fn rrt_connect(
             (&mut b[0], &mut a[0])
         };
         let new = match extend(space, grow, &q, options.step) {
-            Extend::Trapped => continue,
+            Extend::Trapped(_) => continue,
             Extend::Reached(i) | Extend::Advanced(i) => i,
         };
         let target = grow.nodes[new].clone();
         loop {
             match extend(space, other, &target, options.step) {
                 Extend::Advanced(_) => continue,
-                Extend::Trapped => break,
+                Extend::Trapped(gap) => {
+                    closest = closest.min(gap);
+                    break;
+                }
                 Extend::Reached(j) => {
                     let (mut from_grow, from_other) = (grow.branch(new), other.branch(j));
                     let mut path = if iteration % 2 == 1 {
@@ -116,6 +128,8 @@ pub fn rrt_connect(
     }
     ContinuousStatus::LimitReached {
         iterations: options.max_iterations,
+        timed_out: false,
+        closest: Some(closest),
     }
 }
 
@@ -141,8 +155,15 @@ pub fn rrt_star(
     // Nodes that reach the goal in one certified motion, with that motion's length.
     let mut to_goal: Vec<(usize, f64)> = Vec::new();
     let mut stop_at = options.max_iterations;
+    let mut closest = distance(ranges, &start, &goal);
+    let mut timed_out = false;
     for iteration in 1..=options.max_iterations {
         if iteration > stop_at {
+            break;
+        }
+        if options.past_deadline() {
+            // A solution found stands; refining it stops here.
+            (stop_at, timed_out) = (iteration - 1, true);
             break;
         }
         let q = if rng.random_range(0..20) == 0 {
@@ -196,6 +217,7 @@ pub fn rrt_star(
             }
         }
         let d = distance(ranges, &new, &goal);
+        closest = closest.min(d);
         if d <= options.step && space.motion_valid(&new, &goal) {
             if to_goal.is_empty() {
                 stop_at = iteration.saturating_add(options.refine_iterations);
@@ -215,7 +237,11 @@ pub fn rrt_star(
             path.dedup();
             found(space, path, iterations)
         }
-        None => ContinuousStatus::LimitReached { iterations },
+        None => ContinuousStatus::LimitReached {
+            iterations,
+            timed_out,
+            closest: Some(closest),
+        },
     }
 }
 
@@ -271,7 +297,7 @@ mod tests {
             // Through the gap: at least the distance via (5, 5).
             let via = 2.0 * (4.0f64.powi(2) * 2.0).sqrt();
             assert!(length >= via - 1e-9, "{name}: {length}");
-            let (shorter, _) = super::super::shortcut(&space, &path, 100, 1);
+            let (shorter, _) = super::super::shortcut(&space, &path, 100, 1, None);
             assert!(shorter.windows(2).all(|w| space.motion_valid(&w[0], &w[1])));
             assert!(path_length(&space.ranges, &shorter) <= length + 1e-12);
             // The same seed, the same path.

@@ -34,7 +34,8 @@ pub struct ShortcutStats {
     pub taken: usize,
 }
 
-/// Shortens `path` by at most `rounds` rounds of shortcuts (see the module's doc): the path
+/// Shortens `path` by at most `rounds` rounds of shortcuts (see the module's doc), stopping
+/// at `deadline` with what it has then: the path
 /// only ever gets shorter, every motion it gains is certified, the motions it keeps are
 /// pieces of the ones it had, and the same seed gives the same path.
 pub fn shortcut(
@@ -42,6 +43,7 @@ pub fn shortcut(
     path: &[Vec<f64>],
     rounds: usize,
     seed: u64,
+    deadline: Option<std::time::Instant>,
 ) -> (Vec<Vec<f64>>, ShortcutStats) {
     let ranges = space.ranges();
     let mut path = path.to_vec();
@@ -49,7 +51,8 @@ pub fn shortcut(
     let mut stats = ShortcutStats::default();
     let mut refused: HashSet<(usize, usize)> = HashSet::new();
     let mut stalled = 0;
-    while stats.rounds < rounds && stalled < STALL && path.len() >= 3 {
+    let past = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
+    while stats.rounds < rounds && stalled < STALL && path.len() >= 3 && !past() {
         stats.rounds += 1;
         stalled += 1;
         // Where each waypoint lies along the path.
@@ -134,7 +137,7 @@ mod tests {
         // along the two legs do, so the path ends up hugging the corner, far shorter.
         let space = Walls::new(vec![[2.0, 2.0, 8.0, 8.0]]);
         let path = vec![vec![1.0, 9.0], vec![1.0, 1.0], vec![9.0, 1.0]];
-        let (shorter, stats) = shortcut(&space, &path, 200, 3);
+        let (shorter, stats) = shortcut(&space, &path, 200, 3, None);
         let before = path_length(&space.ranges, &path);
         let after = path_length(&space.ranges, &shorter);
         assert!(after < before - 1.0, "{before} -> {after}");
@@ -146,7 +149,7 @@ mod tests {
         assert!(shorter.windows(2).all(|w| space.motion_valid(&w[0], &w[1])));
         // The same seed, the same path; and it stops well before 200 rounds once no round
         // gains.
-        assert_eq!(shortcut(&space, &path, 200, 3), (shorter, stats));
+        assert_eq!(shortcut(&space, &path, 200, 3, None), (shorter, stats));
         assert!(stats.rounds < 200, "{stats:?}");
     }
 
@@ -154,9 +157,9 @@ mod tests {
     fn a_straight_path_and_no_rounds_are_left_as_they_are() {
         let space = Walls::new(vec![]);
         let straight = vec![vec![1.0, 1.0], vec![9.0, 9.0]];
-        assert_eq!(shortcut(&space, &straight, 200, 1).0, straight);
+        assert_eq!(shortcut(&space, &straight, 200, 1, None).0, straight);
         let bent = vec![vec![1.0, 1.0], vec![5.0, 9.0], vec![9.0, 1.0]];
-        let (same, stats) = shortcut(&space, &bent, 0, 1);
+        let (same, stats) = shortcut(&space, &bent, 0, 1, None);
         assert_eq!((same, stats.checks), (bent, 0));
     }
 }

@@ -26,7 +26,8 @@ pub use request::{
     DEFAULT_SEED, DEFAULT_SHORTCUT_ROUNDS, PLAN_SETTINGS,
 };
 pub use run::{
-    plan, plan_until, ChunkReads, FullSearch, PlanOutcome, PlanStatus, ShortcutReport, StoredGrid,
+    plan, plan_until, ChunkReads, FullSearch, GaveUp, PlanOutcome, PlanStatus, ShortcutReport,
+    StoredGrid,
 };
 
 /// Axis speed (task units per second) of the time cost where the description does not give

@@ -94,7 +94,7 @@ impl Planner {
         if self.needs_grid() {
             &[Setting::MaxCells, Setting::TimeLimit, Setting::MemoryLimit]
         } else {
-            &[Setting::MaxIterations]
+            &[Setting::MaxIterations, Setting::TimeLimit]
         }
     }
 
@@ -363,7 +363,7 @@ impl PlanRequest {
             } else {
                 (
                     "the grid planners (astar, astar-2d2d)",
-                    "max_iterations, over the continuous ranges with exact distances",
+                    "max_iterations and time_limit, over the continuous ranges with exact distances",
                 )
             };
             return Err(limit.refuse(format!(
@@ -477,7 +477,14 @@ mod tests {
         };
         refused(
             PlanRequest {
-                time_limit: Some(5.0),
+                max_cells: Some(5),
+                ..base.clone()
+            },
+            Setting::MaxCells,
+        );
+        refused(
+            PlanRequest {
+                time_limit: Some(-1.0),
                 ..base.clone()
             },
             Setting::TimeLimit,

@@ -191,6 +191,19 @@ pub struct PlanOutcome {
     pub shortcut: Option<ShortcutReport>,
     /// A store's chunk reads.
     pub chunks: Option<ChunkReads>,
+    /// How a continuous planner that found nothing ended: whether the time limit stopped
+    /// it, and how close it came ([`crate::plan::ContinuousStatus::LimitReached`]).
+    pub gave_up: Option<GaveUp>,
+}
+
+/// How a continuous search that found no path ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaveUp {
+    /// The time limit ended it (else the sample budget).
+    pub timed_out: bool,
+    /// How close (task units, Euclidean) it came: RRT-Connect's trees to each other, RRT*'s
+    /// tree to the goal (`None` for PRM).
+    pub closest: Option<f64>,
 }
 
 impl PlanOutcome {
@@ -258,6 +271,12 @@ fn planned(
     request.check(scene)?;
     let (speeds, speed_source) = axis_speeds(scene, request.speeds.as_deref());
     let clock = Instant::now();
+    // A continuous planner's time limit covers its search and its shortcutting; a grid
+    // search keeps its own (`Limits`).
+    let deadline = request
+        .time_limit
+        .filter(|_| !request.planner.needs_grid())
+        .map(|t| clock + std::time::Duration::from_secs_f64(t));
     let mut outcome = PlanOutcome {
         status: PlanStatus::Found,
         planner: request.planner,
@@ -276,6 +295,7 @@ fn planned(
         full_search: None,
         shortcut: None,
         chunks: None,
+        gave_up: None,
     };
     let new_certifier = || {
         let certifier = Certifier::from_oracle(oracles.get(request.method(), false));
@@ -299,7 +319,7 @@ fn planned(
     } else {
         let certifier = new_certifier();
         (
-            on_ranges(&certifier, request, &mut outcome),
+            on_ranges(&certifier, request, &mut outcome, deadline),
             Some(certifier),
         )
     };
@@ -310,7 +330,7 @@ fn planned(
     let rounds = request.shortcut_rounds();
     let path = if rounds > 0 {
         let certifier = certifier.unwrap_or_else(new_certifier);
-        let (shorter, stats) = plan::shortcut(&certifier, &path, rounds, request.seed());
+        let (shorter, stats) = plan::shortcut(&certifier, &path, rounds, request.seed(), deadline);
         outcome.shortcut = Some(ShortcutReport {
             asked: rounds,
             rounds: stats.rounds,
@@ -511,11 +531,13 @@ fn on_ranges(
     certifier: &Certifier,
     request: &PlanRequest,
     outcome: &mut PlanOutcome,
+    deadline: Option<Instant>,
 ) -> Option<Vec<Vec<f64>>> {
     let space: &dyn MotionSpace = certifier;
     let options = ContinuousOptions {
         seed: request.seed(),
         max_iterations: request.max_iterations.unwrap_or(DEFAULT_ITERATIONS),
+        deadline,
         step: request
             .extend
             .unwrap_or_else(|| plan::default_step(space.ranges())),
@@ -565,9 +587,14 @@ fn on_ranges(
                 message,
             }
         }
-        ContinuousStatus::LimitReached { iterations } => {
+        ContinuousStatus::LimitReached {
+            iterations,
+            timed_out,
+            closest,
+        } => {
             outcome.iterations = Some(iterations);
             outcome.status = PlanStatus::LimitReached;
+            outcome.gave_up = Some(GaveUp { timed_out, closest });
         }
     }
     None

@@ -181,6 +181,40 @@ fn planning_errors_are_clear() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("cannot prove that none exists"));
+    // The slots closed by a safe distance wider than their free band: a time limit ends the
+    // search (10^8 samples would take hours) and says how close the trees came.
+    let closed = f.write(
+        "np/closed.toml",
+        &std::fs::read_to_string(&task)
+            .unwrap()
+            .replace("safe_distance = 0.0175", "safe_distance = 0.06"),
+    );
+    let clock = std::time::Instant::now();
+    let out = cspace()
+        .args([
+            "plan",
+            s(&closed),
+            &format!("--start={START}"),
+            &format!("--goal={GOAL}"),
+            "--planner",
+            "rrt-connect",
+            "--max-iterations",
+            "100000000",
+            "--time-limit",
+            "0.5",
+        ])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(!out.status.success(), "{said}");
+    assert!(
+        said.contains("the --time-limit") && said.contains("the two trees came within"),
+        "{said}"
+    );
+    assert!(
+        clock.elapsed().as_secs() < 60,
+        "the time limit ended nothing"
+    );
     // Grid search limits: a status, not a hang or an abort.
     let npz = f.path("np.npz");
     run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);

@@ -1682,7 +1682,27 @@ fn flags_1_cases() -> Vec<Case> {
             &["--max-iterations", "iteration budget is 0"],
         ),
         case(
-            "rrt-connect with a time limit, which only the grid planners keep",
+            "rrt-connect with a cell budget, which only the grid planners keep",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "plan",
+                    s(&task),
+                    "--planner",
+                    "rrt-connect",
+                    "--start=-0.2,-0.25",
+                    "--goal=0.4,0.25",
+                    "--max-cells",
+                    "5",
+                ])
+            },
+            &[
+                "--max-cells: bounds the grid planners",
+                "--max-iterations and --time-limit",
+            ],
+        ),
+        case(
+            "rrt-connect with a time limit of nothing",
             |f| {
                 let task = f.ball_and_box("");
                 args(&[
@@ -1693,10 +1713,10 @@ fn flags_1_cases() -> Vec<Case> {
                     "--start=-0.2,-0.25",
                     "--goal=0.4,0.25",
                     "--time-limit",
-                    "5",
+                    "0",
                 ])
             },
-            &["--time-limit: bounds the grid planners", "--max-iterations"],
+            &["--time-limit: 0 is not a positive number of seconds"],
         ),
         case(
             "astar with a sample budget, which only the continuous planners keep",
