@@ -219,6 +219,21 @@ fn cases() -> Vec<Case> {
     .collect()
 }
 
+/// `cspace plan` of the ball and box by RRT-Connect, with `more` arguments.
+fn rrt_connect_ball(f: &Fixture, more: &[&str]) -> Vec<String> {
+    let task = f.ball_and_box("");
+    let mut a = args(&[
+        "plan",
+        s(&task),
+        "--planner",
+        "rrt-connect",
+        "--start=-0.2,-0.25",
+        "--goal=0.4,0.25",
+    ]);
+    a.extend(more.iter().map(|m| m.to_string()));
+    a
+}
+
 /// Bad inputs: URDF: the document. Long because it is a table, one entry per case.
 fn urdf_the_document_cases() -> Vec<Case> {
     vec![
@@ -1666,36 +1681,12 @@ fn flags_1_cases() -> Vec<Case> {
         ),
         case(
             "rrt-connect with no iterations",
-            |f| {
-                let task = f.ball_and_box("");
-                args(&[
-                    "plan",
-                    s(&task),
-                    "--planner",
-                    "rrt-connect",
-                    "--start=-0.2,-0.25",
-                    "--goal=0.4,0.25",
-                    "--max-iterations",
-                    "0",
-                ])
-            },
+            |f| rrt_connect_ball(f, &["--max-iterations", "0"]),
             &["--max-iterations", "iteration budget is 0"],
         ),
         case(
             "rrt-connect with a cell budget, which only the grid planners keep",
-            |f| {
-                let task = f.ball_and_box("");
-                args(&[
-                    "plan",
-                    s(&task),
-                    "--planner",
-                    "rrt-connect",
-                    "--start=-0.2,-0.25",
-                    "--goal=0.4,0.25",
-                    "--max-cells",
-                    "5",
-                ])
-            },
+            |f| rrt_connect_ball(f, &["--max-cells", "5"]),
             &[
                 "--max-cells: bounds the grid planners",
                 "--max-iterations and --time-limit",
@@ -1703,19 +1694,7 @@ fn flags_1_cases() -> Vec<Case> {
         ),
         case(
             "rrt-connect with a time limit of nothing",
-            |f| {
-                let task = f.ball_and_box("");
-                args(&[
-                    "plan",
-                    s(&task),
-                    "--planner",
-                    "rrt-connect",
-                    "--start=-0.2,-0.25",
-                    "--goal=0.4,0.25",
-                    "--time-limit",
-                    "0",
-                ])
-            },
+            |f| rrt_connect_ball(f, &["--time-limit", "0"]),
             &["--time-limit: 0 is not a positive number of seconds"],
         ),
         case(
