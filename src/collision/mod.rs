@@ -148,20 +148,56 @@ pub struct QueryEngine {
 }
 
 enum Answers {
-    PointCloud(ReferenceEngine),
+    /// The paper's CheckLap as printed: the reference engine, box by box.
+    PaperLiteral(ReferenceEngine),
+    /// Point clouds with the corrected CheckLap: the clouds' sphere trees, each distance
+    /// searched to the end (the closest two points) and each flag decided on the placed
+    /// points with the reference's formula, so the answers are the reference engine's (a
+    /// test holds them so) at a few hundred times its speed.
+    PointCloud(Oracle),
     Surface(SurfaceReference),
 }
 
 impl QueryEngine {
     /// The engine of `method` (point clouds with `variant`'s CheckLap, or surfaces).
     pub fn new(scene: Arc<Scene>, method: Method, variant: Variant) -> Self {
-        let engine = match method {
-            Method::PointCloud => Answers::PointCloud(ReferenceEngine::new(scene.clone(), variant)),
-            Method::Surface { solid } => {
+        let engine = match (method, variant) {
+            (Method::PointCloud, Variant::PaperLiteral) => {
+                Answers::PaperLiteral(ReferenceEngine::new(scene.clone(), variant))
+            }
+            (Method::PointCloud, Variant::Corrected) => {
+                Answers::PointCloud(Oracle::new(scene.clone(), Method::PointCloud))
+            }
+            (Method::Surface { solid }, _) => {
                 Answers::Surface(SurfaceReference::new(scene.clone(), solid))
             }
         };
         QueryEngine { scene, engine }
+    }
+
+    fn answer(&self, config: &[f64], parallel_pairs: bool) -> QueryReport {
+        match &self.engine {
+            Answers::PaperLiteral(e) => e.query(config),
+            Answers::PointCloud(oracle) => {
+                let pairs: Vec<PairReport> = (0..self.scene.pairs().len())
+                    .map(|p| {
+                        let pair = &self.scene.pairs()[p];
+                        PairReport {
+                            a: self.scene.bodies()[pair.a].name.clone(),
+                            b: self.scene.bodies()[pair.b].name.clone(),
+                            distance: oracle.pair_distance_exact(p, config),
+                            collision: oracle.pair_within(p, config),
+                        }
+                    })
+                    .collect();
+                QueryReport {
+                    config: config.to_vec(),
+                    collision: pairs.iter().any(|p| p.collision),
+                    pairs,
+                }
+            }
+            Answers::Surface(e) => e.query_with(config, parallel_pairs),
+        }
     }
 
     /// Every checked pair's exact distance and collision flag at each of `configs` (task
@@ -178,10 +214,7 @@ impl QueryEngine {
                 .check_config(c, &format!("configuration {}", k + 1))?;
         }
         let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-        let answer = |c: &Vec<f64>| match &self.engine {
-            Answers::PointCloud(e) => e.query(c),
-            Answers::Surface(e) => e.query(c),
-        };
+        let answer = |c: &Vec<f64>| self.answer(c, true);
         // One configuration is answered here: a parallel iterator over one item costs more
         // than the answer.
         let answered: Option<Vec<_>> = if configs.len() == 1 {
@@ -204,13 +237,7 @@ impl QueryEngine {
             self.scene
                 .check_config(c, &format!("configuration {}", k + 1))?;
         }
-        Ok(configs
-            .iter()
-            .map(|c| match &self.engine {
-                Answers::PointCloud(e) => e.query(c),
-                Answers::Surface(e) => e.query_with(c, false),
-            })
-            .collect())
+        Ok(configs.iter().map(|c| self.answer(c, false)).collect())
     }
 }
 
@@ -227,4 +254,53 @@ pub fn query(
     cancel: Option<&AtomicBool>,
 ) -> Result<Vec<QueryReport>> {
     QueryEngine::new(scene.clone(), method, variant).query(configs, cancel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::{example_scene, Rng};
+
+    #[test]
+    fn point_cloud_queries_answer_as_the_reference_engine() {
+        // The clouds' trees against the reference engine's chunked search and CheckLap, on
+        // seeded configurations over the whole grid: the same flags, the same distances up
+        // to the rounding of placing the points.
+        let (_dir, scene) = example_scene(&[10.0, 10.0, 10.0, 10.0]);
+        let fast = QueryEngine::new(scene.clone(), Method::PointCloud, Variant::Corrected);
+        let reference = ReferenceEngine::new(scene.clone(), Variant::Corrected);
+        let mut rng = Rng(0x9E37_79B9_0000_0040);
+        let (mut collisions, mut free) = (0, 0);
+        for _ in 0..60 {
+            let config = vec![
+                rng.next() * 358.0,
+                -10.0 + rng.next() * 70.0,
+                rng.next() * 358.0,
+                -10.0 + rng.next() * 70.0,
+            ];
+            let ours = &fast.query_here(std::slice::from_ref(&config)).unwrap()[0];
+            let theirs = reference.query(&config);
+            assert_eq!(ours.collision, theirs.collision, "{config:?}");
+            for (a, b) in ours.pairs.iter().zip(&theirs.pairs) {
+                assert_eq!(
+                    (&a.a, &a.b, a.collision),
+                    (&b.a, &b.b, b.collision),
+                    "{config:?}"
+                );
+                assert!(
+                    (a.distance - b.distance).abs() <= 1e-12,
+                    "{config:?}: {a:?} against {b:?}"
+                );
+            }
+            if ours.collision {
+                collisions += 1;
+            } else {
+                free += 1;
+            }
+        }
+        assert!(
+            collisions >= 5 && free >= 5,
+            "{collisions} colliding, {free} free"
+        );
+    }
 }

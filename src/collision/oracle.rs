@@ -141,6 +141,14 @@ impl Oracle {
         self.pair_distance_capped(pair, config, f64::INFINITY)
     }
 
+    /// [`Oracle::pair_distance`] searched to the end, without the hulls' early answer (at
+    /// most 1e-7 m short): what a query reports.
+    pub fn pair_distance_exact(&self, pair: usize, config: &[f64]) -> f64 {
+        self.distance_queries.fetch_add(1, Ordering::Relaxed);
+        let mut q = Vec::new();
+        with_engine!(self, e => e.pair_distance_exact(pair, config, &mut q))
+    }
+
     /// [`Oracle::pair_distance`] where only distances below `cap` matter: the distance when
     /// below `cap`, otherwise `cap`, found without measuring further once the bodies are
     /// known to be `cap` apart.

@@ -451,14 +451,32 @@ impl<P: Primitive> FastEngine<P> {
         q: &mut Vec<f64>,
         cap: f64,
     ) -> f64 {
+        self.pair_distance_by(pair, config, q, |a, b, pose| {
+            a.min_distance_capped(b, pose, cap)
+        })
+    }
+
+    /// [`FastEngine::pair_distance`] searched to the end ([`SphereTree::min_distance_exact`]):
+    /// what a query reports.
+    pub fn pair_distance_exact(&self, pair: usize, config: &[f64], q: &mut Vec<f64>) -> f64 {
+        self.pair_distance_by(pair, config, q, |a, b, pose| a.min_distance_exact(b, pose))
+    }
+
+    fn pair_distance_by(
+        &self,
+        pair: usize,
+        config: &[f64],
+        q: &mut Vec<f64>,
+        measure: impl Fn(&SphereTree<P>, &SphereTree<P>, &DAffine3) -> f64,
+    ) -> f64 {
         let p = &self.scene.pairs()[pair];
         self.scene.joint_values(config, q);
         let tree = self.scene.tree();
         let (pose_a, pose_b) = (tree.pose_along(&p.path_a, q), tree.pose_along(&p.path_b, q));
-        let distance = self.trees[p.a].min_distance_capped(
+        let distance = measure(
+            &self.trees[p.a],
             &self.trees[p.b],
             &(pose_b.inverse() * pose_a),
-            cap,
         );
         if self.inside(p, &pose_a, &pose_b) {
             0.0

@@ -159,9 +159,6 @@ impl<P: Primitive> SphereTree<P> {
     /// so far is two triangles, node pairs lying on their sides of the planes through its
     /// points are skipped (`WitnessPlane`), and the answer may fall short of it by twice
     /// `PLANE_SLACK` (5e-13 m).
-    ///
-    /// Long because the branch and bound is one loop over a stack of node pairs whose
-    /// pruning tests (spheres, witness planes, boxes, hulls) share the best distance so far.
     pub fn min_distance(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
         self.min_distance_capped(other, self_to_other, f64::INFINITY)
     }
@@ -176,6 +173,28 @@ impl<P: Primitive> SphereTree<P> {
         other: &SphereTree<P>,
         self_to_other: &DAffine3,
         cap: f64,
+    ) -> f64 {
+        self.min_distance_within(other, self_to_other, cap, HULL_TOLERANCE)
+    }
+
+    /// [`SphereTree::min_distance`] without the hulls' early answer: the least distance
+    /// between items, searched to the end (for point clouds, the distance of the closest two
+    /// points, as brute force finds it up to the rounding of placing them).
+    pub fn min_distance_exact(&self, other: &SphereTree<P>, self_to_other: &DAffine3) -> f64 {
+        self.min_distance_within(other, self_to_other, f64::INFINITY, 0.0)
+    }
+
+    /// The branch and bound of the distance queries: below `cap`, answered once a pair comes
+    /// within `tolerance` of the hulls' floor.
+    ///
+    /// Long because the branch and bound is one loop over a stack of node pairs whose
+    /// pruning tests (spheres, witness planes, boxes, hulls) share the best distance so far.
+    fn min_distance_within(
+        &self,
+        other: &SphereTree<P>,
+        self_to_other: &DAffine3,
+        cap: f64,
+        tolerance: f64,
     ) -> f64 {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return f64::INFINITY.min(cap);
@@ -220,7 +239,7 @@ impl<P: Primitive> SphereTree<P> {
                 }
             }
         }
-        if best <= floor + HULL_TOLERANCE {
+        if best <= floor + tolerance {
             return floor.min(best);
         }
         // The planes through `closest`, drawn again when it changes (`plane_stale`), and
@@ -311,7 +330,7 @@ impl<P: Primitive> SphereTree<P> {
                 if best == 0.0 {
                     return 0.0;
                 }
-                if best <= floor + HULL_TOLERANCE {
+                if best <= floor + tolerance {
                     return floor.min(best);
                 }
             } else {
