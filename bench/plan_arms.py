@@ -10,8 +10,8 @@ start/goal pairs, each free with its straight line blocked; every tool plans eac
 a 1 s budget, and every path of every tool is replayed by cspace's exact verification
 (`Scene.verify`, surface distances, the task's safe distance of 10 mm):
 
-- cspace: `Scene.plan(planner="rrt-connect", method="surface")`, every motion certified;
-  its shortcutting included.
+- cspace: `Scene.plan(planner="rrt-connect", method="surface", time_limit=1)`, every motion
+  certified; its shortcutting included.
 - OMPL, 10 mrad: RRT-Connect with cspace's `Scene.free` as the state validity checker (exact
   surface distances, the same 10 mm margin) and OMPL's discrete motion checks every 10 mrad
   of joint travel, then OMPL's `simplifySolution` within what is left of the second.
@@ -53,7 +53,8 @@ def queries(scene, count, seed):
 
 def plan_cspace(scene, start, goal, seed):
     t = time.perf_counter()
-    status, path = scene.plan(list(start), list(goal), planner="rrt-connect", method="surface", seed=seed)
+    status, path = scene.plan(list(start), list(goal), planner="rrt-connect", method="surface", seed=seed,
+                              time_limit=BUDGET)
     seconds = time.perf_counter() - t
     return (path if status["status"] == "found" else None), seconds
 

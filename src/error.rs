@@ -249,7 +249,7 @@ pub enum Setting {
     Shortcut,
     /// Cells a grid planner expands at most.
     MaxCells,
-    /// Seconds a grid planner runs at most.
+    /// Seconds a planner runs at most.
     TimeLimit,
     /// MiB a grid planner's search may take.
     MemoryLimit,

@@ -205,7 +205,8 @@ pub struct PlanRequest {
     pub shortcut: Option<usize>,
     /// Grid planners: cells expanded at most (unbounded by default).
     pub max_cells: Option<usize>,
-    /// Grid planners: seconds at most (unbounded by default).
+    /// Seconds at most (unbounded by default): a grid search, or a continuous planner's
+    /// search and shortcutting together.
     pub time_limit: Option<f64>,
     /// Grid planners: MiB the search's arrays and the chunk cache may take (the free memory
     /// by default).

@@ -304,6 +304,29 @@ fn planned(
             None => certifier,
         }
     };
+    if !request.planner.needs_grid() {
+        // The continuous ranges are the grid's (the displacement bounds hold over them): a
+        // value past the last grid value, though within the joint's limits, is refused as
+        // that, not as a collision.
+        let ranges = axis_ranges(scene.axes());
+        // Grid ends are sums of steps: 0.4, not 0.39999999999999997.
+        let shown = |v: f64| (v * 1e12).round() / 1e12;
+        for (name, config) in [("start", &request.start), ("goal", &request.goal)] {
+            for ((axis, range), &v) in scene.axes().iter().zip(&ranges).zip(config.iter()) {
+                if !range.wraps && !(range.lo..=range.hi).contains(&v) {
+                    return Err(Error::Config {
+                        location: name.into(),
+                        message: format!(
+                            "{} = {v} is outside {}..{}, the range the continuous planners search (the axis's grid, from its start to its last value; give a larger `end` or a finer `step` in the task to reach further)",
+                            axis.joint,
+                            shown(range.lo),
+                            shown(range.hi)
+                        ),
+                    });
+                }
+            }
+        }
+    }
     let (path, certifier) = if request.planner.needs_grid() {
         let Some(stored) = stored else {
             return Err(Setting::CSpace.refuse(format!(

@@ -21,16 +21,26 @@ pub fn axis_ranges(axes: &[GridAxis]) -> Vec<Range> {
         .collect()
 }
 
-/// Where along a motion a collision is looked for before every pair is advanced over it,
-/// in bisection order.
-const PROBES: [f64; 7] = [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875];
+/// The spacing (radians or metres of the largest move) of the configurations along a motion
+/// tested for a collision before every pair is advanced over it.
+const PROBE_SPACING: f64 = 0.05;
+
+/// `count` fractions of a motion's way in bisection order: 1/2, 1/4, 3/4, 1/8, ...
+fn bisection(count: usize) -> impl Iterator<Item = f64> {
+    (1..)
+        .flat_map(|level: i32| {
+            let parts = 2f64.powi(level);
+            (0..1usize << (level - 1)).map(move |k| (2 * k + 1) as f64 / parts)
+        })
+        .take(count)
+}
 
 /// Free configurations and certified motions of a scene by one method.
 ///
 /// A motion is refused as soon as something proves it blocked, which is most of what a
 /// shortcutting pass asks: first the pair that blocked the last refused motion is
 /// advanced along it (refused motions near each other are mostly blocked by the same
-/// pair), then a few configurations along it are tested for a collision ([`PROBES`]), and only then is every pair advanced
+/// pair), then configurations along it are tested for a collision ([`PROBE_SPACING`] apart), and only then is every pair advanced
 /// over the whole motion. Each refusal is a collision found on the motion or a refused
 /// advancement, so the answers are those of advancing every pair; only their cost changes.
 pub struct Certifier {
@@ -108,7 +118,16 @@ impl MotionSpace for Certifier {
         if last < pairs && !self.oracle.pair_motion_free(last, a, &moves) {
             return blocked(last);
         }
-        for f in PROBES {
+        // More probes along a longer motion: one per PROBE_SPACING of its largest move (in
+        // internal units), at least 7, at most 63, in bisection order.
+        let scene = self.oracle.scene();
+        let longest = moves
+            .iter()
+            .zip(scene.axes())
+            .map(|(m, axis)| axis.to_internal(*m).abs())
+            .fold(0.0, f64::max);
+        let count = ((longest / PROBE_SPACING).ceil() as usize).clamp(7, 63);
+        for f in bisection(count) {
             let probe: Vec<f64> = a.iter().zip(&moves).map(|(x, m)| x + m * f).collect();
             if let Some(pair) = (0..pairs).find(|&p| self.oracle.pair_within(p, &probe)) {
                 return blocked(pair);

@@ -1693,6 +1693,25 @@ fn flags_1_cases() -> Vec<Case> {
             ],
         ),
         case(
+            "rrt-connect from past the grid, within the joint's limits",
+            |f| {
+                let task = f.ball_and_box("");
+                args(&[
+                    "plan",
+                    s(&task),
+                    "--planner",
+                    "rrt-connect",
+                    "--start=0.6,-0.25",
+                    "--goal=0.4,0.25",
+                ])
+            },
+            &[
+                "--start",
+                "x = 0.6 is outside -0.2..0.4",
+                "the range the continuous planners search",
+            ],
+        ),
+        case(
             "rrt-connect with a time limit of nothing",
             |f| rrt_connect_ball(f, &["--time-limit", "0"]),
             &["--time-limit: 0 is not a positive number of seconds"],
