@@ -221,13 +221,18 @@ fn cases() -> Vec<Case> {
 
 /// `cspace plan` of the ball and box by RRT-Connect, with `more` arguments.
 fn rrt_connect_ball(f: &Fixture, more: &[&str]) -> Vec<String> {
+    rrt_connect_ball_from(f, "-0.2,-0.25", more)
+}
+
+/// [`rrt_connect_ball`] from `start`.
+fn rrt_connect_ball_from(f: &Fixture, start: &str, more: &[&str]) -> Vec<String> {
     let task = f.ball_and_box("");
     let mut a = args(&[
         "plan",
         s(&task),
         "--planner",
         "rrt-connect",
-        "--start=-0.2,-0.25",
+        &format!("--start={start}"),
         "--goal=0.4,0.25",
     ]);
     a.extend(more.iter().map(|m| m.to_string()));
@@ -1694,17 +1699,7 @@ fn flags_1_cases() -> Vec<Case> {
         ),
         case(
             "rrt-connect from past the grid, within the joint's limits",
-            |f| {
-                let task = f.ball_and_box("");
-                args(&[
-                    "plan",
-                    s(&task),
-                    "--planner",
-                    "rrt-connect",
-                    "--start=0.6,-0.25",
-                    "--goal=0.4,0.25",
-                ])
-            },
+            |f| rrt_connect_ball_from(f, "0.6,-0.25", &[]),
             &[
                 "--start",
                 "x = 0.6 is outside -0.2..0.4",
