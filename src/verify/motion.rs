@@ -6,6 +6,7 @@ use crate::collision::Method;
 use crate::collision::Oracle;
 use crate::plan::{MotionSpace, Range};
 use crate::scene::{GridAxis, Scene};
+use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -133,7 +134,12 @@ impl MotionSpace for Certifier {
                 return blocked(pair);
             }
         }
-        match (0..pairs).find(|&p| p != last && !self.oracle.pair_motion_free(p, a, &moves)) {
+        // Pairs in parallel: which blocking pair is found first may vary with the threads,
+        // whether one is found does not.
+        match (0..pairs)
+            .into_par_iter()
+            .find_any(|&p| p != last && !self.oracle.pair_motion_free(p, a, &moves))
+        {
             Some(pair) => blocked(pair),
             None => true,
         }
