@@ -241,6 +241,8 @@ pub enum Setting {
     Method,
     /// The seed of sampled plans.
     Seed,
+    /// Seeds a continuous planner searches with at once.
+    Seeds,
     /// Samples a continuous planner draws at most.
     MaxIterations,
     /// The longest motion a continuous planner adds at once.
@@ -263,7 +265,7 @@ pub enum Setting {
 
 impl Setting {
     /// Every setting.
-    pub const ALL: [Setting; 33] = [
+    pub const ALL: [Setting; 34] = [
         Setting::Threads,
         Setting::Steps,
         Setting::Reuse,
@@ -288,6 +290,7 @@ impl Setting {
         Setting::Speeds,
         Setting::Method,
         Setting::Seed,
+        Setting::Seeds,
         Setting::MaxIterations,
         Setting::Extend,
         Setting::Shortcut,
@@ -326,6 +329,7 @@ impl Setting {
             Setting::Speeds => "speeds",
             Setting::Method => "method",
             Setting::Seed => "seed",
+            Setting::Seeds => "seeds",
             Setting::MaxIterations => "max_iterations",
             Setting::Extend => "extend",
             Setting::Shortcut => "shortcut",

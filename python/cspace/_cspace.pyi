@@ -103,6 +103,7 @@ class Scene:
         method: Optional[str] = None,
         solid: bool = False,
         seed: Optional[int] = None,
+        seeds: Optional[int] = None,
         max_iterations: Optional[int] = None,
         shortcut: Optional[int] = None,
         max_cells: Optional[int] = None,

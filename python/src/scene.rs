@@ -562,7 +562,8 @@ impl Scene {
     /// `memory_limit` (MiB). Continuous planners ("rrt-connect", "rrt-star", "prm") certify
     /// every motion by exact distances (`method`, "surface" by default, or "point-cloud";
     /// `solid`), with `seed`, `max_iterations` and `time_limit` (their search and
-    /// shortcutting). `shortcut` rounds (0 on the grid, 200 otherwise by default, fewer
+    /// shortcutting); `seeds` searches at once, the lowest seed that finds a path giving it
+    /// (its seed in "seed"). `shortcut` rounds (0 on the grid, 200 otherwise by default, fewer
     /// once they stop gaining) shorten the path, each motion certified.
     ///
     /// Returns `(status, path)`: `status` a dict whose "status" is "found", "infeasible",
@@ -572,7 +573,7 @@ impl Scene {
     /// close it came, "closest"), `path` an `(n, axes)` array (empty unless found), unwrapped
     /// on circular axes and starting at `start` exactly, as the CLI's CSV. A start or goal
     /// in collision raises `BlockedError` naming the blocking pairs.
-    #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood=None, cost=None, speeds=None, method=None, solid=false, seed=None, max_iterations=None, shortcut=None, max_cells=None, time_limit=None, memory_limit=None))]
+    #[pyo3(signature = (start, goal, planner="astar", cspace=None, order=None, neighbourhood=None, cost=None, speeds=None, method=None, solid=false, seed=None, seeds=None, max_iterations=None, shortcut=None, max_cells=None, time_limit=None, memory_limit=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan<'py>(
         &self,
@@ -588,6 +589,7 @@ impl Scene {
         method: Option<&str>,
         solid: bool,
         seed: Option<u64>,
+        seeds: Option<usize>,
         max_iterations: Option<usize>,
         shortcut: Option<usize>,
         max_cells: Option<usize>,
@@ -625,6 +627,7 @@ impl Scene {
             },
             speeds: self.per_axis(speeds, "speeds")?,
             seed,
+            seeds,
             max_iterations,
             extend: None,
             shortcut,
@@ -660,6 +663,7 @@ impl Scene {
         }
         if let Some(iterations) = outcome.iterations {
             report.set_item("iterations", iterations)?;
+            report.set_item("seed", outcome.seed)?;
         }
         if let Some(gave_up) = outcome.gave_up {
             report.set_item("timed_out", gave_up.timed_out)?;

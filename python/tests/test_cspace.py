@@ -287,6 +287,11 @@ def test_a_continuous_planner_certifies_its_path(scene):
     status, path = scene.plan(START, GOAL, planner="rrt-connect", method="surface", seed=3, time_limit=60)
     assert status["status"] == "found"
     assert 0 < status["shortcut_rounds"] <= 200 and status["shortcut_checks"] <= status["shortcut_rounds"]
+    # Three seeds at once from seed 3: seed 3 finds this path alone, so it wins with it.
+    raced, same = scene.plan(START, GOAL, planner="rrt-connect", method="surface", seed=3, seeds=3)
+    assert raced["seed"] == 3 and np.array_equal(same, path)
+    with pytest.raises(cspace.SettingError, match="seeds"):
+        scene.plan(START, GOAL, planner="rrt-connect", seeds=0)
     assert scene.verify(path, method="surface")["safe"]
     times, positions = scene.profile(path, max_speed=[30.0], max_accel=[60.0])
     assert times.shape == (len(positions),) and positions.shape[1] == 4

@@ -80,6 +80,11 @@ pub struct Args {
     /// same path) [default: 1].
     #[arg(long)]
     seed: Option<u64>,
+    /// Continuous planners: searches run at once on the threads, with the seeds from --seed
+    /// on; the lowest seed that finds a path gives it (the same path whatever the thread
+    /// count), and the others then stop [default: 1].
+    #[arg(long)]
+    seeds: Option<usize>,
     /// Continuous planners: samples to draw at most [default: 20000, the library's
     /// `DEFAULT_ITERATIONS`].
     #[arg(long)]
@@ -202,6 +207,7 @@ fn request(args: &Args, axes: usize) -> anyhow::Result<PlanRequest> {
         }),
         speeds: per_axis(&args.speed, "--speed")?,
         seed: args.seed,
+        seeds: args.seeds,
         max_iterations: args.max_iterations,
         extend: args.extend,
         shortcut: args.shortcut,

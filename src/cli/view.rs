@@ -706,6 +706,7 @@ fn plan_request(query: &str, start: Vec<f64>, goal: Vec<f64>) -> anyhow::Result<
                     .with_context(|| format!("seed: `{v}` is not a whole number"))
             })
             .transpose()?,
+        seeds: count("seeds")?,
         max_iterations: count("max_iterations")?,
         extend: number("extend")?,
         shortcut: count("shortcut")?,

@@ -97,6 +97,9 @@ pub struct ContinuousOptions {
     pub max_iterations: usize,
     /// When to stop searching, if not at the iteration budget.
     pub deadline: Option<std::time::Instant>,
+    /// A search among several run at once: it stops once a search of a lower index has
+    /// found a path.
+    pub race: Option<Race>,
     /// Longest motion added in one extension (task units, Euclidean).
     pub step: f64,
     /// RRT*: samples drawn after the first solution, to improve it.
@@ -116,6 +119,7 @@ impl Default for ContinuousOptions {
             seed: DEFAULT_SEED,
             max_iterations: DEFAULT_ITERATIONS,
             deadline: None,
+            race: None,
             step: 10.0,
             refine_iterations: 1_000,
             neighbours: 10,
@@ -128,6 +132,40 @@ impl ContinuousOptions {
     pub fn past_deadline(&self) -> bool {
         self.deadline
             .is_some_and(|d| std::time::Instant::now() >= d)
+    }
+
+    /// Whether a search of a lower index in the same race has found a path.
+    pub fn outrun(&self) -> bool {
+        self.race.as_ref().is_some_and(Race::outrun)
+    }
+}
+
+/// Searches run at once, the lowest index that finds a path winning: each knows its index
+/// and shares the lowest index found so far.
+#[derive(Debug, Clone)]
+pub struct Race {
+    /// This search's index.
+    pub index: usize,
+    /// The lowest index that has found a path (`usize::MAX`: none yet).
+    pub found: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Race {
+    /// Whether a lower index has found a path.
+    pub fn outrun(&self) -> bool {
+        self.found.load(std::sync::atomic::Ordering::Relaxed) < self.index
+    }
+
+    /// Says that this search found a path.
+    pub fn finished(&self) {
+        self.found
+            .fetch_min(self.index, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl PartialEq for Race {
+    fn eq(&self, other: &Race) -> bool {
+        self.index == other.index && std::sync::Arc::ptr_eq(&self.found, &other.found)
     }
 }
 

@@ -21,7 +21,7 @@ pub use astar::{
 };
 pub use continuous::{
     default_step, distance, interpolate, path_length, ContinuousOptions, ContinuousStatus,
-    MotionSpace, Range, DEFAULT_ITERATIONS, DEFAULT_SEED,
+    MotionSpace, Race, Range, DEFAULT_ITERATIONS, DEFAULT_SEED,
 };
 pub use prm::prm;
 pub use rrt::{rrt_connect, rrt_star};

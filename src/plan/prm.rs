@@ -63,7 +63,7 @@ pub fn prm(
             return found(space, dijkstra(&nodes, &edges, 0, 1), drawn);
         }
         let timed_out = options.past_deadline();
-        if drawn >= options.max_iterations || timed_out {
+        if drawn >= options.max_iterations || timed_out || options.outrun() {
             return ContinuousStatus::LimitReached {
                 iterations: drawn,
                 timed_out,

@@ -84,10 +84,10 @@ pub fn rrt_connect(
     let mut trees = [Tree::new(&start), Tree::new(&goal)];
     let mut closest = distance(ranges, &start, &goal);
     for iteration in 1..=options.max_iterations {
-        if options.past_deadline() {
+        if options.past_deadline() || options.outrun() {
             return ContinuousStatus::LimitReached {
                 iterations: iteration - 1,
-                timed_out: true,
+                timed_out: options.past_deadline(),
                 closest: Some(closest),
             };
         }
@@ -161,9 +161,9 @@ pub fn rrt_star(
         if iteration > stop_at {
             break;
         }
-        if options.past_deadline() {
+        if options.past_deadline() || options.outrun() {
             // A solution found stands; refining it stops here.
-            (stop_at, timed_out) = (iteration - 1, true);
+            (stop_at, timed_out) = (iteration - 1, options.past_deadline());
             break;
         }
         let q = if rng.random_range(0..20) == 0 {

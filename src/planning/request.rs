@@ -109,7 +109,7 @@ impl Planner {
             }
             S::CSpace | S::Neighbourhood | S::Cost | S::ChunkCache => self.needs_grid(),
             S::Order => self == Planner::Astar2d2d,
-            S::Extend => !self.needs_grid(),
+            S::Extend | S::Seeds => !self.needs_grid(),
             S::Seed | S::Method => !self.needs_grid() || shortcuts,
             // Not a setting of a plan.
             _ => false,
@@ -117,8 +117,11 @@ impl Planner {
     }
 }
 
+/// Searches a continuous planner may run at once (`seeds`).
+pub const MAX_SEEDS: usize = 64;
+
 /// The settings of a [`PlanRequest`], in the order help texts list them.
-pub const PLAN_SETTINGS: [Setting; 15] = [
+pub const PLAN_SETTINGS: [Setting; 16] = [
     Setting::Planner,
     Setting::CSpace,
     Setting::Order,
@@ -127,6 +130,7 @@ pub const PLAN_SETTINGS: [Setting; 15] = [
     Setting::Speeds,
     Setting::Method,
     Setting::Seed,
+    Setting::Seeds,
     Setting::MaxIterations,
     Setting::Extend,
     Setting::Shortcut,
@@ -195,6 +199,10 @@ pub struct PlanRequest {
     pub speeds: Option<Vec<f64>>,
     /// The continuous planners' and shortcutting's seed ([`DEFAULT_SEED`] by default).
     pub seed: Option<u64>,
+    /// Continuous planners: searches run at once (1 by default), with the seeds from `seed`
+    /// on; the lowest seed that finds a path gives it, so the path does not depend on the
+    /// threads (without a time limit), and once one finds, the searches of higher seeds stop.
+    pub seeds: Option<usize>,
     /// Continuous planners: samples drawn at most ([`DEFAULT_ITERATIONS`] by default).
     pub max_iterations: Option<usize>,
     /// Continuous planners: the longest motion added at once (task units; by default a
@@ -317,6 +325,7 @@ impl PlanRequest {
             (S::Cost, self.cost.is_some()),
             (S::Speeds, self.speeds.is_some()),
             (S::Seed, self.seed.is_some()),
+            (S::Seeds, self.seeds.is_some()),
             (S::MaxIterations, self.max_iterations.is_some()),
             (S::Extend, self.extend.is_some()),
             (S::Shortcut, self.shortcut.is_some()),
@@ -389,6 +398,9 @@ impl PlanRequest {
             return Err(
                 Setting::Extend.refuse(format!("extension step {v} is not a positive length"))
             );
+        }
+        if let Some(n) = self.seeds.filter(|n| !(1..=MAX_SEEDS).contains(n)) {
+            return Err(Setting::Seeds.refuse(format!("{n} searches: give 1 to {MAX_SEEDS}")));
         }
         if self.max_iterations == Some(0) {
             return Err(Setting::MaxIterations.refuse("the iteration budget is 0"));

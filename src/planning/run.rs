@@ -353,7 +353,7 @@ fn planned(
     let rounds = request.shortcut_rounds();
     let path = if rounds > 0 {
         let certifier = certifier.unwrap_or_else(new_certifier);
-        let (shorter, stats) = plan::shortcut(&certifier, &path, rounds, request.seed(), deadline);
+        let (shorter, stats) = plan::shortcut(&certifier, &path, rounds, outcome.seed, deadline);
         outcome.shortcut = Some(ShortcutReport {
             asked: rounds,
             rounds: stats.rounds,
@@ -572,7 +572,14 @@ fn on_ranges(
         _ => super::ContinuousPlanner::Prm,
     };
     let (start, goal) = (&request.start, &request.goal);
-    let status = super::search_continuous(space, planner, start, goal, &options);
+    let status = match request.seeds.unwrap_or(1) {
+        1 => super::search_continuous(space, planner, start, goal, &options),
+        seeds => {
+            let (seed, status) = race(space, planner, start, goal, &options, seeds);
+            outcome.seed = seed;
+            status
+        }
+    };
     outcome.distance_queries = certifier.oracle().distance_queries();
     let blocking = |config: &[f64]| -> Vec<PairName> {
         let oracle = certifier.oracle();
@@ -621,6 +628,74 @@ fn on_ranges(
         }
     }
     None
+}
+
+/// `seeds` searches at once, with the seeds from `options.seed` on: the lowest seed that
+/// finds a path gives it (and its seed), whatever the threads; a search stops once a lower
+/// seed has found one. With none found: the samples of all, whether time ended any, and the
+/// closest any came.
+fn race(
+    space: &dyn MotionSpace,
+    planner: super::ContinuousPlanner,
+    start: &[f64],
+    goal: &[f64],
+    options: &ContinuousOptions,
+    seeds: usize,
+) -> (u64, ContinuousStatus) {
+    use rayon::prelude::*;
+    let found = Arc::new(std::sync::atomic::AtomicUsize::new(usize::MAX));
+    let ends: Vec<ContinuousStatus> = (0..seeds)
+        .into_par_iter()
+        .map(|index| {
+            let race = plan::Race {
+                index,
+                found: found.clone(),
+            };
+            let mine = ContinuousOptions {
+                seed: options.seed.wrapping_add(index as u64),
+                race: Some(race.clone()),
+                ..options.clone()
+            };
+            let status = super::search_continuous(space, planner, start, goal, &mine);
+            if matches!(status, ContinuousStatus::Found { .. }) {
+                race.finished();
+            }
+            status
+        })
+        .collect();
+    if let Some(k) = ends
+        .iter()
+        .position(|e| matches!(e, ContinuousStatus::Found { .. }))
+    {
+        return (options.seed.wrapping_add(k as u64), ends[k].clone());
+    }
+    let (mut iterations, mut timed_out, mut closest) = (0, false, None::<f64>);
+    for end in &ends {
+        match end {
+            ContinuousStatus::LimitReached {
+                iterations: i,
+                timed_out: t,
+                closest: c,
+            } => {
+                iterations += i;
+                timed_out |= t;
+                closest = match (closest, c) {
+                    (Some(a), Some(b)) => Some(a.min(*b)),
+                    (a, b) => a.or(*b),
+                };
+            }
+            // Start, goal and options are the same for every seed: the first says it.
+            other => return (options.seed, other.clone()),
+        }
+    }
+    (
+        options.seed,
+        ContinuousStatus::LimitReached {
+            iterations,
+            timed_out,
+            closest,
+        },
+    )
 }
 
 /// `path` unwrapped on the scene's circular axes and shifted by whole periods so that it

@@ -131,6 +131,36 @@ fn continuous_planners_are_reproducible_whatever_the_thread_count() {
         std::fs::read(f.path("rrt-connect0.csv")).unwrap(),
         "another seed, another path"
     );
+    // Four seeds at once: seed 5 finds a path alone, so it wins, with 5's path, on one
+    // thread (the searches one after another) or two (at once).
+    for threads in ["1", "2"] {
+        let raced = f.path(&format!("raced{threads}.csv"));
+        let said = cspace()
+            .env("RAYON_NUM_THREADS", threads)
+            .args([
+                "plan",
+                s(&task),
+                &format!("--start={START}"),
+                &format!("--goal={GOAL}"),
+                "--planner",
+                "rrt-connect",
+                "--seed",
+                "5",
+                "--seeds",
+                "4",
+                "--out",
+                s(&raced),
+            ])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&said.stdout);
+        assert!(stdout.contains("(rrt-connect, seed 5)"), "{stdout}");
+        assert_eq!(
+            std::fs::read(&raced).unwrap(),
+            std::fs::read(f.path("rrt-connect0.csv")).unwrap(),
+            "{threads} threads"
+        );
+    }
 }
 
 #[test]

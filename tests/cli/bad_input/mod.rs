@@ -1707,6 +1707,16 @@ fn flags_1_cases() -> Vec<Case> {
             ],
         ),
         case(
+            "rrt-connect with no seeds",
+            |f| rrt_connect_ball(f, &["--seeds", "0"]),
+            &["--seeds: 0 searches: give 1 to 64"],
+        ),
+        case(
+            "rrt-connect with too many seeds at once",
+            |f| rrt_connect_ball(f, &["--seeds", "65"]),
+            &["--seeds: 65 searches: give 1 to 64"],
+        ),
+        case(
             "rrt-connect with a time limit of nothing",
             |f| rrt_connect_ball(f, &["--time-limit", "0"]),
             &["--time-limit: 0 is not a positive number of seconds"],
