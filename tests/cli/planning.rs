@@ -81,6 +81,32 @@ fn every_planner_crosses_the_narrow_passage_and_its_path_verifies() {
     assert!(verified.contains("safe:"), "{verified}");
 }
 
+/// `cspace plan` of the narrow passage `task` from START to GOAL by `planner` on `threads`
+/// threads, with `more` arguments, the path into `out`.
+fn plan_on_threads(
+    task: &std::path::Path,
+    threads: &str,
+    planner: &str,
+    more: &[&str],
+    out: &std::path::Path,
+) -> std::process::Output {
+    cspace()
+        .env("RAYON_NUM_THREADS", threads)
+        .args([
+            "plan",
+            s(task),
+            &format!("--start={START}"),
+            &format!("--goal={GOAL}"),
+            "--planner",
+            planner,
+            "--out",
+            s(out),
+        ])
+        .args(more)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn continuous_planners_are_reproducible_whatever_the_thread_count() {
     let f = Fixture::new();
@@ -91,22 +117,7 @@ fn continuous_planners_are_reproducible_whatever_the_thread_count() {
             .enumerate()
             .map(|(k, threads)| {
                 let out = f.path(&format!("{planner}{k}.csv"));
-                let status = cspace()
-                    .env("RAYON_NUM_THREADS", threads)
-                    .args([
-                        "plan",
-                        s(&task),
-                        &format!("--start={START}"),
-                        &format!("--goal={GOAL}"),
-                        "--planner",
-                        planner,
-                        "--seed",
-                        "5",
-                        "--out",
-                        s(&out),
-                    ])
-                    .output()
-                    .unwrap();
+                let status = plan_on_threads(&task, threads, planner, &["--seed", "5"], &out);
                 assert!(status.status.success(), "{planner}");
                 std::fs::read(&out).unwrap()
             })
@@ -135,24 +146,13 @@ fn continuous_planners_are_reproducible_whatever_the_thread_count() {
     // thread (the searches one after another) or two (at once).
     for threads in ["1", "2"] {
         let raced = f.path(&format!("raced{threads}.csv"));
-        let said = cspace()
-            .env("RAYON_NUM_THREADS", threads)
-            .args([
-                "plan",
-                s(&task),
-                &format!("--start={START}"),
-                &format!("--goal={GOAL}"),
-                "--planner",
-                "rrt-connect",
-                "--seed",
-                "5",
-                "--seeds",
-                "4",
-                "--out",
-                s(&raced),
-            ])
-            .output()
-            .unwrap();
+        let said = plan_on_threads(
+            &task,
+            threads,
+            "rrt-connect",
+            &["--seed", "5", "--seeds", "4"],
+            &raced,
+        );
         let stdout = String::from_utf8_lossy(&said.stdout);
         assert!(stdout.contains("(rrt-connect, seed 5)"), "{stdout}");
         assert_eq!(
