@@ -89,7 +89,7 @@ pub enum ContinuousStatus {
 }
 
 /// Settings shared by the continuous planners.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ContinuousOptions {
     /// Seed of the random samples: the same seed gives the same path.
     pub seed: u64,
@@ -100,6 +100,9 @@ pub struct ContinuousOptions {
     /// A search among several run at once: it stops once a search of a lower index has
     /// found a path.
     pub race: Option<Race>,
+    /// Set from outside to stop the search (a cancelled request): it then ends as if its
+    /// budget ran out, at its next sample.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// Longest motion added in one extension (task units, Euclidean).
     pub step: f64,
     /// RRT*: samples drawn after the first solution, to improve it.
@@ -120,6 +123,7 @@ impl Default for ContinuousOptions {
             max_iterations: DEFAULT_ITERATIONS,
             deadline: None,
             race: None,
+            stop: None,
             step: 10.0,
             refine_iterations: 1_000,
             neighbours: 10,
@@ -134,9 +138,14 @@ impl ContinuousOptions {
             .is_some_and(|d| std::time::Instant::now() >= d)
     }
 
-    /// Whether a search of a lower index in the same race has found a path.
+    /// Whether a search of a lower index in the same race has found a path, or the search
+    /// was stopped from outside.
     pub fn outrun(&self) -> bool {
         self.race.as_ref().is_some_and(Race::outrun)
+            || self
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
     }
 }
 

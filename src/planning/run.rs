@@ -342,7 +342,7 @@ fn planned(
     } else {
         let certifier = new_certifier();
         (
-            on_ranges(&certifier, request, &mut outcome, deadline),
+            on_ranges(&certifier, request, &mut outcome, deadline, stop.clone()),
             Some(certifier),
         )
     };
@@ -555,12 +555,14 @@ fn on_ranges(
     request: &PlanRequest,
     outcome: &mut PlanOutcome,
     deadline: Option<Instant>,
+    stop: Option<Arc<AtomicBool>>,
 ) -> Option<Vec<Vec<f64>>> {
     let space: &dyn MotionSpace = certifier;
     let options = ContinuousOptions {
         seed: request.seed(),
         max_iterations: request.max_iterations.unwrap_or(DEFAULT_ITERATIONS),
         deadline,
+        stop,
         step: request
             .extend
             .unwrap_or_else(|| plan::default_step(space.ranges())),

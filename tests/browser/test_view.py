@@ -620,9 +620,10 @@ def test_the_clearance_plot_seeks_the_path_and_marks_its_minimum(server, browser
 
 
 def test_a_running_plan_is_cancelled_from_the_page(example, server, browser):
-    """A plan with far more shortcutting than it needs is busy until cancel stops it on the
-    server; the page says so and keeps its path. Cancel names its request: a token that is
-    not one is refused, one that is not running says so."""
+    """A plan that would run for hours (steps of a millionth of a degree, 10^8 samples: the
+    request is rewritten on its way) is busy until cancel stops it on the server; the page
+    says so and keeps its path. Cancel names its request: a token that is not one is
+    refused, one that is not running says so."""
     page, problems = open_page(browser, server)
     samples = page.evaluate("window.cspaceViewer.state.path.samples.length")
     page.evaluate("window.cspaceViewer.setCell([20, 5, 80, 8], 'start')")
@@ -630,7 +631,8 @@ def test_a_running_plan_is_cancelled_from_the_page(example, server, browser):
     page.evaluate("window.cspaceViewer.setCell([132, 5, 5, 0], 'goal')")
     page.click("#set-goal")
     page.select_option("#planner", "rrt-connect")
-    page.fill("#shortcut", "100000000")
+    page.route("**/api/plan?*", lambda route: route.continue_(
+        url=route.request.url + "&extend=0.000001&max_iterations=100000000"))
     page.click("#plan")
     page.wait_for_selector("#cancel-plan:not([hidden])")
     assert page.evaluate("document.body.dataset.busy") == "1"
