@@ -29,7 +29,7 @@ pub use plan_files::{
     check_plan_dir, fingerprint, interlock_table, plan_file_names, read_plan, write_plan,
     PLAN_FILE, PLAN_VERSION,
 };
-pub use space::{dense, space, CoordinationSpace};
+pub use space::{dense, space, CoordinationSpace, SUBDIVISIONS};
 
 use crate::collision::Oracle;
 use crate::scene::{LoadOptions, Scene};

@@ -29,7 +29,7 @@ pub struct CoordinationSpace {
     /// into the scene's pairs, plus one), 0 where free: what colours a diagram.
     pub labels: Vec<Vec<u32>>,
     /// Cells called blocked without a collision found in them, only for want of a
-    /// certificate within [`SUBDIVISIONS`] cuts.
+    /// certificate within [`SUBDIVISIONS`](crate::coordinate::SUBDIVISIONS) cuts.
     pub unproven: u64,
     /// Exact pair distances measured.
     pub distances: u64,

@@ -1,6 +1,7 @@
 //! Certified motions: the continuous planners' [`MotionSpace`] for a scene, over its
 //! [`Oracle`]. A configuration is valid when no pair is within delta; a straight motion is
-//! valid when the oracle certifies every configuration on it ([`Oracle::motion_free`]).
+//! valid when the oracle certifies every configuration on it for every pair
+//! ([`Oracle::pair_motion_free`]).
 
 use crate::collision::Method;
 use crate::collision::Oracle;
@@ -41,9 +42,10 @@ fn bisection(count: usize) -> impl Iterator<Item = f64> {
 /// A motion is refused as soon as something proves it blocked, which is most of what a
 /// shortcutting pass asks: first the pair that blocked the last refused motion is
 /// advanced along it (refused motions near each other are mostly blocked by the same
-/// pair), then configurations along it are tested for a collision ([`PROBE_SPACING`] apart), and only then is every pair advanced
-/// over the whole motion. Each refusal is a collision found on the motion or a refused
-/// advancement, so the answers are those of advancing every pair; only their cost changes.
+/// pair), then configurations along it are tested for a collision (`PROBE_SPACING`
+/// apart), and only then is every pair advanced over the whole motion. Each refusal is a
+/// collision found on the motion or a refused advancement, so the answers are those of
+/// advancing every pair; only their cost changes.
 pub struct Certifier {
     oracle: Arc<Oracle>,
     ranges: Vec<Range>,
