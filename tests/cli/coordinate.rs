@@ -36,49 +36,23 @@ fn the_example_s_schedule_is_written_and_verify_replays_it_safe() {
         "{verified}"
     );
     // The pictures drawn again from the plan, as `cspace coordinate` drew them.
-    let timeline = f.path("timeline.png");
-    run_ok(&[
-        "render",
-        "coordination",
-        s(&task),
-        "--plan",
-        s(&out),
-        "--out",
-        s(&timeline),
-    ]);
+    let render = |pair: &[&str], picture: &std::path::Path| {
+        let mut a = vec!["render", "coordination", s(&task), "--plan", s(&out)];
+        a.extend_from_slice(pair);
+        a.extend(["--out", s(picture)]);
+        run_ok(&a);
+        std::fs::read(picture).unwrap()
+    };
     assert_eq!(
-        std::fs::read(&timeline).unwrap(),
+        render(&[], &f.path("timeline.png")),
         std::fs::read(out.join("timeline.png")).unwrap()
     );
-    let diagram = f.path("diagram.png");
-    run_ok(&[
-        "render",
-        "coordination",
-        s(&task),
-        "--plan",
-        s(&out),
-        "--pair",
-        "c,a",
-        "--out",
-        s(&diagram),
-    ]);
     assert_eq!(
-        std::fs::read(&diagram).unwrap(),
+        render(&["--pair", "c,a"], &f.path("diagram.png")),
         std::fs::read(out.join("diagram-a--c.png")).unwrap()
     );
-    let svg = f.path("diagram.svg");
-    run_ok(&[
-        "render",
-        "coordination",
-        s(&task),
-        "--plan",
-        s(&out),
-        "--pair",
-        "a,b",
-        "--out",
-        s(&svg),
-    ]);
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    let svg = render(&["--pair", "a,b"], &f.path("diagram.svg"));
+    assert!(String::from_utf8_lossy(&svg).contains("<svg"));
     // The same inputs, the same bytes.
     let again = f.path("again");
     run_ok(&["coordinate", s(&task), "--out", s(&again)]);
