@@ -517,12 +517,27 @@ impl Scene {
                 .map_err(raise)?;
         }
         let certifier = cspace::verify::Certifier::from_oracle(self.oracles.get(method, false));
-        let free: Vec<bool> = briefly(py, |_| {
-            Ok(configs
-                .iter()
-                .map(|c| cspace::plan::MotionSpace::valid(&certifier, c))
-                .collect())
-        })?;
+        let valid = |c: &Vec<f64>| cspace::plan::MotionSpace::valid(&certifier, c);
+        // A planner's one state at a time where the call is; a batch in parallel, with
+        // Ctrl-C heard.
+        let free: Vec<bool> = if configs.len() <= BRIEF_SURFACE_QUERY {
+            briefly(py, |_| Ok(configs.iter().map(valid).collect()))?
+        } else {
+            use rayon::prelude::*;
+            let cancel = AtomicBool::new(false);
+            off_the_gil(
+                py,
+                &cancel,
+                || {
+                    configs
+                        .par_iter()
+                        .map(|c| (!cancel.load(Ordering::Relaxed)).then(|| valid(c)))
+                        .collect::<Option<Vec<bool>>>()
+                        .ok_or(Error::Interrupted)
+                },
+                |_| Ok(()),
+            )?
+        };
         if one {
             Ok(pyo3::types::PyBool::new(py, free[0]).to_owned().into_any())
         } else {
