@@ -172,6 +172,13 @@ pub enum Proximity {
     Between(f64),
 }
 
+/// Whether a walk stops splitting `node` and compares its items: at leaves, or, in an exact
+/// distance search (`exact`), at [`Primitive::DISTANCE_LEAF`] items.
+#[inline]
+pub(super) fn ends_walk<P: Primitive>(node: &Node, exact: bool) -> bool {
+    node.leaf || (exact && node.items[1] - node.items[0] <= P::DISTANCE_LEAF as u32)
+}
+
 impl<P: Primitive> SphereTree<P> {
     /// Builds the tree (deterministically: median splits of the primitives' anchors
     /// along the longest box side).
@@ -243,6 +250,7 @@ impl<P: Primitive> SphereTree<P> {
             first: start as u32,
             second: end as u32,
             leaf: true,
+            items: [start as u32, end as u32],
         });
         if end - start > P::LEAF {
             let anchors: Vec<DVec3> = slice.iter().map(|p| p.anchor()).collect();
@@ -269,17 +277,21 @@ impl<P: Primitive> SphereTree<P> {
 
     /// Splits the larger of two nodes (a leaf cannot be split) and queues the halves whose
     /// bound does not exceed `threshold`, the closer one to be visited first: close pairs
-    /// found early answer sooner.
+    /// found early answer sooner. `exact` walks as an exact distance search does: points'
+    /// nodes bounded by their boxes and capsules too, as pieces' nodes always are
+    /// ([`Node::gap`]), down to [`Primitive::DISTANCE_LEAF`] items ([`SphereTree::ends_walk`]).
     fn descend(
         &self,
         other: &SphereTree<P>,
         self_to_other: &DAffine3,
         (i, j): (u32, u32),
         threshold: f64,
+        exact: bool,
         stack: &mut Stack,
     ) {
         let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-        let split_self = !a.leaf && (b.leaf || a.radius >= b.radius);
+        let (a_ends, b_ends) = (ends_walk::<P>(a, exact), ends_walk::<P>(b, exact));
+        let split_self = !a_ends && (b_ends || a.radius >= b.radius);
         let (x, y) = if split_self {
             ((a.first, j), (a.second, j))
         } else {
@@ -288,7 +300,7 @@ impl<P: Primitive> SphereTree<P> {
         let (x, y) = if split_self || !P::CAPSULES {
             let bound = |(i, j): (u32, u32)| {
                 let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
-                (i, j, a.gap::<P>(b, self_to_other, threshold))
+                (i, j, a.gap::<P>(b, self_to_other, threshold, exact))
             };
             (bound(x), bound(y))
         } else {
@@ -300,7 +312,7 @@ impl<P: Primitive> SphereTree<P> {
                 (
                     i,
                     j,
-                    a.gap::<P>(&other.nodes[j as usize], &InPlace, threshold),
+                    a.gap::<P>(&other.nodes[j as usize], &InPlace, threshold, exact),
                 )
             };
             (bound(x), bound(y))

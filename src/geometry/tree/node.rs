@@ -29,6 +29,9 @@ pub(super) struct Node {
     pub(super) first: u32,
     pub(super) second: u32,
     pub(super) leaf: bool,
+    /// The range of the items under the node, inner or leaf: an exact distance search
+    /// compares points a small subtree at a time ([`Primitive::DISTANCE_LEAF`]).
+    pub(super) items: [u32; 2],
 }
 
 /// Where a node's geometry goes before two nodes are compared: a rigid transform, or
@@ -78,17 +81,23 @@ impl Node {
     /// A lower bound on the distance between the contents of `self`, moved by
     /// `self_to_other`, and of `other`. Each bound is measured only when the ones before it
     /// do not already exceed `threshold`: spheres, boxes, capsules (boxes before capsules:
-    /// 5% faster on `bench/fcl_compare.py`'s hole scene, the same elsewhere).
+    /// 5% faster on `bench/fcl_compare.py`'s hole scene, the same elsewhere). Points' nodes
+    /// are bounded by their spheres alone unless `tight` is asked: a C-space's thresholds
+    /// are decided high in the trees, where spheres are cheaper, but an exact distance
+    /// between two clouds is proven at their leaves, where the boxes of flat patches of
+    /// points prune half the node pairs the spheres leave (the example's point-cloud query
+    /// 3.5 -> 1.85 ms per configuration).
     #[inline]
     pub(super) fn gap<P: Primitive>(
         &self,
         other: &Node,
         self_to_other: &impl Placement,
         threshold: f64,
+        tight: bool,
     ) -> f64 {
         let spheres =
             (self_to_other.point(self.centre) - other.centre).length() - self.radius - other.radius;
-        if spheres > threshold || !P::CAPSULES {
+        if spheres > threshold || !(P::CAPSULES || tight) {
             return spheres;
         }
         // Any direction separates the boxes by at least the gap between their projections

@@ -214,7 +214,7 @@ impl<P: Primitive> SphereTree<P> {
         self_to_other: &DAffine3,
         threshold: f64,
     ) -> bool {
-        self.nodes[0].gap::<P>(&other.nodes[0], self_to_other, threshold) > threshold
+        self.nodes[0].gap::<P>(&other.nodes[0], self_to_other, threshold, false) > threshold
             || self
                 .floor(other, self_to_other)
                 .is_some_and(|f| f.bound > threshold)

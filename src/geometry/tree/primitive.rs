@@ -12,6 +12,12 @@ pub trait Primitive: Copy + Send + Sync {
     /// Primitives per leaf: small enough to prune well, large enough to amortise a node
     /// (measured: 8 for points, 4 for pieces, whose distance costs far more).
     const LEAF: usize;
+    /// Items an exact distance search compares at once, a subtree of leaves for points:
+    /// their distances are cheap and their nodes' bounds many (the example's point-cloud
+    /// query 1.75 -> 1.12 ms per configuration with 32; 16: 1.29, 64: 1.41), while a
+    /// C-space's thresholds are decided higher in the trees, where the leaves of 8 pay
+    /// (its point-cloud C-space at step 2 in 1.09 s, against 1.71 s with leaves of 32).
+    const DISTANCE_LEAF: usize;
     /// Whether items may carry a slab worth bounding by (triangles and boxes: yes).
     const PLANAR: bool;
     /// Whether nodes are worth bounding by capsules too: yes for pieces (4-7x faster on the
@@ -82,6 +88,7 @@ pub trait Primitive: Copy + Send + Sync {
 
 impl Primitive for DVec3 {
     const LEAF: usize = 8;
+    const DISTANCE_LEAF: usize = 32;
     const PLANAR: bool = false;
     const CAPSULES: bool = false;
     const PLANE_BOXES: bool = false;
@@ -113,6 +120,7 @@ impl Primitive for DVec3 {
 
 impl Primitive for Piece {
     const LEAF: usize = 4;
+    const DISTANCE_LEAF: usize = 4;
     const PLANAR: bool = true;
     const CAPSULES: bool = true;
     const PLANE_BOXES: bool = true;

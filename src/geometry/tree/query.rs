@@ -42,6 +42,28 @@ impl Stack {
     }
 }
 
+/// How many squared distances [`least_squared_distance`] measures at once.
+const LANES_BUFFER: usize = 32;
+
+/// The least squared distance from `p` to the items of `chunk` (at most [`LANES_BUFFER`]):
+/// measured into a buffer, then reduced in four independent lanes, which the compiler
+/// turns into packed instructions (a compare-and-keep loop over the items runs one at a
+/// time). The same formula per pair as brute force, so the same least value.
+#[inline]
+fn least_squared_distance<P: Primitive>(p: &P, chunk: &[P]) -> f64 {
+    let mut squares = [f64::INFINITY; LANES_BUFFER];
+    for (square, q) in squares.iter_mut().zip(chunk) {
+        *square = p.squared_distance(q);
+    }
+    let mut lanes = [f64::INFINITY; 4];
+    for four in squares.chunks_exact(4) {
+        for (lane, &x) in lanes.iter_mut().zip(four) {
+            *lane = if x < *lane { x } else { *lane };
+        }
+    }
+    lanes.into_iter().fold(f64::INFINITY, f64::min)
+}
+
 impl<P: Primitive> SphereTree<P> {
     /// The leaf holding the item nearest `point`, by branch and bound on the nodes' spheres.
     pub(super) fn nearest_leaf(&self, point: DVec3) -> &Node {
@@ -139,7 +161,7 @@ impl<P: Primitive> SphereTree<P> {
                     }
                 }
             } else {
-                self.descend(other, self_to_other, (i, j), upper, &mut stack);
+                self.descend(other, self_to_other, (i, j), upper, false, &mut stack);
             }
         }
         if witness.is_finite() {
@@ -199,7 +221,9 @@ impl<P: Primitive> SphereTree<P> {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return f64::INFINITY.min(cap);
         }
-        if cap.is_finite() && self.nodes[0].gap::<P>(&other.nodes[0], self_to_other, cap) >= cap {
+        if cap.is_finite()
+            && self.nodes[0].gap::<P>(&other.nodes[0], self_to_other, cap, true) >= cap
+        {
             return cap;
         }
         let found = self.floor(other, self_to_other);
@@ -255,6 +279,8 @@ impl<P: Primitive> SphereTree<P> {
         // their placed pieces, placed when first needed.
         let mut first_moved: Vec<u32> = Vec::new();
         let mut moved: Vec<(ItemBound, Option<P>)> = Vec::new();
+        // Points placed once, as `moved` holds pieces: a point's bound is the point itself.
+        let mut placed: Vec<P> = Vec::new();
         let mut stack = Stack::new();
         while let Some((i, j, gap)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
@@ -281,7 +307,46 @@ impl<P: Primitive> SphereTree<P> {
                     continue;
                 }
             }
-            if a.leaf && b.leaf {
+            if !P::PLANAR && ends_walk::<P>(a, true) && ends_walk::<P>(b, true) {
+                if first_moved.is_empty() {
+                    first_moved = vec![u32::MAX; self.nodes.len()];
+                }
+                if first_moved[i as usize] == u32::MAX {
+                    first_moved[i as usize] = placed.len() as u32;
+                    placed.extend(
+                        self.items[a.items[0] as usize..a.items[1] as usize]
+                            .iter()
+                            .map(|p| p.placed(self_to_other)),
+                    );
+                }
+                let first = first_moved[i as usize] as usize;
+                let items = &placed[first..first + (a.items[1] - a.items[0]) as usize];
+                let theirs = &other.items[b.items[0] as usize..b.items[1] as usize];
+                // Squared distances are compared with the best's square grown by far more
+                // than its rounding, so no point closer than the best is passed over; the
+                // best itself stays the least square root, as brute force finds it.
+                let mut reach2 = best * best * (1.0 + 1e-12);
+                for p in items {
+                    // A point farther from the other leaf's sphere than the best meets none
+                    // of its points: one test for the leaf's eight.
+                    if p.point_distance(b.centre) - b.radius >= best {
+                        continue;
+                    }
+                    for chunk in theirs.chunks(LANES_BUFFER) {
+                        let nearest2 = least_squared_distance(p, chunk);
+                        if nearest2 < reach2 {
+                            let d = nearest2.sqrt();
+                            if d < best {
+                                best = d;
+                                reach2 = best * best * (1.0 + 1e-12);
+                            }
+                        }
+                    }
+                }
+                if best == 0.0 {
+                    return 0.0;
+                }
+            } else if a.leaf && b.leaf {
                 if first_moved.is_empty() {
                     first_moved = vec![u32::MAX; self.nodes.len()];
                 }
@@ -334,7 +399,7 @@ impl<P: Primitive> SphereTree<P> {
                     return floor.min(best);
                 }
             } else {
-                self.descend(other, self_to_other, (i, j), best, &mut stack);
+                self.descend(other, self_to_other, (i, j), best, true, &mut stack);
             }
         }
         best.min(pruned)
@@ -436,7 +501,7 @@ impl<P: Primitive> SphereTree<P> {
                     }
                 }
             } else {
-                self.descend(other, self_to_other, (i, j), threshold, &mut stack);
+                self.descend(other, self_to_other, (i, j), threshold, false, &mut stack);
             }
         }
         None

@@ -240,8 +240,10 @@ fn node_gaps_bound_their_contents() {
                     .fold(f64::INFINITY, f64::min)
                     .sqrt();
                 let (x, y) = (&ta.nodes[i as usize], &tb.nodes[j as usize]);
-                let gap = x.gap::<Piece>(y, &a_to_b, f64::INFINITY);
-                let moved_first = x.placed(&a_to_b).gap::<Piece>(y, &InPlace, f64::INFINITY);
+                let gap = x.gap::<Piece>(y, &a_to_b, f64::INFINITY, true);
+                let moved_first = x
+                    .placed(&a_to_b)
+                    .gap::<Piece>(y, &InPlace, f64::INFINITY, true);
                 for bound in [gap, moved_first] {
                     assert!(bound <= truth + 1e-12, "nodes {i}, {j}: {bound} > {truth}");
                 }
@@ -484,6 +486,44 @@ fn queries_agree_with_brute_force() {
         apart += usize::from(truth > delta);
     }
     assert!(within > 20 && apart > 20, "{within} within, {apart} apart");
+}
+
+/// The exact search between clouds, which compares points a subtree of
+/// `Primitive::DISTANCE_LEAF` at a time and prunes by the nodes' boxes, finds brute force's
+/// least distance to the last bit, and its capped form is min(distance, cap).
+#[test]
+fn exact_cloud_distances_are_brute_force_s_to_the_last_bit() {
+    let mut rng = Rng(0x5EED_0F_C10D);
+    for round in 0..60 {
+        // Flat patches (the sampled faces whose near ties the boxes prune) and loose clouds.
+        let flat = round % 2 == 0;
+        let mut cloud = |n: usize| -> Vec<DVec3> {
+            (0..n)
+                .map(|_| {
+                    let p = (rng.point() - DVec3::splat(0.5)) * 0.3;
+                    if flat {
+                        DVec3::new(p.x, p.y, 0.0)
+                    } else {
+                        p
+                    }
+                })
+                .collect()
+        };
+        let (a, b) = (cloud(700), cloud(500));
+        let (ta, tb) = (PointTree::new(&a), PointTree::new(&b));
+        let a_to_b = DAffine3::from_translation((rng.point() - DVec3::splat(0.5)) * 0.6)
+            * DAffine3::from_axis_angle(DVec3::new(0.2, 1.0, -0.4).normalize(), rng.next() * 6.0);
+        let placed: Vec<DVec3> = a.iter().map(|p| a_to_b.transform_point3(*p)).collect();
+        let truth = placed
+            .iter()
+            .flat_map(|p| b.iter().map(|q| crate::geometry::squared_distance(*p, *q)))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt();
+        assert_eq!(ta.min_distance_exact(&tb, &a_to_b), truth);
+        for cap in [truth * 0.5, truth * 1.5] {
+            assert_eq!(ta.min_distance_capped(&tb, &a_to_b, cap), truth.min(cap));
+        }
+    }
 }
 
 /// A random body: a soup of triangles (not convex), a box, a ball and a rod, around
