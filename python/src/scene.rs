@@ -569,6 +569,8 @@ impl Scene {
 
     /// Plans a path from `start` to `goal` (task units), as `cspace plan` plans it: the
     /// library's planner of that name, every setting left `None` at the library's default.
+    /// `goal` may be a goal set, one configuration per row, for the continuous planners: the
+    /// path ends at whichever goal they reach.
     ///
     /// Grid planners ("astar", "astar-2d2d") search `cspace` (a `CSpace` computed for this
     /// scene; start and goal on its grid), with `neighbourhood` ("full" or "axis"), `cost`
@@ -594,7 +596,7 @@ impl Scene {
         &self,
         py: Python<'py>,
         start: Vec<f64>,
-        goal: Vec<f64>,
+        goal: Bound<'py, PyAny>,
         planner: &str,
         cspace: Option<Bound<'py, CSpace>>,
         order: Option<Vec<Vec<usize>>>,
@@ -614,9 +616,22 @@ impl Scene {
         use cspace::plan::Neighbourhood;
         use cspace::planning::{self, CostKind, PlanRequest, Planner, StoredGrid};
         let n = self.inner.axes().len();
+        // A list of numbers is one goal (an empty one is refused as too short by the
+        // request's check); a list of lists, a goal set of at least one.
+        let mut goals: Vec<Vec<f64>> = match goal.extract::<Vec<f64>>() {
+            Ok(one) => vec![one],
+            Err(_) => goal.extract().map_err(|_| {
+                PyValueError::new_err(
+                    "goal: give one configuration (a sequence of numbers, one per axis) or a \
+                     goal set (one configuration per row)",
+                )
+            })?,
+        };
+        let more_goals = goals.split_off(1);
         let request = PlanRequest {
             start,
-            goal,
+            goal: goals.remove(0),
+            more_goals,
             planner: Planner::from_name(planner).map_err(raise)?,
             method: optional_method(method, solid)?,
             order,

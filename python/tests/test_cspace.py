@@ -293,6 +293,18 @@ def test_a_continuous_planner_certifies_its_path(scene):
     with pytest.raises(cspace.SettingError, match="seeds"):
         scene.plan(START, GOAL, planner="rrt-connect", seeds=0)
     assert scene.verify(path, method="surface")["safe"]
+    # A goal set, one configuration per row: the path ends at one of them.
+    other = [240, 0, 30, 0]
+    status, to_set = scene.plan(START, np.array([GOAL, other]), planner="rrt-connect", seed=3)
+    assert status["status"] == "found"
+    # (A whole turn away on the traverses, which wrap: the path is unwrapped.)
+    turns = (to_set[-1] - np.array([GOAL, other])) / [360, 1, 360, 1]
+    assert any(np.allclose(t, np.round(t)) and np.allclose(t[[1, 3]], 0) for t in turns)
+    assert scene.verify(to_set)["safe"]
+    with pytest.raises(ValueError, match="goal: 0 values given"):
+        scene.plan(START, np.zeros((0, 4)), planner="rrt-connect")
+    with pytest.raises(cspace.SettingError, match="goal set"):
+        scene.plan(START, [GOAL, other], planner="astar")
     times, positions = scene.profile(path, max_speed=[30.0], max_accel=[60.0])
     assert times.shape == (len(positions),) and positions.shape[1] == 4
     assert np.all(np.diff(times) > 0) and np.allclose(positions[0], START)

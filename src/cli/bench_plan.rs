@@ -165,7 +165,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// The raw search of a continuous planner: the benchmark times the algorithm alone, without
 /// the shortcutting and anchoring of `planning::plan`.
-type Search = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
+type Search = fn(&dyn MotionSpace, &[f64], &[Vec<f64>], &ContinuousOptions) -> ContinuousStatus;
 
 fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64]) {
     let step = crate::plan::default_step(space.ranges());
@@ -185,7 +185,7 @@ fn continuous(args: &Args, space: &dyn MotionSpace, start: &[f64], goal: &[f64])
                 ..ContinuousOptions::default()
             };
             let clock = Instant::now();
-            let status = plan(space, start, goal, &options);
+            let status = plan(space, start, &[goal.to_vec()], &options);
             times.push(clock.elapsed().as_secs_f64());
             if let ContinuousStatus::Found { length, .. } = status {
                 solved += 1;

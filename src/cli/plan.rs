@@ -20,9 +20,10 @@ pub struct Args {
     /// Start configuration (task units; on the grid for the grid planners).
     #[arg(long, allow_hyphen_values = true)]
     start: String,
-    /// Goal configuration (task units; on the grid for the grid planners).
-    #[arg(long, allow_hyphen_values = true)]
-    goal: String,
+    /// Goal configuration (task units; on the grid for the grid planners). Given again, a
+    /// goal set for the continuous planners: the path ends at whichever goal they reach.
+    #[arg(long, allow_hyphen_values = true, required = true)]
+    goal: Vec<String>,
     /// The planner: astar, astar-2d2d (a stored C-space), rrt-connect, rrt-star or prm
     /// (over the continuous ranges, every motion certified).
     #[arg(long, default_value = "astar", value_parser = parse_planner)]
@@ -188,7 +189,11 @@ fn request(args: &Args, axes: usize) -> anyhow::Result<PlanRequest> {
     };
     Ok(PlanRequest {
         start: parse_config(&args.start, "--start")?,
-        goal: parse_config(&args.goal, "--goal")?,
+        goal: parse_config(&args.goal[0], "--goal")?,
+        more_goals: args.goal[1..]
+            .iter()
+            .map(|g| parse_config(g, "--goal"))
+            .collect::<Result<_, _>>()?,
         planner: args.planner,
         method: args.method.given()?,
         order: args

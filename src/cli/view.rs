@@ -679,6 +679,7 @@ fn plan_request(query: &str, start: Vec<f64>, goal: Vec<f64>) -> anyhow::Result<
     Ok(PlanRequest {
         start,
         goal,
+        more_goals: Vec::new(),
         planner: match text("planner") {
             Some(name) => Planner::from_name(name)?,
             None => Planner::default(),

@@ -70,7 +70,7 @@ pub enum ContinuousStatus {
     },
     /// The start is outside the ranges or not free.
     InvalidStart,
-    /// The goal is outside the ranges or not free.
+    /// A goal is outside the ranges or not free, or no goal was given.
     InvalidGoal,
     /// No path within the iteration budget or the time limit. Sampling planners cannot
     /// prove that none exists.
@@ -80,7 +80,7 @@ pub enum ContinuousStatus {
         /// Whether the time limit ended the search (else the iteration budget).
         timed_out: bool,
         /// How close (task units, Euclidean) the search came: RRT-Connect's two trees to
-        /// each other, RRT*'s tree to the goal; `None` for PRM.
+        /// each other, RRT*'s tree to the nearest goal; `None` for PRM.
         closest: Option<f64>,
     },
     /// The options cannot be planned with (a step that is not positive would never
@@ -283,14 +283,14 @@ pub(crate) fn k_nearest<'a>(
     all
 }
 
-/// The ends brought into range, or the answer already: an end not free, or the straight
-/// motion between them certified.
+/// The ends brought into range, or the answer already: an end not free, no goal, or the
+/// straight motion from the start to a goal certified (the first such goal in order).
 pub(crate) fn prepare(
     space: &dyn MotionSpace,
     options: &ContinuousOptions,
     start: &[f64],
-    goal: &[f64],
-) -> Result<(Vec<f64>, Vec<f64>), ContinuousStatus> {
+    goals: &[Vec<f64>],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), ContinuousStatus> {
     if !(options.step.is_finite() && options.step > 0.0) {
         return Err(ContinuousStatus::InvalidOptions(format!(
             "the extension step {} is not a positive length",
@@ -305,7 +305,11 @@ pub(crate) fn prepare(
     if !within(space.ranges(), start) || !space.valid(start) {
         return Err(ContinuousStatus::InvalidStart);
     }
-    if !within(space.ranges(), goal) || !space.valid(goal) {
+    if goals.is_empty()
+        || goals
+            .iter()
+            .any(|goal| !within(space.ranges(), goal) || !space.valid(goal))
+    {
         return Err(ContinuousStatus::InvalidGoal);
     }
     let normalized = |q: &[f64]| -> Vec<f64> {
@@ -316,11 +320,12 @@ pub(crate) fn prepare(
             .map(|(r, v)| r.normalize(*v))
             .collect()
     };
-    let (start, goal) = (normalized(start), normalized(goal));
-    if space.motion_valid(&start, &goal) {
-        return Err(found(space, vec![start, goal], 0));
+    let start = normalized(start);
+    let goals: Vec<Vec<f64>> = goals.iter().map(|g| normalized(g)).collect();
+    if let Some(goal) = goals.iter().find(|goal| space.motion_valid(&start, goal)) {
+        return Err(found(space, vec![start, goal.clone()], 0));
     }
-    Ok((start, goal))
+    Ok((start, goals))
 }
 
 /// A found path with its length.

@@ -17,14 +17,14 @@ use std::collections::BinaryHeap;
 /// Samples drawn per batch.
 const BATCH: usize = 64;
 
-/// A probabilistic roadmap from `start` to `goal`.
+/// A probabilistic roadmap from `start` to the nearest on the roadmap of `goals`.
 pub fn prm(
     space: &dyn MotionSpace,
     start: &[f64],
-    goal: &[f64],
+    goals: &[Vec<f64>],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
-    let (start, goal) = match prepare(space, options, start, goal) {
+    let (start, goals) = match prepare(space, options, start, goals) {
         Ok(ends) => ends,
         Err(done) => return done,
     };
@@ -34,7 +34,9 @@ pub fn prm(
     let mut edges: Vec<Vec<(usize, f64)>> = Vec::new();
     let mut components = UnionFind::default();
     let mut drawn = 0;
-    let mut pending: Vec<Vec<f64>> = vec![start, goal];
+    // The start is node 0, the goals nodes 1 to `goals.len()`.
+    let goal_nodes = 1..=goals.len();
+    let mut pending: Vec<Vec<f64>> = std::iter::once(start).chain(goals).collect();
     loop {
         for q in pending.drain(..) {
             let i = nodes.len();
@@ -59,8 +61,12 @@ pub fn prm(
                 }
             }
         }
-        if components.find(0) == components.find(1) {
-            return found(space, dijkstra(&nodes, &edges, 0, 1), drawn);
+        let start_component = components.find(0);
+        if goal_nodes
+            .clone()
+            .any(|g| components.find(g) == start_component)
+        {
+            return found(space, dijkstra(&nodes, &edges, 0, &goal_nodes), drawn);
         }
         let timed_out = options.past_deadline();
         if drawn >= options.max_iterations || timed_out || options.outrun() {
@@ -124,19 +130,22 @@ impl PartialOrd for Entry {
     }
 }
 
-/// The shortest roadmap path from `from` to `to`, which share a component.
+/// The shortest roadmap path from `from` to the nearest node of `targets`, one of which
+/// shares its component.
 fn dijkstra(
     nodes: &[Vec<f64>],
     edges: &[Vec<(usize, f64)>],
     from: usize,
-    to: usize,
+    targets: &std::ops::RangeInclusive<usize>,
 ) -> Vec<Vec<f64>> {
     let mut best = vec![f64::INFINITY; nodes.len()];
     let mut parent = vec![usize::MAX; nodes.len()];
     let mut heap = BinaryHeap::from([Entry(0.0, from)]);
     best[from] = 0.0;
+    let mut to = from;
     while let Some(Entry(d, i)) = heap.pop() {
-        if i == to {
+        if targets.contains(&i) {
+            to = i;
             break;
         }
         if d > best[i] {

@@ -9,6 +9,8 @@ use super::continuous::{
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// A tree, or a forest of trees grown together (RRT-Connect's goal side, one root per
+/// goal): a root is its own parent.
 struct Tree {
     nodes: Vec<Vec<f64>>,
     parents: Vec<usize>,
@@ -16,9 +18,13 @@ struct Tree {
 
 impl Tree {
     fn new(root: &[f64]) -> Self {
+        Tree::forest(std::slice::from_ref(&root.to_vec()))
+    }
+
+    fn forest(roots: &[Vec<f64>]) -> Self {
         Tree {
-            nodes: vec![root.to_vec()],
-            parents: vec![0],
+            nodes: roots.to_vec(),
+            parents: (0..roots.len()).collect(),
         }
     }
 
@@ -28,10 +34,10 @@ impl Tree {
         self.nodes.len() - 1
     }
 
-    /// The configurations from the root to node `i`.
+    /// The configurations from node `i`'s root to node `i`.
     fn branch(&self, mut i: usize) -> Vec<Vec<f64>> {
         let mut out = vec![self.nodes[i].clone()];
-        while i != 0 {
+        while self.parents[i] != i {
             i = self.parents[i];
             out.push(self.nodes[i].clone());
         }
@@ -67,22 +73,23 @@ fn extend(space: &dyn MotionSpace, tree: &mut Tree, q: &[f64], step: f64) -> Ext
     }
 }
 
-/// RRT-Connect: a tree from the start and one from the goal; each sample extends one tree
-/// and the other tries to reach the new node in steps, then they swap roles.
+/// RRT-Connect: a tree from the start and one from the goals (a forest, one root per goal);
+/// each sample extends one tree and the other tries to reach the new node in steps, then
+/// they swap roles. The path ends at the goal whose tree the start's met.
 pub fn rrt_connect(
     space: &dyn MotionSpace,
     start: &[f64],
-    goal: &[f64],
+    goals: &[Vec<f64>],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
-    let (start, goal) = match prepare(space, options, start, goal) {
+    let (start, goals) = match prepare(space, options, start, goals) {
         Ok(ends) => ends,
         Err(done) => return done,
     };
     let ranges = space.ranges();
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-    let mut trees = [Tree::new(&start), Tree::new(&goal)];
-    let mut closest = distance(ranges, &start, &goal);
+    let mut trees = [Tree::new(&start), Tree::forest(&goals)];
+    let mut closest = nearest_goal(ranges, &start, &goals);
     for iteration in 1..=options.max_iterations {
         if options.past_deadline() || options.outrun() {
             return ContinuousStatus::LimitReached {
@@ -133,17 +140,26 @@ pub fn rrt_connect(
     }
 }
 
-/// RRT*: one tree from the start, a sample in twenty replaced by the goal. Each new node
+/// How far (task units) `q` is from the nearest of `goals`.
+fn nearest_goal(ranges: &[super::Range], q: &[f64], goals: &[Vec<f64>]) -> f64 {
+    goals
+        .iter()
+        .map(|g| distance(ranges, q, g))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// RRT*: one tree from the start, a sample in twenty replaced by a goal (drawn from the
+/// goals when there are several). The path ends at the goal it reaches cheapest. Each new node
 /// takes the cheapest parent among its `k = 2e ln n` nearest neighbours and then offers
 /// itself as a cheaper parent to them. After the first solution it keeps sampling for
 /// `refine_iterations` more and returns the best path found.
 pub fn rrt_star(
     space: &dyn MotionSpace,
     start: &[f64],
-    goal: &[f64],
+    goals: &[Vec<f64>],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
-    let (start, goal) = match prepare(space, options, start, goal) {
+    let (start, goals) = match prepare(space, options, start, goals) {
         Ok(ends) => ends,
         Err(done) => return done,
     };
@@ -152,10 +168,11 @@ pub fn rrt_star(
     let mut tree = Tree::new(&start);
     let mut costs = vec![0.0];
     let mut children: Vec<Vec<usize>> = vec![Vec::new()];
-    // Nodes that reach the goal in one certified motion, with that motion's length.
-    let mut to_goal: Vec<(usize, f64)> = Vec::new();
+    // Nodes that reach a goal in one certified motion, with that motion's length and the
+    // goal's index.
+    let mut to_goal: Vec<(usize, f64, usize)> = Vec::new();
     let mut stop_at = options.max_iterations;
-    let mut closest = distance(ranges, &start, &goal);
+    let mut closest = nearest_goal(ranges, &start, &goals);
     let mut timed_out = false;
     for iteration in 1..=options.max_iterations {
         if iteration > stop_at {
@@ -167,7 +184,11 @@ pub fn rrt_star(
             break;
         }
         let q = if rng.random_range(0..20) == 0 {
-            goal.clone()
+            // One goal draws nothing more: the same samples as before goal sets.
+            match goals.len() {
+                1 => goals[0].clone(),
+                n => goals[rng.random_range(0..n)].clone(),
+            }
         } else {
             sample(ranges, &mut rng)
         };
@@ -216,24 +237,26 @@ pub fn rrt_star(
                 propagate(&children, &mut costs, j, change);
             }
         }
-        let d = distance(ranges, &new, &goal);
-        closest = closest.min(d);
-        if d <= options.step && space.motion_valid(&new, &goal) {
-            if to_goal.is_empty() {
-                stop_at = iteration.saturating_add(options.refine_iterations);
+        for (g, goal) in goals.iter().enumerate() {
+            let d = distance(ranges, &new, goal);
+            closest = closest.min(d);
+            if d <= options.step && space.motion_valid(&new, goal) {
+                if to_goal.is_empty() {
+                    stop_at = iteration.saturating_add(options.refine_iterations);
+                }
+                to_goal.push((i, d, g));
             }
-            to_goal.push((i, d));
         }
     }
     let best = to_goal
         .iter()
-        .map(|&(i, d)| (costs[i] + d, i))
-        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        .map(|&(i, d, g)| (costs[i] + d, i, g))
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
     let iterations = stop_at.min(options.max_iterations);
     match best {
-        Some((_, i)) => {
+        Some((_, i, g)) => {
             let mut path = tree.branch(i);
-            path.push(goal);
+            path.push(goals[g].clone());
             path.dedup();
             found(space, path, iterations)
         }
@@ -260,7 +283,7 @@ mod tests {
     use super::super::prm;
     use super::*;
 
-    type Planner = fn(&dyn MotionSpace, &[f64], &[f64], &ContinuousOptions) -> ContinuousStatus;
+    type Planner = fn(&dyn MotionSpace, &[f64], &[Vec<f64>], &ContinuousOptions) -> ContinuousStatus;
 
     const PLANNERS: [(&str, Planner); 3] = [
         ("rrt-connect", rrt_connect),
@@ -284,7 +307,7 @@ mod tests {
         let (start, goal) = ([1.0, 1.0], [9.0, 9.0]);
         for (name, plan) in PLANNERS {
             let ContinuousStatus::Found { path, length, .. } =
-                plan(&space, &start, &goal, &options(7))
+                plan(&space, &start, &[goal.to_vec()], &options(7))
             else {
                 panic!("{name} found no path");
             };
@@ -302,10 +325,55 @@ mod tests {
             assert!(path_length(&space.ranges, &shorter) <= length + 1e-12);
             // The same seed, the same path.
             assert_eq!(
-                plan(&space, &start, &goal, &options(7)),
-                plan(&space, &start, &goal, &options(7)),
+                plan(&space, &start, &[goal.to_vec()], &options(7)),
+                plan(&space, &start, &[goal.to_vec()], &options(7)),
                 "{name}"
             );
+        }
+    }
+
+    #[test]
+    fn a_goal_set_ends_at_a_goal_the_planner_can_reach() {
+        // The first goal is shut in a box; the second lies behind a wall with a gap.
+        let space = Walls::new(vec![
+            [7.0, 7.0, 9.5, 7.2],
+            [7.0, 9.3, 9.5, 9.5],
+            [7.0, 7.0, 7.2, 9.5],
+            [9.3, 7.0, 9.5, 9.5],
+            [4.8, 0.0, 5.2, 2.8],
+            [4.8, 3.2, 5.2, 6.5],
+        ]);
+        let start = [1.0, 1.0];
+        let goals = [vec![8.0, 8.0], vec![9.0, 1.0]];
+        for (name, plan) in PLANNERS {
+            let ContinuousStatus::Found { path, .. } = plan(&space, &start, &goals, &options(5))
+            else {
+                panic!("{name} found no path");
+            };
+            assert_eq!(path.last().unwrap(), &goals[1], "{name}");
+            assert!(
+                path.windows(2).all(|w| space.motion_valid(&w[0], &w[1])),
+                "{name}"
+            );
+            // A goal of the set in a wall refuses the set; no goal at all too.
+            let walled = [vec![9.0, 1.0], vec![5.0, 1.0]];
+            assert_eq!(
+                plan(&space, &start, &walled, &options(5)),
+                ContinuousStatus::InvalidGoal,
+                "{name}"
+            );
+            assert_eq!(
+                plan(&space, &start, &[], &options(5)),
+                ContinuousStatus::InvalidGoal,
+                "{name}"
+            );
+            // A goal in straight sight is taken at once, whatever its place in the set.
+            let sighted = [vec![8.0, 8.0], vec![1.0, 4.0]];
+            let ContinuousStatus::Found { path, .. } = plan(&space, &start, &sighted, &options(5))
+            else {
+                panic!("{name} found no path");
+            };
+            assert_eq!(path, vec![start.to_vec(), sighted[1].clone()], "{name}");
         }
     }
 
@@ -317,7 +385,7 @@ mod tests {
             ContinuousStatus::Found { length, .. } => length,
             other => panic!("{other:?}"),
         };
-        let star = length(rrt_star(&space, &start, &goal, &options(3)));
+        let star = length(rrt_star(&space, &start, &[goal.to_vec()], &options(3)));
         // Over the wall's corners (4, 8) and (6, 8).
         let optimum = 2.0 * (9.0f64 + 9.0).sqrt() + 2.0;
         assert!(
@@ -341,18 +409,18 @@ mod tests {
             };
             assert!(
                 matches!(
-                    plan(&boxed, &[1.0, 1.0], &[8.0, 8.0], &small),
+                    plan(&boxed, &[1.0, 1.0], &[vec![8.0, 8.0]], &small),
                     ContinuousStatus::LimitReached { .. }
                 ),
                 "{name}"
             );
             assert_eq!(
-                plan(&boxed, &[7.1, 8.0], &[1.0, 1.0], &small),
+                plan(&boxed, &[7.1, 8.0], &[vec![1.0, 1.0]], &small),
                 ContinuousStatus::InvalidStart,
                 "{name}"
             );
             assert_eq!(
-                plan(&boxed, &[1.0, 1.0], &[11.0, 1.0], &small),
+                plan(&boxed, &[1.0, 1.0], &[vec![11.0, 1.0]], &small),
                 ContinuousStatus::InvalidGoal,
                 "{name}"
             );

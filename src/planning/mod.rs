@@ -310,13 +310,13 @@ pub(crate) fn search_continuous(
     space: &dyn MotionSpace,
     planner: ContinuousPlanner,
     start: &[f64],
-    goal: &[f64],
+    goals: &[Vec<f64>],
     options: &ContinuousOptions,
 ) -> ContinuousStatus {
     match planner {
-        ContinuousPlanner::RrtConnect => rrt_connect(space, start, goal, options),
-        ContinuousPlanner::RrtStar => rrt_star(space, start, goal, options),
-        ContinuousPlanner::Prm => prm(space, start, goal, options),
+        ContinuousPlanner::RrtConnect => rrt_connect(space, start, goals, options),
+        ContinuousPlanner::RrtStar => rrt_star(space, start, goals, options),
+        ContinuousPlanner::Prm => prm(space, start, goals, options),
     }
 }
 

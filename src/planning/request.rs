@@ -181,6 +181,9 @@ pub struct PlanRequest {
     pub start: Vec<f64>,
     /// The goal (task units; on the grid for the grid planners).
     pub goal: Vec<f64>,
+    /// Further goals, for the continuous planners: a goal set, the path ending at whichever
+    /// of `goal` and these the planner reaches (empty by default).
+    pub more_goals: Vec<Vec<f64>>,
     /// The planner ([`Planner::Astar`] by default).
     pub planner: Planner,
     /// How motions are certified by the continuous planners and shortcutting
@@ -293,6 +296,23 @@ impl PlanRequest {
             goal,
             planner,
             ..PlanRequest::default()
+        }
+    }
+
+    /// `goal` and then `more_goals`: the goal set.
+    pub fn goals(&self) -> Vec<Vec<f64>> {
+        std::iter::once(self.goal.clone())
+            .chain(self.more_goals.iter().cloned())
+            .collect()
+    }
+
+    /// How a front end names goal `k` of [`PlanRequest::goals`]: `goal` when there is one,
+    /// else `goal 1`, `goal 2`, ...
+    pub fn goal_name(&self, k: usize) -> String {
+        if self.more_goals.is_empty() {
+            "goal".into()
+        } else {
+            format!("goal {}", k + 1)
         }
     }
 
@@ -416,8 +436,19 @@ impl PlanRequest {
                 )));
             }
         }
+        if !self.more_goals.is_empty() && planner.needs_grid() {
+            return Err(Setting::Planner.refuse(format!(
+                "{} plans to one goal; a goal set ({} goals) is planned by the continuous \
+                 planners (rrt-connect, rrt-star, prm)",
+                planner.name(),
+                self.more_goals.len() + 1
+            )));
+        }
         scene.check_config(&self.start, "start")?;
-        scene.check_config(&self.goal, "goal")
+        for (k, goal) in self.goals().iter().enumerate() {
+            scene.check_config(goal, &self.goal_name(k))?;
+        }
+        Ok(())
     }
 }
 

@@ -83,8 +83,10 @@ pub enum PlanStatus {
         /// The pairs that block it (empty when they cannot be named).
         pairs: Vec<PairName>,
     },
-    /// The goal is in collision.
+    /// A goal is in collision.
     InvalidGoal {
+        /// Which goal of [`PlanRequest::goals`] (0: `goal`).
+        goal: usize,
         /// The pairs that block it.
         pairs: Vec<PairName>,
     },
@@ -220,9 +222,9 @@ impl PlanOutcome {
                 shown: shown(&request.start),
                 pairs: pairs.clone(),
             }),
-            PlanStatus::InvalidGoal { pairs } => Some(Error::Blocked {
-                location: "goal".into(),
-                shown: shown(&request.goal),
+            PlanStatus::InvalidGoal { goal, pairs } => Some(Error::Blocked {
+                location: request.goal_name(*goal),
+                shown: shown(&request.goals()[*goal]),
                 pairs: pairs.clone(),
             }),
             PlanStatus::InvalidOptions { setting, message } => Some(setting.refuse(message)),
@@ -311,11 +313,18 @@ fn planned(
         let ranges = axis_ranges(scene.axes());
         // Grid ends are sums of steps: 0.4, not 0.39999999999999997.
         let shown = |v: f64| (v * 1e12).round() / 1e12;
-        for (name, config) in [("start", &request.start), ("goal", &request.goal)] {
+        let goals = request.goals();
+        let ends = std::iter::once(("start".to_string(), &request.start)).chain(
+            goals
+                .iter()
+                .enumerate()
+                .map(|(k, g)| (request.goal_name(k), g)),
+        );
+        for (name, config) in ends {
             for ((axis, range), &v) in scene.axes().iter().zip(&ranges).zip(config.iter()) {
                 if !range.wraps && !(range.lo..=range.hi).contains(&v) {
                     return Err(Error::Config {
-                        location: name.into(),
+                        location: name,
                         message: format!(
                             "{} = {v} is outside {}..{}, the range the continuous planners search (the axis's grid, from its start to its last value; give a larger `end` or a finer `step` in the task to reach further)",
                             axis.joint,
@@ -369,7 +378,7 @@ fn planned(
         path
     };
     outcome.seconds = clock.elapsed().as_secs_f64();
-    outcome.path = anchored(scene, &path, &request.start, &request.goal);
+    outcome.path = anchored(scene, &path, &request.start, &request.goals());
     outcome.times = path_times(&outcome.path, &outcome.speeds);
     outcome.length = plan::path_length(&axis_ranges(scene.axes()), &outcome.path);
     Ok(outcome)
@@ -495,7 +504,7 @@ fn grid_ends(
     };
     match end(&request.goal, "goal")? {
         Ok(goal) => Ok(Ok([start, goal])),
-        Err(pairs) => Ok(Err(PlanStatus::InvalidGoal { pairs })),
+        Err(pairs) => Ok(Err(PlanStatus::InvalidGoal { goal: 0, pairs })),
     }
 }
 
@@ -573,11 +582,11 @@ fn on_ranges(
         Planner::RrtStar => super::ContinuousPlanner::RrtStar,
         _ => super::ContinuousPlanner::Prm,
     };
-    let (start, goal) = (&request.start, &request.goal);
+    let (start, goals) = (&request.start, &request.goals());
     let status = match request.seeds.unwrap_or(1) {
-        1 => super::search_continuous(space, planner, start, goal, &options),
+        1 => super::search_continuous(space, planner, start, goals, &options),
         seeds => {
-            let (seed, status) = race(space, planner, start, goal, &options, seeds);
+            let (seed, status) = race(space, planner, start, goals, &options, seeds);
             outcome.seed = seed;
             status
         }
@@ -605,8 +614,14 @@ fn on_ranges(
             }
         }
         ContinuousStatus::InvalidGoal => {
+            // The planner refuses the set; the first goal not free is the one to name.
+            let goal = goals
+                .iter()
+                .position(|g| !space.valid(g))
+                .unwrap_or_default();
             outcome.status = PlanStatus::InvalidGoal {
-                pairs: blocking(goal),
+                goal,
+                pairs: blocking(&goals[goal]),
             }
         }
         ContinuousStatus::InvalidOptions(message) => {
@@ -640,7 +655,7 @@ fn race(
     space: &dyn MotionSpace,
     planner: super::ContinuousPlanner,
     start: &[f64],
-    goal: &[f64],
+    goals: &[Vec<f64>],
     options: &ContinuousOptions,
     seeds: usize,
 ) -> (u64, ContinuousStatus) {
@@ -658,7 +673,7 @@ fn race(
                 race: Some(race.clone()),
                 ..options.clone()
             };
-            let status = super::search_continuous(space, planner, start, goal, &mine);
+            let status = super::search_continuous(space, planner, start, goals, &mine);
             if matches!(status, ContinuousStatus::Found { .. }) {
                 race.finished();
             }
@@ -702,8 +717,14 @@ fn race(
 
 /// `path` unwrapped on the scene's circular axes and shifted by whole periods so that it
 /// starts at `start` exactly; its first configuration is `start` itself, and its last is
-/// `goal` (a whole number of periods away on circular axes) where it lies there to rounding.
-fn anchored(scene: &Scene, path: &[Vec<f64>], start: &[f64], goal: &[f64]) -> Vec<Vec<f64>> {
+/// the goal of `goals` it ends at (a whole number of periods away on circular axes) where
+/// it lies there to rounding.
+fn anchored(
+    scene: &Scene,
+    path: &[Vec<f64>],
+    start: &[f64],
+    goals: &[Vec<f64>],
+) -> Vec<Vec<f64>> {
     let periods = super::periods(scene);
     let mut out = unwrap(path, &periods);
     let Some(first) = out.first().cloned() else {
@@ -718,7 +739,12 @@ fn anchored(scene: &Scene, path: &[Vec<f64>], start: &[f64], goal: &[f64]) -> Ve
         }
     }
     out[0] = start.to_vec();
-    if out.len() > 1 {
+    let ranges = axis_ranges(scene.axes());
+    let end = out.last().cloned().unwrap_or_default();
+    let goal = goals.iter().min_by(|a, b| {
+        plan::distance(&ranges, a, &end).total_cmp(&plan::distance(&ranges, b, &end))
+    });
+    if let (true, Some(goal)) = (out.len() > 1, goal) {
         let last = out.len() - 1;
         for (k, period) in periods.iter().enumerate() {
             let at = out[last][k];
@@ -754,12 +780,12 @@ mod tests {
             &scene,
             &path,
             &[-180.0, 0.0, 0.0, 0.0],
-            &[-10.0, 0.0, 0.0, 0.0],
+            &[vec![-10.0, 0.0, 0.0, 0.0]],
         );
         assert_eq!(out[0], [-180.0, 0.0, 0.0, 0.0]);
         assert_eq!(out[2], [-370.0, 0.0, 0.0, 0.0]);
         let across = [vec![350.0, 0.0, 0.0, 0.0], vec![0.0, 0.0, 0.0, 0.0]];
-        let out = anchored(&scene, &across, &[350.0, 0.0, 0.0, 0.0], &[0.0; 4]);
+        let out = anchored(&scene, &across, &[350.0, 0.0, 0.0, 0.0], &[vec![0.0; 4]]);
         assert_eq!(
             out[1][0], 360.0,
             "the goal a whole turn away, continuing the motion"

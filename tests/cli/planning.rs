@@ -81,6 +81,67 @@ fn every_planner_crosses_the_narrow_passage_and_its_path_verifies() {
     assert!(verified.contains("safe:"), "{verified}");
 }
 
+#[test]
+fn a_goal_set_ends_at_one_of_its_goals_and_its_bad_members_are_named() {
+    let f = Fixture::new();
+    let task = f.narrow_passage();
+    let other = "0.8,0.8,0.8,-0.8";
+    let out = f.path("set.csv");
+    let said = run_ok(&[
+        "plan",
+        s(&task),
+        &format!("--start={START}"),
+        &format!("--goal={GOAL}"),
+        &format!("--goal={other}"),
+        "--planner",
+        "rrt-connect",
+        "--out",
+        s(&out),
+    ]);
+    assert!(said.contains("found"), "{said}");
+    let parse = |t: &str| -> Vec<f64> { t.split(',').map(|v| v.parse().unwrap()).collect() };
+    let end = rows(&out).last().unwrap().clone();
+    assert!(end == parse(GOAL) || end == parse(other), "{end:?}");
+    let verified = run_ok(&["verify", s(&task), s(&out)]);
+    assert!(verified.contains("safe:"), "{verified}");
+    // The second goal in the wall is named as the second; a grid planner takes one goal.
+    let err = run_err(&[
+        "plan",
+        s(&task),
+        &format!("--start={START}"),
+        &format!("--goal={GOAL}"),
+        "--goal=0,0,0.8,0.8",
+        "--planner",
+        "prm",
+    ]);
+    assert!(
+        err.contains("goal 2") && err.contains("in collision"),
+        "{err}"
+    );
+    let err = run_err(&[
+        "plan",
+        s(&task),
+        &format!("--start={START}"),
+        &format!("--goal={GOAL}"),
+        "--goal=0.8,0.8,0.8,1.5",
+        "--planner",
+        "rrt-star",
+    ]);
+    assert!(err.contains("goal 2"), "{err}");
+    let npz = f.path("np.npz");
+    run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    let err = run_err(&[
+        "plan",
+        s(&task),
+        "--cspace",
+        s(&npz),
+        &format!("--start={START}"),
+        &format!("--goal={GOAL}"),
+        &format!("--goal={other}"),
+    ]);
+    assert!(err.contains("a goal set (2 goals)"), "{err}");
+}
+
 /// `cspace plan` of the narrow passage `task` from START to GOAL by `planner` on `threads`
 /// threads, with `more` arguments, the path into `out`.
 fn plan_on_threads(

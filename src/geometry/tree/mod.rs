@@ -175,7 +175,7 @@ pub enum Proximity {
 /// Whether a walk stops splitting `node` and compares its items: at leaves, or, in an exact
 /// distance search (`exact`), at [`Primitive::DISTANCE_LEAF`] items.
 #[inline]
-pub(super) fn ends_walk<P: Primitive>(node: &Node, exact: bool) -> bool {
+fn ends_walk<P: Primitive>(node: &Node, exact: bool) -> bool {
     node.leaf || (exact && node.items[1] - node.items[0] <= P::DISTANCE_LEAF as u32)
 }
 
@@ -279,7 +279,7 @@ impl<P: Primitive> SphereTree<P> {
     /// bound does not exceed `threshold`, the closer one to be visited first: close pairs
     /// found early answer sooner. `exact` walks as an exact distance search does: points'
     /// nodes bounded by their boxes and capsules too, as pieces' nodes always are
-    /// ([`Node::gap`]), down to [`Primitive::DISTANCE_LEAF`] items ([`SphereTree::ends_walk`]).
+    /// ([`Node::gap`]), down to [`Primitive::DISTANCE_LEAF`] items ([`ends_walk`]).
     fn descend(
         &self,
         other: &SphereTree<P>,
