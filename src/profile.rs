@@ -131,6 +131,423 @@ pub fn time_parameterize(
     Ok(Profile { times, positions })
 }
 
+/// How [`blended`] timed a path's corners.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlendReport {
+    /// Corners passed without stopping, each blend's box shown clear.
+    pub blended: usize,
+    /// Corners where the motion stops, since no blend's box could be shown clear.
+    pub stopped: usize,
+    /// The duration (s).
+    pub seconds: f64,
+    /// The duration of driving the straight runs one after another from rest to rest
+    /// ([`time_parameterize`]).
+    pub rest_to_rest_seconds: f64,
+}
+
+/// How many times the approach to a corner is slowed (halving its speed, which shrinks the
+/// blend's box fourfold) before the motion stops at the corner instead.
+const BLEND_TRIES: usize = 4;
+
+/// The farthest an approach to a corner starts: this share of each run beside it, from
+/// the corner.
+const APPROACH_SHARE: f64 = 0.45;
+
+/// Time-parameterises `path` as [`time_parameterize`] does, within the same limits, but
+/// without stopping at its corners where that is shown safe: each straight run is driven at
+/// a constant velocity, and at a corner the velocity changes from one run's to the next at
+/// constant acceleration (linear segments with parabolic blends through via points).
+///
+/// A blend leaves the certified straight motions: it is the quadratic Bezier curve from the
+/// point where it leaves one run to the point where it joins the next, with the corner as
+/// its control point, so it stays within `r_k = b/2 max(|v_in,k|, |v_out,k|)` of the corner
+/// on every axis `k` (`b` the blend's duration). `corner_clear(corner, r)` must show every
+/// configuration of that box free ([`crate::verify::Certifier::box_clear`]). Where it does
+/// not, the ends of the runs beside the corner are driven slower (at most
+/// [`APPROACH_SHARE`] of them), halving their speed up to [`BLEND_TRIES`] times (the changes of speed on the way
+/// in and out are along the runs, on the path), and then the motion stops at the corner, as
+/// the rest-to-rest profile does. Everything else is part of the path's own motions, so
+/// every configuration of the profile is certified. It starts and ends at rest, and it is
+/// never slower than the rest-to-rest profile (which it then is).
+pub fn blended(
+    path: &[Vec<f64>],
+    speeds: &[f64],
+    accels: &[f64],
+    dt: f64,
+    corner_clear: &(dyn Fn(&[f64], &[f64]) -> bool + Sync),
+) -> crate::Result<(Profile, BlendReport)> {
+    let rest_to_rest = time_parameterize(path, speeds, accels, dt)?;
+    let rest_to_rest_seconds = rest_to_rest.times.last().copied().unwrap_or(0.0);
+    let runs = straight_runs(path);
+    let corners = runs.len().saturating_sub(2);
+    let stopping = BlendReport {
+        blended: 0,
+        stopped: corners,
+        seconds: rest_to_rest_seconds,
+        rest_to_rest_seconds,
+    };
+    if runs.len() < 3 {
+        return Ok((rest_to_rest, stopping));
+    }
+    let mut timing = Timing::new(runs, speeds, accels);
+    if !timing.settle(corner_clear) {
+        return Ok((rest_to_rest, stopping));
+    }
+    // A corner passed slowly can take longer than a stop: each is tried as a stop, and
+    // kept so where that is faster.
+    for j in 0..timing.points.len() {
+        if !matches!(timing.kinds[j], Via::Corner { tries } if tries > 0) {
+            continue;
+        }
+        let mut stopped = timing.clone();
+        stopped.stop(j);
+        if stopped.settle(corner_clear) && stopped.seconds() < timing.seconds() {
+            timing = stopped;
+        }
+    }
+    let stopped = timing.kinds.iter().filter(|k| **k == Via::Stop).count();
+    if stopped == corners {
+        return Ok((rest_to_rest, stopping));
+    }
+    let knots = timing.knots();
+    let profile = timing.sample(&knots, dt)?;
+    let seconds = profile.times.last().copied().unwrap_or(0.0);
+    if seconds >= rest_to_rest_seconds {
+        return Ok((rest_to_rest, stopping));
+    }
+    let report = BlendReport {
+        blended: corners - stopped,
+        stopped,
+        seconds,
+        rest_to_rest_seconds,
+    };
+    Ok((profile, report))
+}
+
+/// What a point of a blended profile's polyline is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Via {
+    /// The start or the end, at rest.
+    End,
+    /// A corner of the path passed without stopping; from its first slowing on, between
+    /// two approaches, slowed `tries` times.
+    Corner { tries: usize },
+    /// A corner where the motion stops.
+    Stop,
+    /// Where the approach to a corner starts or ends, on a straight run.
+    Approach,
+}
+
+/// A via point of a blended profile: where the velocity changes from `v_in` to `v_out` at
+/// constant acceleration over `blend` seconds, centred on the time the straight runs would
+/// meet at `point`.
+struct Knot {
+    point: Vec<f64>,
+    v_in: Vec<f64>,
+    v_out: Vec<f64>,
+    blend: f64,
+    /// The duration of the run after it (a stop's dwell between its two knots: none).
+    duration: f64,
+    /// The point's index, for a blend that leaves the path (a corner passed).
+    corner: Option<usize>,
+    /// Whether the run after it is a stop's dwell, no run of the path.
+    dwell: bool,
+}
+
+impl Knot {
+    /// How far the blend strays from `point` on each axis.
+    fn radii(&self) -> Vec<f64> {
+        self.v_in
+            .iter()
+            .zip(&self.v_out)
+            .map(|(a, b)| self.blend / 2.0 * a.abs().max(b.abs()))
+            .collect()
+    }
+}
+
+/// What [`blended`] settles: the polyline's points (the path's corners and the approaches
+/// to them), how much slower than its fastest each run between them is driven, and which
+/// corners are stops.
+#[derive(Clone)]
+struct Timing<'a> {
+    points: Vec<Vec<f64>>,
+    kinds: Vec<Via>,
+    slower: Vec<f64>,
+    speeds: &'a [f64],
+    accels: &'a [f64],
+}
+
+impl<'a> Timing<'a> {
+    fn new(points: Vec<Vec<f64>>, speeds: &'a [f64], accels: &'a [f64]) -> Self {
+        let last = points.len() - 1;
+        Timing {
+            kinds: (0..points.len())
+                .map(|j| {
+                    if j == 0 || j == last {
+                        Via::End
+                    } else {
+                        Via::Corner { tries: 0 }
+                    }
+                })
+                .collect(),
+            slower: vec![1.0; last],
+            points,
+            speeds,
+            accels,
+        }
+    }
+
+    /// Slows runs and treats unclear corners until every run fits its blends and every
+    /// corner passed has its box shown clear; whether that was reached.
+    fn settle(&mut self, corner_clear: &(dyn Fn(&[f64], &[f64]) -> bool + Sync)) -> bool {
+        // Each round slows a run (once per run by its shortfall, again after its neighbours
+        // change) or treats an unclear corner (an approach, BLEND_TRIES slowings, a stop).
+        let budget = self.points.len() * (BLEND_TRIES + 3) * 16;
+        for _ in 0..budget {
+            let knots = self.knots();
+            if self.slow_short_runs(&knots) {
+                continue;
+            }
+            let unclear = knots
+                .iter()
+                .find(|k| k.corner.is_some() && !corner_clear(&k.point, &k.radii()));
+            match unclear.and_then(|k| k.corner) {
+                None => return true,
+                Some(j) => self.treat_unclear(j),
+            }
+        }
+        false
+    }
+
+    /// The duration of the profile the knots make.
+    fn seconds(&self) -> f64 {
+        let knots = self.knots();
+        let first = knots.first().map_or(0.0, |k| k.blend / 2.0);
+        let last = knots.last().map_or(0.0, |k| k.blend / 2.0);
+        first + knots.iter().map(|k| k.duration).sum::<f64>() + last
+    }
+
+    /// Makes corner `j` a stop, its approaches (if any) at full speed again.
+    fn stop(&mut self, j: usize) {
+        self.kinds[j] = Via::Stop;
+        self.slower[j - 1] = 1.0;
+        self.slower[j] = 1.0;
+    }
+
+    /// The velocity of run `k`, from point `k` to `k + 1`.
+    fn velocity(&self, k: usize) -> Vec<f64> {
+        let duration = self.duration(k);
+        self.points[k]
+            .iter()
+            .zip(&self.points[k + 1])
+            .map(|(a, b)| (b - a) / duration)
+            .collect()
+    }
+
+    fn duration(&self, k: usize) -> f64 {
+        let fastest = self.points[k]
+            .iter()
+            .zip(&self.points[k + 1])
+            .zip(self.speeds)
+            .map(|((a, b), v)| (b - a).abs() / v)
+            .fold(0.0, f64::max);
+        fastest * self.slower[k]
+    }
+
+    fn blend_time(&self, v_in: &[f64], v_out: &[f64]) -> f64 {
+        v_in.iter()
+            .zip(v_out)
+            .zip(self.accels)
+            .map(|((a, b), acc)| (b - a).abs() / acc)
+            .fold(0.0, f64::max)
+    }
+
+    /// The knots: one per point, two at a stop (to rest and from it, with a dwell of no
+    /// length between).
+    fn knots(&self) -> Vec<Knot> {
+        let last = self.points.len() - 1;
+        let zero = vec![0.0; self.points[0].len()];
+        let mut knots = Vec::with_capacity(self.points.len() + 2);
+        for (j, point) in self.points.iter().enumerate() {
+            let v_in = if j == 0 {
+                zero.clone()
+            } else {
+                self.velocity(j - 1)
+            };
+            let (v_out, duration) = if j == last {
+                (zero.clone(), 0.0)
+            } else {
+                (self.velocity(j), self.duration(j))
+            };
+            let knot = |v_in: Vec<f64>, v_out: Vec<f64>, duration, corner, dwell| Knot {
+                blend: self.blend_time(&v_in, &v_out),
+                point: point.clone(),
+                v_in,
+                v_out,
+                duration,
+                corner,
+                dwell,
+            };
+            match self.kinds[j] {
+                Via::Stop => {
+                    let mut to_rest = knot(v_in, zero.clone(), 0.0, None, true);
+                    let from_rest = knot(zero.clone(), v_out, duration, None, false);
+                    to_rest.duration = (to_rest.blend + from_rest.blend) / 2.0;
+                    knots.push(to_rest);
+                    knots.push(from_rest);
+                }
+                Via::Corner { .. } => knots.push(knot(v_in, v_out, duration, Some(j), false)),
+                // The ends and the approaches change speed along a run: on the path.
+                Via::End | Via::Approach => knots.push(knot(v_in, v_out, duration, None, false)),
+            }
+        }
+        knots
+    }
+
+    /// Slows every run too short for the blends at its two ends; whether any was.
+    fn slow_short_runs(&mut self, knots: &[Knot]) -> bool {
+        let mut run = 0;
+        let mut changed = false;
+        for pair in knots.windows(2) {
+            if pair[0].dwell {
+                continue;
+            }
+            let need = (pair[0].blend + pair[1].blend) / 2.0;
+            if need > pair[0].duration * (1.0 + 1e-12) {
+                self.slower[run] *= need / pair[0].duration * 1.01;
+                changed = true;
+            }
+            run += 1;
+        }
+        changed
+    }
+
+    /// The next remedy for corner `j`, whose blend's box is not shown clear: approaches at
+    /// half speed, slower approaches, then a stop (the approaches at full speed again).
+    fn treat_unclear(&mut self, j: usize) {
+        let Via::Corner { tries } = self.kinds[j] else {
+            return;
+        };
+        if tries == 0 {
+            // Runs j-1 and j become four: the two beside the corner are its approaches,
+            // placed by `place_approaches`.
+            self.points.insert(j + 1, self.points[j].clone());
+            self.points.insert(j, self.points[j].clone());
+            self.kinds.insert(j + 1, Via::Approach);
+            self.kinds.insert(j, Via::Approach);
+            let (left, right) = (self.slower[j - 1], self.slower[j]);
+            self.slower.splice(j - 1..=j, [left, 2.0, 2.0, right]);
+            self.kinds[j + 1] = Via::Corner { tries: 1 };
+            self.place_approaches(j + 1);
+        } else if tries < BLEND_TRIES {
+            self.kinds[j] = Via::Corner { tries: tries + 1 };
+            self.slower[j - 1] *= 2.0;
+            self.slower[j] *= 2.0;
+            self.place_approaches(j);
+        } else {
+            self.stop(j);
+        }
+    }
+
+    /// Places the approaches to corner `j` (points `j - 1` and `j + 1`) on the lines to the
+    /// points beyond them, as near the corner as the change to the approach speed and the
+    /// corner's blend allow: the distance to slow from `u` to `u_s` at the run's
+    /// acceleration `a`, `(u^2 - u_s^2) / 2a`, and half a blend turning `u_s` through a
+    /// right angle, `u_s^2 / 4a` (at most [`APPROACH_SHARE`] of the way; with `u_s^2 / a`,
+    /// a blend reversing `u_s`, passing slowly never paid against stopping on the unit
+    /// test's path). A run too short after all
+    /// is slowed by `slow_short_runs`; the points stay on the path's straight runs.
+    fn place_approaches(&mut self, j: usize) {
+        for (approach, outer, outer_run, approach_run) in
+            [(j - 1, j - 2, j - 2, j - 1), (j + 1, j + 2, j + 1, j)]
+        {
+            let corner = &self.points[j];
+            let way: Vec<f64> = self.points[outer]
+                .iter()
+                .zip(corner)
+                .map(|(o, c)| o - c)
+                .collect();
+            let fastest = way
+                .iter()
+                .zip(self.speeds)
+                .map(|(x, v)| x.abs() / v)
+                .fold(0.0, f64::max);
+            let accel = way
+                .iter()
+                .zip(self.accels)
+                .filter(|(x, _)| x.abs() > 0.0)
+                .map(|(x, a)| a / x.abs())
+                .fold(f64::INFINITY, f64::min);
+            let (u, slow) = (
+                1.0 / (fastest * self.slower[outer_run]),
+                1.0 / (fastest * self.slower[approach_run]),
+            );
+            let share = ((u * u - slow * slow) / (2.0 * accel) * 1.02
+                + slow * slow / (4.0 * accel))
+                .min(APPROACH_SHARE);
+            self.points[approach] = corner
+                .iter()
+                .zip(&way)
+                .map(|(c, w)| c + w * share)
+                .collect();
+        }
+    }
+
+    /// The profile sampled every `dt` seconds, its end sampled too.
+    fn sample(&self, knots: &[Knot], dt: f64) -> crate::Result<Profile> {
+        let mut at = Vec::with_capacity(knots.len());
+        let mut clock = knots.first().map_or(0.0, |k| k.blend / 2.0);
+        for k in knots {
+            at.push(clock);
+            clock += k.duration;
+        }
+        let end = at.last().copied().unwrap_or(0.0) + knots.last().map_or(0.0, |k| k.blend / 2.0);
+        let samples = (end / dt).ceil();
+        if samples.is_nan() || samples > MAX_PROFILE_SAMPLES as f64 {
+            return Err(crate::Error::TooLarge {
+                what: "the motion profile".into(),
+                estimate: format!("{samples:.3e} samples ({end:.3e} s at dt {dt} s)"),
+                limit: format!("{MAX_PROFILE_SAMPLES} samples"),
+                advice: "raise the acceleration and speed limits or dt".into(),
+            });
+        }
+        let samples = (samples as usize).max(1);
+        let mut times = Vec::with_capacity(samples + 1);
+        let mut positions = Vec::with_capacity(samples + 1);
+        let mut i = 0;
+        for s in 0..=samples {
+            let t = if s == samples { end } else { s as f64 * dt };
+            while i + 1 < knots.len() && t > at[i + 1] - knots[i + 1].blend / 2.0 {
+                i += 1;
+            }
+            let k = &knots[i];
+            let into = t - (at[i] - k.blend / 2.0);
+            let position: Vec<f64> = if into <= k.blend && k.blend > 0.0 {
+                // Within the blend: from the incoming line at constant acceleration.
+                (0..k.point.len())
+                    .map(|a| {
+                        k.point[a]
+                            + k.v_in[a] * (into - k.blend / 2.0)
+                            + (k.v_out[a] - k.v_in[a]) * into * into / (2.0 * k.blend)
+                    })
+                    .collect()
+            } else {
+                (0..k.point.len())
+                    .map(|a| k.point[a] + k.v_out[a] * (t - at[i]))
+                    .collect()
+            };
+            times.push(t);
+            positions.push(position);
+        }
+        // The ends exactly, not to rounding.
+        if let (Some(first), Some(last)) = (self.points.first(), self.points.last()) {
+            positions[0] = first.clone();
+            *positions.last_mut().expect("two samples at least") = last.clone();
+        }
+        Ok(Profile { times, positions })
+    }
+}
+
 /// `path` with circular axes unwrapped: each move becomes the short way round (a period of
 /// 360 turns 358 -> 0 into 358 -> 360), so that a profile drives the motion meant.
 /// `periods[k]` is `Some(period)` for a circular axis.
@@ -352,6 +769,92 @@ mod tests {
             csv.starts_with("time,x,y,x_incremental,y_incremental\n0,0,0,0,0\n"),
             "{csv}"
         );
+    }
+
+    /// The distance from `q` to the polyline `path`, per axis the largest.
+    fn off_the_path(q: &[f64], path: &[Vec<f64>]) -> f64 {
+        path.windows(2)
+            .map(|w| {
+                let d: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| b - a).collect();
+                let dd: f64 = d.iter().map(|x| x * x).sum();
+                let t = (q
+                    .iter()
+                    .zip(&w[0])
+                    .zip(&d)
+                    .map(|((x, a), e)| (x - a) * e)
+                    .sum::<f64>()
+                    / dd)
+                    .clamp(0.0, 1.0);
+                q.iter()
+                    .zip(&w[0])
+                    .zip(&d)
+                    .map(|((x, a), e)| (x - a - t * e).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn blends_keep_the_limits_stay_in_their_boxes_and_stop_where_none_is_clear() {
+        let path = vec![
+            vec![0.0, 0.0],
+            vec![4.0, 1.0],
+            vec![5.0, 6.0],
+            vec![9.0, 6.5],
+            vec![2.0, 9.0],
+        ];
+        let (speeds, accels) = ([2.0, 1.5], [3.0, 2.0]);
+        let rest = time_parameterize(&path, &speeds, &accels, 0.01).unwrap();
+        let asked = std::sync::Mutex::new(Vec::new());
+        let anything = |corner: &[f64], radii: &[f64]| {
+            asked
+                .lock()
+                .unwrap()
+                .push((corner.to_vec(), radii.to_vec()));
+            true
+        };
+        let (p, report) = blended(&path, &speeds, &accels, 0.01, &anything).unwrap();
+        assert_eq!((report.blended, report.stopped), (3, 0));
+        assert!(
+            report.seconds < report.rest_to_rest_seconds * 0.9,
+            "{report:?}"
+        );
+        assert_eq!(report.rest_to_rest_seconds, *rest.times.last().unwrap());
+        let (v, a) = limits_seen(&p);
+        for j in 0..2 {
+            assert!(v[j] <= speeds[j] * 1.0001, "axis {j}: speed {}", v[j]);
+            assert!(a[j] <= accels[j] * 1.05, "axis {j}: acceleration {}", a[j]);
+        }
+        assert_eq!(p.positions.first().unwrap(), &path[0]);
+        assert_eq!(p.positions.last().unwrap(), path.last().unwrap());
+        // Off the path only within a box that was shown clear: the boxes are what the
+        // certificate rests on.
+        let boxes = asked.lock().unwrap().clone();
+        for q in &p.positions {
+            let inside = boxes.iter().any(|(c, r)| {
+                q.iter()
+                    .zip(c)
+                    .zip(r)
+                    .all(|((x, c), r)| (x - c).abs() <= r * (1.0 + 1e-9) + 1e-12)
+            });
+            assert!(off_the_path(q, &path) < 1e-9 || inside, "{q:?} strays");
+        }
+        // Nowhere clear: every corner a stop, and the rest-to-rest profile itself.
+        let (p, report) = blended(&path, &speeds, &accels, 0.01, &|_, _| false).unwrap();
+        assert_eq!((report.blended, report.stopped), (0, 3));
+        assert_eq!(p, rest);
+        // Clear only for small boxes: corners are approached slower, still faster than
+        // stopping, and still never off the path outside a clear box.
+        let small = |_: &[f64], r: &[f64]| r.iter().all(|r| *r < 0.4);
+        let (p, report) = blended(&path, &speeds, &accels, 0.01, &small).unwrap();
+        assert_eq!(report.blended, 3, "{report:?}");
+        assert!(report.seconds < report.rest_to_rest_seconds, "{report:?}");
+        for q in &p.positions {
+            let near_corner = path[1..4]
+                .iter()
+                .any(|c| q.iter().zip(c).all(|(x, c)| (x - c).abs() < 0.4));
+            assert!(off_the_path(q, &path) < 1e-9 || near_corner, "{q:?} strays");
+        }
     }
 
     #[test]

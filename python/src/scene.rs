@@ -756,8 +756,11 @@ impl Scene {
     /// per straight run, within `max_speed` and `max_accel` (one value or one per axis; by
     /// default the description's velocity limits and the task's `joint_limits`
     /// accelerations where every axis has one, else 2 and 4), sampled every `dt` seconds.
-    /// Circular axes are unwrapped. Returns `(times, positions)`: `(k,)` and `(k, axes)`.
-    #[pyo3(signature = (path, max_speed=None, max_accel=None, dt=0.05))]
+    /// Circular axes are unwrapped. With `blend`, corners are passed without stopping where
+    /// the blend's box is certified free by `method` (as `cspace plan --blend`), and the
+    /// motion stops at the others. Returns `(times, positions)`: `(k,)` and `(k, axes)`.
+    #[pyo3(signature = (path, max_speed=None, max_accel=None, dt=0.05, blend=false, method=None, solid=false))]
+    #[allow(clippy::too_many_arguments)]
     fn profile<'py>(
         &self,
         py: Python<'py>,
@@ -765,6 +768,9 @@ impl Scene {
         max_speed: Option<Vec<f64>>,
         max_accel: Option<Vec<f64>>,
         dt: f64,
+        blend: bool,
+        method: Option<&str>,
+        solid: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
         use cspace::planning;
         let path = self.path_of(py, path)?;
@@ -774,8 +780,20 @@ impl Scene {
             planning::axis_speeds(scene, self.per_axis(max_speed, "max_speed")?.as_deref());
         let accels =
             planning::axis_accelerations(scene, self.per_axis(max_accel, "max_accel")?.as_deref());
-        let profile =
-            planning::motion_profile(scene, &path, &speeds, &accels, dt).map_err(raise)?;
+        let profile = if blend {
+            let method = optional_method(method, solid)?.unwrap_or(cspace::verify::DEFAULT_METHOD);
+            let certifier = cspace::verify::Certifier::from_oracle(self.oracles.get(method, false));
+            let cancel = AtomicBool::new(false);
+            off_the_gil(
+                py,
+                &cancel,
+                || planning::blended_profile(&certifier, &path, &speeds, &accels, dt),
+                |_| Ok(()),
+            )?
+            .0
+        } else {
+            planning::motion_profile(scene, &path, &speeds, &accels, dt).map_err(raise)?
+        };
         let rows = profile.positions.len();
         let times = PyArray::from_vec(py, profile.times);
         let flat: Vec<f64> = profile.positions.into_iter().flatten().collect();

@@ -305,6 +305,12 @@ def test_a_continuous_planner_certifies_its_path(scene):
         scene.plan(START, np.zeros((0, 4)), planner="rrt-connect")
     with pytest.raises(cspace.SettingError, match="goal set"):
         scene.plan(START, [GOAL, other], planner="astar")
+    # Corners passed where their blends are certified free: sooner, and still safe.
+    blended_times, blended = scene.profile(path, max_speed=[30.0], max_accel=[600.0], dt=0.002, blend=True)
+    stopping_times, _ = scene.profile(path, max_speed=[30.0], max_accel=[600.0], dt=0.002)
+    assert blended_times[-1] < stopping_times[-1]
+    assert np.allclose(blended[0], path[0]) and np.allclose(blended[-1], path[-1])
+    assert scene.verify(blended)["safe"]
     times, positions = scene.profile(path, max_speed=[30.0], max_accel=[60.0])
     assert times.shape == (len(positions),) and positions.shape[1] == 4
     assert np.all(np.diff(times) > 0) and np.allclose(positions[0], START)

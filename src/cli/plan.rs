@@ -62,6 +62,11 @@ pub struct Args {
     /// Profile sample interval (s).
     #[arg(long, default_value = "0.05")]
     dt: f64,
+    /// The profile passes corners without stopping where a blend is certified free (its
+    /// box clear of the safe distance by exact distances and the displacement bound), and
+    /// stops at the others; by default it stops at every corner.
+    #[arg(long, requires = "profile")]
+    blend: bool,
     /// Grid planners: give up after expanding this many cells.
     #[arg(long)]
     max_cells: Option<usize>,
@@ -176,7 +181,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !report(&outcome, &args, scene.axes().len()) {
         return Ok(ExitCode::FAILURE);
     }
-    write_outputs(&args, &scene, &outcome)?;
+    write_outputs(&args, &scene, &outcome, &oracles, &request)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -371,7 +376,13 @@ fn report_found(outcome: &PlanOutcome, args: &Args) {
 }
 
 /// Writes the path (`--out`) and its motion profile (`--profile`).
-fn write_outputs(args: &Args, scene: &Scene, outcome: &PlanOutcome) -> anyhow::Result<()> {
+fn write_outputs(
+    args: &Args,
+    scene: &Scene,
+    outcome: &PlanOutcome,
+    oracles: &Oracles,
+    request: &PlanRequest,
+) -> anyhow::Result<()> {
     let names: Vec<&str> = scene.axes().iter().map(|a| a.joint.as_str()).collect();
     let periods = crate::planning::periods(scene);
     if let Some(out) = &args.out {
@@ -393,10 +404,35 @@ fn write_outputs(args: &Args, scene: &Scene, outcome: &PlanOutcome) -> anyhow::R
         scene,
         per_axis(&args.max_accel, "--max-accel")?.as_deref(),
     );
-    let profile =
-        crate::planning::motion_profile(scene, &outcome.path, &max_speeds, &accels, args.dt)
-            .map_err(with_flags)?;
+    let (profile, blends) = if args.blend {
+        let certifier = crate::verify::Certifier::from_oracle(oracles.get(request.method(), false));
+        let (profile, report) = crate::planning::blended_profile(
+            &certifier,
+            &outcome.path,
+            &max_speeds,
+            &accels,
+            args.dt,
+        )
+        .map_err(with_flags)?;
+        (profile, Some(report))
+    } else {
+        let profile =
+            crate::planning::motion_profile(scene, &outcome.path, &max_speeds, &accels, args.dt)
+                .map_err(with_flags)?;
+        (profile, None)
+    };
     write(out, &profile.to_csv(&names))?;
+    if let Some(b) = blends {
+        println!(
+            "blended {} of {} corners without stopping (each blend's box certified free), \
+             stopped at {}: {:.2} s against {:.2} s stopping at every corner",
+            b.blended,
+            b.blended + b.stopped,
+            b.stopped,
+            b.seconds,
+            b.rest_to_rest_seconds
+        );
+    }
     let shown = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:.4}"))

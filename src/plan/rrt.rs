@@ -283,7 +283,8 @@ mod tests {
     use super::super::prm;
     use super::*;
 
-    type Planner = fn(&dyn MotionSpace, &[f64], &[Vec<f64>], &ContinuousOptions) -> ContinuousStatus;
+    type Planner =
+        fn(&dyn MotionSpace, &[f64], &[Vec<f64>], &ContinuousOptions) -> ContinuousStatus;
 
     const PLANNERS: [(&str, Planner); 3] = [
         ("rrt-connect", rrt_connect),

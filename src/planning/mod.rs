@@ -366,6 +366,27 @@ pub fn motion_profile(
     time_parameterize(&unwrap(path, &periods(scene)), speeds, accelerations, dt)
 }
 
+/// [`motion_profile`] without stopping at the path's corners where the certifier shows the
+/// blend's box free ([`crate::profile::blended`]): the same limits, every configuration
+/// still certified, and how many corners were blended.
+pub fn blended_profile(
+    certifier: &crate::verify::Certifier,
+    path: &[Vec<f64>],
+    speeds: &[f64],
+    accelerations: &[f64],
+    dt: f64,
+) -> Result<(Profile, crate::profile::BlendReport)> {
+    let scene = certifier.oracle().scene();
+    motion_profile(scene, path, speeds, accelerations, dt)?;
+    crate::profile::blended(
+        &unwrap(path, &periods(scene)),
+        speeds,
+        accelerations,
+        dt,
+        &|corner, radii| certifier.box_clear(corner, radii),
+    )
+}
+
 /// The period of each of the scene's axes (`None` for axes that do not wrap).
 pub fn periods(scene: &Scene) -> Vec<Option<f64>> {
     scene.axes().iter().map(GridAxis::period).collect()

@@ -719,12 +719,7 @@ fn race(
 /// starts at `start` exactly; its first configuration is `start` itself, and its last is
 /// the goal of `goals` it ends at (a whole number of periods away on circular axes) where
 /// it lies there to rounding.
-fn anchored(
-    scene: &Scene,
-    path: &[Vec<f64>],
-    start: &[f64],
-    goals: &[Vec<f64>],
-) -> Vec<Vec<f64>> {
+fn anchored(scene: &Scene, path: &[Vec<f64>], start: &[f64], goals: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let periods = super::periods(scene);
     let mut out = unwrap(path, &periods);
     let Some(first) = out.first().cloned() else {

@@ -90,6 +90,31 @@ impl Certifier {
     pub fn oracle(&self) -> &Oracle {
         &self.oracle
     }
+
+    /// Whether every configuration within `radii` (task units, one per axis) of `centre`
+    /// on every axis at once is free: each pair's exact distance at `centre`, less the most
+    /// its bodies can come closer over the box (the displacement bound,
+    /// [`Oracle::pair_gains`]), stays above the safe distance. What a time-parameterised
+    /// path that leaves its certified straight motions near a corner must show
+    /// ([`crate::profile::blended`]).
+    pub fn box_clear(&self, centre: &[f64], radii: &[f64]) -> bool {
+        let scene = self.oracle.scene();
+        let delta = scene.safe_distance();
+        !self.stopped()
+            && scene.pairs().iter().enumerate().all(|(p, pair)| {
+                let reach: f64 = pair
+                    .axes
+                    .iter()
+                    .zip(self.oracle.pair_gains(p))
+                    .map(|(&k, g)| g * scene.axes()[k].to_internal(radii[k]).abs())
+                    .sum();
+                // Rounding in the sum is not allowed to shrink the bound below the move.
+                let needed = delta + reach * (1.0 + 1e-9);
+                self.oracle
+                    .pair_distance_capped(p, centre, needed * 2.0 + 1e-9)
+                    > needed
+            })
+    }
 }
 
 impl MotionSpace for Certifier {

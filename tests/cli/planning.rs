@@ -142,6 +142,80 @@ fn a_goal_set_ends_at_one_of_its_goals_and_its_bad_members_are_named() {
     assert!(err.contains("a goal set (2 goals)"), "{err}");
 }
 
+/// A profile that passes corners without stopping, replayed: every sample keeps the safe
+/// distance, though the blends leave the certified straight motions; faster than stopping
+/// at every corner; never faster than its limits allow.
+#[test]
+fn a_blended_profile_keeps_the_safe_distance_when_replayed() {
+    let f = Fixture::new();
+    let task = f.narrow_passage();
+    let (blended, stopping) = (f.path("blended.csv"), f.path("stopping.csv"));
+    let plan = |profile: &std::path::Path, more: &[&str]| {
+        let mut args = vec![
+            "plan".to_string(),
+            s(&task).to_string(),
+            format!("--start={START}"),
+            format!("--goal={GOAL}"),
+            "--planner".into(),
+            "rrt-connect".into(),
+            "--shortcut".into(),
+            "0".into(),
+            "--profile".into(),
+            s(profile).to_string(),
+            "--max-speed".into(),
+            "0.5".into(),
+            "--max-accel".into(),
+            "5".into(),
+            "--dt".into(),
+            "0.002".into(),
+        ];
+        args.extend(more.iter().map(|m| m.to_string()));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        run_ok(&args)
+    };
+    let said = plan(&blended, &["--blend"]);
+    let line = said
+        .lines()
+        .find(|l| l.starts_with("blended "))
+        .unwrap_or_else(|| panic!("{said}"));
+    let number_after = |word: &str| -> usize {
+        let at = line.find(word).unwrap() + word.len();
+        line[at..].split_whitespace().next().unwrap().trim_end_matches(':').parse().unwrap()
+    };
+    // Corners in the open are passed; some beside the walls are not shown clear, and the
+    // balls stop there.
+    assert!(number_after("blended ") > 0 && number_after("stopped at ") > 0, "{line}");
+    plan(&stopping, &[]);
+    let positions = |csv: &std::path::Path| -> (Vec<f64>, Vec<Vec<f64>>) {
+        let rows: Vec<Vec<f64>> = std::fs::read_to_string(csv)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        (
+            rows.iter().map(|r| r[0]).collect(),
+            rows.iter().map(|r| r[1..5].to_vec()).collect(),
+        )
+    };
+    let (times, path) = positions(&blended);
+    let (rest_times, rest_path) = positions(&stopping);
+    assert!(times.last() < rest_times.last(), "{line}");
+    assert_eq!(path.first(), rest_path.first());
+    assert_eq!(path.last(), rest_path.last());
+    for w in path.windows(2).zip(times.windows(2)) {
+        let ((a, b), dt) = ((&w.0[0], &w.0[1]), w.1[1] - w.1[0]);
+        for (x, y) in a.iter().zip(b) {
+            assert!((y - x).abs() / dt <= 0.5 * 1.0001, "{x} -> {y} in {dt} s");
+        }
+    }
+    let scene = std::sync::Arc::new(Scene::load(&task, &LoadOptions::default()).unwrap());
+    let oracle = cspace::collision::Oracle::new(scene.clone(), Method::Surface { solid: false });
+    let fine = vec![0.001; 4];
+    let clearance = cspace::verify::verify(&oracle, &path, &fine).unwrap().unwrap();
+    assert!(clearance.safe, "{clearance:?}");
+}
+
 /// `cspace plan` of the narrow passage `task` from START to GOAL by `planner` on `threads`
 /// threads, with `more` arguments, the path into `out`.
 fn plan_on_threads(

@@ -493,7 +493,7 @@ fn queries_agree_with_brute_force() {
 /// least distance to the last bit, and its capped form is min(distance, cap).
 #[test]
 fn exact_cloud_distances_are_brute_force_s_to_the_last_bit() {
-    let mut rng = Rng(0x5EED_0F_C10D);
+    let mut rng = Rng(0x005E_ED0F_C10D);
     for round in 0..60 {
         // Flat patches (the sampled faces whose near ties the boxes prune) and loose clouds.
         let flat = round % 2 == 0;
