@@ -164,7 +164,7 @@ const APPROACH_SHARE: f64 = 0.45;
 /// on every axis `k` (`b` the blend's duration). `corner_clear(corner, r)` must show every
 /// configuration of that box free ([`crate::verify::Certifier::box_clear`]). Where it does
 /// not, the ends of the runs beside the corner are driven slower (at most
-/// [`APPROACH_SHARE`] of them), halving their speed up to [`BLEND_TRIES`] times (the changes of speed on the way
+/// `APPROACH_SHARE` of them), halving their speed up to `BLEND_TRIES` times (the changes of speed on the way
 /// in and out are along the runs, on the path), and then the motion stops at the corner, as
 /// the rest-to-rest profile does. Everything else is part of the path's own motions, so
 /// every configuration of the profile is certified. It starts and ends at rest, and it is

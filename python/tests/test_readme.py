@@ -1,4 +1,5 @@
-"""The README's Python examples run as written, and Python writes the bytes the CLI writes."""
+"""Python writes the bytes the CLI writes, and python/README.md's examples run as written
+(the guide's Python tutorial is run by test_guide.py)."""
 import os
 import re
 import shutil
@@ -12,24 +13,6 @@ import pytest
 import cspace
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-
-def readme_blocks():
-    text = open(os.path.join(ROOT, "README.md")).read()
-    section = text[text.index("## From Python") :]
-    section = section[: section.index("\n## ", 1)]
-    return re.findall(r"```python\n(.*?)```", section, re.S)
-
-
-def test_the_readme_examples_run_as_written(tmp_path, monkeypatch):
-    pytest.importorskip("matplotlib")
-    monkeypatch.setenv("MPLBACKEND", "Agg")
-    monkeypatch.chdir(tmp_path)
-    blocks = readme_blocks()
-    assert len(blocks) == 2
-    for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
-    assert os.path.getsize("section.png") > 1000 and os.path.exists("dt.npz")
 
 
 def test_python_and_the_cli_write_the_same_bytes(tmp_path):

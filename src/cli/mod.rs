@@ -1,7 +1,7 @@
 //! Command-line parsing and one file per subcommand. Glue only: every decision a library user
 //! would need lives in the library. Compiled into the library (feature `cli`) so that the
 //! binary and the Python package's console script run the same command line; only
-//! [`main`] is for them.
+//! `main` is for them.
 #![allow(missing_docs)]
 
 mod bench;

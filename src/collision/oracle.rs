@@ -41,6 +41,19 @@ macro_rules! with_engine {
 
 /// A scene's exact answers by one method. Cheap to share between threads (`Sync`); build it
 /// once per scene and method, since building samples the trees.
+///
+/// ```
+/// use cspace::{collision::Oracle, scene::{example, LoadOptions, Scene}, Method};
+/// use std::sync::Arc;
+/// let dir = tempfile::tempdir()?;
+/// let files = example::write_double_turret(dir.path())?;
+/// let scene = Arc::new(Scene::load(&files.task, &LoadOptions::default())?);
+/// let oracle = Oracle::new(scene.clone(), Method::Surface { solid: false });
+/// let start = [40.0, -10.0, 160.0, 16.0];
+/// let nearest = oracle.distances(&start).into_iter().fold(f64::INFINITY, f64::min);
+/// assert!(nearest > scene.safe_distance());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct Oracle {
     method: Method,
     certify_motion: bool,

@@ -216,7 +216,7 @@ impl Coordination {
         if let Some(key) = settings.keys().next() {
             return Err(field(
                 format!("coordination.{key}"),
-                "unknown key: [coordination] takes dt and rest_every".into(),
+                "unknown key: [coordination] takes `dt` and `rest_every`".into(),
             ));
         }
         let axes = match table.remove("axis") {
@@ -1344,6 +1344,19 @@ pub struct Report {
 /// The coordination of `c`: its space by the exact surfaces, the schedule, its interlocks
 /// and its replay. A robot blocked on its own path (by the fixed scene or itself) is refused:
 /// no schedule can help it.
+///
+/// ```
+/// use cspace::coordinate::{coordinate, Coordination};
+/// use cspace::scene::{example, LoadOptions};
+/// let dir = tempfile::tempdir()?;
+/// let files = example::write_coordination(dir.path(), 3)?;
+/// let task = Coordination::load(&files.task, &LoadOptions::default())?;
+/// let report = coordinate(&task)?;
+/// let clearance = report.clearance.expect("a schedule, replayed");
+/// assert!(clearance.safe);
+/// assert!(report.rows.last().unwrap().0 <= report.sequential);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn coordinate(c: &Coordination) -> Result<Report> {
     let clock = std::time::Instant::now();
     let oracle = Oracle::new(c.scene.clone(), crate::verify::DEFAULT_METHOD);

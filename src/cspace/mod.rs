@@ -323,6 +323,21 @@ impl CSpace {
 
     /// Reads a `.npz` written by [`CSpace::write_npz`], refusing one whose arrays disagree
     /// with its metadata or with each other (see the `npz` module).
+    ///
+    /// ```
+    /// use cspace::{cspace::CSpace, scene::{example, LoadOptions, Scene}, ComputeOptions};
+    /// use std::sync::Arc;
+    /// let dir = tempfile::tempdir()?;
+    /// let files = example::write_double_turret(dir.path())?;
+    /// let options = LoadOptions { steps: Some(vec![10.0]), ..LoadOptions::default() };
+    /// let scene = Arc::new(Scene::load(&files.task, &options)?);
+    /// let computed = cspace::compute(&scene, &ComputeOptions::default(), &|_| {})?;
+    /// let file = dir.path().join("dt.npz");
+    /// computed.write_npz(&file)?;
+    /// let read = CSpace::read_npz(&file)?;
+    /// assert_eq!(read.occupancy(), computed.occupancy());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn read_npz(path: &Path) -> Result<CSpace> {
         npz::read_npz(path)
     }

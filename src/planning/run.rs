@@ -238,6 +238,25 @@ impl PlanOutcome {
 /// request's method otherwise. Errors are refusals of the request before any search
 /// ([`PlanRequest::check`], a grid planner without a C-space, a C-space of another task, a
 /// start or goal off the grid); every end of a search is a [`PlanStatus`].
+///
+/// ```
+/// use cspace::collision::Oracles;
+/// use cspace::planning::{plan, PlanRequest, PlanStatus, Planner};
+/// use cspace::scene::{example, LoadOptions, Scene};
+/// use std::sync::Arc;
+/// let dir = tempfile::tempdir()?;
+/// let files = example::write_double_turret(dir.path())?;
+/// let scene = Arc::new(Scene::load(&files.task, &LoadOptions::default())?);
+/// let request = PlanRequest::new(
+///     vec![40.0, -10.0, 160.0, 16.0],
+///     vec![264.0, 0.0, 10.0, -10.0],
+///     Planner::RrtConnect,
+/// );
+/// let outcome = plan(&Oracles::new(scene), None, &request)?;
+/// assert!(matches!(outcome.status, PlanStatus::Found));
+/// assert_eq!(outcome.path[0], request.start);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn plan(
     oracles: &Oracles,
     stored: Option<StoredGrid<'_>>,
@@ -246,7 +265,7 @@ pub fn plan(
     plan_until(oracles, stored, request, None)
 }
 
-/// [`plan`], stopped with [`Error::Interrupted`] once `stop` is set (a request cancelled
+/// [`plan()`], stopped with [`Error::Interrupted`] once `stop` is set (a request cancelled
 /// from the page, Ctrl-C in Python): the search and the shortcutting see it within a
 /// motion check, a grid search within 1,024 expansions. A stopped plan calls nothing free.
 pub fn plan_until(

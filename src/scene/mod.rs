@@ -496,6 +496,16 @@ fn load_robot(
 
 impl Scene {
     /// Reads and checks a task file and everything it refers to.
+    ///
+    /// ```
+    /// use cspace::scene::{example, LoadOptions, Scene};
+    /// let dir = tempfile::tempdir()?;
+    /// let files = example::write_double_turret(dir.path())?;
+    /// let scene = Scene::load(&files.task, &LoadOptions::default())?;
+    /// assert_eq!(scene.axes().len(), 4);
+    /// assert_eq!(scene.pairs().len(), 24);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn load(task_path: &Path, options: &LoadOptions) -> Result<Scene> {
         Scene::from_text(&crate::files::read_text(task_path)?, task_path, options)
     }

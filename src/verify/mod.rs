@@ -181,7 +181,7 @@ const CLOSEST_SLACK: f64 = 1e-5;
 /// row (the same distance and pair, the first of equals) but measured with fewer distances:
 /// a pair's distance falls between samples by at most its displacement gains times the
 /// move ([`Oracle::pair_gains`]), so a pair whose last distance, less every move since,
-/// stays above the closest distance of the sample by [`CLOSEST_SLACK`] is not measured. On
+/// stays above the closest distance of the sample by `CLOSEST_SLACK` is not measured. On
 /// the example's paths most of the 24 pairs are far and are measured once a run.
 pub fn trace_closest(
     oracle: &Oracle,
@@ -294,6 +294,26 @@ pub fn default_resolution(scene: &Scene) -> Vec<f64> {
 
 /// The smallest clearance along `path`, replayed as [`trace`] replays it; `None` when no
 /// pair is checked.
+///
+/// ```
+/// use cspace::{collision::Oracle, scene::{example, LoadOptions, Scene}, verify, Method};
+/// use std::sync::Arc;
+/// let dir = tempfile::tempdir()?;
+/// let files = example::write_double_turret(dir.path())?;
+/// let scene = Arc::new(Scene::load(&files.task, &LoadOptions::default())?);
+/// let oracle = Oracle::new(scene.clone(), Method::Surface { solid: false });
+/// // Raise gun 2, then turn turret 1: a straight motion each.
+/// let path = vec![
+///     vec![40.0, -10.0, 160.0, 16.0],
+///     vec![40.0, -10.0, 160.0, 40.0],
+///     vec![60.0, -10.0, 160.0, 40.0],
+/// ];
+/// let clearance = verify::verify(&oracle, &path, &verify::default_resolution(&scene))?
+///     .expect("the example checks pairs");
+/// println!("{:.1} mm between {} and {}", clearance.distance * 1e3, clearance.a, clearance.b);
+/// assert_eq!(clearance.safe, clearance.distance > scene.safe_distance());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn verify(oracle: &Oracle, path: &[Vec<f64>], resolution: &[f64]) -> Result<Option<Clearance>> {
     Ok(clearance_of_closest(
         &trace_closest(oracle, path, resolution)?,

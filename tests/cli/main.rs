@@ -8,6 +8,7 @@ mod errors;
 mod example;
 mod fast;
 mod fixture;
+mod guide;
 mod interrupt;
 mod perturbed;
 mod planning;

@@ -180,11 +180,20 @@ fn a_blended_profile_keeps_the_safe_distance_when_replayed() {
         .unwrap_or_else(|| panic!("{said}"));
     let number_after = |word: &str| -> usize {
         let at = line.find(word).unwrap() + word.len();
-        line[at..].split_whitespace().next().unwrap().trim_end_matches(':').parse().unwrap()
+        line[at..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .trim_end_matches(':')
+            .parse()
+            .unwrap()
     };
     // Corners in the open are passed; some beside the walls are not shown clear, and the
     // balls stop there.
-    assert!(number_after("blended ") > 0 && number_after("stopped at ") > 0, "{line}");
+    assert!(
+        number_after("blended ") > 0 && number_after("stopped at ") > 0,
+        "{line}"
+    );
     plan(&stopping, &[]);
     let positions = |csv: &std::path::Path| -> (Vec<f64>, Vec<Vec<f64>>) {
         let rows: Vec<Vec<f64>> = std::fs::read_to_string(csv)
@@ -212,7 +221,9 @@ fn a_blended_profile_keeps_the_safe_distance_when_replayed() {
     let scene = std::sync::Arc::new(Scene::load(&task, &LoadOptions::default()).unwrap());
     let oracle = cspace::collision::Oracle::new(scene.clone(), Method::Surface { solid: false });
     let fine = vec![0.001; 4];
-    let clearance = cspace::verify::verify(&oracle, &path, &fine).unwrap().unwrap();
+    let clearance = cspace::verify::verify(&oracle, &path, &fine)
+        .unwrap()
+        .unwrap();
     assert!(clearance.safe, "{clearance:?}");
 }
 
