@@ -494,6 +494,37 @@ fn load_robot(
     })
 }
 
+/// Where `package://` is looked for: the task's `package_path` (relative to the task file,
+/// each a folder), then the caller's (`--package-path`); `ROS_PACKAGE_PATH` after them.
+fn package_roots(task: &TaskFile, task_path: &Path, options: &LoadOptions) -> Result<Vec<PathBuf>> {
+    let dir = task_path.parent().unwrap_or(Path::new("."));
+    let given = task
+        .package_path
+        .as_ref()
+        .map(|p| p.names())
+        .unwrap_or_default();
+    let mut roots = Vec::with_capacity(given.len() + options.package_paths.len());
+    for (k, name) in given.iter().enumerate() {
+        let root = dir.join(name);
+        if !root.is_dir() {
+            return Err(Error::TaskField {
+                path: task_path.into(),
+                field: match task.package_path {
+                    Some(task::OneOrMany::Many(_)) => format!("package_path[{}]", k + 1),
+                    _ => "package_path".into(),
+                },
+                message: format!(
+                    "{}: not a folder (relative paths start at the task file's folder)",
+                    root.display()
+                ),
+            });
+        }
+        roots.push(root);
+    }
+    roots.extend(options.package_paths.iter().cloned());
+    Ok(roots)
+}
+
 impl Scene {
     /// Reads and checks a task file and everything it refers to.
     ///
@@ -523,7 +554,7 @@ impl Scene {
         }
         let dir = task_path.parent().unwrap_or(Path::new("."));
         let xacro_args = xacro::merge_args(&task.xacro_args, &options.xacro_args);
-        let packages = packages::PackageIndex::new(&options.package_paths);
+        let packages = packages::PackageIndex::new(&package_roots(&task, task_path, options)?);
         let robots = task.robots().map_err(|(field, message)| Error::TaskField {
             path: task_path.into(),
             field,

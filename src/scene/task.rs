@@ -40,6 +40,9 @@ pub struct TaskFile {
     /// Arguments of a xacro robot (`arm_id = "panda"`).
     #[serde(default)]
     pub xacro_args: BTreeMap<String, String>,
+    /// Folders searched for `package://` and `$(find)` (one, or a list), relative to the
+    /// task file; searched before `--package-path` and `ROS_PACKAGE_PATH`.
+    pub package_path: Option<OneOrMany>,
     /// A MoveIt `joint_limits.yaml`, relative to the task file: velocity and acceleration
     /// limits for time costs and motion profiles.
     pub joint_limits: Option<std::path::PathBuf>,

@@ -78,6 +78,58 @@ fn xacro_workspace(f: &Fixture) -> PathBuf {
 const AXES: &str = "[[axis]]\njoint = \"j1\"\nstart = -180\nend = 180\nstep = 10\n\
     [[axis]]\njoint = \"j2\"\nstart = -180\nend = 180\nstep = 10\n";
 
+/// `package_path` in the task, relative to it: info, compute, plan and render need no flag,
+/// and a folder that is not there is refused as the task's field.
+#[test]
+fn a_task_s_package_path_needs_no_flag() {
+    let f = Fixture::new();
+    let task = xacro_workspace(&f);
+    let text = std::fs::read_to_string(&task).unwrap();
+    let with_path = f.write(
+        "with_path.toml",
+        &format!("package_path = [\"ws\"]\n{text}"),
+    );
+    let npz = f.path("with_path.npz");
+    run_ok(&["info", s(&with_path)]);
+    run_ok(&["compute", s(&with_path), "--out", s(&npz), "--quiet"]);
+    let out = f.path("path.csv");
+    run_ok(&[
+        "plan",
+        s(&with_path),
+        "--cspace",
+        s(&npz),
+        "--start=-90,0",
+        "--goal=90,0",
+        "--out",
+        s(&out),
+    ]);
+    run_ok(&["verify", s(&with_path), s(&out)]);
+    let picture = f.path("scene.png");
+    run_ok(&[
+        "render",
+        "scene",
+        s(&with_path),
+        "--config=0,0",
+        "--out",
+        s(&picture),
+    ]);
+    assert!(std::fs::metadata(&picture).unwrap().len() > 1000);
+    // Without it, and without the flag, the package is not found.
+    let err = run_err(&["info", s(&task)]);
+    assert!(err.contains("my_robot"), "{err}");
+    for (field, value) in [
+        ("package_path[2]", "[\"ws\", \"nowhere\"]"),
+        ("package_path", "\"nowhere\""),
+    ] {
+        let bad = f.write("bad.toml", &format!("package_path = {value}\n{text}"));
+        let err = run_err(&["info", s(&bad)]);
+        assert!(
+            err.contains(&format!("field `{field}`")) && err.contains("not a folder"),
+            "{err}"
+        );
+    }
+}
+
 #[test]
 fn a_xacro_robot_in_a_package_equals_the_same_robot_written_as_urdf() {
     let f = Fixture::new();

@@ -54,6 +54,35 @@ impl Cost {
         }
     }
 
+    /// The secondary cost of a step, which breaks ties: for time, the move's Euclidean
+    /// length with each axis in seconds at its speed, so that of two paths of one time the
+    /// one that moves the joints less wins (a move of an axis that does not set the step's
+    /// time is otherwise free, and a plan may swing it out and back); none for length.
+    fn tie_step(&self, moves: &[i8]) -> f64 {
+        match self {
+            Cost::Time { steps, speeds } => moves
+                .iter()
+                .zip(steps.iter().zip(speeds))
+                .map(|(&m, (s, v))| (f64::from(m) * s / v).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+            Cost::Euclidean { .. } => 0.0,
+        }
+    }
+
+    /// A lower bound on the secondary cost between two cells `d` steps apart per axis.
+    fn tie_estimate(&self, d: &[usize]) -> f64 {
+        match self {
+            Cost::Time { steps, speeds } => d
+                .iter()
+                .zip(steps.iter().zip(speeds))
+                .map(|(&n, (s, v))| (n as f64 * s / v).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+            Cost::Euclidean { .. } => 0.0,
+        }
+    }
+
     /// A lower bound on the cost between two cells `d` steps apart per axis (absolute,
     /// shortest way round for wrapping axes).
     fn estimate(&self, d: &[usize]) -> f64 {
@@ -109,6 +138,8 @@ pub enum PlanStatus {
 #[derive(PartialEq)]
 struct Open {
     f: f64,
+    /// The secondary cost's estimate through the cell ([`Cost::tie_step`]).
+    tie: f64,
     cell: usize,
 }
 
@@ -116,10 +147,12 @@ impl Eq for Open {}
 
 impl Ord for Open {
     fn cmp(&self, other: &Self) -> Ordering {
-        // Smallest f first; ties by cell index, so the search is deterministic.
+        // Smallest f first, then the smallest secondary cost; ties by cell index, so the
+        // search is deterministic.
         other
             .f
             .total_cmp(&self.f)
+            .then_with(|| other.tie.total_cmp(&self.tie))
             .then_with(|| other.cell.cmp(&self.cell))
     }
 }
@@ -213,8 +246,9 @@ pub fn search_bytes(cells: usize, n: usize, neighbourhood: Neighbourhood) -> u64
     let cells = cells as u64;
     let parent = Parents::width(moves) as u64;
     let move_table = (moves as u64).saturating_mul(n as u64 + 8 + 24);
+    // Per cell: the cost and the secondary cost so far (4 bytes each), the parent.
     cells
-        .saturating_mul(4 + parent)
+        .saturating_mul(8 + parent)
         .saturating_add(cells.div_ceil(8))
         .saturating_add(cells / 8 * std::mem::size_of::<Open>() as u64)
         .saturating_add(move_table)
@@ -287,7 +321,12 @@ impl Parents {
     }
 }
 
-/// A* from `start` to `goal` (per-axis indices), within `limits`.
+/// How far apart (relative) two costs so far may be and still count as one: f32 sums of the
+/// same steps in another order.
+const TIE_TOLERANCE: f32 = 1e-6;
+
+/// A* from `start` to `goal` (per-axis indices), within `limits`. Of paths of one cost, the
+/// one of least secondary cost ([`Cost::tie_step`]) is taken.
 ///
 /// Long because the search is one loop (pop, goal test, neighbours under the corner rule,
 /// push) over arrays it keeps local, the hot path of every grid plan.
@@ -317,6 +356,7 @@ pub fn astar(
     let clock = std::time::Instant::now();
     let moves = offsets(n, neighbourhood);
     let step_costs: Vec<f64> = moves.iter().map(|d| cost.step(d)).collect();
+    let tie_costs: Vec<f64> = moves.iter().map(|d| cost.tie_step(d)).collect();
     let distance = |index: &[usize]| -> Vec<usize> {
         index
             .iter()
@@ -326,13 +366,16 @@ pub fn astar(
             .collect()
     };
     let mut g = Costs::new(cells);
+    let mut g_tie = Costs::new(cells);
     let mut parent = Parents::new(cells, moves.len());
     let mut closed = vec![0u64; cells.div_ceil(64)];
     let (start_flat, goal_flat) = (grid.shape.flat(start), grid.shape.flat(goal));
     g.set(start_flat, 0.0);
+    g_tie.set(start_flat, 0.0);
     let mut open = BinaryHeap::new();
     open.push(Open {
         f: cost.estimate(&distance(start)),
+        tie: cost.tie_estimate(&distance(start)),
         cell: start_flat,
     });
     let mut expanded = 0;
@@ -386,11 +429,21 @@ pub fn astar(
             }
             let next_flat = grid.shape.flat(&next);
             let candidate = g.get(cell) + step_costs[m] as f32;
-            if candidate < g.get(next_flat) {
+            let candidate_tie = g_tie.get(cell) + tie_costs[m] as f32;
+            let known = g.get(next_flat);
+            // Costs summed in another order differ in their last bits: within TIE_TOLERANCE
+            // of each other they are one time, and the secondary cost decides.
+            let better = candidate < known * (1.0 - TIE_TOLERANCE)
+                || (candidate <= known * (1.0 + TIE_TOLERANCE)
+                    && candidate_tie < g_tie.get(next_flat));
+            if better {
                 g.set(next_flat, candidate);
+                g_tie.set(next_flat, candidate_tie);
                 parent.set(next_flat, m);
+                let to_goal = distance(&next);
                 open.push(Open {
-                    f: f64::from(candidate) + cost.estimate(&distance(&next)),
+                    f: f64::from(candidate) + cost.estimate(&to_goal),
+                    tie: f64::from(candidate_tie) + cost.tie_estimate(&to_goal),
                     cell: next_flat,
                 });
             }

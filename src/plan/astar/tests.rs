@@ -190,6 +190,49 @@ fn two_plus_two_fails_where_the_full_search_succeeds() {
     assert_eq!((path.len(), cost), (9, 8.0));
 }
 
+/// The time cost lets axes that do not set a step's time move for free; ties in time go to
+/// the shorter motion, so no axis moves without need (a Kinova plan once swung joints 2 and
+/// 3 out to their limits and back). An obstacle makes the detour tempting: the way round it
+/// on axis 0 alone takes as long as a way through axes 1 and 2.
+#[test]
+fn ties_in_time_go_to_the_shorter_motion() {
+    let shape = [9, 9, 9];
+    let mut cells = vec![0u8; 729];
+    // A wall across axis 0 at 4, open only where axis 1 is 8 or axis 2 is 0.
+    for a1 in 0..9 {
+        for a2 in 0..9 {
+            if a1 != 8 && a2 != 0 {
+                cells[(4 * 9 + a1) * 9 + a2] = 1;
+            }
+        }
+    }
+    let g = grid(&shape, &[false; 3], &cells);
+    // Axis 0 is slow: each of its steps takes 4 s, the others' 1 s.
+    let cost = Cost::Time {
+        steps: vec![1.0; 3],
+        speeds: vec![0.25, 1.0, 1.0],
+    };
+    let (start, goal) = ([0, 4, 0], [8, 4, 0]);
+    let PlanStatus::Found {
+        path, cost: time, ..
+    } = astar(
+        &g,
+        &start,
+        &goal,
+        Neighbourhood::Full,
+        &cost,
+        Limits::default(),
+    )
+    else {
+        panic!("a path along axis 0 is open at axis 2 = 0");
+    };
+    assert_eq!(time, 32.0);
+    assert!(
+        path.iter().all(|p| p[1] == 4 && p[2] == 0),
+        "axes 1 and 2 moved without need: {path:?}"
+    );
+}
+
 #[test]
 fn the_limit_is_reported() {
     let g = grid(&[50, 50], &[false, false], &[0; 2500]);
