@@ -116,6 +116,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => None,
     };
     let method = args.method.method()?;
+    super::warn_colliding_states(&scene, method);
     if args.paper_literal && method != Method::PointCloud {
         anyhow::bail!("--paper-literal is a variant of the point-cloud method's CheckLap");
     }

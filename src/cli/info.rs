@@ -45,9 +45,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let description = crate::scene::describe::SceneDescription::of(&scene);
         println!("{}", serde_json::to_string(&description)?);
     } else {
-        print_task(&*args.scene.load(&args.file)?);
+        let scene = args.scene.load(&args.file)?;
+        print_task(&scene);
+        print_named_states(&scene);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The SRDF's named states, each checked by the exact surfaces: MoveIt users take them as
+/// starts, and one in collision is a plan that cannot begin.
+fn print_named_states(scene: &std::sync::Arc<Scene>) {
+    if scene.named_states().is_empty() {
+        return;
+    }
+    let oracle = crate::collision::Oracle::new(scene.clone(), crate::verify::DEFAULT_METHOD);
+    println!("SRDF named states (checked by the exact surfaces, the checked pairs):");
+    for (name, verdict) in oracle.check_named_states() {
+        println!("  {name:<14} {}", super::state_verdict(&verdict));
+    }
 }
 
 fn print_axes<'a>(axes: impl Iterator<Item = &'a crate::scene::GridAxis>) {

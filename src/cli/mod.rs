@@ -167,6 +167,35 @@ fn flag(setting: Setting) -> String {
 }
 
 /// Says on stderr which SRDF entries were skipped for naming links the robot lacks.
+/// A named state's check as `info` and the warnings say it.
+fn state_verdict(verdict: &crate::collision::StateVerdict) -> String {
+    use crate::collision::StateVerdict;
+    match verdict {
+        StateVerdict::Free => "free".into(),
+        StateVerdict::Colliding(pairs) => {
+            let pairs: Vec<String> = pairs.iter().map(ToString::to_string).collect();
+            format!("IN COLLISION: {}", pairs.join(", "))
+        }
+        StateVerdict::UnknownJoints(joints) => format!(
+            "not checked: it names joints the robot lacks ({})",
+            joints.join(", ")
+        ),
+    }
+}
+
+/// Warns of each SRDF named state in collision, by `method`.
+fn warn_colliding_states(scene: &std::sync::Arc<crate::scene::Scene>, method: crate::Method) {
+    if scene.named_states().is_empty() {
+        return;
+    }
+    let oracle = crate::collision::Oracle::new(scene.clone(), method);
+    for (name, verdict) in oracle.check_named_states() {
+        if let crate::collision::StateVerdict::Colliding(_) = verdict {
+            eprintln!("warning: SRDF state `{name}`: {}", state_verdict(&verdict));
+        }
+    }
+}
+
 fn warn_skipped_srdf(scene: &crate::scene::Scene) {
     let skipped = &scene.srdf().skipped;
     if !skipped.is_empty() {

@@ -17,10 +17,12 @@ pub struct Args {
     /// The C-space file computed for it (grid planners).
     #[arg(long)]
     cspace: Option<PathBuf>,
-    /// Start configuration (task units; on the grid for the grid planners).
+    /// Start configuration (task units; on the grid for the grid planners), or the name of
+    /// a named state of the task's SRDF (`home`).
     #[arg(long, allow_hyphen_values = true)]
     start: String,
-    /// Goal configuration (task units; on the grid for the grid planners). Given again, a
+    /// Goal configuration (task units; on the grid for the grid planners), or a named
+    /// state's name. Given again, a
     /// goal set for the continuous planners: the path ends at whichever goal they reach.
     #[arg(long, allow_hyphen_values = true, required = true)]
     goal: Vec<String>,
@@ -150,7 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ],
         &inputs,
     )?;
-    let request = request(&args, scene.axes().len())?;
+    let request = request(&args, &scene)?;
     let unread: Vec<String> = request
         .unread(args.cspace.is_some())
         .iter()
@@ -186,19 +188,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// The request the flags make; the library checks it.
-fn request(args: &Args, axes: usize) -> anyhow::Result<PlanRequest> {
+fn request(args: &Args, scene: &Scene) -> anyhow::Result<PlanRequest> {
+    let axes = scene.axes().len();
+    // A configuration, or the name of one of the SRDF's named states.
+    let config = |text: &str, flag: &str| -> anyhow::Result<Vec<f64>> {
+        let named = !text.is_empty()
+            && text
+                .chars()
+                .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+            && text.parse::<f64>().is_err();
+        Ok(if named {
+            scene.state_config(text, flag)?
+        } else {
+            parse_config(text, flag)?
+        })
+    };
     let per_axis = |text: &Option<String>, what: &str| {
         text.as_deref()
             .map(|t| super::per_axis(t, what, axes))
             .transpose()
     };
     Ok(PlanRequest {
-        start: parse_config(&args.start, "--start")?,
-        goal: parse_config(&args.goal[0], "--goal")?,
+        start: config(&args.start, "--start")?,
+        goal: config(&args.goal[0], "--goal")?,
         more_goals: args.goal[1..]
             .iter()
-            .map(|g| parse_config(g, "--goal"))
-            .collect::<Result<_, _>>()?,
+            .map(|g| config(g, "--goal"))
+            .collect::<anyhow::Result<_>>()?,
         planner: args.planner,
         method: args.method.given()?,
         order: args

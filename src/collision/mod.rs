@@ -15,7 +15,7 @@ mod surface;
 
 pub(crate) use fast::Known;
 pub use fast::{FastEngine, PairFactor, Stats, Work};
-pub use oracle::{Oracle, OracleIdentity, Oracles, MOTION_FLOOR};
+pub use oracle::{Oracle, OracleIdentity, Oracles, StateVerdict, MOTION_FLOOR};
 pub use reference::{ReferenceEngine, Variant};
 pub use surface::{body_triangles, SurfaceReference};
 

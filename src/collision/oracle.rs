@@ -39,6 +39,17 @@ macro_rules! with_engine {
     };
 }
 
+/// What checking an SRDF named state found ([`Oracle::check_named_states`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum StateVerdict {
+    /// No checked pair within the safe distance.
+    Free,
+    /// These pairs are within it.
+    Colliding(Vec<crate::scene::PairName>),
+    /// The state names joints the robot lacks (an SRDF for a larger robot).
+    UnknownJoints(Vec<String>),
+}
+
 /// A scene's exact answers by one method. Cheap to share between threads (`Sync`); build it
 /// once per scene and method, since building samples the trees.
 ///
@@ -197,6 +208,38 @@ impl Oracle {
     pub fn blocking(&self, config: &[f64]) -> Vec<usize> {
         (0..self.scene().pairs().len())
             .filter(|&p| self.pair_within(p, config))
+            .collect()
+    }
+
+    /// The pairs within the safe distance at the joint values `q` (internal units, every
+    /// joint, mimics applied: [`Scene::state_joint_values`]), decided as
+    /// [`Oracle::pair_within`] decides them. Only the scene's checked pairs are asked: pairs
+    /// that no axis moves apart are not, though `q` may move them.
+    pub fn blocking_at_joints(&self, q: &[f64]) -> Vec<usize> {
+        (0..self.scene().pairs().len())
+            .filter(|&p| with_engine!(self, e => e.pair_collides_at(p, q)))
+            .collect()
+    }
+
+    /// Each of the SRDF's named states ([`Scene::named_states`]) checked: free, in collision
+    /// (with the pairs), or not checkable (joints the robot lacks).
+    pub fn check_named_states(&self) -> Vec<(String, StateVerdict)> {
+        let scene = self.scene();
+        scene
+            .named_states()
+            .iter()
+            .map(|state| {
+                let verdict = match scene.state_joint_values(state) {
+                    Err(unknown) => StateVerdict::UnknownJoints(unknown),
+                    Ok(q) => match self.blocking_at_joints(&q) {
+                        pairs if pairs.is_empty() => StateVerdict::Free,
+                        pairs => StateVerdict::Colliding(
+                            pairs.into_iter().map(|p| scene.pair_name(p)).collect(),
+                        ),
+                    },
+                };
+                (state.name.clone(), verdict)
+            })
             .collect()
     }
 

@@ -789,6 +789,83 @@ impl Scene {
         poses
     }
 
+    /// The SRDF's named states (`<group_state>`), composed robots' with their prefix.
+    pub fn named_states(&self) -> &[srdf::NamedState] {
+        &self.srdf.states
+    }
+
+    /// The joint values (internal units, every joint, mimics applied) of a named state: the
+    /// task's held values with the state's joints set. `Err`: the joints it names that the
+    /// robot lacks.
+    pub fn state_joint_values(
+        &self,
+        state: &srdf::NamedState,
+    ) -> std::result::Result<Vec<f64>, Vec<String>> {
+        let mut q = self.base_joint_values.clone();
+        let mut unknown = Vec::new();
+        for (joint, value) in &state.joints {
+            match self.tree.joint_index(joint) {
+                Some(j) => q[j] = *value,
+                None => unknown.push(joint.clone()),
+            }
+        }
+        if !unknown.is_empty() {
+            return Err(unknown);
+        }
+        self.tree.apply_mimics(&mut q);
+        Ok(q)
+    }
+
+    /// The named state `name` as a configuration of the axes (task units), for a start or a
+    /// goal. Refused when no state has that name, when it gives an axis's joint no value,
+    /// names a joint the robot lacks, or sets a joint the task holds to another value (the
+    /// C-space is computed with it held).
+    pub fn state_config(&self, name: &str, location: &str) -> Result<Vec<f64>> {
+        let err = |message: String| Error::Config {
+            location: location.into(),
+            message,
+        };
+        let names: Vec<&str> = self.srdf.states.iter().map(|s| s.name.as_str()).collect();
+        let Some(state) = self.srdf.states.iter().find(|s| s.name == name) else {
+            return Err(err(if names.is_empty() {
+                format!("`{name}` is neither a configuration nor a named state: the task's SRDF has none")
+            } else {
+                format!(
+                    "`{name}` is neither a configuration nor a named state of the SRDF ({})",
+                    names.join(", ")
+                )
+            }));
+        };
+        let q = self.state_joint_values(state).map_err(|unknown| {
+            err(format!(
+                "state `{name}` names joints the robot lacks: {}",
+                unknown.join(", ")
+            ))
+        })?;
+        let mut config = Vec::with_capacity(self.axes.len());
+        for (axis, &j) in self.axes.iter().zip(&self.axis_joints) {
+            if !state.joints.iter().any(|(joint, _)| *joint == axis.joint) {
+                return Err(err(format!(
+                    "state `{name}` gives axis {} no value",
+                    axis.joint
+                )));
+            }
+            config.push(axis.unit.from_internal(q[j]));
+        }
+        for (joint, value) in &state.joints {
+            let j = self.tree.joint_index(joint).expect("checked above");
+            if !self.axis_joints.contains(&j) && (self.base_joint_values[j] - value).abs() > 1e-9 {
+                return Err(err(format!(
+                    "state `{name}` sets {joint} = {value}, which the task holds at {}: put \
+                     it on an axis, or hold it there in [joints]",
+                    self.base_joint_values[j]
+                )));
+            }
+        }
+        self.check_config(&config, location)?;
+        Ok(config)
+    }
+
     /// Checks a configuration given by a user: one finite value per axis, within the joint's
     /// limits. `location` names where it came from.
     pub fn check_config(&self, config: &[f64], location: &str) -> Result<()> {

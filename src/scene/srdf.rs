@@ -1,8 +1,9 @@
 //! SRDF files the MoveIt way: `<disable_collisions>`, `<disable_default_collisions>` with
 //! `<enable_collisions>` exceptions, and `<virtual_joint>` (accepted: the robot's root stays
-//! where the URDF puts it, which is what a fixed virtual joint to `world` means). Elements
-//! that do not bear on collision (groups, states, end effectors, passive joints) are counted
-//! by name for `info`. An SRDF may itself be xacro.
+//! where the URDF puts it, which is what a fixed virtual joint to `world` means), and the
+//! named `<group_state>`s, which MoveIt users take as starts and which are checked for
+//! collision. Elements that do not bear on collision (groups, end effectors, passive joints)
+//! are counted by name for `info`. An SRDF may itself be xacro.
 
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -24,6 +25,19 @@ pub struct Srdf {
     /// Entries naming links the robot lacks, skipped (as MoveIt skips them, with a
     /// warning): an SRDF for a whole robot read for part of it, each as its element shows.
     pub skipped: Vec<String>,
+    /// `<group_state>` entries, in file order.
+    pub states: Vec<NamedState>,
+}
+
+/// A `<group_state name group>`: joint values (radians or metres, as the URDF's) by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedState {
+    /// Its name (`home`).
+    pub name: String,
+    /// The group it is a state of.
+    pub group: String,
+    /// `(joint, value)` in file order.
+    pub joints: Vec<(String, f64)>,
 }
 
 impl Srdf {
@@ -33,6 +47,7 @@ impl Srdf {
         self.default_disabled.extend(other.default_disabled);
         self.enabled.extend(other.enabled);
         self.virtual_joints.extend(other.virtual_joints);
+        self.states.extend(other.states);
         for (k, n) in other.ignored {
             *self.ignored.entry(k).or_default() += n;
         }
@@ -90,6 +105,9 @@ impl Srdf {
         for [_, _, child] in &mut self.virtual_joints {
             p(child);
         }
+        for state in &mut self.states {
+            state.joints.iter_mut().for_each(|(joint, _)| p(joint));
+        }
         self
     }
 
@@ -139,6 +157,33 @@ pub fn parse(text: &str, path: &Path) -> Result<Srdf> {
                 srdf.virtual_joints
                     .push([attr("name")?, attr("type")?, attr("child_link")?])
             }
+            "group_state" => {
+                let mut joints = Vec::new();
+                for j in n.children().filter(|c| c.has_tag_name("joint")) {
+                    let line = doc.text_pos_at(j.range().start).row;
+                    let (Some(joint), Some(value)) = (j.attribute("name"), j.attribute("value"))
+                    else {
+                        return Err(bad(format!(
+                            "line {line}: a <joint> of <group_state> without `name` or `value`"
+                        )));
+                    };
+                    // A joint of several values (planar, floating) is no joint an axis
+                    // drives: such a state is kept, that joint left out.
+                    let values: Vec<&str> = value.split_whitespace().collect();
+                    if values.len() != 1 {
+                        continue;
+                    }
+                    let value: f64 = values[0].parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(
+                        || bad(format!("line {line}: joint `{joint}` value `{value}` is not a finite number")),
+                    )?;
+                    joints.push((joint.to_string(), value));
+                }
+                srdf.states.push(NamedState {
+                    name: attr("name")?,
+                    group: attr("group")?,
+                    joints,
+                });
+            }
             other => *srdf.ignored.entry(other.to_string()).or_default() += 1,
         }
     }
@@ -164,6 +209,35 @@ mod tests {
         assert!(!s.disables("c_sc", "a"), "enabled again");
         assert!(!s.disables("a", "d"));
         assert_eq!(s.ignored.get("group"), Some(&1));
+        assert!(s.states.is_empty());
+        let states = parse(
+            r#"<robot name="r">
+            <group_state name="home" group="arm">
+                <joint name="j1" value="0.5"/><joint name="base" value="0 0 0"/>
+            </group_state>
+            </robot>"#,
+            Path::new("r.srdf"),
+        )
+        .unwrap()
+        .prefixed("left_");
+        assert_eq!(
+            states.states,
+            vec![NamedState {
+                name: "home".into(),
+                group: "arm".into(),
+                joints: vec![("left_j1".into(), 0.5)],
+            }]
+        );
+        let e = parse(
+            r#"<robot><group_state name="x" group="a"><joint name="j" value="nan"/></group_state></robot>"#,
+            Path::new("r.srdf"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("line 1") && e.contains("not a finite number"),
+            "{e}"
+        );
         assert_eq!(s.virtual_joints.len(), 1);
         let e = parse(
             "<robot><disable_default_collisions/></robot>",

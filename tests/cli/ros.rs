@@ -130,6 +130,145 @@ fn a_task_s_package_path_needs_no_flag() {
     }
 }
 
+/// The SRDF's named states are checked: `info` names the one in collision and its pairs,
+/// `compute` warns of it, and `plan` takes a state's name as its start or goal.
+#[test]
+fn named_states_are_checked_and_plan_takes_them() {
+    let f = Fixture::new();
+    let task = xacro_workspace(&f);
+    f.write(
+        "arm.srdf",
+        r#"<robot name="arm">
+  <group name="arm"><joint name="j1"/><joint name="j2"/></group>
+  <group_state name="reach" group="arm"><joint name="j1" value="0"/><joint name="j2" value="0"/></group_state>
+  <group_state name="clear" group="arm"><joint name="j1" value="1.5707963"/><joint name="j2" value="0"/></group_state>
+  <group_state name="aside" group="arm"><joint name="j1" value="-1.5707963"/><joint name="j2" value="0"/></group_state>
+  <group_state name="gripper" group="hand"><joint name="finger" value="0.01"/></group_state>
+</robot>
+"#,
+    );
+    let text = std::fs::read_to_string(&task).unwrap();
+    let with_states = f.write(
+        "states.toml",
+        &format!("package_path = \"ws\"\n{text}\n[collision]\nsrdf = \"arm.srdf\"\n"),
+    );
+    let said = run_ok(&["info", s(&with_states)]);
+    let line = |name: &str| {
+        said.lines()
+            .find(|l| l.trim_start().starts_with(name))
+            .unwrap_or_else(|| panic!("{said}"))
+            .to_string()
+    };
+    assert!(
+        line("reach").contains("IN COLLISION") && line("reach").contains("post"),
+        "{said}"
+    );
+    assert!(line("clear").ends_with("free"), "{said}");
+    assert!(line("gripper").contains("lacks (finger)"), "{said}");
+    let npz = f.path("states.npz");
+    let (_, warned) = run_ok_stderr(&["compute", s(&with_states), "--out", s(&npz), "--quiet"]);
+    assert!(
+        warned.contains("SRDF state `reach`: IN COLLISION"),
+        "{warned}"
+    );
+    let out = f.path("from_state.csv");
+    run_ok(&[
+        "plan",
+        s(&with_states),
+        "--planner",
+        "rrt-connect",
+        "--start",
+        "clear",
+        "--goal",
+        "aside",
+        "--out",
+        s(&out),
+    ]);
+    let first = std::fs::read_to_string(&out).unwrap();
+    let first = first.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert!(first.starts_with("time,j1,j2"), "{first}");
+    for (start, said) in [
+        ("reach", "in collision"),
+        (
+            "nowhere",
+            "neither a configuration nor a named state of the SRDF (reach, clear, aside, gripper)",
+        ),
+        ("gripper", "names joints the robot lacks"),
+    ] {
+        let err = run_err(&[
+            "plan",
+            s(&with_states),
+            "--planner",
+            "rrt-connect",
+            "--start",
+            start,
+            "--goal",
+            "aside",
+        ]);
+        assert!(err.contains(said), "{start}: {err}");
+    }
+}
+
+/// The real UR5 with its MoveIt SRDF and one more state that folds the forearm into the
+/// base: `info` says its `home` and `up` are free and names the pairs of the folded one.
+#[test]
+fn the_ur5_s_folded_state_is_named_in_collision() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    let f = Fixture::new();
+    let xacro = robots.join("ur_description/urdf/ur5.xacro");
+    let srdf = std::fs::read_to_string(robots.join("ur5_moveit_config/config/ur5.srdf")).unwrap();
+    let folded = srdf.replace(
+        "</robot>",
+        "<group_state name=\"folded\" group=\"manipulator\"><joint name=\"shoulder_pan_joint\" value=\"0\"/>\
+         <joint name=\"shoulder_lift_joint\" value=\"0\"/><joint name=\"elbow_joint\" value=\"2.967\"/></group_state></robot>",
+    );
+    let srdf = f.write("ur5.srdf", &folded);
+    let axes = "[[axis]]\njoint = \"shoulder_pan_joint\"\nstep = 10\n\
+        [[axis]]\njoint = \"shoulder_lift_joint\"\nstart = -180\nend = 0\nstep = 10\n\
+        [[axis]]\njoint = \"elbow_joint\"\nstep = 10\n";
+    let task = f.write(
+        "task.toml",
+        &format!(
+            "robot = \"{}\"\npackage_path = \"{}\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n\
+             {axes}[collision]\nsrdf = \"{}\"\n",
+            s(&xacro),
+            s(&robots),
+            s(&srdf)
+        ),
+    );
+    let info = run_ok(&["info", s(&task)]);
+    let state = |name: &str| {
+        info.lines()
+            .find(|l| l.trim_start().starts_with(&format!("{name} ")))
+            .unwrap_or_else(|| panic!("{info}"))
+            .to_string()
+    };
+    assert!(state("home").ends_with("free"), "{info}");
+    assert!(state("up").ends_with("free"), "{info}");
+    assert!(
+        state("folded").contains("IN COLLISION")
+            && state("folded").contains("forearm_link--base_link_inertia"),
+        "{info}"
+    );
+    // `up` holds wrist 1 at -90 degrees, which this task holds at 0: not a start here.
+    let err = run_err(&[
+        "plan",
+        s(&task),
+        "--planner",
+        "prm",
+        "--start",
+        "up",
+        "--goal",
+        "home",
+    ]);
+    assert!(
+        err.contains("wrist_1_joint") && err.contains("which the task holds at"),
+        "{err}"
+    );
+}
+
 #[test]
 fn a_xacro_robot_in_a_package_equals_the_same_robot_written_as_urdf() {
     let f = Fixture::new();
