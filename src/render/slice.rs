@@ -197,6 +197,54 @@ fn project(section: &Section, axes: &[GridAxis], c: &[f64]) -> (f64, f64) {
     (on(section.axes[0]), on(section.axes[1]))
 }
 
+/// The path's moves as runs of points on the section, each axis's value in its grid's
+/// range: every move the short way round on a circular axis, cut into `pieces` steps, and a
+/// run ended where a step crosses a circular axis's seam, so that no line joins a seam's two
+/// sides across the section (a move from -175 to 175 degrees is the 10 degrees through
+/// 180, not 350 degrees back across everything in between).
+fn path_runs(
+    section_axes: &[usize],
+    axes: &[GridAxis],
+    path: &[Vec<f64>],
+    pieces: usize,
+) -> Vec<Vec<(f64, f64)>> {
+    let (ax, ay) = (&axes[section_axes[0]], &axes[section_axes[1]]);
+    let short = |a: &GridAxis, d: f64| match a.period() {
+        Some(p) => (d + p / 2.0).rem_euclid(p) - p / 2.0,
+        None => d,
+    };
+    let into = |a: &GridAxis, v: f64| match a.period() {
+        Some(p) => a.start + (v - a.start).rem_euclid(p),
+        None => v,
+    };
+    let half = |a: &GridAxis| a.count as f64 * a.step / 2.0;
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let on = |c: &[f64]| (into(ax, c[section_axes[0]]), into(ay, c[section_axes[1]]));
+    for (k, c) in path.iter().enumerate() {
+        let (x, y) = on(c);
+        if k == 0 {
+            run.push((x, y));
+            continue;
+        }
+        let (x0, y0) = on(&path[k - 1]);
+        let (dx, dy) = (short(ax, x - x0), short(ay, y - y0));
+        for piece in 1..=pieces {
+            let f = piece as f64 / pieces as f64;
+            let p = (into(ax, x0 + dx * f), into(ay, y0 + dy * f));
+            if let Some(&q) = run.last() {
+                if (p.0 - q.0).abs() > half(ax) || (p.1 - q.1).abs() > half(ay) {
+                    runs.push(std::mem::take(&mut run));
+                }
+            }
+            run.push(p);
+        }
+    }
+    runs.push(run);
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
 impl Slice<'_> {
     fn rectangular_plot<DB: DrawingBackend>(
         &self,
@@ -261,19 +309,7 @@ impl Slice<'_> {
             .map(|c| project(self.section, self.axes, c))
             .collect();
         // A move across a circular axis's seam leaves one side and enters the other.
-        let seam = |a: &GridAxis, d: f64| a.wraps && d.abs() > a.count as f64 * a.step / 2.0;
-        let mut run: Vec<(f64, f64)> = Vec::new();
-        let mut runs = Vec::new();
-        for &p in &path {
-            if let Some(&q) = run.last() {
-                if seam(ax, p.0 - q.0) || seam(ay, p.1 - q.1) {
-                    runs.push(std::mem::take(&mut run));
-                }
-            }
-            run.push(p);
-        }
-        runs.push(run);
-        for run in runs {
+        for run in path_runs(&self.section.axes, self.axes, &self.options.path, 64) {
             chart
                 .draw_series(LineSeries::new(run, BLACK.stroke_width(3)))
                 .map_err(draw_error)?;
@@ -399,32 +435,23 @@ impl Slice<'_> {
             (20, h as i32 - 24),
         )
         .map_err(draw_error)?;
-        // The path, each move the short way round, cut into pieces of a degree or less.
-        let path = &self.options.path;
-        let mut pixels = Vec::new();
-        for (k, c) in path.iter().enumerate() {
-            let (t, v) = project(self.section, self.axes, c);
-            if k == 0 {
-                pixels.push(point(angle(t), v));
-                continue;
-            }
-            let (t0, v0) = project(self.section, self.axes, &path[k - 1]);
-            let mut dt = angle(t) - angle(t0);
-            if ax.wraps {
-                dt = (dt + 180.0).rem_euclid(360.0) - 180.0;
-            }
-            let pieces = (dt.abs().ceil() as usize).max(1);
-            for p in 1..=pieces {
-                let f = p as f64 / pieces as f64;
-                pixels.push(point(angle(t0) + dt * f, v0 + (v - v0) * f));
-            }
-        }
-        if let (Some(&s), Some(&g)) = (pixels.first(), pixels.last()) {
+        // The path as arcs: each move the short way round on both axes, in pieces of at most
+        // a degree of a full turn, split where it crosses the radial axis's seam (the inner
+        // ring to the outer) or the angle's.
+        let runs = path_runs(&self.section.axes, self.axes, &self.options.path, 360);
+        for run in &runs {
+            let pixels: Vec<(i32, i32)> = run.iter().map(|&(t, v)| point(angle(t), v)).collect();
             area.draw(&PathElement::new(pixels, BLACK.stroke_width(3)))
                 .map_err(draw_error)?;
-            area.draw(&Circle::new(s, 8, GREEN.filled()))
+        }
+        let ends = (
+            runs.first().and_then(|r| r.first()),
+            runs.last().and_then(|r| r.last()),
+        );
+        if let (Some(&(t0, v0)), Some(&(t1, v1))) = ends {
+            area.draw(&Circle::new(point(angle(t0), v0), 8, GREEN.filled()))
                 .map_err(draw_error)?;
-            area.draw(&Cross::new(g, 8, RED.stroke_width(4)))
+            area.draw(&Cross::new(point(angle(t1), v1), 8, RED.stroke_width(4)))
                 .map_err(draw_error)?;
         }
         Ok(())
@@ -492,4 +519,37 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
             .map_err(draw_error)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Unit;
+
+    fn circular(joint: &str) -> GridAxis {
+        let axis = GridAxis::new(joint, Unit::Degree, -180.0, 165.0, 15.0);
+        assert!(axis.wraps);
+        axis
+    }
+
+    /// A move across both circular axes' seams goes the short way and is split there: no
+    /// step of a run is longer than a piece of the move, and every point is in range.
+    #[test]
+    fn a_path_across_the_seams_is_split_there_not_drawn_across() {
+        let axes = [circular("a"), circular("b")];
+        let path = [vec![-170.0, -170.0], vec![170.0, 175.0]];
+        let runs = path_runs(&[0, 1], &axes, &path, 40);
+        assert!(runs.len() >= 2, "{runs:?}");
+        for run in &runs {
+            for w in run.windows(2) {
+                assert!((w[1].0 - w[0].0).abs() <= 0.5 + 1e-9, "{w:?}");
+                assert!((w[1].1 - w[0].1).abs() <= 0.375 + 1e-9, "{w:?}");
+            }
+            for p in run {
+                assert!((-180.0..180.0).contains(&p.0) && (-180.0..180.0).contains(&p.1));
+            }
+        }
+        let last = runs.last().unwrap().last().unwrap();
+        assert!((last.0 - 170.0).abs() < 1e-9 && (last.1 - 175.0).abs() < 1e-9);
+    }
 }
