@@ -9,6 +9,7 @@
 //! give the same bytes.
 
 mod coordination;
+mod legend;
 mod plots;
 mod raster;
 mod scene;
@@ -21,7 +22,7 @@ pub use coordination::{
 };
 pub use plots::{clearance_plot, profile_plot, trace_plot, ClearanceTrace};
 pub use scene::{render_scene, BodyStyle, ClosestPair, View};
-pub use slice::{render_slice, Placement, SliceOptions, SliceStyle};
+pub use slice::{render_slice, slice_layout, Placement, SliceLayout, SliceOptions, SliceStyle};
 pub use volume::{render_volume_sheet, VolumeOptions};
 
 use crate::{Error, Result};

@@ -1,8 +1,9 @@
 //! The scene's bodies at a configuration, as point clouds or lit surfaces seen from a few
 //! viewpoints (the paper's Figs. 4 and 15), with the closest pair and its distance marked.
 
+use super::legend::{distinct_colours, Legend, Mark};
 use super::raster::{shade, Camera, DepthCanvas, Viewport};
-use super::{colour, draw_error, text, Canvas, Format};
+use super::{draw_error, text, Canvas, Format};
 use crate::collision::{body_triangles, Oracle};
 use crate::scene::Scene;
 use crate::{Error, Result};
@@ -62,7 +63,6 @@ pub struct ClosestPair {
 }
 
 const TILE: (u32, u32) = (640, 520);
-const LEGEND_WIDTH: u32 = 230;
 
 /// How bodies are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -104,11 +104,17 @@ pub fn render_scene(
     let closest = closest_pair(oracle, config);
     let columns = views.len().clamp(1, 2) as u32;
     let rows = (views.len() as u32).div_ceil(columns).max(1);
-    let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
+    let colours = distinct_colours(scene.bodies().len());
+    let legend = legend(scene, config, closest.as_ref(), &colours, TILE.1 * rows);
+    let mut canvas = Canvas::new(
+        TILE.0 * columns + legend.width,
+        (TILE.1 * rows).max(legend.height),
+    );
     let bodies = PosedBodies {
         scene,
         poses: &poses,
         clouds: &clouds,
+        colours: &colours,
     };
     let viewports: Vec<(Camera, Viewport)> = {
         let mut depth = DepthCanvas::new(&mut canvas);
@@ -135,13 +141,7 @@ pub fn render_scene(
                 mark_closest(&root, pair, camera, view_port)?;
             }
         }
-        legend(
-            &root,
-            scene,
-            config,
-            closest.as_ref(),
-            (TILE.0 * columns) as i32 + 10,
-        )
+        legend.draw(&root, ((TILE.0 * columns) as i32, 0))
     })?;
     canvas.save(out)?;
     Ok(closest)
@@ -153,6 +153,8 @@ struct PosedBodies<'a> {
     scene: &'a Scene,
     poses: &'a [glam::DAffine3],
     clouds: &'a [Vec<DVec3>],
+    /// Each body's colour, all different.
+    colours: &'a [RGBColor],
 }
 
 impl PosedBodies<'_> {
@@ -198,7 +200,7 @@ impl PosedBodies<'_> {
                     };
                     depth.triangle(
                         [corner(t[0]), corner(t[1]), corner(t[2])],
-                        shade(colour(b), facing, light),
+                        shade(self.colours[b], facing, light),
                     );
                 }
             }
@@ -206,7 +208,7 @@ impl PosedBodies<'_> {
         }
         let radius = (view_port.scale() * scene.point_spacing() * 0.8).clamp(1.0, 3.0);
         for (b, cloud) in self.clouds.iter().enumerate() {
-            let base = colour(b);
+            let base = self.colours[b];
             for &p in cloud {
                 let (x, y, z) = camera.project(p);
                 // Nearer points brighter: depth read at a glance.
@@ -246,71 +248,66 @@ fn mark_closest<DB: DrawingBackend>(
         .collect();
     root.draw(&PathElement::new(px.clone(), RED.stroke_width(3)))
         .map_err(draw_error)?;
-    for p in px {
-        root.draw(&Circle::new(p, 6, RED.stroke_width(2)))
+    for p in &px {
+        root.draw(&Circle::new(*p, 6, RED.stroke_width(2)))
+            .map_err(draw_error)?;
+    }
+    // Each body of the pair named beside its point, on the side away from the other, so
+    // that a reader sees which bodies are meant without the legend.
+    for (k, name) in [&pair.a, &pair.b].into_iter().enumerate() {
+        let (p, q) = (px[k], px[1 - k]);
+        let width = super::legend::text_width(name, 13.0) as i32;
+        let x = if p.0 >= q.0 {
+            p.0 + 10
+        } else {
+            p.0 - 10 - width
+        };
+        let y = if p.1 >= q.1 { p.1 + 6 } else { p.1 - 20 };
+        root.draw_text(name, &text(13.0).color(&RED), (x, y))
             .map_err(draw_error)?;
     }
     Ok(())
 }
 
-/// The legend from `x0`: the bodies by colour, the configuration, and the closest pair.
-fn legend<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
+/// The legend: the bodies by colour, the configuration, and the closest pair, in as many
+/// columns as `height` needs (a humanoid has dozens of bodies).
+fn legend(
     scene: &Scene,
     config: &[f64],
     closest: Option<&ClosestPair>,
-    x0: i32,
-) -> Result<()> {
-    let mut y = 20;
-    root.draw_text("bodies", &text(15.0), (x0, y))
-        .map_err(draw_error)?;
-    y += 26;
-    for (b, body) in scene.bodies().iter().enumerate() {
-        root.draw(&Rectangle::new(
-            [(x0, y), (x0 + 16, y + 14)],
-            colour(b).filled(),
-        ))
-        .map_err(draw_error)?;
-        root.draw_text(
-            &format!("{} ({} points)", body.name, body.points.len()),
-            &text(13.0),
-            (x0 + 24, y),
-        )
-        .map_err(draw_error)?;
-        y += 20;
+    colours: &[RGBColor],
+    height: u32,
+) -> Legend {
+    let mut items: Vec<(Mark, String)> = scene
+        .bodies()
+        .iter()
+        .zip(colours)
+        .map(|(body, &c)| {
+            (
+                Mark::Swatch(c),
+                format!("{} ({} points)", body.name, body.points.len()),
+            )
+        })
+        .collect();
+    items.extend(
+        scene
+            .axes()
+            .iter()
+            .zip(config)
+            .map(|(a, v)| (Mark::Text, format!("{} = {v}", a.joint))),
+    );
+    if let Some(pair) = closest {
+        items.push((Mark::Line(RED), format!("closest: {}--{}", pair.a, pair.b)));
+        items.push((
+            Mark::Text,
+            format!(
+                "{:.2} mm (delta {} mm)",
+                pair.distance * 1e3,
+                scene.safe_distance() * 1e3
+            ),
+        ));
     }
-    y += 14;
-    for (a, v) in scene.axes().iter().zip(config) {
-        root.draw_text(&format!("{} = {v}", a.joint), &text(13.0), (x0, y))
-            .map_err(draw_error)?;
-        y += 18;
-    }
-    let Some(pair) = closest else {
-        return Ok(());
-    };
-    y += 14;
-    root.draw(&PathElement::new(
-        vec![(x0, y + 7), (x0 + 16, y + 7)],
-        RED.stroke_width(3),
-    ))
-    .map_err(draw_error)?;
-    root.draw_text(
-        &format!("closest: {}--{}", pair.a, pair.b),
-        &text(13.0),
-        (x0 + 24, y),
-    )
-    .map_err(draw_error)?;
-    root.draw_text(
-        &format!(
-            "{:.2} mm (delta {} mm)",
-            pair.distance * 1e3,
-            scene.safe_distance() * 1e3
-        ),
-        &text(13.0),
-        (x0 + 24, y + 18),
-    )
-    .map_err(draw_error)?;
-    Ok(())
+    Legend::new("bodies", items, height)
 }
 
 /// The checked pair with the smallest distance, and its two closest points.

@@ -2,7 +2,8 @@
 //! the first axis, radius = the second, as the paper's Figs. 18–19), occupied cells coloured
 //! by the pair that blocks them, with a legend, and a path with its start and goal on top.
 
-use super::{colour, draw_error, save_vector, text, tick, Vector, OCCUPIED};
+use super::legend::{distinct_colours, fitted_title, Legend, Mark};
+use super::{draw_error, save_vector, text, tick, Vector, OCCUPIED};
 use crate::cspace::section::{Section, UNKNOWN};
 use crate::cspace::Meta;
 use crate::scene::{GridAxis, Unit};
@@ -54,6 +55,9 @@ struct Slice<'a> {
     circular: bool,
     options: &'a SliceOptions,
     placement: std::cell::Cell<Option<Placement>>,
+    /// Each label's colour: the pairs the section shows, each its own.
+    colours: Vec<RGBColor>,
+    legend: Legend,
 }
 
 /// Where a slice put its cells: the pixel of a point of the section (task units), for
@@ -112,8 +116,8 @@ impl Placement {
     }
 }
 
-const SIZE: (u32, u32) = (1000, 760);
-const LEGEND_WIDTH: u32 = 200;
+/// The plot's size; the legend beside it is as wide as its labels need.
+const PLOT: (u32, u32) = (800, 760);
 
 /// Renders the 2-D `section` of the C-space `meta` describes into `out` (PNG or SVG by extension), and says
 /// where the cells went.
@@ -124,19 +128,7 @@ pub fn render_slice(
     options: &SliceOptions,
     out: &Path,
 ) -> Result<Placement> {
-    let axes = &meta.axes;
-    let circular = match style {
-        SliceStyle::Auto => axes[section.axes[0]].wraps,
-        SliceStyle::Rectangular => false,
-        SliceStyle::Circular => true,
-    };
-    let slice = Slice {
-        axes,
-        section,
-        circular,
-        options,
-        placement: std::cell::Cell::new(None),
-    };
+    let slice = Slice::new(meta, section, style, options);
     save_vector(out, &slice)?;
     Ok(slice
         .placement
@@ -144,42 +136,151 @@ pub fn render_slice(
         .unwrap_or_else(|| unreachable!("drawing a slice places it")))
 }
 
-fn fill(label: u16) -> RGBColor {
-    if label == UNKNOWN {
-        OCCUPIED
+/// How [`render_slice`] lays out its text and colours: what a test holds to the picture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SliceLayout {
+    /// The picture's size (pixels).
+    pub size: (u32, u32),
+    /// Each text and its box (`x0, y0, x1, y1`, pixels): the title and the legend's labels.
+    pub texts: Vec<(String, [i32; 4])>,
+    /// Each pair the legend shows and its colour (RGB).
+    pub colours: Vec<(String, (u8, u8, u8))>,
+}
+
+/// The layout [`render_slice`] draws `section` with.
+pub fn slice_layout(
+    meta: &Meta,
+    section: &Section,
+    style: SliceStyle,
+    options: &SliceOptions,
+) -> SliceLayout {
+    let slice = Slice::new(meta, section, style, options);
+    let (title, size) = slice.title();
+    // The circular plot writes its title at the top left; the rectangular one's caption is
+    // centred over the plot.
+    let width = super::legend::text_width(&title, size) as i32;
+    let x0 = if slice.circular {
+        20
     } else {
-        colour(label as usize - 1)
+        (PLOT.0 as i32 - width) / 2
+    };
+    let mut texts = vec![(title.clone(), [x0, 12, x0 + width, 12 + size as i32])];
+    texts.extend(
+        slice
+            .legend
+            .text_boxes()
+            .into_iter()
+            .map(|(t, [x0, y0, x1, y1])| {
+                let dx = PLOT.0 as i32;
+                (t, [x0 + dx, y0, x1 + dx, y1])
+            }),
+    );
+    SliceLayout {
+        size: slice.size(),
+        texts,
+        colours: section
+            .present()
+            .into_iter()
+            .filter(|&l| l != UNKNOWN)
+            .map(|l| {
+                let c = slice.fill(l);
+                (section.name(l).to_string(), (c.0, c.1, c.2))
+            })
+            .collect(),
+    }
+}
+
+impl<'a> Slice<'a> {
+    fn new(
+        meta: &'a Meta,
+        section: &'a Section,
+        style: SliceStyle,
+        options: &'a SliceOptions,
+    ) -> Slice<'a> {
+        let axes = &meta.axes;
+        let circular = match style {
+            SliceStyle::Auto => axes[section.axes[0]].wraps,
+            SliceStyle::Rectangular => false,
+            SliceStyle::Circular => true,
+        };
+        let present = section.present();
+        let mut colours =
+            vec![OCCUPIED; present.iter().map(|&l| l as usize + 1).max().unwrap_or(1)];
+        for (&l, c) in present.iter().zip(distinct_colours(present.len())) {
+            colours[l as usize] = c;
+        }
+        let mut items: Vec<(Mark, String)> = present
+            .iter()
+            .map(|&l| {
+                let colour = if l == UNKNOWN {
+                    OCCUPIED
+                } else {
+                    colours[l as usize]
+                };
+                (Mark::Swatch(colour), section.name(l).to_string())
+            })
+            .collect();
+        items.push((Mark::Swatch(WHITE), "free".into()));
+        if !options.path.is_empty() {
+            items.push((Mark::Line(BLACK), "path".into()));
+            items.push((Mark::Dot(GREEN), "start".into()));
+            items.push((Mark::Cross(RED), "goal".into()));
+        }
+        Slice {
+            axes,
+            section,
+            circular,
+            options,
+            placement: std::cell::Cell::new(None),
+            colours,
+            legend: Legend::new("blocked by", items, PLOT.1),
+        }
+    }
+
+    /// The title, fitted to the plot, and its size.
+    fn title(&self) -> (String, f64) {
+        let title = self.options.title.clone().unwrap_or_else(|| {
+            let held = held(self.axes, self.section);
+            let axes = format!(
+                "{} x {}",
+                self.axes[self.section.axes[0]].joint, self.axes[self.section.axes[1]].joint,
+            );
+            if held.is_empty() {
+                axes
+            } else {
+                format!("{axes} at {held}")
+            }
+        });
+        fitted_title(&title, 18.0, PLOT.0 - 40)
+    }
+}
+
+impl Slice<'_> {
+    fn fill(&self, label: u16) -> RGBColor {
+        if label == UNKNOWN {
+            OCCUPIED
+        } else {
+            self.colours[label as usize]
+        }
     }
 }
 
 impl Vector for Slice<'_> {
     fn size(&self) -> (u32, u32) {
-        SIZE
+        (PLOT.0 + self.legend.width, PLOT.1.max(self.legend.height))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         root.fill(&WHITE).map_err(draw_error)?;
-        let (plot, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
-        let title = self.options.title.clone().unwrap_or_else(|| {
-            format!(
-                "{} x {} at {}",
-                self.axes[self.section.axes[0]].joint,
-                self.axes[self.section.axes[1]].joint,
-                held(self.axes, self.section)
-            )
-        });
+        let (plot, legend) = root.split_horizontally(PLOT.0);
+        let plot = plot.shrink((0, 0), PLOT);
+        let title = self.title();
         if self.circular {
             self.circular_plot(&plot, &title)?;
         } else {
             self.rectangular_plot(&plot, &title)?;
         }
-        let entries: Vec<(RGBColor, String)> = self
-            .section
-            .present()
-            .into_iter()
-            .map(|l| (fill(l), self.section.name(l).to_string()))
-            .collect();
-        draw_legend(&legend, &entries, !self.options.path.is_empty())
+        self.legend.draw(&legend, (0, 0))
     }
 }
 
@@ -249,7 +350,7 @@ impl Slice<'_> {
     fn rectangular_plot<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
-        title: &str,
+        (title, size): &(String, f64),
     ) -> Result<()> {
         let (ax, ay) = (
             &self.axes[self.section.axes[0]],
@@ -257,7 +358,7 @@ impl Slice<'_> {
         );
         let range = |a: &GridAxis| a.start - a.step / 2.0..a.value(a.count - 1) + a.step / 2.0;
         let mut chart = ChartBuilder::on(area)
-            .caption(title, text(18.0))
+            .caption(title, text(*size))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -297,7 +398,7 @@ impl Slice<'_> {
                             (x - ax.step / 2.0, y - ay.step / 2.0),
                             (x + ax.step / 2.0, y + ay.step / 2.0),
                         ],
-                        fill(l).filled(),
+                        self.fill(l).filled(),
                     )
                 })
             }))
@@ -330,13 +431,13 @@ impl Slice<'_> {
     fn circular_plot<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
-        title: &str,
+        (title, size): &(String, f64),
     ) -> Result<()> {
         let (ax, ay) = (
             &self.axes[self.section.axes[0]],
             &self.axes[self.section.axes[1]],
         );
-        area.draw_text(title, &text(18.0), (20, 12))
+        area.draw_text(title, &text(*size), (20, 12))
             .map_err(draw_error)?;
         let (w, h) = area.dim_in_pixel();
         let (cx, cy) = (w as f64 / 2.0, h as f64 / 2.0 + 15.0);
@@ -391,7 +492,7 @@ impl Slice<'_> {
                         .rev()
                         .map(|k| point(t0 + (t1 - t0) * k as f64 / arc as f64, v1)),
                 );
-                area.draw(&Polygon::new(corners, fill(l).filled()))
+                area.draw(&Polygon::new(corners, self.fill(l).filled()))
                     .map_err(draw_error)?;
             }
         }
@@ -471,54 +572,6 @@ fn radial_ticks(a: &GridAxis) -> Vec<f64> {
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
     (first..=last).map(|k| k as f64 * step).collect()
-}
-
-/// The legend: a swatch per entry (colour, pair), then free, and the path's marks.
-pub(crate) fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    entries: &[(RGBColor, String)],
-    with_path: bool,
-) -> Result<()> {
-    let mut y = 50;
-    area.draw_text("blocked by", &text(15.0), (10, y - 28))
-        .map_err(draw_error)?;
-    let swatch = |y: i32, style: ShapeStyle, label: &str| -> Result<()> {
-        area.draw(&Rectangle::new([(10, y), (30, y + 16)], style))
-            .map_err(draw_error)?;
-        area.draw(&Rectangle::new(
-            [(10, y), (30, y + 16)],
-            BLACK.stroke_width(1),
-        ))
-        .map_err(draw_error)?;
-        area.draw_text(label, &text(13.0), (38, y + 1))
-            .map_err(draw_error)
-    };
-    for (c, name) in entries {
-        swatch(y, c.filled(), name)?;
-        y += 22;
-    }
-    swatch(y, WHITE.filled(), "free")?;
-    y += 34;
-    if with_path {
-        area.draw(&PathElement::new(
-            vec![(10, y + 8), (30, y + 8)],
-            BLACK.stroke_width(3),
-        ))
-        .map_err(draw_error)?;
-        area.draw_text("path", &text(13.0), (38, y + 1))
-            .map_err(draw_error)?;
-        y += 22;
-        area.draw(&Circle::new((20, y + 8), 7, GREEN.filled()))
-            .map_err(draw_error)?;
-        area.draw_text("start", &text(13.0), (38, y + 1))
-            .map_err(draw_error)?;
-        y += 22;
-        area.draw(&Cross::new((20, y + 8), 7, RED.stroke_width(4)))
-            .map_err(draw_error)?;
-        area.draw_text("goal", &text(13.0), (38, y + 1))
-            .map_err(draw_error)?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

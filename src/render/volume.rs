@@ -2,8 +2,9 @@
 //! faces of occupied cells that border free cells or the grid's edge, lit and depth-tested,
 //! coloured by the pair that blocks them, in a unit cube per section.
 
+use super::legend::{Legend, Mark};
 use super::raster::{shade, Camera, DepthCanvas, Viewport};
-use super::slice::{axis_label, draw_legend, held};
+use super::slice::{axis_label, held};
 use super::{colour, draw_error, text, Canvas, Format, OCCUPIED};
 use crate::cspace::section::{Section, UNKNOWN};
 use crate::cspace::Meta;
@@ -31,7 +32,6 @@ impl Default for VolumeOptions {
 }
 
 const TILE: (u32, u32) = (720, 620);
-const LEGEND_WIDTH: u32 = 200;
 
 fn png_only(out: &Path) -> Result<()> {
     match Format::of(out)? {
@@ -58,7 +58,25 @@ pub fn render_volume_sheet(
         4
     } as u32;
     let rows = (sections.len() as u32).div_ceil(columns).max(1);
-    let mut canvas = Canvas::new(TILE.0 * columns + LEGEND_WIDTH, TILE.1 * rows);
+    let mut entries: Vec<(RGBColor, String)> = Vec::new();
+    for section in sections {
+        for l in section.present() {
+            let e = (fill(l), section.name(l).to_string());
+            if !entries.contains(&e) {
+                entries.push(e);
+            }
+        }
+    }
+    let items = entries
+        .into_iter()
+        .map(|(c, name)| (Mark::Swatch(c), name))
+        .chain([(Mark::Swatch(WHITE), "free".to_string())])
+        .collect();
+    let legend = Legend::new("blocked by", items, TILE.1 * rows);
+    let mut canvas = Canvas::new(
+        TILE.0 * columns + legend.width,
+        (TILE.1 * rows).max(legend.height),
+    );
     let camera = Camera::new(options.azimuth, options.elevation);
     let mut labels = Vec::new();
     {
@@ -128,19 +146,7 @@ pub fn render_volume_sheet(
                     .map_err(draw_error)?;
             }
         }
-        let legend = root
-            .clone()
-            .shrink((TILE.0 * columns, 0), (LEGEND_WIDTH, TILE.1 * rows));
-        let mut entries: Vec<(RGBColor, String)> = Vec::new();
-        for section in sections {
-            for l in section.present() {
-                let e = (fill(l), section.name(l).to_string());
-                if !entries.contains(&e) {
-                    entries.push(e);
-                }
-            }
-        }
-        draw_legend(&legend, &entries, false)
+        legend.draw(&root, ((TILE.0 * columns) as i32, 0))
     })?;
     canvas.save(out)
 }

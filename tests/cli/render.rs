@@ -3,7 +3,7 @@
 
 use crate::fixture::{run_err, run_ok, s, Fixture};
 use cspace::cspace::CSpace;
-use cspace::render::{colour, render_slice, Section, SliceOptions, SliceStyle, UNKNOWN};
+use cspace::render::{render_slice, Section, SliceOptions, SliceStyle, UNKNOWN};
 
 /// The double turret with a 10-degree step in its task file, and its C-space (with factors).
 fn coarse_turret(f: &Fixture) -> (std::path::PathBuf, std::path::PathBuf) {
@@ -39,7 +39,17 @@ fn slice_cells_land_on_pixels_of_their_pairs_colour() {
         )
         .unwrap();
         let image = rgb(&out);
-        assert_eq!(image.dimensions(), (1000, 760));
+        let layout =
+            cspace::render::slice_layout(cspace.meta(), &section, style, &SliceOptions::default());
+        assert_eq!(image.dimensions(), layout.size);
+        let colour_of = |name: &str| {
+            layout
+                .colours
+                .iter()
+                .find(|(n, _)| n == name)
+                .unwrap_or_else(|| panic!("{name} is not in the legend"))
+                .1
+        };
         let (mut occupied, mut free) = (0, 0);
         for i in 0..section.shape[0] {
             for j in 0..section.shape[1] {
@@ -59,7 +69,7 @@ fn slice_cells_land_on_pixels_of_their_pairs_colour() {
                     );
                     free += 1;
                 } else {
-                    let c = colour(label as usize - 1);
+                    let c = colour_of(section.name(label));
                     assert_eq!(
                         p,
                         [c.0, c.1, c.2],
@@ -158,7 +168,12 @@ fn pictures_are_deterministic_and_the_commands_make_them() {
         &sheet,
     );
     let image = rgb(&sheet);
-    assert_eq!(image.dimensions(), (2 * 720 + 200, 2 * 620));
+    // Two by two tiles, and the legend beside them as wide as its labels.
+    let (w, h) = image.dimensions();
+    assert!(
+        w > 2 * 720 + 60 && w < 2 * 720 + 400 && h == 2 * 620,
+        "{w}x{h}"
+    );
     let coloured = image
         .pixels()
         .filter(|p| {
@@ -172,7 +187,11 @@ fn pictures_are_deterministic_and_the_commands_make_them() {
         &["render", "scene", s(&task), "--config", "40,-10,160,16"],
         &scene,
     );
-    assert_eq!(rgb(&scene).dimensions(), (2 * 640 + 230, 2 * 520));
+    let (w, h) = rgb(&scene).dimensions();
+    assert!(
+        w > 2 * 640 + 100 && w < 2 * 640 + 400 && h == 2 * 520,
+        "{w}x{h}"
+    );
     let said = run_ok(&[
         "render",
         "scene",
@@ -384,4 +403,96 @@ fn reproduce_writes_the_report_with_every_figure() {
         let image = rgb(&out.join("figures").join(figure));
         assert!(image.width() >= 1000 && image.height() >= 600, "{figure}");
     }
+}
+
+/// A robot of many bodies with long names (a humanoid's count): its slice's legend grows to
+/// hold every label, no text leaves the picture, and no two pairs share a colour.
+#[test]
+fn a_many_bodied_robot_s_slice_keeps_its_labels_inside_and_its_colours_apart() {
+    let f = Fixture::new();
+    let mut links = String::new();
+    let mut joints = String::new();
+    for (arm, side, x) in [("j1", "left", 0.35), ("j2", "right", -0.35)] {
+        links.push_str(&format!(
+            "<link name=\"{side}_upper_arm_link\"><collision><origin xyz=\"0.2 0 0\"/>\
+             <geometry><box size=\"0.4 0.04 0.04\"/></geometry></collision></link>\n"
+        ));
+        joints.push_str(&format!(
+            "<joint name=\"{arm}\" type=\"revolute\"><parent link=\"torso\"/>\
+             <child link=\"{side}_upper_arm_link\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"0 0 1\"/>\
+             <limit lower=\"-3.1416\" upper=\"3.1416\" effort=\"1\" velocity=\"1\"/></joint>\n"
+        ));
+        for k in 0..30 {
+            let name = format!("{side}_gripper_finger_segment_link_{k}");
+            links.push_str(&format!(
+                "<link name=\"{name}\"><collision><geometry><sphere radius=\"0.02\"/></geometry>\
+                 </collision></link>\n"
+            ));
+            joints.push_str(&format!(
+                "<joint name=\"fix_{name}\" type=\"fixed\"><parent link=\"{side}_upper_arm_link\"/>\
+                 <child link=\"{name}\"/><origin xyz=\"{} 0.05 0\"/></joint>\n",
+                0.05 + 0.012 * k as f64
+            ));
+        }
+    }
+    f.write(
+        "many/robot.urdf",
+        &format!("<robot name=\"many\"><link name=\"torso\"/>\n{links}{joints}</robot>\n"),
+    );
+    let task = f.write(
+        "many/task.toml",
+        "robot = \"robot.urdf\"\nsafe_distance = 0.01\npoint_spacing = 0.01\n\
+         [[axis]]\njoint = \"j1\"\nstart = -180\nend = 175\nstep = 5\n\
+         [[axis]]\njoint = \"j2\"\nstart = -180\nend = 175\nstep = 5\n",
+    );
+    let npz = f.path("many.npz");
+    run_ok(&["compute", s(&task), "--out", s(&npz), "--quiet"]);
+    let cspace = CSpace::read_npz(&npz).unwrap();
+    let section = Section::new(&cspace, &[0, 1], &[0, 0]);
+    let layout = cspace::render::slice_layout(
+        cspace.meta(),
+        &section,
+        SliceStyle::Auto,
+        &SliceOptions::default(),
+    );
+    assert!(layout.colours.len() > 20, "{} pairs", layout.colours.len());
+    for (k, (name, colour)) in layout.colours.iter().enumerate() {
+        assert!(
+            !layout.colours[..k].iter().any(|(_, c)| c == colour),
+            "{name} shares its colour"
+        );
+    }
+    let (w, h) = layout.size;
+    for (text, [x0, y0, x1, y1]) in &layout.texts {
+        assert!(
+            *x0 >= 0 && *y0 >= 0 && *x1 <= w as i32 && *y1 <= h as i32,
+            "{text} at {x0},{y0}..{x1},{y1} leaves the {w}x{h} picture"
+        );
+    }
+    assert!(
+        layout
+            .texts
+            .iter()
+            .any(|(t, _)| t.starts_with("left_gripper_finger_segment_link_")
+                && t.contains("--right_gripper_finger_segment_link_")),
+        "long names are shown whole when they fit: {:?}",
+        layout.texts
+    );
+    // The picture drawn is that size.
+    let png = f.path("many.png");
+    run_ok(&[
+        "render",
+        "slice",
+        s(&npz),
+        "--axes",
+        "1,2",
+        "--out",
+        s(&png),
+    ]);
+    let bytes = std::fs::read(&png).unwrap();
+    let (pw, ph) = (
+        u32::from_be_bytes(bytes[16..20].try_into().unwrap()),
+        u32::from_be_bytes(bytes[20..24].try_into().unwrap()),
+    );
+    assert_eq!((pw, ph), layout.size);
 }
