@@ -570,7 +570,8 @@ impl Scene {
     /// Plans a path from `start` to `goal` (task units), as `cspace plan` plans it: the
     /// library's planner of that name, every setting left `None` at the library's default.
     /// `goal` may be a goal set, one configuration per row, for the continuous planners: the
-    /// path ends at whichever goal they reach.
+    /// path ends at whichever goal they reach. `start` and `goal` may name a state of the
+    /// task's SRDF (`"home"`).
     ///
     /// Grid planners ("astar", "astar-2d2d") search `cspace` (a `CSpace` computed for this
     /// scene; start and goal on its grid), with `neighbourhood` ("full" or "axis"), `cost`
@@ -595,7 +596,7 @@ impl Scene {
     fn plan<'py>(
         &self,
         py: Python<'py>,
-        start: Vec<f64>,
+        start: Bound<'py, PyAny>,
         goal: Bound<'py, PyAny>,
         planner: &str,
         cspace: Option<Bound<'py, CSpace>>,
@@ -616,14 +617,30 @@ impl Scene {
         use cspace::plan::Neighbourhood;
         use cspace::planning::{self, CostKind, PlanRequest, Planner, StoredGrid};
         let n = self.inner.axes().len();
-        // A list of numbers is one goal (an empty one is refused as too short by the
-        // request's check); a list of lists, a goal set of at least one.
-        let mut goals: Vec<Vec<f64>> = match goal.extract::<Vec<f64>>() {
-            Ok(one) => vec![one],
-            Err(_) => goal.extract().map_err(|_| {
+        // A configuration, or the name of one of the SRDF's named states.
+        let config = |value: &Bound<'py, PyAny>, location: &str| -> PyResult<Option<Vec<f64>>> {
+            if let Ok(name) = value.extract::<String>() {
+                return self
+                    .inner
+                    .state_config(&name, location)
+                    .map(Some)
+                    .map_err(raise);
+            }
+            Ok(value.extract::<Vec<f64>>().ok())
+        };
+        let start = config(&start, "start")?.ok_or_else(|| {
+            PyValueError::new_err(
+                "start: give a configuration (a sequence of numbers, one per axis) or a named state",
+            )
+        })?;
+        // A list of numbers (or a state's name) is one goal (an empty one is refused as too
+        // short by the request's check); a list of lists, a goal set of at least one.
+        let mut goals: Vec<Vec<f64>> = match config(&goal, "goal")? {
+            Some(one) => vec![one],
+            None => goal.extract().map_err(|_| {
                 PyValueError::new_err(
-                    "goal: give one configuration (a sequence of numbers, one per axis) or a \
-                     goal set (one configuration per row)",
+                    "goal: give one configuration (a sequence of numbers, one per axis), a \
+                     named state, or a goal set (one configuration per row)",
                 )
             })?,
         };

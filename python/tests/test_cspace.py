@@ -316,6 +316,24 @@ def test_a_continuous_planner_certifies_its_path(scene):
     assert np.all(np.diff(times) > 0) and np.allclose(positions[0], START)
 
 
+def test_a_start_may_be_a_named_state_of_the_srdf(tmp_path):
+    task = cspace.write_example(tmp_path / "dt")
+    (tmp_path / "dt" / "states.srdf").write_text(
+        '<robot name="double_turret"><group_state name="rest" group="turrets">'
+        '<joint name="traverse1" value="0.6981317"/><joint name="elevation1" value="-0.1745329"/>'
+        '<joint name="traverse2" value="2.7925268"/><joint name="elevation2" value="0.1745329"/>'
+        "</group_state></robot>"
+    )
+    with open(task, "a") as f:
+        f.write('\n[collision]\nsrdf = "states.srdf"\n')
+    scene = cspace.Scene.load(task)
+    status, path = scene.plan("rest", GOAL, planner="rrt-connect", seed=3)
+    assert status["status"] == "found"
+    assert np.allclose(path[0], [40, -10, 160, 10], atol=1e-5)
+    with pytest.raises(cspace.ConfigError, match="named state of the SRDF \\(rest\\)"):
+        scene.plan("nowhere", GOAL, planner="rrt-connect")
+
+
 def test_free_and_motion_free_answer_as_the_planners_decide(scene, computed):
     """A validity checker and a certified motion validator for a planner of one's own: a
     configuration is free when no pair is within delta, the grid's free cells among them,
