@@ -772,6 +772,33 @@ fn two_ur5s_on_a_table_written_in_the_task_file_equal_the_wrapper_urdf() {
     );
     let share = a.meta().occupied_cells as f64 / a.occupancy().len() as f64;
     assert!(share > 0.01 && share < 0.95, "{share}");
+    // Its pan x pan section, with the long prefixed pair names: every text inside the
+    // picture, each pair in a colour of its own, the names whole.
+    let section = cspace::render::Section::new(&a, &[0, 2], &[0, 5, 0, 5]);
+    let layout = cspace::render::slice_layout(
+        a.meta(),
+        &section,
+        cspace::render::SliceStyle::Auto,
+        &cspace::render::SliceOptions::default(),
+    );
+    assert!(layout.colours.len() > 3, "{:?}", layout.colours);
+    for (k, (name, colour)) in layout.colours.iter().enumerate() {
+        assert!(
+            !layout.colours[..k].iter().any(|(_, c)| c == colour),
+            "{name} shares its colour"
+        );
+        assert!(
+            layout.texts.iter().any(|(t, _)| t == name),
+            "{name} is not shown whole"
+        );
+    }
+    let (w, h) = layout.size;
+    for (text, [x0, y0, x1, y1]) in &layout.texts {
+        assert!(
+            *x0 >= 0 && *y0 >= 0 && *x1 <= w as i32 && *y1 <= h as i32,
+            "{text} leaves the {w}x{h} picture"
+        );
+    }
 }
 
 #[test]

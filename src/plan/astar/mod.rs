@@ -326,7 +326,7 @@ impl Parents {
 const TIE_TOLERANCE: f32 = 1e-6;
 
 /// A* from `start` to `goal` (per-axis indices), within `limits`. Of paths of one cost, the
-/// one of least secondary cost ([`Cost::tie_step`]) is taken.
+/// one of least secondary cost (for time, the joints' motion) is taken.
 ///
 /// Long because the search is one loop (pop, goal test, neighbours under the corner rule,
 /// push) over arrays it keeps local, the hot path of every grid plan.
