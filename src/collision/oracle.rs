@@ -387,15 +387,25 @@ impl Oracles {
             Method::Surface { solid: false } => 2,
             Method::Surface { solid: true } => 4,
         } + usize::from(certify_motion);
+        if let Some(built) = self.built[slot].get() {
+            return built.clone();
+        }
+        // Built with no lock held, then offered: `get_or_init` would hold the cell while the
+        // trees are built on rayon, whose waiting thread may steal the job of another call
+        // that asks for the same oracle, and that call would then wait on the cell from
+        // inside the build it waits for (two Dask units at once hung so in CI). Two calls
+        // may both build; the first to finish is kept, and the same inputs give the same
+        // oracle either way.
+        let oracle = Oracle::new(self.scene.clone(), method);
+        let oracle = Arc::new(if certify_motion {
+            oracle.certify_motion()
+        } else {
+            oracle
+        });
+        let _ = self.built[slot].set(oracle);
         self.built[slot]
-            .get_or_init(|| {
-                let oracle = Oracle::new(self.scene.clone(), method);
-                Arc::new(if certify_motion {
-                    oracle.certify_motion()
-                } else {
-                    oracle
-                })
-            })
+            .get()
+            .expect("set by this call or another")
             .clone()
     }
 }
