@@ -33,8 +33,9 @@ def test_python_and_the_cli_write_the_same_bytes(tmp_path):
 
 def run_with_tracebacks_on_hang(script, cwd, timeout=120):
     """Runs ``script``; one still running after ``timeout`` s is sent SIGABRT, on which the
-    interpreter's fault handler prints every thread's stack, so that a hang (the Dask example
-    hung once in CI and never again in 60 tries) fails with where it hung."""
+    interpreter's fault handler prints every thread's stack, so that a hang fails with where it
+    hung (the Dask example hung so twice in CI: a re-entrant wait in ``Oracles::get``, since
+    fixed)."""
     env = dict(os.environ, PYTHONFAULTHANDLER="1")
     child = subprocess.Popen([sys.executable, str(script)], cwd=cwd, env=env, text=True,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
