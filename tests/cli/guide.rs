@@ -101,17 +101,19 @@ fn every_runnable_block_of_the_guide_runs() {
         if runnable.is_empty() {
             continue;
         }
-        let needs_shared = runnable.iter().any(|(info, _)| info.contains("shared"));
         let shared = shared();
-        if needs_shared && shared.is_none() {
-            eprintln!(
-                "skipping {}: its blocks need ../shared, which this clone does not have",
-                page.display()
-            );
-            continue;
-        }
         let dir = tempfile::tempdir().unwrap();
-        for (k, (_, body)) in runnable.iter().enumerate() {
+        for (k, (info, body)) in runnable.iter().enumerate() {
+            // A block that needs ../shared is skipped without it; the page's others still
+            // run (they do not build on it: a test would fail here if one did).
+            if info.contains("shared") && shared.is_none() {
+                eprintln!(
+                    "skipping {} block {}: it needs ../shared, which this clone does not have",
+                    page.display(),
+                    k + 1
+                );
+                continue;
+            }
             let out = Command::new("bash")
                 .args(["-euo", "pipefail", "-c", body])
                 .current_dir(dir.path())
